@@ -1,0 +1,32 @@
+cmake_minimum_required(VERSION 3.25)
+project(alvinn VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ALVINN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ALVINN_NATIVE "Compile for this machine's CPU (-march=native)" ON)
+option(ALVINN_TESTS "Build the GoogleTest suites" ON)
+option(ALVINN_BENCH "Build the benchmarks under tools/bench" OFF)
+option(ALVINN_BENCH_TORCH "Build the libtorch side-by-side benchmark (needs libtorch-dev)" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(Warnings)
+include(Dependencies)
+
+add_subdirectory(common)
+add_subdirectory(nets)
+add_subdirectory(render)
+add_subdirectory(datasets)
+add_subdirectory(drive)
+add_subdirectory(tools)
+
+if(ALVINN_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,20 @@
+# Every third-party dependency is found here, once. All come from Debian packages
+# (tools/install-deps.sh); nothing is downloaded at configure, build or run time.
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)                 # Eigen3::Eigen
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)   # PkgConfig::OSMESA (never libGL)
+find_package(assimp REQUIRED)                               # assimp::assimp
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(SUMO CONFIG REQUIRED)                          # no version: Debian ships no version file
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+if(ALVINN_TESTS)
+  find_package(GTest CONFIG REQUIRED)
+  include(GoogleTest)
+endif()
+if(ALVINN_BENCH)
+  find_package(benchmark REQUIRED)
+endif()

@@ -1,0 +1,22 @@
+# Compile options for the project's own targets: call alvinn_target_defaults(target).
+# Third-party headers are included as SYSTEM by their imported targets, so -Werror
+# applies to our code only.
+add_library(alvinn_options INTERFACE)
+target_compile_options(alvinn_options INTERFACE -Wall -Wextra -Werror)
+if(ALVINN_NATIVE)
+  target_compile_options(alvinn_options INTERFACE -march=native)
+  # GCC 12's own avx512fintrin.h self-initialises (`__m512 __Y = __Y;`) and trips
+  # -Wmaybe-uninitialized once Eigen's AVX-512 paths inline (GCC bug 105593).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(alvinn_options INTERFACE -Wno-maybe-uninitialized)
+  endif()
+endif()
+if(ALVINN_SANITIZE)
+  target_compile_options(alvinn_options INTERFACE
+    -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(alvinn_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+function(alvinn_target_defaults target)
+  target_link_libraries(${target} PRIVATE alvinn_options)
+endfunction()

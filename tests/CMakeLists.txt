@@ -1,0 +1,22 @@
+# GoogleTest suites, one folder per source folder (tests/<folder>/<file>_test.cpp).
+# alvinn_add_test(NAME SOURCES... LIBS...) builds one executable and registers each
+# of its tests with CTest (discovered when ctest runs, so sanitizer builds stay cheap).
+function(alvinn_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  alvinn_target_defaults(${name})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    ALVINN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ALVINN_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+    PROPERTIES ENVIRONMENT "SUMO_HOME=/usr/share/sumo;LP_NUM_THREADS=0")
+endfunction()
+
+add_subdirectory(common)
+# Each folder adds its suite here as it lands.
+foreach(dir nets render datasets drive tools)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,11 @@
+# The alvinn command line: one executable, one file per subcommand (cmd_<name>.cpp).
+add_executable(alvinn
+  main.cpp
+)
+alvinn_target_defaults(alvinn)
+target_link_libraries(alvinn PRIVATE
+  alvinn::common alvinn::nets alvinn::render alvinn::datasets alvinn::drive CLI11::CLI11)
+
+if(ALVINN_BENCH)
+  add_subdirectory(bench)
+endif()

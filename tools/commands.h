@@ -1,0 +1,17 @@
+#pragma once
+// Each subcommand lives in tools/cmd_<name>.cpp and registers itself on the root app.
+// A subcommand's callback throws alvinn::Error on bad input; main turns that into a
+// message and a non-zero exit.
+
+#include <CLI/CLI.hpp>
+
+namespace alvinn::tools {
+
+// Exit code a subcommand sets when it ran but the result is a failure (e.g. a benchmark
+// whose suite hash does not match). Bad input throws instead.
+inline int& exit_code() {
+  static int code = 0;
+  return code;
+}
+
+}  // namespace alvinn::tools

@@ -1,0 +1,31 @@
+// alvinn: teach a car to drive from 30x32 camera images (ALVINN, 1989) with behaviour
+// cloning and DAgger, inside SUMO traffic. One try/catch for the whole program.
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "common/error.h"
+#include "tools/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "alvinn: learn to steer from a 30x32 camera image (ALVINN) in SUMO traffic, with "
+      "behaviour cloning and DAgger"};
+  app.set_version_flag("--version", std::string("alvinn ") + ALVINN_VERSION);
+  app.require_subcommand(1);
+  app.fallthrough(false);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const alvinn::Error& e) {
+    std::fprintf(stderr, "alvinn: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "alvinn: unexpected error: %s\n", e.what());
+    return 2;
+  }
+  return alvinn::tools::exit_code();
+}
