@@ -1,0 +1,66 @@
+#include "nets/activations.h"
+
+#include <cmath>
+#include <cstring>
+
+namespace alvinn::nets {
+
+const char* activation_name(ActivationKind kind) {
+  switch (kind) {
+    case ActivationKind::kRelu:
+      return "relu";
+    case ActivationKind::kTanh:
+      return "tanh";
+    case ActivationKind::kSigmoid:
+      return "sigmoid";
+  }
+  return "?";
+}
+
+void ActivationLayer::forward(const Tensor& x, Tensor& y, float* /*scratch*/) {
+  const std::size_t n = x.size();
+  const float* in = x.data();
+  float* out = y.data();
+  switch (kind_) {
+    case ActivationKind::kRelu:
+      for (std::size_t i = 0; i < n; ++i) out[i] = in[i] > 0.0f ? in[i] : 0.0f;
+      break;
+    case ActivationKind::kTanh:
+      for (std::size_t i = 0; i < n; ++i) out[i] = std::tanh(in[i]);
+      break;
+    case ActivationKind::kSigmoid:
+      for (std::size_t i = 0; i < n; ++i) out[i] = 1.0f / (1.0f + std::exp(-in[i]));
+      break;
+  }
+}
+
+void ActivationLayer::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor* dx,
+                               float* /*scratch*/) {
+  if (dx == nullptr) return;
+  const std::size_t n = x.size();
+  const float* out = y.data();
+  const float* g = dy.data();
+  float* d = dx->data();
+  switch (kind_) {
+    case ActivationKind::kRelu:
+      for (std::size_t i = 0; i < n; ++i) d[i] = out[i] > 0.0f ? g[i] : 0.0f;
+      break;
+    case ActivationKind::kTanh:
+      for (std::size_t i = 0; i < n; ++i) d[i] = g[i] * (1.0f - out[i] * out[i]);
+      break;
+    case ActivationKind::kSigmoid:
+      for (std::size_t i = 0; i < n; ++i) d[i] = g[i] * out[i] * (1.0f - out[i]);
+      break;
+  }
+}
+
+void Flatten::forward(const Tensor& x, Tensor& y, float* /*scratch*/) {
+  std::memcpy(y.data(), x.data(), x.size() * sizeof(float));
+}
+
+void Flatten::backward(const Tensor& /*x*/, const Tensor& /*y*/, const Tensor& dy, Tensor* dx,
+                       float* /*scratch*/) {
+  if (dx != nullptr) std::memcpy(dx->data(), dy.data(), dy.size() * sizeof(float));
+}
+
+}  // namespace alvinn::nets

@@ -1,0 +1,49 @@
+#pragma once
+// Architecture descriptions: a short text that builds a Network, editable without
+// recompiling.
+//
+// Grammar (stages separated by '|', words by spaces; case-sensitive):
+//   description := "in" CxHxW ( "|" stage )*
+//   stage       := "conv" KHxKW OUT [ "s"S | "s"SHxSW ] [ "p"P | "p"PHxPW ] [ act ]
+//                | "fc" OUT [ act ]
+//                | "flatten"
+//                | act
+//   act         := "relu" | "tanh" | "sigmoid"
+// "conv 5x5 24 s2 relu" is a 5×5 convolution to 24 channels, stride 2, no padding,
+// followed by a ReLU. "fc" flattens its input implicitly (NCHW order). The last stage's
+// outputs are the network outputs (logits for steering bins).
+//
+// Built-ins (expanded by expand_architecture):
+//   "mlp"  = ALVINN (1989): in 1x30x32 | fc 5 sigmoid | fc 30
+//            options "mlp:H=8,C=3,N=30" (H hidden units 4–29, C input channels 1 or 3,
+//            N outputs 1–200)
+//   "cnn"  = in 1x30x32 | conv 5x5 24 s2 relu | conv 5x5 36 s2 relu
+//            | conv 3x3 48 relu | flatten | fc 100 relu | fc 30      (options C, N)
+// Sizes of "cnn" for a 30×32 retina: conv1 → 24×13×14, conv2 → 36×5×5, conv3 → 48×3×3
+// (432 features). Receptive fields 5, 13 and 21 pixels: each final feature sees about
+// two thirds of the image — enough to relate the near road edge to the far one (which
+// is what sets the curvature) — and the three strided/unpadded stages shrink 960 pixels
+// to 432 features without a pooling layer. ~84k parameters, ~0.5 M multiply-adds per
+// frame, so it trains at thousands of samples/s on one core.
+
+#include <memory>
+#include <string>
+
+#include "nets/network.h"
+
+namespace alvinn::nets {
+
+// Returns the full description for a built-in name with options ("mlp", "mlp:H=8",
+// "cnn:C=3"), or `text` unchanged when it is not a built-in. Bad options throw
+// alvinn::Error(source, problem).
+std::string expand_architecture(const std::string& text, const std::string& source);
+
+// True when text names a built-in ("mlp", "cnn", with or without options).
+bool is_builtin_architecture(const std::string& text);
+
+// Builds the network (weights all zero; call init) for a description or built-in.
+// Every syntax or shape problem throws alvinn::Error(source, problem) naming the
+// character position (1-based) and the offending word.
+Network build_network(const std::string& text, const std::string& source);
+
+}  // namespace alvinn::nets

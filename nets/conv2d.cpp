@@ -1,0 +1,117 @@
+#include "nets/conv2d.h"
+
+#include <cmath>
+
+#include "common/error.h"
+#include "nets/gemm.h"
+
+namespace alvinn::nets {
+
+Conv2d::Conv2d(const ConvGeometry& g) : g_(g) { ALVINN_CHECK(g_.valid()); }
+
+std::string Conv2d::describe() const {
+  // Built with append: GCC 12 warns falsely (-Wrestrict) on chains of operator+.
+  std::string s = "conv ";
+  s.append(std::to_string(g_.kernel_h)).append("x").append(std::to_string(g_.kernel_w));
+  s.append(" ").append(std::to_string(g_.out_c));
+  if (g_.stride_h != 1 || g_.stride_w != 1) {
+    s.append(" s").append(std::to_string(g_.stride_h));
+    if (g_.stride_w != g_.stride_h) s.append("x").append(std::to_string(g_.stride_w));
+  }
+  if (g_.pad_h != 0 || g_.pad_w != 0) {
+    s.append(" p").append(std::to_string(g_.pad_h));
+    if (g_.pad_w != g_.pad_h) s.append("x").append(std::to_string(g_.pad_w));
+  }
+  return s;
+}
+
+std::size_t Conv2d::param_count() const {
+  return static_cast<std::size_t>(g_.out_c) * g_.col_rows() + g_.out_c;
+}
+
+std::size_t Conv2d::scratch_floats(int batch) const {
+  const std::size_t cols = static_cast<std::size_t>(batch) * g_.out_h() * g_.out_w();
+  return static_cast<std::size_t>(g_.col_rows()) * cols + static_cast<std::size_t>(g_.out_c) * cols;
+}
+
+void Conv2d::init(std::mt19937_64& rng, InitKind kind) {
+  const int fan_in = g_.col_rows();
+  const int fan_out = g_.out_c * g_.kernel_h * g_.kernel_w;
+  const float limit =
+      kind == InitKind::kHe ? std::sqrt(6.0f / fan_in) : std::sqrt(6.0f / (fan_in + fan_out));
+  const std::size_t weights = static_cast<std::size_t>(g_.out_c) * fan_in;
+  for (std::size_t i = 0; i < weights; ++i) params_[i] = uniform_symmetric(rng, limit);
+  for (int o = 0; o < g_.out_c; ++o) params_[weights + o] = 0.0f;
+}
+
+void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
+  const int n = x.n();
+  const int k = g_.col_rows();
+  const int pixels = g_.out_h() * g_.out_w();
+  const int cols = n * pixels;
+  float* columns = scratch;
+  float* out_cm = scratch + static_cast<std::size_t>(k) * cols;
+  // A pointwise convolution of one sample reads the input as its own column matrix.
+  const float* b_mat = columns;
+  if (g_.is_pointwise() && n == 1) {
+    b_mat = x.data();
+  } else {
+    im2col(g_, n, x.data(), columns);
+  }
+  const float* w = params_.data();
+  const float* bias = w + static_cast<std::size_t>(g_.out_c) * k;
+  gemm(Trans::kNo, Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, b_mat, cols, 0.0f, out_cm, cols);
+  // Channel-major (O, N, P) → NCHW (N, O, P), adding the bias on the way.
+  for (int s = 0; s < n; ++s) {
+    float* ys = y.sample(s);
+    for (int o = 0; o < g_.out_c; ++o) {
+      const float* src =
+          out_cm + static_cast<std::size_t>(o) * cols + static_cast<std::size_t>(s) * pixels;
+      float* dst = ys + static_cast<std::size_t>(o) * pixels;
+      const float b = bias[o];
+      for (int p = 0; p < pixels; ++p) dst[p] = src[p] + b;
+    }
+  }
+}
+
+void Conv2d::backward(const Tensor& x, const Tensor& /*y*/, const Tensor& dy, Tensor* dx,
+                      float* scratch) {
+  const int n = x.n();
+  const int k = g_.col_rows();
+  const int pixels = g_.out_h() * g_.out_w();
+  const int cols = n * pixels;
+  float* columns = scratch;
+  float* dy_cm = scratch + static_cast<std::size_t>(k) * cols;
+  float* dw = grads_.data();
+  float* db = dw + static_cast<std::size_t>(g_.out_c) * k;
+  // dY from NCHW to channel-major (O, N·P); the bias gradient is its row sums.
+  for (int o = 0; o < g_.out_c; ++o) {
+    float* dst = dy_cm + static_cast<std::size_t>(o) * cols;
+    float sum = 0.0f;
+    for (int s = 0; s < n; ++s) {
+      const float* src = dy.sample(s) + static_cast<std::size_t>(o) * pixels;
+      float* d = dst + static_cast<std::size_t>(s) * pixels;
+      for (int p = 0; p < pixels; ++p) {
+        d[p] = src[p];
+        sum += src[p];
+      }
+    }
+    db[o] = sum;
+  }
+  const bool direct = g_.is_pointwise() && n == 1;
+  const float* b_mat = direct ? x.data() : columns;
+  // dW = dY_cm · columnsᵀ   (O × K)
+  gemm(Trans::kNo, Trans::kYes, g_.out_c, k, cols, 1.0f, dy_cm, cols, b_mat, cols, 0.0f, dw, k);
+  if (dx == nullptr) return;
+  // dColumns = Wᵀ · dY_cm  (K × N·P), then scattered back to the input pixels.
+  if (direct) {
+    gemm(Trans::kYes, Trans::kNo, k, cols, g_.out_c, 1.0f, params_.data(), k, dy_cm, cols, 0.0f,
+         dx->data(), cols);
+    return;
+  }
+  gemm(Trans::kYes, Trans::kNo, k, cols, g_.out_c, 1.0f, params_.data(), k, dy_cm, cols, 0.0f,
+       columns, cols);
+  col2im(g_, n, columns, dx->data());
+}
+
+}  // namespace alvinn::nets

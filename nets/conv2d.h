@@ -1,0 +1,32 @@
+#pragma once
+// Conv2d: 2-D convolution with bias, computed as im2col + one GEMM for the whole batch.
+
+#include "nets/im2col.h"
+#include "nets/layer.h"
+
+namespace alvinn::nets {
+
+// Convolution of geometry g (dilation 1). Parameters: weights (out_c × in_c·kh·kw,
+// row-major, i.e. [o][c][i][j]) then biases (out_c).
+// Scratch per batch N (P = out_h·out_w): the im2col columns (K × N·P) and a channel-major
+// output (out_c × N·P) that the GEMM writes and that is then scattered to NCHW with the
+// bias. Backward reuses both: the second for dY in channel-major order, the first for the
+// column gradient after dW has been taken from the columns.
+class Conv2d final : public Layer {
+ public:
+  explicit Conv2d(const ConvGeometry& g);
+  std::string describe() const override;
+  SampleShape output_shape() const override { return {g_.out_c, g_.out_h(), g_.out_w()}; }
+  std::size_t param_count() const override;
+  std::size_t scratch_floats(int batch) const override;
+  void init(std::mt19937_64& rng, InitKind kind) override;
+  void forward(const Tensor& x, Tensor& y, float* scratch) override;
+  void backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor* dx,
+                float* scratch) override;
+  const ConvGeometry& geometry() const { return g_; }
+
+ private:
+  ConvGeometry g_;
+};
+
+}  // namespace alvinn::nets

@@ -1,0 +1,67 @@
+#include "nets/dense.h"
+
+#include <cmath>
+
+#include "common/error.h"
+#include "nets/gemm.h"
+
+namespace alvinn::nets {
+
+float uniform_symmetric(std::mt19937_64& rng, float limit) {
+  // 24 random bits → [0, 1) exactly representable in float, then to [-limit, limit).
+  const double u = static_cast<double>(rng() >> 40) / static_cast<double>(1u << 24);
+  return static_cast<float>((2.0 * u - 1.0) * limit);
+}
+
+Dense::Dense(SampleShape in, int outputs) : inputs_(in.size()), outputs_(outputs) {
+  ALVINN_CHECK(inputs_ > 0 && outputs_ > 0);
+}
+
+std::string Dense::describe() const { return "fc " + std::to_string(outputs_); }
+
+std::size_t Dense::param_count() const {
+  return static_cast<std::size_t>(outputs_) * inputs_ + outputs_;
+}
+
+void Dense::init(std::mt19937_64& rng, InitKind kind) {
+  const float limit =
+      kind == InitKind::kHe ? std::sqrt(6.0f / inputs_) : std::sqrt(6.0f / (inputs_ + outputs_));
+  const std::size_t weights = static_cast<std::size_t>(outputs_) * inputs_;
+  for (std::size_t i = 0; i < weights; ++i) params_[i] = uniform_symmetric(rng, limit);
+  for (int o = 0; o < outputs_; ++o) params_[weights + o] = 0.0f;
+}
+
+void Dense::forward(const Tensor& x, Tensor& y, float* /*scratch*/) {
+  const int n = x.n();
+  const float* w = params_.data();
+  const float* b = w + static_cast<std::size_t>(outputs_) * inputs_;
+  // Seed y with the bias so the GEMM accumulates onto it (beta = 1).
+  for (int s = 0; s < n; ++s) {
+    float* row = y.sample(s);
+    for (int o = 0; o < outputs_; ++o) row[o] = b[o];
+  }
+  gemm(Trans::kNo, Trans::kYes, n, outputs_, inputs_, 1.0f, x.data(), inputs_, w, inputs_, 1.0f,
+       y.data(), outputs_);
+}
+
+void Dense::backward(const Tensor& x, const Tensor& /*y*/, const Tensor& dy, Tensor* dx,
+                     float* /*scratch*/) {
+  const int n = x.n();
+  float* dw = grads_.data();
+  float* db = dw + static_cast<std::size_t>(outputs_) * inputs_;
+  // dW = dyᵀ · x   (outputs × inputs)
+  gemm(Trans::kYes, Trans::kNo, outputs_, inputs_, n, 1.0f, dy.data(), outputs_, x.data(), inputs_,
+       0.0f, dw, inputs_);
+  for (int o = 0; o < outputs_; ++o) db[o] = 0.0f;
+  for (int s = 0; s < n; ++s) {
+    const float* row = dy.sample(s);
+    for (int o = 0; o < outputs_; ++o) db[o] += row[o];
+  }
+  // dx = dy · W   (n × inputs)
+  if (dx != nullptr) {
+    gemm(Trans::kNo, Trans::kNo, n, inputs_, outputs_, 1.0f, dy.data(), outputs_, params_.data(),
+         inputs_, 0.0f, dx->data(), inputs_);
+  }
+}
+
+}  // namespace alvinn::nets

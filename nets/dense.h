@@ -1,0 +1,26 @@
+#pragma once
+// Dense (fully connected) layer: y = x · Wᵀ + b over flattened samples.
+
+#include "nets/layer.h"
+
+namespace alvinn::nets {
+
+// Fully connected layer from in.size() inputs (any sample shape, read flat in NCHW order)
+// to `outputs` units. Parameters: W (outputs × inputs, row-major) then b (outputs).
+class Dense final : public Layer {
+ public:
+  Dense(SampleShape in, int outputs);
+  std::string describe() const override;
+  SampleShape output_shape() const override { return {outputs_, 1, 1}; }
+  std::size_t param_count() const override;
+  void init(std::mt19937_64& rng, InitKind kind) override;
+  void forward(const Tensor& x, Tensor& y, float* scratch) override;
+  void backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor* dx,
+                float* scratch) override;
+
+ private:
+  int inputs_;
+  int outputs_;
+};
+
+}  // namespace alvinn::nets

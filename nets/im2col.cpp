@@ -1,0 +1,86 @@
+#include "nets/im2col.h"
+
+#include <cstring>
+
+namespace alvinn::nets {
+
+bool ConvGeometry::valid() const {
+  return in_c > 0 && in_h > 0 && in_w > 0 && out_c > 0 && kernel_h > 0 && kernel_w > 0 &&
+         stride_h > 0 && stride_w > 0 && pad_h >= 0 && pad_w >= 0 && pad_h < kernel_h &&
+         pad_w < kernel_w && in_h + 2 * pad_h >= kernel_h && in_w + 2 * pad_w >= kernel_w;
+}
+
+void im2col(const ConvGeometry& g, int batch, const float* input, float* columns) {
+  const int oh = g.out_h(), ow = g.out_w();
+  const std::size_t out_pixels = static_cast<std::size_t>(oh) * ow;
+  const std::size_t cols = out_pixels * batch;
+  const std::size_t in_plane = static_cast<std::size_t>(g.in_h) * g.in_w;
+  for (int c = 0; c < g.in_c; ++c) {
+    for (int i = 0; i < g.kernel_h; ++i) {
+      for (int j = 0; j < g.kernel_w; ++j) {
+        float* row =
+            columns + ((static_cast<std::size_t>(c) * g.kernel_h + i) * g.kernel_w + j) * cols;
+        for (int n = 0; n < batch; ++n) {
+          const float* plane = input + (static_cast<std::size_t>(n) * g.in_c + c) * in_plane;
+          float* dst = row + n * out_pixels;
+          for (int y = 0; y < oh; ++y) {
+            const int iy = y * g.stride_h - g.pad_h + i;
+            float* d = dst + static_cast<std::size_t>(y) * ow;
+            if (iy < 0 || iy >= g.in_h) {
+              std::memset(d, 0, sizeof(float) * ow);
+              continue;
+            }
+            const float* src = plane + static_cast<std::size_t>(iy) * g.in_w;
+            // The in-range columns form one interval [x0, x1); outside it is padding.
+            // x·stride − pad + j ≥ 0  ⇔  x ≥ ceil((pad − j) / stride).
+            const int lo = g.pad_w - j;
+            int x0 = lo > 0 ? (lo + g.stride_w - 1) / g.stride_w : 0;
+            int x1 = (g.in_w - 1 + g.pad_w - j) / g.stride_w + 1;  // first x past the right edge
+            if (g.in_w - 1 + g.pad_w - j < 0) x1 = 0;
+            if (x1 > ow) x1 = ow;
+            if (x0 > x1) x0 = x1;
+            for (int x = 0; x < x0; ++x) d[x] = 0.0f;
+            if (g.stride_w == 1) {
+              std::memcpy(d + x0, src + (x0 - g.pad_w + j), sizeof(float) * (x1 - x0));
+            } else {
+              for (int x = x0; x < x1; ++x) d[x] = src[x * g.stride_w - g.pad_w + j];
+            }
+            for (int x = x1; x < ow; ++x) d[x] = 0.0f;
+          }
+        }
+      }
+    }
+  }
+}
+
+void col2im(const ConvGeometry& g, int batch, const float* columns, float* input_grad) {
+  const int oh = g.out_h(), ow = g.out_w();
+  const std::size_t out_pixels = static_cast<std::size_t>(oh) * ow;
+  const std::size_t cols = out_pixels * batch;
+  const std::size_t in_plane = static_cast<std::size_t>(g.in_h) * g.in_w;
+  std::memset(input_grad, 0, sizeof(float) * in_plane * g.in_c * batch);
+  for (int c = 0; c < g.in_c; ++c) {
+    for (int i = 0; i < g.kernel_h; ++i) {
+      for (int j = 0; j < g.kernel_w; ++j) {
+        const float* row =
+            columns + ((static_cast<std::size_t>(c) * g.kernel_h + i) * g.kernel_w + j) * cols;
+        for (int n = 0; n < batch; ++n) {
+          float* plane = input_grad + (static_cast<std::size_t>(n) * g.in_c + c) * in_plane;
+          const float* src = row + n * out_pixels;
+          for (int y = 0; y < oh; ++y) {
+            const int iy = y * g.stride_h - g.pad_h + i;
+            if (iy < 0 || iy >= g.in_h) continue;
+            float* dst = plane + static_cast<std::size_t>(iy) * g.in_w;
+            const float* s = src + static_cast<std::size_t>(y) * ow;
+            for (int x = 0; x < ow; ++x) {
+              const int ix = x * g.stride_w - g.pad_w + j;
+              if (ix >= 0 && ix < g.in_w) dst[ix] += s[x];
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+}  // namespace alvinn::nets

@@ -1,0 +1,44 @@
+#pragma once
+// im2col / col2im: turn a batch convolution into one GEMM (Caffe's trick).
+//
+// Column layout (for the whole batch at once): a row-major matrix of
+//   K = in_c · kernel_h · kernel_w rows  (row index (c·kernel_h + i)·kernel_w + j)
+//   P = N · out_h · out_w columns         (column index (n·out_h + oh)·out_w + ow)
+// Entry = input(n, c, oh·stride_h − pad_h + i, ow·stride_w − pad_w + j), or 0 where that
+// falls into the padding. Then  out(O × P) = weights(O × K) · columns(K × P).
+
+#include <cstddef>
+
+namespace alvinn::nets {
+
+// Geometry of a 2-D convolution (dilation 1). Sizes in pixels / channels.
+struct ConvGeometry {
+  int in_c = 1, in_h = 1, in_w = 1;
+  int out_c = 1;
+  int kernel_h = 1, kernel_w = 1;
+  int stride_h = 1, stride_w = 1;
+  int pad_h = 0, pad_w = 0;
+  // Output rows / columns; ≤ 0 means the kernel does not fit (see valid()).
+  int out_h() const { return (in_h + 2 * pad_h - kernel_h) / stride_h + 1; }
+  int out_w() const { return (in_w + 2 * pad_w - kernel_w) / stride_w + 1; }
+  // True when every size is positive, padding < kernel, and the output is non-empty.
+  bool valid() const;
+  // Rows of the column matrix: in_c · kernel_h · kernel_w.
+  int col_rows() const { return in_c * kernel_h * kernel_w; }
+  // True for 1×1 kernels with stride 1 and no padding, where the columns are the input.
+  bool is_pointwise() const {
+    return kernel_h == 1 && kernel_w == 1 && stride_h == 1 && stride_w == 1 && pad_h == 0 &&
+           pad_w == 0;
+  }
+};
+
+// Writes the column matrix (col_rows × batch·out_h·out_w) of batch NCHW images in `input`
+// into `columns`. For pointwise geometry it is a pure (C, N·HW) permutation. Never
+// allocates; `columns` must hold col_rows·batch·out_h·out_w floats.
+void im2col(const ConvGeometry& g, int batch, const float* input, float* columns);
+
+// The adjoint of im2col: overwrites `input_grad` (batch NCHW) with the sum of every column
+// entry back at the input pixel it was read from (padding entries are dropped).
+void col2im(const ConvGeometry& g, int batch, const float* columns, float* input_grad);
+
+}  // namespace alvinn::nets

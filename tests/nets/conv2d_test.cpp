@@ -1,0 +1,109 @@
+#include "nets/conv2d.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "tests/nets/reference_conv.h"
+#include "tests/nets/tolerances.h"
+
+namespace alvinn::nets {
+namespace {
+
+using testing::kGemmAbsTol;
+using testing::kGemmRelTol;
+
+void expect_close(double got, double want, const std::string& what) {
+  EXPECT_LE(std::abs(got - want), kGemmAbsTol + kGemmRelTol * std::abs(want)) << what;
+}
+
+struct ConvCase {
+  int in_c, kernel, stride, pad, batch, out_c;
+};
+
+// Runs Conv2d (im2col + GEMM) and the direct reference on the same random data and
+// compares y, dx, dW and db.
+void check_against_direct(const ConvCase& cc) {
+  ConvGeometry g;
+  g.in_c = cc.in_c;
+  g.in_h = 7;
+  g.in_w = 9;
+  g.out_c = cc.out_c;
+  g.kernel_h = g.kernel_w = cc.kernel;
+  g.stride_h = g.stride_w = cc.stride;
+  g.pad_h = g.pad_w = cc.pad;
+  if (!g.valid()) return;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "c%d k%d s%d p%d n%d", cc.in_c, cc.kernel, cc.stride, cc.pad,
+                cc.batch);
+  const std::string label = buf;
+  Conv2d conv(g);
+  std::vector<float> params(conv.param_count()), grads(conv.param_count());
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (auto& p : params) p = u(rng);
+  conv.bind(params, grads);
+
+  Tensor x(cc.batch, {g.in_c, g.in_h, g.in_w});
+  for (auto& v : x.span()) v = u(rng);
+  Tensor y(cc.batch, conv.output_shape()), dy(cc.batch, conv.output_shape());
+  Tensor dx(cc.batch, x.shape());
+  for (auto& v : dy.span()) v = u(rng);
+  AlignedBuffer scratch(conv.scratch_floats(cc.batch));
+  conv.forward(x, y, scratch.data());
+  conv.backward(x, y, dy, &dx, scratch.data());
+
+  const std::vector<float> xv(x.span().begin(), x.span().end());
+  const std::vector<float> dyv(dy.span().begin(), dy.span().end());
+  const auto ref_y = testing::direct_conv_forward(g, cc.batch, xv, params);
+  std::vector<double> ref_dx, ref_dp;
+  testing::direct_conv_backward(g, cc.batch, xv, params, dyv, ref_dx, ref_dp);
+  ASSERT_EQ(ref_y.size(), y.size());
+  for (std::size_t i = 0; i < ref_y.size(); ++i) expect_close(y.data()[i], ref_y[i], label + " y");
+  for (std::size_t i = 0; i < ref_dx.size(); ++i)
+    expect_close(dx.data()[i], ref_dx[i], label + " dx");
+  for (std::size_t i = 0; i < ref_dp.size(); ++i)
+    expect_close(grads[i], ref_dp[i], label + " dW/db");
+}
+
+TEST(Conv2d, MatchesDirectConvolutionOnOddShapes) {
+  for (int stride : {1, 2, 3})
+    for (int pad : {0, 1, 2})
+      for (int batch : {1, 3})
+        for (int in_c : {1, 3}) check_against_direct({in_c, 3, stride, pad, batch, 5});
+}
+
+TEST(Conv2d, MatchesDirectConvolutionForOtherKernels) {
+  for (int kernel : {1, 2, 5})
+    for (int batch : {1, 3}) {
+      check_against_direct({3, kernel, 1, 0, batch, 4});
+      check_against_direct({3, kernel, 2, kernel > 2 ? 2 : 0, batch, 4});
+    }
+}
+
+TEST(Conv2d, HandComputedForward) {
+  // 1×3×3 input 1..9, one 2×2 kernel of ones, bias 0.5, stride 1: sums of 2×2 windows.
+  ConvGeometry g;
+  g.in_c = 1;
+  g.in_h = 3;
+  g.in_w = 3;
+  g.kernel_h = g.kernel_w = 2;
+  Conv2d conv(g);
+  std::vector<float> params = {1, 1, 1, 1, 0.5f}, grads(5);
+  conv.bind(params, grads);
+  Tensor x(1, {1, 3, 3});
+  for (int i = 0; i < 9; ++i) x.data()[i] = static_cast<float>(i + 1);
+  Tensor y(1, conv.output_shape());
+  AlignedBuffer scratch(conv.scratch_floats(1));
+  conv.forward(x, y, scratch.data());
+  EXPECT_FLOAT_EQ(y.at(0, 0, 0, 0), 1 + 2 + 4 + 5 + 0.5f);
+  EXPECT_FLOAT_EQ(y.at(0, 0, 0, 1), 2 + 3 + 5 + 6 + 0.5f);
+  EXPECT_FLOAT_EQ(y.at(0, 0, 1, 0), 4 + 5 + 7 + 8 + 0.5f);
+  EXPECT_FLOAT_EQ(y.at(0, 0, 1, 1), 5 + 6 + 8 + 9 + 0.5f);
+}
+
+}  // namespace
+}  // namespace alvinn::nets
