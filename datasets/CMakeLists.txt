@@ -1,4 +1,20 @@
-# alvinn_datasets: see ../shared/DESIGN.md for what this folder owns.
-add_library(alvinn_datasets INTERFACE)
+# alvinn_datasets: episode files (HDF5), dataset folders with manifests, training input,
+# and video export. Depends on no other alvinn library (see ../shared/DESIGN.md).
+add_library(alvinn_datasets STATIC
+  atomic_file.cpp
+  episode.cpp
+  episode_file.cpp
+  manifest.cpp
+  training_set.cpp
+)
 add_library(alvinn::datasets ALIAS alvinn_datasets)
-target_link_libraries(alvinn_datasets INTERFACE alvinn::common)
+alvinn_target_defaults(alvinn_datasets)
+target_link_libraries(alvinn_datasets PUBLIC alvinn::common
+  PRIVATE nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+# HDF5 only in episode_file.cpp; linked PRIVATE.
+if(TARGET HDF5::HDF5)
+  target_link_libraries(alvinn_datasets PRIVATE HDF5::HDF5)
+else()
+  target_include_directories(alvinn_datasets SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+  target_link_libraries(alvinn_datasets PRIVATE ${HDF5_C_LIBRARIES})
+endif()

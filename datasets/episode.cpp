@@ -1,0 +1,125 @@
+#include "datasets/episode.h"
+
+#include <cmath>
+#include <string>
+
+#include "common/error.h"
+
+namespace alvinn::datasets {
+
+void Episode::append(const Step& s, std::span<const uint8_t> frame, std::span<const float> output) {
+  ALVINN_CHECK_MSG(frame.size() == frame_bytes(), "frame size does not match rows x cols x C");
+  frames.insert(frames.end(), frame.begin(), frame.end());
+  time_s.push_back(s.time_s);
+  expert_curvature_per_m.push_back(s.expert_curvature_per_m);
+  expert_bin.push_back(s.expert_bin);
+  driver_curvature_per_m.push_back(s.driver_curvature_per_m);
+  driver_is_expert.push_back(s.driver_is_expert ? 1 : 0);
+  driver_output.insert(driver_output.end(), output.begin(), output.end());
+  x_m.push_back(s.x_m);
+  y_m.push_back(s.y_m);
+  heading_rad.push_back(s.heading_rad);
+  speed_mps.push_back(s.speed_mps);
+  lateral_offset_m.push_back(s.lateral_offset_m);
+  heading_error_rad.push_back(s.heading_error_rad);
+  intervention.push_back(s.intervention ? 1 : 0);
+}
+
+Step Episode::step(size_t i) const {
+  ALVINN_CHECK(i < steps());
+  Step s;
+  s.time_s = time_s[i];
+  s.expert_curvature_per_m = expert_curvature_per_m[i];
+  s.expert_bin = expert_bin[i];
+  s.driver_curvature_per_m = driver_curvature_per_m[i];
+  s.driver_is_expert = driver_is_expert[i] != 0;
+  s.x_m = x_m[i];
+  s.y_m = y_m[i];
+  s.heading_rad = heading_rad[i];
+  s.speed_mps = speed_mps[i];
+  s.lateral_offset_m = lateral_offset_m[i];
+  s.heading_error_rad = heading_error_rad[i];
+  s.intervention = intervention[i] != 0;
+  return s;
+}
+
+namespace {
+void check_len(std::vector<std::string>& out, const char* name, size_t got, size_t want) {
+  if (got != want)
+    out.push_back(std::string(name) + " has " + std::to_string(got) + " entries, expected " +
+                  std::to_string(want));
+}
+}  // namespace
+
+std::vector<std::string> Episode::problems() const {
+  std::vector<std::string> p;
+  if (rows <= 0 || cols <= 0 || channels <= 0)
+    p.push_back("frame geometry " + std::to_string(rows) + "x" + std::to_string(cols) + "x" +
+                std::to_string(channels) + " is not positive");
+  if (bins.n < 2) p.push_back("bin layout needs at least 2 bins, has " + std::to_string(bins.n));
+  if (!(bins.kappa_max_per_m > 0)) p.push_back("bin layout kappa_max must be > 0");
+  if (!(bins.sigma_bins > 0)) p.push_back("bin layout sigma must be > 0");
+  if (!(control_rate_hz > 0)) p.push_back("control rate must be > 0 Hz");
+  if (!(beta >= 0 && beta <= 1)) p.push_back("beta must lie in [0, 1]");
+  const size_t n = steps();
+  if (!p.empty()) return p;
+  check_len(p, "frames (bytes)", frames.size(), n * frame_bytes());
+  check_len(p, "expert_curvature_per_m", expert_curvature_per_m.size(), n);
+  check_len(p, "expert_bin", expert_bin.size(), n);
+  check_len(p, "driver_curvature_per_m", driver_curvature_per_m.size(), n);
+  check_len(p, "driver_is_expert", driver_is_expert.size(), n);
+  if (!driver_output.empty()) check_len(p, "driver_output", driver_output.size(), n * bins.n);
+  check_len(p, "pose x_m", x_m.size(), n);
+  check_len(p, "pose y_m", y_m.size(), n);
+  check_len(p, "pose heading_rad", heading_rad.size(), n);
+  check_len(p, "pose speed_mps", speed_mps.size(), n);
+  check_len(p, "lateral_offset_m", lateral_offset_m.size(), n);
+  check_len(p, "heading_error_rad", heading_error_rad.size(), n);
+  check_len(p, "intervention", intervention.size(), n);
+  for (size_t i = 0; i < expert_bin.size(); ++i)
+    if (expert_bin[i] < 0 || expert_bin[i] >= bins.n) {
+      p.push_back("expert_bin[" + std::to_string(i) + "] = " + std::to_string(expert_bin[i]) +
+                  " is outside 0.." + std::to_string(bins.n - 1));
+      break;
+    }
+  const size_t m = recovery.count();
+  check_len(p, "recovery frames (bytes)", recovery.frames.size(), m * frame_bytes());
+  check_len(p, "recovery expert_bin", recovery.expert_bin.size(), m);
+  check_len(p, "recovery shift_m", recovery.shift_m.size(), m);
+  check_len(p, "recovery yaw_rad", recovery.yaw_rad.size(), m);
+  check_len(p, "recovery source_step", recovery.source_step.size(), m);
+  for (size_t i = 0; i < recovery.source_step.size(); ++i)
+    if (recovery.source_step[i] < 0 || size_t(recovery.source_step[i]) >= n) {
+      p.push_back("recovery source_step[" + std::to_string(i) + "] is not a step index");
+      break;
+    }
+  for (size_t i = 0; i < recovery.expert_bin.size(); ++i)
+    if (recovery.expert_bin[i] < 0 || recovery.expert_bin[i] >= bins.n) {
+      p.push_back("recovery expert_bin[" + std::to_string(i) + "] is outside the bins");
+      break;
+    }
+  if (map.lanes() > 0 || !map.lane_offsets.empty() || !map.points_xy_m.empty()) {
+    const size_t points = map.points_xy_m.size() / 2;
+    if (map.points_xy_m.size() % 2 != 0) p.push_back("map points_xy_m has an odd length");
+    check_len(p, "map lane_offsets", map.lane_offsets.size(), map.lanes() + 1);
+    if (map.lane_offsets.size() == map.lanes() + 1) {
+      bool ok = map.lane_offsets.front() == 0 && size_t(map.lane_offsets.back()) == points;
+      for (size_t l = 0; ok && l < map.lanes(); ++l)
+        ok = map.lane_offsets[l] <= map.lane_offsets[l + 1];
+      if (!ok) p.push_back("map lane_offsets are not a non-decreasing 0..points sequence");
+    }
+  }
+  if (!traffic.offsets.empty()) {
+    check_len(p, "traffic offsets", traffic.offsets.size(), n + 1);
+    if (traffic.boxes.size() % 5 != 0) p.push_back("traffic boxes length is not a multiple of 5");
+    if (traffic.offsets.size() == n + 1) {
+      bool ok = traffic.offsets.front() == 0 &&
+                size_t(traffic.offsets.back()) == traffic.boxes.size() / 5;
+      for (size_t i = 0; ok && i < n; ++i) ok = traffic.offsets[i] <= traffic.offsets[i + 1];
+      if (!ok) p.push_back("traffic offsets are not a non-decreasing 0..boxes sequence");
+    }
+  }
+  return p;
+}
+
+}  // namespace alvinn::datasets

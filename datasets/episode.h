@@ -1,0 +1,119 @@
+#pragma once
+// One recorded episode as plain data (structure of arrays), the unit of a dataset.
+// Layout conventions, written once here:
+// - frames are N x rows x cols x channels uint8, row-major, row 0 at the top (default
+//   30 x 32 x 1, ALVINN's retina);
+// - curvature is positive to the left [1/m]; poses are SUMO's metric x/y [m] with heading
+//   [rad] counter-clockwise from +x;
+// - every per-step vector has exactly steps() entries (validate() checks it).
+// The file format (HDF5) that stores it is described in episode_file.h.
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace alvinn::datasets {
+
+// ALVINN's steering-bin layout the labels were made with: n bins spanning curvature
+// [-kappa_max, +kappa_max], target hump of width sigma [bins].
+struct BinLayout {
+  int n = 30;                    // number of output units
+  double kappa_max_per_m = 0.1;  // [1/m]
+  double sigma_bins = 1.0;       // Gaussian target width [bins]
+};
+
+// The values of one control step other than the frame (see Episode for the meaning).
+struct Step {
+  double time_s = 0;                  // simulation time [s]
+  double expert_curvature_per_m = 0;  // the expert's label [1/m]
+  int32_t expert_bin = 0;             // the expert's target bin (0..n-1)
+  double driver_curvature_per_m = 0;  // what was actually applied [1/m]
+  bool driver_is_expert = true;       // who drove this step (beta mixture)
+  double x_m = 0, y_m = 0;            // ego pose [m] (SUMO metric coordinates)
+  double heading_rad = 0;             // [rad], CCW from +x
+  double speed_mps = 0;               // [m/s]
+  double lateral_offset_m = 0;        // from the lane centre, positive to the left [m]
+  double heading_error_rad = 0;       // ego heading minus lane heading [rad]
+  bool intervention = false;          // the monitor reset the car at this step
+};
+
+// Optional extra views rendered from shifted/rotated poses at recorded steps (ALVINN's
+// shifted images), each labelled by the expert from that pose.
+struct RecoveryViews {
+  std::vector<uint8_t> frames;                 // count x rows x cols x channels
+  std::vector<double> expert_curvature_per_m;  // label from the shifted pose [1/m]
+  std::vector<int32_t> expert_bin;             // target bin from the shifted pose
+  std::vector<double> shift_m;                 // sideways shift, positive left [m]
+  std::vector<double> yaw_rad;                 // added rotation, CCW [rad]
+  std::vector<int32_t> source_step;            // index of the step it was rendered at
+
+  // Number of views.
+  size_t count() const { return expert_curvature_per_m.size(); }
+};
+
+// Optional road map so a video can draw the network without SUMO: lane centre lines as
+// one flat point array; lane l uses points [lane_offsets[l], lane_offsets[l+1]).
+struct RoadMap {
+  std::vector<double> points_xy_m;    // 2 x P interleaved x, y [m]
+  std::vector<int32_t> lane_offsets;  // lanes + 1 entries, first 0, last P (or empty)
+  std::vector<double> lane_widths_m;  // one per lane [m]
+
+  // Number of lanes.
+  size_t lanes() const { return lane_widths_m.size(); }
+};
+
+// Optional other vehicles per step: step i owns boxes [offsets[i], offsets[i+1]).
+struct TrafficBoxes {
+  std::vector<int32_t> offsets;  // steps + 1 entries (or empty when not recorded)
+  std::vector<double> boxes;     // 5 per box: x_m, y_m, heading_rad, length_m, width_m
+};
+
+// A whole episode. Owns all its data; copyable. Per-step vectors have steps() entries;
+// driver_output is either empty or steps() x bins.n activations of the driving network.
+struct Episode {
+  int rows = 30, cols = 32, channels = 1;  // frame geometry
+
+  std::vector<uint8_t> frames;  // steps x rows x cols x channels
+  std::vector<double> time_s;
+  std::vector<double> expert_curvature_per_m;
+  std::vector<int32_t> expert_bin;
+  std::vector<double> driver_curvature_per_m;
+  std::vector<uint8_t> driver_is_expert;  // 1 = expert drove
+  std::vector<float> driver_output;       // empty or steps x bins.n
+  std::vector<double> x_m, y_m, heading_rad, speed_mps;
+  std::vector<double> lateral_offset_m, heading_error_rad;
+  std::vector<uint8_t> intervention;  // 1 = intervention at this step
+
+  RecoveryViews recovery;  // optional (count 0 = none)
+  RoadMap map;             // optional (0 lanes = none)
+  TrafficBoxes traffic;    // optional (empty offsets = none)
+
+  // Attributes.
+  std::string scenario;            // scenario name or file
+  uint64_t seed = 0;               // episode seed
+  int32_t dagger_iteration = 0;    // 0 = expert data
+  double beta = 1.0;               // probability that the expert drove a step
+  std::string camera_json = "{}";  // camera settings as JSON text
+  BinLayout bins;
+  double control_rate_hz = 10.0;  // steps per simulated second
+  std::string program_version;    // alvinn version that wrote it
+
+  // Number of recorded steps.
+  size_t steps() const { return time_s.size(); }
+  // Bytes of one frame (rows x cols x channels).
+  size_t frame_bytes() const { return size_t(rows) * cols * channels; }
+  // Pointer to frame i (frame_bytes() bytes); i < steps().
+  const uint8_t* frame(size_t i) const { return frames.data() + i * frame_bytes(); }
+  // Appends one step; frame must hold frame_bytes() bytes and driver_output either
+  // nothing or bins.n values (consistently over the episode, else validate() fails).
+  void append(const Step& step, std::span<const uint8_t> frame,
+              std::span<const float> driver_output = {});
+  // The non-frame values of step i; i < steps().
+  Step step(size_t i) const;
+  // Every inconsistency (lengths, shapes, ranges), empty when the episode is sound.
+  std::vector<std::string> problems() const;
+};
+
+}  // namespace alvinn::datasets

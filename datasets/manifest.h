@@ -1,0 +1,95 @@
+#pragma once
+// A dataset is a folder of episode files plus "manifest.json" listing the episodes that
+// count. An episode file lands first (atomically), then the manifest is replaced
+// atomically with the new entry, so a writer killed at any moment leaves either nothing
+// counted or a complete, listed episode. Files on disk but not in the manifest (and
+// "*.tmp-*" leftovers) do not count. One writer per folder at a time.
+//
+// manifest.json: {"format": "alvinn-dataset", "format_version": 1, "episodes": [
+//   {"file": "episode_000000.h5", "steps": 600, "scenario": "...", "seed": 7,
+//    "dagger_iteration": 0, "beta": 1.0, "bytes": 123456, "fnv1a64": "89ab..."}, ...]}
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "datasets/episode.h"
+
+namespace alvinn::datasets {
+
+// File name of the manifest inside a dataset folder.
+inline constexpr const char* kManifestName = "manifest.json";
+
+// One counted episode of a dataset folder.
+struct ManifestEntry {
+  std::string file;  // name inside the folder
+  size_t steps = 0;
+  std::string scenario;
+  uint64_t seed = 0;
+  int32_t dagger_iteration = 0;
+  double beta = 1.0;
+  uint64_t bytes = 0;   // file size [bytes]
+  std::string fnv1a64;  // FNV-1a 64-bit hash of the file's bytes, 16 hex digits
+};
+
+// The episodes of one dataset folder, in the order they were added.
+struct Manifest {
+  std::vector<ManifestEntry> episodes;
+
+  // Total steps over all episodes.
+  size_t total_steps() const;
+  // Index of the entry for `file`, or -1.
+  long find(const std::string& file) const;
+};
+
+// Reads DIR/manifest.json. Throws alvinn::Error(manifest path, problem) when the folder
+// or manifest is missing, or the JSON is malformed or of another format version.
+Manifest read_manifest(const std::filesystem::path& dir);
+
+// Replaces DIR/manifest.json atomically. Throws alvinn::Error on I/O failure.
+void write_manifest(const std::filesystem::path& dir, const Manifest& manifest);
+
+// FNV-1a 64-bit hash of a file's bytes as 16 lowercase hex digits. Throws alvinn::Error
+// when the file cannot be read.
+std::string file_fnv1a64(const std::filesystem::path& file);
+
+// Episode files ("*.h5", not "*.tmp-*") present in DIR, sorted by name; counted or not.
+std::vector<std::string> scan_episode_files(const std::filesystem::path& dir);
+
+// Checks that every manifest entry's file exists with the recorded size (and, when
+// `hashes` is set, hash). Returns the problems, empty when the dataset is intact.
+std::vector<std::string> verify_dataset(const std::filesystem::path& dir, bool hashes);
+
+// Appends episodes to one dataset folder (created if missing; an existing manifest is
+// kept). Not thread-safe; one DatasetWriter per folder across all processes.
+class DatasetWriter {
+ public:
+  // Opens or creates the folder. Throws alvinn::Error when it cannot be created or its
+  // manifest is unreadable.
+  explicit DatasetWriter(std::filesystem::path dir);
+
+  // Writes `episode` as DIR/`file` (default: next "episode_NNNNNN.h5") atomically and then
+  // counts it in the manifest. An entry of the same name is replaced (re-recording after
+  // a crash duplicates nothing). Returns the entry. Throws alvinn::Error on failure; the
+  // manifest is then unchanged.
+  ManifestEntry add(const Episode& episode, const std::string& file = "");
+
+  // Counts an episode file some other process already wrote into the folder (parallel
+  // rollout workers): validates its header, hashes it, updates the manifest.
+  ManifestEntry adopt(const std::string& file);
+
+  // Name the next add() without a name would use.
+  std::string next_name() const;
+  const Manifest& manifest() const { return manifest_; }
+  const std::filesystem::path& dir() const { return dir_; }
+
+ private:
+  ManifestEntry count(const std::string& file);
+
+  std::filesystem::path dir_;
+  Manifest manifest_;
+  long next_index_ = 0;
+};
+
+}  // namespace alvinn::datasets

@@ -1,0 +1,150 @@
+#include "datasets/manifest.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <random>
+
+#include "common/error.h"
+#include "datasets/atomic_file.h"
+#include "datasets/episode_file.h"
+#include "tests/datasets/test_util.h"
+
+namespace alvinn::datasets {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::make_episode;
+using testing::TempDir;
+
+TEST(Manifest, WriterCountsEpisodesInOrder) {
+  TempDir dir;
+  DatasetWriter w(dir.path() / "data");
+  EXPECT_EQ(w.add(make_episode(10, 1)).file, "episode_000000.h5");
+  EXPECT_EQ(w.add(make_episode(20, 2)).file, "episode_000001.h5");
+  const Manifest m = read_manifest(dir.path() / "data");
+  ASSERT_EQ(m.episodes.size(), 2u);
+  EXPECT_EQ(m.total_steps(), 30u);
+  EXPECT_EQ(m.episodes[1].seed, 2u);
+  EXPECT_EQ(m.episodes[1].dagger_iteration, 2);
+  EXPECT_EQ(m.episodes[1].bytes, fs::file_size(dir.path() / "data" / "episode_000001.h5"));
+  EXPECT_TRUE(verify_dataset(dir.path() / "data", true).empty());
+}
+
+TEST(Manifest, ReopenedWriterContinuesNumberingAndSameNameReplaces) {
+  TempDir dir;
+  { DatasetWriter(dir.path()).add(make_episode(5)); }
+  DatasetWriter w(dir.path());
+  EXPECT_EQ(w.manifest().episodes.size(), 1u);
+  EXPECT_EQ(w.next_name(), "episode_000001.h5");
+  w.add(make_episode(7), "iter0_seed3.h5");
+  w.add(make_episode(8), "iter0_seed3.h5");
+  const Manifest m = read_manifest(dir.path());
+  ASSERT_EQ(m.episodes.size(), 2u);
+  EXPECT_EQ(m.episodes[1].steps, 8u);
+}
+
+TEST(Manifest, UnlistedFilesAndTemporariesDoNotCount) {
+  TempDir dir;
+  DatasetWriter w(dir.path());
+  w.add(make_episode(5));
+  write_episode_file(dir.path() / "stray.h5", make_episode(3));
+  std::ofstream(dir.path() / "episode_000009.h5.tmp-99999999") << "partial";
+  EXPECT_EQ(read_manifest(dir.path()).episodes.size(), 1u);
+  EXPECT_EQ(scan_episode_files(dir.path()),
+            (std::vector<std::string>{"episode_000000.h5", "stray.h5"}));
+  // A reopened writer removes the dead writer's temporary and skips names on disk.
+  DatasetWriter again(dir.path());
+  EXPECT_FALSE(fs::exists(dir.path() / "episode_000009.h5.tmp-99999999"));
+  EXPECT_EQ(again.adopt("stray.h5").steps, 3u);
+  EXPECT_EQ(read_manifest(dir.path()).episodes.size(), 2u);
+}
+
+TEST(Manifest, VerifyFindsMissingAndChangedFiles) {
+  TempDir dir;
+  DatasetWriter w(dir.path());
+  w.add(make_episode(5));
+  w.add(make_episode(6));
+  fs::remove(dir.path() / "episode_000000.h5");
+  {
+    std::fstream f(dir.path() / "episode_000001.h5",
+                   std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(100);
+    f.put('\x42');
+  }
+  const auto problems = verify_dataset(dir.path(), true);
+  ASSERT_EQ(problems.size(), 2u);
+  EXPECT_NE(problems[0].find("missing"), std::string::npos);
+  EXPECT_NE(problems[1].find("hash"), std::string::npos);
+}
+
+TEST(Manifest, BadManifestsAreRejectedNamingTheFile) {
+  TempDir dir;
+  const fs::path m = dir.path() / kManifestName;
+  EXPECT_THROW(read_manifest(dir.path() / "absent"), Error);
+  try {
+    read_manifest(dir.path());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(m.string() + ": missing manifest"), std::string::npos);
+  }
+  for (const char* text : {"{not json", R"({"format": "other"})",
+                           R"({"format": "alvinn-dataset", "format_version": 7, "episodes": []})",
+                           R"({"format": "alvinn-dataset", "format_version": 1,
+                               "episodes": [{"file": "a.h5"}]})"}) {
+    std::ofstream(m) << text;
+    try {
+      read_manifest(dir.path());
+      ADD_FAILURE() << text;
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(m.string() + ": ", 0), 0u) << e.what();
+    }
+  }
+}
+
+// A writer process killed with SIGKILL at a random moment, many times over, never leaves
+// a counted episode that is incomplete, nor a manifest that does not parse.
+TEST(Manifest, KilledWriterLeavesNoCountedPartialEpisode) {
+  TempDir dir;
+  const fs::path data = dir.path() / "data";
+  { DatasetWriter w(data); }
+  std::mt19937 rng(12345);
+  std::uniform_int_distribution<int> delay_us(0, 60000);
+  size_t last_count = 0;
+  for (int round = 0; round < 8; ++round) {
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      try {
+        DatasetWriter w(data);
+        for (int i = 0;; ++i) w.add(make_episode(size_t(200 + 50 * (i % 4)), uint64_t(i)));
+      } catch (...) {
+      }
+      ::_exit(3);
+    }
+    ::usleep(useconds_t(delay_us(rng)));
+    ::kill(child, SIGKILL);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "writer ended by itself";
+    const Manifest m = read_manifest(data);  // must parse
+    EXPECT_GE(m.episodes.size(), last_count);
+    last_count = m.episodes.size();
+    for (const auto& e : m.episodes) {
+      const Episode back = read_episode_file(data / e.file);
+      EXPECT_EQ(back.steps(), e.steps);
+      EXPECT_EQ(fs::file_size(data / e.file), e.bytes);
+    }
+    EXPECT_TRUE(verify_dataset(data, true).empty());
+  }
+  // A new writer cleans the leftovers of the killed ones.
+  DatasetWriter w(data);
+  for (const auto& f : fs::directory_iterator(data))
+    EXPECT_FALSE(is_temporary_name(f.path().filename().string())) << f.path();
+}
+
+}  // namespace
+}  // namespace alvinn::datasets
