@@ -1,14 +1,23 @@
 # alvinn_nets: tensors, the im2col/GEMM core, layers, losses, optimisers, steering bins,
 # model files and training. Depends on Eigen only.
 add_library(alvinn_nets STATIC
+  acting.cpp
   activations.cpp
   arch.cpp
+  bins.cpp
   conv2d.cpp
   dense.cpp
   gemm.cpp
   im2col.cpp
+  losses.cpp
+  model.cpp
+  model_file.cpp
   network.cpp
+  optimizer.cpp
+  synthetic_road.cpp
   tensor.cpp
+  trainer.cpp
+  training_set.cpp
 )
 add_library(alvinn::nets ALIAS alvinn_nets)
 alvinn_target_defaults(alvinn_nets)

@@ -8,7 +8,8 @@
 
 namespace alvinn::nets {
 
-double softmax_cross_entropy(const Tensor& logits, const float* targets, Tensor* grad) {
+double softmax_cross_entropy(const Tensor& logits, const float* targets, Tensor* grad,
+                             const float* weights) {
   const int n = logits.n();
   const int k = logits.sample_size();
   ALVINN_CHECK(n >= 1);
@@ -25,18 +26,20 @@ double softmax_cross_entropy(const Tensor& logits, const float* targets, Tensor*
     for (int i = 0; i < k; ++i) {
       if (t[i] != 0.0f) loss -= t[i] * (z[i] - lse);
     }
-    total += loss;
+    const double w = weights != nullptr ? weights[s] : 1.0;
+    total += w * loss;
     if (grad != nullptr) {
       float* g = grad->sample(s);
       for (int i = 0; i < k; ++i) {
-        g[i] = static_cast<float>((std::exp(z[i] - lse) - t[i]) / n);
+        g[i] = static_cast<float>(w * (std::exp(z[i] - lse) - t[i]) / n);
       }
     }
   }
   return total / n;
 }
 
-double mean_squared_error(const Tensor& outputs, const float* targets, Tensor* grad) {
+double mean_squared_error(const Tensor& outputs, const float* targets, Tensor* grad,
+                          const float* weights) {
   const int n = outputs.n();
   const int k = outputs.sample_size();
   ALVINN_CHECK(n >= 1);
@@ -44,16 +47,18 @@ double mean_squared_error(const Tensor& outputs, const float* targets, Tensor* g
   for (int s = 0; s < n; ++s) {
     const float* y = outputs.sample(s);
     const float* t = targets + static_cast<std::size_t>(s) * k;
+    const double w = weights != nullptr ? weights[s] : 1.0;
     for (int i = 0; i < k; ++i) {
       const double d = static_cast<double>(y[i]) - t[i];
-      total += d * d;
-      if (grad != nullptr) grad->sample(s)[i] = static_cast<float>(2.0 * d / n);
+      total += w * d * d;
+      if (grad != nullptr) grad->sample(s)[i] = static_cast<float>(w * 2.0 * d / n);
     }
   }
   return total / n;
 }
 
-double gaussian_nll(const Tensor& outputs, const float* targets, Tensor* grad) {
+double gaussian_nll(const Tensor& outputs, const float* targets, Tensor* grad,
+                    const float* weights) {
   const int n = outputs.n();
   ALVINN_CHECK(n >= 1 && outputs.sample_size() == 2);
   const double half_log_2pi = 0.5 * std::log(2.0 * std::numbers::pi);
@@ -65,11 +70,12 @@ double gaussian_nll(const Tensor& outputs, const float* targets, Tensor* grad) {
     const double logvar = std::clamp(y[1], -kMaxLogVar, kMaxLogVar);
     const double inv_var = std::exp(-logvar);
     const double d = targets[s] - mu;
-    total += 0.5 * (logvar + d * d * inv_var) + half_log_2pi;
+    const double w = weights != nullptr ? weights[s] : 1.0;
+    total += w * (0.5 * (logvar + d * d * inv_var) + half_log_2pi);
     if (grad != nullptr) {
       float* g = grad->sample(s);
-      g[0] = static_cast<float>(-d * inv_var / n);
-      g[1] = clamped ? 0.0f : static_cast<float>(0.5 * (1.0 - d * d * inv_var) / n);
+      g[0] = static_cast<float>(-w * d * inv_var / n);
+      g[1] = clamped ? 0.0f : static_cast<float>(w * 0.5 * (1.0 - d * d * inv_var) / n);
     }
   }
   return total / n;

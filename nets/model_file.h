@@ -1,0 +1,46 @@
+#pragma once
+// Model files (".alv"): a versioned little-endian binary, checked on load.
+//
+//   offset  field
+//   0       magic "ALVNMODL" (8 bytes)
+//   8       u32 format version (kModelFormatVersion)
+//   12      u32 head kind (0 bins, 1 regression, 2 gaussian)
+//   16      i32 bin count, f32 κmax [1/m], f32 σ [bins]
+//   28      i32 channels, i32 height, i32 width, f32 mean, f32 scale (input spec)
+//   48      u32 architecture length L, then L bytes of architecture text (nets/arch.h)
+//   52+L    u64 parameter count P, then P f32 parameters (Network::params order)
+//   end−8   u64 FNV-1a 64 checksum of every byte before it
+//
+// Loading rejects — with alvinn::Error(path, problem), never a crash — a missing or
+// unreadable file, a wrong magic, a newer or unknown version, a bad checksum (flipped or
+// truncated), inconsistent fields, an architecture that does not parse, a parameter count
+// that does not match the architecture, and non-finite weights.
+
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <vector>
+
+#include "nets/model.h"
+
+namespace alvinn::nets {
+
+inline constexpr std::uint32_t kModelFormatVersion = 1;
+
+// FNV-1a 64-bit hash of bytes (the file checksum).
+std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes);
+
+// The file image of a model (what save_model writes).
+std::vector<std::uint8_t> serialize_model(const Model& model);
+
+// Writes the model atomically: a temporary file next to path, then rename. Throws
+// alvinn::Error(path, problem) when it cannot be written.
+void save_model(const Model& model, const std::filesystem::path& path);
+
+// Reads and checks a model file (see the header comment).
+Model load_model(const std::filesystem::path& path);
+
+// Parses a file image; `source` names it in errors.
+Model parse_model(std::span<const std::uint8_t> bytes, const std::string& source);
+
+}  // namespace alvinn::nets

@@ -1,0 +1,231 @@
+#include "nets/trainer.h"
+
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "common/error.h"
+#include "nets/gemm.h"
+#include "nets/losses.h"
+
+namespace alvinn::nets {
+namespace {
+
+std::uint64_t splitmix(std::uint64_t& s) {
+  std::uint64_t z = (s += 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+// Buffers of one batch, sized once.
+struct BatchBuffers {
+  BatchBuffers(const Model& m, int batch)
+      : frames(static_cast<std::size_t>(batch) * m.input.shape().size()),
+        curvature(batch),
+        weights(batch),
+        targets(static_cast<std::size_t>(batch) * head_outputs(m.head, m.bins)) {}
+  std::vector<std::uint8_t> frames;
+  std::vector<float> curvature, weights, targets;
+};
+
+// Loss of the model's head for the batch in ws (targets from the curvatures); writes the
+// output gradient when `with_grad`.
+double head_loss(Model& m, Workspace& ws, BatchBuffers& b, int n, bool with_grad) {
+  const int k = head_outputs(m.head, m.bins);
+  Tensor* grad = with_grad ? &ws.output_grad() : nullptr;
+  if (m.head == HeadKind::kBins) {
+    for (int s = 0; s < n; ++s) {
+      encode_bins(m.bins, b.curvature[s],
+                  std::span<float>(b.targets.data() + static_cast<std::size_t>(s) * k, k));
+    }
+    return softmax_cross_entropy(ws.output(), b.targets.data(), grad, b.weights.data());
+  }
+  // Regression and Gaussian heads predict curvature in units of κmax.
+  for (int s = 0; s < n; ++s) b.targets[s] = b.curvature[s] / m.bins.kappa_max_per_m;
+  if (m.head == HeadKind::kRegression) {
+    return mean_squared_error(ws.output(), b.targets.data(), grad, b.weights.data());
+  }
+  return gaussian_nll(ws.output(), b.targets.data(), grad, b.weights.data());
+}
+
+void check_shapes(const Model& m, const TrainingSet& set, const char* what) {
+  if (set.frame_shape() != m.input.shape()) {
+    throw Error(what, "frames are " + set.frame_shape().str() + " but the model takes " +
+                          m.input.shape().str());
+  }
+}
+
+// Accumulates metrics over batches.
+struct MetricSum {
+  double loss = 0, within = 0, abs_err = 0, weight = 0;
+  std::size_t n = 0;
+  void add_batch(Model& m, const Workspace& ws, const BatchBuffers& b, int count, double loss_mean,
+                 BinDecode decode) {
+    const int k = head_outputs(m.head, m.bins);
+    loss += loss_mean * count;
+    for (int s = 0; s < count; ++s) {
+      const float pred = decode_curvature(m.head, m.bins,
+                                          std::span<const float>(ws.output().sample(s), k), decode);
+      const float truth = b.curvature[s];
+      within += std::abs(m.bins.nearest_bin(pred) - m.bins.nearest_bin(truth)) <= 1 ? 1.0 : 0.0;
+      abs_err += std::abs(pred - truth);
+    }
+    n += count;
+  }
+  Metrics result() const {
+    Metrics r;
+    r.samples = n;
+    if (n == 0) return r;
+    r.loss = loss / n;
+    r.within_one_bin = within / n;
+    r.mean_abs_error_per_m = abs_err / n;
+    return r;
+  }
+};
+
+Metrics evaluate_with(Model& m, const TrainingSet& set, Workspace& ws, BatchBuffers& b, int batch,
+                      BinDecode decode) {
+  MetricSum sum;
+  std::vector<std::size_t> idx(static_cast<std::size_t>(batch));
+  for (std::size_t start = 0; start < set.size(); start += batch) {
+    const int n = static_cast<int>(std::min<std::size_t>(batch, set.size() - start));
+    std::iota(idx.begin(), idx.begin() + n, start);
+    set.fill(std::span<const std::size_t>(idx.data(), n), b.frames.data(), b.curvature.data(),
+             b.weights.data());
+    normalise_frames(m.input, b.frames.data(), n, ws.input());
+    m.net.forward(ws);
+    const double loss = head_loss(m, ws, b, n, false);
+    sum.add_batch(m, ws, b, n, loss, decode);
+  }
+  return sum.result();
+}
+
+// Restores the previous GEMM thread count when a run ends (also by exception).
+struct ThreadScope {
+  explicit ThreadScope(int threads) : previous(num_threads()) { set_num_threads(threads); }
+  ~ThreadScope() { set_num_threads(previous); }
+  int previous;
+};
+
+}  // namespace
+
+void shuffle_indices(std::vector<std::size_t>& v, std::uint64_t& rng_state) {
+  for (std::size_t i = v.size(); i > 1; --i) {
+    // Multiply-shift maps 64 random bits onto [0, i) without a modulo bias worth noting.
+    const std::size_t j =
+        static_cast<std::size_t>((static_cast<unsigned __int128>(splitmix(rng_state)) * i) >> 64);
+    std::swap(v[i - 1], v[j]);
+  }
+}
+
+std::vector<std::string> validate_train_config(const TrainConfig& c) {
+  std::vector<std::string> p = validate_optimizer_config(c.optimizer);
+  if (c.epochs < 1) p.push_back("epochs must be ≥ 1");
+  if (c.batch < 1 || c.batch > 65536) p.push_back("batch must be in 1..65536");
+  if (!(c.validation_fraction >= 0.0 && c.validation_fraction < 1.0))
+    p.push_back("validation fraction must be in [0, 1)");
+  if (c.patience < 0) p.push_back("patience must be ≥ 0");
+  if (c.threads < 1 || c.threads > 256) p.push_back("threads must be in 1..256");
+  return p;
+}
+
+Metrics evaluate(Model& model, const TrainingSet& set, int batch, BinDecode decode) {
+  ALVINN_CHECK(batch >= 1);
+  check_shapes(model, set, "evaluation set");
+  Workspace ws;
+  ws.prepare(model.net, batch);
+  BatchBuffers b(model, batch);
+  return evaluate_with(model, set, ws, b, batch, decode);
+}
+
+TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet* validation,
+                  const TrainConfig& config,
+                  const std::function<void(const EpochReport&)>& progress) {
+  const auto problems = validate_train_config(config);
+  if (!problems.empty()) {
+    std::string msg;
+    for (const auto& s : problems) msg += (msg.empty() ? "" : "; ") + s;
+    throw Error("training config", msg);
+  }
+  check_shapes(model, train_set, "training set");
+  if (validation != nullptr) check_shapes(model, *validation, "validation set");
+  ThreadScope threads(config.threads);
+
+  // Split off a validation set when none was given (seeded, disjoint).
+  std::uint64_t rng = config.seed;
+  std::vector<std::size_t> all(train_set.size());
+  std::iota(all.begin(), all.end(), 0);
+  std::vector<std::size_t> train_idx = all;
+  std::unique_ptr<SubsetTrainingSet> split_val;
+  if (validation == nullptr && config.validation_fraction > 0.0) {
+    shuffle_indices(all, rng);
+    const auto n_val =
+        static_cast<std::size_t>(std::llround(all.size() * config.validation_fraction));
+    split_val = std::make_unique<SubsetTrainingSet>(
+        train_set, std::vector<std::size_t>(all.begin(), all.begin() + n_val));
+    train_idx.assign(all.begin() + n_val, all.end());
+    validation = split_val.get();
+  }
+  if (train_idx.empty()) throw Error("training set", "no training samples");
+  const bool have_val = validation != nullptr && validation->size() > 0;
+
+  const int batch = config.batch;
+  Workspace ws;
+  ws.prepare(model.net, batch);
+  BatchBuffers b(model, batch);
+  Optimizer opt(config.optimizer, model.net.param_count());
+  std::vector<float> best_params(model.net.params().begin(), model.net.params().end());
+
+  TrainResult result;
+  double best_loss = INFINITY;
+  int since_best = 0;
+  for (int epoch = 0; epoch < config.epochs; ++epoch) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const float lr = scheduled_learning_rate(config.optimizer, epoch);
+    shuffle_indices(train_idx, rng);
+    double loss_sum = 0;
+    std::size_t seen = 0;
+    for (std::size_t start = 0; start < train_idx.size(); start += batch) {
+      const int n = static_cast<int>(std::min<std::size_t>(batch, train_idx.size() - start));
+      train_set.fill(std::span<const std::size_t>(train_idx.data() + start, n), b.frames.data(),
+                     b.curvature.data(), b.weights.data());
+      normalise_frames(model.input, b.frames.data(), n, ws.input());
+      model.net.forward(ws);
+      loss_sum += head_loss(model, ws, b, n, true) * n;
+      seen += n;
+      model.net.backward(ws);
+      opt.step(model.net.params(), model.net.grads(), lr);
+    }
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EpochReport rep;
+    rep.epoch = epoch + 1;
+    rep.learning_rate = lr;
+    rep.train_loss = loss_sum / seen;
+    rep.samples_per_s = seconds > 0 ? seen / seconds : 0;
+    if (have_val) rep.validation = evaluate_with(model, *validation, ws, b, batch, config.decode);
+    // Without validation the last epoch counts as the best.
+    const double score = have_val ? rep.validation.loss : -epoch;
+    if (score < best_loss) {
+      best_loss = score;
+      since_best = 0;
+      rep.best = true;
+      result.best_epoch = rep.epoch;
+      result.best = rep.validation;
+      std::copy(model.net.params().begin(), model.net.params().end(), best_params.begin());
+    } else {
+      ++since_best;
+    }
+    result.epochs.push_back(rep);
+    if (progress) progress(rep);
+    if (have_val && config.patience > 0 && since_best >= config.patience) {
+      result.stopped_early = epoch + 1 < config.epochs;
+      break;
+    }
+  }
+  std::copy(best_params.begin(), best_params.end(), model.net.params().begin());
+  return result;
+}
+
+}  // namespace alvinn::nets

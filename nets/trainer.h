@@ -1,0 +1,72 @@
+#pragma once
+// Training: mini-batch gradient descent of a Model on a TrainingSet, with seeded
+// shuffling, a validation split, metrics, early stopping and progress reports; keeps the
+// weights that were best on validation.
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "nets/model.h"
+#include "nets/optimizer.h"
+#include "nets/training_set.h"
+
+namespace alvinn::nets {
+
+// Settings of one training run (validated by validate_train_config).
+struct TrainConfig {
+  int epochs = 30;
+  int batch = 64;  // samples per step
+  OptimizerConfig optimizer;
+  std::uint64_t seed = 1;  // shuffling and the validation split
+  // Share of the training set held out when no explicit validation set is given, [0, 1).
+  double validation_fraction = 0.2;
+  int patience = 0;                      // stop after this many epochs without improvement; 0 = off
+  int threads = 1;                       // GEMM threads; 1 = bit-for-bit deterministic
+  BinDecode decode = kDefaultBinDecode;  // how bin outputs become curvatures in metrics
+};
+
+// Every problem of a config (empty when valid).
+std::vector<std::string> validate_train_config(const TrainConfig& c);
+
+// Quality of a model on a set.
+struct Metrics {
+  double loss = 0;                  // mean head loss (weighted as the set says)
+  double within_one_bin = 0;        // share with |bin(pred) − bin(label)| ≤ 1, in [0, 1]
+  double mean_abs_error_per_m = 0;  // mean |κ_pred − κ_label| [1/m]
+  std::size_t samples = 0;
+};
+
+// One line of progress.
+struct EpochReport {
+  int epoch = 0;  // 1-based
+  float learning_rate = 0;
+  double train_loss = 0;     // mean over the epoch's batches
+  Metrics validation;        // samples == 0 when there is no validation set
+  double samples_per_s = 0;  // training throughput of the epoch
+  bool best = false;         // the best so far on validation (restored at the end)
+};
+
+struct TrainResult {
+  std::vector<EpochReport> epochs;
+  int best_epoch = 0;  // 1-based; the model holds this epoch's weights
+  Metrics best;
+  bool stopped_early = false;
+};
+
+// Trains model in place. validation may be null: then validation_fraction of `train` is
+// held out (seeded); pass the datasets module's by-episode split explicitly instead.
+// progress is called after each epoch. Throws alvinn::Error for a bad config or when the
+// set's frame shape is not the model's input.
+TrainResult train(Model& model, const TrainingSet& train, const TrainingSet* validation,
+                  const TrainConfig& config,
+                  const std::function<void(const EpochReport&)>& progress = {});
+
+// Evaluates model on every sample of set in batches of `batch`.
+Metrics evaluate(Model& model, const TrainingSet& set, int batch = 256,
+                 BinDecode decode = kDefaultBinDecode);
+
+// Seeded Fisher–Yates shuffle with a portable index draw (same order everywhere).
+void shuffle_indices(std::vector<std::size_t>& v, std::uint64_t& rng_state);
+
+}  // namespace alvinn::nets

@@ -1,0 +1,67 @@
+#pragma once
+// TrainingSet: what the trainer reads samples from. nets knows nothing of files: the
+// datasets module (HDF5 episodes) and the synthetic generator both implement this.
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "nets/tensor.h"
+
+namespace alvinn::nets {
+
+// A finite set of labelled frames. Frames are uint8 CHW (channels × rows × columns, row
+// 0 at the top); labels are curvatures [1/m] (positive = left) with a sample weight.
+class TrainingSet {
+ public:
+  virtual ~TrainingSet() = default;
+  // Number of samples.
+  virtual std::size_t size() const = 0;
+  // Shape of one frame.
+  virtual SampleShape frame_shape() const = 0;
+  // Copies samples indices[i] (each < size()) to frames + i·frame_shape().size(),
+  // curvature_per_m[i] and weights[i] (1 when the set has no weights). Must not allocate.
+  virtual void fill(std::span<const std::size_t> indices, std::uint8_t* frames,
+                    float* curvature_per_m, float* weights) const = 0;
+};
+
+// Samples held in memory (the synthetic task; handy for adapters and tests).
+class InMemoryTrainingSet final : public TrainingSet {
+ public:
+  explicit InMemoryTrainingSet(SampleShape shape) : shape_(shape) {}
+  // Appends one frame (shape().size() bytes) with its label and weight.
+  void add(const std::uint8_t* frame, float curvature_per_m, float weight = 1.0f);
+  std::size_t size() const override { return curvature_.size(); }
+  SampleShape frame_shape() const override { return shape_; }
+  void fill(std::span<const std::size_t> indices, std::uint8_t* frames, float* curvature_per_m,
+            float* weights) const override;
+  const std::uint8_t* frame(std::size_t i) const {
+    return frames_.data() + i * static_cast<std::size_t>(shape_.size());
+  }
+  float curvature_per_m(std::size_t i) const { return curvature_[i]; }
+
+ private:
+  SampleShape shape_;
+  std::vector<std::uint8_t> frames_;
+  std::vector<float> curvature_;
+  std::vector<float> weight_;
+};
+
+// A view of some samples of another set (e.g. a validation split); borrows `base`, which
+// must outlive it.
+class SubsetTrainingSet final : public TrainingSet {
+ public:
+  SubsetTrainingSet(const TrainingSet& base, std::vector<std::size_t> indices);
+  std::size_t size() const override { return indices_.size(); }
+  SampleShape frame_shape() const override { return base_.frame_shape(); }
+  // Maps indices through the subset with a fixed-size stack buffer (no allocation).
+  void fill(std::span<const std::size_t> indices, std::uint8_t* frames, float* curvature_per_m,
+            float* weights) const override;
+
+ private:
+  const TrainingSet& base_;
+  std::vector<std::size_t> indices_;
+};
+
+}  // namespace alvinn::nets

@@ -1,0 +1,174 @@
+#include "nets/model_file.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "common/error.h"
+
+namespace alvinn::nets {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Each test writes into its own folder under the build tree's temp dir.
+class ModelFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("alvinn_model_file_test_" +
+            std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path path(const char* name) const { return dir_ / name; }
+  static void write(const fs::path& p, const std::vector<std::uint8_t>& bytes) {
+    std::ofstream out(p, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
+  }
+  // Error message of loading p ("" when it loads).
+  static std::string load_error(const fs::path& p) {
+    try {
+      load_model(p);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  }
+  // Rewrites the trailing checksum so a deliberately altered body passes that check.
+  static void reseal(std::vector<std::uint8_t>& bytes) {
+    const std::uint64_t h = fnv1a64(std::span(bytes).first(bytes.size() - 8));
+    std::memcpy(bytes.data() + bytes.size() - 8, &h, 8);
+  }
+  static Model sample_model() {
+    BinLayout bins;
+    bins.count = 21;
+    bins.kappa_max_per_m = 0.08f;
+    bins.sigma_bins = 1.5f;
+    InputSpec in;
+    in.mean = 100.0f;
+    in.scale = 0.01f;
+    return make_model("mlp:H=8,N=21", HeadKind::kBins, bins, in, 17, "test");
+  }
+  fs::path dir_;
+};
+
+TEST_F(ModelFile, SaveLoadRoundTripIsBitExact) {
+  Model m = sample_model();
+  save_model(m, path("m.alv"));
+  Model back = load_model(path("m.alv"));
+  EXPECT_EQ(back.architecture, m.architecture);
+  EXPECT_EQ(back.head, m.head);
+  EXPECT_EQ(back.bins, m.bins);
+  EXPECT_EQ(back.input, m.input);
+  ASSERT_EQ(back.net.param_count(), m.net.param_count());
+  EXPECT_EQ(std::memcmp(back.net.params().data(), m.net.params().data(),
+                        m.net.param_count() * sizeof(float)),
+            0);
+  EXPECT_EQ(serialize_model(back), serialize_model(m));
+  // The atomic save leaves no temporary behind.
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+}
+
+TEST_F(ModelFile, EveryHeadRoundTrips) {
+  for (auto [arch, head] :
+       {std::pair{"mlp:N=1", HeadKind::kRegression}, std::pair{"cnn:N=2", HeadKind::kGaussian}}) {
+    Model m = make_model(arch, head, BinLayout{}, InputSpec{}, 3, "test");
+    save_model(m, path("h.alv"));
+    Model back = load_model(path("h.alv"));
+    EXPECT_EQ(back.head, head);
+    EXPECT_EQ(serialize_model(back), serialize_model(m));
+  }
+}
+
+TEST_F(ModelFile, TruncatedFilesAreRejected) {
+  const auto bytes = serialize_model(sample_model());
+  for (std::size_t keep :
+       {std::size_t{0}, std::size_t{4}, std::size_t{8}, std::size_t{11}, std::size_t{12},
+        std::size_t{30}, std::size_t{60}, bytes.size() / 2, bytes.size() - 9, bytes.size() - 1}) {
+    write(path("t.alv"), std::vector<std::uint8_t>(bytes.begin(), bytes.begin() + keep));
+    const std::string e = load_error(path("t.alv"));
+    EXPECT_EQ(e.rfind(path("t.alv").string() + ": ", 0), 0u) << keep << ": " << e;
+    EXPECT_TRUE(e.find("truncated") != std::string::npos || e.find("magic") != std::string::npos ||
+                e.find("checksum") != std::string::npos)
+        << keep << ": " << e;
+  }
+}
+
+TEST_F(ModelFile, FlippedBytesAreRejected) {
+  const auto bytes = serialize_model(sample_model());
+  for (std::size_t at : {std::size_t{9}, std::size_t{13}, std::size_t{20}, std::size_t{50},
+                         std::size_t{70}, bytes.size() / 2, bytes.size() - 12, bytes.size() - 3}) {
+    auto bad = bytes;
+    bad[at] ^= 0x40;
+    write(path("f.alv"), bad);
+    const std::string e = load_error(path("f.alv"));
+    EXPECT_NE(e, "") << "flip at " << at;
+    EXPECT_EQ(e.rfind(path("f.alv").string() + ": ", 0), 0u) << e;
+  }
+}
+
+TEST_F(ModelFile, WrongMagicIsRejected) {
+  auto bytes = serialize_model(sample_model());
+  bytes[0] = 'X';
+  write(path("w.alv"), bytes);
+  EXPECT_EQ(load_error(path("w.alv")),
+            path("w.alv").string() + ": not an alvinn model file (wrong magic)");
+}
+
+TEST_F(ModelFile, NewerVersionIsRejected) {
+  auto bytes = serialize_model(sample_model());
+  const std::uint32_t v = kModelFormatVersion + 1;
+  std::memcpy(bytes.data() + 8, &v, 4);
+  reseal(bytes);
+  write(path("v.alv"), bytes);
+  EXPECT_NE(load_error(path("v.alv")).find("version 2 is newer than this program supports (1)"),
+            std::string::npos);
+}
+
+TEST_F(ModelFile, ArchitectureMismatchIsRejected) {
+  // Replace "H=8" hidden units by a description with 9: same length text, other weights.
+  Model m = sample_model();
+  auto bytes = serialize_model(m);
+  const std::string from = "fc 8 sigmoid", to = "fc 9 sigmoid";
+  auto it = std::search(bytes.begin(), bytes.end(), from.begin(), from.end());
+  ASSERT_NE(it, bytes.end());
+  std::copy(to.begin(), to.end(), it);
+  reseal(bytes);
+  write(path("a.alv"), bytes);
+  const std::string e = load_error(path("a.alv"));
+  EXPECT_NE(e.find("architecture mismatch: the file holds " + std::to_string(m.net.param_count()) +
+                   " weights"),
+            std::string::npos)
+      << e;
+}
+
+TEST_F(ModelFile, InconsistentFieldsAreRejected) {
+  auto bytes = serialize_model(sample_model());
+  const std::int32_t bins = 30;  // the architecture has 21 outputs
+  std::memcpy(bytes.data() + 16, &bins, 4);
+  reseal(bytes);
+  write(path("i.alv"), bytes);
+  EXPECT_NE(load_error(path("i.alv")).find("21 outputs but the bins head needs 30"),
+            std::string::npos);
+}
+
+TEST_F(ModelFile, MissingFileIsRejected) {
+  EXPECT_EQ(load_error(path("none.alv")).rfind(path("none.alv").string() + ": cannot read", 0), 0u);
+}
+
+TEST_F(ModelFile, UnwritablePathIsReported) {
+  try {
+    save_model(sample_model(), dir_ / "no" / "such" / "dir" / "m.alv");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("m.alv"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace alvinn::nets

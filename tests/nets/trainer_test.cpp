@@ -1,0 +1,134 @@
+#include "nets/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+
+#include "common/error.h"
+#include "nets/synthetic_road.h"
+
+namespace alvinn::nets {
+namespace {
+
+// The learning task of the issue: both networks reach ≥ 95% within-±1-bin validation
+// accuracy on the synthetic road within a few seconds.
+struct LearningCase {
+  const char* arch;
+  int samples;
+  int epochs;
+  float lr;
+};
+
+Metrics learn(const LearningCase& c, TrainResult* out = nullptr) {
+  SyntheticRoadConfig road;
+  const auto train_set = make_synthetic_road(road, c.samples, 101);
+  const auto val_set = make_synthetic_road(road, 1000, 202);
+  Model m = make_model(c.arch, HeadKind::kBins, BinLayout{}, InputSpec{}, 7, "test");
+  TrainConfig cfg;
+  cfg.epochs = c.epochs;
+  cfg.batch = 32;
+  cfg.optimizer.learning_rate = c.lr;
+  cfg.optimizer.schedule = LrSchedule::kCosine;
+  cfg.optimizer.total_epochs = c.epochs;
+  const auto t0 = std::chrono::steady_clock::now();
+  TrainResult r = train(m, train_set, &val_set, cfg);
+  const EpochReport& last = r.epochs.back();
+  std::printf("%s: val loss %.4f, within 1 bin %.3f, mean |error| %.5f 1/m, %.0f samples/s\n",
+              c.arch, last.validation.loss, last.validation.within_one_bin,
+              last.validation.mean_abs_error_per_m, last.samples_per_s);
+  std::printf("%s: %.2f s\n", c.arch,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  if (out != nullptr) *out = r;
+  return evaluate(m, val_set);
+}
+
+TEST(Trainer, MlpLearnsSyntheticRoad) {
+  const Metrics m = learn({"mlp", 4000, 30, 3e-3f});
+  EXPECT_GE(m.within_one_bin, 0.95);
+}
+
+TEST(Trainer, CnnLearnsSyntheticRoad) {
+  const Metrics m = learn({"cnn", 2000, 6, 1e-3f});
+  EXPECT_GE(m.within_one_bin, 0.95);
+}
+
+}  // namespace
+}  // namespace alvinn::nets
+
+namespace alvinn::nets {
+namespace {
+
+TEST(Trainer, SameSeedOneThreadGivesIdenticalWeights) {
+  SyntheticRoadConfig road;
+  const auto set = make_synthetic_road(road, 300, 5);
+  auto run = [&](std::uint64_t seed) {
+    Model m = make_model("in 1x30x32 | conv 5x5 4 s2 relu | fc 30", HeadKind::kBins, BinLayout{},
+                         InputSpec{}, 3, "test");
+    TrainConfig cfg;
+    cfg.epochs = 2;
+    cfg.batch = 16;
+    cfg.seed = seed;
+    cfg.threads = 1;
+    train(m, set, nullptr, cfg);
+    return std::vector<float>(m.net.params().begin(), m.net.params().end());
+  };
+  const auto a = run(11), b = run(11), c = run(12);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0);
+  EXPECT_NE(std::memcmp(a.data(), c.data(), a.size() * sizeof(float)), 0);
+}
+
+TEST(Trainer, EarlyStoppingKeepsTheBestWeights) {
+  SyntheticRoadConfig road;
+  const auto set = make_synthetic_road(road, 400, 8);
+  const auto val = make_synthetic_road(road, 200, 9);
+  Model m = make_model("mlp", HeadKind::kBins, BinLayout{}, InputSpec{}, 3, "test");
+  TrainConfig cfg;
+  cfg.epochs = 200;
+  cfg.patience = 2;
+  cfg.optimizer.learning_rate = 0.05f;  // too high on purpose: validation loss wobbles
+  TrainResult r = train(m, set, &val, cfg);
+  EXPECT_TRUE(r.stopped_early);
+  EXPECT_LT(r.epochs.size(), 200u);
+  EXPECT_EQ(r.epochs.size(), static_cast<std::size_t>(r.best_epoch + cfg.patience));
+  EXPECT_GT(r.epochs.back().validation.loss, r.best.loss);
+  // The model holds the best epoch's weights, not the last ones.
+  EXPECT_NEAR(evaluate(m, val, cfg.batch).loss, r.best.loss, 1e-9);
+}
+
+TEST(Trainer, RegressionAndGaussianHeadsLearn) {
+  SyntheticRoadConfig road;
+  const auto set = make_synthetic_road(road, 3000, 21);
+  for (auto [arch, head] : {std::pair{"mlp:H=8,N=1", HeadKind::kRegression},
+                            std::pair{"mlp:H=8,N=2", HeadKind::kGaussian}}) {
+    Model m = make_model(arch, head, BinLayout{}, InputSpec{}, 3, "test");
+    TrainConfig cfg;
+    cfg.epochs = 25;
+    cfg.batch = 32;
+    cfg.optimizer.learning_rate = 3e-3f;
+    const TrainResult r = train(m, set, nullptr, cfg);
+    EXPECT_GE(r.best.within_one_bin, 0.8) << head_name(head);
+  }
+}
+
+TEST(Trainer, RejectsBadConfigAndShapes) {
+  SyntheticRoadConfig road;
+  const auto set = make_synthetic_road(road, 10, 1);
+  Model m = make_model("mlp:C=3", HeadKind::kBins, BinLayout{}, InputSpec{3, 30, 32}, 1, "test");
+  TrainConfig cfg;
+  EXPECT_THROW(train(m, set, nullptr, cfg), Error);
+  cfg.epochs = 0;
+  cfg.batch = 0;
+  try {
+    train(m, set, nullptr, cfg);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("epochs must be"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("batch must be"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace alvinn::nets
