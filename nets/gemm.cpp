@@ -1,49 +1,211 @@
 #include "nets/gemm.h"
 
-#include <Eigen/Core>
+#include <algorithm>
+#include <cstddef>
+#include <cstdlib>
+#include <memory>
 
 #include "common/error.h"
+#include "nets/gemm_direct.h"
+#include "nets/gemm_kernel.h"
+#include "nets/gemm_threads.h"
 
 namespace alvinn::nets {
 namespace {
 
-using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-using ConstMap = Eigen::Map<const RowMajor, Eigen::Unaligned, Eigen::OuterStride<>>;
-using Map = Eigen::Map<RowMajor, Eigen::Unaligned, Eigen::OuterStride<>>;
+using detail::kMr;
+using detail::kNr;
+
+// Cache blocking. A k block of one B panel (kKcMax × kNr floats = 48 KiB on AVX-512) stays
+// in L1 while all A panels of a row block stream past it; an A block (kMcMax × kKcMax,
+// ≤ 216 KiB) stays in L2; a B block (kKcMax × kNc) in L3. k and m are split into
+// near-equal blocks (k = 600 → 2 × 300, not 384 + 216) so no block is a thin remainder.
+constexpr int kKcMax = 384;
+constexpr int kMcMax = 12 * kMr;
+constexpr int kNc = 128 * kNr;
+
+// Below this many flops (2·m·n·k) a product stays on the calling thread: waking a worker
+// costs a few microseconds, which is the whole product at these sizes.
+constexpr double kParallelFlops = 4.0e6;
+// Each thread gets at least this many kNr-wide column panels.
+constexpr int kMinPanelsPerThread = 4;
+
+int ceil_div(int a, int b) { return (a + b - 1) / b; }
+
+// 64-byte aligned float buffer that only grows (allocation happens on the first call of
+// a new, larger size, never in steady state).
+class PackBuffer {
+ public:
+  float* get(std::size_t floats) {
+    if (floats > capacity_) {
+      const std::size_t bytes = (floats * sizeof(float) + 63) / 64 * 64;
+      data_.reset(static_cast<float*>(std::aligned_alloc(64, bytes)));
+      ALVINN_CHECK(data_ != nullptr);
+      capacity_ = bytes / sizeof(float);
+    }
+    return data_.get();
+  }
+
+ private:
+  struct Free {
+    void operator()(float* p) const { std::free(p); }
+  };
+  std::unique_ptr<float[], Free> data_;
+  std::size_t capacity_ = 0;
+};
+
+struct Problem {
+  bool ta;
+  bool tb;
+  int m;
+  int n;
+  int k;
+  float alpha;
+  const float* a;
+  std::ptrdiff_t lda;
+  const float* b;
+  std::ptrdiff_t ldb;
+  float beta;
+  float* c;
+  std::ptrdiff_t ldc;
+  Epilogue epilogue;
+};
+
+// Computes columns [j_begin, j_end) of C: the whole GEMM restricted to those columns.
+void compute_columns(const Problem& p, int j_begin, int j_end) {
+  // The kernel family is chosen from the shape alone (never from the column range), so
+  // every thread count computes each element with the same code and order.
+  if constexpr (detail::kHaveDirectKernels) {
+    detail::TileStore whole;
+    whole.alpha = p.alpha;
+    whole.beta = p.beta;
+    whole.row_bias = p.epilogue.row_bias;
+    whole.col_bias = p.epilogue.col_bias;
+    whole.relu = p.epilogue.activation == Activation::kRelu;
+    // A·Bᵀ with few rows or columns: packing would be most of the work.
+    if (!p.ta && p.tb && (p.m <= detail::kFewRows || p.n <= 16)) {
+      detail::dot_columns(p.m, j_begin, j_end, p.k, p.a, p.lda, p.b, p.ldb, p.c, p.ldc, whole);
+      return;
+    }
+    if (!p.tb && (p.m <= detail::kFewRows || p.n <= 16)) {
+      detail::row_columns(p.m, j_begin, j_end, p.k, p.a, p.ta ? 1 : p.lda, p.ta ? p.lda : 1, p.b,
+                          p.ldb, p.c, p.ldc, whole);
+      return;
+    }
+  }
+  thread_local PackBuffer a_buffer;
+  thread_local PackBuffer b_buffer;
+  const int kc_step = ceil_div(p.k, ceil_div(p.k, kKcMax));
+  const int mc_step = ceil_div(ceil_div(p.m, ceil_div(p.m, kMcMax)), kMr) * kMr;
+  float* ap = a_buffer.get(static_cast<std::size_t>(kc_step) * mc_step);
+  float* bp = b_buffer.get(static_cast<std::size_t>(kc_step) * kNc);
+  const bool relu = p.epilogue.activation == Activation::kRelu;
+
+  for (int jc = j_begin; jc < j_end; jc += kNc) {
+    const int nc = std::min(kNc, j_end - jc);
+    for (int pc = 0; pc < p.k; pc += kc_step) {
+      const int kc = std::min(kc_step, p.k - pc);
+      for (int jr = 0; jr < nc; jr += kNr) {
+        detail::pack_b_panel(p.tb, p.b, p.ldb, pc, kc, jc + jr, std::min(kNr, nc - jr),
+                             bp + static_cast<std::ptrdiff_t>(jr / kNr) * kc * kNr);
+      }
+      const bool first = pc == 0;
+      const bool last = pc + kc >= p.k;
+      for (int ic = 0; ic < p.m; ic += mc_step) {
+        const int mc = std::min(mc_step, p.m - ic);
+        for (int ir = 0; ir < mc; ir += kMr) {
+          detail::pack_a_panel(p.ta, p.a, p.lda, ic + ir, std::min(kMr, mc - ir), pc, kc,
+                               ap + static_cast<std::ptrdiff_t>(ir / kMr) * kc * kMr);
+        }
+        for (int jr = 0; jr < nc; jr += kNr) {
+          const int j = jc + jr;
+          const float* bpanel = bp + static_cast<std::ptrdiff_t>(jr / kNr) * kc * kNr;
+          for (int ir = 0; ir < mc; ir += kMr) {
+            const int i = ic + ir;
+            detail::TileStore store;
+            store.alpha = p.alpha;
+            store.beta = first ? p.beta : 1.0f;
+            if (last) {
+              store.row_bias = p.epilogue.row_bias ? p.epilogue.row_bias + i : nullptr;
+              store.col_bias = p.epilogue.col_bias ? p.epilogue.col_bias + j : nullptr;
+              store.relu = relu;
+            }
+            detail::micro_kernel(kc, ap + static_cast<std::ptrdiff_t>(ir / kMr) * kc * kMr, bpanel,
+                                 p.c + i * p.ldc + j, p.ldc, std::min(kMr, mc - ir),
+                                 std::min(kNr, nc - jr), store);
+          }
+        }
+      }
+    }
+  }
+}
+
+// k == 0 or alpha == 0: op(A)·op(B) contributes nothing and A, B are not read (BLAS rule).
+void scale_only(const Problem& p) {
+  const bool relu = p.epilogue.activation == Activation::kRelu;
+  for (int i = 0; i < p.m; ++i) {
+    float* ci = p.c + i * p.ldc;
+    for (int j = 0; j < p.n; ++j) {
+      float x = p.beta == 0.0f ? 0.0f : p.beta * ci[j];
+      if (p.epilogue.row_bias != nullptr) x += p.epilogue.row_bias[i];
+      if (p.epilogue.col_bias != nullptr) x += p.epilogue.col_bias[j];
+      if (relu) x = std::max(x, 0.0f);
+      ci[j] = x;
+    }
+  }
+}
+
+struct Split {
+  const Problem* problem;
+  int panels;
+  int tasks;
+};
+
+void run_task(void* ctx, int t) {
+  const Split& s = *static_cast<const Split*>(ctx);
+  const int first = s.panels * t / s.tasks;
+  const int end = s.panels * (t + 1) / s.tasks;
+  compute_columns(*s.problem, first * kNr, std::min(s.problem->n, end * kNr));
+}
 
 int g_threads = 1;
+std::unique_ptr<detail::WorkerPool> g_pool;
 
 }  // namespace
 
-void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const float* a,
-          int lda, const float* b, int ldb, float beta, float* c, int ldc) {
+void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const float* a, int lda,
+          const float* b, int ldb, float beta, float* c, int ldc, const Epilogue& epilogue) {
   ALVINN_CHECK(m >= 0 && n >= 0 && k >= 0);
   if (m == 0 || n == 0) return;
-  Map cm(c, m, n, Eigen::OuterStride<>(ldc));
-  if (k == 0) {
-    if (beta == 0.0f) cm.setZero(); else cm *= beta;
-    return;
-  }
   const bool ta = trans_a == Trans::kYes;
   const bool tb = trans_b == Trans::kYes;
-  ConstMap am(a, ta ? k : m, ta ? m : k, Eigen::OuterStride<>(lda));
-  ConstMap bm(b, tb ? n : k, tb ? k : n, Eigen::OuterStride<>(ldb));
-  if (beta == 0.0f) {
-    cm.setZero();
-  } else if (beta != 1.0f) {
-    cm *= beta;
+  ALVINN_CHECK(ldc >= n && lda >= (ta ? m : k) && ldb >= (tb ? k : n));
+  const Problem p{ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, epilogue};
+  if (k == 0 || alpha == 0.0f) {
+    scale_only(p);
+    return;
   }
-  // noalias: C never aliases A or B in our layers, and it saves Eigen a temporary.
-  if (!ta && !tb) cm.noalias() += alpha * am * bm;
-  else if (ta && !tb) cm.noalias() += alpha * am.transpose() * bm;
-  else if (!ta && tb) cm.noalias() += alpha * am * bm.transpose();
-  else cm.noalias() += alpha * am.transpose() * bm.transpose();
+  const int panels = ceil_div(n, kNr);
+  int tasks = 1;
+  if (g_pool != nullptr && 2.0 * m * n * k >= kParallelFlops) {
+    tasks = std::clamp(panels / kMinPanelsPerThread, 1, g_pool->size());
+  }
+  Split split{&p, panels, tasks};
+  if (tasks > 1 && g_pool->try_run(tasks, run_task, &split)) return;
+  compute_columns(p, 0, n);
+}
+
+void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const float* a, int lda,
+          const float* b, int ldb, float beta, float* c, int ldc) {
+  gemm(trans_a, trans_b, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, Epilogue{});
 }
 
 void set_num_threads(int threads) {
   ALVINN_CHECK(threads >= 1);
+  if (threads == g_threads) return;
+  g_pool.reset();
+  if (threads > 1) g_pool = std::make_unique<detail::WorkerPool>(threads);
   g_threads = threads;
-  Eigen::setNbThreads(threads);
 }
 
 int num_threads() { return g_threads; }

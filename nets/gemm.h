@@ -2,6 +2,13 @@
 // The GEMM at the heart of alvinn's networks. Every layer's forward and backward is one
 // call of this per batch (never a loop over samples). Matrices are row-major float32 with
 // explicit leading dimensions (the number of floats between the starts of two rows).
+//
+// Implementation (nets/gemm.cpp, nets/gemm_kernel.cpp): packed, cache-blocked GEMM with a
+// register-blocked micro-kernel (AVX-512 12×32 tiles, AVX2 6×16, portable C++ otherwise),
+// parallel over column blocks of C on a persistent thread pool. Each element of C is
+// computed by one thread in a fixed k order, so results are bit-for-bit identical for any
+// thread count (on one build for one CPU). After the first call of a given size a call
+// allocates nothing (packing buffers are thread-local and only grow).
 
 namespace alvinn::nets {
 
@@ -10,13 +17,39 @@ enum class Trans { kNo, kYes };
 // C[m×n] = alpha · op(A)[m×k] · op(B)[k×n] + beta · C, all row-major.
 // op(A) is A (stored m×k, lda ≥ k) or Aᵀ (stored k×m, lda ≥ m); likewise op(B).
 // beta == 0 overwrites C without reading it (C may hold NaN). Allocates nothing on the
-// caller's side; runs on the threads set by set_num_threads.
-void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const float* a,
-          int lda, const float* b, int ldb, float beta, float* c, int ldc);
+// caller's side; runs on the threads set by set_num_threads. C must not alias A or B.
+void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const float* a, int lda,
+          const float* b, int ldb, float beta, float* c, int ldc);
 
-// Number of threads the GEMM core may use (≥ 1). With 1 thread every result is
-// bit-for-bit deterministic. Applies process-wide.
+// Activation applied by the fused epilogue below.
+enum class Activation { kNone, kRelu };
+
+// Work fused into the GEMM's final write of C, so a layer needs no extra pass over its
+// output. Pointers are borrowed for the call only; null means "none".
+struct Epilogue {
+  // [m] floats: row_bias[i] is added to every element of row i. A convolution whose output
+  // is C[out_channels × (batch·pixels)] = W · cols passes its bias here.
+  const float* row_bias = nullptr;
+  // [n] floats: col_bias[j] is added to every element of column j. A dense layer computing
+  // Y[batch × out] = X · Wᵀ passes its bias here.
+  const float* col_bias = nullptr;
+  // Applied last, after bias: kRelu gives max(x, 0).
+  Activation activation = Activation::kNone;
+};
+
+// C = act(alpha · op(A)·op(B) + beta · C + row_bias[i] + col_bias[j]): the same GEMM as
+// above with the epilogue fused into its last write of C (no second pass over C, one
+// rounding of the product as in gemm, then the bias add). With a default Epilogue it
+// gives bit-for-bit the same C as gemm.
+void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const float* a, int lda,
+          const float* b, int ldb, float beta, float* c, int ldc, const Epilogue& epilogue);
+
+// Number of threads the GEMM core may use (≥ 1); starts or stops the persistent workers.
+// Tiny products always run on the calling thread (splitting them costs more than it
+// saves). Applies process-wide; do not call it while another thread is inside gemm.
 void set_num_threads(int threads);
+
+// The thread count last set by set_num_threads (1 by default).
 int num_threads();
 
 }  // namespace alvinn::nets

@@ -1,0 +1,260 @@
+#include "nets/gemm.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+namespace alvinn::nets {
+namespace {
+
+// Tolerance: float rounding grows with the sum of |a·b| terms; 1e-5 of it is ~80 ulps of
+// headroom per term at these depths and still fails on any wrong index or missed term.
+constexpr double kRelTol = 1e-5;
+constexpr float kGuard = 12345.0f;  // written around C to catch out-of-bounds stores
+
+struct Case {
+  Trans ta = Trans::kNo;
+  Trans tb = Trans::kNo;
+  int m = 1;
+  int n = 1;
+  int k = 1;
+  int pad = 0;  // extra floats per row in A, B and C (leading dimension > width)
+  float alpha = 1.0f;
+  float beta = 0.0f;
+};
+
+std::vector<float> random_vector(std::size_t size, std::mt19937& rng) {
+  std::uniform_real_distribution<float> dist(-1.0f, 1.0f);
+  std::vector<float> v(size);
+  for (auto& x : v) x = dist(rng);
+  return v;
+}
+
+// Operands and a naive double-precision reference for one case.
+struct Operands {
+  int lda, ldb, ldc;
+  std::vector<float> a, b, c0;
+  std::vector<double> expect, scale;  // reference C and Σ|terms| per element
+
+  Operands(const Case& t, std::mt19937& rng) {
+    const bool ta = t.ta == Trans::kYes;
+    const bool tb = t.tb == Trans::kYes;
+    lda = (ta ? t.m : t.k) + t.pad;
+    ldb = (tb ? t.k : t.n) + t.pad;
+    ldc = t.n + t.pad;
+    a = random_vector(static_cast<std::size_t>(ta ? t.k : t.m) * lda + 1, rng);
+    b = random_vector(static_cast<std::size_t>(tb ? t.n : t.k) * ldb + 1, rng);
+    c0 = random_vector(static_cast<std::size_t>(t.m) * ldc, rng);
+    for (int i = 0; i < t.m; ++i) {
+      for (int j = t.n; j < ldc; ++j) c0[i * ldc + j] = kGuard;
+    }
+    expect.assign(static_cast<std::size_t>(t.m) * t.n, 0.0);
+    scale.assign(expect.size(), 0.0);
+    for (int i = 0; i < t.m; ++i) {
+      for (int j = 0; j < t.n; ++j) {
+        double sum = 0.0, abs_sum = 0.0;
+        for (int p = 0; p < t.k; ++p) {
+          const double x = ta ? a[p * lda + i] : a[i * lda + p];
+          const double y = tb ? b[j * ldb + p] : b[p * ldb + j];
+          sum += x * y;
+          abs_sum += std::abs(x * y);
+        }
+        double e = t.alpha * sum;
+        if (t.beta != 0.0f) e += double{t.beta} * c0[i * ldc + j];
+        expect[i * t.n + j] = e;
+        scale[i * t.n + j] = std::abs(t.alpha) * abs_sum + std::abs(t.beta) + 1e-30;
+      }
+    }
+  }
+};
+
+std::vector<float> run(const Case& t, const Operands& o, const Epilogue* ep = nullptr) {
+  std::vector<float> c = o.c0;
+  if (t.beta == 0.0f) {
+    // beta == 0 must not read C: poison it.
+    for (int i = 0; i < t.m; ++i) {
+      for (int j = 0; j < t.n; ++j) c[i * o.ldc + j] = std::numeric_limits<float>::quiet_NaN();
+    }
+  }
+  if (ep != nullptr) {
+    gemm(t.ta, t.tb, t.m, t.n, t.k, t.alpha, o.a.data(), o.lda, o.b.data(), o.ldb, t.beta, c.data(),
+         o.ldc, *ep);
+  } else {
+    gemm(t.ta, t.tb, t.m, t.n, t.k, t.alpha, o.a.data(), o.lda, o.b.data(), o.ldb, t.beta, c.data(),
+         o.ldc);
+  }
+  return c;
+}
+
+void expect_matches(const Case& t, const Operands& o, const std::vector<float>& c) {
+  int bad = 0;
+  for (int i = 0; i < t.m && bad < 5; ++i) {
+    for (int j = 0; j < o.ldc && bad < 5; ++j) {
+      const float got = c[i * o.ldc + j];
+      if (j >= t.n) {
+        if (got != kGuard) ++bad;
+        EXPECT_EQ(got, kGuard) << "store outside C at " << i << "," << j;
+        continue;
+      }
+      const double want = o.expect[i * t.n + j];
+      const double tol = kRelTol * o.scale[i * t.n + j];
+      if (!(std::abs(got - want) <= tol)) ++bad;
+      EXPECT_NEAR(got, want, tol) << "C(" << i << "," << j << ") m=" << t.m << " n=" << t.n
+                                  << " k=" << t.k << " ta=" << (t.ta == Trans::kYes)
+                                  << " tb=" << (t.tb == Trans::kYes) << " pad=" << t.pad
+                                  << " alpha=" << t.alpha << " beta=" << t.beta;
+    }
+  }
+}
+
+void check(const Case& t, std::mt19937& rng) {
+  const Operands o(t, rng);
+  expect_matches(t, o, run(t, o));
+}
+
+class GemmThreads : public ::testing::TestWithParam<int> {
+ protected:
+  void SetUp() override { set_num_threads(GetParam()); }
+  void TearDown() override { set_num_threads(1); }
+};
+
+TEST_P(GemmThreads, OddShapesAllTransposesMatchNaive) {
+  std::mt19937 rng(1);
+  const int sizes[] = {1, 3, 7, 17, 33, 65, 129};
+  for (Trans ta : {Trans::kNo, Trans::kYes}) {
+    for (Trans tb : {Trans::kNo, Trans::kYes}) {
+      for (int m : sizes) {
+        for (int n : sizes) {
+          for (int k : sizes) {
+            if (static_cast<long>(m) * n * k > 300000) continue;
+            check({ta, tb, m, n, k}, rng);
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST_P(GemmThreads, LayerShapesWithSeveralBlocksMatchNaive) {
+  std::mt19937 rng(2);
+  // Conv forward (M = out channels, K = C·kh·kw, N = pixels·batch), the two backward
+  // products, a dense layer, and shapes that cross the k, m and n block sizes.
+  const Case cases[] = {
+      {Trans::kNo, Trans::kNo, 24, 182 * 4, 75},   {Trans::kNo, Trans::kNo, 36, 25 * 16, 600},
+      {Trans::kNo, Trans::kYes, 36, 600, 25 * 16}, {Trans::kYes, Trans::kNo, 600, 400, 36},
+      {Trans::kNo, Trans::kYes, 64, 100, 432},     {Trans::kNo, Trans::kNo, 5, 4200, 9},
+      {Trans::kYes, Trans::kYes, 150, 70, 1000},   {Trans::kNo, Trans::kNo, 1, 100, 432},
+      {Trans::kNo, Trans::kYes, 1, 30, 100},       {Trans::kNo, Trans::kNo, 300, 1, 777},
+  };
+  for (const Case& t : cases) check(t, rng);
+}
+
+TEST_P(GemmThreads, LeadingDimensionsWiderThanRowsAreRespected) {
+  std::mt19937 rng(3);
+  for (Trans ta : {Trans::kNo, Trans::kYes}) {
+    for (Trans tb : {Trans::kNo, Trans::kYes}) {
+      check({ta, tb, 13, 37, 19, 5}, rng);
+      check({ta, tb, 40, 70, 400, 3}, rng);
+    }
+  }
+}
+
+TEST_P(GemmThreads, AlphaAndBetaScaleAsSpecified) {
+  std::mt19937 rng(4);
+  for (float alpha : {1.0f, -0.5f, 0.0f}) {
+    for (float beta : {0.0f, 1.0f, 0.75f}) {
+      for (Trans ta : {Trans::kNo, Trans::kYes}) {
+        check({ta, Trans::kNo, 29, 45, 400, 2, alpha, beta}, rng);
+        check({ta, Trans::kYes, 7, 3, 1, 1, alpha, beta}, rng);
+      }
+    }
+  }
+}
+
+TEST_P(GemmThreads, ZeroDepthScalesCByBeta) {
+  std::mt19937 rng(5);
+  check({Trans::kNo, Trans::kNo, 9, 11, 0, 2, 1.0f, 0.0f}, rng);
+  check({Trans::kNo, Trans::kNo, 9, 11, 0, 2, 1.0f, 0.5f}, rng);
+}
+
+TEST_P(GemmThreads, EpilogueAddsBiasAndAppliesRelu) {
+  std::mt19937 rng(6);
+  for (Trans tb : {Trans::kNo, Trans::kYes}) {
+    for (int k : {5, 500}) {
+      for (bool relu : {false, true}) {
+        const Case t{Trans::kNo, tb, 37, 71, k, 2, 1.0f, 0.5f};
+        const Operands o(t, rng);
+        const std::vector<float> row_bias = random_vector(t.m, rng);
+        const std::vector<float> col_bias = random_vector(t.n, rng);
+        Epilogue ep;
+        ep.row_bias = row_bias.data();
+        ep.col_bias = col_bias.data();
+        ep.activation = relu ? Activation::kRelu : Activation::kNone;
+        Operands want = o;
+        for (int i = 0; i < t.m; ++i) {
+          for (int j = 0; j < t.n; ++j) {
+            double& e = want.expect[i * t.n + j];
+            e += row_bias[i] + col_bias[j];
+            if (relu) e = std::max(e, 0.0);
+            want.scale[i * t.n + j] += 2.0;
+          }
+        }
+        expect_matches(t, want, run(t, o, &ep));
+      }
+    }
+  }
+}
+
+TEST_P(GemmThreads, DefaultEpilogueIsBitIdenticalToPlainGemm) {
+  std::mt19937 rng(7);
+  const Case t{Trans::kYes, Trans::kNo, 50, 300, 700, 1, 0.5f, 0.25f};
+  const Operands o(t, rng);
+  const Epilogue none;
+  EXPECT_EQ(run(t, o), run(t, o, &none));
+}
+
+TEST_P(GemmThreads, EmptyProductLeavesCUntouched) {
+  std::vector<float> c(4, kGuard);
+  const float a = 1.0f, b = 1.0f;
+  gemm(Trans::kNo, Trans::kNo, 0, 2, 3, 1.0f, &a, 3, &b, 2, 0.0f, c.data(), 2);
+  gemm(Trans::kNo, Trans::kNo, 2, 0, 3, 1.0f, &a, 3, &b, 1, 0.0f, c.data(), 2);
+  EXPECT_EQ(c, std::vector<float>(4, kGuard));
+}
+
+INSTANTIATE_TEST_SUITE_P(Threads, GemmThreads, ::testing::Values(1, 2),
+                         [](const auto& info) { return std::to_string(info.param); });
+
+// Every element is summed by one thread in a fixed k order: any thread count gives the
+// same bits, so one-thread determinism carries over to two threads.
+TEST(Gemm, ResultIsBitIdenticalForOneAndTwoThreads) {
+  std::mt19937 rng(8);
+  const Case cases[] = {{Trans::kNo, Trans::kNo, 36, 25 * 256, 600},
+                        {Trans::kNo, Trans::kYes, 48, 324, 9 * 256},
+                        {Trans::kYes, Trans::kNo, 600, 1600, 36}};
+  for (const Case& t : cases) {
+    const Operands o(t, rng);
+    set_num_threads(1);
+    const std::vector<float> one = run(t, o);
+    const std::vector<float> again = run(t, o);
+    set_num_threads(2);
+    const std::vector<float> two = run(t, o);
+    set_num_threads(1);
+    EXPECT_EQ(0, std::memcmp(one.data(), again.data(), one.size() * sizeof(float)));
+    EXPECT_EQ(0, std::memcmp(one.data(), two.data(), one.size() * sizeof(float)));
+  }
+}
+
+TEST(Gemm, ThreadCountIsReported) {
+  set_num_threads(2);
+  EXPECT_EQ(num_threads(), 2);
+  set_num_threads(1);
+  EXPECT_EQ(num_threads(), 1);
+}
+
+}  // namespace
+}  // namespace alvinn::nets
