@@ -8,6 +8,9 @@ add_library(alvinn_nets STATIC
   conv2d.cpp
   dense.cpp
   gemm.cpp
+  gemm_direct.cpp
+  gemm_kernel.cpp
+  gemm_threads.cpp
   im2col.cpp
   losses.cpp
   model.cpp

@@ -1,3 +1,4 @@
+alvinn_add_test(nets_gemm_test SOURCES gemm_test.cpp LIBS alvinn::nets)
 alvinn_add_test(nets_test
   SOURCES
     acting_test.cpp
