@@ -13,15 +13,23 @@ struct Vec2 {
   double y = 0;  // [m]
 };
 
+// A connection from the end of one lane to the start of another, as SUMO reports it.
+struct LaneLink {
+  std::string lane_id;      // the approached lane
+  bool turnaround = false;  // a U-turn onto the opposite direction (SUMO direction "t")
+};
+
 // One lane as SUMO describes it (junction-internal lanes included, flagged).
 struct LaneGeometry {
-  std::string id;           // SUMO lane id, e.g. "e1_0"
-  std::string edge_id;      // SUMO edge id ("" never; internal edges start with ':')
-  int index = 0;            // 0 = rightmost lane of the edge
-  std::vector<Vec2> shape;  // centre line, in driving direction [m]
-  double width_m = 3.2;     // [m]
+  std::string id;                 // SUMO lane id, e.g. "e1_0"
+  std::string edge_id;            // SUMO edge id ("" never; internal edges start with ':')
+  int index = 0;                  // 0 = rightmost lane of the edge
+  std::vector<Vec2> shape;        // centre line, in driving direction [m]
+  double width_m = 3.2;           // [m]
   double speed_limit_mps = 13.9;  // [m/s]
-  bool internal = false;    // junction-internal lane
+  bool internal = false;          // junction-internal lane
+  double length_m = 0;            // [m] along the centre line
+  std::vector<LaneLink> links;    // where a vehicle can go from the end of this lane
 };
 
 // A junction's outline polygon (may be empty for dead ends).
@@ -41,12 +49,12 @@ struct RoadNetwork {
 // converts from SUMO's front-bumper reference), heading counter-clockwise from +x.
 struct VehicleState {
   std::string id;
-  std::string type;  // SUMO vehicle type id
-  double x = 0, y = 0;       // centre [m]
-  double heading_rad = 0;    // [rad]
-  double speed_mps = 0;      // [m/s]
+  std::string type;                                    // SUMO vehicle type id
+  double x = 0, y = 0;                                 // centre [m]
+  double heading_rad = 0;                              // [rad]
+  double speed_mps = 0;                                // [m/s]
   double length_m = 5, width_m = 1.8, height_m = 1.5;  // [m]
-  unsigned rgba = 0xff808080u;  // colour SUMO assigns, 0xAABBGGRR
+  unsigned rgba = 0xff808080u;                         // colour SUMO assigns, 0xAABBGGRR
 };
 
 // The ego car's pose, centre of the rear axle as in the kinematic bicycle model.

@@ -1,6 +1,8 @@
 # The alvinn command line: one executable, one file per subcommand (cmd_<name>.cpp).
 add_executable(alvinn
   main.cpp
+  cmd_drive.cpp
+  cmd_scenarios.cpp
 )
 alvinn_target_defaults(alvinn)
 target_link_libraries(alvinn PRIVATE

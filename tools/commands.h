@@ -14,4 +14,8 @@ inline int& exit_code() {
   return code;
 }
 
+// `alvinn drive` and `alvinn scenarios` (tools/cmd_drive.cpp, tools/cmd_scenarios.cpp).
+void register_drive(CLI::App& app);
+void register_scenarios(CLI::App& app);
+
 }  // namespace alvinn::tools
