@@ -6,11 +6,14 @@ add_library(alvinn_datasets STATIC
   episode_file.cpp
   manifest.cpp
   training_set.cpp
+  video_composer.cpp
+  video_export.cpp
 )
 add_library(alvinn::datasets ALIAS alvinn_datasets)
 alvinn_target_defaults(alvinn_datasets)
-target_link_libraries(alvinn_datasets PUBLIC alvinn::common
-  PRIVATE nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+# OpenCV is PUBLIC: the video API hands out cv::Mat / cv::Size.
+target_link_libraries(alvinn_datasets PUBLIC alvinn::common ${OpenCV_LIBS}
+  PRIVATE nlohmann_json::nlohmann_json)
 # HDF5 only in episode_file.cpp; linked PRIVATE.
 if(TARGET HDF5::HDF5)
   target_link_libraries(alvinn_datasets PRIVATE HDF5::HDF5)

@@ -1,6 +1,7 @@
 # The alvinn command line: one executable, one file per subcommand (cmd_<name>.cpp).
 add_executable(alvinn
   main.cpp
+  cmd_video.cpp
   cmd_drive.cpp
   cmd_scenarios.cpp
 )

@@ -17,5 +17,7 @@ inline int& exit_code() {
 // `alvinn drive` and `alvinn scenarios` (tools/cmd_drive.cpp, tools/cmd_scenarios.cpp).
 void register_drive(CLI::App& app);
 void register_scenarios(CLI::App& app);
+// `alvinn video` (tools/cmd_video.cpp).
+void register_video(CLI::App& app);
 
 }  // namespace alvinn::tools

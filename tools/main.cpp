@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("alvinn ") + ALVINN_VERSION);
   app.require_subcommand(1);
   app.fallthrough(false);
+  alvinn::tools::register_video(app);
   alvinn::tools::register_drive(app);
   alvinn::tools::register_scenarios(app);
 

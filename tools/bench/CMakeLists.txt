@@ -10,3 +10,7 @@ target_link_libraries(alvinn_gemm_bench PRIVATE
 add_executable(alvinn_render_bench render_bench.cpp)
 alvinn_target_defaults(alvinn_render_bench)
 target_link_libraries(alvinn_render_bench PRIVATE alvinn::drive alvinn::render)
+
+add_executable(alvinn_video_bench video_bench.cpp)
+alvinn_target_defaults(alvinn_video_bench)
+target_link_libraries(alvinn_video_bench PRIVATE alvinn::datasets)

@@ -18,6 +18,7 @@
 
 #include "nets/gemm.h"
 #include "tools/bench/gemm_shapes.h"
+#include "tools/bench/ratio_reporter.h"
 
 namespace alvinn::tools::bench {
 namespace {
@@ -87,57 +88,6 @@ void run_gemm(benchmark::State& state, GemmShape s, Impl impl, int threads) {
   nets::set_num_threads(1);
 }
 
-// Console output plus, at the end, one line per (shape, threads) with each library's
-// best GFLOP/s over the repetitions (--benchmark_repetitions) and our ratio to OpenBLAS
-// and to Eigen.
-class RatioReporter : public benchmark::ConsoleReporter {
- public:
-  // Rows of the table, in this order (random interleaving reorders the runs).
-  explicit RatioReporter(std::vector<std::string> order) : order_(std::move(order)) {}
-
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const Run& run : runs) {
-      if (run.run_type != Run::RT_Iteration || run.error_occurred) continue;
-      const std::string name = run.benchmark_name();
-      const auto slash = name.find('/');
-      const auto it = run.counters.find("GFLOPs");
-      if (slash == std::string::npos || it == run.counters.end()) continue;
-      const std::string key = name.substr(slash + 1, name.find("/min_time") - slash - 1);
-      // Best of the repetitions: the machine is shared, and interference only slows down.
-      double& best = gflops_[key][name.substr(0, slash)];
-      best = std::max(best, it->second.value);
-    }
-  }
-
-  void Finalize() override {
-    ConsoleReporter::Finalize();
-    std::printf("\n%-34s %9s %9s %9s %8s %8s\n", "shape/threads", "alvinn", "openblas", "eigen",
-                "vs.blas", "vs.eigen");
-    double log_sum = 0.0;
-    int count = 0;
-    for (const std::string& key : order_) {
-      if (gflops_.find(key) == gflops_.end()) continue;  // filtered out
-      auto& g = gflops_[key];
-      const double ours = g["alvinn"], blas = g["openblas"], eigen = g["eigen"];
-      std::printf("%-34s %9.1f %9.1f %9.1f %7.2fx %7.2fx\n", key.c_str(), ours, blas, eigen,
-                  blas > 0 ? ours / blas : 0.0, eigen > 0 ? ours / eigen : 0.0);
-      if (ours > 0 && blas > 0) {
-        log_sum += std::log(ours / blas);
-        ++count;
-      }
-    }
-    if (count > 0) {
-      std::printf("geometric mean alvinn/openblas over %d shapes: %.2fx\n", count,
-                  std::exp(log_sum / count));
-    }
-  }
-
- private:
-  std::vector<std::string> order_;
-  std::map<std::string, std::map<std::string, double>> gflops_;
-};
-
 // Registers every (shape, threads, library) run; returns the table's row keys in order.
 std::vector<std::string> register_all() {
   std::vector<std::string> keys;
@@ -167,7 +117,8 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   benchmark::AddCustomContext("openblas_core", openblas_get_corename());
   benchmark::AddCustomContext("openblas_config", openblas_get_config());
-  alvinn::tools::bench::RatioReporter reporter(alvinn::tools::bench::register_all());
+  alvinn::tools::bench::RatioReporter reporter(
+      alvinn::tools::bench::register_all(), {"alvinn", "openblas", "eigen"}, "GFLOPs", "GFLOP/s");
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
   return 0;

@@ -1,0 +1,109 @@
+#pragma once
+// Benchmarks of alvinn's own two models (nets/ built-ins "mlp" on 1×30×32 and "cnn" on
+// 3×30×32) shared by nets_bench and torch_bench: one training step (forward, softmax
+// cross-entropy on soft targets, backward, Adam) and inference, per batch and thread
+// count. Each reports the counter "samples/s".
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "nets/gemm.h"
+#include "nets/losses.h"
+#include "nets/model.h"
+#include "nets/optimizer.h"
+
+namespace alvinn::tools::bench {
+
+// One benchmarked architecture: our built-in name and its input channels.
+struct ModelCase {
+  std::string name;          // "mlp" or "cnn" (row label)
+  std::string architecture;  // as given to nets::make_model
+  int channels;              // input channels of the 30×32 frames
+};
+
+inline std::vector<ModelCase> bench_models() { return {{"mlp", "mlp", 1}, {"cnn", "cnn:C=3", 3}}; }
+
+// The model with seeded weights.
+inline nets::Model make_bench_model(const ModelCase& mc) {
+  nets::InputSpec input;
+  input.channels = mc.channels;
+  return nets::make_model(mc.architecture, nets::HeadKind::kBins, nets::BinLayout{}, input, 1,
+                          "bench:" + mc.name);
+}
+
+// Fills n samples of `per` floats uniformly in [-1, 1] (inputs) from a fixed seed.
+inline void fill_uniform(float* x, std::size_t count, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> dist(-1.0f, 1.0f);
+  for (std::size_t i = 0; i < count; ++i) x[i] = dist(rng);
+}
+
+// Soft targets: per sample a normalised Gaussian hump (σ = 2 bins) at a random bin.
+inline std::vector<float> soft_targets(int batch, int bins, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> centre(0.0f, static_cast<float>(bins - 1));
+  std::vector<float> t(static_cast<std::size_t>(batch) * bins);
+  for (int s = 0; s < batch; ++s) {
+    const float c = centre(rng);
+    float sum = 0;
+    for (int i = 0; i < bins; ++i) sum += t[s * bins + i] = std::exp(-(i - c) * (i - c) / 8.0f);
+    for (int i = 0; i < bins; ++i) t[s * bins + i] /= sum;
+  }
+  return t;
+}
+
+inline void set_samples_counter(benchmark::State& state, int batch) {
+  state.counters["samples/s"] =
+      benchmark::Counter(batch, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// One full training step per iteration at `batch`, on `threads` GEMM threads.
+inline void alvinn_train_step(benchmark::State& state, ModelCase mc, int batch, int threads) {
+  nets::set_num_threads(threads);
+  nets::Model model = make_bench_model(mc);
+  nets::Workspace ws;
+  ws.prepare(model.net, batch);
+  ws.input().set_batch(batch);
+  fill_uniform(ws.input().data(), ws.input().size(), 2);
+  const std::vector<float> targets = soft_targets(batch, model.bins.count, 3);
+  nets::Optimizer opt(nets::OptimizerConfig{}, model.net.param_count());
+  for (auto _ : state) {
+    model.net.forward(ws);
+    const double loss = nets::softmax_cross_entropy(ws.output(), targets.data(), &ws.output_grad());
+    model.net.backward(ws);
+    opt.step(model.net.params(), model.net.grads(), 1e-4f);
+    benchmark::DoNotOptimize(loss);
+  }
+  set_samples_counter(state, batch);
+  nets::set_num_threads(1);
+}
+
+// Forward only (inference) of `batch` samples per iteration.
+inline void alvinn_infer(benchmark::State& state, ModelCase mc, int batch, int threads) {
+  nets::set_num_threads(threads);
+  nets::Model model = make_bench_model(mc);
+  nets::Workspace ws;
+  ws.prepare(model.net, batch);
+  ws.input().set_batch(batch);
+  fill_uniform(ws.input().data(), ws.input().size(), 2);
+  for (auto _ : state) {
+    model.net.forward(ws);
+    benchmark::DoNotOptimize(ws.output().data());
+    benchmark::ClobberMemory();
+  }
+  set_samples_counter(state, batch);
+  nets::set_num_threads(1);
+}
+
+// Batch sizes and thread counts every model benchmark runs at.
+inline constexpr int kTrainBatch = 64;
+inline const std::vector<int>& bench_threads() {
+  static const std::vector<int> threads{1, 2};
+  return threads;
+}
+
+}  // namespace alvinn::tools::bench
