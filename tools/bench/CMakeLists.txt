@@ -11,6 +11,19 @@ add_executable(alvinn_render_bench render_bench.cpp)
 alvinn_target_defaults(alvinn_render_bench)
 target_link_libraries(alvinn_render_bench PRIVATE alvinn::drive alvinn::render)
 
+add_executable(alvinn_nets_bench nets_bench.cpp)
+alvinn_target_defaults(alvinn_nets_bench)
+target_link_libraries(alvinn_nets_bench PRIVATE alvinn::nets benchmark::benchmark)
+
 add_executable(alvinn_video_bench video_bench.cpp)
 alvinn_target_defaults(alvinn_video_bench)
 target_link_libraries(alvinn_video_bench PRIVATE alvinn::datasets)
+
+# libtorch side by side (ALVINN_BENCH_TORCH): Debian's libtorch-dev ships TorchConfig.cmake
+# under /usr/lib/x86_64-linux-gnu/cmake/Torch, found on the default prefix path.
+if(ALVINN_BENCH_TORCH)
+  find_package(Torch REQUIRED)
+  add_executable(alvinn_torch_bench torch_bench.cpp)
+  alvinn_target_defaults(alvinn_torch_bench)
+  target_link_libraries(alvinn_torch_bench PRIVATE alvinn::nets benchmark::benchmark ${TORCH_LIBRARIES})
+endif()
