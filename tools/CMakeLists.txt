@@ -3,6 +3,7 @@ add_executable(alvinn
   main.cpp
   cmd_video.cpp
   cmd_drive.cpp
+  cmd_render.cpp
   cmd_scenarios.cpp
 )
 alvinn_target_defaults(alvinn)

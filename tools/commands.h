@@ -19,5 +19,7 @@ void register_drive(CLI::App& app);
 void register_scenarios(CLI::App& app);
 // `alvinn video` (tools/cmd_video.cpp).
 void register_video(CLI::App& app);
+// `alvinn render` (tools/cmd_render.cpp).
+void register_render(CLI::App& app);
 
 }  // namespace alvinn::tools

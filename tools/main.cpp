@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   app.fallthrough(false);
   alvinn::tools::register_video(app);
   alvinn::tools::register_drive(app);
+  alvinn::tools::register_render(app);
   alvinn::tools::register_scenarios(app);
 
   try {

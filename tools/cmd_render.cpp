@@ -1,0 +1,172 @@
+// `alvinn render`: runs a scenario with the expert driving until --time, then writes the ego
+// camera's view (PREFIX_ego.png, enlarged with nearest-neighbour) and a bird's-eye view of
+// the same moment (PREFIX_bev.png), for people to look at.
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+#include "drive/camera_source.h"
+#include "drive/episode.h"
+#include "drive/expert.h"
+#include "drive/scenario.h"
+#include "drive/world.h"
+#include "render/camera_renderer.h"
+#include "render/image_io.h"
+#include "tools/commands.h"
+
+namespace fs = std::filesystem;
+
+namespace alvinn::tools {
+namespace {
+
+struct RenderArgs {
+  std::string scenario = drive::default_scenario_name();
+  double time_s = 20;
+  std::string out;
+  int scale = 10;
+  std::string colour = "gray";
+  int bev_px = 480;
+  double bev_m = 120;
+  int traffic = -1;
+  std::uint64_t seed = 1;
+  long appearance_seed = -1;
+};
+
+// What the last step of the run looked like.
+struct Snapshot {
+  bool valid = false;
+  drive::Frame frame;
+  drive::EgoPose ego;
+  std::vector<drive::VehicleState> traffic;
+  double time_s = 0;
+};
+
+class ScratchDir {
+ public:
+  ScratchDir() {
+    std::string tmpl = (fs::temp_directory_path() / "alvinn-render-XXXXXX").string();
+    if (!mkdtemp(tmpl.data())) throw Error(tmpl, "cannot create a temporary folder");
+    path_ = tmpl;
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+void run_render(const RenderArgs& args) {
+  std::string problems;
+  if (!(args.time_s > 0)) problems += " --time must be positive;";
+  if (args.out.empty()) problems += " --out PREFIX is required;";
+  if (args.scale < 1 || args.scale > 100) problems += " --scale must be in [1, 100];";
+  if (args.bev_px < 16 || args.bev_px > 4096) problems += " --bev-px must be in [16, 4096];";
+  if (!(args.bev_m > 1)) problems += " --bev-m must exceed 1;";
+  if (!problems.empty()) {
+    problems.pop_back();
+    throw Error("alvinn render", "bad arguments:" + problems);
+  }
+  const fs::path out_dir = fs::path(args.out).parent_path();
+  if (!out_dir.empty() && !fs::is_directory(out_dir)) {
+    throw Error(out_dir.string(), "output folder does not exist");
+  }
+
+  ScratchDir work;
+  drive::Scenario scenario = drive::resolve_scenario(args.scenario, work.path());
+  scenario = drive::build_network(scenario, (fs::path(work.path()) / "net").string());
+
+  render::CameraConfig camera;
+  camera.colour = render::parse_colour_mode(args.colour, "--colour");
+  render::AppearanceRandomisation randomise;
+  randomise.enabled = args.appearance_seed >= 0;
+  drive::CameraSource cam(camera, {},
+                          render::sample_appearance(randomise, static_cast<std::uint64_t>(std::max(
+                                                                   0L, args.appearance_seed))));
+
+  Snapshot last;
+  drive::EpisodeOptions opt;
+  opt.seed = args.seed;
+  opt.camera = &cam;
+  opt.length_s = args.time_s;
+  opt.length_m = 0;  // no distance limit: stop at --time
+  opt.traffic_vehicles = args.traffic;
+  opt.observer = [&](const drive::StepRecord& r) {
+    last.valid = r.frame && !r.frame->empty() && r.world;
+    if (!last.valid) return;
+    last.frame = *r.frame;
+    last.ego = r.ego;
+    last.traffic = r.world->vehicles();
+    last.time_s = r.time_s;
+  };
+  drive::Expert expert;
+  const drive::EpisodeResult result = drive::run_episode(scenario, expert, opt);
+  if (!last.valid) throw Error(args.scenario, "the episode produced no camera frame");
+
+  const std::string ego_png = args.out + "_ego.png";
+  render::write_png(ego_png, last.frame.rows, last.frame.cols, last.frame.channels,
+                    last.frame.pixels, args.scale);
+
+  // Bird's-eye view of the same scene, centred a little ahead of the ego, with the ego
+  // drawn as a white car (its centre is 1.35 m ahead of the rear axle).
+  render::BirdsEyeRenderer bev(args.bev_px, args.bev_px);
+  bev.set_scene(cam.scene());
+  std::vector<render::VehicleInstance> cars;
+  drive::SceneBuilder().vehicles(last.traffic, cars);
+  render::VehicleInstance ego;
+  ego.x = last.ego.x + 1.35 * std::cos(last.ego.heading_rad);
+  ego.y = last.ego.y + 1.35 * std::sin(last.ego.heading_rad);
+  ego.heading_rad = last.ego.heading_rad;
+  ego.length_m = 4.5;
+  ego.width_m = 1.8;
+  ego.colour = {1.0f, 1.0f, 1.0f};
+  cars.push_back(ego);
+  const render::Point2 centre{ego.x + 0.25 * args.bev_m * std::cos(ego.heading_rad),
+                              ego.y + 0.25 * args.bev_m * std::sin(ego.heading_rad)};
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(args.bev_px) * args.bev_px * 3);
+  bev.render(centre, args.bev_m, cars, rgb);
+  const std::string bev_png = args.out + "_bev.png";
+  render::write_png(bev_png, args.bev_px, args.bev_px, 3, rgb, 1);
+
+  std::printf("%s at t = %.1f s (%s, %zu vehicles, ego at %.1f, %.1f): wrote %s and %s\n",
+              scenario.name.c_str(), last.time_s, result.end_reason.c_str(), last.traffic.size(),
+              last.ego.x, last.ego.y, ego_png.c_str(), bev_png.c_str());
+}
+
+}  // namespace
+
+void register_render(CLI::App& app) {
+  auto args = std::make_shared<RenderArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "render",
+      "Drive a scenario with the expert until --time, then write the ego camera view "
+      "(PREFIX_ego.png) and a bird's-eye view (PREFIX_bev.png)");
+  cmd->add_option("--scenario", args->scenario, "built-in scenario name or scenario TOML file")
+      ->capture_default_str();
+  cmd->add_option("--time", args->time_s, "[s] simulated time to drive before the picture")
+      ->capture_default_str();
+  cmd->add_option("--out", args->out, "output prefix, e.g. docs/img/oval")->required();
+  cmd->add_option("--scale", args->scale, "enlargement of the 30x32 ego view (nearest-neighbour)")
+      ->capture_default_str();
+  cmd->add_option("--colour", args->colour, "ego camera pixels: gray, rgb or blue")
+      ->capture_default_str();
+  cmd->add_option("--bev-px", args->bev_px, "bird's-eye image size [px]")->capture_default_str();
+  cmd->add_option("--bev-m", args->bev_m, "[m] bird's-eye view width")->capture_default_str();
+  cmd->add_option("--traffic", args->traffic, "traffic vehicles (default: the scenario's)");
+  cmd->add_option("--seed", args->seed, "SUMO and traffic seed")->capture_default_str();
+  cmd->add_option("--appearance-seed", args->appearance_seed,
+                  "randomise the appearance (light, tones, wear, camera jitter) with this seed");
+  cmd->callback([args] { run_render(*args); });
+}
+
+}  // namespace alvinn::tools
