@@ -185,9 +185,15 @@ Network build_network(const std::string& text, const std::string& source) {
       if (!parse_int(words[1].text, out) || out < 1 || out > 100000) {
         fail(source, words[1], "fc needs a positive unit count");
       }
-      layers.push_back(std::make_unique<Dense>(shape, out));
+      bool have_act = false;
       if (words.size() == 3) {
         if (!parse_activation(words[2].text, act)) fail(source, words[2], "unknown activation");
+        have_act = true;
+      }
+      // A ReLU after a GEMM layer is fused into its epilogue; tanh/sigmoid stay layers.
+      const bool fuse = have_act && act == ActivationKind::kRelu;
+      layers.push_back(std::make_unique<Dense>(shape, out, fuse));
+      if (have_act && !fuse) {
         layers.push_back(std::make_unique<ActivationLayer>(layers.back()->output_shape(), act));
       }
     } else if (head.text == "conv") {
@@ -226,8 +232,9 @@ Network build_network(const std::string& text, const std::string& source) {
         fail(source, words[1],
              "conv does not fit its input " + shape.str() + " (kernel, stride or padding)");
       }
-      layers.push_back(std::make_unique<Conv2d>(g));
-      if (have_act) {
+      const bool fuse = have_act && act == ActivationKind::kRelu;
+      layers.push_back(std::make_unique<Conv2d>(g, fuse));
+      if (have_act && !fuse) {
         layers.push_back(std::make_unique<ActivationLayer>(layers.back()->output_shape(), act));
       }
     } else {

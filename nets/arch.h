@@ -11,7 +11,8 @@
 //   act         := "relu" | "tanh" | "sigmoid"
 // "conv 5x5 24 s2 relu" is a 5×5 convolution to 24 channels, stride 2, no padding,
 // followed by a ReLU. "fc" flattens its input implicitly (NCHW order). The last stage's
-// outputs are the network outputs (logits for steering bins).
+// outputs are the network outputs (logits for steering bins). A relu after conv/fc is
+// fused into that layer's GEMM epilogue (one layer, describe() ends in " relu").
 //
 // Built-ins (expanded by expand_architecture):
 //   "mlp"  = ALVINN (1989): in 1x30x32 | fc 5 sigmoid | fc 30

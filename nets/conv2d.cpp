@@ -1,13 +1,14 @@
 #include "nets/conv2d.h"
 
 #include <cmath>
+#include <cstring>
 
 #include "common/error.h"
 #include "nets/gemm.h"
 
 namespace alvinn::nets {
 
-Conv2d::Conv2d(const ConvGeometry& g) : g_(g) { ALVINN_CHECK(g_.valid()); }
+Conv2d::Conv2d(const ConvGeometry& g, bool relu) : g_(g), relu_(relu) { ALVINN_CHECK(g_.valid()); }
 
 std::string Conv2d::describe() const {
   // Built with append: GCC 12 warns falsely (-Wrestrict) on chains of operator+.
@@ -22,6 +23,7 @@ std::string Conv2d::describe() const {
     s.append(" p").append(std::to_string(g_.pad_h));
     if (g_.pad_w != g_.pad_h) s.append("x").append(std::to_string(g_.pad_w));
   }
+  if (relu_) s.append(" relu");
   return s;
 }
 
@@ -59,22 +61,27 @@ void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
     im2col(g_, n, x.data(), columns);
   }
   const float* w = params_.data();
-  const float* bias = w + static_cast<std::size_t>(g_.out_c) * k;
-  gemm(Trans::kNo, Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, b_mat, cols, 0.0f, out_cm, cols);
-  // Channel-major (O, N, P) → NCHW (N, O, P), adding the bias on the way.
+  // Bias (one per output channel = row of C) and ReLU ride in the GEMM's final write.
+  Epilogue epilogue;
+  epilogue.row_bias = w + static_cast<std::size_t>(g_.out_c) * k;
+  epilogue.activation = relu_ ? Activation::kRelu : Activation::kNone;
+  // For one sample, channel-major (O, P) is NCHW already: the GEMM writes y directly.
+  float* c = n == 1 ? y.data() : out_cm;
+  gemm(Trans::kNo, Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, b_mat, cols, 0.0f, c, cols, epilogue);
+  if (n == 1) return;
+  // Channel-major (O, N, P) → NCHW (N, O, P).
   for (int s = 0; s < n; ++s) {
     float* ys = y.sample(s);
     for (int o = 0; o < g_.out_c; ++o) {
-      const float* src =
-          out_cm + static_cast<std::size_t>(o) * cols + static_cast<std::size_t>(s) * pixels;
-      float* dst = ys + static_cast<std::size_t>(o) * pixels;
-      const float b = bias[o];
-      for (int p = 0; p < pixels; ++p) dst[p] = src[p] + b;
+      std::memcpy(
+          ys + static_cast<std::size_t>(o) * pixels,
+          out_cm + static_cast<std::size_t>(o) * cols + static_cast<std::size_t>(s) * pixels,
+          sizeof(float) * pixels);
     }
   }
 }
 
-void Conv2d::backward(const Tensor& x, const Tensor& /*y*/, const Tensor& dy, Tensor* dx,
+void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor* dx,
                       float* scratch) {
   const int n = x.n();
   const int k = g_.col_rows();
@@ -84,16 +91,26 @@ void Conv2d::backward(const Tensor& x, const Tensor& /*y*/, const Tensor& dy, Te
   float* dy_cm = scratch + static_cast<std::size_t>(k) * cols;
   float* dw = grads_.data();
   float* db = dw + static_cast<std::size_t>(g_.out_c) * k;
-  // dY from NCHW to channel-major (O, N·P); the bias gradient is its row sums.
+  // dY from NCHW to channel-major (O, N·P), through the fused ReLU (dY · [y > 0]); the
+  // bias gradient is its row sums.
   for (int o = 0; o < g_.out_c; ++o) {
     float* dst = dy_cm + static_cast<std::size_t>(o) * cols;
     float sum = 0.0f;
     for (int s = 0; s < n; ++s) {
-      const float* src = dy.sample(s) + static_cast<std::size_t>(o) * pixels;
+      const std::size_t at = static_cast<std::size_t>(o) * pixels;
+      const float* src = dy.sample(s) + at;
       float* d = dst + static_cast<std::size_t>(s) * pixels;
-      for (int p = 0; p < pixels; ++p) {
-        d[p] = src[p];
-        sum += src[p];
+      if (relu_) {
+        const float* ys = y.sample(s) + at;
+        for (int p = 0; p < pixels; ++p) {
+          d[p] = ys[p] > 0.0f ? src[p] : 0.0f;
+          sum += d[p];
+        }
+      } else {
+        for (int p = 0; p < pixels; ++p) {
+          d[p] = src[p];
+          sum += src[p];
+        }
       }
     }
     db[o] = sum;

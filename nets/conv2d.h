@@ -9,12 +9,15 @@ namespace alvinn::nets {
 // Convolution of geometry g (dilation 1). Parameters: weights (out_c × in_c·kh·kw,
 // row-major, i.e. [o][c][i][j]) then biases (out_c).
 // Scratch per batch N (P = out_h·out_w): the im2col columns (K × N·P) and a channel-major
-// output (out_c × N·P) that the GEMM writes and that is then scattered to NCHW with the
-// bias. Backward reuses both: the second for dY in channel-major order, the first for the
-// column gradient after dW has been taken from the columns.
+// output (out_c × N·P) that the GEMM writes (bias and optional ReLU fused) and that is then
+// copied to NCHW; for N = 1 the GEMM writes the NCHW output directly. Backward reuses both: the
+// second for dY in channel-major order, the first for the column gradient after dW has been taken
+// from the columns.
 class Conv2d final : public Layer {
  public:
-  explicit Conv2d(const ConvGeometry& g);
+  // relu: apply a ReLU fused into the GEMM's epilogue (the backward masks dY with y > 0).
+  explicit Conv2d(const ConvGeometry& g, bool relu = false);
+  bool ends_in_relu() const override { return relu_; }
   std::string describe() const override;
   SampleShape output_shape() const override { return {g_.out_c, g_.out_h(), g_.out_w()}; }
   std::size_t param_count() const override;
@@ -27,6 +30,7 @@ class Conv2d final : public Layer {
 
  private:
   ConvGeometry g_;
+  bool relu_;
 };
 
 }  // namespace alvinn::nets

@@ -13,14 +13,21 @@ float uniform_symmetric(std::mt19937_64& rng, float limit) {
   return static_cast<float>((2.0 * u - 1.0) * limit);
 }
 
-Dense::Dense(SampleShape in, int outputs) : inputs_(in.size()), outputs_(outputs) {
+Dense::Dense(SampleShape in, int outputs, bool relu)
+    : inputs_(in.size()), outputs_(outputs), relu_(relu) {
   ALVINN_CHECK(inputs_ > 0 && outputs_ > 0);
 }
 
-std::string Dense::describe() const { return "fc " + std::to_string(outputs_); }
+std::string Dense::describe() const {
+  return "fc " + std::to_string(outputs_) + (relu_ ? " relu" : "");
+}
 
 std::size_t Dense::param_count() const {
   return static_cast<std::size_t>(outputs_) * inputs_ + outputs_;
+}
+
+std::size_t Dense::scratch_floats(int batch) const {
+  return relu_ ? static_cast<std::size_t>(batch) * outputs_ : 0;
 }
 
 void Dense::init(std::mt19937_64& rng, InitKind kind) {
@@ -34,33 +41,39 @@ void Dense::init(std::mt19937_64& rng, InitKind kind) {
 void Dense::forward(const Tensor& x, Tensor& y, float* /*scratch*/) {
   const int n = x.n();
   const float* w = params_.data();
-  const float* b = w + static_cast<std::size_t>(outputs_) * inputs_;
-  // Seed y with the bias so the GEMM accumulates onto it (beta = 1).
-  for (int s = 0; s < n; ++s) {
-    float* row = y.sample(s);
-    for (int o = 0; o < outputs_; ++o) row[o] = b[o];
-  }
-  gemm(Trans::kNo, Trans::kYes, n, outputs_, inputs_, 1.0f, x.data(), inputs_, w, inputs_, 1.0f,
-       y.data(), outputs_);
+  // Bias (one per output column) and ReLU ride in the GEMM's final write of y.
+  Epilogue epilogue;
+  epilogue.col_bias = w + static_cast<std::size_t>(outputs_) * inputs_;
+  epilogue.activation = relu_ ? Activation::kRelu : Activation::kNone;
+  gemm(Trans::kNo, Trans::kYes, n, outputs_, inputs_, 1.0f, x.data(), inputs_, w, inputs_, 0.0f,
+       y.data(), outputs_, epilogue);
 }
 
-void Dense::backward(const Tensor& x, const Tensor& /*y*/, const Tensor& dy, Tensor* dx,
-                     float* /*scratch*/) {
+void Dense::backward(const Tensor& x, const Tensor& y, const Tensor& dy_in, Tensor* dx,
+                     float* scratch) {
   const int n = x.n();
+  // Through the fused ReLU: dY · [y > 0] (y is the rectified output).
+  const float* dy = dy_in.data();
+  if (relu_) {
+    const std::size_t total = static_cast<std::size_t>(n) * outputs_;
+    const float* yv = y.data();
+    for (std::size_t i = 0; i < total; ++i) scratch[i] = yv[i] > 0.0f ? dy[i] : 0.0f;
+    dy = scratch;
+  }
   float* dw = grads_.data();
   float* db = dw + static_cast<std::size_t>(outputs_) * inputs_;
   // dW = dyᵀ · x   (outputs × inputs)
-  gemm(Trans::kYes, Trans::kNo, outputs_, inputs_, n, 1.0f, dy.data(), outputs_, x.data(), inputs_,
-       0.0f, dw, inputs_);
+  gemm(Trans::kYes, Trans::kNo, outputs_, inputs_, n, 1.0f, dy, outputs_, x.data(), inputs_, 0.0f,
+       dw, inputs_);
   for (int o = 0; o < outputs_; ++o) db[o] = 0.0f;
   for (int s = 0; s < n; ++s) {
-    const float* row = dy.sample(s);
+    const float* row = dy + static_cast<std::size_t>(s) * outputs_;
     for (int o = 0; o < outputs_; ++o) db[o] += row[o];
   }
   // dx = dy · W   (n × inputs)
   if (dx != nullptr) {
-    gemm(Trans::kNo, Trans::kNo, n, inputs_, outputs_, 1.0f, dy.data(), outputs_, params_.data(),
-         inputs_, 0.0f, dx->data(), inputs_);
+    gemm(Trans::kNo, Trans::kNo, n, inputs_, outputs_, 1.0f, dy, outputs_, params_.data(), inputs_,
+         0.0f, dx->data(), inputs_);
   }
 }
 

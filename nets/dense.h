@@ -6,10 +6,14 @@
 namespace alvinn::nets {
 
 // Fully connected layer from in.size() inputs (any sample shape, read flat in NCHW order)
-// to `outputs` units. Parameters: W (outputs × inputs, row-major) then b (outputs).
+// to `outputs` units, optionally followed by a ReLU fused into the GEMM's epilogue.
+// Parameters: W (outputs × inputs, row-major) then b (outputs). With the ReLU, the
+// backward masks dY into scratch (batch × outputs floats).
 class Dense final : public Layer {
  public:
-  Dense(SampleShape in, int outputs);
+  Dense(SampleShape in, int outputs, bool relu = false);
+  bool ends_in_relu() const override { return relu_; }
+  std::size_t scratch_floats(int batch) const override;
   std::string describe() const override;
   SampleShape output_shape() const override { return {outputs_, 1, 1}; }
   std::size_t param_count() const override;
@@ -21,6 +25,7 @@ class Dense final : public Layer {
  private:
   int inputs_;
   int outputs_;
+  bool relu_;
 };
 
 }  // namespace alvinn::nets

@@ -41,6 +41,8 @@ class Layer {
     params_ = params;
     grads_ = grads;
   }
+  // True when the layer applies a ReLU to its own output (fused into its GEMM).
+  virtual bool ends_in_relu() const { return false; }
   // Fills the parameters from rng (fan-in / fan-out of this layer). No-op without params.
   virtual void init(std::mt19937_64& /*rng*/, InitKind /*kind*/) {}
 

@@ -48,7 +48,7 @@ Network::Network(SampleShape input, std::vector<std::unique_ptr<Layer>> layers)
 void Network::init(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   for (std::size_t i = 0; i < layers_.size(); ++i) {
-    InitKind kind = InitKind::kXavier;
+    InitKind kind = layers_[i]->ends_in_relu() ? InitKind::kHe : InitKind::kXavier;
     if (i + 1 < layers_.size()) {
       const auto* act = dynamic_cast<const ActivationLayer*>(layers_[i + 1].get());
       if (act != nullptr && act->kind() == ActivationKind::kRelu) kind = InitKind::kHe;

@@ -5,6 +5,7 @@ add_executable(alvinn
   cmd_drive.cpp
   cmd_render.cpp
   cmd_scenarios.cpp
+  cmd_train.cpp
 )
 alvinn_target_defaults(alvinn)
 target_link_libraries(alvinn PRIVATE

@@ -17,6 +17,8 @@ inline int& exit_code() {
 // `alvinn drive` and `alvinn scenarios` (tools/cmd_drive.cpp, tools/cmd_scenarios.cpp).
 void register_drive(CLI::App& app);
 void register_scenarios(CLI::App& app);
+// `alvinn train` (tools/cmd_train.cpp).
+void register_train(CLI::App& app);
 // `alvinn video` (tools/cmd_video.cpp).
 void register_video(CLI::App& app);
 // `alvinn render` (tools/cmd_render.cpp).

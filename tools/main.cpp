@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   alvinn::tools::register_drive(app);
   alvinn::tools::register_render(app);
   alvinn::tools::register_scenarios(app);
+  alvinn::tools::register_train(app);
 
   try {
     app.parse(argc, argv);

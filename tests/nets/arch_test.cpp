@@ -27,12 +27,14 @@ TEST(Arch, BuiltinMlpIsAlvinn) {
 
 TEST(Arch, BuiltinCnnHasTheDocumentedShapes) {
   Network n = build_network("cnn", "test");
-  // conv1 24×13×14, relu, conv2 36×5×5, relu, conv3 48×3×3, relu, flatten 432, fc 100, relu, fc 30
-  ASSERT_EQ(n.layer_count(), 10u);
+  // conv1 24×13×14, conv2 36×5×5, conv3 48×3×3 (ReLUs fused), flatten 432, fc 100 relu, fc 30
+  ASSERT_EQ(n.layer_count(), 6u);
   EXPECT_EQ(n.layer(0).output_shape(), (SampleShape{24, 13, 14}));
-  EXPECT_EQ(n.layer(2).output_shape(), (SampleShape{36, 5, 5}));
-  EXPECT_EQ(n.layer(4).output_shape(), (SampleShape{48, 3, 3}));
-  EXPECT_EQ(n.layer(6).output_shape(), (SampleShape{432, 1, 1}));
+  EXPECT_EQ(n.layer(0).describe(), "conv 5x5 24 s2 relu");
+  EXPECT_EQ(n.layer(1).output_shape(), (SampleShape{36, 5, 5}));
+  EXPECT_EQ(n.layer(2).output_shape(), (SampleShape{48, 3, 3}));
+  EXPECT_EQ(n.layer(3).output_shape(), (SampleShape{432, 1, 1}));
+  EXPECT_EQ(n.layer(4).describe(), "fc 100 relu");
   EXPECT_EQ(n.output_shape().size(), 30);
   EXPECT_EQ(n.param_count(), 624u + 21636 + 15600 + 43300 + 3030);
 }

@@ -22,6 +22,7 @@ void expect_close(double got, double want, const std::string& what) {
 
 struct ConvCase {
   int in_c, kernel, stride, pad, batch, out_c;
+  bool relu = false;  // fused ReLU: compared with max(0, direct)
 };
 
 // Runs Conv2d (im2col + GEMM) and the direct reference on the same random data and
@@ -40,7 +41,7 @@ void check_against_direct(const ConvCase& cc) {
   std::snprintf(buf, sizeof buf, "c%d k%d s%d p%d n%d", cc.in_c, cc.kernel, cc.stride, cc.pad,
                 cc.batch);
   const std::string label = buf;
-  Conv2d conv(g);
+  Conv2d conv(g, cc.relu);
   std::vector<float> params(conv.param_count()), grads(conv.param_count());
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
@@ -58,9 +59,17 @@ void check_against_direct(const ConvCase& cc) {
 
   const std::vector<float> xv(x.span().begin(), x.span().end());
   const std::vector<float> dyv(dy.span().begin(), dy.span().end());
-  const auto ref_y = testing::direct_conv_forward(g, cc.batch, xv, params);
+  auto ref_y = testing::direct_conv_forward(g, cc.batch, xv, params);
+  std::vector<float> dy_ref = dyv;
+  if (cc.relu) {
+    // Through a ReLU: y = max(0, z), dL/dz = dy · [z > 0].
+    for (std::size_t i = 0; i < ref_y.size(); ++i) {
+      if (ref_y[i] <= 0.0) dy_ref[i] = 0.0f;
+      ref_y[i] = std::max(0.0, ref_y[i]);
+    }
+  }
   std::vector<double> ref_dx, ref_dp;
-  testing::direct_conv_backward(g, cc.batch, xv, params, dyv, ref_dx, ref_dp);
+  testing::direct_conv_backward(g, cc.batch, xv, params, dy_ref, ref_dx, ref_dp);
   ASSERT_EQ(ref_y.size(), y.size());
   for (std::size_t i = 0; i < ref_y.size(); ++i) expect_close(y.data()[i], ref_y[i], label + " y");
   for (std::size_t i = 0; i < ref_dx.size(); ++i)
@@ -74,6 +83,12 @@ TEST(Conv2d, MatchesDirectConvolutionOnOddShapes) {
     for (int pad : {0, 1, 2})
       for (int batch : {1, 3})
         for (int in_c : {1, 3}) check_against_direct({in_c, 3, stride, pad, batch, 5});
+}
+
+TEST(Conv2d, FusedReluMatchesDirectConvolutionThenRelu) {
+  for (int stride : {1, 2})
+    for (int batch : {1, 3}) check_against_direct({3, 3, stride, 1, batch, 6, true});
+  check_against_direct({3, 1, 1, 0, 1, 4, true});
 }
 
 TEST(Conv2d, MatchesDirectConvolutionForOtherKernels) {

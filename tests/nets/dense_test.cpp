@@ -38,6 +38,30 @@ TEST(Dense, GradientsMatchFiniteDifferences) {
   testing::check_layer_gradients(d, x, "dense");
 }
 
+TEST(Dense, FusedReluForwardAndGradients) {
+  Dense d({3, 1, 1}, 2, true);
+  std::vector<float> params = {1, 2, 3, -1, 0, 1, 0.5f, -5.0f}, grads(8);
+  d.bind(params, grads);
+  Tensor x(1, {3, 1, 1});
+  x.data()[0] = 1;
+  x.data()[1] = 1;
+  x.data()[2] = 2;
+  Tensor y(1, d.output_shape());
+  d.forward(x, y, nullptr);
+  EXPECT_FLOAT_EQ(y.data()[0], 9.5f);
+  EXPECT_FLOAT_EQ(y.data()[1], 0.0f);  // 1 − 5 rectified
+  // Gradients with pre-activations kept away from the kink.
+  Dense g({4, 1, 1}, 3, true);
+  std::vector<float> gp = {0.5f, -0.2f, 0.3f, 0.1f, -0.4f, 0.2f,  0.6f, -0.3f,
+                           0.2f, 0.2f,  0.2f, 0.2f, 0.8f,  -0.9f, 0.1f},
+                     gg(15);
+  g.bind(gp, gg);
+  Tensor gx(2, {4, 1, 1});
+  const float xs[8] = {1.0f, 0.5f, -0.5f, 1.0f, -1.0f, 0.3f, 0.8f, 0.2f};
+  std::copy(xs, xs + 8, gx.data());
+  testing::check_layer_gradients(g, gx, "dense relu");
+}
+
 TEST(Dense, InitIsSeededAndBounded) {
   Dense d({960, 1, 1}, 5);
   std::vector<float> a(d.param_count()), b(d.param_count()), g(d.param_count());
