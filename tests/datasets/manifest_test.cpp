@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <fstream>
 #include <random>
 
@@ -110,26 +111,49 @@ TEST(Manifest, BadManifestsAreRejectedNamingTheFile) {
 TEST(Manifest, KilledWriterLeavesNoCountedPartialEpisode) {
   TempDir dir;
   const fs::path data = dir.path() / "data";
+  // Calibrate: how long one episode write takes here (fsyncs make it machine-dependent).
+  const auto t0 = std::chrono::steady_clock::now();
+  { DatasetWriter(dir.path() / "calibrate").add(make_episode(250)); }
+  const auto write_us =
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0)
+          .count();
   { DatasetWriter w(data); }
   std::mt19937 rng(12345);
-  std::uniform_int_distribution<int> delay_us(0, 60000);
+  // Kill within the first few writes after the child is ready.
+  std::uniform_int_distribution<long> delay_us(0, std::max<long>(1000, 4 * write_us));
   size_t last_count = 0;
+  int interrupted = 0;  // rounds killed in the middle of a write (a temporary is left)
   for (int round = 0; round < 8; ++round) {
+    int ready[2];
+    ASSERT_EQ(::pipe(ready), 0);
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
+      ::close(ready[0]);
       try {
         DatasetWriter w(data);
-        for (int i = 0;; ++i) w.add(make_episode(size_t(200 + 50 * (i % 4)), uint64_t(i)));
+        const Episode episodes[2] = {make_episode(200, 1), make_episode(300, 2)};
+        const char go = 1;
+        if (::write(ready[1], &go, 1) != 1) ::_exit(4);
+        for (int i = 0;; ++i) w.add(episodes[i % 2]);
       } catch (...) {
       }
       ::_exit(3);
     }
+    ::close(ready[1]);
+    char go = 0;
+    ASSERT_EQ(::read(ready[0], &go, 1), 1);
+    ::close(ready[0]);
     ::usleep(useconds_t(delay_us(rng)));
     ::kill(child, SIGKILL);
     int status = 0;
     ::waitpid(child, &status, 0);
     ASSERT_TRUE(WIFSIGNALED(status)) << "writer ended by itself";
+    for (const auto& f : fs::directory_iterator(data))
+      if (is_temporary_name(f.path().filename().string())) {
+        ++interrupted;
+        break;
+      }
     const Manifest m = read_manifest(data);  // must parse
     EXPECT_GE(m.episodes.size(), last_count);
     last_count = m.episodes.size();
@@ -140,6 +164,7 @@ TEST(Manifest, KilledWriterLeavesNoCountedPartialEpisode) {
     }
     EXPECT_TRUE(verify_dataset(data, true).empty());
   }
+  EXPECT_GT(interrupted, 0) << "no kill landed inside a write: the test proved nothing";
   // A new writer cleans the leftovers of the killed ones.
   DatasetWriter w(data);
   for (const auto& f : fs::directory_iterator(data))
