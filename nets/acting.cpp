@@ -39,9 +39,8 @@ float decode_curvature(HeadKind kind, const BinLayout& layout, std::span<const f
   if (kind == HeadKind::kBins) {
     // Decoders work on a positive hump: the softmax of the logits, computed in place on
     // the stack for the usual sizes.
-    constexpr int kStack = 256;
-    float probs_stack[kStack];
-    ALVINN_CHECK(layout.count <= kStack);
+    float probs_stack[kMaxBins];
+    ALVINN_CHECK(layout.count <= kMaxBins);
     std::span<float> probs(probs_stack, output.size());
     softmax(output, probs);
     return decode_bins(layout, probs, method);

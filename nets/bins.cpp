@@ -41,7 +41,7 @@ int BinLayout::nearest_bin(float curvature_per_m) const {
 }
 
 bool BinLayout::valid() const {
-  return count >= 2 && count <= 10000 && std::isfinite(kappa_max_per_m) && kappa_max_per_m > 0 &&
+  return count >= 2 && count <= kMaxBins && std::isfinite(kappa_max_per_m) && kappa_max_per_m > 0 &&
          std::isfinite(sigma_bins) && sigma_bins > 0;
 }
 

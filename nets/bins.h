@@ -19,6 +19,9 @@ enum class BinDecode {
   kGaussianFit,   // least-squares fit of a Gaussian (parabola on log outputs, ALVINN 1992)
 };
 
+// Most bins a layout may have (decoders keep one row of probabilities on the stack).
+inline constexpr int kMaxBins = 256;
+
 // Layout of the bins and width of the training hump.
 struct BinLayout {
   int count = 30;                // number of bins, ≥ 2
@@ -35,7 +38,7 @@ struct BinLayout {
   }
   // Nearest bin of a curvature, clamped to [0, count − 1].
   int nearest_bin(float curvature_per_m) const;
-  // True when count ≥ 2, κmax > 0 and σ > 0 (all finite).
+  // True when 2 ≤ count ≤ kMaxBins, κmax > 0 and σ > 0 (all finite).
   bool valid() const;
   bool operator==(const BinLayout&) const = default;
 };
