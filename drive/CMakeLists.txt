@@ -19,13 +19,20 @@ add_custom_command(OUTPUT ${embedded_cpp}
 add_library(alvinn_drive STATIC
   ${embedded_cpp}
   camera_source.cpp
+  dagger.cpp
+  dagger_config.cpp
+  dagger_steps.cpp
+  episode_recorder.cpp
   episode.cpp
   expert.cpp
   monitor.cpp
   net_policy.cpp
   path.cpp
   policy.cpp
+  recovery.cpp
+  rollout.cpp
   route_planner.cpp
+  sample_set_adapter.cpp
   scene_builder.cpp
   scenario.cpp
   stats.cpp
