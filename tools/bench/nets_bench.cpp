@@ -75,8 +75,8 @@ void register_all() {
       for (std::size_t i = 0; i < model.net.layer_count(); ++i) {
         for (int pass : {0, 1}) {
           const std::string name = "layer/" + mc.name + "/" + std::to_string(i) + ":" +
-                                   token(model.net.layer(i).describe()) + (pass ? "/bwd" : "/fwd") + "/b" +
-                                   std::to_string(kTrainBatch) + t;
+                                   token(model.net.layer(i).describe()) + (pass ? "/bwd" : "/fwd") +
+                                   "/b" + std::to_string(kTrainBatch) + t;
           auto* b = benchmark::RegisterBenchmark(name.c_str(), layer_pass, mc, i, pass, kTrainBatch,
                                                  threads);
           b->Unit(benchmark::kMicrosecond);

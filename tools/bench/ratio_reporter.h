@@ -1,8 +1,8 @@
 #pragma once
 // A Google Benchmark reporter that prints the usual console output and then one table:
 // one row per case, one column per implementation, and our ratio to each peer. Runs are
-// named "<impl>/<case>" (anything from "/min_time" on is dropped); the value compared is
-// one user counter (higher = better), best over the repetitions, since on a shared
+// named "<impl>/<case>" (Google Benchmark's "/min_time", "/real_time" suffixes dropped); the value
+// compared is one user counter (higher = better), best over the repetitions, since on a shared
 // machine interference only ever slows a run down.
 
 #include <benchmark/benchmark.h>
@@ -37,7 +37,11 @@ class RatioReporter : public benchmark::ConsoleReporter {
       const auto slash = name.find('/');
       const auto it = run.counters.find(counter_);
       if (slash == std::string::npos || it == run.counters.end()) continue;
-      const std::string key = name.substr(slash + 1, name.find("/min_time") - slash - 1);
+      // Google Benchmark appends "/min_time:…", "/real_time", "/repeats:…": not part of the case.
+      const std::string key = name.substr(
+          slash + 1,
+          std::min({name.find("/min_time"), name.find("/real_time"), name.find("/repeats")}) -
+              slash - 1);
       double& best = values_[key][name.substr(0, slash)];
       best = std::max(best, it->second.value);
     }
