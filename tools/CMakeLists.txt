@@ -6,6 +6,10 @@ add_executable(alvinn
   cmd_render.cpp
   cmd_scenarios.cpp
   cmd_train.cpp
+  cmd_collect.cpp
+  cmd_dagger.cpp
+  report/dagger_report.cpp
+  report/line_chart.cpp
 )
 alvinn_target_defaults(alvinn)
 target_link_libraries(alvinn PRIVATE

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "drive/sample_set_adapter.h"
 #include "nets/arch.h"
 #include "nets/model_file.h"
 #include "nets/synthetic_road.h"
@@ -39,6 +40,8 @@ struct TrainOptions {
   int patience = 0;
   double val_fraction = 0.2;
   int synthetic = 0; // samples of the synthetic road (0 = not used)
+  std::vector<std::string> data; // dataset folders (`--data`, drive/sample_set_adapter.h)
+  bool recovery = false;         // also train on the datasets' recovery views
   int bins = 30;
   float kappa_max = 0.1f;   // [1/m]
   float sigma = 2.2360680f; // [bins]
@@ -58,6 +61,19 @@ struct DataSource {
 // split.
 DataSource make_data_source(const TrainOptions &o) {
   DataSource d;
+  if (!o.data.empty()) {
+    datasets::TrainingOptions to;
+    to.validation_fraction = o.val_fraction;
+    to.split_seed = o.seed;
+    to.include_recovery = o.recovery;
+    drive::DatasetTrainingInput in = drive::load_dataset_training_input(
+        std::vector<std::filesystem::path>(o.data.begin(), o.data.end()), to);
+    d.train = std::move(in.train);
+    if (in.validation->size() > 0)
+      d.validation = std::move(in.validation);
+    d.description = in.description;
+    return d;
+  }
   if (o.synthetic > 0) {
     nets::SyntheticRoadConfig road;
     road.kappa_max_per_m = o.kappa_max;
@@ -67,7 +83,7 @@ DataSource make_data_source(const TrainOptions &o) {
     return d;
   }
   throw Error("alvinn train",
-              "no training data: give --synthetic N (or --demo)");
+              "no training data: give --data DIR... or --synthetic N (or --demo)");
 }
 
 bool is_model_file(const std::string &s) {
@@ -299,6 +315,10 @@ void register_train(CLI::App &app) {
                   "Share held out for validation");
   cmd->add_option("--synthetic", o->synthetic,
                   "Train on N generated road frames");
+  cmd->add_option("--data", o->data,
+                  "Train on the episodes of dataset folders (alvinn collect/dagger)");
+  cmd->add_flag("--recovery", o->recovery,
+                "With --data: also train on the recovery views");
   cmd->add_option("--bins", o->bins, "Number of steering bins");
   cmd->add_option("--kappa-max", o->kappa_max,
                   "Curvature of the outer bins [1/m]");

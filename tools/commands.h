@@ -23,5 +23,8 @@ void register_train(CLI::App& app);
 void register_video(CLI::App& app);
 // `alvinn render` (tools/cmd_render.cpp).
 void register_render(CLI::App& app);
+// `alvinn collect` and `alvinn dagger` (tools/cmd_collect.cpp, tools/cmd_dagger.cpp).
+void register_collect(CLI::App& app);
+void register_dagger(CLI::App& app);
 
 }  // namespace alvinn::tools

@@ -1,0 +1,95 @@
+// `alvinn dagger`: the DAgger experiment end to end in a run folder (drive/dagger.h), with
+// progress throughout, the report (Markdown + PNG plots) and a final table. With no
+// arguments it runs the built-in default experiment into runs/dagger-YYYYMMDD-sSEED.
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "common/error.h"
+#include "drive/dagger.h"
+#include "drive/dagger_config.h"
+#include "tools/commands.h"
+#include "tools/report/dagger_report.h"
+
+namespace fs = std::filesystem;
+
+namespace alvinn::tools {
+namespace {
+
+struct DaggerArgs {
+  std::string config;
+  std::string out;
+  std::string resume;
+  bool print_config = false;
+};
+
+std::string default_run_dir(std::uint64_t seed) {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char b[64];
+  std::snprintf(b, sizeof b, "runs/dagger-%04d%02d%02d-s%llu", tm.tm_year + 1900, tm.tm_mon + 1,
+                tm.tm_mday, static_cast<unsigned long long>(seed));
+  return b;
+}
+
+void run(const DaggerArgs& a) {
+  if (a.print_config) {
+    const drive::DaggerConfig c =
+        a.config.empty() ? drive::DaggerConfig{} : drive::load_dagger_config(a.config);
+    std::printf("%s", drive::dagger_config_to_toml(c).c_str());
+    return;
+  }
+  if (!a.resume.empty() && (!a.out.empty() || !a.config.empty())) {
+    throw Error(
+        "alvinn dagger",
+        "--resume RUN takes the config from RUN/config.toml: give no --out or --config with it");
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  fs::path dir;
+  drive::DaggerConfig c;
+  if (!a.resume.empty()) {
+    dir = a.resume;
+    if (!fs::exists(dir / "config.toml"))
+      throw Error(a.resume, "not a run folder (no config.toml)");
+    c = drive::load_dagger_config((dir / "config.toml").string());
+    std::fprintf(stderr, "resuming %s\n", dir.string().c_str());
+  } else {
+    if (!a.config.empty()) c = drive::load_dagger_config(a.config);
+    dir = a.out.empty() ? fs::path(default_run_dir(c.seed)) : fs::path(a.out);
+    drive::prepare_run_dir(c, dir);
+    std::fprintf(stderr, "DAgger run in %s (%s)\n", dir.string().c_str(),
+                 a.config.empty() ? "the default experiment" : a.config.c_str());
+  }
+  drive::DaggerSummary s = drive::run_dagger(c, dir);
+  write_dagger_report(dir, c, s);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("\nDAgger: %zu iteration(s), best on validation: iteration %d (%s)\n",
+              s.iterations.size(), s.best_iteration, s.iterations.back().stop_reason.c_str());
+  std::printf("%s", dagger_results_table(s).c_str());
+  std::printf("run folder: %s (report.md, dagger_*.png); this invocation took %.0f s\n",
+              dir.string().c_str(), secs);
+}
+
+}  // namespace
+
+void register_dagger(CLI::App& app) {
+  auto a = std::make_shared<DaggerArgs>();
+  CLI::App* cmd = app.add_subcommand("dagger",
+                                     "Run a DAgger experiment (default: the built-in one, ~10 min) "
+                                     "with BC baselines and a report");
+  cmd->add_option("--config", a->config, "Experiment TOML (see --print-config for every key)");
+  cmd->add_option("--out", a->out, "Run folder to create (default runs/dagger-YYYYMMDD-sSEED)");
+  cmd->add_option("--resume", a->resume,
+                  "Continue an interrupted run folder (or reprint a finished one)");
+  cmd->add_flag("--print-config", a->print_config,
+                "Print the (default or given) config as TOML and exit");
+  cmd->callback([a] { run(*a); });
+}
+
+}  // namespace alvinn::tools

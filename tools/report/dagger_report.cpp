@@ -1,0 +1,187 @@
+#include "tools/report/dagger_report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "common/error.h"
+#include "drive/dagger_steps.h"
+#include "tools/report/line_chart.h"
+
+namespace fs = std::filesystem;
+
+namespace alvinn::tools {
+namespace {
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+const drive::PolicyResult* find_policy(const drive::DaggerSummary& s, const std::string& prefix) {
+  for (const auto& p : s.policies) {
+    if (p.name.rfind(prefix, 0) == 0) return &p;
+  }
+  return nullptr;
+}
+
+// |offset| of an evaluation's first episode as a chart series.
+ChartSeries offset_series(const std::string& label, const drive::EvalSummary& e, unsigned rgb) {
+  ChartSeries s;
+  s.label = label;
+  s.rgb = rgb;
+  s.markers = false;
+  s.x = e.first_time_s;
+  for (double o : e.first_offset_m) s.y.push_back(std::fabs(o));
+  return s;
+}
+
+}  // namespace
+
+std::string dagger_results_table(const drive::DaggerSummary& s) {
+  std::ostringstream os;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-22s %8s | %9s %9s %9s | %9s %9s %9s\n", "policy", "labels",
+                "val km", "int/km", "auton %", "held km", "int/km", "auton %");
+  os << line;
+  for (const auto& p : s.policies) {
+    std::snprintf(line, sizeof line, "%-22s %8zu | %9.2f %9.2f %9.2f | %9.2f %9.2f %9.2f\n",
+                  p.name.c_str(), p.labels, p.validation.total.km(),
+                  p.validation.total.interventions_per_km(), p.validation.total.autonomy_pct(),
+                  p.heldout.total.km(), p.heldout.total.interventions_per_km(),
+                  p.heldout.total.autonomy_pct());
+    os << line;
+  }
+  return os.str();
+}
+
+void write_dagger_report(const fs::path& run_dir, const drive::DaggerConfig& c,
+                         const drive::DaggerSummary& s) {
+  const auto* bc = find_policy(s, "BC");
+  const auto* bcr = find_policy(s, "BC + recovery");
+  const auto* dg = find_policy(s, "DAgger " + c.learner);
+  const auto* mlp = c.mlp.empty() ? nullptr : find_policy(s, "DAgger " + c.mlp);
+
+  // Interventions/km and autonomy against iteration, baselines as dashed lines.
+  std::vector<double> it;
+  for (const auto& m : s.iterations) it.push_back(m.iteration);
+  auto per_iter = [&](bool heldout, bool autonomy) {
+    std::vector<double> y;
+    for (const auto& m : s.iterations) {
+      const auto& t = (heldout ? m.heldout : m.validation).total;
+      y.push_back(autonomy ? t.autonomy_pct() : t.interventions_per_km());
+    }
+    return y;
+  };
+  auto flat = [&](const drive::PolicyResult* p, bool autonomy, const std::string& label,
+                  unsigned rgb) {
+    ChartSeries b;
+    b.label = label;
+    b.rgb = rgb;
+    b.dashed = true;
+    b.markers = false;
+    const double v =
+        autonomy ? p->heldout.total.autonomy_pct() : p->heldout.total.interventions_per_km();
+    b.x = {it.front(), std::max(it.back(), it.front() + 1)};
+    b.y = {v, v};
+    return b;
+  };
+  for (bool autonomy : {false, true}) {
+    std::vector<ChartSeries> series;
+    series.push_back({"DAgger " + c.learner + " held-out", it, per_iter(true, autonomy), 0x1f77b4});
+    series.push_back(
+        {"DAgger " + c.learner + " validation", it, per_iter(false, autonomy), 0x2ca02c});
+    if (bc) series.push_back(flat(bc, autonomy, "BC held-out (same labels)", 0xd62728));
+    if (bcr) series.push_back(flat(bcr, autonomy, "BC + recovery held-out", 0xff7f0e));
+    ChartSpec spec;
+    spec.title =
+        autonomy ? "Autonomy vs DAgger iteration" : "Interventions per km vs DAgger iteration";
+    spec.x_label = "iteration";
+    spec.y_label = autonomy ? "autonomy [%]" : "interventions / km";
+    spec.y_from_zero = !autonomy;
+    write_line_chart(
+        (run_dir / (autonomy ? "dagger_autonomy.png" : "dagger_iterations.png")).string(), spec,
+        series);
+  }
+  {
+    std::vector<ChartSeries> series;
+    if (bc) series.push_back(offset_series("BC", bc->heldout, 0xd62728));
+    if (bcr) series.push_back(offset_series("BC + recovery", bcr->heldout, 0xff7f0e));
+    if (dg) series.push_back(offset_series("DAgger " + c.learner, dg->heldout, 0x1f77b4));
+    ChartSpec spec;
+    spec.title = "|lateral offset| on the first held-out episode";
+    spec.x_label = "time [s]";
+    spec.y_label = "|offset| [m]";
+    write_line_chart((run_dir / "dagger_lateral_offset.png").string(), spec, series);
+  }
+
+  std::ostringstream md;
+  md << "# DAgger run report\n\n"
+     << "Training scenarios:";
+  for (const auto& n : c.train_scenarios) md << " " << n;
+  md << "; held-out scenarios:";
+  for (const auto& n : c.heldout_scenarios) md << " " << n;
+  md << ". Learner `" << c.learner << "`, beta schedule " << drive::beta_kind_name(c.beta.kind)
+     << ", " << s.iterations.size() << " iteration(s), best on validation: iteration "
+     << s.best_iteration << ". Evaluation drives with beta = 0; validation = training scenarios "
+     << "on other seeds (" << c.eval_episodes << " episodes each, " << c.eval_length_m
+     << " m), held-out = the held-out scenarios. Baselines are trained on the same number of "
+     << "expert labels as DAgger's final aggregate (recovery views count as labels).\n\n"
+     << "## Results\n\n```\n"
+     << dagger_results_table(s) << "```\n\n";
+  if (bc && dg) {
+    const double b = bc->heldout.total.interventions_per_km();
+    const double d = dg->heldout.total.interventions_per_km();
+    const bool ratio_ok = b > 0 ? d <= b / 3.0 : d == 0;
+    md << "Targets (measured, held-out):\n\n"
+       << "- BC has interventions on the held-out evaluation: "
+       << (bc->heldout.total.interventions > 0 ? "yes" : "**no**") << " ("
+       << bc->heldout.total.interventions << ").\n"
+       << "- DAgger interventions/km <= 1/3 of BC's: " << (ratio_ok ? "met" : "**missed**") << " ("
+       << fmt("%.2f", d) << " vs " << fmt("%.2f", b) << ").\n"
+       << "- DAgger autonomy >= 99%: "
+       << (dg->heldout.total.autonomy_pct() >= 99 ? "met" : "**missed**") << " ("
+       << fmt("%.2f", dg->heldout.total.autonomy_pct()) << "%).\n";
+    if (mlp && !mlp->validation.scenarios.empty()) {
+      const auto& d0 = mlp->validation.scenarios.front();
+      md << "- ALVINN MLP autonomy >= 95% on the default track (" << d0.scenario
+         << ", validation seeds): " << (d0.total.autonomy_pct() >= 95 ? "met" : "**missed**")
+         << " (" << fmt("%.2f", d0.total.autonomy_pct()) << "%).\n";
+    }
+    md << "\n";
+  }
+  md << "![interventions per km](dagger_iterations.png)\n\n![autonomy](dagger_autonomy.png)\n\n"
+     << "![lateral offset](dagger_lateral_offset.png)\n\n## Iterations\n\n"
+     << "| iter | beta | new labels | aggregate | disagreement | param change | train s | val "
+        "int/km | "
+        "val autonomy % | held-out int/km | held-out autonomy % |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& m : s.iterations) {
+    md << "| " << m.iteration << " | " << fmt("%.3f", m.beta) << " | " << m.new_labels << " | "
+       << m.total_labels << " | " << fmt("%.3f", m.disagreement) << " | "
+       << fmt("%.4f", m.train.param_change) << " | " << fmt("%.1f", m.train.seconds) << " | "
+       << fmt("%.2f", m.validation.total.interventions_per_km()) << " | "
+       << fmt("%.2f", m.validation.total.autonomy_pct()) << " | "
+       << fmt("%.2f", m.heldout.total.interventions_per_km()) << " | "
+       << fmt("%.2f", m.heldout.total.autonomy_pct()) << " |\n";
+  }
+  md << "\nStop: " << s.iterations.back().stop_reason << ".\n\n## Per scenario\n\n"
+     << "| policy | set | scenario | km | interventions | int/km | autonomy % | mean abs offset m "
+        "|\n"
+     << "|---|---|---|---|---|---|---|---|\n";
+  for (const auto& p : s.policies) {
+    for (int h = 0; h < 2; ++h) {
+      for (const auto& sc : (h ? p.heldout : p.validation).scenarios) {
+        md << "| " << p.name << " | " << (h ? "held-out" : "validation") << " | " << sc.scenario
+           << " | " << fmt("%.2f", sc.total.km()) << " | " << sc.total.interventions << " | "
+           << fmt("%.2f", sc.total.interventions_per_km()) << " | "
+           << fmt("%.2f", sc.total.autonomy_pct()) << " | "
+           << fmt("%.3f", sc.total.mean_abs_offset_m()) << " |\n";
+      }
+    }
+  }
+  drive::write_text_atomically(run_dir / "report.md", md.str());
+}
+
+}  // namespace alvinn::tools

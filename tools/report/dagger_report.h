@@ -1,0 +1,22 @@
+#pragma once
+// The report of a DAgger run: report.md with the results table and per-iteration metrics,
+// and PNG plots (interventions/km and autonomy against iteration with the behaviour-cloning
+// baselines; |lateral offset| over time for BC and DAgger on the same held-out episode).
+
+#include <filesystem>
+#include <string>
+
+#include "drive/dagger.h"
+#include "drive/dagger_config.h"
+
+namespace alvinn::tools {
+
+// The final results as a fixed-width text table (also embedded in report.md).
+std::string dagger_results_table(const drive::DaggerSummary& s);
+
+// Writes RUN/report.md, RUN/dagger_iterations.png, RUN/dagger_autonomy.png and
+// RUN/dagger_lateral_offset.png. Throws alvinn::Error naming a file it cannot write.
+void write_dagger_report(const std::filesystem::path& run_dir, const drive::DaggerConfig& config,
+                         const drive::DaggerSummary& s);
+
+}  // namespace alvinn::tools
