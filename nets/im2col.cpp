@@ -10,16 +10,36 @@ bool ConvGeometry::valid() const {
          pad_w < kernel_w && in_h + 2 * pad_h >= kernel_h && in_w + 2 * pad_w >= kernel_w;
 }
 
+namespace {
+
+// The output columns x whose input column x·stride − pad + j lies inside [0, in_w) form
+// one interval [x0, x1); outside it is padding. Depends only on the kernel column j, so
+// it is computed once per tap rather than once per output row.
+void valid_columns(const ConvGeometry& g, int j, int ow, int& x0, int& x1) {
+  const int lo = g.pad_w - j;  // x·stride ≥ pad − j
+  x0 = lo > 0 ? (lo + g.stride_w - 1) / g.stride_w : 0;
+  const int hi = g.in_w - 1 + g.pad_w - j;  // x·stride ≤ in_w − 1 + pad − j
+  x1 = hi < 0 ? 0 : hi / g.stride_w + 1;
+  if (x1 > ow) x1 = ow;
+  if (x0 > x1) x0 = x1;
+}
+
+}  // namespace
+
 void im2col(const ConvGeometry& g, int batch, const float* input, float* columns) {
   const int oh = g.out_h(), ow = g.out_w();
   const std::size_t out_pixels = static_cast<std::size_t>(oh) * ow;
   const std::size_t cols = out_pixels * batch;
   const std::size_t in_plane = static_cast<std::size_t>(g.in_h) * g.in_w;
+  const int sw = g.stride_w;
   for (int c = 0; c < g.in_c; ++c) {
     for (int i = 0; i < g.kernel_h; ++i) {
       for (int j = 0; j < g.kernel_w; ++j) {
         float* row =
             columns + ((static_cast<std::size_t>(c) * g.kernel_h + i) * g.kernel_w + j) * cols;
+        int x0 = 0, x1 = 0;
+        valid_columns(g, j, ow, x0, x1);
+        const int shift = j - g.pad_w;  // input column of output column x is x·sw + shift
         for (int n = 0; n < batch; ++n) {
           const float* plane = input + (static_cast<std::size_t>(n) * g.in_c + c) * in_plane;
           float* dst = row + n * out_pixels;
@@ -30,20 +50,13 @@ void im2col(const ConvGeometry& g, int batch, const float* input, float* columns
               std::memset(d, 0, sizeof(float) * ow);
               continue;
             }
+            // Indices x·sw + shift for x in [x0, x1) are all inside the input row.
             const float* src = plane + static_cast<std::size_t>(iy) * g.in_w;
-            // The in-range columns form one interval [x0, x1); outside it is padding.
-            // x·stride − pad + j ≥ 0  ⇔  x ≥ ceil((pad − j) / stride).
-            const int lo = g.pad_w - j;
-            int x0 = lo > 0 ? (lo + g.stride_w - 1) / g.stride_w : 0;
-            int x1 = (g.in_w - 1 + g.pad_w - j) / g.stride_w + 1;  // first x past the right edge
-            if (g.in_w - 1 + g.pad_w - j < 0) x1 = 0;
-            if (x1 > ow) x1 = ow;
-            if (x0 > x1) x0 = x1;
             for (int x = 0; x < x0; ++x) d[x] = 0.0f;
-            if (g.stride_w == 1) {
-              std::memcpy(d + x0, src + (x0 - g.pad_w + j), sizeof(float) * (x1 - x0));
+            if (sw == 1) {
+              std::memcpy(d + x0, src + (x0 + shift), sizeof(float) * (x1 - x0));
             } else {
-              for (int x = x0; x < x1; ++x) d[x] = src[x * g.stride_w - g.pad_w + j];
+              for (int x = x0; x < x1; ++x) d[x] = src[x * sw + shift];
             }
             for (int x = x1; x < ow; ++x) d[x] = 0.0f;
           }
@@ -58,24 +71,26 @@ void col2im(const ConvGeometry& g, int batch, const float* columns, float* input
   const std::size_t out_pixels = static_cast<std::size_t>(oh) * ow;
   const std::size_t cols = out_pixels * batch;
   const std::size_t in_plane = static_cast<std::size_t>(g.in_h) * g.in_w;
+  const int sw = g.stride_w;
   std::memset(input_grad, 0, sizeof(float) * in_plane * g.in_c * batch);
   for (int c = 0; c < g.in_c; ++c) {
     for (int i = 0; i < g.kernel_h; ++i) {
       for (int j = 0; j < g.kernel_w; ++j) {
         const float* row =
             columns + ((static_cast<std::size_t>(c) * g.kernel_h + i) * g.kernel_w + j) * cols;
+        int x0 = 0, x1 = 0;
+        valid_columns(g, j, ow, x0, x1);
+        const int shift = j - g.pad_w;
         for (int n = 0; n < batch; ++n) {
           float* plane = input_grad + (static_cast<std::size_t>(n) * g.in_c + c) * in_plane;
           const float* src = row + n * out_pixels;
           for (int y = 0; y < oh; ++y) {
             const int iy = y * g.stride_h - g.pad_h + i;
             if (iy < 0 || iy >= g.in_h) continue;
+            // Only indices x·sw + shift with x in [x0, x1) are touched: all inside the row.
             float* dst = plane + static_cast<std::size_t>(iy) * g.in_w;
             const float* s = src + static_cast<std::size_t>(y) * ow;
-            for (int x = 0; x < ow; ++x) {
-              const int ix = x * g.stride_w - g.pad_w + j;
-              if (ix >= 0 && ix < g.in_w) dst[ix] += s[x];
-            }
+            for (int x = x0; x < x1; ++x) dst[x * sw + shift] += s[x];
           }
         }
       }
