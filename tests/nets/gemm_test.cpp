@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <thread>
 #include <vector>
 
 namespace alvinn::nets {
@@ -247,6 +248,28 @@ TEST(Gemm, ResultIsBitIdenticalForOneAndTwoThreads) {
     EXPECT_EQ(0, std::memcmp(one.data(), again.data(), one.size() * sizeof(float)));
     EXPECT_EQ(0, std::memcmp(one.data(), two.data(), one.size() * sizeof(float)));
   }
+}
+
+// Two caller threads share the pool: one gets it, the other computes alone (try_run
+// fails over), and both get the same bits as a one-thread run.
+TEST(Gemm, ConcurrentCallersGetTheSameResult) {
+  std::mt19937 rng(9);
+  const Case t{Trans::kNo, Trans::kNo, 36, 25 * 64, 600};
+  const Operands o(t, rng);
+  set_num_threads(1);
+  const std::vector<float> want = run(t, o);
+  set_num_threads(2);
+  std::vector<float> got[2];
+  std::thread callers[2];
+  for (int i = 0; i < 2; ++i) {
+    callers[i] = std::thread([&, i] {
+      for (int rep = 0; rep < 10; ++rep) got[i] = run(t, o);
+    });
+  }
+  for (auto& c : callers) c.join();
+  set_num_threads(1);
+  EXPECT_EQ(got[0], want);
+  EXPECT_EQ(got[1], want);
 }
 
 TEST(Gemm, ThreadCountIsReported) {
