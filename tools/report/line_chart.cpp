@@ -67,7 +67,7 @@ void write_line_chart(const std::string& path, const ChartSpec& spec,
   const double xstep = tick_step(x1 - x0, 8);
 
   cv::Mat img(spec.height_px, spec.width_px, CV_8UC3, cv::Scalar(255, 255, 255));
-  const int left = 70, right = 20, top = 40, bottom = 60;
+  const int left = 70, right = 20, top = 58, bottom = 60;
   const cv::Rect plot(left, top, spec.width_px - left - right, spec.height_px - top - bottom);
   auto px = [&](double x, double y) {
     return cv::Point2d(plot.x + (x - x0) / (x1 - x0) * plot.width,
@@ -84,12 +84,11 @@ void write_line_chart(const std::string& path, const ChartSpec& spec,
     cv::putText(img, format_tick(x, xstep), px(x, y0) + cv::Point2d(-8, 20), font, 0.4, black);
   }
   cv::rectangle(img, plot, black, 1);
-  cv::putText(img, spec.title, {left, 25}, font, 0.6, black, 1, cv::LINE_AA);
+  cv::putText(img, spec.title, {left, 24}, font, 0.6, black, 1, cv::LINE_AA);
   cv::putText(img, spec.x_label, {left + plot.width / 2 - 40, spec.height_px - 15}, font, 0.45,
               black, 1, cv::LINE_AA);
   cv::putText(img, spec.y_label, {5, top - 8}, font, 0.45, black, 1, cv::LINE_AA);
 
-  int legend_y = top + 18;
   for (const auto& s : series) {
     const cv::Scalar c = bgr(s.rgb);
     for (size_t i = 1; i < s.x.size() && i < s.y.size(); ++i) {
@@ -100,7 +99,17 @@ void write_line_chart(const std::string& path, const ChartSpec& spec,
       for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
         cv::circle(img, px(s.x[i], s.y[i]), 4, c, cv::FILLED, cv::LINE_AA);
     }
-    const cv::Point2d l(plot.x + plot.width - 230, legend_y);
+  }
+
+  // Legend last, in a white box at the top right, so no data line crosses its text.
+  const int legend_w = 250, legend_h = 18 * static_cast<int>(series.size()) + 8;
+  const cv::Rect legend_box(plot.x + plot.width - legend_w - 6, plot.y + 6, legend_w, legend_h);
+  cv::rectangle(img, legend_box, cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::rectangle(img, legend_box, grey, 1);
+  int legend_y = legend_box.y + 14;
+  for (const auto& s : series) {
+    const cv::Scalar c = bgr(s.rgb);
+    const cv::Point2d l(legend_box.x + 8, legend_y);
     if (s.dashed) dashed_line(img, l, l + cv::Point2d(30, 0), c);
     else cv::line(img, l, l + cv::Point2d(30, 0), c, 2, cv::LINE_AA);
     cv::putText(img, s.label, l + cv::Point2d(38, 5), font, 0.42, black, 1, cv::LINE_AA);
@@ -111,7 +120,7 @@ void write_line_chart(const std::string& path, const ChartSpec& spec,
   bool ok = false;
   try {
     ok = cv::imwrite(tmp, img);
-  } catch (const cv::Exception& e) {
+  } catch (const cv::Exception&) {
     ok = false;
   }
   if (!ok) {
