@@ -206,8 +206,11 @@ EpisodeResult run_episode(const Scenario& scenario, Policy& policy, const Episod
 
     if (as.intervention) {
       // The safety driver puts the car back on the lane centre, heading along the lane.
-      const double s_rear = centre_proj.s_m - vp.centre_offset_m();
-      car.pose = pose_on_path(path, s_rear, car.pose.speed_mps);
+      // The centre goes exactly onto the centre line, the heading along the lane there.
+      const Vec2 c = path.point_at(centre_proj.s_m);
+      const double h = path.heading_at(centre_proj.s_m);
+      car.pose = {c.x - vp.centre_offset_m() * std::cos(h),
+                  c.y - vp.centre_offset_m() * std::sin(h), h, car.pose.speed_mps};
       car.curvature_per_m = 0;
       noise = 0;
       rear_proj = path.project_near({car.pose.x, car.pose.y}, centre_proj, kProjectWindowM);

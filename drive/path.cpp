@@ -59,9 +59,22 @@ Vec2 Path::point_at(double s) const {
           points_[i].y + t * (points_[i + 1].y - points_[i].y)};
 }
 
-double Path::heading_at(double s) const {
-  const std::size_t i = segment_at(std::clamp(s, 0.0, length_m()));
+double Path::segment_heading(std::size_t i) const {
   return std::atan2(points_[i + 1].y - points_[i].y, points_[i + 1].x - points_[i].x);
+}
+
+double Path::heading_at(double s) const {
+  s = std::clamp(s, 0.0, length_m());
+  const std::size_t i = segment_at(s);
+  const double len = s_[i + 1] - s_[i];
+  const double t = len > 0 ? (s - s_[i]) / len : 0.5;
+  const double h = segment_heading(i);
+  // Blend with the previous segment in the first half, the next one in the second half:
+  // the heading equals the mean of both at a vertex and the segment's own at its middle.
+  if (t < 0.5 && i > 0) return h + (0.5 - t) * wrap_angle(segment_heading(i - 1) - h);
+  if (t > 0.5 && i + 2 < points_.size())
+    return h + (t - 0.5) * wrap_angle(segment_heading(i + 1) - h);
+  return h;
 }
 
 double Path::width_at(double s) const {
@@ -87,7 +100,7 @@ PathProjection Path::project_segment(Vec2 p, std::size_t i) const {
   r.point = {a.x + t * dx, a.y + t * dy};
   r.segment = i;
   r.s_m = s_[i] + t * (s_[i + 1] - s_[i]);
-  r.heading_rad = std::atan2(dy, dx);
+  r.heading_rad = 0;  // filled in by the callers from heading_at(s)
   const double ex = p.x - r.point.x, ey = p.y - r.point.y;
   const double dist = std::hypot(ex, ey);
   // Sign from the cross product of the direction with the offset: left is positive.
@@ -102,6 +115,7 @@ PathProjection Path::project(Vec2 p) const {
     const PathProjection r = project_segment(p, i);
     if (std::abs(r.lateral_m) < std::abs(best.lateral_m)) best = r;
   }
+  best.heading_rad = heading_at(best.s_m);
   return best;
 }
 
@@ -114,6 +128,7 @@ PathProjection Path::project_near(Vec2 p, const PathProjection& hint, double win
     const PathProjection r = project_segment(p, i);
     if (std::abs(r.lateral_m) < std::abs(best.lateral_m)) best = r;
   }
+  best.heading_rad = heading_at(best.s_m);
   return best;
 }
 

@@ -37,7 +37,9 @@ class Path {
   // O(window) per call, for the per-step monitor and expert.
   PathProjection project_near(Vec2 p, const PathProjection& hint, double window_m) const;
 
-  // Point, heading [rad] and lane width [m] at arc length s (clamped to [0, length]).
+  // Point, heading [rad] and lane width [m] at arc length s (clamped to [0, length]). The
+  // heading blends neighbouring segments around each vertex, so a polygonal curve (SUMO's
+  // lane shapes) has a continuous heading.
   Vec2 point_at(double s_m) const;
   double heading_at(double s_m) const;
   double width_at(double s_m) const;
@@ -48,6 +50,7 @@ class Path {
  private:
   std::size_t segment_at(double s_m) const;
   PathProjection project_segment(Vec2 p, std::size_t i) const;
+  double segment_heading(std::size_t i) const;
 
   std::vector<Vec2> points_;
   std::vector<double> s_;          // cumulative arc length per point [m]

@@ -19,6 +19,10 @@ add_executable(alvinn_video_bench video_bench.cpp)
 alvinn_target_defaults(alvinn_video_bench)
 target_link_libraries(alvinn_video_bench PRIVATE alvinn::datasets)
 
+add_executable(alvinn_drive_bench drive_bench.cpp)
+alvinn_target_defaults(alvinn_drive_bench)
+target_link_libraries(alvinn_drive_bench PRIVATE alvinn::drive)
+
 # libtorch side by side (ALVINN_BENCH_TORCH): Debian's libtorch-dev ships TorchConfig.cmake
 # under /usr/lib/x86_64-linux-gnu/cmake/Torch, found on the default prefix path.
 if(ALVINN_BENCH_TORCH)

@@ -1,0 +1,101 @@
+// Closed-loop driving benchmark (docs/BENCHMARKS.md, drive section):
+//  1. episodes in worker processes, 1 worker vs 2 workers (wall time, speed-up);
+//  2. steps/s of one closed loop in this process: expert, no camera, built-in "boulevard"
+//     scenario with 50 traffic vehicles (libsumo step + traffic read + expert + IDM + monitor).
+// Usage: alvinn_drive_bench [episodes=4] [sim_seconds=300]
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "drive/episode.h"
+#include "drive/expert.h"
+#include "drive/scenario.h"
+#include "drive/workers.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+namespace drive = alvinn::drive;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int episodes = argc > 1 ? std::atoi(argv[1]) : 4;
+  const double sim_s = argc > 2 ? std::atof(argv[2]) : 300.0;
+  const std::string work =
+      (std::filesystem::temp_directory_path() / ("alvinn-drive-bench-" + std::to_string(getpid())))
+          .string();
+  try {
+    drive::Scenario s = drive::materialize_builtin("boulevard", work + "/b");
+    s = drive::build_network(s, work + "/net");
+    auto episode = [&](std::uint64_t seed, double seconds) {
+      drive::Expert expert;
+      drive::EpisodeOptions opt;
+      opt.seed = seed;
+      opt.length_m = 0;
+      opt.length_s = seconds;
+      opt.traffic_vehicles = 50;
+      return drive::run_episode(s, expert, opt);
+    };
+
+    // 1. Workers (fork before this process touches libsumo).
+    std::vector<std::uint64_t> seeds;
+    for (int i = 0; i < episodes; ++i) seeds.push_back(100 + i);
+    const drive::EpisodeFn fn = [&](int, std::uint64_t seed, int) {
+      return episode(seed, sim_s / 2);
+    };
+    double wall[2];
+    std::int64_t steps = 0;
+    for (int w = 1; w <= 2; ++w) {
+      const auto t0 = Clock::now();
+      const auto out = drive::run_in_workers(seeds, w, fn);
+      wall[w - 1] = seconds_since(t0);
+      steps = 0;
+      for (const auto& o : out) steps += o.result.metrics.steps;
+      std::printf(
+          "workers=%d: %d episodes x %.0f s simulated, %lld steps, wall %.2f s, %.0f steps/s "
+          "total\n",
+          w, episodes, sim_s / 2, static_cast<long long>(steps), wall[w - 1], steps / wall[w - 1]);
+    }
+    std::printf("speed-up 2 workers vs 1: %.2fx\n", wall[0] / wall[1]);
+
+    // 2. One closed loop in this process, timed over the loop only.
+    Clock::time_point first, last;
+    drive::Expert expert;
+    drive::EpisodeOptions opt;
+    opt.seed = 1;
+    opt.length_m = 0;
+    opt.length_s = sim_s;
+    opt.traffic_vehicles = 50;
+    std::int64_t n = 0;
+    opt.observer = [&](const drive::StepRecord& r) {
+      if (r.step == 0) first = Clock::now();
+      last = Clock::now();
+      ++n;
+    };
+    const auto t0 = Clock::now();
+    const auto res = drive::run_episode(s, expert, opt);
+    const double total = seconds_since(t0);
+    const double loop = std::chrono::duration<double>(last - first).count();
+    std::printf(
+        "closed loop, 1 process: %lld steps, %.1f traffic vehicles on average, "
+        "%.0f steps/s (loop), %.2f s with SUMO start-up; %d interventions, %d collisions\n",
+        static_cast<long long>(res.metrics.steps), res.metrics.mean_traffic_vehicles(),
+        (n - 1) / loop, total, res.metrics.interventions, res.metrics.collisions);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "drive_bench: %s\n", e.what());
+    std::filesystem::remove_all(work);
+    return 1;
+  }
+  std::filesystem::remove_all(work);
+  return 0;
+}
