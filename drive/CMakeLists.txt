@@ -37,6 +37,9 @@ add_library(alvinn_drive STATIC
   scenario.cpp
   stats.cpp
   subprocess.cpp
+  suite.cpp
+  suite_run.cpp
+  suite_score.cpp
   vehicle.cpp
   workers.cpp
   world.cpp

@@ -1,3 +1,4 @@
+add_subdirectory(leaderboard)
 # The alvinn command line: one executable, one file per subcommand (cmd_<name>.cpp).
 add_executable(alvinn
   main.cpp
@@ -6,6 +7,8 @@ add_executable(alvinn
   cmd_render.cpp
   cmd_scenarios.cpp
   cmd_train.cpp
+  cmd_bench.cpp
+  cmd_leaderboard.cpp
   cmd_collect.cpp
   cmd_dagger.cpp
   report/dagger_report.cpp
@@ -13,7 +16,7 @@ add_executable(alvinn
 )
 alvinn_target_defaults(alvinn)
 target_link_libraries(alvinn PRIVATE
-  alvinn::common alvinn::nets alvinn::render alvinn::datasets alvinn::drive CLI11::CLI11)
+  alvinn::common alvinn::nets alvinn::render alvinn::datasets alvinn::drive alvinn::leaderboard CLI11::CLI11)
 
 if(ALVINN_BENCH)
   add_subdirectory(bench)

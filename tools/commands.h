@@ -27,4 +27,8 @@ void register_render(CLI::App& app);
 void register_collect(CLI::App& app);
 void register_dagger(CLI::App& app);
 
+// `alvinn bench` and `alvinn leaderboard` (tools/cmd_bench.cpp, tools/cmd_leaderboard.cpp).
+void register_bench(CLI::App& app);
+void register_leaderboard(CLI::App& app);
+
 }  // namespace alvinn::tools

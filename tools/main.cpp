@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   alvinn::tools::register_render(app);
   alvinn::tools::register_scenarios(app);
   alvinn::tools::register_train(app);
+  alvinn::tools::register_bench(app);
+  alvinn::tools::register_leaderboard(app);
   alvinn::tools::register_collect(app);
   alvinn::tools::register_dagger(app);
 

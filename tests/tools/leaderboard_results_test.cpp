@@ -1,0 +1,158 @@
+// Results files: round trip, every way a file is rejected, the tie rule, the Markdown page,
+// and `alvinn leaderboard` flagging a tampered file.
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "tests/tools/bench_test_util.h"
+#include "tools/leaderboard/board.h"
+#include "tools/leaderboard/results.h"
+
+namespace alvinn::tools::leaderboard {
+namespace {
+
+using alvinn::testing::read_text;
+using alvinn::testing::synthetic_outcomes;
+using alvinn::testing::TempDir;
+using alvinn::testing::write_text;
+
+drive::Suite tiny() { return drive::resolve_suite("test-tiny-v1"); }
+
+std::string write_results(const TempDir& dir, const std::string& name, const drive::Suite& suite,
+                          int interventions, int collisions) {
+  const std::string path = dir / (name + ".json");
+  write_text(path, results_json(suite, {name, "expert", "", ""},
+                                synthetic_outcomes(suite, interventions, collisions), 1,
+                                "2026-01-01T00:00:00Z"));
+  return path;
+}
+
+bool mentions(const Entry& e, const std::string& text) {
+  for (const auto& p : e.problems) {
+    if (p.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
+TEST(Results, WrittenFileIsAcceptedWithScoresRederived) {
+  TempDir dir;
+  const Entry e = read_results(write_results(dir, "a", tiny(), 1, 1), tiny());
+  ASSERT_TRUE(e.accepted()) << e.problems.front();
+  EXPECT_EQ(e.who.name, "a");
+  EXPECT_EQ(e.suite_full_name, "test-tiny-v1");
+  EXPECT_EQ(e.created_utc, "2026-01-01T00:00:00Z");
+  EXPECT_EQ(e.total.episodes, 2);
+  EXPECT_EQ(e.total.interventions, 2);
+  EXPECT_NEAR(e.total.driving_score, 0.60 * 0.70 * 0.95, 1e-12);
+  ASSERT_EQ(e.conditions.size(), 2u);
+  ASSERT_EQ(e.scenarios.size(), 1u);
+  EXPECT_EQ(e.scenarios[0].id, "oval");
+}
+
+TEST(Results, HandEditedNumberIsRejected) {
+  TempDir dir;
+  const std::string path = write_results(dir, "a", tiny(), 1, 0);
+  std::string text = read_text(path);
+  const std::string from = "\"interventions\": 1", to = "\"interventions\": 0";
+  const auto pos = text.find(from);
+  ASSERT_NE(pos, std::string::npos);
+  text.replace(pos, from.size(), to);
+  write_text(path, text);
+  const Entry e = read_results(path, tiny());
+  EXPECT_FALSE(e.accepted());
+  EXPECT_TRUE(mentions(e, "results hash does not match")) << e.problems.front();
+}
+
+TEST(Results, AnotherSuiteVersionIsRejected) {
+  TempDir dir;
+  drive::Suite v2 = tiny();
+  v2.version = 2;
+  const Entry e = read_results(write_results(dir, "a", v2, 0, 0), tiny());
+  EXPECT_FALSE(e.accepted());
+  EXPECT_TRUE(mentions(e, "ran suite test-tiny-v2, this leaderboard is for test-tiny-v1"));
+}
+
+TEST(Results, ChangedSuiteUnderTheSameNameIsRejectedByItsHash) {
+  TempDir dir;
+  drive::Suite changed = tiny();
+  changed.conditions[0].length_m = 10;  // an easier suite claiming to be test-tiny-v1
+  const Entry e = read_results(write_results(dir, "a", changed, 0, 0), tiny());
+  EXPECT_FALSE(e.accepted());
+  EXPECT_TRUE(mentions(e, "suite hash")) << e.problems.front();
+}
+
+TEST(Results, BrokenFilesAreRejectedNotThrown) {
+  TempDir dir;
+  write_text(dir / "notjson.json", "{ nope");
+  write_text(dir / "other.json", R"({"format": "something-else"})");
+  write_text(dir / "partial.json", R"({"format": "alvinn-bench-results", "format_version": 1})");
+  EXPECT_TRUE(mentions(read_results(dir / "missing.json", tiny()), "cannot read"));
+  EXPECT_TRUE(mentions(read_results(dir / "notjson.json", tiny()), "not valid JSON"));
+  EXPECT_TRUE(mentions(read_results(dir / "other.json", tiny()), "not an alvinn bench"));
+  EXPECT_TRUE(mentions(read_results(dir / "partial.json", tiny()), "malformed"));
+}
+
+TEST(Leaderboard, RanksByDrivingScoreThenInterventionsThenName) {
+  auto entry = [](const std::string& name, double ds, double ipk) {
+    Entry e;
+    e.who.name = name;
+    e.total.driving_score = ds;
+    e.total.interventions_per_km = ipk;
+    return e;
+  };
+  std::vector<Entry> v = {entry("c", 0.5, 1.0), entry("b", 0.9, 2.0), entry("a", 0.5, 1.0),
+                          entry("d", 0.50001, 0.5), entry("e", 0.2, 0.0)};
+  Entry bad = entry("zz", 1.0, 0.0);
+  bad.problems.push_back("edited");
+  v.push_back(bad);
+  const Leaderboard b = build_leaderboard(tiny(), v);
+  ASSERT_EQ(b.ranked.size(), 5u);
+  // 0.50001 ties 0.5 at 4 decimals and wins on interventions/km; a and c tie fully: by name.
+  const char* want[] = {"b", "d", "a", "c", "e"};
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(b.ranked[i].who.name, want[i]) << i;
+  ASSERT_EQ(b.rejected.size(), 1u);
+  EXPECT_EQ(b.rejected[0].who.name, "zz");
+}
+
+TEST(Leaderboard, MarkdownListsRankedEntriesInOrderAndFlagsRejected) {
+  TempDir dir;
+  std::vector<Entry> v = {read_results(write_results(dir, "worse", tiny(), 2, 0), tiny()),
+                          read_results(write_results(dir, "better", tiny(), 0, 0), tiny())};
+  drive::Suite v2 = tiny();
+  v2.version = 2;
+  v.push_back(read_results(write_results(dir, "alien", v2, 0, 0), tiny()));
+  const std::string md = leaderboard_markdown(build_leaderboard(tiny(), v));
+  const auto p1 = md.find("| 1 | better |"), p2 = md.find("| 2 | worse |");
+  ASSERT_NE(p1, std::string::npos) << md;
+  ASSERT_NE(p2, std::string::npos) << md;
+  EXPECT_LT(p1, p2);
+  EXPECT_NE(md.find("REJECTED"), std::string::npos);
+  EXPECT_NE(md.find("alien"), std::string::npos);
+  EXPECT_NE(md.find(drive::suite_hash(tiny())), std::string::npos);
+}
+
+TEST(LeaderboardCommand, FlagsTamperedFileAndExitsNonZero) {
+  TempDir dir;
+  const std::string good = write_results(dir, "good", tiny(), 0, 0);
+  const std::string bad = write_results(dir, "tampered", tiny(), 3, 0);
+  std::string text = read_text(bad);
+  const auto pos = text.find("\"collisions\": 0");
+  ASSERT_NE(pos, std::string::npos);
+  text.replace(pos, 15, "\"collisions\": 1");
+  write_text(bad, text);
+  const std::string cmd = alvinn::testing::alvinn_binary() + " leaderboard --suite test-tiny " +
+                          good + " " + bad + " --out " + (dir / "board") + " > " + (dir / "log") +
+                          " 2>&1";
+  EXPECT_EQ(alvinn::testing::run_shell(cmd), 1);
+  const std::string log = read_text(dir / "log");
+  EXPECT_NE(log.find("REJECTED"), std::string::npos) << log;
+  EXPECT_NE(log.find("tampered.json"), std::string::npos) << log;
+  const std::string md = read_text(dir / "board/leaderboard.md");
+  EXPECT_NE(md.find("| 1 | good |"), std::string::npos) << md;
+  EXPECT_NE(md.find("REJECTED"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir / "board/index.html"));
+}
+
+}  // namespace
+}  // namespace alvinn::tools::leaderboard

@@ -1,0 +1,39 @@
+#pragma once
+// A leaderboard: the accepted results files of one suite ranked by Driving Score, plus the
+// rejected files with their reasons. Tie rule (docs/SCORING.md): Driving Score compared at
+// the 4 decimals shown, then fewer interventions per km, then fewer collisions, then name.
+
+#include <string>
+#include <vector>
+
+#include "drive/suite.h"
+#include "tools/leaderboard/results.h"
+
+namespace alvinn::tools::leaderboard {
+
+struct Leaderboard {
+  drive::Suite suite;
+  std::string suite_hash;
+  std::vector<Entry> ranked;    // accepted entries, best first
+  std::vector<Entry> rejected;  // in the order given
+  std::string generated_by;     // "alvinn 0.1.0"
+};
+
+// True if `a` ranks before `b` (the tie rule above).
+bool ranks_before(const Entry& a, const Entry& b);
+
+// Splits `entries` into ranked (sorted, stable) and rejected.
+Leaderboard build_leaderboard(const drive::Suite& suite, std::vector<Entry> entries);
+
+// The Markdown page (leaderboard.md): suite, ranking, per-scenario and per-condition tables,
+// rejected files.
+std::string leaderboard_markdown(const Leaderboard& board);
+
+// The self-contained HTML page (index.html): the data as embedded JSON, the page's own CSS
+// and JS (sortable table, per-scenario breakdown, SVG charts); loads nothing from anywhere.
+std::string leaderboard_html(const Leaderboard& board);
+
+// The leaderboard's data as JSON (what the HTML page embeds).
+std::string leaderboard_json(const Leaderboard& board);
+
+}  // namespace alvinn::tools::leaderboard

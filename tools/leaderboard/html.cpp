@@ -1,0 +1,109 @@
+// leaderboard_json and leaderboard_html: the page data and the self-contained page.
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "tools/leaderboard/board.h"
+#include "tools/leaderboard/page_template.h"
+
+namespace alvinn::tools::leaderboard {
+namespace {
+
+using nlohmann::json;
+
+json score_json(const drive::AggregateScore& a) {
+  return json{{"episodes", a.episodes},
+              {"failed_episodes", a.failed_episodes},
+              {"driving_score", a.driving_score},
+              {"route_completion", a.route_completion},
+              {"penalty", a.penalty},
+              {"km", a.km},
+              {"interventions", a.interventions},
+              {"collisions", a.collisions},
+              {"lane_departures", a.lane_departures},
+              {"interventions_per_km", a.interventions_per_km},
+              {"autonomy_pct", a.autonomy_pct},
+              {"mean_abs_offset_m", a.mean_abs_offset_m},
+              {"max_abs_offset_m", a.max_abs_offset_m}};
+}
+
+json groups(const std::vector<GroupScore>& g) {
+  json out = json::array();
+  for (const auto& x : g) out.push_back(score_json(x.score));
+  return out;
+}
+
+}  // namespace
+
+std::string leaderboard_json(const Leaderboard& b) {
+  json conds = json::array();
+  json tracks = json::array();
+  for (const auto& c : b.suite.conditions) {
+    conds.push_back({{"id", c.id},
+                     {"track", condition_track(c)},
+                     {"traffic", c.traffic_label},
+                     {"traffic_vehicles", c.traffic_vehicles},
+                     {"appearance", c.appearance_randomised ? "randomised" : "clear"},
+                     {"length_m", c.length_m},
+                     {"episodes", c.seeds.size()}});
+    const std::string t = condition_track(c);
+    bool seen = false;
+    for (const auto& x : tracks) seen = seen || x.get<std::string>() == t;
+    if (!seen) tracks.push_back(t);
+  }
+  json entries = json::array();
+  for (std::size_t i = 0; i < b.ranked.size(); ++i) {
+    const Entry& e = b.ranked[i];
+    entries.push_back({{"rank", i + 1},
+                       {"name", e.who.name},
+                       {"policy", e.who.policy},
+                       {"model_file", e.who.model_file},
+                       {"model_hash", e.who.model_hash},
+                       {"file", e.file},
+                       {"program_version", e.program_version},
+                       {"created_utc", e.created_utc},
+                       {"total", score_json(e.total)},
+                       {"scenarios", groups(e.scenarios)},
+                       {"conditions", groups(e.conditions)}});
+  }
+  json rejected = json::array();
+  for (const auto& e : b.rejected) {
+    rejected.push_back({{"file", e.file}, {"name", e.who.name}, {"problems", e.problems}});
+  }
+  const auto& sc = b.suite.scoring;
+  const json j{{"suite",
+                {{"full_name", b.suite.full_name()},
+                 {"hash", b.suite_hash},
+                 {"description", b.suite.description},
+                 {"episodes", b.suite.episode_count()},
+                 {"scoring",
+                  {{"collision", sc.collision},
+                   {"intervention", sc.intervention},
+                   {"lane_departure", sc.lane_departure}}},
+                 {"conditions", std::move(conds)}}},
+               {"tracks", std::move(tracks)},
+               {"entries", std::move(entries)},
+               {"rejected", std::move(rejected)},
+               {"generated_by", b.generated_by}};
+  return j.dump(-1, ' ', true);
+}
+
+std::string leaderboard_html(const Leaderboard& b) {
+  // Inside <script> the data must not close the element: escape the HTML-special
+  // characters as JSON \u escapes (the JSON is ASCII already, so nothing else can break it).
+  std::string data;
+  for (char c : leaderboard_json(b)) {
+    if (c == '<') {
+      data += "\\u003c";
+    } else if (c == '>') {
+      data += "\\u003e";
+    } else if (c == '&') {
+      data += "\\u0026";
+    } else {
+      data += c;
+    }
+  }
+  return std::string(kPageHead) + data + kPageTail;
+}
+
+}  // namespace alvinn::tools::leaderboard

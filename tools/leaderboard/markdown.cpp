@@ -1,0 +1,136 @@
+// leaderboard_markdown: the ranking as GitHub-flavoured Markdown tables.
+
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+#include "tools/leaderboard/board.h"
+
+namespace alvinn::tools::leaderboard {
+namespace {
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+// Appends every piece to `out` (plain appends: GCC 12 warns falsely on "literal" + string).
+template <typename... Parts>
+void put(std::string& out, const Parts&... parts) {
+  (out.append(std::string_view(parts)), ...);
+}
+
+// Table cells must not contain a bare '|' or a line break.
+std::string cell(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '|') {
+      out += "\\|";
+    } else if (c == '\n' || c == '\r') {
+      out += ' ';
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+std::string num(int v) { return std::to_string(v); }
+std::string num(std::size_t v) { return std::to_string(v); }
+
+}  // namespace
+
+std::string leaderboard_markdown(const Leaderboard& b) {
+  const auto& sc = b.suite.scoring;
+  const std::string suite = b.suite.full_name();
+  std::string md;
+  put(md, "# Leaderboard — ", suite, "\n\n");
+  put(md, "Suite `", suite, "` (hash `", b.suite_hash, "`): ", cell(b.suite.description), " ",
+      num(b.suite.episode_count()), " episodes per entry.\n\n");
+  put(md, "Driving Score = route completion × ", fmt("%.2f", sc.collision), "^collisions × ",
+      fmt("%.2f", sc.intervention), "^interventions × ", fmt("%.2f", sc.lane_departure),
+      "^lane departures per episode, averaged over the episodes (docs/SCORING.md). Ties "
+      "(equal at 4 decimals) go to fewer interventions/km, then fewer collisions, then "
+      "the name.\n\n");
+
+  put(md,
+      "| # | Entry | Driving Score | Route completion | Penalty | Interventions/km | "
+      "Autonomy % | Collisions | Lane departures | Mean \\|offset\\| [m] | km | Failed | "
+      "Model hash |\n",
+      "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+  for (std::size_t i = 0; i < b.ranked.size(); ++i) {
+    const Entry& e = b.ranked[i];
+    const auto& t = e.total;
+    const std::string hash = e.who.model_hash.empty()
+                                 ? std::string("—")
+                                 : std::string("`").append(e.who.model_hash).append("`");
+    put(md, "| ", num(i + 1), " | ", cell(e.who.name), " | ", fmt("%.4f", t.driving_score), " | ",
+        fmt("%.4f", t.route_completion), " | ", fmt("%.4f", t.penalty), " | ",
+        fmt("%.2f", t.interventions_per_km), " | ", fmt("%.2f", t.autonomy_pct), " | ",
+        num(t.collisions), " | ", num(t.lane_departures), " | ", fmt("%.3f", t.mean_abs_offset_m),
+        " | ", fmt("%.2f", t.km), " | ", num(t.failed_episodes), " | ", hash, " |\n");
+  }
+  if (b.ranked.empty()) put(md, "\n(no accepted results)\n");
+
+  if (!b.ranked.empty()) {
+    put(md, "\n## Per scenario — Driving Score (interventions/km)\n\n| # | Entry |");
+    std::string rule = "|---:|---|";
+    for (const auto& g : b.ranked.front().scenarios) {
+      put(md, " ", cell(g.id), " |");
+      rule += "---:|";
+    }
+    put(md, "\n", rule, "\n");
+    for (std::size_t i = 0; i < b.ranked.size(); ++i) {
+      const Entry& e = b.ranked[i];
+      put(md, "| ", num(i + 1), " | ", cell(e.who.name), " |");
+      for (const auto& g : e.scenarios) {
+        put(md, " ", fmt("%.3f", g.score.driving_score), " (",
+            fmt("%.2f", g.score.interventions_per_km), ") |");
+      }
+      put(md, "\n");
+    }
+
+    put(md, "\n## Per condition — Driving Score\n\n| Condition | Episodes |");
+    std::string rule2 = "|---|---:|";
+    for (const auto& e : b.ranked) {
+      put(md, " ", cell(e.who.name), " |");
+      rule2 += "---:|";
+    }
+    put(md, "\n", rule2, "\n");
+    for (std::size_t c = 0; c < b.suite.conditions.size(); ++c) {
+      put(md, "| ", cell(b.suite.conditions[c].id), " | ", num(b.suite.conditions[c].seeds.size()),
+          " |");
+      for (const auto& e : b.ranked) {
+        put(md, " ", fmt("%.3f", e.conditions[c].score.driving_score), " |");
+      }
+      put(md, "\n");
+    }
+
+    put(md,
+        "\n## Entries\n\n| Entry | Policy | Model file | Results file | Program | Created (UTC) |\n"
+        "|---|---|---|---|---|---|\n");
+    for (const auto& e : b.ranked) {
+      const std::string model = e.who.model_file.empty()
+                                    ? std::string("—")
+                                    : std::string("`").append(cell(e.who.model_file)).append("`");
+      put(md, "| ", cell(e.who.name), " | ", cell(e.who.policy), " | ", model, " | `", cell(e.file),
+          "` | ", cell(e.program_version), " | ", cell(e.created_utc), " |\n");
+    }
+  }
+
+  if (!b.rejected.empty()) {
+    put(md, "\n## Rejected results files\n\n");
+    for (const auto& e : b.rejected) {
+      put(md, "- **REJECTED** `", cell(e.file), "`");
+      if (!e.who.name.empty()) put(md, " (", cell(e.who.name), ")");
+      put(md, ":");
+      for (const auto& p : e.problems) put(md, " ", cell(p), ";");
+      put(md, "\n");
+    }
+  }
+  put(md, "\n_Generated by ", b.generated_by, " (`alvinn leaderboard`)._\n");
+  return md;
+}
+
+}  // namespace alvinn::tools::leaderboard

@@ -1,0 +1,280 @@
+#include "tools/leaderboard/results.h"
+
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "common/error.h"
+#include "nets/model_file.h"
+
+namespace alvinn::tools::leaderboard {
+namespace {
+
+using nlohmann::json;
+
+std::uint64_t hash_text(const std::string& text) {
+  return nets::fnv1a64({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
+}
+
+// The hash covers the canonical (sorted, compact) dump of everything but the unhashed parts.
+std::string hash_of(json j) {
+  j.erase("results_hash");
+  j.erase("run");
+  return drive::hex64(hash_text(j.dump()));
+}
+
+json metrics_json(const drive::EpisodeMetrics& m) {
+  return json{{"distance_m", m.distance_m},
+              {"elapsed_s", m.elapsed_s},
+              {"steps", m.steps},
+              {"expert_steps", m.expert_steps},
+              {"interventions", m.interventions},
+              {"collisions", m.collisions},
+              {"lane_departures", m.lane_departures},
+              {"sum_abs_offset_m", m.sum_abs_offset_m},
+              {"max_abs_offset_m", m.max_abs_offset_m},
+              {"km", m.km()},
+              {"interventions_per_km", m.interventions_per_km()},
+              {"autonomy_pct", m.autonomy_pct()},
+              {"mean_abs_offset_m", m.mean_abs_offset_m()}};
+}
+
+drive::EpisodeMetrics metrics_from(const json& j) {
+  drive::EpisodeMetrics m;
+  m.distance_m = j.at("distance_m").get<double>();
+  m.elapsed_s = j.at("elapsed_s").get<double>();
+  m.steps = j.at("steps").get<std::int64_t>();
+  m.expert_steps = j.at("expert_steps").get<std::int64_t>();
+  m.interventions = j.at("interventions").get<int>();
+  m.collisions = j.at("collisions").get<int>();
+  m.lane_departures = j.at("lane_departures").get<int>();
+  m.sum_abs_offset_m = j.at("sum_abs_offset_m").get<double>();
+  m.max_abs_offset_m = j.at("max_abs_offset_m").get<double>();
+  return m;
+}
+
+json aggregate_json(const drive::AggregateScore& a) {
+  return json{{"episodes", a.episodes},
+              {"failed_episodes", a.failed_episodes},
+              {"driving_score", a.driving_score},
+              {"route_completion", a.route_completion},
+              {"penalty", a.penalty},
+              {"km", a.km},
+              {"interventions", a.interventions},
+              {"collisions", a.collisions},
+              {"lane_departures", a.lane_departures},
+              {"interventions_per_km", a.interventions_per_km},
+              {"autonomy_pct", a.autonomy_pct},
+              {"mean_abs_offset_m", a.mean_abs_offset_m},
+              {"max_abs_offset_m", a.max_abs_offset_m}};
+}
+
+// Per-track and per-condition aggregates of scored episodes in suite order.
+void group_scores(const drive::Suite& suite, const std::vector<drive::SuiteEpisode>& eps,
+                  const std::vector<drive::ScoredEpisode>& scored, std::vector<GroupScore>& tracks,
+                  std::vector<GroupScore>& conditions) {
+  std::vector<std::string> track_ids;
+  for (const auto& c : suite.conditions) {
+    const std::string t = condition_track(c);
+    bool seen = false;
+    for (const auto& x : track_ids) seen = seen || x == t;
+    if (!seen) track_ids.push_back(t);
+  }
+  for (const auto& t : track_ids) {
+    std::vector<drive::ScoredEpisode> group;
+    for (std::size_t i = 0; i < eps.size(); ++i) {
+      if (condition_track(suite.conditions[eps[i].condition]) == t) group.push_back(scored[i]);
+    }
+    tracks.push_back({t, drive::aggregate_scores(group)});
+  }
+  for (std::size_t c = 0; c < suite.conditions.size(); ++c) {
+    std::vector<drive::ScoredEpisode> group;
+    for (std::size_t i = 0; i < eps.size(); ++i) {
+      if (eps[i].condition == static_cast<int>(c)) group.push_back(scored[i]);
+    }
+    conditions.push_back({suite.conditions[c].id, drive::aggregate_scores(group)});
+  }
+}
+
+json groups_json(const std::vector<GroupScore>& groups) {
+  json out = json::array();
+  for (const auto& g : groups)
+    out.push_back({{"id", g.id}, {"aggregate", aggregate_json(g.score)}});
+  return out;
+}
+
+}  // namespace
+
+std::string condition_track(const drive::SuiteCondition& c) {
+  return c.kind == drive::NetworkKind::kBuiltin ? c.scenario : "netgen-" + c.generator;
+}
+
+std::string file_hash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "cannot read the file to hash it");
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                        std::istreambuf_iterator<char>());
+  return drive::hex64(nets::fnv1a64(bytes));
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string results_json(const drive::Suite& suite, const EntryIdentity& who,
+                         const std::vector<drive::EpisodeOutcome>& outcomes, int workers,
+                         const std::string& created_utc) {
+  const auto eps = drive::suite_episodes(suite);
+  if (outcomes.size() != eps.size()) {
+    throw Error(suite.full_name(), "outcomes do not match the suite's episodes");
+  }
+  json episodes = json::array();
+  std::vector<drive::ScoredEpisode> scored;
+  std::vector<std::uint64_t> seeds;
+  for (std::size_t i = 0; i < eps.size(); ++i) {
+    const drive::SuiteCondition& c = suite.conditions[eps[i].condition];
+    const drive::EpisodeOutcome& o = outcomes[i];
+    drive::ScoredEpisode s;
+    s.ok = o.ok;
+    if (o.ok) s.metrics = o.result.metrics;
+    s.score = drive::score_episode(suite.scoring, s.metrics, c.length_m, o.ok);
+    scored.push_back(s);
+    seeds.push_back(eps[i].seed);
+    json e{{"index", eps[i].index},
+           {"condition", c.id},
+           {"track", condition_track(c)},
+           {"seed", eps[i].seed},
+           {"ok", o.ok},
+           {"attempts", o.attempts},
+           {"failures", o.failures},
+           {"end_reason", o.ok ? o.result.end_reason : "failed"},
+           {"metrics", metrics_json(s.metrics)},
+           {"score",
+            {{"route_completion", s.score.route_completion},
+             {"penalty", s.score.penalty},
+             {"driving_score", s.score.driving_score}}}};
+    episodes.push_back(std::move(e));
+  }
+  std::vector<GroupScore> tracks, conditions;
+  group_scores(suite, eps, scored, tracks, conditions);
+  json j{{"format", "alvinn-bench-results"},
+         {"format_version", kResultsFormatVersion},
+         {"program", {{"name", "alvinn"}, {"version", ALVINN_VERSION}}},
+         {"suite",
+          {{"name", suite.name},
+           {"version", suite.version},
+           {"full_name", suite.full_name()},
+           {"hash", suite_hash(suite)}}},
+         {"entry",
+          {{"name", who.name},
+           {"policy", who.policy},
+           {"model_file", who.model_file},
+           {"model_hash", who.model_hash}}},
+         {"seeds", seeds},
+         {"episodes", std::move(episodes)},
+         {"scenarios", groups_json(tracks)},
+         {"conditions", groups_json(conditions)},
+         {"aggregate", aggregate_json(drive::aggregate_scores(scored))},
+         {"run", {{"created_utc", created_utc}, {"workers", workers}}}};
+  j["results_hash"] = hash_of(j);
+  return j.dump(1) + "\n";
+}
+
+Entry read_results(const std::string& path, const drive::Suite& board) {
+  Entry e;
+  e.file = path;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    e.problems.push_back("cannot read the file");
+    return e;
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  json j;
+  try {
+    j = json::parse(ss.str());
+  } catch (const json::exception& ex) {
+    e.problems.push_back(std::string("not valid JSON: ") + ex.what());
+    return e;
+  }
+  try {
+    if (j.value("format", "") != "alvinn-bench-results") {
+      e.problems.push_back("not an alvinn bench results file (format field)");
+      return e;
+    }
+    if (j.at("format_version").get<int>() != kResultsFormatVersion) {
+      e.problems.push_back("results format version " +
+                           std::to_string(j.at("format_version").get<int>()) +
+                           " is not the supported " + std::to_string(kResultsFormatVersion));
+      return e;
+    }
+    e.who.name = j.at("entry").at("name").get<std::string>();
+    e.who.policy = j.at("entry").at("policy").get<std::string>();
+    e.who.model_file = j.at("entry").at("model_file").get<std::string>();
+    e.who.model_hash = j.at("entry").at("model_hash").get<std::string>();
+    e.program_version = j.at("program").at("version").get<std::string>();
+    e.suite_full_name = j.at("suite").at("full_name").get<std::string>();
+    e.suite_hash = j.at("suite").at("hash").get<std::string>();
+    if (j.contains("run")) e.created_utc = j["run"].value("created_utc", "");
+
+    const std::string stored_hash = j.at("results_hash").get<std::string>();
+    if (hash_of(j) != stored_hash) {
+      e.problems.push_back("results hash does not match the contents: the file was edited");
+    }
+    if (e.suite_full_name != board.full_name()) {
+      e.problems.push_back("ran suite " + e.suite_full_name + ", this leaderboard is for " +
+                           board.full_name());
+      return e;
+    }
+    if (e.suite_hash != suite_hash(board)) {
+      e.problems.push_back("suite hash " + e.suite_hash + " differs from " + board.full_name() +
+                           "'s " + suite_hash(board) + " (a changed suite definition)");
+      return e;
+    }
+
+    // Re-derive every score from the episodes' raw metrics and the board's suite.
+    const auto eps = drive::suite_episodes(board);
+    const json& ej = j.at("episodes");
+    if (ej.size() != eps.size()) {
+      e.problems.push_back("has " + std::to_string(ej.size()) + " episodes, the suite has " +
+                           std::to_string(eps.size()));
+      return e;
+    }
+    std::vector<drive::ScoredEpisode> scored;
+    for (std::size_t i = 0; i < eps.size(); ++i) {
+      const drive::SuiteCondition& c = board.conditions[eps[i].condition];
+      if (ej[i].at("condition").get<std::string>() != c.id ||
+          ej[i].at("seed").get<std::uint64_t>() != eps[i].seed) {
+        e.problems.push_back("episode " + std::to_string(i) + " is not the suite's (" + c.id +
+                             ", seed " + std::to_string(eps[i].seed) + ")");
+        return e;
+      }
+      drive::ScoredEpisode s;
+      s.ok = ej[i].at("ok").get<bool>();
+      s.metrics = metrics_from(ej[i].at("metrics"));
+      s.score = drive::score_episode(board.scoring, s.metrics, c.length_m, s.ok);
+      scored.push_back(s);
+    }
+    e.total = drive::aggregate_scores(scored);
+    group_scores(board, eps, scored, e.scenarios, e.conditions);
+    const double stored_ds = j.at("aggregate").at("driving_score").get<double>();
+    if (std::abs(stored_ds - e.total.driving_score) > 1e-9) {
+      e.problems.push_back("stored Driving Score " + std::to_string(stored_ds) +
+                           " differs from the one recomputed from its episodes " +
+                           std::to_string(e.total.driving_score));
+    }
+  } catch (const json::exception& ex) {
+    e.problems.push_back(std::string("malformed results file: ") + ex.what());
+  }
+  return e;
+}
+
+}  // namespace alvinn::tools::leaderboard

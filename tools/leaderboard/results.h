@@ -1,0 +1,67 @@
+#pragma once
+// Benchmark results files (RESULTS.json): what `alvinn bench` writes and `alvinn leaderboard`
+// reads. The file names the program version, the suite (name, version, hash), the policy
+// (model file hash) and the seeds, holds per-episode metrics and scores plus aggregates, and
+// carries a results hash over all of it (except the "run" block with the timestamp), so a
+// hand edit is detectable. Reading re-derives every score from the episodes.
+
+#include <string>
+#include <vector>
+
+#include "drive/stats.h"
+#include "drive/suite.h"
+#include "drive/suite_score.h"
+
+namespace alvinn::tools::leaderboard {
+
+inline constexpr int kResultsFormatVersion = 1;
+
+// Who was benchmarked.
+struct EntryIdentity {
+  std::string name;        // leaderboard name, e.g. "DAgger-CNN"
+  std::string policy;      // "expert" or "model"
+  std::string model_file;  // file name of the model ("" for the expert)
+  std::string model_hash;  // FNV-1a 64 of the model file's bytes, hex ("" for the expert)
+};
+
+// FNV-1a 64 of a file's bytes as hex. Throws alvinn::Error naming the file when unreadable.
+std::string file_hash(const std::string& path);
+
+// The results file text (pretty JSON, ending in a newline) for `outcomes` of `suite` (in
+// suite_episodes order). `created_utc` and `workers` go into the unhashed "run" block.
+std::string results_json(const drive::Suite& suite, const EntryIdentity& who,
+                         const std::vector<drive::EpisodeOutcome>& outcomes, int workers,
+                         const std::string& created_utc);
+
+// The current time as ISO 8601 UTC ("2026-12-13T21:05:00Z").
+std::string utc_now();
+
+// Aggregate of one group of episodes (a scenario or a condition).
+struct GroupScore {
+  std::string id;  // scenario name or condition id
+  drive::AggregateScore score;
+};
+
+// One results file as the leaderboard sees it. `problems` non-empty means rejected.
+struct Entry {
+  std::string file;
+  EntryIdentity who;
+  std::string program_version;
+  std::string suite_full_name, suite_hash;
+  std::string created_utc;
+  drive::AggregateScore total;         // recomputed from the episodes
+  std::vector<GroupScore> scenarios;   // per scenario, in suite order
+  std::vector<GroupScore> conditions;  // per condition, in suite order
+  std::vector<std::string> problems;   // why the file is rejected (empty: accepted)
+  bool accepted() const { return problems.empty(); }
+};
+
+// Reads and checks `path` against `board` (the suite of the leaderboard): format, suite
+// name/version/hash, results hash, episodes matching the suite's seeds, stored aggregate
+// equal to the recomputed one. Never throws for a bad file: the reasons go into problems.
+Entry read_results(const std::string& path, const drive::Suite& board);
+
+// The scenario (track) a condition drives on: the built-in name, or "netgen-<generator>".
+std::string condition_track(const drive::SuiteCondition& c);
+
+}  // namespace alvinn::tools::leaderboard
