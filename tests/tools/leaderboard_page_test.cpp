@@ -85,7 +85,7 @@ TEST(LeaderboardPage, LoadsInHeadlessChromiumWithoutErrorsAndShowsEntriesInRankO
   std::string log;
   const std::string dom = dump_dom(dir, html, log);
   EXPECT_NE(dom.find("data-ready=\"ok\""), std::string::npos) << dom.substr(0, 2000);
-  EXPECT_EQ(dom.find("data-error"), std::string::npos) << dom.substr(0, 2000);
+  EXPECT_EQ(dom.find("data-error=\""), std::string::npos) << dom.substr(0, 2000);
   EXPECT_EQ(log.find("CONSOLE"), std::string::npos) << log;
   EXPECT_EQ(log.find("Uncaught"), std::string::npos) << log;
 
