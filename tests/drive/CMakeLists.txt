@@ -21,3 +21,6 @@ add_dependencies(drive_command_test alvinn)
 alvinn_add_test(drive_render_tests
   SOURCES camera_source_test.cpp scene_builder_test.cpp
   LIBS alvinn::drive alvinn::render)
+alvinn_add_test(drive_dagger_test
+  SOURCES dagger_config_test.cpp dagger_recovery_test.cpp
+  LIBS alvinn::drive)
