@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "datasets/atomic_file.h"
 #include "datasets/episode_file.h"
 #include "datasets/manifest.h"
 #include "drive/rollout.h"
@@ -216,6 +217,12 @@ bool run_is_finished(const fs::path& run_dir) { return fs::exists(run_dir / "sum
 DaggerSummary run_dagger(const DaggerConfig& c, const fs::path& run_dir) {
   const auto t0 = std::chrono::steady_clock::now();
   if (run_is_finished(run_dir)) return read_dagger_summary(run_dir);
+  // Temporaries of writers a kill interrupted (their PIDs are gone) never count: drop them.
+  std::vector<fs::path> dirs = {run_dir};
+  for (const auto& e : fs::recursive_directory_iterator(run_dir)) {
+    if (e.is_directory()) dirs.push_back(e.path());
+  }
+  for (const auto& d : dirs) datasets::remove_stale_temporaries(d);
   Run run(c, run_dir);
   DaggerSummary sum;
   const std::size_t n_train = run.train.size();

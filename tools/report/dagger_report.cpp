@@ -104,16 +104,27 @@ void write_dagger_report(const fs::path& run_dir, const drive::DaggerConfig& c,
         (run_dir / (autonomy ? "dagger_autonomy.png" : "dagger_iterations.png")).string(), spec,
         series);
   }
-  {
+  // The same first episode of each set for every policy (same seed, same traffic).
+  for (bool heldout : {true, false}) {
+    auto eval = [&](const drive::PolicyResult* p) -> const drive::EvalSummary& {
+      return heldout ? p->heldout : p->validation;
+    };
     std::vector<ChartSeries> series;
-    if (bc) series.push_back(offset_series("BC", bc->heldout, 0xd62728));
-    if (bcr) series.push_back(offset_series("BC + recovery", bcr->heldout, 0xff7f0e));
-    if (dg) series.push_back(offset_series("DAgger " + c.learner, dg->heldout, 0x1f77b4));
+    if (bc) series.push_back(offset_series("BC", eval(bc), 0xd62728));
+    if (bcr) series.push_back(offset_series("BC + recovery", eval(bcr), 0xff7f0e));
+    if (dg) series.push_back(offset_series("DAgger " + c.learner, eval(dg), 0x1f77b4));
+    const auto& first = eval(&s.policies.front());
+    const std::string where =
+        first.scenarios.empty() ? std::string("?") : first.scenarios.front().scenario;
     ChartSpec spec;
-    spec.title = "|lateral offset| on the first held-out episode";
+    spec.title = std::string("|lateral offset|, first ") + (heldout ? "held-out" : "validation") +
+                 " episode (" + where + ")";
     spec.x_label = "time [s]";
     spec.y_label = "|offset| [m]";
-    write_line_chart((run_dir / "dagger_lateral_offset.png").string(), spec, series);
+    write_line_chart(
+        (run_dir / (heldout ? "dagger_lateral_offset.png" : "dagger_lateral_offset_validation.png"))
+            .string(),
+        spec, series);
   }
 
   std::ostringstream md;
@@ -152,7 +163,10 @@ void write_dagger_report(const fs::path& run_dir, const drive::DaggerConfig& c,
     md << "\n";
   }
   md << "![interventions per km](dagger_iterations.png)\n\n![autonomy](dagger_autonomy.png)\n\n"
-     << "![lateral offset](dagger_lateral_offset.png)\n\n## Iterations\n\n"
+     << "![lateral offset, held-out](dagger_lateral_offset.png)\n\n"
+     << "![lateral offset, validation](dagger_lateral_offset_validation.png)\n\n"
+     << "An intervention resets the car on the lane centre (offset back to 0), so a sawtooth "
+        "that reaches 1 m is a run of interventions.\n\n## Iterations\n\n"
      << "| iter | beta | new labels | aggregate | disagreement | param change | train s | val "
         "int/km | "
         "val autonomy % | held-out int/km | held-out autonomy % |\n"

@@ -14,8 +14,10 @@ namespace alvinn::tools {
 // The final results as a fixed-width text table (also embedded in report.md).
 std::string dagger_results_table(const drive::DaggerSummary& s);
 
-// Writes RUN/report.md, RUN/dagger_iterations.png, RUN/dagger_autonomy.png and
-// RUN/dagger_lateral_offset.png. Throws alvinn::Error naming a file it cannot write.
+// Writes RUN/report.md, RUN/dagger_iterations.png, RUN/dagger_autonomy.png,
+// RUN/dagger_lateral_offset.png (first held-out episode) and
+// RUN/dagger_lateral_offset_validation.png (first validation episode). Throws
+// alvinn::Error naming a file it cannot write.
 void write_dagger_report(const std::filesystem::path& run_dir, const drive::DaggerConfig& config,
                          const drive::DaggerSummary& s);
 
