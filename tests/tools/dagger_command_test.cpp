@@ -1,0 +1,333 @@
+// `alvinn dagger`, `alvinn collect` and `alvinn train --data` end to end with the built
+// binary (real SUMO, OSMesa, HDF5): a tiny DAgger run, killed with SIGKILL at several
+// moments and resumed, ends with the same dataset as an uninterrupted run; finished runs are
+// not overwritten; bad configs and corrupt or foreign episode files are rejected clearly.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "datasets/episode_file.h"
+#include "datasets/manifest.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kAlvinn = std::string(ALVINN_BINARY_DIR) + "/tools/alvinn";
+
+// Two iterations of short episodes on the oval, few epochs, no baselines: seconds, not minutes.
+const char* kTinyConfig = R"(
+[run]
+seed = 5
+workers = 2
+[scenarios]
+train = ["oval"]
+heldout = []
+[episodes]
+per_iteration = 2
+length_m = 80
+eval_episodes = 1
+eval_length_m = 60
+traffic = 5
+[dagger]
+iterations = 2
+[training]
+epochs = 2
+mlp = ""
+[baselines]
+bc = false
+bc_recovery = false
+)";
+
+struct Result {
+  int code = -1;
+  std::string output;
+};
+
+// Runs `alvinn ARGS` through the shell, capturing stdout and stderr.
+Result run(const std::string& args, const fs::path& log) {
+  const std::string cmd = "'" + kAlvinn + "' " + args + " > '" + log.string() + "' 2>&1";
+  const int st = std::system(cmd.c_str());
+  Result r;
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  std::ifstream in(log);
+  r.output.assign(std::istreambuf_iterator<char>(in), {});
+  return r;
+}
+
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+// FNV-1a over the bytes of a vector, folded into h.
+template <typename T>
+void hash_into(std::uint64_t& h, const std::vector<T>& v) {
+  const auto* p = reinterpret_cast<const unsigned char*>(v.data());
+  for (std::size_t i = 0; i < v.size() * sizeof(T); ++i) h = (h ^ p[i]) * 1099511628211ull;
+}
+
+// Hash of an episode's recorded content. The manifest's file hashes cannot be compared
+// across runs: HDF5 stores object modification times in the file (track_times), so two
+// identical recordings differ in a few header bytes.
+std::string content_hash(const fs::path& file) {
+  const auto e = alvinn::datasets::read_episode_file(file);
+  std::uint64_t h = 1469598103934665603ull;
+  hash_into(h, e.frames);
+  hash_into(h, e.time_s);
+  hash_into(h, e.expert_curvature_per_m);
+  hash_into(h, e.expert_bin);
+  hash_into(h, e.driver_curvature_per_m);
+  hash_into(h, e.driver_is_expert);
+  hash_into(h, e.x_m);
+  hash_into(h, e.y_m);
+  hash_into(h, e.heading_rad);
+  hash_into(h, e.lateral_offset_m);
+  hash_into(h, e.intervention);
+  hash_into(h, e.recovery.frames);
+  const std::vector<std::uint64_t> attrs = {e.seed, static_cast<std::uint64_t>(e.dagger_iteration)};
+  hash_into(h, attrs);
+  return std::to_string(h);
+}
+
+// "iter_NN/file" -> steps and content hash of every episode counted in the run's
+// iteration datasets, in manifest order.
+std::vector<std::pair<std::string, std::string>> dataset_hashes(const fs::path& run_dir) {
+  std::vector<std::pair<std::string, std::string>> h;
+  for (int i = 0; fs::exists(run_dir / ("iter_0" + std::to_string(i))); ++i) {
+    const std::string it = "iter_0" + std::to_string(i);
+    const fs::path dir = run_dir / it / "data";
+    if (!fs::exists(dir / "manifest.json")) continue;
+    for (const auto& e : alvinn::datasets::read_manifest(dir).episodes) {
+      h.emplace_back(it + "/" + e.file, std::to_string(e.steps) + ":" + content_hash(dir / e.file));
+    }
+  }
+  return h;
+}
+
+Result run_resume(const fs::path& run_dir) {
+  return run("dagger --resume '" + run_dir.string() + "'", run_dir.string() + ".resume.log");
+}
+
+class DaggerCommand : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    char tmpl[] = "/tmp/alvinn-dagger-test-XXXXXX";
+    root_ = mkdtemp(tmpl);
+    write(root_ / "tiny.toml", kTinyConfig);
+    const Result r = run("dagger --config '" + (root_ / "tiny.toml").string() + "' --out '" +
+                             (root_ / "full").string() + "'",
+                         root_ / "full.log");
+    full_code_ = r.code;
+    full_output_ = r.output;
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(root_, ec);
+  }
+  void SetUp() override { ASSERT_EQ(full_code_, 0) << full_output_; }
+
+  static fs::path root_;
+  static int full_code_;
+  static std::string full_output_;
+};
+fs::path DaggerCommand::root_;
+int DaggerCommand::full_code_ = -1;
+std::string DaggerCommand::full_output_;
+
+TEST_F(DaggerCommand, TinyRunWritesEveryStepAndAReport) {
+  const fs::path run = root_ / "full";
+  for (const char* f :
+       {"config.toml", "iter_00/model.alv", "iter_00/metrics.json", "iter_01/model.alv",
+        "iter_01/validation.json", "iter_01/heldout.json", "best.alv", "summary.json", "report.md",
+        "dagger_iterations.png", "dagger_lateral_offset.png"}) {
+    EXPECT_TRUE(fs::exists(run / f)) << f;
+  }
+  const auto h = dataset_hashes(run);
+  EXPECT_EQ(h.size(), 4u);  // 2 iterations x 2 episodes
+  EXPECT_NE(full_output_.find("iteration 1"), std::string::npos);
+  EXPECT_NE(full_output_.find("DAgger cnn"), std::string::npos) << full_output_;
+  // The iteration-1 episodes were driven by the learner (beta = 0) and labelled by the expert.
+  const auto m = alvinn::datasets::read_manifest(run / "iter_01" / "data");
+  ASSERT_FALSE(m.episodes.empty());
+  const auto e = alvinn::datasets::read_episode_file(run / "iter_01" / "data" / m.episodes[0].file);
+  EXPECT_EQ(e.dagger_iteration, 1);
+  EXPECT_EQ(e.beta, 0.0);
+  for (std::size_t i = 0; i < e.steps(); ++i) EXPECT_EQ(e.driver_is_expert[i], 0);
+}
+
+// Starts `alvinn ARGS` in its own process group (so that a kill takes its workers too, as
+// a machine crash would), output appended to `log`.
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setpgid(0, 0);
+    if (!freopen(log.c_str(), "a", stdout) || !freopen(log.c_str(), "a", stderr)) _exit(126);
+    std::vector<char*> argv = {const_cast<char*>(kAlvinn.c_str())};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(kAlvinn.c_str(), argv.data());
+    _exit(127);
+  }
+  setpgid(pid, pid);
+  return pid;
+}
+
+// Waits until `file` exists (or the process ends); true when it appeared while running.
+bool wait_for(const fs::path& file, pid_t pid) {
+  for (int i = 0; i < 6000; ++i) {  // at most 2 minutes
+    if (fs::exists(file)) return true;
+    int st = 0;
+    if (waitpid(pid, &st, WNOHANG) == pid) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+TEST_F(DaggerCommand, KilledAtAnyMomentAndResumedGivesTheSameDataset) {
+  const auto want = dataset_hashes(root_ / "full");
+  ASSERT_EQ(want.size(), 4u);
+  const fs::path run = root_ / "killed";
+  const fs::path log = root_ / "killed.log";
+  // Moments: mid-collection (one episode counted), right after a model file landed (its
+  // train.json not yet or just written, evaluation starting), mid-collection of iteration 1,
+  // and during the last evaluations. Each time the whole process group dies by SIGKILL,
+  // then the run is resumed.
+  const std::vector<fs::path> moments = {
+      run / "iter_00" / "data" / "manifest.json", run / "iter_00" / "model.alv",
+      run / "iter_01" / "data" / "manifest.json", run / "iter_01" / "train.json"};
+  std::vector<std::string> args = {"dagger", "--config", (root_ / "tiny.toml").string(), "--out",
+                                   run.string()};
+  int killed = 0;
+  for (const auto& m : moments) {
+    const pid_t pid = spawn(args, log);
+    ASSERT_GT(pid, 0);
+    if (wait_for(m, pid)) {
+      kill(-pid, SIGKILL);
+      ++killed;
+    }
+    int st = 0;
+    waitpid(pid, &st, 0);
+    kill(-pid, SIGKILL);  // workers still running after their parent ended
+    args = {"dagger", "--resume", run.string()};
+    if (!fs::exists(run / "config.toml"))
+      args = {"dagger", "--config", (root_ / "tiny.toml").string(), "--out", run.string()};
+  }
+  EXPECT_GE(killed, 3) << "the run finished before most kill moments";
+  const Result r = run_resume(run);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(dataset_hashes(run), want);
+  // Leftovers of killed writers in the dataset folders were cleaned up.
+  for (const char* it : {"iter_00", "iter_01"}) {
+    for (const auto& e : fs::directory_iterator(run / it / "data")) {
+      EXPECT_FALSE(alvinn::datasets::is_temporary_name(e.path().filename().string())) << e.path();
+    }
+  }
+  // The resumed run's final model equals the uninterrupted one's (deterministic training).
+  std::ifstream a(run / "iter_01" / "model.alv", std::ios::binary),
+      b(root_ / "full" / "iter_01" / "model.alv", std::ios::binary);
+  const std::string ma((std::istreambuf_iterator<char>(a)), {}),
+      mb((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_FALSE(ma.empty());
+  EXPECT_TRUE(ma == mb) << "the final model differs after resuming";
+}
+
+TEST_F(DaggerCommand, FinishedRunIsNotOverwrittenAndResumeReprintsIt) {
+  const Result again = run("dagger --config '" + (root_ / "tiny.toml").string() + "' --out '" +
+                               (root_ / "full").string() + "'",
+                           root_ / "again.log");
+  EXPECT_NE(again.code, 0);
+  EXPECT_NE(again.output.find("finished run"), std::string::npos) << again.output;
+  const Result resumed = run_resume(root_ / "full");
+  EXPECT_EQ(resumed.code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("DAgger cnn"), std::string::npos) << resumed.output;
+}
+
+TEST_F(DaggerCommand, BadConfigFailsListingEveryProblem) {
+  write(root_ / "bad.toml",
+        "[run]\nworkers = 0\n[dagger]\nbeta = 'often'\n[training]\nepochs = -3\n");
+  const Result r = run("dagger --config '" + (root_ / "bad.toml").string() + "' --out '" +
+                           (root_ / "bad").string() + "'",
+                       root_ / "bad.log");
+  EXPECT_EQ(r.code, 1);
+  for (const char* p : {"bad.toml", "run.workers", "dagger.beta", "training.epochs"}) {
+    EXPECT_NE(r.output.find(p), std::string::npos) << p << " in " << r.output;
+  }
+  EXPECT_FALSE(fs::exists(root_ / "bad"));
+}
+
+TEST_F(DaggerCommand, TrainOnDataWorksAndRejectsCorruptAndForeignEpisodes) {
+  const fs::path data = root_ / "full" / "iter_00" / "data";
+  const Result ok = run("train --data '" + data.string() + "' --model mlp --epochs 2 --out '" +
+                            (root_ / "m.alv").string() + "'",
+                        root_ / "train_ok.log");
+  EXPECT_EQ(ok.code, 0) << ok.output;
+  EXPECT_TRUE(fs::exists(root_ / "m.alv"));
+
+  const auto m = alvinn::datasets::read_manifest(data);
+  ASSERT_GE(m.episodes.size(), 2u);
+  const fs::path bad = root_ / "corrupt";
+  fs::copy(data, bad);
+  // Truncated episode (as after a disk failure).
+  fs::resize_file(bad / m.episodes[0].file, fs::file_size(bad / m.episodes[0].file) / 2);
+  Result r = run("train --data '" + bad.string() + "' --model mlp --epochs 1 --out '" +
+                     (root_ / "x.alv").string() + "'",
+                 root_ / "train_corrupt.log");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find(m.episodes[0].file), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(root_ / "x.alv"));
+
+  // Foreign file under a counted name: not an HDF5 episode of ours at all.
+  const fs::path foreign = root_ / "foreign";
+  fs::copy(data, foreign);
+  write(foreign / m.episodes[1].file, "this is not an episode\n");
+  r = run("train --data '" + foreign.string() + "' --model mlp --epochs 1 --out '" +
+              (root_ / "y.alv").string() + "'",
+          root_ / "train_foreign.log");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find(m.episodes[1].file), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(root_ / "y.alv"));
+}
+
+TEST_F(DaggerCommand, CollectRecordsExpertWithRecoveryViewsAndAMixture) {
+  const fs::path out = root_ / "collected";
+  Result r =
+      run("collect --scenario oval --policy expert --episodes 1 --length-m 60 --traffic 3 "
+          "--recovery --out '" +
+              out.string() + "'",
+          root_ / "collect1.log");
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run("collect --scenario oval --policy '" + (root_ / "full" / "best.alv").string() +
+              "' --beta 0.5 --episodes 1 --length-m 60 --traffic 3 --seed 9 --out '" +
+              out.string() + "'",
+          root_ / "collect2.log");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto m = alvinn::datasets::read_manifest(out);
+  ASSERT_EQ(m.episodes.size(), 2u);
+  const auto e0 = alvinn::datasets::read_episode_file(out / m.episodes[0].file);
+  ASSERT_GT(e0.recovery.count(), 0u);
+  // A view shifted to the left is steered back to the right compared with the real frame.
+  for (std::size_t v = 0; v < e0.recovery.count(); ++v) {
+    const double base =
+        e0.expert_curvature_per_m[static_cast<std::size_t>(e0.recovery.source_step[v])];
+    if (e0.recovery.shift_m[v] > 0 && e0.recovery.yaw_rad[v] > 0) {
+      EXPECT_LT(e0.recovery.expert_curvature_per_m[v], base);
+    }
+  }
+  const auto e1 = alvinn::datasets::read_episode_file(out / m.episodes[1].file);
+  EXPECT_EQ(e1.beta, 0.5);
+  std::size_t expert = 0;
+  for (auto d : e1.driver_is_expert) expert += d;
+  EXPECT_GT(expert, 0u);
+  EXPECT_LT(expert, e1.steps());
+}
+
+}  // namespace
