@@ -12,6 +12,7 @@ add_library(alvinn_nets STATIC
   gemm_kernel.cpp
   gemm_threads.cpp
   im2col.cpp
+  im2col_pack.cpp
   losses.cpp
   model.cpp
   model_file.cpp

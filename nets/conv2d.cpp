@@ -5,6 +5,7 @@
 
 #include "common/error.h"
 #include "nets/gemm.h"
+#include "nets/im2col_pack.h"
 
 namespace alvinn::nets {
 
@@ -46,6 +47,16 @@ void Conv2d::init(std::mt19937_64& rng, InitKind kind) {
   for (int o = 0; o < g_.out_c; ++o) params_[weights + o] = 0.0f;
 }
 
+namespace {
+
+// True when the GEMM core would run this product (m rows of C, n columns) on its packed
+// path anyway: then B is gathered straight from the image into the packed panels (implicit
+// im2col) instead of being written out as columns first. Thin products keep their direct
+// kernels, which read a materialised B.
+bool implicit(int m, int n) { return m > 6 && n > 16; }
+
+}  // namespace
+
 void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
   const int n = x.n();
   const int k = g_.col_rows();
@@ -53,13 +64,6 @@ void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
   const int cols = n * pixels;
   float* columns = scratch;
   float* out_cm = scratch + static_cast<std::size_t>(k) * cols;
-  // A pointwise convolution of one sample reads the input as its own column matrix.
-  const float* b_mat = columns;
-  if (g_.is_pointwise() && n == 1) {
-    b_mat = x.data();
-  } else {
-    im2col(g_, n, x.data(), columns);
-  }
   const float* w = params_.data();
   // Bias (one per output channel = row of C) and ReLU ride in the GEMM's final write.
   Epilogue epilogue;
@@ -67,7 +71,18 @@ void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
   epilogue.activation = relu_ ? Activation::kRelu : Activation::kNone;
   // For one sample, channel-major (O, P) is NCHW already: the GEMM writes y directly.
   float* c = n == 1 ? y.data() : out_cm;
-  gemm(Trans::kNo, Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, b_mat, cols, 0.0f, c, cols, epilogue);
+  if (g_.is_pointwise() && n == 1) {
+    // A pointwise convolution of one sample reads the input as its own column matrix.
+    gemm(Trans::kNo, Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, x.data(), cols, 0.0f, c, cols,
+         epilogue);
+  } else if (implicit(g_.out_c, cols)) {
+    const Im2colInput src{&g_, n, x.data()};
+    gemm(Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, im2col_panels(src), 0.0f, c, cols, epilogue);
+  } else {
+    im2col(g_, n, x.data(), columns);
+    gemm(Trans::kNo, Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, columns, cols, 0.0f, c, cols,
+         epilogue);
+  }
   if (n == 1) return;
   // Channel-major (O, N, P) → NCHW (N, O, P).
   for (int s = 0; s < n; ++s) {
@@ -116,8 +131,11 @@ void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor
     db[o] = sum;
   }
   const bool direct = g_.is_pointwise() && n == 1;
+  // dW = dY_cm · columnsᵀ   (O × K). The columns are materialised here: gathering the
+  // transposed panels straight from the image measured slower than im2col + the GEMM's
+  // in-register transposing pack (their lanes are taps, spread over channels and rows).
+  if (!direct) im2col(g_, n, x.data(), columns);
   const float* b_mat = direct ? x.data() : columns;
-  // dW = dY_cm · columnsᵀ   (O × K)
   gemm(Trans::kNo, Trans::kYes, g_.out_c, k, cols, 1.0f, dy_cm, cols, b_mat, cols, 0.0f, dw, k);
   if (dx == nullptr) return;
   // dColumns = Wᵀ · dY_cm  (K × N·P), then scattered back to the input pixels.

@@ -69,13 +69,16 @@ struct Problem {
   float* c;
   std::ptrdiff_t ldc;
   Epilogue epilogue;
+  const PanelSource* source = nullptr;  // B packed on the fly (then b is unused)
 };
 
-// Computes columns [j_begin, j_end) of C: the whole GEMM restricted to those columns.
-void compute_columns(const Problem& p, int j_begin, int j_end) {
-  // The kernel family is chosen from the shape alone (never from the column range), so
-  // every thread count computes each element with the same code and order.
+// The direct (unpacked) kernels for thin shapes: computes columns [j_begin, j_end) and
+// returns true when the shape is one of theirs. The kernel family is chosen from the shape
+// alone (never from the column range), so every thread count computes each element with
+// the same code and order. An implicit B exists only as panels: always packed.
+bool direct_columns(const Problem& p, int j_begin, int j_end) {
   if constexpr (detail::kHaveDirectKernels) {
+    if (p.source != nullptr) return false;
     detail::TileStore whole;
     whole.alpha = p.alpha;
     whole.beta = p.beta;
@@ -85,14 +88,20 @@ void compute_columns(const Problem& p, int j_begin, int j_end) {
     // A·Bᵀ with few rows or columns: packing would be most of the work.
     if (!p.ta && p.tb && (p.m <= detail::kFewRows || p.n <= 16)) {
       detail::dot_columns(p.m, j_begin, j_end, p.k, p.a, p.lda, p.b, p.ldb, p.c, p.ldc, whole);
-      return;
+      return true;
     }
     if (!p.tb && (p.m <= detail::kFewRows || p.n <= 16)) {
       detail::row_columns(p.m, j_begin, j_end, p.k, p.a, p.ta ? 1 : p.lda, p.ta ? p.lda : 1, p.b,
                           p.ldb, p.c, p.ldc, whole);
-      return;
+      return true;
     }
   }
+  return false;
+}
+
+// Computes columns [j_begin, j_end) of C: the whole GEMM restricted to those columns.
+void compute_columns(const Problem& p, int j_begin, int j_end) {
+  if (direct_columns(p, j_begin, j_end)) return;
   thread_local PackBuffer a_buffer;
   thread_local PackBuffer b_buffer;
   const int kc_step = ceil_div(p.k, ceil_div(p.k, kKcMax));
@@ -106,8 +115,12 @@ void compute_columns(const Problem& p, int j_begin, int j_end) {
     for (int pc = 0; pc < p.k; pc += kc_step) {
       const int kc = std::min(kc_step, p.k - pc);
       for (int jr = 0; jr < nc; jr += kNr) {
-        detail::pack_b_panel(p.tb, p.b, p.ldb, pc, kc, jc + jr, std::min(kNr, nc - jr),
-                             bp + static_cast<std::ptrdiff_t>(jr / kNr) * kc * kNr);
+        float* panel = bp + static_cast<std::ptrdiff_t>(jr / kNr) * kc * kNr;
+        if (p.source != nullptr) {
+          p.source->pack(p.source->ctx, pc, kc, jc + jr, std::min(kNr, nc - jr), panel);
+        } else {
+          detail::pack_b_panel(p.tb, p.b, p.ldb, pc, kc, jc + jr, std::min(kNr, nc - jr), panel);
+        }
       }
       const bool first = pc == 0;
       const bool last = pc + kc >= p.k;
@@ -171,17 +184,9 @@ void run_task(void* ctx, int t) {
 int g_threads = 1;
 std::unique_ptr<detail::WorkerPool> g_pool;
 
-}  // namespace
-
-void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const float* a, int lda,
-          const float* b, int ldb, float beta, float* c, int ldc, const Epilogue& epilogue) {
-  ALVINN_CHECK(m >= 0 && n >= 0 && k >= 0);
-  if (m == 0 || n == 0) return;
-  const bool ta = trans_a == Trans::kYes;
-  const bool tb = trans_b == Trans::kYes;
-  ALVINN_CHECK(ldc >= n && lda >= (ta ? m : k) && ldb >= (tb ? k : n));
-  const Problem p{ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, epilogue};
-  if (k == 0 || alpha == 0.0f) {
+void run(const Problem& p) {
+  const int m = p.m, n = p.n, k = p.k;
+  if (k == 0 || p.alpha == 0.0f) {
     scale_only(p);
     return;
   }
@@ -194,6 +199,29 @@ void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const 
   if (tasks > 1 && g_pool->try_run(tasks, run_task, &split)) return;
   compute_columns(p, 0, n);
 }
+
+}  // namespace
+
+void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const float* a, int lda,
+          const float* b, int ldb, float beta, float* c, int ldc, const Epilogue& epilogue) {
+  ALVINN_CHECK(m >= 0 && n >= 0 && k >= 0);
+  if (m == 0 || n == 0) return;
+  const bool ta = trans_a == Trans::kYes;
+  const bool tb = trans_b == Trans::kYes;
+  ALVINN_CHECK(ldc >= n && lda >= (ta ? m : k) && ldb >= (tb ? k : n));
+  run(Problem{ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, epilogue});
+}
+
+void gemm(Trans trans_a, int m, int n, int k, float alpha, const float* a, int lda,
+          const PanelSource& b, float beta, float* c, int ldc, const Epilogue& epilogue) {
+  ALVINN_CHECK(m >= 0 && n >= 0 && k >= 0 && b.pack != nullptr);
+  if (m == 0 || n == 0) return;
+  const bool ta = trans_a == Trans::kYes;
+  ALVINN_CHECK(ldc >= n && lda >= (ta ? m : k));
+  run(Problem{ta, false, m, n, k, alpha, a, lda, nullptr, 0, beta, c, ldc, epilogue, &b});
+}
+
+int gemm_panel_width() { return kNr; }
 
 void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const float* a, int lda,
           const float* b, int ldb, float beta, float* c, int ldc) {

@@ -44,6 +44,25 @@ struct Epilogue {
 void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const float* a, int lda,
           const float* b, int ldb, float beta, float* c, int ldc, const Epilogue& epilogue);
 
+// A B operand that is never stored as a matrix: the GEMM asks for it one packed panel at a
+// time (an "implicit GEMM", e.g. im2col columns gathered straight from the image).
+// pack(ctx, p0, kc, j0, nr, bp) writes rows [p0, p0+kc) × columns [j0, j0+nr) of op(B) into
+// bp as kc rows of gemm_panel_width() floats each (bp[kk·width + j]), zeros for j ≥ nr; bp
+// is 64-byte aligned. Called from several GEMM threads at once (for different panels).
+struct PanelSource {
+  void (*pack)(const void* ctx, int p0, int kc, int j0, int nr, float* bp) = nullptr;
+  const void* ctx = nullptr;  // borrowed for the call
+};
+
+// Columns per packed B panel of this build's micro-kernel (32 on AVX-512).
+int gemm_panel_width();
+
+// C[m×n] = act(alpha · op(A)·B + beta · C + biases) with B given by `b` (k×n, packed on the
+// fly), always on the packed path; results are deterministic for any thread count and
+// bit-for-bit those of gemm() on the packed path with B materialised. Same rules as gemm.
+void gemm(Trans trans_a, int m, int n, int k, float alpha, const float* a, int lda,
+          const PanelSource& b, float beta, float* c, int ldc, const Epilogue& epilogue);
+
 // Number of threads the GEMM core may use (≥ 1); starts or stops the persistent workers.
 // Tiny products always run on the calling thread (splitting them costs more than it
 // saves). Applies process-wide; do not call it while another thread is inside gemm.

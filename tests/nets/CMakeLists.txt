@@ -7,6 +7,7 @@ alvinn_add_test(nets_test
     bins_test.cpp
     conv2d_test.cpp
     dense_test.cpp
+    im2col_pack_test.cpp
     im2col_test.cpp
     losses_test.cpp
     model_file_test.cpp

@@ -272,6 +272,71 @@ TEST(Gemm, ConcurrentCallersGetTheSameResult) {
   EXPECT_EQ(got[1], want);
 }
 
+// A PanelSource that packs op(B) from a stored matrix (B or Bᵀ), as a plain stand-in for
+// an implicit operand.
+struct StoredB {
+  const float* b;
+  int ldb;
+  bool trans;
+};
+
+void pack_stored(const void* ctx, int p0, int kc, int j0, int nr, float* bp) {
+  const auto& s = *static_cast<const StoredB*>(ctx);
+  const int width = gemm_panel_width();
+  for (int kk = 0; kk < kc; ++kk) {
+    for (int j = 0; j < width; ++j) {
+      const int p = p0 + kk, q = j0 + j;
+      bp[kk * width + j] = j >= nr ? 0.0f : s.trans ? s.b[q * s.ldb + p] : s.b[p * s.ldb + q];
+    }
+  }
+}
+
+// The implicit-B entry point equals the naive product on odd shapes (edges of every tile
+// and k block, alpha/beta, epilogue), and the explicit packed GEMM bit for bit.
+TEST(Gemm, PanelSourceMatchesNaiveOnOddShapes) {
+  std::mt19937 rng(21);
+  for (const Trans ta : {Trans::kNo, Trans::kYes}) {
+    for (const Trans tb : {Trans::kNo, Trans::kYes}) {
+      for (const int m : {1, 7, 13, 37}) {
+        for (const int n : {1, 17, 33, 70}) {
+          for (const int k : {1, 5, 385, 601}) {
+            const Case t{ta, tb, m, n, k, 3, 0.5f, k == 5 ? 0.25f : 0.0f};
+            const Operands o(t, rng);
+            std::vector<float> bias(m);
+            for (int i = 0; i < m; ++i) bias[i] = 0.01f * i - 0.1f;
+            Epilogue ep;
+            ep.row_bias = bias.data();
+            ep.activation = n == 33 ? Activation::kRelu : Activation::kNone;
+            const StoredB stored{o.b.data(), o.ldb, tb == Trans::kYes};
+            const PanelSource src{&pack_stored, &stored};
+            std::vector<float> got = o.c0;
+            gemm(ta, m, n, k, t.alpha, o.a.data(), o.lda, src, t.beta, got.data(), o.ldc, ep);
+            for (int i = 0; i < m; ++i) {
+              for (int j = 0; j < o.ldc; ++j) {
+                const float g = got[i * o.ldc + j];
+                if (j >= n) {
+                  ASSERT_EQ(g, kGuard);
+                  continue;
+                }
+                double e = o.expect[i * n + j] + bias[i];
+                if (ep.activation == Activation::kRelu) e = std::max(e, 0.0);
+                ASSERT_NEAR(g, e, kRelTol * o.scale[i * n + j] + 1e-6)
+                    << m << "x" << n << "x" << k << " at " << i << "," << j;
+              }
+            }
+            if (m > 6 && n > 16) {
+              std::vector<float> want = o.c0;
+              gemm(ta, tb, m, n, k, t.alpha, o.a.data(), o.lda, o.b.data(), o.ldb, t.beta,
+                   want.data(), o.ldc, ep);
+              EXPECT_EQ(got, want) << m << "x" << n << "x" << k;
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
 TEST(Gemm, ThreadCountIsReported) {
   set_num_threads(2);
   EXPECT_EQ(num_threads(), 2);

@@ -1,0 +1,125 @@
+#include "nets/im2col_pack.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "nets/gemm.h"
+#include "nets/im2col.h"
+
+namespace alvinn::nets {
+namespace {
+
+std::vector<float> random_vector(std::size_t size, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<float> v(size);
+  for (auto& x : v) x = u(rng);
+  return v;
+}
+
+// Odd geometries: strides 1–3, paddings 0–2, non-square kernels and images.
+std::vector<ConvGeometry> odd_geometries() {
+  std::vector<ConvGeometry> out;
+  for (int stride : {1, 2, 3}) {
+    for (int pad : {0, 1, 2}) {
+      ConvGeometry g;
+      g.in_c = 3;
+      g.in_h = 7;
+      g.in_w = 9;
+      g.out_c = 13;
+      g.kernel_h = 3;
+      g.kernel_w = 5;
+      g.stride_h = stride;
+      g.stride_w = stride == 3 ? 2 : stride;
+      g.pad_h = pad;
+      g.pad_w = pad == 2 ? 1 : pad;
+      if (g.valid()) out.push_back(g);
+    }
+  }
+  return out;
+}
+
+// Every panel the packer hands out equals the matching slice of the materialised column
+// matrix, zero-padded past the edge.
+TEST(Im2ColPanels, EqualTheMaterialisedColumns) {
+  const int width = gemm_panel_width();
+  for (const ConvGeometry& g : odd_geometries()) {
+    for (int batch : {1, 3}) {
+      const int k = g.col_rows();
+      const int cols = batch * g.out_h() * g.out_w();
+      const auto x = random_vector(static_cast<std::size_t>(batch) * g.in_c * g.in_h * g.in_w, 5);
+      std::vector<float> columns(static_cast<std::size_t>(k) * cols);
+      im2col(g, batch, x.data(), columns.data());
+      const Im2colInput in{&g, batch, x.data()};
+      const PanelSource fwd = im2col_panels(in);
+      alignas(64) static float panel[64 * 1024];
+      // Forward: rows = taps, lanes = columns; odd panel starts and depths.
+      for (int j0 = 0; j0 < cols; j0 += width - 3) {
+        for (int p0 : {0, 1, k / 2}) {
+          const int kc = std::min(k - p0, 17);
+          const int nr = std::min(width, cols - j0);
+          fwd.pack(fwd.ctx, p0, kc, j0, nr, panel);
+          for (int kk = 0; kk < kc; ++kk) {
+            for (int j = 0; j < width; ++j) {
+              const float want = j < nr ? columns[(p0 + kk) * cols + j0 + j] : 0.0f;
+              ASSERT_EQ(panel[kk * width + j], want) << "tap " << p0 + kk << " col " << j0 + j;
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+// The implicit GEMM equals a double-precision product with the materialised columns, and
+// the explicit GEMM bit for bit where that takes the packed path too (same k order), with
+// the fused epilogue, on 1 and 2 threads.
+TEST(Im2ColPanels, ImplicitGemmEqualsExplicitGemm) {
+  for (const ConvGeometry& g : odd_geometries()) {
+    for (int batch : {1, 4}) {
+      for (int threads : {1, 2}) {
+        set_num_threads(threads);
+        const int m = g.out_c;
+        const int k = g.col_rows();
+        const int cols = batch * g.out_h() * g.out_w();
+        const auto x = random_vector(static_cast<std::size_t>(batch) * g.in_c * g.in_h * g.in_w, 6);
+        const auto w = random_vector(static_cast<std::size_t>(m) * k, 7);
+        const auto bias = random_vector(m, 8);
+        std::vector<float> columns(static_cast<std::size_t>(k) * cols);
+        im2col(g, batch, x.data(), columns.data());
+        Epilogue ep;
+        ep.row_bias = bias.data();
+        ep.activation = Activation::kRelu;
+        std::vector<float> want(static_cast<std::size_t>(m) * cols), got(want.size(), -7.0f);
+        const Im2colInput in{&g, batch, x.data()};
+        gemm(Trans::kNo, m, cols, k, 1.0f, w.data(), k, im2col_panels(in), 0.0f, got.data(), cols,
+             ep);
+        // Reference in double: the explicit gemm may take a direct kernel for thin shapes.
+        for (int i = 0; i < m; ++i) {
+          for (int j = 0; j < cols; ++j) {
+            double s = 0.0, mag = 0.0;
+            for (int p = 0; p < k; ++p) {
+              s += double{w[i * k + p]} * columns[p * cols + j];
+              mag += std::abs(double{w[i * k + p]} * columns[p * cols + j]);
+            }
+            s = std::max(s + bias[i], 0.0);
+            ASSERT_NEAR(got[i * cols + j], s, 1e-5 * (mag + 1.0)) << i << "," << j;
+          }
+        }
+        if (m > 6 && cols > 16) {
+          gemm(Trans::kNo, Trans::kNo, m, cols, k, 1.0f, w.data(), k, columns.data(), cols, 0.0f,
+               want.data(), cols, ep);
+          EXPECT_EQ(got, want);
+        }
+      }
+    }
+  }
+  set_num_threads(1);
+}
+
+}  // namespace
+}  // namespace alvinn::nets
