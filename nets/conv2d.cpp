@@ -49,11 +49,16 @@ void Conv2d::init(std::mt19937_64& rng, InitKind kind) {
 
 namespace {
 
-// True when the GEMM core would run this product (m rows of C, n columns) on its packed
-// path anyway: then B is gathered straight from the image into the packed panels (implicit
-// im2col) instead of being written out as columns first. Thin products keep their direct
-// kernels, which read a materialised B.
-bool implicit(int m, int n) { return m > 6 && n > 16; }
+// True when the forward gathers its GEMM's B panels straight from the image (implicit
+// im2col) instead of writing the columns out first: for one sample (inference latency),
+// when the GEMM core would take its packed path anyway (more than 6 rows of C and 16
+// columns; thin products keep the direct kernels, which read a materialised B). Larger
+// batches materialise the columns because the backward (training) needs them for dW: measured
+// at batch 64, gathering the panels and then running im2col again in the backward is slower
+// than one im2col shared by both passes.
+bool gathers(const ConvGeometry& g, int n) {
+  return n == 1 && !g.is_pointwise() && g.out_c > 6 && g.out_h() * g.out_w() > 16;
+}
 
 }  // namespace
 
@@ -75,7 +80,7 @@ void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
     // A pointwise convolution of one sample reads the input as its own column matrix.
     gemm(Trans::kNo, Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, x.data(), cols, 0.0f, c, cols,
          epilogue);
-  } else if (implicit(g_.out_c, cols)) {
+  } else if (gathers(g_, n)) {
     const Im2colInput src{&g_, n, x.data()};
     gemm(Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, im2col_panels(src), 0.0f, c, cols, epilogue);
   } else {
@@ -131,10 +136,8 @@ void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor
     db[o] = sum;
   }
   const bool direct = g_.is_pointwise() && n == 1;
-  // dW = dY_cm · columnsᵀ   (O × K). The columns are materialised here: gathering the
-  // transposed panels straight from the image measured slower than im2col + the GEMM's
-  // in-register transposing pack (their lanes are taps, spread over channels and rows).
-  if (!direct) im2col(g_, n, x.data(), columns);
+  // dW = dY_cm · columnsᵀ   (O × K); the columns are forward's, unless it gathered them.
+  if (gathers(g_, n)) im2col(g_, n, x.data(), columns);
   const float* b_mat = direct ? x.data() : columns;
   gemm(Trans::kNo, Trans::kYes, g_.out_c, k, cols, 1.0f, dy_cm, cols, b_mat, cols, 0.0f, dw, k);
   if (dx == nullptr) return;

@@ -8,14 +8,13 @@ namespace alvinn::nets {
 
 // Convolution of geometry g (dilation 1). Parameters: weights (out_c × in_c·kh·kw,
 // row-major, i.e. [o][c][i][j]) then biases (out_c).
-// Scratch per batch N (P = out_h·out_w): room for the im2col columns (K × N·P) and a
-// channel-major output (out_c × N·P). The forward GEMM gathers its B panels straight from
-// the input (implicit im2col, nets/im2col_pack.h) and writes the channel-major output (bias
-// and optional ReLU fused), which is then copied to NCHW; for N = 1 it writes y directly.
-// Thin products (≤ 6 channels or ≤ 16 columns, run by the GEMM's direct kernels)
-// materialise the columns instead. The backward uses the second buffer for dY in
-// channel-major order and the first for the columns (im2col, for dW) and then for the
-// column gradient.
+// Scratch per batch N (P = out_h·out_w): the im2col columns (K × N·P) and a channel-major
+// output (out_c × N·P) that the GEMM writes (bias and optional ReLU fused) and that is then
+// copied to NCHW. For N = 1 the GEMM writes the NCHW output directly and gathers its B
+// panels straight from the input (implicit im2col, nets/im2col_pack.h) without writing the
+// columns. Backward reuses both buffers: the second for dY in channel-major order, the first
+// for the columns (forward's, or written now after an implicit forward) and then the column
+// gradient.
 class Conv2d final : public Layer {
  public:
   // relu: apply a ReLU fused into the GEMM's epilogue (the backward masks dY with y > 0).
