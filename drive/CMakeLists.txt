@@ -25,6 +25,7 @@ add_library(alvinn_drive STATIC
   episode_recorder.cpp
   episode.cpp
   expert.cpp
+  model_camera.cpp
   monitor.cpp
   net_policy.cpp
   path.cpp

@@ -8,15 +8,21 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/error.h"
 #include "drive/episode.h"
+#include "drive/camera_source.h"
 #include "drive/expert.h"
+#include "drive/model_camera.h"
+#include "drive/net_policy.h"
 #include "drive/scenario.h"
 #include "drive/stats.h"
 #include "drive/workers.h"
+#include "nets/model.h"
+#include "nets/model_file.h"
 #include "tools/commands.h"
 
 namespace fs = std::filesystem;
@@ -60,7 +66,7 @@ class TempDir {
 std::unique_ptr<drive::Policy> make_policy(const std::string& spec) {
   if (spec == "expert") return std::make_unique<drive::Expert>();
   if (!fs::exists(spec)) throw Error(spec, "no such model file (and not 'expert')");
-  throw Error(spec, "network policies are not wired into `alvinn drive` yet (use --policy expert)");
+  return std::make_unique<drive::NetPolicy>(spec);
 }
 
 void print_table(const std::vector<drive::EpisodeOutcome>& outcomes) {
@@ -89,7 +95,12 @@ void run_drive(const DriveArgs& args) {
   if (args.episodes < 1) throw Error("--episodes", "must be at least 1");
   if (args.workers < 1) throw Error("--workers", "must be at least 1");
   if (args.out.empty()) throw Error("--out", "an output folder is required");
-  make_policy(args.policy);  // fail early on a bad policy, before any work
+  // Fail early on a bad policy, before any work; a network drives from the camera.
+  std::optional<render::CameraConfig> camera;
+  if (args.policy != "expert") {
+    if (!fs::exists(args.policy)) throw Error(args.policy, "no such model file (and not 'expert')");
+    camera = drive::camera_for_model(nets::load_model(args.policy), args.policy);
+  }
 
   TempDir work;
   drive::Scenario scenario;
@@ -106,8 +117,12 @@ void run_drive(const DriveArgs& args) {
 
   const drive::EpisodeFn fn = [&](int index, std::uint64_t seed, int attempt) {
     auto policy = make_policy(args.policy);
+    // One camera (and OSMesa context) per worker process, made after the fork.
+    std::unique_ptr<drive::CameraSource> source;
+    if (camera) source = std::make_unique<drive::CameraSource>(*camera);
     drive::EpisodeOptions opt;
     opt.seed = seed;
+    opt.camera = source.get();
     opt.keep_trajectory = true;
     opt.noise_std_per_m = args.noise_std;
     opt.length_m = args.length_m;

@@ -19,16 +19,16 @@ void register_drive(CLI::App& app);
 void register_scenarios(CLI::App& app);
 // `alvinn train` (tools/cmd_train.cpp).
 void register_train(CLI::App& app);
-// `alvinn video` (tools/cmd_video.cpp).
-void register_video(CLI::App& app);
 // `alvinn render` (tools/cmd_render.cpp).
 void register_render(CLI::App& app);
-// `alvinn collect` and `alvinn dagger` (tools/cmd_collect.cpp, tools/cmd_dagger.cpp).
-void register_collect(CLI::App& app);
-void register_dagger(CLI::App& app);
+// `alvinn video` (tools/cmd_video.cpp).
+void register_video(CLI::App& app);
 
 // `alvinn bench` and `alvinn leaderboard` (tools/cmd_bench.cpp, tools/cmd_leaderboard.cpp).
 void register_bench(CLI::App& app);
 void register_leaderboard(CLI::App& app);
+// `alvinn collect` and `alvinn dagger` (tools/cmd_collect.cpp, tools/cmd_dagger.cpp).
+void register_collect(CLI::App& app);
+void register_dagger(CLI::App& app);
 
 }  // namespace alvinn::tools

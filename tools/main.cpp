@@ -15,15 +15,16 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("alvinn ") + ALVINN_VERSION);
   app.require_subcommand(1);
   app.fallthrough(false);
-  alvinn::tools::register_video(app);
+  // In the order of the workflow: tracks, driving, camera, data, learning, outputs.
+  alvinn::tools::register_scenarios(app);
   alvinn::tools::register_drive(app);
   alvinn::tools::register_render(app);
-  alvinn::tools::register_scenarios(app);
+  alvinn::tools::register_collect(app);
   alvinn::tools::register_train(app);
+  alvinn::tools::register_dagger(app);
+  alvinn::tools::register_video(app);
   alvinn::tools::register_bench(app);
   alvinn::tools::register_leaderboard(app);
-  alvinn::tools::register_collect(app);
-  alvinn::tools::register_dagger(app);
 
   try {
     app.parse(argc, argv);

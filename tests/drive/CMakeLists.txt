@@ -18,9 +18,9 @@ alvinn_add_test(drive_command_test
   SOURCES drive_command_test.cpp
   LIBS alvinn::drive nlohmann_json::nlohmann_json)
 add_dependencies(drive_command_test alvinn)
-alvinn_add_test(drive_render_tests
-  SOURCES camera_source_test.cpp scene_builder_test.cpp
-  LIBS alvinn::drive alvinn::render)
 alvinn_add_test(drive_dagger_test
   SOURCES dagger_config_test.cpp dagger_recovery_test.cpp
   LIBS alvinn::drive)
+alvinn_add_test(drive_render_tests
+  SOURCES camera_source_test.cpp scene_builder_test.cpp
+  LIBS alvinn::drive alvinn::render)
