@@ -12,6 +12,7 @@
 
 #include "common/error.h"
 #include "drive/expert.h"
+#include "drive/model_camera.h"
 #include "drive/net_policy.h"
 #include "drive/suite.h"
 #include "drive/suite_run.h"
@@ -86,14 +87,7 @@ void run_bench(const BenchArgs& args) {
     who.model_hash = leaderboard::file_hash(args.policy);
     who.name = args.name.empty() ? fs::path(args.policy).stem().string() : args.name;
     opt.needs_camera = true;
-    opt.camera.rows = model.input.height;
-    opt.camera.cols = model.input.width;
-    if (model.input.channels == 3) {
-      opt.camera.colour = render::ColourMode::kRgb;
-    } else if (model.input.channels != 1) {
-      throw Error(args.policy, "model input has " + std::to_string(model.input.channels) +
-                                   " channels; the camera gives 1 (gray) or 3 (rgb)");
-    }
+    opt.camera = drive::camera_for_model(model, args.policy);
     const std::string file = args.policy;
     opt.make_policy = [file] { return std::make_unique<drive::NetPolicy>(file); };
   }
