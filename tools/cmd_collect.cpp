@@ -15,6 +15,7 @@
 #include "drive/rollout.h"
 #include "drive/scenario.h"
 #include "tools/commands.h"
+#include "tools/scratch_dir.h"
 
 namespace fs = std::filesystem;
 
@@ -34,24 +35,6 @@ struct CollectArgs {
   bool recovery = false;
 };
 
-// A scratch folder for the built network, removed when the command ends.
-class ScratchDir {
- public:
-  ScratchDir() {
-    std::string tmpl = (fs::temp_directory_path() / "alvinn-collect-XXXXXX").string();
-    if (!mkdtemp(tmpl.data())) throw Error(tmpl, "cannot create a temporary folder");
-    path_ = tmpl;
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
-
 void run_collect(const CollectArgs& a) {
   std::vector<std::string> problems;
   if (a.episodes < 1) problems.push_back("--episodes must be at least 1");
@@ -69,7 +52,7 @@ void run_collect(const CollectArgs& a) {
     for (const auto& p : problems) msg += (msg.empty() ? "" : "; ") + p;
     throw Error("alvinn collect", msg);
   }
-  ScratchDir work;
+  ScratchDir work("collect");
   const drive::Scenario scenario = drive::build_network(
       drive::resolve_scenario(a.scenario, work.path()), (fs::path(work.path()) / "net").string());
   const drive::RecoveryConfig recovery;

@@ -24,6 +24,7 @@
 #include "nets/model.h"
 #include "nets/model_file.h"
 #include "tools/commands.h"
+#include "tools/scratch_dir.h"
 
 namespace fs = std::filesystem;
 
@@ -43,24 +44,6 @@ struct DriveArgs {
   double noise_std = 0;
   int kill_episode = -1;
   bool quiet = false;
-};
-
-// A scratch folder for built networks, removed when the run ends.
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "alvinn-drive-XXXXXX").string();
-    if (!mkdtemp(tmpl.data())) throw Error(tmpl, "cannot create a temporary folder");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
 };
 
 std::unique_ptr<drive::Policy> make_policy(const std::string& spec) {
@@ -102,7 +85,7 @@ void run_drive(const DriveArgs& args) {
     camera = drive::camera_for_model(nets::load_model(args.policy), args.policy);
   }
 
-  TempDir work;
+  ScratchDir work("drive");
   drive::Scenario scenario;
   if (!args.net.empty()) {
     scenario = drive::scenario_for_net(args.net, args.traffic >= 0 ? args.traffic : 30, args.seed);

@@ -21,6 +21,7 @@
 #include "render/camera_renderer.h"
 #include "render/image_io.h"
 #include "tools/commands.h"
+#include "tools/scratch_dir.h"
 
 namespace fs = std::filesystem;
 
@@ -49,23 +50,6 @@ struct Snapshot {
   double time_s = 0;
 };
 
-class ScratchDir {
- public:
-  ScratchDir() {
-    std::string tmpl = (fs::temp_directory_path() / "alvinn-render-XXXXXX").string();
-    if (!mkdtemp(tmpl.data())) throw Error(tmpl, "cannot create a temporary folder");
-    path_ = tmpl;
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
-
 void run_render(const RenderArgs& args) {
   std::string problems;
   if (!(args.time_s > 0)) problems += " --time must be positive;";
@@ -82,7 +66,7 @@ void run_render(const RenderArgs& args) {
     throw Error(out_dir.string(), "output folder does not exist");
   }
 
-  ScratchDir work;
+  ScratchDir work("render");
   drive::Scenario scenario = drive::resolve_scenario(args.scenario, work.path());
   scenario = drive::build_network(scenario, (fs::path(work.path()) / "net").string());
 
