@@ -5,31 +5,17 @@
 
 #include "tools/leaderboard/board.h"
 #include "tools/leaderboard/page_template.h"
+#include "tools/leaderboard/results.h"
 
 namespace alvinn::tools::leaderboard {
 namespace {
 
 using nlohmann::json;
 
-json score_json(const drive::AggregateScore& a) {
-  return json{{"episodes", a.episodes},
-              {"failed_episodes", a.failed_episodes},
-              {"driving_score", a.driving_score},
-              {"route_completion", a.route_completion},
-              {"penalty", a.penalty},
-              {"km", a.km},
-              {"interventions", a.interventions},
-              {"collisions", a.collisions},
-              {"lane_departures", a.lane_departures},
-              {"interventions_per_km", a.interventions_per_km},
-              {"autonomy_pct", a.autonomy_pct},
-              {"mean_abs_offset_m", a.mean_abs_offset_m},
-              {"max_abs_offset_m", a.max_abs_offset_m}};
-}
 
 json groups(const std::vector<GroupScore>& g) {
   json out = json::array();
-  for (const auto& x : g) out.push_back(score_json(x.score));
+  for (const auto& x : g) out.push_back(aggregate_json(x.score));
   return out;
 }
 
@@ -62,7 +48,7 @@ std::string leaderboard_json(const Leaderboard& b) {
                        {"file", e.file},
                        {"program_version", e.program_version},
                        {"created_utc", e.created_utc},
-                       {"total", score_json(e.total)},
+                       {"total", aggregate_json(e.total)},
                        {"scenarios", groups(e.scenarios)},
                        {"conditions", groups(e.conditions)}});
   }

@@ -56,21 +56,6 @@ drive::EpisodeMetrics metrics_from(const json& j) {
   return m;
 }
 
-json aggregate_json(const drive::AggregateScore& a) {
-  return json{{"episodes", a.episodes},
-              {"failed_episodes", a.failed_episodes},
-              {"driving_score", a.driving_score},
-              {"route_completion", a.route_completion},
-              {"penalty", a.penalty},
-              {"km", a.km},
-              {"interventions", a.interventions},
-              {"collisions", a.collisions},
-              {"lane_departures", a.lane_departures},
-              {"interventions_per_km", a.interventions_per_km},
-              {"autonomy_pct", a.autonomy_pct},
-              {"mean_abs_offset_m", a.mean_abs_offset_m},
-              {"max_abs_offset_m", a.max_abs_offset_m}};
-}
 
 // Per-track and per-condition aggregates of scored episodes in suite order.
 void group_scores(const drive::Suite& suite, const std::vector<drive::SuiteEpisode>& eps,
@@ -107,6 +92,22 @@ json groups_json(const std::vector<GroupScore>& groups) {
 }
 
 }  // namespace
+
+json aggregate_json(const drive::AggregateScore& a) {
+  return json{{"episodes", a.episodes},
+              {"failed_episodes", a.failed_episodes},
+              {"driving_score", a.driving_score},
+              {"route_completion", a.route_completion},
+              {"penalty", a.penalty},
+              {"km", a.km},
+              {"interventions", a.interventions},
+              {"collisions", a.collisions},
+              {"lane_departures", a.lane_departures},
+              {"interventions_per_km", a.interventions_per_km},
+              {"autonomy_pct", a.autonomy_pct},
+              {"mean_abs_offset_m", a.mean_abs_offset_m},
+              {"max_abs_offset_m", a.max_abs_offset_m}};
+}
 
 std::string condition_track(const drive::SuiteCondition& c) {
   return c.kind == drive::NetworkKind::kBuiltin ? c.scenario : "netgen-" + c.generator;

@@ -5,6 +5,7 @@
 // carries a results hash over all of it (except the "run" block with the timestamp), so a
 // hand edit is detectable. Reading re-derives every score from the episodes.
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,9 @@ std::string file_hash(const std::string& path);
 
 // The results file text (pretty JSON, ending in a newline) for `outcomes` of `suite` (in
 // suite_episodes order). `created_utc` and `workers` go into the unhashed "run" block.
+// An aggregate score as the JSON object used in results files and in the page data.
+nlohmann::json aggregate_json(const drive::AggregateScore& a);
+
 std::string results_json(const drive::Suite& suite, const EntryIdentity& who,
                          const std::vector<drive::EpisodeOutcome>& outcomes, int workers,
                          const std::string& created_utc);
