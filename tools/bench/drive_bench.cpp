@@ -2,15 +2,17 @@
 //  1. episodes in worker processes, 1 worker vs 2 workers (wall time, speed-up);
 //  2. steps/s of one closed loop in this process: expert, no camera, built-in "boulevard"
 //     scenario with 50 traffic vehicles (libsumo step + traffic read + expert + IDM + monitor).
-// Usage: alvinn_drive_bench [episodes=4] [sim_seconds=300]
+// Usage: alvinn_drive_bench [episodes=4] [sim_seconds=300] [repetitions=5]
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "drive/episode.h"
 #include "drive/expert.h"
@@ -31,6 +33,7 @@ double seconds_since(Clock::time_point t0) {
 int main(int argc, char** argv) {
   const int episodes = argc > 1 ? std::atoi(argv[1]) : 4;
   const double sim_s = argc > 2 ? std::atof(argv[2]) : 300.0;
+  const int repetitions = argc > 3 ? std::max(1, std::atoi(argv[3])) : 5;
   const std::string work =
       (std::filesystem::temp_directory_path() / ("alvinn-drive-bench-" + std::to_string(getpid())))
           .string();
@@ -53,20 +56,32 @@ int main(int argc, char** argv) {
     const drive::EpisodeFn fn = [&](int, std::uint64_t seed, int) {
       return episode(seed, sim_s / 2);
     };
-    double wall[2];
+    // Repetitions alternate 1 and 2 workers; best-of per configuration, since other load on a
+    // shared machine only ever slows a run down (the median is printed too).
+    std::vector<double> wall[2];
     std::int64_t steps = 0;
-    for (int w = 1; w <= 2; ++w) {
-      const auto t0 = Clock::now();
-      const auto out = drive::run_in_workers(seeds, w, fn);
-      wall[w - 1] = seconds_since(t0);
-      steps = 0;
-      for (const auto& o : out) steps += o.result.metrics.steps;
-      std::printf(
-          "workers=%d: %d episodes x %.0f s simulated, %lld steps, wall %.2f s, %.0f steps/s "
-          "total\n",
-          w, episodes, sim_s / 2, static_cast<long long>(steps), wall[w - 1], steps / wall[w - 1]);
+    for (int r = 0; r < repetitions; ++r) {
+      for (int w = 1; w <= 2; ++w) {
+        const auto t0 = Clock::now();
+        const auto out = drive::run_in_workers(seeds, w, fn);
+        wall[w - 1].push_back(seconds_since(t0));
+        steps = 0;
+        for (const auto& o : out) steps += o.result.metrics.steps;
+      }
     }
-    std::printf("speed-up 2 workers vs 1: %.2fx\n", wall[0] / wall[1]);
+    double best[2], median[2];
+    for (int w = 0; w < 2; ++w) {
+      std::sort(wall[w].begin(), wall[w].end());
+      best[w] = wall[w].front();
+      median[w] = wall[w][wall[w].size() / 2];
+      std::printf(
+          "workers=%d: %d episodes x %.0f s simulated, %lld steps, wall best %.2f s (%.0f steps/s "
+          "total), median %.2f s, of %d runs\n",
+          w + 1, episodes, sim_s / 2, static_cast<long long>(steps), best[w], steps / best[w],
+          median[w], repetitions);
+    }
+    std::printf("speed-up 2 workers vs 1: %.2fx best-of, %.2fx median\n", best[0] / best[1],
+                median[0] / median[1]);
 
     // 2. One closed loop in this process, timed over the loop only.
     Clock::time_point first, last;
