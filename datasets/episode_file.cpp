@@ -70,7 +70,10 @@ class Writer {
   Writer(hid_t file, std::string path) : file_(file), path_(std::move(path)) {}
 
   void group(const char* name) {
-    Id g(H5Gcreate2(file_, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    Id props(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+    if (!props.ok() || H5Pset_obj_track_times(props, false) < 0)
+      fail(std::string("cannot set properties for group ") + name);
+    Id g(H5Gcreate2(file_, name, H5P_DEFAULT, props, H5P_DEFAULT), H5Gclose);
     if (!g.ok()) fail(std::string("cannot create group ") + name);
   }
 
@@ -80,7 +83,11 @@ class Writer {
                hsize_t chunk_rows = 0) {
     Id space(H5Screate_simple(int(dims.size()), dims.data(), nullptr), H5Sclose);
     if (!space.ok()) fail(std::string("cannot create dataspace for ") + name);
+    // No object modification times: the same episode always gives the same bytes (hashes,
+    // reproducible datasets).
     Id props(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    if (!props.ok() || H5Pset_obj_track_times(props, false) < 0)
+      fail(std::string("cannot set properties for ") + name);
     hsize_t total = 1;
     for (hsize_t d : dims) total *= d;
     if (chunk_rows > 0 && total > 0) {
@@ -451,7 +458,10 @@ void write_episode_file(const fs::path& path, const Episode& episode) {
     std::lock_guard lock(hdf5_mutex());
     quiet_hdf5();
     try {
-      Id file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+      Id create(H5Pcreate(H5P_FILE_CREATE), H5Pclose);  // root group: no object times
+      if (!create.ok() || H5Pset_obj_track_times(create, false) < 0)
+        throw Error(path.string(), "cannot set file properties (" + hdf5_detail() + ")");
+      Id file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, create, H5P_DEFAULT), H5Fclose);
       if (!file.ok())
         throw Error(path.string(), "cannot create " + tmp.string() + " (" + hdf5_detail() + ")");
       Writer w(file, path.string());

@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <chrono>
 #include <fstream>
+#include <iterator>
+#include <thread>
 
 #include "common/error.h"
 #include "tests/datasets/test_util.h"
@@ -106,6 +109,23 @@ TEST(EpisodeFile, HeaderReadsAttributesAndSteps) {
   EXPECT_EQ(h.scenario, "test-ring");
   EXPECT_EQ(h.dagger_iteration, 2);
   EXPECT_DOUBLE_EQ(h.beta, 0.5);
+}
+
+// The same episode written twice (a second apart, so object times would differ) gives
+// byte-identical files: datasets can be compared and hashed.
+TEST(EpisodeFile, SameEpisodeGivesIdenticalBytes) {
+  TempDir dir;
+  const Episode e = make_episode(30);
+  write_episode_file(dir.path() / "a.h5", e);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  write_episode_file(dir.path() / "b.h5", e);
+  auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string a = bytes(dir.path() / "a.h5");
+  EXPECT_FALSE(a.empty());
+  EXPECT_TRUE(a == bytes(dir.path() / "b.h5"));
 }
 
 TEST(EpisodeFile, WriteLeavesNoTemporaryAndReplacesOldFile) {
