@@ -33,6 +33,7 @@ add_library(alvinn_drive STATIC
   recovery.cpp
   rollout.cpp
   route_planner.cpp
+  saliency.cpp
   sample_set_adapter.cpp
   scene_builder.cpp
   scenario.cpp
