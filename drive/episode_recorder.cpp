@@ -1,10 +1,12 @@
 #include "drive/episode_recorder.h"
 
+#include <algorithm>
 #include <cmath>
 #include <span>
 
 #include "common/error.h"
 #include "drive/recovery.h"
+#include "drive/world.h"
 
 namespace alvinn::drive {
 
@@ -14,6 +16,8 @@ EpisodeRecorder::EpisodeRecorder(RecorderOptions options) : opt_(std::move(optio
   episode_.bins.n = opt_.bins.count;
   episode_.bins.kappa_max_per_m = opt_.bins.kappa_max_per_m;
   episode_.bins.sigma_bins = opt_.bins.sigma_bins;
+  output_.assign(static_cast<std::size_t>(opt_.bins.count), 0.0f);
+  if (opt_.keep_traffic) episode_.traffic.offsets.push_back(0);
 }
 
 StepObserver EpisodeRecorder::observer() {
@@ -42,7 +46,28 @@ void EpisodeRecorder::record(const StepRecord& r) {
   s.lateral_offset_m = r.lateral_offset_m;
   s.heading_error_rad = r.heading_error_rad;
   s.intervention = r.intervention;
-  episode_.append(s, f.pixels);
+  std::span<const float> output;
+  if (opt_.keep_driver_output) {
+    const std::size_t n = output_.size();
+    const bool has = r.activations != nullptr && r.activations->size() == n;
+    if (has && !have_output_) {
+      // The first step with an output: the earlier ones had none (zeros), so that the
+      // episode keeps one row per step.
+      episode_.driver_output.assign(episode_.steps() * n, 0.0f);
+      have_output_ = true;
+    }
+    if (have_output_) {
+      if (has) {
+        std::copy(r.activations->begin(), r.activations->end(), output_.begin());
+      } else {
+        std::fill(output_.begin(), output_.end(), 0.0f);
+      }
+      output = output_;
+    }
+  }
+  if (opt_.keep_map && episode_.steps() == 0 && r.world != nullptr) record_map(*r.world);
+  episode_.append(s, f.pixels, output);
+  if (opt_.keep_traffic && r.world != nullptr) record_traffic(*r.world);
 
   if (r.who == Driver::kLearner) {
     ++learner_steps_;
@@ -68,6 +93,29 @@ void EpisodeRecorder::record(const StepRecord& r) {
     rv.yaw_rad.push_back(opt_.yaw_rad[v]);
     rv.source_step.push_back(static_cast<std::int32_t>(r.step));
   }
+}
+
+void EpisodeRecorder::record_map(const World& world) {
+  datasets::RoadMap& m = episode_.map;
+  m = {};
+  m.lane_offsets.push_back(0);
+  for (const LaneGeometry& lane : world.road_network().lanes) {
+    if (lane.shape.size() < 2) continue;
+    for (const Vec2& p : lane.shape) {
+      m.points_xy_m.push_back(p.x);
+      m.points_xy_m.push_back(p.y);
+    }
+    m.lane_offsets.push_back(static_cast<std::int32_t>(m.points_xy_m.size() / 2));
+    m.lane_widths_m.push_back(lane.width_m);
+  }
+  if (m.lane_widths_m.empty()) m.lane_offsets.clear();
+}
+
+void EpisodeRecorder::record_traffic(const World& world) {
+  datasets::TrafficBoxes& t = episode_.traffic;
+  for (const VehicleState& v : world.vehicles())
+    t.boxes.insert(t.boxes.end(), {v.x, v.y, v.heading_rad, v.length_m, v.width_m});
+  t.offsets.push_back(static_cast<std::int32_t>(t.boxes.size() / 5));
 }
 
 }  // namespace alvinn::drive

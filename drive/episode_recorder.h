@@ -22,6 +22,11 @@ struct RecorderOptions {
   std::vector<double> yaw_rad;    // [rad] one per view, counter-clockwise
   int every_steps = 4;            // views at steps 0, n, 2n, ...
   ExpertParams expert;            // the expert that labels the views
+  // What a video of the episode needs besides the steps (all off for training data):
+  bool keep_map = false;            // the road network (lane centre lines, widths)
+  bool keep_traffic = false;        // the other vehicles' boxes at every step
+  bool keep_driver_output = false;  // the driver's bins.count output units per step (zeros
+                                    // at steps whose driver had none, e.g. the expert)
 };
 
 // Collects one episode; observer() is the EpisodeOptions::observer to install. Owns the
@@ -40,11 +45,15 @@ class EpisodeRecorder {
 
  private:
   void record(const StepRecord& r);
+  void record_map(const World& world);
+  void record_traffic(const World& world);
 
   RecorderOptions opt_;
   datasets::Episode episode_;
   Frame view_;
-  PathProjection hint_;  // the car's last projection on the route (recovery-view labels)
+  std::vector<float> output_;  // this step's driver output (bins.count values)
+  bool have_output_ = false;   // some step had a driver output (driver_output recorded)
+  PathProjection hint_;        // the car's last projection on the route (recovery-view labels)
   bool have_hint_ = false;
   std::int64_t disagreements_ = 0, learner_steps_ = 0;
 };
