@@ -6,6 +6,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)   # PkgConfig::OSMESA (never libGL)
 find_package(assimp REQUIRED)                               # assimp::assimp
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)  # PkgConfig::FFMPEG (datasets/h264_writer.cpp only)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(SUMO CONFIG REQUIRED)                          # no version: Debian ships no version file
 find_package(CLI11 CONFIG REQUIRED)

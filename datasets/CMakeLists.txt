@@ -2,8 +2,10 @@
 # and video export. Depends on no other alvinn library (see ../shared/DESIGN.md).
 add_library(alvinn_datasets STATIC
   atomic_file.cpp
+  compose_ahead.cpp
   episode.cpp
   episode_file.cpp
+  h264_writer.cpp
   manifest.cpp
   training_set.cpp
   video_composer.cpp
@@ -14,6 +16,8 @@ alvinn_target_defaults(alvinn_datasets)
 # OpenCV is PUBLIC: the video API hands out cv::Mat / cv::Size.
 target_link_libraries(alvinn_datasets PUBLIC alvinn::common ${OpenCV_LIBS}
   PRIVATE nlohmann_json::nlohmann_json)
+# FFmpeg (libx264 with a preset) only in h264_writer.cpp; linked PRIVATE.
+target_link_libraries(alvinn_datasets PRIVATE PkgConfig::FFMPEG Threads::Threads)
 # HDF5 only in episode_file.cpp; linked PRIVATE.
 if(TARGET HDF5::HDF5)
   target_link_libraries(alvinn_datasets PRIVATE HDF5::HDF5)

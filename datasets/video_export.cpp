@@ -12,6 +12,8 @@
 
 #include "common/error.h"
 #include "datasets/atomic_file.h"
+#include "datasets/compose_ahead.h"
+#include "datasets/h264_writer.h"
 
 namespace alvinn::datasets {
 
@@ -103,17 +105,40 @@ VideoStats export_video(const Episode& episode, const fs::path& out, const Video
   stats.size = source.size();
   stats.fps = episode.control_rate_hz * o.speed;
   write_via_temporary(out, [&](const fs::path& tmp) {
-    cv::VideoWriter writer;
-    const int fourcc = cv::VideoWriter::fourcc(o.fourcc[0], o.fourcc[1], o.fourcc[2], o.fourcc[3]);
-    if (!writer.open(tmp.string(), cv::CAP_FFMPEG, fourcc, stats.fps, stats.size, true))
-      throw Error(out.string(), "cannot open a '" + o.fourcc + "' video writer (FFmpeg)");
-    cv::Mat frame;
-    for (size_t i = source.first(); i < source.last(); ++i) {
-      source.compose(i, frame);
-      writer.write(frame);
-      ++stats.frames;
+    // Frames come from a second thread (composing overlaps encoding) or from this one.
+    std::unique_ptr<ComposeAhead> ahead;
+    if (o.compose_ahead) ahead = std::make_unique<ComposeAhead>(source);
+    size_t next = source.first();
+    cv::Mat own;
+    auto next_frame = [&]() -> const cv::Mat* {
+      if (ahead) return ahead->next();
+      if (next == source.last()) return nullptr;
+      source.compose(next++, own);
+      return &own;
+    };
+    if (o.fourcc == "avc1") {
+      try {
+        H264Writer writer(tmp, stats.size, stats.fps, {o.preset});
+        while (const cv::Mat* f = next_frame()) {
+          writer.write(*f);
+          ++stats.frames;
+        }
+        writer.close();
+      } catch (const Error& e) {
+        throw Error(out.string(), e.what());  // name the file asked for, not the temporary
+      }
+    } else {
+      cv::VideoWriter writer;
+      const int fourcc =
+          cv::VideoWriter::fourcc(o.fourcc[0], o.fourcc[1], o.fourcc[2], o.fourcc[3]);
+      if (!writer.open(tmp.string(), cv::CAP_FFMPEG, fourcc, stats.fps, stats.size, true))
+        throw Error(out.string(), "cannot open a '" + o.fourcc + "' video writer (FFmpeg)");
+      while (const cv::Mat* f = next_frame()) {
+        writer.write(*f);
+        ++stats.frames;
+      }
+      writer.release();
     }
-    writer.release();
     std::error_code ec;
     if (fs::file_size(tmp, ec) == 0 || ec) throw Error(out.string(), "the encoder wrote no data");
   });

@@ -1,6 +1,7 @@
 #pragma once
-// Video export of episodes: H.264 MP4 (OpenCV's FFmpeg backend, fourcc avc1), PNG
-// sequences and contact sheets, all composed by VideoComposer. Every output is written
+// Video export of episodes: H.264 MP4 (fourcc avc1: libx264 through FFmpeg directly, see
+// h264_writer.h; other fourccs through OpenCV's FFmpeg backend), PNG sequences and contact
+// sheets, all composed by VideoComposer. Every output is written
 // under a temporary name and renamed at the end, so a failure never leaves a partial file
 // under the final name.
 
@@ -27,11 +28,13 @@ using SaliencyFn =
 // What to export.
 struct VideoOptions {
   VideoLayout layout;
-  double speed = 1.0;           // playback speed-up: fps = control_rate_hz x speed
-  size_t from = 0;              // first step
-  size_t to = SIZE_MAX;         // one past the last step (clamped to the episode)
-  std::string fourcc = "avc1";  // H.264; "mp4v" or "FFV1" (.mkv) also work
-  SaliencyFn saliency;          // optional heat map per step
+  double speed = 1.0;                // playback speed-up: fps = control_rate_hz x speed
+  size_t from = 0;                   // first step
+  size_t to = SIZE_MAX;              // one past the last step (clamped to the episode)
+  std::string fourcc = "avc1";       // H.264; "mp4v" or "FFV1" (.mkv) also work (OpenCV)
+  std::string preset = "ultrafast";  // x264 preset of avc1 (OpenCV 4.6 forces "medium")
+  bool compose_ahead = true;         // compose on a second thread while encoding
+  SaliencyFn saliency;               // optional heat map per step
 };
 
 // What was written.
