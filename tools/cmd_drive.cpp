@@ -1,6 +1,7 @@
 // `alvinn drive`: runs episodes of a policy on a scenario (or on any SUMO network with
 // --net), headless, each episode in a worker process; prints progress and a summary table
-// and writes DIR/stats.json, DIR/episode_NNN.csv and DIR/episode_NNN.fcd.xml.
+// and writes DIR/stats.json, DIR/episode_NNN.csv and DIR/episode_NNN.fcd.xml; with --video,
+// also the MP4 of each episode (datasets/video_export.h), written by its worker.
 
 #include <signal.h>
 #include <unistd.h>
@@ -13,8 +14,10 @@
 #include <vector>
 
 #include "common/error.h"
-#include "drive/episode.h"
+#include "datasets/video_export.h"
 #include "drive/camera_source.h"
+#include "drive/episode.h"
+#include "drive/episode_recorder.h"
 #include "drive/expert.h"
 #include "drive/model_camera.h"
 #include "drive/net_policy.h"
@@ -44,7 +47,17 @@ struct DriveArgs {
   double noise_std = 0;
   int kill_episode = -1;
   bool quiet = false;
+  std::string video;
 };
+
+// The video of episode `index`: PATH itself for a single episode, else PATH_NNN.ext.
+fs::path video_path(const std::string& video, int index, int episodes) {
+  const fs::path p(video);
+  if (episodes == 1) return p;
+  char suffix[16];
+  std::snprintf(suffix, sizeof suffix, "_%03d", index);
+  return p.parent_path() / (p.stem().string() + suffix + p.extension().string());
+}
 
 std::unique_ptr<drive::Policy> make_policy(const std::string& spec) {
   if (spec == "expert") return std::make_unique<drive::Expert>();
@@ -80,9 +93,24 @@ void run_drive(const DriveArgs& args) {
   if (args.out.empty()) throw Error("--out", "an output folder is required");
   // Fail early on a bad policy, before any work; a network drives from the camera.
   std::optional<render::CameraConfig> camera;
+  nets::BinLayout bins;
   if (args.policy != "expert") {
     if (!fs::exists(args.policy)) throw Error(args.policy, "no such model file (and not 'expert')");
-    camera = drive::camera_for_model(nets::load_model(args.policy), args.policy);
+    const nets::Model model = nets::load_model(args.policy);
+    camera = drive::camera_for_model(model, args.policy);
+    bins = model.bins;
+  }
+  if (!args.video.empty()) {
+    // The video's folder must be there (or be made) before any driving is done.
+    const fs::path dir = fs::path(args.video).parent_path();
+    std::error_code ec;
+    if (!dir.empty()) fs::create_directories(dir, ec);
+    if (!dir.empty() && !fs::is_directory(dir))
+      throw Error(args.video, "cannot create the video's folder: " + ec.message());
+    if (::access(dir.empty() ? "." : dir.c_str(), W_OK) != 0)
+      throw Error(args.video, "the video's folder is not writable");
+    // The expert needs no camera, but a video shows what the camera saw.
+    if (!camera) camera = render::CameraConfig{};
   }
 
   ScratchDir work("drive");
@@ -110,13 +138,32 @@ void run_drive(const DriveArgs& args) {
     opt.noise_std_per_m = args.noise_std;
     opt.length_m = args.length_m;
     opt.traffic_vehicles = args.traffic;
+    std::optional<drive::EpisodeRecorder> recorder;
+    if (!args.video.empty()) {
+      drive::RecorderOptions ro;
+      ro.bins = bins;
+      ro.keep_map = ro.keep_traffic = ro.keep_driver_output = true;
+      recorder.emplace(ro);
+      opt.observer = recorder->observer();
+    }
     if (index == args.kill_episode && attempt == 0) {
       // Fault injection for tests: this worker dies mid-episode as if SUMO had aborted it.
-      opt.observer = [](const drive::StepRecord& r) {
+      opt.observer = [record = opt.observer](const drive::StepRecord& r) {
+        if (record) record(r);
         if (r.step == 30) raise(SIGKILL);
       };
     }
-    return drive::run_episode(scenario, *policy, opt);
+    drive::EpisodeResult result = drive::run_episode(scenario, *policy, opt);
+    if (recorder) {
+      datasets::Episode& e = recorder->episode();
+      e.scenario = scenario.name;
+      e.seed = seed;
+      e.beta = args.policy == "expert" ? 1.0 : 0.0;
+      e.control_rate_hz = scenario.control_hz;
+      e.program_version = ALVINN_VERSION;
+      datasets::export_video(e, video_path(args.video, index, args.episodes), {});
+    }
+    return result;
   };
   const drive::ProgressFn progress = [&](const drive::EpisodeOutcome& o, int done, int total) {
     if (args.quiet) return;
@@ -157,6 +204,10 @@ void run_drive(const DriveArgs& args) {
       (fs::path(args.out) / "stats.json").string(),
       drive::run_stats_json(scenario.name, args.policy, args.seed, args.workers, outcomes));
   if (!args.quiet) print_table(outcomes);
+  if (!args.quiet && !args.video.empty()) {
+    for (const auto& o : outcomes)
+      if (o.ok) std::printf("video: %s\n", video_path(args.video, o.index, args.episodes).c_str());
+  }
   if (!all_ok) exit_code() = 1;
 }
 
@@ -180,6 +231,9 @@ void register_drive(CLI::App& app) {
   cmd->add_option("--traffic", args->traffic, "Override the number of traffic vehicles");
   cmd->add_option("--length-m", args->length_m, "Override the episode length [m]");
   cmd->add_flag("--quiet", args->quiet, "No progress or table");
+  cmd->add_option("--video", args->video,
+                  "Also write each episode's video (H.264 MP4, `alvinn video` layout) to this "
+                  "file (several episodes: FILE_NNN.mp4)");
   // Diagnostics, hidden from --help: steering noise and a worker that dies mid-episode.
   cmd->add_option("--noise-std", args->noise_std, "")->group("");
   cmd->add_option("--debug-kill-episode", args->kill_episode, "")->group("");

@@ -1,13 +1,16 @@
 // `alvinn video EPISODE.h5`: what the car saw and what it decided, as an H.264 MP4, a PNG
-// sequence or a contact sheet (datasets/video_export.h).
+// sequence or a contact sheet (datasets/video_export.h); optionally with a model's saliency
+// (drive/saliency.h) blended over the camera view.
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include "common/error.h"
 #include "datasets/episode_file.h"
 #include "datasets/video_export.h"
+#include "drive/saliency.h"
 #include "tools/commands.h"
 
 namespace alvinn::tools {
@@ -16,6 +19,7 @@ namespace {
 
 struct VideoArgs {
   std::string episode, out, compare, png_dir, contact_sheet, codec = "avc1";
+  std::string saliency, saliency_method = "occlusion", preset = "ultrafast";
   double speed = 1.0;
   int scale = 8, columns = 6;
   size_t from = 0, to = SIZE_MAX, every = 10;
@@ -37,6 +41,13 @@ void run_video(const VideoArgs& a) {
   o.from = a.from;
   o.to = a.to;
   o.fourcc = a.codec;
+  o.preset = a.preset;
+  if (!a.saliency.empty()) {
+    drive::SaliencyOptions so;
+    so.method = drive::parse_saliency_method(a.saliency_method, "--saliency-method");
+    if (!std::filesystem::exists(a.saliency)) throw Error(a.saliency, "no such model file");
+    o.saliency = drive::saliency_function(std::make_shared<drive::Saliency>(a.saliency, so));
+  }
   const bool images = !a.png_dir.empty() || !a.contact_sheet.empty();
   if (!a.out.empty() || !images) {
     const std::filesystem::path out =
@@ -83,6 +94,18 @@ void register_video(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--columns", args->columns, "Contact-sheet columns")->check(CLI::PositiveNumber);
   cmd->add_option("--codec", args->codec, "FourCC: avc1 (H.264, default) or mp4v (faster)");
+  cmd->add_option("--preset", args->preset,
+                  "x264 preset of avc1: ultrafast (default, fastest), superfast, veryfast (3x "
+                  "smaller files), ..., medium (OpenCV's), ..., veryslow")
+      ->capture_default_str();
+  cmd->add_option("--saliency", args->saliency,
+                  "Model file whose saliency (which pixels moved its steering) is blended "
+                  "over the camera view as a heat map (red = mattered most in that frame)");
+  cmd->add_option("--saliency-method", args->saliency_method,
+                  "occlusion: slide a 6x6 mean-grey patch (default); gradient: nudge each "
+                  "pixel by +-16 grey levels (central differences)")
+      ->check(CLI::IsMember({"occlusion", "gradient"}))
+      ->capture_default_str();
   cmd->callback([args]() { run_video(*args); });
 }
 

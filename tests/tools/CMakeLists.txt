@@ -24,3 +24,9 @@ alvinn_add_test(dagger_command_tests
   SOURCES dagger_command_test.cpp
   LIBS alvinn::datasets)
 add_dependencies(dagger_command_tests alvinn)
+
+# Video: `alvinn video --saliency` and `alvinn drive --video` (real SUMO, OSMesa, ffprobe).
+alvinn_add_test(video_command_tests
+  SOURCES video_command_test.cpp
+  LIBS alvinn::datasets alvinn::nets nlohmann_json::nlohmann_json)
+add_dependencies(video_command_tests alvinn)
