@@ -5,7 +5,10 @@
 
 #include "common/error.h"
 #include "nets/gemm.h"
-#include "nets/im2col_pack.h"
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 namespace alvinn::nets {
 
@@ -49,15 +52,59 @@ void Conv2d::init(std::mt19937_64& rng, InitKind kind) {
 
 namespace {
 
-// True when the forward gathers its GEMM's B panels straight from the image (implicit
-// im2col) instead of writing the columns out first: for one sample (inference latency),
-// when the GEMM core would take its packed path anyway (more than 6 rows of C and 16
-// columns; thin products keep the direct kernels, which read a materialised B). Larger
-// batches materialise the columns because the backward (training) needs them for dW: measured
-// at batch 64, gathering the panels and then running im2col again in the backward is slower
-// than one im2col shared by both passes.
-bool gathers(const ConvGeometry& g, int n) {
-  return n == 1 && !g.is_pointwise() && g.out_c > 6 && g.out_h() * g.out_w() > 16;
+// dst[0:count] = src[0:count]. The channel-major ↔ NCHW copies move rows of one output plane
+// (9–182 floats): inline vector copies instead of a library call per row.
+inline void copy_row(float* dst, const float* src, int count) {
+#if defined(__AVX512F__)
+  int p = 0;
+  for (; p + 16 <= count; p += 16) _mm512_storeu_ps(dst + p, _mm512_loadu_ps(src + p));
+  if (p < count) {
+    const auto tail = static_cast<__mmask16>((1u << (count - p)) - 1u);
+    _mm512_mask_storeu_ps(dst + p, tail, _mm512_maskz_loadu_ps(tail, src + p));
+  }
+#else
+  std::memcpy(dst, src, sizeof(float) * count);
+#endif
+}
+
+// Row o of the channel-major gradient: dY of every sample's plane o, through the fused ReLU
+// (dY · [y > 0]) when y is given; returns the row's sum (the bias gradient). The sum runs in
+// 16 lanes (one fixed order for a given shape) and not as one serial chain of adds, which
+// was most of conv1's backward.
+float gather_grad_row(const Tensor& dy, const Tensor* y, std::size_t at, int pixels, float* dst) {
+  const int n = dy.n();
+#if defined(__AVX512F__)
+  __m512 sum = _mm512_setzero_ps();
+  const __m512 zero = _mm512_setzero_ps();
+  for (int s = 0; s < n; ++s) {
+    const float* src = dy.sample(s) + at;
+    const float* ys = y != nullptr ? y->sample(s) + at : nullptr;
+    float* d = dst + static_cast<std::size_t>(s) * pixels;
+    for (int p = 0; p < pixels; p += 16) {
+      const auto m = static_cast<__mmask16>(pixels - p >= 16 ? 0xffff : (1u << (pixels - p)) - 1u);
+      __m512 v = _mm512_maskz_loadu_ps(m, src + p);
+      if (ys != nullptr) {
+        v = _mm512_maskz_mov_ps(
+            _mm512_cmp_ps_mask(_mm512_maskz_loadu_ps(m, ys + p), zero, _CMP_GT_OQ), v);
+      }
+      _mm512_mask_storeu_ps(d + p, m, v);
+      sum = _mm512_add_ps(sum, v);
+    }
+  }
+  return _mm512_reduce_add_ps(sum);
+#else
+  float sum = 0.0f;
+  for (int s = 0; s < n; ++s) {
+    const float* src = dy.sample(s) + at;
+    const float* ys = y != nullptr ? y->sample(s) + at : nullptr;
+    float* d = dst + static_cast<std::size_t>(s) * pixels;
+    for (int p = 0; p < pixels; ++p) {
+      d[p] = ys == nullptr || ys[p] > 0.0f ? src[p] : 0.0f;
+      sum += d[p];
+    }
+  }
+  return sum;
+#endif
 }
 
 }  // namespace
@@ -80,10 +127,10 @@ void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
     // A pointwise convolution of one sample reads the input as its own column matrix.
     gemm(Trans::kNo, Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, x.data(), cols, 0.0f, c, cols,
          epilogue);
-  } else if (gathers(g_, n)) {
-    const Im2colInput src{&g_, n, x.data()};
-    gemm(Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, im2col_panels(src), 0.0f, c, cols, epilogue);
   } else {
+    // Materialised columns, shared with the backward (dW). Measured: with im2col vectorised,
+    // writing them and packing costs less than gathering the GEMM's panels straight from the
+    // image (nets/im2col_pack.h), at batch 1 too (inference 42.6 → 33.3 µs).
     im2col(g_, n, x.data(), columns);
     gemm(Trans::kNo, Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, columns, cols, 0.0f, c, cols,
          epilogue);
@@ -93,10 +140,9 @@ void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
   for (int s = 0; s < n; ++s) {
     float* ys = y.sample(s);
     for (int o = 0; o < g_.out_c; ++o) {
-      std::memcpy(
-          ys + static_cast<std::size_t>(o) * pixels,
-          out_cm + static_cast<std::size_t>(o) * cols + static_cast<std::size_t>(s) * pixels,
-          sizeof(float) * pixels);
+      copy_row(ys + static_cast<std::size_t>(o) * pixels,
+               out_cm + static_cast<std::size_t>(o) * cols + static_cast<std::size_t>(s) * pixels,
+               pixels);
     }
   }
 }
@@ -114,42 +160,25 @@ void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor
   // dY from NCHW to channel-major (O, N·P), through the fused ReLU (dY · [y > 0]); the
   // bias gradient is its row sums.
   for (int o = 0; o < g_.out_c; ++o) {
-    float* dst = dy_cm + static_cast<std::size_t>(o) * cols;
-    float sum = 0.0f;
-    for (int s = 0; s < n; ++s) {
-      const std::size_t at = static_cast<std::size_t>(o) * pixels;
-      const float* src = dy.sample(s) + at;
-      float* d = dst + static_cast<std::size_t>(s) * pixels;
-      if (relu_) {
-        const float* ys = y.sample(s) + at;
-        for (int p = 0; p < pixels; ++p) {
-          d[p] = ys[p] > 0.0f ? src[p] : 0.0f;
-          sum += d[p];
-        }
-      } else {
-        for (int p = 0; p < pixels; ++p) {
-          d[p] = src[p];
-          sum += src[p];
-        }
-      }
-    }
-    db[o] = sum;
+    db[o] = gather_grad_row(dy, relu_ ? &y : nullptr, static_cast<std::size_t>(o) * pixels, pixels,
+                            dy_cm + static_cast<std::size_t>(o) * cols);
   }
   const bool direct = g_.is_pointwise() && n == 1;
-  // dW = dY_cm · columnsᵀ   (O × K); the columns are forward's, unless it gathered them.
-  if (gathers(g_, n)) im2col(g_, n, x.data(), columns);
+  // dW = dY_cm · columnsᵀ   (O × K), with forward's columns.
   const float* b_mat = direct ? x.data() : columns;
   gemm(Trans::kNo, Trans::kYes, g_.out_c, k, cols, 1.0f, dy_cm, cols, b_mat, cols, 0.0f, dw, k);
   if (dx == nullptr) return;
-  // dColumns = Wᵀ · dY_cm  (K × N·P), then scattered back to the input pixels.
+  // dColumns = Wᵀ · dY_cm, then scattered back to the input pixels.
   if (direct) {
     gemm(Trans::kYes, Trans::kNo, k, cols, g_.out_c, 1.0f, params_.data(), k, dy_cm, cols, 0.0f,
          dx->data(), cols);
     return;
   }
-  gemm(Trans::kYes, Trans::kNo, k, cols, g_.out_c, 1.0f, params_.data(), k, dy_cm, cols, 0.0f,
-       columns, cols);
-  col2im(g_, n, columns, dx->data());
+  // Pixel-major (dColumnsᵀ = dY_cmᵀ · W, N·P × K): each pixel's kernel rows are contiguous,
+  // so col2im reads them in single loads and sums every input row in registers.
+  gemm(Trans::kYes, Trans::kNo, cols, k, g_.out_c, 1.0f, dy_cm, cols, params_.data(), k, 0.0f,
+       columns, k);
+  col2im_pixel_major(g_, n, columns, dx->data());
 }
 
 }  // namespace alvinn::nets

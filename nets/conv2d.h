@@ -10,11 +10,10 @@ namespace alvinn::nets {
 // row-major, i.e. [o][c][i][j]) then biases (out_c).
 // Scratch per batch N (P = out_h·out_w): the im2col columns (K × N·P) and a channel-major
 // output (out_c × N·P) that the GEMM writes (bias and optional ReLU fused) and that is then
-// copied to NCHW. For N = 1 the GEMM writes the NCHW output directly and gathers its B
-// panels straight from the input (implicit im2col, nets/im2col_pack.h) without writing the
-// columns. Backward reuses both buffers: the second for dY in channel-major order, the first
-// for the columns (forward's, or written now after an implicit forward) and then the column
-// gradient.
+// copied to NCHW; for N = 1 the GEMM writes the NCHW output directly. Backward reuses both
+// buffers: the second for dY in channel-major order; dW reads forward's columns from the
+// first, which then takes the column gradient, pixel-major (N·P × K), that
+// col2im_pixel_major sums into dX.
 class Conv2d final : public Layer {
  public:
   // relu: apply a ReLU fused into the GEMM's epilogue (the backward masks dY with y > 0).

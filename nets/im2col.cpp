@@ -2,6 +2,10 @@
 
 #include <cstring>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 namespace alvinn::nets {
 
 bool ConvGeometry::valid() const {
@@ -24,9 +28,238 @@ void valid_columns(const ConvGeometry& g, int j, int ow, int& x0, int& x1) {
   if (x0 > x1) x0 = x1;
 }
 
+#if defined(__AVX512F__)
+
+// Short rows (in_w ≤ 32, out_w ≤ 16, kernel_w ≤ 16; every layer of the driving CNN): one
+// input row fits in two zmm registers and one output row in one, so the out_w strided
+// reads of kernel column j are a single two-source permute, with the padding masked to
+// zero; col2im's scatter-add is the inverse permute. This replaces per-element loops of
+// 3–14 elements, where loop overhead was most of the time.
+constexpr int kShortRowIn = 32;
+constexpr int kShortRowOut = 16;
+constexpr int kShortRowTaps = 16;
+
+bool short_rows(const ConvGeometry& g) {
+  return g.in_w <= kShortRowIn && g.out_w() <= kShortRowOut && g.kernel_w <= kShortRowTaps;
+}
+
+inline __mmask16 lanes(int count) {
+  return count <= 0 ? 0 : count >= 16 ? 0xffff : static_cast<__mmask16>((1u << count) - 1u);
+}
+
+// Per kernel column j: output lane x reads input lane index[j][x] (of the row's 32), valid
+// where that is inside the row.
+struct RowGather {
+  __m512i index[kShortRowTaps];
+  __mmask16 valid[kShortRowTaps];
+};
+
+RowGather row_gather(const ConvGeometry& g) {
+  RowGather r;
+  const int ow = g.out_w();
+  for (int j = 0; j < g.kernel_w; ++j) {
+    alignas(64) int idx[16] = {};
+    unsigned mask = 0;
+    for (int x = 0; x < ow; ++x) {
+      const int q = x * g.stride_w - g.pad_w + j;
+      if (q >= 0 && q < g.in_w) {
+        idx[x] = q;
+        mask |= 1u << x;
+      }
+    }
+    r.index[j] = _mm512_load_si512(idx);
+    r.valid[j] = static_cast<__mmask16>(mask);
+  }
+  return r;
+}
+
+// The inverse for col2im: input lane q (half h: q = 16h .. 16h+15) receives output lane
+// index[h][j][q − 16h], where valid.
+struct RowScatter {
+  __m512i index[2][kShortRowTaps];
+  __mmask16 valid[2][kShortRowTaps];
+};
+
+RowScatter row_scatter(const ConvGeometry& g) {
+  RowScatter r;
+  const int ow = g.out_w();
+  for (int h = 0; h < 2; ++h) {
+    for (int j = 0; j < g.kernel_w; ++j) {
+      alignas(64) int idx[16] = {};
+      unsigned mask = 0;
+      for (int l = 0; l < 16; ++l) {
+        const int q = 16 * h + l;
+        const int t = q + g.pad_w - j;  // = x·stride
+        if (q < g.in_w && t >= 0 && t % g.stride_w == 0 && t / g.stride_w < ow) {
+          idx[l] = t / g.stride_w;
+          mask |= 1u << l;
+        }
+      }
+      r.index[h][j] = _mm512_load_si512(idx);
+      r.valid[h][j] = static_cast<__mmask16>(mask);
+    }
+  }
+  return r;
+}
+
+void im2col_short_rows(const ConvGeometry& g, int batch, const float* input, float* columns) {
+  const int oh = g.out_h(), ow = g.out_w();
+  const std::size_t out_pixels = static_cast<std::size_t>(oh) * ow;
+  const std::size_t cols = out_pixels * batch;
+  const std::size_t in_plane = static_cast<std::size_t>(g.in_h) * g.in_w;
+  const RowGather gather = row_gather(g);
+  const __mmask16 load_lo = lanes(g.in_w), load_hi = lanes(g.in_w - 16), store = lanes(ow);
+  const __m512 zero = _mm512_setzero_ps();
+  for (int c = 0; c < g.in_c; ++c) {
+    for (int i = 0; i < g.kernel_h; ++i) {
+      float* rows = columns + (static_cast<std::size_t>(c) * g.kernel_h + i) * g.kernel_w * cols;
+      for (int n = 0; n < batch; ++n) {
+        const float* plane = input + (static_cast<std::size_t>(n) * g.in_c + c) * in_plane;
+        for (int y = 0; y < oh; ++y) {
+          float* d = rows + n * out_pixels + static_cast<std::size_t>(y) * ow;
+          const int iy = y * g.stride_h - g.pad_h + i;
+          if (iy < 0 || iy >= g.in_h) {
+            for (int j = 0; j < g.kernel_w; ++j) _mm512_mask_storeu_ps(d + j * cols, store, zero);
+            continue;
+          }
+          const float* src = plane + static_cast<std::size_t>(iy) * g.in_w;
+          const __m512 lo = _mm512_maskz_loadu_ps(load_lo, src);
+          const __m512 hi = _mm512_maskz_loadu_ps(load_hi, src + 16);
+          for (int j = 0; j < g.kernel_w; ++j) {
+            const __m512 v = _mm512_maskz_permutex2var_ps(gather.valid[j], lo, gather.index[j], hi);
+            _mm512_mask_storeu_ps(d + j * cols, store, v);
+          }
+        }
+      }
+    }
+  }
+}
+
+void col2im_short_rows(const ConvGeometry& g, int batch, const float* columns, float* input_grad) {
+  const int oh = g.out_h(), ow = g.out_w();
+  const std::size_t out_pixels = static_cast<std::size_t>(oh) * ow;
+  const std::size_t cols = out_pixels * batch;
+  const std::size_t in_plane = static_cast<std::size_t>(g.in_h) * g.in_w;
+  const RowScatter scatter = row_scatter(g);
+  const __mmask16 row_lo = lanes(g.in_w), row_hi = lanes(g.in_w - 16), load = lanes(ow);
+  const bool two_halves = g.in_w > 16;
+  // Each input row is summed in registers from zero and stored once: no memset, and no
+  // re-reading a row just written (a masked load overlapping a masked store in flight
+  // stalls until the store retires). Terms arrive in kernel-row, then kernel-column order,
+  // as in the scalar loop below (only one output row y and column x reach a pixel per tap).
+  for (int n = 0; n < batch; ++n) {
+    for (int c = 0; c < g.in_c; ++c) {
+      float* plane = input_grad + (static_cast<std::size_t>(n) * g.in_c + c) * in_plane;
+      const float* sample_cols =
+          columns + static_cast<std::size_t>(c) * g.kernel_h * g.kernel_w * cols + n * out_pixels;
+      for (int iy = 0; iy < g.in_h; ++iy) {
+        __m512 lo = _mm512_setzero_ps();
+        __m512 hi = _mm512_setzero_ps();
+        for (int i = 0; i < g.kernel_h; ++i) {
+          const int t = iy + g.pad_h - i;  // = y·stride
+          if (t < 0 || t % g.stride_h != 0 || t / g.stride_h >= oh) continue;
+          const float* s = sample_cols + static_cast<std::size_t>(i) * g.kernel_w * cols +
+                           static_cast<std::size_t>(t / g.stride_h) * ow;
+          for (int j = 0; j < g.kernel_w; ++j) {
+            const __m512 v = _mm512_maskz_loadu_ps(load, s + j * cols);
+            lo = _mm512_mask_add_ps(lo, scatter.valid[0][j], lo,
+                                    _mm512_permutexvar_ps(scatter.index[0][j], v));
+            if (two_halves) {
+              hi = _mm512_mask_add_ps(hi, scatter.valid[1][j], hi,
+                                      _mm512_permutexvar_ps(scatter.index[1][j], v));
+            }
+          }
+        }
+        float* dst = plane + static_cast<std::size_t>(iy) * g.in_w;
+        _mm512_mask_storeu_ps(dst, row_lo, lo);
+        if (two_halves) _mm512_mask_storeu_ps(dst + 16, row_hi, hi);
+      }
+    }
+  }
+}
+
+// The inverse placement for col2im_pixel_major: input lane q (half h) of a row receives
+// lane index[h][x][q − 16h] of the kernel row read for output column x, where valid.
+struct RowPlace {
+  __m512i index[2][kShortRowOut];
+  __mmask16 valid[2][kShortRowOut];
+};
+
+RowPlace row_place(const ConvGeometry& g) {
+  RowPlace r;
+  const int ow = g.out_w();
+  for (int h = 0; h < 2; ++h) {
+    for (int x = 0; x < ow; ++x) {
+      alignas(64) int idx[16] = {};
+      unsigned mask = 0;
+      for (int l = 0; l < 16; ++l) {
+        const int q = 16 * h + l;
+        const int j = q - (x * g.stride_w - g.pad_w);
+        if (q < g.in_w && j >= 0 && j < g.kernel_w) {
+          idx[l] = j;
+          mask |= 1u << l;
+        }
+      }
+      r.index[h][x] = _mm512_load_si512(idx);
+      r.valid[h][x] = static_cast<__mmask16>(mask);
+    }
+  }
+  return r;
+}
+
+void col2im_pixel_major_short_rows(const ConvGeometry& g, int batch, const float* rows,
+                                   float* input_grad) {
+  const int oh = g.out_h(), ow = g.out_w();
+  const std::size_t k = g.col_rows();
+  const std::size_t in_plane = static_cast<std::size_t>(g.in_h) * g.in_w;
+  const RowPlace place = row_place(g);
+  const __mmask16 row_lo = lanes(g.in_w), row_hi = lanes(g.in_w - 16), load = lanes(g.kernel_w);
+  const bool two_halves = g.in_w > 16;
+  // Each input row is summed in registers from zero and stored once (no memset, no re-reading
+  // a row just written: a masked load overlapping a masked store in flight stalls). One
+  // output pixel's kernel row (kernel_w taps) is one contiguous load, placed by a permute.
+  // Terms arrive in increasing output row, then output column, as in the scalar loop.
+  for (int n = 0; n < batch; ++n) {
+    const float* sample_rows = rows + static_cast<std::size_t>(n) * oh * ow * k;
+    for (int c = 0; c < g.in_c; ++c) {
+      float* plane = input_grad + (static_cast<std::size_t>(n) * g.in_c + c) * in_plane;
+      for (int iy = 0; iy < g.in_h; ++iy) {
+        __m512 lo = _mm512_setzero_ps();
+        __m512 hi = _mm512_setzero_ps();
+        for (int y = 0; y < oh; ++y) {
+          const int i = iy + g.pad_h - y * g.stride_h;
+          if (i < 0 || i >= g.kernel_h) continue;
+          const float* r = sample_rows + static_cast<std::size_t>(y) * ow * k +
+                           (static_cast<std::size_t>(c) * g.kernel_h + i) * g.kernel_w;
+          for (int x = 0; x < ow; ++x, r += k) {
+            const __m512 v = _mm512_maskz_loadu_ps(load, r);
+            lo = _mm512_mask_add_ps(lo, place.valid[0][x], lo,
+                                    _mm512_permutexvar_ps(place.index[0][x], v));
+            if (two_halves) {
+              hi = _mm512_mask_add_ps(hi, place.valid[1][x], hi,
+                                      _mm512_permutexvar_ps(place.index[1][x], v));
+            }
+          }
+        }
+        float* dst = plane + static_cast<std::size_t>(iy) * g.in_w;
+        _mm512_mask_storeu_ps(dst, row_lo, lo);
+        if (two_halves) _mm512_mask_storeu_ps(dst + 16, row_hi, hi);
+      }
+    }
+  }
+}
+
+#endif  // __AVX512F__
+
 }  // namespace
 
 void im2col(const ConvGeometry& g, int batch, const float* input, float* columns) {
+#if defined(__AVX512F__)
+  if (short_rows(g)) {
+    im2col_short_rows(g, batch, input, columns);
+    return;
+  }
+#endif
   const int oh = g.out_h(), ow = g.out_w();
   const std::size_t out_pixels = static_cast<std::size_t>(oh) * ow;
   const std::size_t cols = out_pixels * batch;
@@ -67,6 +300,12 @@ void im2col(const ConvGeometry& g, int batch, const float* input, float* columns
 }
 
 void col2im(const ConvGeometry& g, int batch, const float* columns, float* input_grad) {
+#if defined(__AVX512F__)
+  if (short_rows(g)) {
+    col2im_short_rows(g, batch, columns, input_grad);
+    return;
+  }
+#endif
   const int oh = g.out_h(), ow = g.out_w();
   const std::size_t out_pixels = static_cast<std::size_t>(oh) * ow;
   const std::size_t cols = out_pixels * batch;
@@ -91,6 +330,40 @@ void col2im(const ConvGeometry& g, int batch, const float* columns, float* input
             float* dst = plane + static_cast<std::size_t>(iy) * g.in_w;
             const float* s = src + static_cast<std::size_t>(y) * ow;
             for (int x = x0; x < x1; ++x) dst[x * sw + shift] += s[x];
+          }
+        }
+      }
+    }
+  }
+}
+
+void col2im_pixel_major(const ConvGeometry& g, int batch, const float* rows, float* input_grad) {
+#if defined(__AVX512F__)
+  if (short_rows(g)) {
+    col2im_pixel_major_short_rows(g, batch, rows, input_grad);
+    return;
+  }
+#endif
+  const int oh = g.out_h(), ow = g.out_w();
+  const std::size_t k = g.col_rows();
+  const std::size_t in_plane = static_cast<std::size_t>(g.in_h) * g.in_w;
+  std::memset(input_grad, 0, sizeof(float) * in_plane * g.in_c * batch);
+  for (int n = 0; n < batch; ++n) {
+    float* sample = input_grad + static_cast<std::size_t>(n) * g.in_c * in_plane;
+    for (int y = 0; y < oh; ++y) {
+      for (int x = 0; x < ow; ++x) {
+        const float* r = rows + ((static_cast<std::size_t>(n) * oh + y) * ow + x) * k;
+        // Kernel columns [j0, j1) land inside the input row (input column ix0 + j).
+        const int ix0 = x * g.stride_w - g.pad_w;
+        const int j0 = ix0 < 0 ? -ix0 : 0;
+        const int j1 = g.in_w - ix0 < g.kernel_w ? g.in_w - ix0 : g.kernel_w;
+        for (int c = 0; c < g.in_c; ++c) {
+          for (int i = 0; i < g.kernel_h; ++i) {
+            const int iy = y * g.stride_h - g.pad_h + i;
+            if (iy < 0 || iy >= g.in_h) continue;
+            float* dst = sample + c * in_plane + static_cast<std::size_t>(iy) * g.in_w;
+            const float* t = r + (static_cast<std::size_t>(c) * g.kernel_h + i) * g.kernel_w;
+            for (int j = j0; j < j1; ++j) dst[ix0 + j] += t[j];
           }
         }
       }

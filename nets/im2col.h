@@ -41,4 +41,10 @@ void im2col(const ConvGeometry& g, int batch, const float* input, float* columns
 // entry back at the input pixel it was read from (padding entries are dropped).
 void col2im(const ConvGeometry& g, int batch, const float* columns, float* input_grad);
 
+// The same adjoint for the column matrix stored transposed, pixel-major: `rows` is
+// (batch·out_h·out_w) × col_rows, row = output pixel, as the GEMM dColumnsᵀ = dYᵀ·W writes it
+// (that layout makes each pixel's kernel row one contiguous read). Overwrites `input_grad`;
+// each input pixel sums its terms in increasing output row, then output column.
+void col2im_pixel_major(const ConvGeometry& g, int batch, const float* rows, float* input_grad);
+
 }  // namespace alvinn::nets

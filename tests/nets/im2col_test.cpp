@@ -58,8 +58,130 @@ TEST(Im2Col, Col2ImIsTheAdjoint) {
       for (std::size_t i = 0; i < ncols; ++i) lhs += static_cast<double>(cols[i]) * c[i];
       for (std::size_t i = 0; i < x.size(); ++i) rhs += static_cast<double>(x[i]) * back[i];
       EXPECT_NEAR(lhs, rhs, 1e-3) << "stride " << stride << " pad " << pad;
+      // The pixel-major variant is the same adjoint for the transposed column matrix.
+      const std::size_t pixels = ncols / g.col_rows();
+      std::vector<float> rows(ncols), back_pm(x.size());
+      for (std::size_t t = 0; t < static_cast<std::size_t>(g.col_rows()); ++t)
+        for (std::size_t q = 0; q < pixels; ++q) rows[q * g.col_rows() + t] = c[t * pixels + q];
+      col2im_pixel_major(g, batch, rows.data(), back_pm.data());
+      for (std::size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(back_pm[i], back[i], 1e-5);
     }
   }
+}
+
+// Element-by-element definitions of im2col and col2im (nets/im2col.h), as plainly as they
+// can be written; col2im sums each input pixel's terms in kernel-row, then kernel-column
+// order, as the library documents.
+std::vector<float> naive_im2col(const ConvGeometry& g, int batch, const std::vector<float>& x) {
+  const int oh = g.out_h(), ow = g.out_w();
+  const std::size_t cols = static_cast<std::size_t>(batch) * oh * ow;
+  std::vector<float> out(static_cast<std::size_t>(g.col_rows()) * cols, -7.0f);
+  for (int c = 0; c < g.in_c; ++c)
+    for (int i = 0; i < g.kernel_h; ++i)
+      for (int j = 0; j < g.kernel_w; ++j)
+        for (int n = 0; n < batch; ++n)
+          for (int y = 0; y < oh; ++y)
+            for (int xx = 0; xx < ow; ++xx) {
+              const int iy = y * g.stride_h - g.pad_h + i, ix = xx * g.stride_w - g.pad_w + j;
+              const bool inside = iy >= 0 && iy < g.in_h && ix >= 0 && ix < g.in_w;
+              const std::size_t row =
+                  (static_cast<std::size_t>(c) * g.kernel_h + i) * g.kernel_w + j;
+              out[row * cols + (static_cast<std::size_t>(n) * oh + y) * ow + xx] =
+                  inside
+                      ? x[((static_cast<std::size_t>(n) * g.in_c + c) * g.in_h + iy) * g.in_w + ix]
+                      : 0.0f;
+            }
+  return out;
+}
+
+std::vector<float> naive_col2im(const ConvGeometry& g, int batch, const std::vector<float>& cols) {
+  const int oh = g.out_h(), ow = g.out_w();
+  const std::size_t ncols = static_cast<std::size_t>(batch) * oh * ow;
+  std::vector<float> dx(static_cast<std::size_t>(batch) * g.in_c * g.in_h * g.in_w, 0.0f);
+  for (int n = 0; n < batch; ++n)
+    for (int c = 0; c < g.in_c; ++c)
+      for (int i = 0; i < g.kernel_h; ++i)
+        for (int j = 0; j < g.kernel_w; ++j)
+          for (int y = 0; y < oh; ++y)
+            for (int xx = 0; xx < ow; ++xx) {
+              const int iy = y * g.stride_h - g.pad_h + i, ix = xx * g.stride_w - g.pad_w + j;
+              if (iy < 0 || iy >= g.in_h || ix < 0 || ix >= g.in_w) continue;
+              const std::size_t row =
+                  (static_cast<std::size_t>(c) * g.kernel_h + i) * g.kernel_w + j;
+              dx[((static_cast<std::size_t>(n) * g.in_c + c) * g.in_h + iy) * g.in_w + ix] +=
+                  cols[row * ncols + (static_cast<std::size_t>(n) * oh + y) * ow + xx];
+            }
+  return dx;
+}
+
+// col2im_pixel_major's definition: rows[(n·oh + y)·ow + x][tap], summed per input pixel in
+// increasing output row, then column.
+std::vector<float> naive_col2im_pixel_major(const ConvGeometry& g, int batch,
+                                            const std::vector<float>& rows) {
+  const int oh = g.out_h(), ow = g.out_w();
+  std::vector<float> dx(static_cast<std::size_t>(batch) * g.in_c * g.in_h * g.in_w, 0.0f);
+  for (int n = 0; n < batch; ++n)
+    for (int y = 0; y < oh; ++y)
+      for (int xx = 0; xx < ow; ++xx)
+        for (int c = 0; c < g.in_c; ++c)
+          for (int i = 0; i < g.kernel_h; ++i)
+            for (int j = 0; j < g.kernel_w; ++j) {
+              const int iy = y * g.stride_h - g.pad_h + i, ix = xx * g.stride_w - g.pad_w + j;
+              if (iy < 0 || iy >= g.in_h || ix < 0 || ix >= g.in_w) continue;
+              const std::size_t tap =
+                  (static_cast<std::size_t>(c) * g.kernel_h + i) * g.kernel_w + j;
+              const std::size_t pixel = (static_cast<std::size_t>(n) * oh + y) * ow + xx;
+              dx[((static_cast<std::size_t>(n) * g.in_c + c) * g.in_h + iy) * g.in_w + ix] +=
+                  rows[pixel * g.col_rows() + tap];
+            }
+  return dx;
+}
+
+// Widths around the vectorised short-row path's limits (input row ≤ 32, output row ≤ 16,
+// kernel width ≤ 16) and past them, every stride and padding up to the kernel, odd heights.
+TEST(Im2Col, AllPathsEqualTheNaiveDefinitionBitForBit) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  int checked = 0;
+  for (int in_w : {1, 3, 5, 14, 16, 17, 31, 32, 33, 40})
+    for (int kernel_w : {1, 2, 3, 5, 16, 17})
+      for (int stride : {1, 2, 3})
+        for (int pad : {0, 1, 2, 4}) {
+          ConvGeometry g;
+          g.in_c = 2;
+          g.in_h = 5;
+          g.in_w = in_w;
+          g.kernel_h = 3;
+          g.kernel_w = kernel_w;
+          g.stride_h = 2;
+          g.stride_w = stride;
+          g.pad_h = 1;
+          g.pad_w = pad;
+          if (!g.valid() || g.out_w() < 1 || g.out_h() < 1) continue;
+          const int batch = 3;
+          std::vector<float> x(static_cast<std::size_t>(batch) * g.in_c * g.in_h * g.in_w);
+          for (auto& v : x) v = u(rng);
+          const std::size_t ncols =
+              static_cast<std::size_t>(g.col_rows()) * batch * g.out_h() * g.out_w();
+          std::vector<float> cols(ncols, 5.0f), c(ncols), back(x.size(), 9.0f);
+          for (auto& v : c) v = u(rng);
+          im2col(g, batch, x.data(), cols.data());
+          col2im(g, batch, c.data(), back.data());
+          const std::vector<float> want_cols = naive_im2col(g, batch, x);
+          const std::vector<float> want_back = naive_col2im(g, batch, c);
+          // The same numbers read as the pixel-major (transposed) layout.
+          std::vector<float> back_pm(x.size(), 9.0f);
+          col2im_pixel_major(g, batch, c.data(), back_pm.data());
+          ASSERT_EQ(back_pm, naive_col2im_pixel_major(g, batch, c))
+              << "pixel-major in_w " << in_w << " kw " << kernel_w << " s " << stride << " p "
+              << pad;
+          ASSERT_EQ(cols, want_cols)
+              << "in_w " << in_w << " kw " << kernel_w << " s " << stride << " p " << pad;
+          ASSERT_EQ(back, want_back)
+              << "in_w " << in_w << " kw " << kernel_w << " s " << stride << " p " << pad;
+          ++checked;
+        }
+  EXPECT_GT(checked, 300);
 }
 
 }  // namespace

@@ -30,7 +30,7 @@ void layer_pass(benchmark::State& state, ModelCase mc, std::size_t index, int pa
   nets::Tensor y(batch, layer.output_shape()), dy(batch, layer.output_shape());
   fill_uniform(x.data(), x.size(), 4);
   fill_uniform(dy.data(), dy.size(), 5);
-  std::vector<float> scratch(layer.scratch_floats(batch) + 1);
+  nets::AlignedBuffer scratch(layer.scratch_floats(batch) + 1);
   layer.forward(x, y, scratch.data());
   nets::Tensor* dx_ptr = index == 0 ? nullptr : &dx;
   for (auto _ : state) {
