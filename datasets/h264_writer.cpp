@@ -6,6 +6,7 @@ extern "C" {
 #include <libavutil/dict.h>
 #include <libavutil/error.h>
 #include <libavutil/frame.h>
+#include <libavutil/log.h>
 #include <libswscale/swscale.h>
 }
 
@@ -79,6 +80,8 @@ H264Writer::H264Writer(const std::filesystem::path& path, cv::Size size, double 
   if (!(fps > 0) || !std::isfinite(fps)) throw Error(s.name, "frame rate must be positive");
   if (settings.crf < 0 || settings.crf > 51) throw Error(s.name, "crf must lie in 0..51");
 
+  // x264's per-file statistics are FFmpeg "info" messages: keep stderr for warnings.
+  if (av_log_get_level() > AV_LOG_WARNING) av_log_set_level(AV_LOG_WARNING);
   int err = avformat_alloc_output_context2(&s.fmt, nullptr, nullptr, s.name.c_str());
   if (err < 0 || !s.fmt) s.fail("no container for this file name extension", err);
   const AVCodec* codec = avcodec_find_encoder_by_name("libx264");

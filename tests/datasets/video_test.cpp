@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
@@ -39,6 +41,13 @@ nlohmann::json ffprobe_stream(const fs::path& p) {
   return j.at("streams").at(0);
 }
 
+// make_episode with its labels clamped into the bins, whatever the default layout's range.
+Episode clamped_episode(size_t steps, uint64_t seed = 3) {
+  Episode e = make_episode(steps, seed);
+  for (auto& b : e.expert_bin) b = std::clamp(b, 0, e.bins.n - 1);
+  return e;
+}
+
 bool no_files_named_like(const fs::path& dir, const std::string& stem) {
   for (const auto& f : fs::directory_iterator(dir))
     if (f.path().filename().string().rfind(stem, 0) == 0) return false;
@@ -47,7 +56,7 @@ bool no_files_named_like(const fs::path& dir, const std::string& stem) {
 
 TEST(VideoExport, WritesH264WithOneFramePerStep) {
   TempDir dir;
-  const Episode e = make_episode(60);
+  const Episode e = clamped_episode(60);
   const fs::path out = dir.path() / "e.mp4";
   const VideoStats st = export_video(e, out, {});
   EXPECT_EQ(st.frames, 60u);
@@ -69,7 +78,7 @@ TEST(VideoExport, WritesH264WithOneFramePerStep) {
 
 TEST(VideoExport, FrameReadBackMatchesComposedFrame) {
   TempDir dir;
-  const Episode e = make_episode(40);
+  const Episode e = clamped_episode(40);
   const fs::path out = dir.path() / "e.mp4";
   export_video(e, out, {});
   VideoComposer composer(e, VideoLayout{});
@@ -92,7 +101,7 @@ TEST(VideoExport, FrameReadBackMatchesComposedFrame) {
 
 TEST(VideoExport, RangeSpeedAndPanels) {
   TempDir dir;
-  const Episode e = make_episode(50);
+  const Episode e = clamped_episode(50);
   VideoOptions o;
   o.from = 10;
   o.to = 25;
@@ -116,21 +125,21 @@ TEST(VideoExport, RangeSpeedAndPanels) {
 
 TEST(VideoExport, SideBySideNeedsSameScenarioAndSeed) {
   TempDir dir;
-  const Episode a = make_episode(30, 5);
-  Episode b = make_episode(20, 5);
+  const Episode a = clamped_episode(30, 5);
+  Episode b = clamped_episode(20, 5);
   b.dagger_iteration = 4;
   const VideoStats st = export_video(a, dir.path() / "ab.mp4", {}, &b);
   EXPECT_EQ(st.frames, 20u);
   EXPECT_EQ(st.size.width, 2 * VideoComposer(a, {}).size().width);
   EXPECT_EQ(ffprobe_stream(dir.path() / "ab.mp4").at("nb_read_frames"), "20");
-  const Episode c = make_episode(30, 6);
+  const Episode c = clamped_episode(30, 6);
   EXPECT_THROW(export_video(a, dir.path() / "ac.mp4", {}, &c), Error);
   EXPECT_FALSE(fs::exists(dir.path() / "ac.mp4"));
 }
 
 TEST(VideoExport, BadOutputOrOptionsFailCleanly) {
   TempDir dir;
-  const Episode e = make_episode(10);
+  const Episode e = clamped_episode(10);
   auto message = [&](const fs::path& out, const VideoOptions& o) {
     try {
       export_video(e, out, o);
@@ -158,7 +167,7 @@ TEST(VideoExport, BadOutputOrOptionsFailCleanly) {
 
 TEST(VideoExport, FailureMidwayLeavesNoPartialVideo) {
   TempDir dir;
-  const Episode e = make_episode(30);
+  const Episode e = clamped_episode(30);
   VideoOptions o;
   o.saliency = [](const Episode&, size_t step, std::vector<float>&) -> bool {
     if (step == 17) throw Error("saliency: model failed");
@@ -170,7 +179,7 @@ TEST(VideoExport, FailureMidwayLeavesNoPartialVideo) {
 }
 
 TEST(VideoExport, SaliencyIsBlendedOverTheView) {
-  const Episode e = make_episode(5);
+  const Episode e = clamped_episode(5);
   VideoOptions o;
   o.saliency = [](const Episode& ep, size_t, std::vector<float>& heat) {
     std::fill(heat.begin(), heat.end(), 0.0f);
@@ -189,7 +198,7 @@ TEST(VideoExport, SaliencyIsBlendedOverTheView) {
 
 TEST(VideoExport, PngSequenceAndContactSheet) {
   TempDir dir;
-  const Episode e = make_episode(25);
+  const Episode e = clamped_episode(25);
   VideoOptions o;
   o.from = 5;
   EXPECT_EQ(export_png_sequence(e, dir.path() / "png", o), 20u);
@@ -205,8 +214,48 @@ TEST(VideoExport, PngSequenceAndContactSheet) {
   EXPECT_EQ(cv::imread((dir.path() / "sheet.png").string()).size(), sheet);
 }
 
+std::string file_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(VideoExport, ComposingAheadOnASecondThreadWritesTheSameFile) {
+  TempDir dir;
+  const Episode e = clamped_episode(45);
+  VideoOptions inline_opts;
+  inline_opts.compose_ahead = false;
+  export_video(e, dir.path() / "ahead.mp4", {});
+  export_video(e, dir.path() / "inline.mp4", inline_opts);
+  const std::string a = file_bytes(dir.path() / "ahead.mp4");
+  EXPECT_GT(a.size(), 1000u);
+  EXPECT_EQ(a, file_bytes(dir.path() / "inline.mp4"));
+  // Another preset is another encoding of the same frames: the preset reaches x264.
+  VideoOptions medium;
+  medium.preset = "medium";
+  export_video(e, dir.path() / "medium.mp4", medium);
+  EXPECT_NE(a, file_bytes(dir.path() / "medium.mp4"));
+  EXPECT_EQ(ffprobe_stream(dir.path() / "medium.mp4").at("nb_read_frames"), "45");
+}
+
+TEST(VideoExport, UnknownPresetIsAnErrorNamingTheFileAndLeavesNothing) {
+  TempDir dir;
+  const Episode e = clamped_episode(5);
+  VideoOptions o;
+  o.preset = "warp-speed";
+  const fs::path out = dir.path() / "p.mp4";
+  try {
+    export_video(e, out, o);
+    FAIL() << "no error";
+  } catch (const Error& err) {
+    const std::string msg = err.what();
+    EXPECT_EQ(msg.rfind(out.string() + ": ", 0), 0u) << msg;
+    EXPECT_NE(msg.find("warp-speed"), std::string::npos) << msg;
+  }
+  EXPECT_TRUE(fs::is_empty(dir.path()));
+}
+
 TEST(VideoComposer, DefaultLayoutIsEvenAndDecodesBins) {
-  const Episode e = make_episode(3);
+  const Episode e = clamped_episode(3);
   const cv::Size s = VideoComposer(e, {}).size();
   EXPECT_EQ(s.width % 2, 0);
   EXPECT_EQ(s.height % 2, 0);
