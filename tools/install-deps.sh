@@ -10,6 +10,7 @@ packages=(
   libosmesa6-dev libglu1-mesa-dev
   libassimp-dev assimp-testmodels
   libopencv-dev ffmpeg
+  libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libx264-164
   libhdf5-dev
   sumo sumo-tools
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libspdlog-dev libfmt-dev
