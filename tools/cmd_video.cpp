@@ -93,7 +93,9 @@ void register_video(CLI::App& app) {
   cmd->add_option("--every", args->every, "Step K between contact-sheet tiles")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--columns", args->columns, "Contact-sheet columns")->check(CLI::PositiveNumber);
-  cmd->add_option("--codec", args->codec, "FourCC: avc1 (H.264, default) or mp4v (faster)");
+  cmd->add_option(
+      "--codec", args->codec,
+      "FourCC: avc1 (H.264 through libx264, default), or mp4v / FFV1 (.mkv) through OpenCV");
   cmd->add_option("--preset", args->preset,
                   "x264 preset of avc1: ultrafast (default, fastest), superfast, veryfast (3x "
                   "smaller files), ..., medium (OpenCV's), ..., veryslow")
