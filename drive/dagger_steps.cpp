@@ -11,6 +11,7 @@
 #include "datasets/atomic_file.h"
 #include "drive/rollout.h"
 #include "drive/sample_set_adapter.h"
+#include "drive/stats.h"
 #include "drive/workers.h"
 #include "nets/arch.h"
 #include "nets/model_file.h"
@@ -36,47 +37,6 @@ json parse_json(const fs::path& file) {
   } catch (const json::exception& e) {
     throw Error(file.string(), std::string("malformed JSON: ") + e.what());
   }
-}
-
-json metrics_json(const EpisodeMetrics& m) {
-  return {{"distance_m", m.distance_m},
-          {"elapsed_s", m.elapsed_s},
-          {"interventions", m.interventions},
-          {"collisions", m.collisions},
-          {"lane_departures", m.lane_departures},
-          {"sum_abs_offset_m", m.sum_abs_offset_m},
-          {"max_abs_offset_m", m.max_abs_offset_m},
-          {"steps", m.steps},
-          {"expert_steps", m.expert_steps},
-          {"interventions_per_km", m.interventions_per_km()},
-          {"autonomy_pct", m.autonomy_pct()},
-          {"mean_abs_offset_m", m.mean_abs_offset_m()}};
-}
-
-EpisodeMetrics metrics_from_json(const json& j) {
-  EpisodeMetrics m;
-  m.distance_m = j.at("distance_m").get<double>();
-  m.elapsed_s = j.at("elapsed_s").get<double>();
-  m.interventions = j.at("interventions").get<int>();
-  m.collisions = j.at("collisions").get<int>();
-  m.lane_departures = j.at("lane_departures").get<int>();
-  m.sum_abs_offset_m = j.at("sum_abs_offset_m").get<double>();
-  m.max_abs_offset_m = j.at("max_abs_offset_m").get<double>();
-  m.steps = j.at("steps").get<std::int64_t>();
-  m.expert_steps = j.at("expert_steps").get<std::int64_t>();
-  return m;
-}
-
-void add_into(EpisodeMetrics& total, const EpisodeMetrics& m) {
-  total.distance_m += m.distance_m;
-  total.elapsed_s += m.elapsed_s;
-  total.interventions += m.interventions;
-  total.collisions += m.collisions;
-  total.lane_departures += m.lane_departures;
-  total.sum_abs_offset_m += m.sum_abs_offset_m;
-  total.max_abs_offset_m = std::max(total.max_abs_offset_m, m.max_abs_offset_m);
-  total.steps += m.steps;
-  total.expert_steps += m.expert_steps;
 }
 
 nets::Model initial_model(const TrainSpec& spec, const nets::SampleShape& shape) {
@@ -247,8 +207,8 @@ EvalSummary evaluate_model(const std::string& model_file, const EvalSet& set, co
     ScenarioEval& se = sum.scenarios[static_cast<std::size_t>(items[o.index].scenario)];
     se.seeds.push_back(o.seed);
     se.episodes.push_back(o.result.metrics);
-    add_into(se.total, o.result.metrics);
-    add_into(sum.total, o.result.metrics);
+    accumulate(se.total, o.result.metrics);
+    accumulate(sum.total, o.result.metrics);
     if (o.index == 0) {
       for (const auto& p : o.result.trajectory) {
         sum.first_time_s.push_back(p.time_s);
@@ -256,17 +216,17 @@ EvalSummary evaluate_model(const std::string& model_file, const EvalSet& set, co
       }
     }
   }
-  json j = {{"policy", sum.policy}, {"total", metrics_json(sum.total)}};
+  json j = {{"policy", sum.policy}, {"total", metrics_to_json(sum.total)}};
   json scen = json::array();
   for (const auto& se : sum.scenarios) {
     json eps = json::array();
     for (std::size_t i = 0; i < se.episodes.size(); ++i) {
-      json e = metrics_json(se.episodes[i]);
+      json e = metrics_to_json(se.episodes[i]);
       e["seed"] = se.seeds[i];
       eps.push_back(e);
     }
     scen.push_back(
-        {{"scenario", se.scenario}, {"total", metrics_json(se.total)}, {"episodes", eps}});
+        {{"scenario", se.scenario}, {"total", metrics_to_json(se.total)}, {"episodes", eps}});
   }
   j["scenarios"] = scen;
   j["first_episode"] = {{"time_s", sum.first_time_s}, {"lateral_offset_m", sum.first_offset_m}};

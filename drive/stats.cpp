@@ -1,5 +1,6 @@
 #include "drive/stats.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -14,7 +15,9 @@ namespace {
 
 using nlohmann::json;
 
-json metrics_json(const EpisodeMetrics& m) {
+}  // namespace
+
+json metrics_to_json(const EpisodeMetrics& m) {
   return json{{"km", m.km()},
               {"distance_m", m.distance_m},
               {"elapsed_s", m.elapsed_s},
@@ -33,7 +36,7 @@ json metrics_json(const EpisodeMetrics& m) {
               {"min_leader_gap_m", m.min_leader_gap_m}};
 }
 
-EpisodeMetrics metrics_from(const json& j) {
+EpisodeMetrics metrics_from_json(const json& j) {
   EpisodeMetrics m;
   m.distance_m = j.at("distance_m").get<double>();
   m.elapsed_s = j.at("elapsed_s").get<double>();
@@ -44,12 +47,25 @@ EpisodeMetrics metrics_from(const json& j) {
   m.max_abs_offset_m = j.at("max_abs_offset_m").get<double>();
   m.steps = j.at("steps").get<std::int64_t>();
   m.expert_steps = j.at("expert_steps").get<std::int64_t>();
-  m.sum_traffic_vehicles = j.at("sum_traffic_vehicles").get<double>();
-  m.min_leader_gap_m = j.at("min_leader_gap_m").get<double>();
+  if (j.contains("sum_traffic_vehicles"))
+    m.sum_traffic_vehicles = j.at("sum_traffic_vehicles").get<double>();
+  if (j.contains("min_leader_gap_m")) m.min_leader_gap_m = j.at("min_leader_gap_m").get<double>();
   return m;
 }
 
-}  // namespace
+void accumulate(EpisodeMetrics& total, const EpisodeMetrics& m) {
+  total.distance_m += m.distance_m;
+  total.elapsed_s += m.elapsed_s;
+  total.interventions += m.interventions;
+  total.collisions += m.collisions;
+  total.lane_departures += m.lane_departures;
+  total.sum_abs_offset_m += m.sum_abs_offset_m;
+  total.max_abs_offset_m = std::max(total.max_abs_offset_m, m.max_abs_offset_m);
+  total.steps += m.steps;
+  total.expert_steps += m.expert_steps;
+  total.sum_traffic_vehicles += m.sum_traffic_vehicles;
+  total.min_leader_gap_m = std::min(total.min_leader_gap_m, m.min_leader_gap_m);
+}
 
 std::string episode_result_to_json(const EpisodeResult& r) {
   json traj = json::array();
@@ -58,7 +74,7 @@ std::string episode_result_to_json(const EpisodeResult& r) {
                     p.expert_curvature_per_m, p.lateral_offset_m, static_cast<int>(p.who),
                     p.intervention ? 1 : 0});
   }
-  json j{{"metrics", metrics_json(r.metrics)},
+  json j{{"metrics", metrics_to_json(r.metrics)},
          {"end_reason", r.end_reason},
          {"policy", r.policy},
          {"route_length_m", r.route_length_m},
@@ -70,7 +86,7 @@ EpisodeResult episode_result_from_json(const std::string& text) {
   try {
     const json j = json::parse(text);
     EpisodeResult r;
-    r.metrics = metrics_from(j.at("metrics"));
+    r.metrics = metrics_from_json(j.at("metrics"));
     r.end_reason = j.at("end_reason").get<std::string>();
     r.policy = j.at("policy").get<std::string>();
     r.route_length_m = j.at("route_length_m").get<double>();
@@ -88,21 +104,8 @@ EpisodeResult episode_result_from_json(const std::string& text) {
 
 EpisodeMetrics aggregate(const std::vector<EpisodeOutcome>& outcomes) {
   EpisodeMetrics a;
-  for (const auto& o : outcomes) {
-    if (!o.ok) continue;
-    const EpisodeMetrics& m = o.result.metrics;
-    a.distance_m += m.distance_m;
-    a.elapsed_s += m.elapsed_s;
-    a.interventions += m.interventions;
-    a.collisions += m.collisions;
-    a.lane_departures += m.lane_departures;
-    a.sum_abs_offset_m += m.sum_abs_offset_m;
-    a.max_abs_offset_m = std::max(a.max_abs_offset_m, m.max_abs_offset_m);
-    a.steps += m.steps;
-    a.expert_steps += m.expert_steps;
-    a.sum_traffic_vehicles += m.sum_traffic_vehicles;
-    a.min_leader_gap_m = std::min(a.min_leader_gap_m, m.min_leader_gap_m);
-  }
+  for (const auto& o : outcomes)
+    if (o.ok) accumulate(a, o.result.metrics);
   return a;
 }
 
@@ -118,7 +121,7 @@ std::string run_stats_json(const std::string& scenario, const std::string& polic
            {"attempts", o.attempts},
            {"failures", o.failures}};
     if (o.ok) {
-      e["metrics"] = metrics_json(o.result.metrics);
+      e["metrics"] = metrics_to_json(o.result.metrics);
       e["end_reason"] = o.result.end_reason;
       e["route_length_m"] = o.result.route_length_m;
     } else {
@@ -132,7 +135,7 @@ std::string run_stats_json(const std::string& scenario, const std::string& polic
          {"workers", workers},
          {"episodes", std::move(eps)},
          {"failed_episodes", failed},
-         {"aggregate", metrics_json(aggregate(outcomes))}};
+         {"aggregate", metrics_to_json(aggregate(outcomes))}};
   return j.dump(2) + "\n";
 }
 

@@ -3,6 +3,7 @@
 // metrics over a run, and the ego trajectory files (CSV, SUMO FCD XML).
 
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,16 @@ struct EpisodeOutcome {
       failures;          // why earlier attempts died, e.g. "killed by signal 9 (Killed)"
   EpisodeResult result;  // valid when ok
 };
+
+// EpisodeMetrics as JSON: the raw sums and the derived figures (km, interventions/km,
+// autonomy, means), the one format of stats.json, DAgger metrics and leaderboard results.
+// from_json reads the raw sums and recomputes the rest; the traffic sums are optional (files
+// written before they existed); throws nlohmann::json::exception on missing or mistyped keys.
+nlohmann::json metrics_to_json(const EpisodeMetrics& m);
+EpisodeMetrics metrics_from_json(const nlohmann::json& j);
+
+// Adds episode `m` to the running `total` (sums; maximum offset; minimum leader gap).
+void accumulate(EpisodeMetrics& total, const EpisodeMetrics& m);
 
 // Exact round trip (doubles printed with 17 significant digits). from_json throws
 // alvinn::Error("worker", ...) on malformed text.

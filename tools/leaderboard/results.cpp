@@ -26,37 +26,6 @@ std::string hash_of(json j) {
   return drive::hex64(hash_text(j.dump()));
 }
 
-json metrics_json(const drive::EpisodeMetrics& m) {
-  return json{{"distance_m", m.distance_m},
-              {"elapsed_s", m.elapsed_s},
-              {"steps", m.steps},
-              {"expert_steps", m.expert_steps},
-              {"interventions", m.interventions},
-              {"collisions", m.collisions},
-              {"lane_departures", m.lane_departures},
-              {"sum_abs_offset_m", m.sum_abs_offset_m},
-              {"max_abs_offset_m", m.max_abs_offset_m},
-              {"km", m.km()},
-              {"interventions_per_km", m.interventions_per_km()},
-              {"autonomy_pct", m.autonomy_pct()},
-              {"mean_abs_offset_m", m.mean_abs_offset_m()}};
-}
-
-drive::EpisodeMetrics metrics_from(const json& j) {
-  drive::EpisodeMetrics m;
-  m.distance_m = j.at("distance_m").get<double>();
-  m.elapsed_s = j.at("elapsed_s").get<double>();
-  m.steps = j.at("steps").get<std::int64_t>();
-  m.expert_steps = j.at("expert_steps").get<std::int64_t>();
-  m.interventions = j.at("interventions").get<int>();
-  m.collisions = j.at("collisions").get<int>();
-  m.lane_departures = j.at("lane_departures").get<int>();
-  m.sum_abs_offset_m = j.at("sum_abs_offset_m").get<double>();
-  m.max_abs_offset_m = j.at("max_abs_offset_m").get<double>();
-  return m;
-}
-
-
 // Per-track and per-condition aggregates of scored episodes in suite order.
 void group_scores(const drive::Suite& suite, const std::vector<drive::SuiteEpisode>& eps,
                   const std::vector<drive::ScoredEpisode>& scored, std::vector<GroupScore>& tracks,
@@ -157,7 +126,7 @@ std::string results_json(const drive::Suite& suite, const EntryIdentity& who,
            {"attempts", o.attempts},
            {"failures", o.failures},
            {"end_reason", o.ok ? o.result.end_reason : "failed"},
-           {"metrics", metrics_json(s.metrics)},
+           {"metrics", drive::metrics_to_json(s.metrics)},
            {"score",
             {{"route_completion", s.score.route_completion},
              {"penalty", s.score.penalty},
@@ -260,7 +229,7 @@ Entry read_results(const std::string& path, const drive::Suite& board) {
       }
       drive::ScoredEpisode s;
       s.ok = ej[i].at("ok").get<bool>();
-      s.metrics = metrics_from(ej[i].at("metrics"));
+      s.metrics = drive::metrics_from_json(ej[i].at("metrics"));
       s.score = drive::score_episode(board.scoring, s.metrics, c.length_m, s.ok);
       scored.push_back(s);
     }
