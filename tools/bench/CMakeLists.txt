@@ -19,6 +19,9 @@ add_executable(alvinn_video_bench video_bench.cpp)
 alvinn_target_defaults(alvinn_video_bench)
 target_link_libraries(alvinn_video_bench PRIVATE alvinn::datasets)
 
+add_executable(alvinn_scaling_probe scaling_probe.cpp)
+alvinn_target_defaults(alvinn_scaling_probe)
+
 add_executable(alvinn_drive_bench drive_bench.cpp)
 alvinn_target_defaults(alvinn_drive_bench)
 target_link_libraries(alvinn_drive_bench PRIVATE alvinn::drive)
