@@ -1,9 +1,9 @@
 // What two cores of this machine give for two kinds of plain work, as the reference for the
 // two-thread and two-worker targets of the render and drive benchmarks: a compute-bound loop
-// (independent multiply-adds in registers, saturating the FMA pipes) and a cache-bound loop (read-modify-write sweeps
-// over a private buffer), each on 1 thread, then on 2 threads at once. Best of interleaved
-// repetitions, since other load only ever slows a run down.
-// Usage: alvinn_scaling_probe [buffer_kib=4096] [repetitions=5]
+// (independent multiply-adds in registers, saturating the FMA pipes) and a cache-bound loop
+// (read-modify-write sweeps over a private buffer), each on 1 thread, then on 2 threads at once.
+// Best of interleaved repetitions, since other load only ever slows a run down. Usage:
+// alvinn_scaling_probe [buffer_kib=4096] [repetitions=5]
 
 #include <algorithm>
 #include <barrier>
