@@ -14,14 +14,17 @@
 #include <string>
 #include <vector>
 
+#include "common/steering_bins.h"
+
 namespace alvinn::datasets {
 
 // ALVINN's steering-bin layout the labels were made with: n bins spanning curvature
-// [-kappa_max, +kappa_max], target hump of width sigma [bins].
+// [-kappa_max, +kappa_max], target hump of width sigma [bins]. Defaults: the project's
+// one layout (common/steering_bins.h), the same as nets::BinLayout's.
 struct BinLayout {
-  int n = 30;                    // number of output units
-  double kappa_max_per_m = 0.1;  // [1/m]
-  double sigma_bins = 1.0;       // Gaussian target width [bins]
+  int n = kDefaultBinCount;                       // number of output units
+  double kappa_max_per_m = kDefaultKappaMaxPerM;  // [1/m]
+  double sigma_bins = kDefaultBinSigma;           // Gaussian target width [bins]
 };
 
 // The values of one control step other than the frame (see Episode for the meaning).

@@ -366,10 +366,12 @@ void read_attributes(Reader& r, EpisodeHeader& h, Episode* e) {
   h.seed = r.attribute<uint64_t>("seed", H5T_NATIVE_UINT64, H5T_INTEGER, 0);
   h.dagger_iteration = r.attribute<int32_t>("dagger_iteration", H5T_NATIVE_INT32, H5T_INTEGER, 0);
   h.beta = r.attribute<double>("beta", H5T_NATIVE_DOUBLE, H5T_FLOAT, 1.0);
-  h.bins.n = r.attribute<int32_t>("bins_n", H5T_NATIVE_INT32, H5T_INTEGER, 30);
-  h.bins.kappa_max_per_m =
-      r.attribute<double>("bins_kappa_max_per_m", H5T_NATIVE_DOUBLE, H5T_FLOAT, 0.1);
-  h.bins.sigma_bins = r.attribute<double>("bins_sigma_bins", H5T_NATIVE_DOUBLE, H5T_FLOAT, 1.0);
+  const BinLayout defaults;
+  h.bins.n = r.attribute<int32_t>("bins_n", H5T_NATIVE_INT32, H5T_INTEGER, defaults.n);
+  h.bins.kappa_max_per_m = r.attribute<double>("bins_kappa_max_per_m", H5T_NATIVE_DOUBLE, H5T_FLOAT,
+                                               defaults.kappa_max_per_m);
+  h.bins.sigma_bins =
+      r.attribute<double>("bins_sigma_bins", H5T_NATIVE_DOUBLE, H5T_FLOAT, defaults.sigma_bins);
   h.control_rate_hz = r.attribute<double>("control_rate_hz", H5T_NATIVE_DOUBLE, H5T_FLOAT, 10.0);
   if (e) {
     e->camera_json = r.string_attribute("camera_json");

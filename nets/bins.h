@@ -3,12 +3,13 @@
 // positive = left. Bin i has centre −κmax + i·2κmax/(N−1): bin 0 is the hardest right
 // turn, bin N−1 the hardest left, the middle is straight ahead.
 //
-// Default κmax = 0.1 1/m (a 10 m turning radius): a car's minimum turning radius is
-// ~5–6 m, but lane following on roads — even tight urban corners and roundabouts at
-// ~10 m radius — stays within 0.1 1/m, so 30 bins give a resolution of 0.0069 1/m
-// (~1.2° of steering at a 2.7 m wheelbase) where it matters. Larger curvatures clamp.
+// The defaults (30 bins, κmax = 0.03 1/m, σ = √5 bins) live in common/steering_bins.h,
+// which says why; tighter roads (urban corners, roundabouts at ~10 m radius) need a layout
+// with a larger κmax. Larger curvatures clamp to the outer bins.
 
 #include <span>
+
+#include "common/steering_bins.h"
 
 namespace alvinn::nets {
 
@@ -24,10 +25,11 @@ inline constexpr int kMaxBins = 256;
 
 // Layout of the bins and width of the training hump.
 struct BinLayout {
-  int count = 30;                // number of bins, ≥ 2
-  float kappa_max_per_m = 0.1f;  // curvature of the outer bin centres [1/m], > 0
+  int count = kDefaultBinCount;  // number of bins, ≥ 2
+  // Curvature of the outer bin centres [1/m], > 0.
+  float kappa_max_per_m = static_cast<float>(kDefaultKappaMaxPerM);
   // Width of the Gaussian target hump [bins]; ALVINN's exp(−d²/10) is σ = √5 ≈ 2.236.
-  float sigma_bins = 2.2360680f;
+  float sigma_bins = static_cast<float>(kDefaultBinSigma);
   // Bin spacing [1/m per bin].
   float spacing_per_m() const { return 2.0f * kappa_max_per_m / (count - 1); }
   // Centre of bin i [1/m].

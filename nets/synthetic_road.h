@@ -14,12 +14,14 @@ namespace alvinn::nets {
 
 // Parameters of the generator (pixel values 0..255).
 struct SyntheticRoadConfig {
-  int height = 30;               // [rows]
-  int width = 32;                // [columns]
-  float kappa_max_per_m = 0.1f;  // labels are uniform in [−κmax, κmax] [1/m]
-  float bend_px = 12.0f;         // road-centre shift at the top row for κ = κmax [px]
-  float max_offset_px = 3.0f;    // uniform lateral offset of the whole road [px]
-  float noise = 6.0f;            // standard deviation of the pixel noise [gray levels]
+  int height = 30;  // [rows]
+  int width = 32;   // [columns]
+  // Labels are uniform in [−κmax, κmax] [1/m]; by default the bins' range (the frames do not
+  // depend on it: bend_px is the slant at κmax).
+  float kappa_max_per_m = static_cast<float>(kDefaultKappaMaxPerM);
+  float bend_px = 12.0f;       // road-centre shift at the top row for κ = κmax [px]
+  float max_offset_px = 3.0f;  // uniform lateral offset of the whole road [px]
+  float noise = 6.0f;          // standard deviation of the pixel noise [gray levels]
 };
 
 // Renders one frame (height × width bytes, row 0 at the top) for a curvature [1/m]

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/steering_bins.h"
 #include "drive/sample_set_adapter.h"
 #include "nets/arch.h"
 #include "nets/model_file.h"
@@ -42,9 +43,9 @@ struct TrainOptions {
   int synthetic = 0; // samples of the synthetic road (0 = not used)
   std::vector<std::string> data; // dataset folders (`--data`, drive/sample_set_adapter.h)
   bool recovery = false;         // also train on the datasets' recovery views
-  int bins = 30;
-  float kappa_max = 0.1f;   // [1/m]
-  float sigma = 2.2360680f; // [bins]
+  int bins = kDefaultBinCount;
+  float kappa_max = static_cast<float>(kDefaultKappaMaxPerM); // [1/m]
+  float sigma = static_cast<float>(kDefaultBinSigma);         // [bins]
   bool demo = false;
   bool quiet = false;
 };
