@@ -13,6 +13,7 @@ add_library(alvinn_nets STATIC
   gemm_threads.cpp
   im2col.cpp
   im2col_pack.cpp
+  input_normalisation.cpp
   losses.cpp
   model.cpp
   model_file.cpp

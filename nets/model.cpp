@@ -21,6 +21,22 @@ std::vector<std::string> model_problems(HeadKind head, const BinLayout& bins,
   if (!std::isfinite(input.mean) || !std::isfinite(input.scale) || input.scale == 0.0f) {
     p.push_back("input normalisation needs a finite mean and a finite non-zero scale");
   }
+  if (!input.pixel_mean.empty() || !input.pixel_scale.empty()) {
+    const auto n = static_cast<std::size_t>(input.shape().size());
+    if (input.pixel_mean.size() != n || input.pixel_scale.size() != n) {
+      p.push_back("per-pixel normalisation needs " + std::to_string(n) + " means and scales (got " +
+                  std::to_string(input.pixel_mean.size()) + " and " +
+                  std::to_string(input.pixel_scale.size()) + ")");
+    } else {
+      for (std::size_t j = 0; j < n; ++j) {
+        if (!std::isfinite(input.pixel_mean[j]) || !std::isfinite(input.pixel_scale[j]) ||
+            input.pixel_scale[j] == 0.0f) {
+          p.push_back("per-pixel normalisation needs finite means and finite non-zero scales");
+          break;
+        }
+      }
+    }
+  }
   if (net.input_shape() != input.shape()) {
     p.push_back("architecture takes " + net.input_shape().str() + " but the input spec is " +
                 input.shape().str());
@@ -52,6 +68,17 @@ void normalise_frames(const InputSpec& spec, const std::uint8_t* frames, int n, 
   x.set_batch(n);
   const std::size_t total = x.size();
   float* out = x.data();
+  if (spec.per_pixel()) {
+    const std::size_t per = spec.pixel_mean.size();
+    const float* mean = spec.pixel_mean.data();
+    const float* scale = spec.pixel_scale.data();
+    for (std::size_t start = 0; start < total; start += per) {
+      for (std::size_t j = 0; j < per; ++j) {
+        out[start + j] = (frames[start + j] - mean[j]) * scale[j];
+      }
+    }
+    return;
+  }
   for (std::size_t i = 0; i < total; ++i) out[i] = (frames[i] - spec.mean) * spec.scale;
 }
 

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "nets/acting.h"
 #include "nets/bins.h"
@@ -13,15 +14,22 @@
 namespace alvinn::nets {
 
 // The frames a model takes: channels × height × width uint8 pixels (CHW order, row 0 at
-// the top), normalised as (pixel − mean) · scale before the first layer.
+// the top), normalised as (pixel − mean) · scale before the first layer; or, when the
+// per-pixel vectors are set, pixel j as (pixel − pixel_mean[j]) · pixel_scale[j].
 struct InputSpec {
   int channels = 1;
   int height = 30;
   int width = 32;
   float mean = 127.5f;          // [pixel value]
   float scale = 1.0f / 127.5f;  // [1 / pixel value]; default maps 0..255 to −1..1
+  // Per-pixel standardisation (nets/input_normalisation.h): empty, or shape().size() values
+  // each, CHW order; replaces mean and scale when set.
+  std::vector<float> pixel_mean = {};   // [pixel value]
+  std::vector<float> pixel_scale = {};  // [1 / pixel value]
   bool operator==(const InputSpec&) const = default;
   SampleShape shape() const { return {channels, height, width}; }
+  // True when the per-pixel vectors are in use.
+  bool per_pixel() const { return !pixel_mean.empty(); }
 };
 
 // A trained or trainable network with its meaning. Movable, not copyable (copy the

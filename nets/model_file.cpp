@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -88,6 +89,12 @@ std::vector<std::uint8_t> serialize_model(const Model& m) {
   w.put<std::int32_t>(m.input.width);
   w.put<float>(m.input.mean);
   w.put<float>(m.input.scale);
+  // Version 2: the per-pixel normalisation (0 values = none), means then scales.
+  w.put<std::uint32_t>(static_cast<std::uint32_t>(m.input.pixel_mean.size()));
+  if (m.input.per_pixel()) {
+    w.put_bytes(m.input.pixel_mean.data(), m.input.pixel_mean.size() * sizeof(float));
+    w.put_bytes(m.input.pixel_scale.data(), m.input.pixel_scale.size() * sizeof(float));
+  }
   w.put<std::uint32_t>(static_cast<std::uint32_t>(m.architecture.size()));
   w.put_bytes(m.architecture.data(), m.architecture.size());
   const auto params = m.net.params();
@@ -169,6 +176,22 @@ Model parse_model(std::span<const std::uint8_t> bytes, const std::string& source
   input.width = f.get<std::int32_t>("input width");
   input.mean = f.get<float>("input mean");
   input.scale = f.get<float>("input scale");
+  if (version >= 2) {
+    // At most one value per input pixel of the largest frame model_problems accepts.
+    const auto pixels = f.get<std::uint32_t>("per-pixel normalisation count");
+    const std::uint64_t expected = static_cast<std::uint64_t>(std::max(input.channels, 0)) *
+                                   std::max(input.height, 0) * std::max(input.width, 0);
+    if (pixels != 0 && pixels != expected) {
+      throw Error(source, "per-pixel normalisation has " + std::to_string(pixels) +
+                              " values but the input has " + std::to_string(expected) + " pixels");
+    }
+    for (std::vector<float>* v : {&input.pixel_mean, &input.pixel_scale}) {
+      if (pixels == 0) break;
+      const auto bytes = f.take(std::size_t{pixels} * sizeof(float), "per-pixel normalisation");
+      v->resize(pixels);
+      std::memcpy(v->data(), bytes.data(), bytes.size());
+    }
+  }
   const auto arch_len = f.get<std::uint32_t>("architecture length");
   if (head > 2) throw Error(source, "unknown head kind " + std::to_string(head));
   if (arch_len == 0 || arch_len > kMaxArchBytes || arch_len > f.remaining()) {

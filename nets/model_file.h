@@ -7,9 +7,13 @@
 //   12      u32 head kind (0 bins, 1 regression, 2 gaussian)
 //   16      i32 bin count, f32 κmax [1/m], f32 σ [bins]
 //   28      i32 channels, i32 height, i32 width, f32 mean, f32 scale (input spec)
-//   48      u32 architecture length L, then L bytes of architecture text (nets/arch.h)
-//   52+L    u64 parameter count P, then P f32 parameters (Network::params order)
+//   48      u32 M = 0 or channels·height·width, then M f32 per-pixel means and M f32
+//           per-pixel scales (InputSpec::pixel_mean/pixel_scale; version ≥ 2 only)
+//   52+8M   u32 architecture length L, then L bytes of architecture text (nets/arch.h)
+//   56+8M+L u64 parameter count P, then P f32 parameters (Network::params order)
 //   end−8   u64 FNV-1a 64 checksum of every byte before it
+//
+// Version 1 files (no M field: the architecture length follows the scale at 48) still load.
 //
 // Loading rejects — with alvinn::Error(path, problem), never a crash — a missing or
 // unreadable file, a wrong magic, a newer or unknown version, a bad checksum (flipped or
@@ -25,7 +29,8 @@
 
 namespace alvinn::nets {
 
-inline constexpr std::uint32_t kModelFormatVersion = 1;
+// Version written; 2 added the per-pixel input normalisation.
+inline constexpr std::uint32_t kModelFormatVersion = 2;
 
 // FNV-1a 64-bit hash of bytes (the file checksum).
 std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes);

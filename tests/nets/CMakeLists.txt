@@ -9,6 +9,7 @@ alvinn_add_test(nets_test
     dense_test.cpp
     im2col_pack_test.cpp
     im2col_test.cpp
+    input_normalisation_test.cpp
     losses_test.cpp
     model_file_test.cpp
     network_test.cpp

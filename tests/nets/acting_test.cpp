@@ -15,7 +15,7 @@ TEST(Acting, DecodeOfEachHead) {
   EXPECT_NEAR(decode_curvature(HeadKind::kBins, l, logits), l.centre_per_m(20),
               0.01f * l.spacing_per_m());
   const float reg[1] = {0.5f};
-  EXPECT_FLOAT_EQ(decode_curvature(HeadKind::kRegression, l, reg), 0.05f);
+  EXPECT_FLOAT_EQ(decode_curvature(HeadKind::kRegression, l, reg), 0.5f * l.kappa_max_per_m);
   const float gauss[2] = {-2.0f, 0.0f};
   EXPECT_FLOAT_EQ(decode_curvature(HeadKind::kGaussian, l, gauss), -l.kappa_max_per_m);
 }

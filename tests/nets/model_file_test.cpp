@@ -126,8 +126,54 @@ TEST_F(ModelFile, NewerVersionIsRejected) {
   std::memcpy(bytes.data() + 8, &v, 4);
   reseal(bytes);
   write(path("v.alv"), bytes);
-  EXPECT_NE(load_error(path("v.alv")).find("version 2 is newer than this program supports (1)"),
-            std::string::npos);
+  const std::string want = "version " + std::to_string(v) +
+                           " is newer than this program supports (" +
+                           std::to_string(kModelFormatVersion) + ")";
+  EXPECT_NE(load_error(path("v.alv")).find(want), std::string::npos);
+}
+
+TEST_F(ModelFile, PerPixelNormalisationRoundTrips) {
+  Model m = sample_model();
+  const std::size_t n = m.input.shape().size();
+  for (std::size_t j = 0; j < n; ++j) {
+    m.input.pixel_mean.push_back(50.0f + 0.1f * j);
+    m.input.pixel_scale.push_back(0.02f + 1e-5f * j);
+  }
+  save_model(m, path("p.alv"));
+  Model back = load_model(path("p.alv"));
+  EXPECT_TRUE(back.input.per_pixel());
+  EXPECT_EQ(back.input, m.input);
+  EXPECT_EQ(serialize_model(back), serialize_model(m));
+}
+
+TEST_F(ModelFile, VersionOneFilesStillLoad) {
+  // A version 1 image is a version 2 image without the per-pixel count at offset 48.
+  const Model m = sample_model();
+  auto bytes = serialize_model(m);
+  std::uint32_t count = 1;
+  std::memcpy(&count, bytes.data() + 48, 4);
+  ASSERT_EQ(count, 0u);
+  bytes.erase(bytes.begin() + 48, bytes.begin() + 52);
+  const std::uint32_t v1 = 1;
+  std::memcpy(bytes.data() + 8, &v1, 4);
+  reseal(bytes);
+  write(path("v1.alv"), bytes);
+  Model back = load_model(path("v1.alv"));
+  EXPECT_FALSE(back.input.per_pixel());
+  EXPECT_EQ(back.input, m.input);
+  EXPECT_EQ(serialize_model(back), serialize_model(m));
+}
+
+TEST_F(ModelFile, PerPixelCountOtherThanTheInputIsRejected) {
+  auto bytes = serialize_model(sample_model());
+  const std::uint32_t five = 5;
+  std::memcpy(bytes.data() + 48, &five, 4);
+  reseal(bytes);
+  write(path("c.alv"), bytes);
+  EXPECT_NE(
+      load_error(path("c.alv")).find("per-pixel normalisation has 5 values but the input has 960"),
+      std::string::npos)
+      << load_error(path("c.alv"));
 }
 
 TEST_F(ModelFile, ArchitectureMismatchIsRejected) {
