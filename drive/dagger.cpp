@@ -89,9 +89,17 @@ struct Run {
   Run(const DaggerConfig& config, fs::path d) : c(config), dir(std::move(d)) {
     const fs::path sdir = dir / "scenarios";
     fs::create_directories(sdir);
-    auto build = [&](const std::string& name) {
-      const Scenario s = resolve_scenario(name, (sdir / "src").string());
-      return build_network(s, (sdir / ("net_" + s.name)).string());
+    auto build = [&](const std::string& entry) {
+      const ScenarioChoice choice = parse_scenario_choice(entry);
+      const Scenario s = resolve_scenario(choice.scenario, (sdir / "src").string());
+      Scenario built = build_network(s, (sdir / ("net_" + s.name)).string());
+      if (choice.lane >= 0) {
+        // Same network, another ego lane; the name (reports, episode attributes) says which,
+        // without characters that SUMO tools read as host:port in file names.
+        built.ego_lane = choice.lane;
+        built.name += "-lane" + std::to_string(choice.lane);
+      }
+      return built;
     };
     for (const auto& n : c.train_scenarios) train.push_back(build(n));
     for (const auto& n : c.heldout_scenarios) heldout.push_back(build(n));
@@ -157,9 +165,10 @@ struct Run {
     return evaluate_model(model.string(), set, out, label);
   }
 
-  TrainSpec spec(const std::string& arch, int epochs, double lr) const {
+  TrainSpec spec(const std::string& arch, int epochs, double lr, bool pixel_norm) const {
     TrainSpec s;
     s.architecture = arch;
+    s.pixel_normalisation = pixel_norm;
     s.epochs = epochs;
     s.batch = c.batch;
     s.learning_rate = lr;
@@ -255,7 +264,7 @@ DaggerSummary run_dagger(const DaggerConfig& c, const fs::path& run_dir) {
     m.total_labels = m.new_labels + (i > 0 ? sum.iterations.back().total_labels : 0);
     m.disagreement = i > 0 && beta < 1 ? disagreement_of(idir / "data") : 0.0;
 
-    TrainSpec spec = run.spec(c.learner, c.epochs, c.learning_rate);
+    TrainSpec spec = run.spec(c.learner, c.epochs, c.learning_rate, c.pixel_normalisation);
     if (i > 0 && c.warm_start) spec.warm_start = learner;
     m.train = run.train_step(aggregate, spec, idir, tag);
     m.validation = run.eval_step(idir / "model.alv", run.validation_set, idir / "validation.json",
@@ -316,7 +325,8 @@ DaggerSummary run_dagger(const DaggerConfig& c, const fs::path& run_dir) {
       data.push_back(bdir / "data");
     }
     fs::create_directories(bdir);
-    run.train_step(data, run.spec(c.learner, c.epochs, c.learning_rate), bdir, "BC");
+    run.train_step(data, run.spec(c.learner, c.epochs, c.learning_rate, c.pixel_normalisation),
+                   bdir, "BC");
     PolicyResult r{"BC", "bc/model.alv", 0, {}, {}};
     for (const auto& d : data) r.labels += count_labels(d, false);
     r.validation = run.eval_step(bdir / "model.alv", run.validation_set, bdir / "validation.json",
@@ -342,7 +352,7 @@ DaggerSummary run_dagger(const DaggerConfig& c, const fs::path& run_dir) {
     std::fprintf(stderr, "=== baseline BC + recovery views: %zu expert episodes ===\n",
                  plan.size());
     run.record(rdir / "data", plan, "BC+recovery", "", 1.0, 0, true);
-    TrainSpec spec = run.spec(c.learner, c.epochs, c.learning_rate);
+    TrainSpec spec = run.spec(c.learner, c.epochs, c.learning_rate, c.pixel_normalisation);
     spec.include_recovery = true;
     run.train_step({rdir / "data"}, spec, rdir, "BC+recovery");
     PolicyResult r{
@@ -359,7 +369,9 @@ DaggerSummary run_dagger(const DaggerConfig& c, const fs::path& run_dir) {
     const fs::path mdir = run_dir / "mlp";
     fs::create_directories(mdir);
     std::fprintf(stderr, "=== ALVINN MLP (%s) on the DAgger aggregate ===\n", c.mlp.c_str());
-    run.train_step(aggregate, run.spec(c.mlp, c.mlp_epochs, c.mlp_learning_rate), mdir, "MLP");
+    run.train_step(aggregate,
+                   run.spec(c.mlp, c.mlp_epochs, c.mlp_learning_rate, c.mlp_pixel_normalisation),
+                   mdir, "MLP");
     PolicyResult r{"DAgger " + c.mlp, "mlp/model.alv", budget, {}, {}};
     r.validation = run.eval_step(mdir / "model.alv", run.validation_set, mdir / "validation.json",
                                  "MLP validation");

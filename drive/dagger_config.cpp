@@ -148,13 +148,38 @@ const char* beta_kind_name(BetaKind k) {
   return "?";
 }
 
+ScenarioChoice parse_scenario_choice(const std::string& spec) {
+  ScenarioChoice c;
+  c.scenario = spec;
+  const std::string kSuffix = ":lane=";
+  const auto at = spec.rfind(kSuffix);
+  if (at == std::string::npos) return c;
+  c.scenario = spec.substr(0, at);
+  const std::string digits = spec.substr(at + kSuffix.size());
+  c.lane = -2;  // malformed until proven otherwise
+  if (!digits.empty() && digits.size() <= 2 &&
+      digits.find_first_not_of("0123456789") == std::string::npos) {
+    c.lane = std::stoi(digits);
+  }
+  return c;
+}
+
 std::vector<std::string> dagger_config_problems(const DaggerConfig& c) {
   std::vector<std::string> p;
   need(c.workers >= 1 && c.workers <= 64, "run.workers must be in 1..64", p);
   need(!c.train_scenarios.empty(), "scenarios.train must name at least one scenario", p);
+  for (const auto* list : {&c.train_scenarios, &c.heldout_scenarios}) {
+    for (const auto& s : *list) {
+      const ScenarioChoice sc = parse_scenario_choice(s);
+      need(sc.lane != -2 && !sc.scenario.empty(),
+           "scenario '" + s + "': expected NAME or NAME:lane=N with N in 0..99", p);
+    }
+  }
   for (const auto& s : c.train_scenarios) {
     for (const auto& h : c.heldout_scenarios) {
-      need(s != h, "scenario '" + s + "' is both trained on and held out", p);
+      // The same track in another lane is still the same track.
+      need(parse_scenario_choice(s).scenario != parse_scenario_choice(h).scenario,
+           "scenario '" + s + "' is both trained on and held out", p);
     }
   }
   need(c.episodes_per_iteration >= 1 && c.episodes_per_iteration <= 1000,
@@ -261,7 +286,8 @@ DaggerConfig parse_dagger_config(std::string_view text, const std::string& file)
 
   Reader tr(section("training"), "training", p);
   tr.check_keys({"learner", "mlp", "epochs", "mlp_epochs", "batch", "learning_rate",
-                 "mlp_learning_rate", "validation_fraction", "balance", "mirror"});
+                 "mlp_learning_rate", "validation_fraction", "balance", "mirror",
+                 "pixel_normalisation", "mlp_pixel_normalisation"});
   tr.string("learner", c.learner);
   tr.string("mlp", c.mlp);
   tr.integer("epochs", c.epochs);
@@ -272,6 +298,8 @@ DaggerConfig parse_dagger_config(std::string_view text, const std::string& file)
   tr.number("validation_fraction", c.validation_fraction);
   tr.boolean("balance", c.balance);
   tr.boolean("mirror", c.mirror);
+  tr.boolean("pixel_normalisation", c.pixel_normalisation);
+  tr.boolean("mlp_pixel_normalisation", c.mlp_pixel_normalisation);
 
   Reader rc(section("recovery"), "recovery", p);
   rc.check_keys({"shift_m", "yaw_deg", "every_steps"});
@@ -316,7 +344,8 @@ std::string dagger_config_to_toml(const DaggerConfig& c) {
      << "\nepochs = " << c.epochs << "\nmlp_epochs = " << c.mlp_epochs << "\nbatch = " << c.batch
      << "\nlearning_rate = " << c.learning_rate << "\nmlp_learning_rate = " << c.mlp_learning_rate
      << "\nvalidation_fraction = " << c.validation_fraction << "\nbalance = " << b(c.balance)
-     << "\nmirror = " << b(c.mirror) << "\n\n"
+     << "\nmirror = " << b(c.mirror) << "\npixel_normalisation = " << b(c.pixel_normalisation)
+     << "\nmlp_pixel_normalisation = " << b(c.mlp_pixel_normalisation) << "\n\n"
      << "[recovery]\nshift_m = " << toml_numbers(c.recovery.shift_m)
      << "\nyaw_deg = " << toml_numbers(c.recovery.yaw_deg)
      << "\nevery_steps = " << c.recovery.every_steps << "\n\n"

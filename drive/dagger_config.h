@@ -43,10 +43,14 @@ struct DaggerConfig {
   std::uint64_t seed = 1;  // base of every episode seed, the split and the initialisation
   int workers = 2;         // episode worker processes
 
-  std::vector<std::string> train_scenarios = {"oval", "country"};  // built-in names or TOML files
-  std::vector<std::string> heldout_scenarios = {"boulevard"};      // never trained on
-  int episodes_per_iteration = 2;                                  // per training scenario
-  double episode_length_m = 800;                                   // [m] of each training episode
+  // Built-in names or TOML files, each optionally with ":lane=N" (parse_scenario_choice).
+  // By default both lanes of the two-lane oval: the right lane alone always has a solid edge
+  // line on its right, and a network that only ever saw that does not recognise a lane
+  // between two dashed lines (boulevard's middle lane).
+  std::vector<std::string> train_scenarios = {"oval", "oval:lane=1", "country"};
+  std::vector<std::string> heldout_scenarios = {"boulevard"};  // never trained on
+  int episodes_per_iteration = 2;                              // per training scenario
+  double episode_length_m = 800;                               // [m] of each training episode
   int eval_episodes = 2;        // per scenario, for validation and for held-out evaluation
   double eval_length_m = 1200;  // [m] of each evaluation episode
   int traffic_vehicles = -1;    // overrides the scenarios' traffic when >= 0
@@ -69,12 +73,28 @@ struct DaggerConfig {
   double mlp_learning_rate = 3e-3;
   double validation_fraction = 0.2;  // share of episodes held out of training (by episode)
   bool balance = false;              // inverse bin-frequency sample weights
-  bool mirror = false;               // add left-right mirrored copies
+  // Add left-right mirrored copies (a left curve seen as a right one; the dashed line on the
+  // other side).
+  bool mirror = true;
+  // Per-pixel input standardisation (nets/input_normalisation.h) of freshly trained models:
+  // for the learner and the baselines, and for ALVINN's MLP.
+  bool pixel_normalisation = false;
+  bool mlp_pixel_normalisation = true;
 
   RecoveryConfig recovery;
   bool baseline_bc = true;           // BC on as many expert labels as DAgger's final aggregate
   bool baseline_bc_recovery = true;  // BC with recovery views, same label budget
 };
+
+// A scenario entry of the config: "NAME" (the scenario's own ego lane) or "NAME:lane=N"
+// (the ego drives lane N, 0 = the rightmost).
+struct ScenarioChoice {
+  std::string scenario;  // built-in name or TOML file
+  int lane = -1;         // -1 = the scenario's own; -2 = malformed suffix
+};
+
+// Splits an entry of scenarios.train / scenarios.heldout (never throws; see lane = -2).
+ScenarioChoice parse_scenario_choice(const std::string& spec);
 
 // Parses and validates TOML `text` (`file` names it in errors). Missing keys keep the
 // defaults above. Throws alvinn::Error(file, every problem joined by "; ").

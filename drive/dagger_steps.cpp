@@ -14,6 +14,7 @@
 #include "drive/stats.h"
 #include "drive/workers.h"
 #include "nets/arch.h"
+#include "nets/input_normalisation.h"
 #include "nets/model_file.h"
 #include "nets/trainer.h"
 
@@ -80,6 +81,9 @@ TrainSummary train_on_datasets(const std::vector<fs::path>& data, const TrainSpe
   to.balance = spec.balance ? datasets::Balance::kInverseBinFrequency : datasets::Balance::kNone;
   DatasetTrainingInput in = load_dataset_training_input(data, to);
   nets::Model model = initial_model(spec, in.train->frame_shape());
+  if (spec.warm_start.empty() && spec.pixel_normalisation) {
+    nets::fit_pixel_normalisation(*in.train, model.input);
+  }
   const std::vector<float> before(model.net.params().begin(), model.net.params().end());
 
   nets::TrainConfig cfg;

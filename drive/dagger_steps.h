@@ -25,6 +25,9 @@ struct TrainSpec {
   bool include_recovery = false;
   bool balance = false;
   bool mirror = false;
+  // Fit a per-pixel input standardisation on the training frames (fresh models only; a warm
+  // start keeps the model's own).
+  bool pixel_normalisation = false;
 };
 
 // What a training produced (also the content of its JSON file).

@@ -46,6 +46,8 @@ TEST(DaggerConfig, TomlRoundTripKeepsEveryValue) {
   c.mlp = "";
   c.learning_rate = 2.5e-4;
   c.balance = true;
+  c.pixel_normalisation = true;
+  c.mlp_pixel_normalisation = false;
   c.recovery.shift_m = {-1.0, 0.0, 1.0};
   c.recovery.yaw_deg = {3.0, -4.0, 0.5};
   c.baseline_bc = false;
@@ -56,6 +58,8 @@ TEST(DaggerConfig, TomlRoundTripKeepsEveryValue) {
   EXPECT_EQ(r.recovery.yaw_deg, c.recovery.yaw_deg);
   EXPECT_DOUBLE_EQ(r.learning_rate, 2.5e-4);
   EXPECT_EQ(r.beta.kind, BetaKind::kExponential);
+  EXPECT_TRUE(r.pixel_normalisation);
+  EXPECT_FALSE(r.mlp_pixel_normalisation);
 }
 
 TEST(DaggerConfig, BadConfigListsEveryProblemAtOnce) {
@@ -76,6 +80,25 @@ TEST(DaggerConfig, BadConfigListsEveryProblemAtOnce) {
 TEST(DaggerConfig, ScenarioBothTrainedAndHeldOutIsRejected) {
   const std::string msg = error_of("[scenarios]\ntrain = ['oval']\nheldout = ['oval']\n");
   EXPECT_NE(msg.find("both trained on and held out"), std::string::npos) << msg;
+}
+
+TEST(DaggerConfig, SameTrackInAnotherLaneIsStillHeldOut) {
+  const std::string msg = error_of("[scenarios]\ntrain = ['oval:lane=1']\nheldout = ['oval']\n");
+  EXPECT_NE(msg.find("both trained on and held out"), std::string::npos) << msg;
+}
+
+TEST(DaggerConfig, ScenarioLaneChoiceIsParsedAndChecked) {
+  EXPECT_EQ(parse_scenario_choice("oval").lane, -1);
+  const ScenarioChoice c = parse_scenario_choice("tracks/my.toml:lane=2");
+  EXPECT_EQ(c.scenario, "tracks/my.toml");
+  EXPECT_EQ(c.lane, 2);
+  EXPECT_EQ(parse_scenario_choice("oval:lane=x").lane, -2);
+  const std::string msg = error_of("[scenarios]\ntrain = ['oval:lane=', 'country:lane=-1']\n");
+  EXPECT_NE(msg.find("'oval:lane='"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'country:lane=-1'"), std::string::npos) << msg;
+  EXPECT_TRUE(dagger_config_problems(
+                  parse_dagger_config("[scenarios]\ntrain = ['oval', 'oval:lane=1']\n", "ok.toml"))
+                  .empty());
 }
 
 TEST(DaggerConfig, MalformedTomlNamesTheLine) {
