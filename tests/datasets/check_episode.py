@@ -24,7 +24,8 @@ def main(path, steps):
         i, r, c = np.meshgrid(np.arange(steps), np.arange(30), np.arange(32), indexing="ij")
         expected = ((i * 7 + r * 32 + c) % 251).astype(np.uint8)
         assert np.array_equal(frames[..., 0], expected), "frames differ"
-        kappa = 0.08 * np.sin(0.05 * (np.arange(steps) + seed))
+        kappa_max = float(f.attrs["bins_kappa_max_per_m"])
+        kappa = 0.8 * kappa_max * np.sin(0.05 * (np.arange(steps) + seed))
         assert np.allclose(f["expert_curvature_per_m"][...], kappa, rtol=0, atol=1e-15)
         bins = np.rint((kappa / float(f.attrs["bins_kappa_max_per_m"]) + 1) * 0.5 * 29)
         assert np.array_equal(f["expert_bin"][...], bins.astype(np.int32)), "bins differ"

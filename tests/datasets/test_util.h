@@ -32,7 +32,8 @@ inline Episode make_episode(size_t steps, uint64_t seed = 3, bool extras = true)
         frame[size_t(r) * e.cols + c] = uint8_t((i * 7 + size_t(r) * 32 + size_t(c)) % 251);
     Step s;
     s.time_s = 0.1 * double(i);
-    s.expert_curvature_per_m = 0.08 * std::sin(0.05 * double(i + seed));
+    // Within the bin range whatever its default: 0.8 of kappa_max at the peaks.
+    s.expert_curvature_per_m = 0.8 * e.bins.kappa_max_per_m * std::sin(0.05 * double(i + seed));
     s.expert_bin = int32_t(std::lround((s.expert_curvature_per_m / e.bins.kappa_max_per_m + 1) *
                                        0.5 * (e.bins.n - 1)));
     s.driver_curvature_per_m = s.expert_curvature_per_m * 0.9;
