@@ -67,7 +67,8 @@ TEST(Bench, NetworkPolicyDrivesFromTheCameraAndRecordsItsModelHash) {
       nets::make_model(nets::expand_architecture("mlp", "test"), nets::HeadKind::kBins,
                        nets::BinLayout{}, nets::InputSpec{}, 3, "test");
   // The last parameters are the output layer's biases: favour the hardest left bin, so the
-  // network steers a 10 m circle whatever it sees and the safety driver must take over.
+  // network steers the tightest left curve of the bins (a 33 m circle with the default
+  // layout) whatever it sees, and the safety driver must take over.
   auto p = model.net.params();
   p[p.size() - 1] = 10.0f;
   nets::save_model(model, model_file);
