@@ -39,6 +39,9 @@ EpisodeResult run_rollout(const RolloutJob& job, std::uint64_t seed) {
 
   RecorderOptions ro;
   if (learner) ro.bins = learner->model().bins;
+  // What `alvinn video` shows besides the frames: the road map, the traffic, the network's
+  // output units (a few hundred kB per episode; training reads none of it).
+  ro.keep_map = ro.keep_traffic = ro.keep_driver_output = true;
   if (job.recovery) {
     ro.camera = &camera;
     ro.shift_m = job.recovery->shift_m;
