@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "drive/stats.h"
+
 namespace alvinn::drive {
 
 EpisodeScore score_episode(const ScoringCoefficients& c, const EpisodeMetrics& m, double length_m,
@@ -33,15 +35,7 @@ AggregateScore aggregate_scores(const std::vector<ScoredEpisode>& episodes) {
       ++a.failed_episodes;
       continue;
     }
-    const EpisodeMetrics& m = e.metrics;
-    sum.distance_m += m.distance_m;
-    sum.elapsed_s += m.elapsed_s;
-    sum.interventions += m.interventions;
-    sum.collisions += m.collisions;
-    sum.lane_departures += m.lane_departures;
-    sum.sum_abs_offset_m += m.sum_abs_offset_m;
-    sum.steps += m.steps;
-    sum.max_abs_offset_m = std::max(sum.max_abs_offset_m, m.max_abs_offset_m);
+    accumulate(sum, e.metrics);
   }
   if (a.episodes > 0) {
     a.driving_score /= a.episodes;
