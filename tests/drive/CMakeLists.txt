@@ -27,5 +27,5 @@ alvinn_add_test(drive_render_tests
 # Video support: saliency maps of models, what the recorder keeps for a video (real SUMO,
 # a real camera: OSMesa's and Xerces-C's own allocations are suppressed under LSan).
 alvinn_add_test(drive_video_test
-  SOURCES saliency_test.cpp episode_recorder_test.cpp video_lsan_suppressions.cpp
+  SOURCES saliency_test.cpp episode_recorder_test.cpp
   LIBS alvinn::drive)

@@ -5,7 +5,6 @@ alvinn_add_test(render_tests
     camera_test.cpp
     context_test.cpp
     golden_test.cpp
-    lsan_suppressions.cpp
     mesh_test.cpp
     tessellate_test.cpp
     triangulate_test.cpp
