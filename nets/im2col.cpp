@@ -47,6 +47,14 @@ inline __mmask16 lanes(int count) {
   return count <= 0 ? 0 : count >= 16 ? 0xffff : static_cast<__mmask16>((1u << count) - 1u);
 }
 
+// Adds the lanes of `v` permuted by index[0]/index[1] into the two halves (lo: input lanes
+// 0–15, hi: 16–31) of one input row, where valid; `hi` only when the row has two halves.
+inline void add_permuted(__m512& lo, __m512& hi, bool two_halves, const __m512i (&index)[2],
+                         const __mmask16 (&valid)[2], __m512 v) {
+  lo = _mm512_mask_add_ps(lo, valid[0], lo, _mm512_permutexvar_ps(index[0], v));
+  if (two_halves) hi = _mm512_mask_add_ps(hi, valid[1], hi, _mm512_permutexvar_ps(index[1], v));
+}
+
 // Per kernel column j: output lane x reads input lane index[j][x] (of the row's 32), valid
 // where that is inside the row.
 struct RowGather {
@@ -161,13 +169,10 @@ void col2im_short_rows(const ConvGeometry& g, int batch, const float* columns, f
           const float* s = sample_cols + static_cast<std::size_t>(i) * g.kernel_w * cols +
                            static_cast<std::size_t>(t / g.stride_h) * ow;
           for (int j = 0; j < g.kernel_w; ++j) {
-            const __m512 v = _mm512_maskz_loadu_ps(load, s + j * cols);
-            lo = _mm512_mask_add_ps(lo, scatter.valid[0][j], lo,
-                                    _mm512_permutexvar_ps(scatter.index[0][j], v));
-            if (two_halves) {
-              hi = _mm512_mask_add_ps(hi, scatter.valid[1][j], hi,
-                                      _mm512_permutexvar_ps(scatter.index[1][j], v));
-            }
+            const __m512i index[2] = {scatter.index[0][j], scatter.index[1][j]};
+            const __mmask16 valid[2] = {scatter.valid[0][j], scatter.valid[1][j]};
+            add_permuted(lo, hi, two_halves, index, valid,
+                         _mm512_maskz_loadu_ps(load, s + j * cols));
           }
         }
         float* dst = plane + static_cast<std::size_t>(iy) * g.in_w;
@@ -232,13 +237,9 @@ void col2im_pixel_major_short_rows(const ConvGeometry& g, int batch, const float
           const float* r = sample_rows + static_cast<std::size_t>(y) * ow * k +
                            (static_cast<std::size_t>(c) * g.kernel_h + i) * g.kernel_w;
           for (int x = 0; x < ow; ++x, r += k) {
-            const __m512 v = _mm512_maskz_loadu_ps(load, r);
-            lo = _mm512_mask_add_ps(lo, place.valid[0][x], lo,
-                                    _mm512_permutexvar_ps(place.index[0][x], v));
-            if (two_halves) {
-              hi = _mm512_mask_add_ps(hi, place.valid[1][x], hi,
-                                      _mm512_permutexvar_ps(place.index[1][x], v));
-            }
+            const __m512i index[2] = {place.index[0][x], place.index[1][x]};
+            const __mmask16 valid[2] = {place.valid[0][x], place.valid[1][x]};
+            add_permuted(lo, hi, two_halves, index, valid, _mm512_maskz_loadu_ps(load, r));
           }
         }
         float* dst = plane + static_cast<std::size_t>(iy) * g.in_w;
