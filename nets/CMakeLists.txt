@@ -27,3 +27,6 @@ add_library(alvinn_nets STATIC
 add_library(alvinn::nets ALIAS alvinn_nets)
 alvinn_target_defaults(alvinn_nets)
 target_link_libraries(alvinn_nets PUBLIC alvinn::common PRIVATE Eigen3::Eigen Threads::Threads)
+# Adam's square root: without errno GCC vectorises the update loop (a scalar sqrtss with an
+# errno branch per parameter was 4 % of a CNN training step). Nothing in nets reads errno.
+set_source_files_properties(optimizer.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -5,6 +5,7 @@
 
 #include "common/error.h"
 #include "nets/gemm.h"
+#include "nets/im2col_pack.h"
 
 #if defined(__AVX512F__)
 #include <immintrin.h>
@@ -127,6 +128,10 @@ void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
     // A pointwise convolution of one sample reads the input as its own column matrix.
     gemm(Trans::kNo, Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, x.data(), cols, 0.0f, c, cols,
          epilogue);
+  } else if (implicit_im2col_is_fast(g_)) {
+    // The GEMM's B panels built straight from the image: the column matrix is never stored.
+    const Im2colInput in{&g_, n, x.data()};
+    gemm(Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, im2col_panels(in), 0.0f, c, cols, epilogue);
   } else {
     // Materialised columns, shared with the backward (dW). Measured: with im2col vectorised,
     // writing them and packing costs less than gathering the GEMM's panels straight from the
@@ -164,9 +169,16 @@ void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor
                             dy_cm + static_cast<std::size_t>(o) * cols);
   }
   const bool direct = g_.is_pointwise() && n == 1;
-  // dW = dY_cm · columnsᵀ   (O × K), with forward's columns.
-  const float* b_mat = direct ? x.data() : columns;
-  gemm(Trans::kNo, Trans::kYes, g_.out_c, k, cols, 1.0f, dy_cm, cols, b_mat, cols, 0.0f, dw, k);
+  // dW = dY_cm · columnsᵀ   (O × K): with columnsᵀ packed straight from the image, or with
+  // forward's columns.
+  if (!direct && implicit_im2col_is_fast(g_)) {
+    const Im2colInput in{&g_, n, x.data()};
+    gemm(Trans::kNo, g_.out_c, k, cols, 1.0f, dy_cm, cols, im2col_panels_transposed(in), 0.0f, dw,
+         k, Epilogue{});
+  } else {
+    const float* b_mat = direct ? x.data() : columns;
+    gemm(Trans::kNo, Trans::kYes, g_.out_c, k, cols, 1.0f, dy_cm, cols, b_mat, cols, 0.0f, dw, k);
+  }
   if (dx == nullptr) return;
   // dColumns = Wᵀ · dY_cm, then scattered back to the input pixels.
   if (direct) {

@@ -9,6 +9,7 @@
 #include "nets/gemm_direct.h"
 #include "nets/gemm_kernel.h"
 #include "nets/gemm_threads.h"
+#include "nets/tensor.h"
 
 namespace alvinn::nets {
 namespace {
@@ -38,10 +39,9 @@ class PackBuffer {
  public:
   float* get(std::size_t floats) {
     if (floats > capacity_) {
-      const std::size_t bytes = (floats * sizeof(float) + 63) / 64 * 64;
-      data_.reset(static_cast<float*>(std::aligned_alloc(64, bytes)));
-      ALVINN_CHECK(data_ != nullptr);
-      capacity_ = bytes / sizeof(float);
+      // A B block reaches megabytes: aligned_floats puts those on huge pages.
+      data_.reset(aligned_floats(floats));
+      capacity_ = floats;
     }
     return data_.get();
   }

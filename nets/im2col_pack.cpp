@@ -1,6 +1,8 @@
 #include "nets/im2col_pack.h"
 
+#include <algorithm>
 #include <climits>
+#include <cstdint>
 
 #include "nets/gemm_kernel.h"
 
@@ -44,6 +46,10 @@ class ColumnWalker {
     const int ix0 = ow_ * g_.stride_w - g_.pad_w;
     return {(n_ * g_.in_c * g_.in_h + iy0) * g_.in_w + ix0, iy0, ix0};
   }
+  // Output row and column of the current column (sample n is in get().base).
+  int oh() const { return oh_; }
+  int ow() const { return ow_; }
+  int n() const { return n_; }
   void next() {
     if (++ow_ == ow_n_) {
       ow_ = 0;
@@ -87,64 +93,259 @@ class TapWalker {
 
 constexpr int kNever = INT_MIN / 2;
 
-[[maybe_unused]] inline float read(const ConvGeometry& g, const float* in, const Column& col,
-                                   const Tap& tap) {
+inline float read(const ConvGeometry& g, const float* in, const Column& col, const Tap& tap) {
   const int iy = col.iy0 + tap.ti;
   const int ix = col.ix0 + tap.tj;
   if (iy < 0 || iy >= g.in_h || ix < 0 || ix >= g.in_w) return 0.0f;
   return in[col.base + tap.offset];
 }
 
+// The scalar packers: any geometry, any build; the definitions the vector ones equal.
 // Forward panel: rows = taps [p0, p0+kc), lanes = columns [j0, j0+nr).
-void pack_columns(const void* ctx, int p0, int kc, int j0, int nr, float* bp) {
-  const auto& src = *static_cast<const Im2colInput*>(ctx);
+void pack_columns_scalar(const Im2colInput& src, int p0, int kc, int j0, int nr, float* bp) {
   const ConvGeometry& g = *src.geometry;
-  alignas(64) int base[kNr], iy0[kNr], ix0[kNr];
+  Column cols[kNr];
   ColumnWalker walk(g, j0);
   for (int j = 0; j < kNr; ++j) {
-    Column col{0, kNever, 0};
+    cols[j] = Column{0, kNever, 0};
     if (j < nr) {
-      col = walk.get();
+      cols[j] = walk.get();
       walk.next();
     }
-    base[j] = col.base;
-    iy0[j] = col.iy0;
-    ix0[j] = col.ix0;
   }
   TapWalker taps(g, p0);
-#if defined(__AVX512F__)
-  const __m512i h = _mm512_set1_epi32(g.in_h);
-  const __m512i w = _mm512_set1_epi32(g.in_w);
-  __m512i vb[kNr / 16], vy[kNr / 16], vx[kNr / 16];
-  for (int v = 0; v < kNr / 16; ++v) {
-    vb[v] = _mm512_load_si512(base + 16 * v);
-    vy[v] = _mm512_load_si512(iy0 + 16 * v);
-    vx[v] = _mm512_load_si512(ix0 + 16 * v);
-  }
   for (int kk = 0; kk < kc; ++kk, taps.next(), bp += kNr) {
     const Tap tap = taps.get();
-    const __m512i ti = _mm512_set1_epi32(tap.ti);
-    const __m512i tj = _mm512_set1_epi32(tap.tj);
-    const __m512i off = _mm512_set1_epi32(tap.offset);
-    for (int v = 0; v < kNr / 16; ++v) {
-      // Unsigned compares: a negative row or column wraps to a huge value and fails.
-      const __mmask16 ok = _mm512_cmplt_epu32_mask(_mm512_add_epi32(vy[v], ti), h) &
-                           _mm512_cmplt_epu32_mask(_mm512_add_epi32(vx[v], tj), w);
-      const __m512 x = _mm512_mask_i32gather_ps(_mm512_setzero_ps(), ok,
-                                                _mm512_add_epi32(vb[v], off), src.input, 4);
-      _mm512_store_ps(bp + 16 * v, x);
+    for (int j = 0; j < kNr; ++j) bp[j] = read(g, src.input, cols[j], tap);
+  }
+}
+
+// Transposed panel: rows = columns (output pixels) [p0, p0+kc), lanes = taps [j0, j0+nr).
+[[maybe_unused]] void pack_pixels_scalar(const Im2colInput& src, int p0, int kc, int j0, int nr,
+                                         float* bp) {
+  const ConvGeometry& g = *src.geometry;
+  Tap taps[kNr];
+  TapWalker walk_taps(g, j0);
+  for (int j = 0; j < nr; ++j, walk_taps.next()) taps[j] = walk_taps.get();
+  ColumnWalker walk(g, p0);
+  for (int kk = 0; kk < kc; ++kk, walk.next(), bp += kNr) {
+    const Column col = walk.get();
+    for (int j = 0; j < kNr; ++j) bp[j] = j < nr ? read(g, src.input, col, taps[j]) : 0.0f;
+  }
+}
+
+#if defined(__AVX512F__)
+
+// The forward's vector path holds one input row in two zmm registers.
+constexpr int kVectorRow = 32;
+
+inline __mmask16 lanes(int count) {
+  return count <= 0 ? 0 : count >= 16 ? 0xffff : static_cast<__mmask16>((1u << count) - 1u);
+}
+
+// input + index as a pointer for masked loads whose first lanes may lie before the array
+// (those lanes are masked off and never read): integer arithmetic, not pointer arithmetic.
+inline const float* masked_base(const float* input, std::ptrdiff_t index) {
+  return reinterpret_cast<const float*>(reinterpret_cast<std::uintptr_t>(input) +
+                                        static_cast<std::uintptr_t>(index * 4));
+}
+
+// Forward panel lanes [lane, lane + len) in one half (16 lanes) of the panel that are
+// consecutive output columns of one output row: for every tap they read one input row,
+// and their input columns for kernel column tj are column0 + tj.
+struct PixelRun {
+  __m512i column0;  // per lane: x·stride_w − pad_w (lanes outside the run: don't care)
+  __mmask16 mask;   // the run's lanes within its half
+  int half;
+  int base;  // input index of (sample, channel 0, row iy0, column 0)
+  int iy0;   // y·stride_h − pad_h
+};
+
+int pixel_runs(const ConvGeometry& g, int j0, int nr, PixelRun* runs) {
+  const int ow = g.out_w();
+  ColumnWalker walk(g, j0);
+  int n = walk.n(), y = walk.oh(), x = walk.ow();
+  int count = 0;
+  for (int lane = 0; lane < nr;) {
+    const int half = lane / 16;
+    const int l0 = lane % 16;
+    const int len = std::min({ow - x, nr - lane, 16 - l0});
+    alignas(64) int column[16];
+    for (int l = 0; l < 16; ++l) column[l] = (x + l - l0) * g.stride_w - g.pad_w;
+    PixelRun& r = runs[count++];
+    r.column0 = _mm512_load_si512(column);
+    r.mask = static_cast<__mmask16>(lanes(len) << l0);
+    r.half = half;
+    r.iy0 = y * g.stride_h - g.pad_h;
+    r.base = (n * g.in_c * g.in_h + r.iy0) * g.in_w;
+    lane += len;
+    x += len;
+    if (x == ow) {
+      x = 0;
+      if (++y == g.out_h()) {
+        y = 0;
+        ++n;
+      }
     }
   }
-#else
+  return count;
+}
+
+// Forward panel from permutes of whole input rows (in_w ≤ 32): per tap and run, the row is
+// two loads, and the run's lanes are one two-source permute by column0 + tj (the stride-s
+// reads of im2col_short_rows, placed at the run's lanes). Padded taps are masked to zero.
+template <bool kPadded>
+void pack_columns_vector(const Im2colInput& src, int p0, int kc, int j0, int nr, float* bp) {
+  const ConvGeometry& g = *src.geometry;
+  PixelRun runs[kNr];
+  const int count = pixel_runs(g, j0, nr, runs);
+  int split = 0;
+  while (split < count && runs[split].half == 0) ++split;
+  const __mmask16 load_lo = lanes(g.in_w), load_hi = lanes(g.in_w - 16);
+  const bool two_halves = g.in_w > 16;
+  const __m512i width = _mm512_set1_epi32(g.in_w);
+  TapWalker taps(g, p0);
   for (int kk = 0; kk < kc; ++kk, taps.next(), bp += kNr) {
     const Tap tap = taps.get();
-    for (int j = 0; j < kNr; ++j) bp[j] = read(g, src.input, {base[j], iy0[j], ix0[j]}, tap);
+    const __m512i tj = _mm512_set1_epi32(tap.tj);
+    const int row_offset = tap.offset - tap.tj;  // (c·H + ti)·W
+    // Runs come in lane order: [0, split) fill the low half, [split, count) the high one
+    // (two loops, so each half stays in a register).
+    const auto fill = [&](int r_begin, int r_end) {
+      __m512 v = _mm512_setzero_ps();
+      for (int r = r_begin; r < r_end; ++r) {
+        const PixelRun& run = runs[r];
+        if (kPadded && static_cast<unsigned>(run.iy0 + tap.ti) >= static_cast<unsigned>(g.in_h)) {
+          continue;
+        }
+        const float* row = src.input + run.base + row_offset;
+        const __m512 lo = _mm512_maskz_loadu_ps(load_lo, row);
+        const __m512 hi = two_halves ? _mm512_maskz_loadu_ps(load_hi, row + 16) : lo;
+        const __m512i index = _mm512_add_epi32(run.column0, tj);
+        __mmask16 valid = run.mask;
+        if (kPadded) valid &= _mm512_cmplt_epu32_mask(index, width);
+        v = _mm512_mask_mov_ps(v, valid, _mm512_permutex2var_ps(lo, index, hi));
+      }
+      return v;
+    };
+    _mm512_store_ps(bp, fill(0, split));
+    _mm512_store_ps(bp + 16, fill(split, count));
+  }
+}
+
+// Transposed panel lanes [lane, lane + len) in one half that are consecutive kernel columns
+// of one kernel row of one channel: for every pixel they are len consecutive input floats.
+struct TapRun {
+  int half;
+  int lane;  // first lane within the half
+  int len;
+  int offset;  // (c·H + ti)·W + tj of the first tap
+  int ti;
+  int tj;
+};
+
+int tap_runs(const ConvGeometry& g, int j0, int nr, TapRun* runs) {
+  TapWalker walk(g, j0);
+  int count = 0;
+  for (int lane = 0; lane < nr; ++lane, walk.next()) {
+    const Tap t = walk.get();
+    if (count > 0 && lane % 16 != 0) {
+      TapRun& last = runs[count - 1];
+      if (t.ti == last.ti && t.tj == last.tj + last.len && t.offset == last.offset + last.len) {
+        ++last.len;
+        continue;
+      }
+    }
+    runs[count++] = TapRun{lane / 16, lane % 16, 1, t.offset, t.ti, t.tj};
+  }
+  return count;
+}
+
+// Transposed panel from masked loads: per pixel and run, one load of len consecutive input
+// floats into the run's lanes (a 5×5 kernel: 7–8 loads per 32 taps instead of a 16 × 16
+// transpose of a column matrix read from L3). Padding clips each run's lanes.
+template <bool kPadded>
+void pack_pixels_vector(const Im2colInput& src, int p0, int kc, int j0, int nr, float* bp) {
+  const ConvGeometry& g = *src.geometry;
+  TapRun runs[kNr];
+  const int count = tap_runs(g, j0, nr, runs);
+  __mmask16 masks[kNr];
+  for (int r = 0; r < count; ++r)
+    masks[r] = static_cast<__mmask16>(lanes(runs[r].len) << runs[r].lane);
+  int split = 0;
+  while (split < count && runs[split].half == 0) ++split;
+  ColumnWalker walk(g, p0);
+  for (int kk = 0; kk < kc; ++kk, walk.next(), bp += kNr) {
+    const Column col = walk.get();
+    // Runs come in lane order: [0, split) fill the low half, [split, count) the high one.
+    const auto fill = [&](int r_begin, int r_end) {
+      __m512 v = _mm512_setzero_ps();
+      for (int r = r_begin; r < r_end; ++r) {
+        const TapRun& run = runs[r];
+        __mmask16 mask = masks[r];
+        if (kPadded) {
+          if (static_cast<unsigned>(col.iy0 + run.ti) >= static_cast<unsigned>(g.in_h)) continue;
+          const int ix = col.ix0 + run.tj;  // input column of the run's first lane
+          const int first = std::max(0, -ix);
+          const int end = std::min(run.len, g.in_w - ix);
+          if (end <= first) continue;
+          mask = static_cast<__mmask16>(lanes(end - first) << (run.lane + first));
+        }
+        v = _mm512_mask_loadu_ps(
+            v, mask, masked_base(src.input, std::ptrdiff_t{col.base} + run.offset - run.lane));
+      }
+      return v;
+    };
+    _mm512_store_ps(bp, fill(0, split));
+    _mm512_store_ps(bp + 16, fill(split, count));
+  }
+}
+
+#endif  // __AVX512F__
+
+bool padded(const ConvGeometry& g) { return g.pad_h != 0 || g.pad_w != 0; }
+
+void pack_columns(const void* ctx, int p0, int kc, int j0, int nr, float* bp) {
+  const auto& src = *static_cast<const Im2colInput*>(ctx);
+#if defined(__AVX512F__)
+  if (src.geometry->in_w <= kVectorRow) {
+    if (padded(*src.geometry)) {
+      pack_columns_vector<true>(src, p0, kc, j0, nr, bp);
+    } else {
+      pack_columns_vector<false>(src, p0, kc, j0, nr, bp);
+    }
+    return;
   }
 #endif
+  pack_columns_scalar(src, p0, kc, j0, nr, bp);
+}
+
+void pack_pixels(const void* ctx, int p0, int kc, int j0, int nr, float* bp) {
+  const auto& src = *static_cast<const Im2colInput*>(ctx);
+#if defined(__AVX512F__)
+  if (padded(*src.geometry)) {
+    pack_pixels_vector<true>(src, p0, kc, j0, nr, bp);
+  } else {
+    pack_pixels_vector<false>(src, p0, kc, j0, nr, bp);
+  }
+  return;
+#endif
+  pack_pixels_scalar(src, p0, kc, j0, nr, bp);
 }
 
 }  // namespace
 
 PanelSource im2col_panels(const Im2colInput& in) { return {&pack_columns, &in}; }
+
+PanelSource im2col_panels_transposed(const Im2colInput& in) { return {&pack_pixels, &in}; }
+
+bool implicit_im2col_is_fast(const ConvGeometry& g) {
+#if defined(__AVX512F__)
+  return g.in_w <= kVectorRow && g.kernel_w >= 2;
+#else
+  (void)g;
+  return false;
+#endif
+}
 
 }  // namespace alvinn::nets

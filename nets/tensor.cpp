@@ -1,5 +1,7 @@
 #include "nets/tensor.h"
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
@@ -15,10 +17,20 @@ std::string SampleShape::str() const {
 
 float* aligned_floats(std::size_t floats) {
   if (floats == 0) return nullptr;
+  // Buffers of a megabyte and more (a CNN workspace's activations and scratch at batch 64)
+  // go on transparent huge pages where the kernel allows it: the layers stream them with
+  // large strides, and on 4 KiB pages both the TLB misses and the cache-set placement of
+  // the physical pages varied the training step by ±10 % from one process to the next.
+  constexpr std::size_t kHugePage = std::size_t{2} << 20;
+  const bool huge = floats * sizeof(float) >= kHugePage / 2;
+  const std::size_t align = huge ? kHugePage : 64;
   // aligned_alloc wants a size that is a multiple of the alignment.
-  const std::size_t bytes = (floats * sizeof(float) + 63) / 64 * 64;
-  void* p = std::aligned_alloc(64, bytes);
+  const std::size_t bytes = (floats * sizeof(float) + align - 1) / align * align;
+  void* p = std::aligned_alloc(align, bytes);
   if (p == nullptr) throw std::bad_alloc();
+#if defined(MADV_HUGEPAGE)
+  if (huge) madvise(p, bytes, MADV_HUGEPAGE);  // advice only: failure changes nothing
+#endif
   std::memset(p, 0, bytes);
   return static_cast<float*>(p);
 }

@@ -23,6 +23,7 @@ void expect_close(double got, double want, const std::string& what) {
 struct ConvCase {
   int in_c, kernel, stride, pad, batch, out_c;
   bool relu = false;  // fused ReLU: compared with max(0, direct)
+  int in_w = 9;       // > 32: the materialised-columns path (see implicit_im2col_is_fast)
 };
 
 // Runs Conv2d (im2col + GEMM) and the direct reference on the same random data and
@@ -31,15 +32,15 @@ void check_against_direct(const ConvCase& cc) {
   ConvGeometry g;
   g.in_c = cc.in_c;
   g.in_h = 7;
-  g.in_w = 9;
+  g.in_w = cc.in_w;
   g.out_c = cc.out_c;
   g.kernel_h = g.kernel_w = cc.kernel;
   g.stride_h = g.stride_w = cc.stride;
   g.pad_h = g.pad_w = cc.pad;
   if (!g.valid()) return;
   char buf[64];
-  std::snprintf(buf, sizeof buf, "c%d k%d s%d p%d n%d", cc.in_c, cc.kernel, cc.stride, cc.pad,
-                cc.batch);
+  std::snprintf(buf, sizeof buf, "c%d k%d s%d p%d n%d w%d", cc.in_c, cc.kernel, cc.stride, cc.pad,
+                cc.batch, cc.in_w);
   const std::string label = buf;
   Conv2d conv(g, cc.relu);
   std::vector<float> params(conv.param_count()), grads(conv.param_count());
@@ -96,6 +97,15 @@ TEST(Conv2d, MatchesDirectConvolutionForOtherKernels) {
     for (int batch : {1, 3}) {
       check_against_direct({3, kernel, 1, 0, batch, 4});
       check_against_direct({3, kernel, 2, kernel > 2 ? 2 : 0, batch, 4});
+    }
+}
+
+// Rows wider than the implicit panels' vector path: columns materialised by im2col.
+TEST(Conv2d, MatchesDirectConvolutionOnWideRows) {
+  for (int pad : {0, 2})
+    for (int batch : {1, 3}) {
+      check_against_direct({2, 5, 2, pad, batch, 7, true, 41});
+      check_against_direct({2, 3, 1, pad == 0 ? 0 : 1, batch, 5, false, 33});
     }
 }
 

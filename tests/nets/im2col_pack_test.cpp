@@ -21,25 +21,27 @@ std::vector<float> random_vector(std::size_t size, unsigned seed) {
   return v;
 }
 
-// Odd geometries: strides 1–3, paddings 0–2, non-square kernels and images.
+// Odd geometries: strides 1–3, paddings 0–2, non-square kernels and images; rows of 9 and
+// 20 floats (the vector paths, one and two registers per row) and of 37 (scalar forward).
 std::vector<ConvGeometry> odd_geometries() {
   std::vector<ConvGeometry> out;
-  for (int stride : {1, 2, 3}) {
-    for (int pad : {0, 1, 2}) {
-      ConvGeometry g;
-      g.in_c = 3;
-      g.in_h = 7;
-      g.in_w = 9;
-      g.out_c = 13;
-      g.kernel_h = 3;
-      g.kernel_w = 5;
-      g.stride_h = stride;
-      g.stride_w = stride == 3 ? 2 : stride;
-      g.pad_h = pad;
-      g.pad_w = pad == 2 ? 1 : pad;
-      if (g.valid()) out.push_back(g);
+  for (int width : {9, 20, 37})
+    for (int stride : {1, 2, 3}) {
+      for (int pad : {0, 1, 2}) {
+        ConvGeometry g;
+        g.in_c = 3;
+        g.in_h = 7;
+        g.in_w = width;
+        g.out_c = 13;
+        g.kernel_h = 3;
+        g.kernel_w = 5;
+        g.stride_h = stride;
+        g.stride_w = stride == 3 ? 2 : stride;
+        g.pad_h = pad;
+        g.pad_w = pad == 2 ? 1 : pad;
+        if (g.valid()) out.push_back(g);
+      }
     }
-  }
   return out;
 }
 
@@ -56,6 +58,7 @@ TEST(Im2ColPanels, EqualTheMaterialisedColumns) {
       im2col(g, batch, x.data(), columns.data());
       const Im2colInput in{&g, batch, x.data()};
       const PanelSource fwd = im2col_panels(in);
+      const PanelSource tr = im2col_panels_transposed(in);
       alignas(64) static float panel[64 * 1024];
       // Forward: rows = taps, lanes = columns; odd panel starts and depths.
       for (int j0 = 0; j0 < cols; j0 += width - 3) {
@@ -67,6 +70,22 @@ TEST(Im2ColPanels, EqualTheMaterialisedColumns) {
             for (int j = 0; j < width; ++j) {
               const float want = j < nr ? columns[(p0 + kk) * cols + j0 + j] : 0.0f;
               ASSERT_EQ(panel[kk * width + j], want) << "tap " << p0 + kk << " col " << j0 + j;
+            }
+          }
+        }
+      }
+      // Transposed: rows = columns (pixels), lanes = taps; odd starts, every tap panel.
+      for (int j0 = 0; j0 < k; j0 += width - 5) {
+        for (int p0 : {0, 1, cols / 2}) {
+          const int kc = std::min(cols - p0, 19);
+          const int nr = std::min(width, k - j0);
+          tr.pack(tr.ctx, p0, kc, j0, nr, panel);
+          for (int kk = 0; kk < kc; ++kk) {
+            for (int j = 0; j < width; ++j) {
+              const float want = j < nr ? columns[(j0 + j) * cols + p0 + kk] : 0.0f;
+              ASSERT_EQ(panel[kk * width + j], want)
+                  << g.in_w << "w s" << g.stride_w << " p" << g.pad_w << " col " << p0 + kk
+                  << " tap " << j0 + j;
             }
           }
         }
