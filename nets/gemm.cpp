@@ -24,6 +24,8 @@ using detail::kNr;
 constexpr int kKcMax = 384;
 constexpr int kMcMax = 12 * kMr;
 constexpr int kNc = 128 * kNr;
+// B block (floats) when A is a single block: a quarter of a 1 MiB L2.
+constexpr int kL2BlockFloats = 64 * 1024;
 
 // Below this many flops (2·m·n·k) a product stays on the calling thread: waking a worker
 // costs a few microseconds, which is the whole product at these sizes.
@@ -99,6 +101,69 @@ bool direct_columns(const Problem& p, int j_begin, int j_end) {
   return false;
 }
 
+// Packs the B panels of columns [jc, jc+nc) × k rows [pc, pc+kc) into bp (one per kNr).
+void pack_b_block(const Problem& p, int pc, int kc, int jc, int nc, float* bp) {
+  for (int jr = 0; jr < nc; jr += kNr) {
+    float* panel = bp + static_cast<std::ptrdiff_t>(jr / kNr) * kc * kNr;
+    if (p.source != nullptr) {
+      p.source->pack(p.source->ctx, pc, kc, jc + jr, std::min(kNr, nc - jr), panel);
+    } else {
+      detail::pack_b_panel(p.tb, p.b, p.ldb, pc, kc, jc + jr, std::min(kNr, nc - jr), panel);
+    }
+  }
+}
+
+// Runs the micro-kernel over rows [ic, ic+mc) × columns [jc, jc+nc) of C for k block pc
+// (A panels in ap, B panels in bp).
+void kernel_block(const Problem& p, int ic, int mc, int jc, int nc, int pc, int kc, const float* ap,
+                  const float* bp) {
+  const bool first = pc == 0;
+  const bool last = pc + kc >= p.k;
+  const bool relu = p.epilogue.activation == Activation::kRelu;
+  for (int jr = 0; jr < nc; jr += kNr) {
+    const int j = jc + jr;
+    const float* bpanel = bp + static_cast<std::ptrdiff_t>(jr / kNr) * kc * kNr;
+    for (int ir = 0; ir < mc; ir += kMr) {
+      const int i = ic + ir;
+      detail::TileStore store;
+      store.alpha = p.alpha;
+      store.beta = first ? p.beta : 1.0f;
+      if (last) {
+        store.row_bias = p.epilogue.row_bias ? p.epilogue.row_bias + i : nullptr;
+        store.col_bias = p.epilogue.col_bias ? p.epilogue.col_bias + j : nullptr;
+        store.relu = relu;
+      }
+      detail::micro_kernel(kc, ap + static_cast<std::ptrdiff_t>(ir / kMr) * kc * kMr, bpanel,
+                           p.c + i * p.ldc + j, p.ldc, std::min(kMr, mc - ir),
+                           std::min(kNr, nc - jr), store);
+    }
+  }
+}
+
+// All of op(A)'s rows fit one A block (every convolution here: m = out channels ≤ 144).
+// Then A is packed once per k block, and B goes in blocks small enough to stay in L2
+// between being packed and being read by the kernel (the general order below packs up to
+// kNc columns of B first: 1.2–1.9 MB for the driving CNN's convolutions, which went out to
+// L3 and came back). Each element of C still sums its k blocks in the same order, with
+// the same operations: results are bit-for-bit those of the general order.
+void compute_columns_one_row_block(const Problem& p, int j_begin, int j_end, int kc_step, float* ap,
+                                   float* bp) {
+  const int panels = std::clamp(kL2BlockFloats / (kc_step * kNr), 1, kNc / kNr);
+  const int nc_step = panels * kNr;
+  for (int pc = 0; pc < p.k; pc += kc_step) {
+    const int kc = std::min(kc_step, p.k - pc);
+    for (int ir = 0; ir < p.m; ir += kMr) {
+      detail::pack_a_panel(p.ta, p.a, p.lda, ir, std::min(kMr, p.m - ir), pc, kc,
+                           ap + static_cast<std::ptrdiff_t>(ir / kMr) * kc * kMr);
+    }
+    for (int jc = j_begin; jc < j_end; jc += nc_step) {
+      const int nc = std::min(nc_step, j_end - jc);
+      pack_b_block(p, pc, kc, jc, nc, bp);
+      kernel_block(p, 0, p.m, jc, nc, pc, kc, ap, bp);
+    }
+  }
+}
+
 // Computes columns [j_begin, j_end) of C: the whole GEMM restricted to those columns.
 void compute_columns(const Problem& p, int j_begin, int j_end) {
   if (direct_columns(p, j_begin, j_end)) return;
@@ -108,46 +173,22 @@ void compute_columns(const Problem& p, int j_begin, int j_end) {
   const int mc_step = ceil_div(ceil_div(p.m, ceil_div(p.m, kMcMax)), kMr) * kMr;
   float* ap = a_buffer.get(static_cast<std::size_t>(kc_step) * mc_step);
   float* bp = b_buffer.get(static_cast<std::size_t>(kc_step) * kNc);
-  const bool relu = p.epilogue.activation == Activation::kRelu;
-
+  if (p.m <= mc_step) {
+    compute_columns_one_row_block(p, j_begin, j_end, kc_step, ap, bp);
+    return;
+  }
   for (int jc = j_begin; jc < j_end; jc += kNc) {
     const int nc = std::min(kNc, j_end - jc);
     for (int pc = 0; pc < p.k; pc += kc_step) {
       const int kc = std::min(kc_step, p.k - pc);
-      for (int jr = 0; jr < nc; jr += kNr) {
-        float* panel = bp + static_cast<std::ptrdiff_t>(jr / kNr) * kc * kNr;
-        if (p.source != nullptr) {
-          p.source->pack(p.source->ctx, pc, kc, jc + jr, std::min(kNr, nc - jr), panel);
-        } else {
-          detail::pack_b_panel(p.tb, p.b, p.ldb, pc, kc, jc + jr, std::min(kNr, nc - jr), panel);
-        }
-      }
-      const bool first = pc == 0;
-      const bool last = pc + kc >= p.k;
+      pack_b_block(p, pc, kc, jc, nc, bp);
       for (int ic = 0; ic < p.m; ic += mc_step) {
         const int mc = std::min(mc_step, p.m - ic);
         for (int ir = 0; ir < mc; ir += kMr) {
           detail::pack_a_panel(p.ta, p.a, p.lda, ic + ir, std::min(kMr, mc - ir), pc, kc,
                                ap + static_cast<std::ptrdiff_t>(ir / kMr) * kc * kMr);
         }
-        for (int jr = 0; jr < nc; jr += kNr) {
-          const int j = jc + jr;
-          const float* bpanel = bp + static_cast<std::ptrdiff_t>(jr / kNr) * kc * kNr;
-          for (int ir = 0; ir < mc; ir += kMr) {
-            const int i = ic + ir;
-            detail::TileStore store;
-            store.alpha = p.alpha;
-            store.beta = first ? p.beta : 1.0f;
-            if (last) {
-              store.row_bias = p.epilogue.row_bias ? p.epilogue.row_bias + i : nullptr;
-              store.col_bias = p.epilogue.col_bias ? p.epilogue.col_bias + j : nullptr;
-              store.relu = relu;
-            }
-            detail::micro_kernel(kc, ap + static_cast<std::ptrdiff_t>(ir / kMr) * kc * kMr, bpanel,
-                                 p.c + i * p.ldc + j, p.ldc, std::min(kMr, mc - ir),
-                                 std::min(kNr, nc - jr), store);
-          }
-        }
+        kernel_block(p, ic, mc, jc, nc, pc, kc, ap, bp);
       }
     }
   }

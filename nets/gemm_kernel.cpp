@@ -30,19 +30,35 @@ void micro_kernel(int kc, const float* ap, const float* bp, float* c, std::ptrdi
 #pragma GCC unroll 12
   for (int r = 0; r < kMr; ++r) acc[r][0] = acc[r][1] = _mm512_setzero_ps();
 
+  if (nr <= 16) {
+    // A tile of at most 16 columns (a batch-1 convolution of 9 pixels, the last panel of
+    // 75 taps): the right half of the panel is zeros, so skip its FMAs. Each computed lane
+    // sums the same terms in the same order as below.
+#pragma GCC unroll 2
+    for (int kk = 0; kk < kc; ++kk) {
+      const __m512 b0 = _mm512_load_ps(bp);
+#pragma GCC unroll 12
+      for (int r = 0; r < kMr; ++r) {
+        acc[r][0] = _mm512_fmadd_ps(_mm512_set1_ps(ap[r]), b0, acc[r][0]);
+      }
+      ap += kMr;
+      bp += kNr;
+    }
+  } else {
     // 24 FMAs per k step against 2 vector loads and 12 broadcasts: FMA-bound on AVX-512.
 #pragma GCC unroll 2
-  for (int kk = 0; kk < kc; ++kk) {
-    const __m512 b0 = _mm512_load_ps(bp);
-    const __m512 b1 = _mm512_load_ps(bp + 16);
+    for (int kk = 0; kk < kc; ++kk) {
+      const __m512 b0 = _mm512_load_ps(bp);
+      const __m512 b1 = _mm512_load_ps(bp + 16);
 #pragma GCC unroll 12
-    for (int r = 0; r < kMr; ++r) {
-      const __m512 a = _mm512_set1_ps(ap[r]);
-      acc[r][0] = _mm512_fmadd_ps(a, b0, acc[r][0]);
-      acc[r][1] = _mm512_fmadd_ps(a, b1, acc[r][1]);
+      for (int r = 0; r < kMr; ++r) {
+        const __m512 a = _mm512_set1_ps(ap[r]);
+        acc[r][0] = _mm512_fmadd_ps(a, b0, acc[r][0]);
+        acc[r][1] = _mm512_fmadd_ps(a, b1, acc[r][1]);
+      }
+      ap += kMr;
+      bp += kNr;
     }
-    ap += kMr;
-    bp += kNr;
   }
 
   const __mmask16 m0 = column_mask(nr, 0);

@@ -233,6 +233,86 @@ void pack_columns_vector(const Im2colInput& src, int p0, int kc, int j0, int nr,
   }
 }
 
+// One half of every row of an unpadded forward panel made of exactly kRuns runs: with the
+// count known the loop over runs unrolls, and each run's input columns, mask and row base
+// stay in registers across all taps.
+template <int kRuns>
+void pack_columns_half(const Im2colInput& src, const PixelRun* runs, int p0, int kc, float* dst) {
+  const ConvGeometry& g = *src.geometry;
+  __m512i column0[kRuns];
+  __mmask16 mask[kRuns];
+  const float* base[kRuns];
+  for (int r = 0; r < kRuns; ++r) {
+    column0[r] = runs[r].column0;
+    mask[r] = runs[r].mask;
+    base[r] = src.input + runs[r].base;
+  }
+  const __mmask16 load_lo = lanes(g.in_w), load_hi = lanes(g.in_w - 16);
+  const bool two_halves = g.in_w > 16;
+  TapWalker taps(g, p0);
+  for (int kk = 0; kk < kc; ++kk, taps.next(), dst += kNr) {
+    const Tap tap = taps.get();
+    const __m512i tj = _mm512_set1_epi32(tap.tj);
+    const int row_offset = tap.offset - tap.tj;  // (c·H + ti)·W
+    __m512 v = _mm512_setzero_ps();
+#pragma GCC unroll 8
+    for (int r = 0; r < kRuns; ++r) {
+      const float* row = base[r] + row_offset;
+      const __m512 lo = _mm512_maskz_loadu_ps(load_lo, row);
+      const __m512 hi = two_halves ? _mm512_maskz_loadu_ps(load_hi, row + 16) : lo;
+      v = _mm512_mask_mov_ps(v, mask[r],
+                             _mm512_permutex2var_ps(lo, _mm512_add_epi32(column0[r], tj), hi));
+    }
+    _mm512_store_ps(dst, v);
+  }
+}
+
+// Unpadded forward panel, half by half through pack_columns_half; halves of more than
+// eight runs (output rows of 1–2 pixels) take the general loop.
+void pack_columns_unpadded(const Im2colInput& src, int p0, int kc, int j0, int nr, float* bp) {
+  PixelRun runs[kNr];
+  const int count = pixel_runs(*src.geometry, j0, nr, runs);
+  int split = 0;
+  while (split < count && runs[split].half == 0) ++split;
+  if (split > 8 || count - split > 8) {
+    pack_columns_vector<false>(src, p0, kc, j0, nr, bp);
+    return;
+  }
+  for (int h = 0; h < 2; ++h) {
+    const PixelRun* r = runs + (h == 0 ? 0 : split);
+    float* dst = bp + 16 * h;
+    switch (h == 0 ? split : count - split) {
+      case 0:
+        for (int kk = 0; kk < kc; ++kk) _mm512_store_ps(dst + kk * kNr, _mm512_setzero_ps());
+        break;
+      case 1:
+        pack_columns_half<1>(src, r, p0, kc, dst);
+        break;
+      case 2:
+        pack_columns_half<2>(src, r, p0, kc, dst);
+        break;
+      case 3:
+        pack_columns_half<3>(src, r, p0, kc, dst);
+        break;
+      case 4:
+        pack_columns_half<4>(src, r, p0, kc, dst);
+        break;
+      case 5:
+        pack_columns_half<5>(src, r, p0, kc, dst);
+        break;
+      case 6:
+        pack_columns_half<6>(src, r, p0, kc, dst);
+        break;
+      case 7:
+        pack_columns_half<7>(src, r, p0, kc, dst);
+        break;
+      default:
+        pack_columns_half<8>(src, r, p0, kc, dst);
+        break;
+    }
+  }
+}
+
 // Transposed panel lanes [lane, lane + len) in one half that are consecutive kernel columns
 // of one kernel row of one channel: for every pixel they are len consecutive input floats.
 struct TapRun {
@@ -291,13 +371,90 @@ void pack_pixels_vector(const Im2colInput& src, int p0, int kc, int j0, int nr, 
           if (end <= first) continue;
           mask = static_cast<__mmask16>(lanes(end - first) << (run.lane + first));
         }
-        v = _mm512_mask_loadu_ps(
-            v, mask, masked_base(src.input, std::ptrdiff_t{col.base} + run.offset - run.lane));
+        // Zero-masked loads ORed together: no chain of merges through v.
+        v = _mm512_or_ps(
+            v, _mm512_maskz_loadu_ps(
+                   mask, masked_base(src.input, std::ptrdiff_t{col.base} + run.offset - run.lane)));
       }
       return v;
     };
     _mm512_store_ps(bp, fill(0, split));
     _mm512_store_ps(bp + 16, fill(split, count));
+  }
+}
+
+// One half (16 lanes) of every row of an unpadded transposed panel, for a half made of
+// exactly kRuns runs: with the count known, the loop over runs unrolls and each run's mask
+// and offset stay in registers across all pixels (per run: one load and one OR).
+template <int kRuns>
+void pack_pixels_half(const Im2colInput& src, const TapRun* runs, const __mmask16* masks, int p0,
+                      int kc, float* dst) {
+  std::ptrdiff_t offset[kRuns];
+  __mmask16 mask[kRuns];
+  for (int r = 0; r < kRuns; ++r) {
+    offset[r] = std::ptrdiff_t{runs[r].offset} - runs[r].lane;
+    mask[r] = masks[r];
+  }
+  ColumnWalker walk(*src.geometry, p0);
+  for (int kk = 0; kk < kc; ++kk, walk.next(), dst += kNr) {
+    const std::ptrdiff_t base = walk.get().base;
+    __m512 v = _mm512_setzero_ps();
+#pragma GCC unroll 8
+    for (int r = 0; r < kRuns; ++r) {
+      v = _mm512_or_ps(v, _mm512_maskz_loadu_ps(mask[r], masked_base(src.input, base + offset[r])));
+    }
+    _mm512_store_ps(dst, v);
+  }
+}
+
+// Unpadded transposed panel, half by half through pack_pixels_half; halves of more than
+// eight runs (kernels 1–2 taps wide) take the general loop.
+void pack_pixels_unpadded(const Im2colInput& src, int p0, int kc, int j0, int nr, float* bp) {
+  TapRun runs[kNr];
+  const int count = tap_runs(*src.geometry, j0, nr, runs);
+  __mmask16 masks[kNr];
+  for (int r = 0; r < count; ++r) {
+    masks[r] = static_cast<__mmask16>(lanes(runs[r].len) << runs[r].lane);
+  }
+  int split = 0;
+  while (split < count && runs[split].half == 0) ++split;
+  if (split > 8 || count - split > 8) {
+    pack_pixels_vector<false>(src, p0, kc, j0, nr, bp);
+    return;
+  }
+  for (int h = 0; h < 2; ++h) {
+    const TapRun* r = runs + (h == 0 ? 0 : split);
+    const __mmask16* m = masks + (h == 0 ? 0 : split);
+    float* dst = bp + 16 * h;
+    switch (h == 0 ? split : count - split) {
+      case 0:
+        for (int kk = 0; kk < kc; ++kk) _mm512_store_ps(dst + kk * kNr, _mm512_setzero_ps());
+        break;
+      case 1:
+        pack_pixels_half<1>(src, r, m, p0, kc, dst);
+        break;
+      case 2:
+        pack_pixels_half<2>(src, r, m, p0, kc, dst);
+        break;
+      case 3:
+        pack_pixels_half<3>(src, r, m, p0, kc, dst);
+        break;
+      case 4:
+        pack_pixels_half<4>(src, r, m, p0, kc, dst);
+        break;
+      case 5:
+        pack_pixels_half<5>(src, r, m, p0, kc, dst);
+        break;
+      case 6:
+        pack_pixels_half<6>(src, r, m, p0, kc, dst);
+        break;
+      case 7:
+        pack_pixels_half<7>(src, r, m, p0, kc, dst);
+        break;
+      default:
+        pack_pixels_half<8>(src, r, m, p0, kc, dst);
+        break;
+    }
   }
 }
 
@@ -312,7 +469,7 @@ void pack_columns(const void* ctx, int p0, int kc, int j0, int nr, float* bp) {
     if (padded(*src.geometry)) {
       pack_columns_vector<true>(src, p0, kc, j0, nr, bp);
     } else {
-      pack_columns_vector<false>(src, p0, kc, j0, nr, bp);
+      pack_columns_unpadded(src, p0, kc, j0, nr, bp);
     }
     return;
   }
@@ -326,7 +483,7 @@ void pack_pixels(const void* ctx, int p0, int kc, int j0, int nr, float* bp) {
   if (padded(*src.geometry)) {
     pack_pixels_vector<true>(src, p0, kc, j0, nr, bp);
   } else {
-    pack_pixels_vector<false>(src, p0, kc, j0, nr, bp);
+    pack_pixels_unpadded(src, p0, kc, j0, nr, bp);
   }
   return;
 #endif
