@@ -1,5 +1,6 @@
 #include "nets/conv2d.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -108,6 +109,29 @@ float gather_grad_row(const Tensor& dy, const Tensor* y, std::size_t at, int pix
 #endif
 }
 
+// The samples of a pixel-major column gradient whose rows the GEMM has finished, and how
+// far col2im has got through them.
+struct Col2imProgress {
+  const ConvGeometry* g;
+  int batch;
+  const float* rows;  // (batch·P) × K
+  float* dx;          // batch NCHW
+  int done;           // samples summed into dx so far
+};
+
+// Epilogue::rows_done: col2im of every sample whose P rows are all below row_end.
+void col2im_finished_samples(void* ctx, int /*row_begin*/, int row_end) {
+  auto& s = *static_cast<Col2imProgress*>(ctx);
+  const ConvGeometry& g = *s.g;
+  const int pixels = g.out_h() * g.out_w();
+  const int finished = std::min(s.batch, row_end / pixels);
+  if (finished <= s.done) return;
+  col2im_pixel_major(g, finished - s.done,
+                     s.rows + static_cast<std::size_t>(s.done) * pixels * g.col_rows(),
+                     s.dx + static_cast<std::size_t>(s.done) * g.in_c * g.in_h * g.in_w);
+  s.done = finished;
+}
+
 }  // namespace
 
 void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
@@ -187,10 +211,15 @@ void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor
     return;
   }
   // Pixel-major (dColumnsᵀ = dY_cmᵀ · W, N·P × K): each pixel's kernel rows are contiguous,
-  // so col2im reads them in single loads and sums every input row in registers.
+  // so col2im reads them in single loads and sums every input row in registers. col2im runs
+  // on each sample as soon as the GEMM has finished its rows, while they are still in L2
+  // (one pass afterwards read all N·P × K of them back from L3).
+  Col2imProgress progress{&g_, n, columns, dx->data(), 0};
+  Epilogue then_col2im;
+  then_col2im.rows_done = &col2im_finished_samples;
+  then_col2im.rows_done_ctx = &progress;
   gemm(Trans::kYes, Trans::kNo, cols, k, g_.out_c, 1.0f, dy_cm, cols, params_.data(), k, 0.0f,
-       columns, k);
-  col2im_pixel_major(g_, n, columns, dx->data());
+       columns, k, then_col2im);
 }
 
 }  // namespace alvinn::nets

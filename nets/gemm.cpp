@@ -92,7 +92,7 @@ bool direct_columns(const Problem& p, int j_begin, int j_end) {
       detail::dot_columns(p.m, j_begin, j_end, p.k, p.a, p.lda, p.b, p.ldb, p.c, p.ldc, whole);
       return true;
     }
-    if (!p.tb && (p.m <= detail::kFewRows || p.n <= 16)) {
+    if (!p.tb && (p.m <= detail::kFewRows || (p.n <= 16 && p.m < 12))) {
       detail::row_columns(p.m, j_begin, j_end, p.k, p.a, p.ta ? 1 : p.lda, p.ta ? p.lda : 1, p.b,
                           p.ldb, p.c, p.ldc, whole);
       return true;
@@ -165,8 +165,9 @@ void compute_columns_one_row_block(const Problem& p, int j_begin, int j_end, int
 }
 
 // Computes columns [j_begin, j_end) of C: the whole GEMM restricted to those columns.
-void compute_columns(const Problem& p, int j_begin, int j_end) {
-  if (direct_columns(p, j_begin, j_end)) return;
+// Returns true when it has reported every row of C to epilogue.rows_done itself.
+bool compute_columns(const Problem& p, int j_begin, int j_end) {
+  if (direct_columns(p, j_begin, j_end)) return false;
   thread_local PackBuffer a_buffer;
   thread_local PackBuffer b_buffer;
   const int kc_step = ceil_div(p.k, ceil_div(p.k, kKcMax));
@@ -175,8 +176,12 @@ void compute_columns(const Problem& p, int j_begin, int j_end) {
   float* bp = b_buffer.get(static_cast<std::size_t>(kc_step) * kNc);
   if (p.m <= mc_step) {
     compute_columns_one_row_block(p, j_begin, j_end, kc_step, ap, bp);
-    return;
+    return false;
   }
+  // One column block and one k block over all of C: each row block is final right after
+  // its kernels run.
+  const bool report_blocks = p.epilogue.rows_done != nullptr && j_begin == 0 && j_end == p.n &&
+                             p.n <= kNc && p.k <= kc_step;
   for (int jc = j_begin; jc < j_end; jc += kNc) {
     const int nc = std::min(kNc, j_end - jc);
     for (int pc = 0; pc < p.k; pc += kc_step) {
@@ -189,9 +194,11 @@ void compute_columns(const Problem& p, int j_begin, int j_end) {
                                ap + static_cast<std::ptrdiff_t>(ir / kMr) * kc * kMr);
         }
         kernel_block(p, ic, mc, jc, nc, pc, kc, ap, bp);
+        if (report_blocks) p.epilogue.rows_done(p.epilogue.rows_done_ctx, ic, ic + mc);
       }
     }
   }
+  return report_blocks;
 }
 
 // k == 0 or alpha == 0: op(A)·op(B) contributes nothing and A, B are not read (BLAS rule).
@@ -229,6 +236,7 @@ void run(const Problem& p) {
   const int m = p.m, n = p.n, k = p.k;
   if (k == 0 || p.alpha == 0.0f) {
     scale_only(p);
+    if (p.epilogue.rows_done != nullptr) p.epilogue.rows_done(p.epilogue.rows_done_ctx, 0, m);
     return;
   }
   const int panels = ceil_div(n, kNr);
@@ -237,8 +245,11 @@ void run(const Problem& p) {
     tasks = std::clamp(panels / kMinPanelsPerThread, 1, g_pool->size());
   }
   Split split{&p, panels, tasks};
-  if (tasks > 1 && g_pool->try_run(tasks, run_task, &split)) return;
-  compute_columns(p, 0, n);
+  bool reported = false;
+  if (!(tasks > 1 && g_pool->try_run(tasks, run_task, &split))) reported = compute_columns(p, 0, n);
+  if (!reported && p.epilogue.rows_done != nullptr) {
+    p.epilogue.rows_done(p.epilogue.rows_done_ctx, 0, m);
+  }
 }
 
 }  // namespace
@@ -246,7 +257,10 @@ void run(const Problem& p) {
 void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const float* a, int lda,
           const float* b, int ldb, float beta, float* c, int ldc, const Epilogue& epilogue) {
   ALVINN_CHECK(m >= 0 && n >= 0 && k >= 0);
-  if (m == 0 || n == 0) return;
+  if (m == 0 || n == 0) {
+    if (m > 0 && epilogue.rows_done != nullptr) epilogue.rows_done(epilogue.rows_done_ctx, 0, m);
+    return;
+  }
   const bool ta = trans_a == Trans::kYes;
   const bool tb = trans_b == Trans::kYes;
   ALVINN_CHECK(ldc >= n && lda >= (ta ? m : k) && ldb >= (tb ? k : n));
@@ -256,7 +270,10 @@ void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const 
 void gemm(Trans trans_a, int m, int n, int k, float alpha, const float* a, int lda,
           const PanelSource& b, float beta, float* c, int ldc, const Epilogue& epilogue) {
   ALVINN_CHECK(m >= 0 && n >= 0 && k >= 0 && b.pack != nullptr);
-  if (m == 0 || n == 0) return;
+  if (m == 0 || n == 0) {
+    if (m > 0 && epilogue.rows_done != nullptr) epilogue.rows_done(epilogue.rows_done_ctx, 0, m);
+    return;
+  }
   const bool ta = trans_a == Trans::kYes;
   ALVINN_CHECK(ldc >= n && lda >= (ta ? m : k));
   run(Problem{ta, false, m, n, k, alpha, a, lda, nullptr, 0, beta, c, ldc, epilogue, &b});

@@ -35,6 +35,13 @@ struct Epilogue {
   const float* col_bias = nullptr;
   // Applied last, after bias: kRelu gives max(x, 0).
   Activation activation = Activation::kNone;
+  // Called with [row_begin, row_end) when those rows of C are final, so a consumer can read
+  // them while they are still in cache (conv backward: col2im of each finished block of
+  // pixels). Calls come on the calling thread, in increasing row order, and cover [0, m)
+  // exactly once; on the packed path with one column block and one k block (n ≤ 4096 and
+  // k ≤ 384 on AVX-512) on one thread, once per row block, otherwise once at the end.
+  void (*rows_done)(void* ctx, int row_begin, int row_end) = nullptr;
+  void* rows_done_ctx = nullptr;
 };
 
 // C = act(alpha · op(A)·op(B) + beta · C + row_bias[i] + col_bias[j]): the same GEMM as

@@ -43,32 +43,44 @@ void dot_tile(int kc, const float* a, std::ptrdiff_t lda, const float* b, std::p
               float* c, std::ptrdiff_t ldc, float alpha, float beta, const float* row_bias,
               const float* col_bias, bool relu) {
   __m512 acc[R][C];
+#pragma GCC unroll 16
   for (int r = 0; r < R; ++r) {
+#pragma GCC unroll 16
     for (int q = 0; q < C; ++q) acc[r][q] = _mm512_setzero_ps();
   }
   int p = 0;
   for (; p + 16 <= kc; p += 16) {
     __m512 av[R], bv[C];
+#pragma GCC unroll 16
     for (int r = 0; r < R; ++r) av[r] = _mm512_loadu_ps(a + r * lda + p);
+#pragma GCC unroll 16
     for (int q = 0; q < C; ++q) bv[q] = _mm512_loadu_ps(b + q * ldb + p);
+#pragma GCC unroll 16
     for (int r = 0; r < R; ++r) {
+#pragma GCC unroll 16
       for (int q = 0; q < C; ++q) acc[r][q] = _mm512_fmadd_ps(av[r], bv[q], acc[r][q]);
     }
   }
   if (p < kc) {
     const auto mask = static_cast<__mmask16>((1u << (kc - p)) - 1u);
     __m512 av[R], bv[C];
+#pragma GCC unroll 16
     for (int r = 0; r < R; ++r) av[r] = _mm512_maskz_loadu_ps(mask, a + r * lda + p);
+#pragma GCC unroll 16
     for (int q = 0; q < C; ++q) bv[q] = _mm512_maskz_loadu_ps(mask, b + q * ldb + p);
+#pragma GCC unroll 16
     for (int r = 0; r < R; ++r) {
+#pragma GCC unroll 16
       for (int q = 0; q < C; ++q) acc[r][q] = _mm512_fmadd_ps(av[r], bv[q], acc[r][q]);
     }
   }
   const __m512 zero = _mm512_setzero_ps();
+#pragma GCC unroll 16
   for (int r = 0; r < R; ++r) {
     alignas(16) float sums[4];
     _mm_store_ps(sums, horizontal_sum4(acc[r][0], C > 1 ? acc[r][1 % C] : zero,
                                        C > 2 ? acc[r][2 % C] : zero, C > 3 ? acc[r][3 % C] : zero));
+#pragma GCC unroll 16
     for (int q = 0; q < C; ++q) {
       float& out = c[r * ldc + q];
       const float bias = (row_bias ? row_bias[r] : 0.0f) + (col_bias ? col_bias[q] : 0.0f);
@@ -101,26 +113,34 @@ void row_tile(int k, const float* a, std::ptrdiff_t a_row, std::ptrdiff_t a_col,
               std::ptrdiff_t ldb, float* c, std::ptrdiff_t ldc, int nr, float alpha, float beta,
               const float* row_bias, const float* col_bias, bool relu) {
   __mmask16 mask[V];
+#pragma GCC unroll 16
   for (int v = 0; v < V; ++v) {
     mask[v] = static_cast<__mmask16>((1u << std::clamp(nr - 16 * v, 0, 16)) - 1u);
   }
   __m512 acc[R][V];
+#pragma GCC unroll 16
   for (int r = 0; r < R; ++r) {
+#pragma GCC unroll 16
     for (int v = 0; v < V; ++v) acc[r][v] = _mm512_setzero_ps();
   }
   for (int p = 0; p < k; ++p) {
     __m512 bv[V];
+#pragma GCC unroll 16
     for (int v = 0; v < V; ++v) bv[v] = _mm512_maskz_loadu_ps(mask[v], b + p * ldb + 16 * v);
+#pragma GCC unroll 16
     for (int r = 0; r < R; ++r) {
       const __m512 av = _mm512_set1_ps(a[r * a_row + p * a_col]);
+#pragma GCC unroll 16
       for (int v = 0; v < V; ++v) acc[r][v] = _mm512_fmadd_ps(av, bv[v], acc[r][v]);
     }
   }
   const __m512 valpha = _mm512_set1_ps(alpha);
   const __m512 vbeta = _mm512_set1_ps(beta);
   const __m512 zero = _mm512_setzero_ps();
+#pragma GCC unroll 16
   for (int r = 0; r < R; ++r) {
     float* cr = c + r * ldc;
+#pragma GCC unroll 16
     for (int v = 0; v < V; ++v) {
       __m512 x = _mm512_mul_ps(acc[r][v], valpha);
       if (beta != 0.0f) x = _mm512_fmadd_ps(vbeta, _mm512_maskz_loadu_ps(mask[v], cr + 16 * v), x);

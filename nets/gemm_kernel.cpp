@@ -242,6 +242,16 @@ void pack_a_panel(bool trans, const float* a, std::ptrdiff_t lda, int i0, int mr
   if (trans) {
     // op(A) = Aᵀ: row kk of A holds column kk of op(A), so each k step is one copy.
     const float* src = a + static_cast<std::ptrdiff_t>(p0) * lda + i0;
+#if defined(__AVX512F__)
+    // One masked move per k step (a library memcpy + fill per 12 floats cost more than the
+    // arithmetic of the small products that take this path).
+    const auto rows = static_cast<__mmask16>((1u << mr) - 1u);
+    const auto panel = static_cast<__mmask16>((1u << kMr) - 1u);
+    for (int kk = 0; kk < kc; ++kk, src += lda, ap += kMr) {
+      _mm512_mask_storeu_ps(ap, panel, _mm512_maskz_loadu_ps(rows, src));
+    }
+    return;
+#endif
     for (int kk = 0; kk < kc; ++kk, src += lda, ap += kMr) {
       if (mr == kMr) {
         std::memcpy(ap, src, sizeof(float) * kMr);
@@ -279,6 +289,18 @@ void pack_b_panel(bool trans, const float* b, std::ptrdiff_t ldb, int p0, int kc
                   float* bp) {
   if (!trans) {
     const float* src = b + static_cast<std::ptrdiff_t>(p0) * ldb + j0;
+#if defined(__AVX512F__)
+    // Two masked moves per k step, zeros past nr (see pack_a_panel).
+    const auto lo = static_cast<__mmask16>(nr >= 16 ? 0xffff : (1u << nr) - 1u);
+    const auto hi = static_cast<__mmask16>(nr >= 32   ? 0xffff
+                                           : nr <= 16 ? 0
+                                                      : (1u << (nr - 16)) - 1u);
+    for (int kk = 0; kk < kc; ++kk, src += ldb, bp += kNr) {
+      _mm512_store_ps(bp, _mm512_maskz_loadu_ps(lo, src));
+      _mm512_store_ps(bp + 16, _mm512_maskz_loadu_ps(hi, src + 16));
+    }
+    return;
+#endif
     for (int kk = 0; kk < kc; ++kk, src += ldb, bp += kNr) {
       if (nr == kNr) {
         std::memcpy(bp, src, sizeof(float) * kNr);

@@ -8,6 +8,7 @@
 #include <limits>
 #include <random>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace alvinn::nets {
@@ -225,6 +226,69 @@ TEST_P(GemmThreads, EmptyProductLeavesCUntouched) {
   gemm(Trans::kNo, Trans::kNo, 0, 2, 3, 1.0f, &a, 3, &b, 2, 0.0f, c.data(), 2);
   gemm(Trans::kNo, Trans::kNo, 2, 0, 3, 1.0f, &a, 3, &b, 1, 0.0f, c.data(), 2);
   EXPECT_EQ(c, std::vector<float>(4, kGuard));
+}
+
+// Epilogue::rows_done: the reported row ranges tile [0, m) in increasing order, and when a
+// range is reported its rows of C already hold their final values (checked against the
+// same product run without the hook); per row block, whole-C-at-the-end and edge cases.
+struct RowsDoneLog {
+  const std::vector<float>* final_c = nullptr;
+  const float* c = nullptr;
+  int n = 0, ldc = 0;
+  std::vector<std::pair<int, int>> calls;
+  bool rows_were_final = true;
+};
+
+void log_rows_done(void* ctx, int row_begin, int row_end) {
+  auto& log = *static_cast<RowsDoneLog*>(ctx);
+  log.calls.emplace_back(row_begin, row_end);
+  for (int i = row_begin; i < row_end; ++i) {
+    for (int j = 0; j < log.n; ++j) {
+      const float want = (*log.final_c)[i * log.ldc + j];
+      if (log.c[i * log.ldc + j] != want) log.rows_were_final = false;
+    }
+  }
+}
+
+TEST_P(GemmThreads, RowsDoneReportsEachRowOnceInOrderOnceFinal) {
+  std::mt19937 rng(12);
+  // Many row blocks with one column and one k block (conv col2im's shape), one row block,
+  // several k blocks, the direct kernels, k = 0.
+  const Case cases[] = {{Trans::kYes, Trans::kNo, 1600, 600, 36, 0, 1.0f, 0.0f},
+                        {Trans::kNo, Trans::kNo, 433, 70, 20, 3, 1.0f, 0.5f},
+                        {Trans::kNo, Trans::kNo, 30, 300, 50, 0, 1.0f, 0.0f},
+                        {Trans::kNo, Trans::kYes, 300, 100, 900, 1, 1.0f, 0.0f},
+                        {Trans::kNo, Trans::kNo, 4, 500, 60, 0, 1.0f, 0.0f},
+                        {Trans::kNo, Trans::kNo, 50, 20, 0, 0, 1.0f, 0.5f}};
+  for (const Case& t : cases) {
+    const Operands o(t, rng);
+    const std::vector<float> final_c = run(t, o);
+    std::vector<float> c = o.c0;
+    RowsDoneLog log;
+    log.final_c = &final_c;
+    log.c = c.data();
+    log.n = t.n;
+    log.ldc = o.ldc;
+    Epilogue ep;
+    ep.rows_done = &log_rows_done;
+    ep.rows_done_ctx = &log;
+    gemm(t.ta, t.tb, t.m, t.n, t.k, t.alpha, o.a.data(), o.lda, o.b.data(), o.ldb, t.beta, c.data(),
+         o.ldc, ep);
+    ASSERT_FALSE(log.calls.empty()) << "m=" << t.m;
+    int next = 0;
+    for (const auto& [begin, end] : log.calls) {
+      EXPECT_EQ(begin, next) << "m=" << t.m;
+      EXPECT_GT(end, begin) << "m=" << t.m;
+      next = end;
+    }
+    EXPECT_EQ(next, t.m);
+    EXPECT_TRUE(log.rows_were_final) << "m=" << t.m << " n=" << t.n << " k=" << t.k;
+    EXPECT_EQ(c, final_c);
+    // The col2im shape on one thread is reported block by block.
+    if (t.m == 1600 && GetParam() == 1) {
+      EXPECT_GT(log.calls.size(), 1u);
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Threads, GemmThreads, ::testing::Values(1, 2),
