@@ -22,13 +22,19 @@ inline __mmask16 column_mask(int nr, int v) {
   return static_cast<__mmask16>((1u << lanes) - 1u);
 }
 
-}  // namespace
-
-void micro_kernel(int kc, const float* ap, const float* bp, float* c, std::ptrdiff_t ldc, int mr,
-                  int nr, const TileStore& store) {
+// The tile body. kPacked: A is a packed panel (element (r, kk) at ap[kk·kMr + r]);
+// otherwise A is read in place, row r at ap + r·lda (rows past mr read row mr − 1, whose
+// results are never stored).
+template <bool kPacked>
+void tile(int kc, const float* ap, std::ptrdiff_t lda, const float* bp, float* c,
+          std::ptrdiff_t ldc, int mr, int nr, const TileStore& store) {
   __m512 acc[kMr][2];
 #pragma GCC unroll 12
   for (int r = 0; r < kMr; ++r) acc[r][0] = acc[r][1] = _mm512_setzero_ps();
+  const float* row[kMr];
+#pragma GCC unroll 12
+  for (int r = 0; r < kMr; ++r) row[r] = kPacked ? ap + r : ap + std::min(r, mr - 1) * lda;
+  constexpr int kStep = kPacked ? kMr : 1;
 
   if (nr <= 16) {
     // A tile of at most 16 columns (a batch-1 convolution of 9 pixels, the last panel of
@@ -39,9 +45,8 @@ void micro_kernel(int kc, const float* ap, const float* bp, float* c, std::ptrdi
       const __m512 b0 = _mm512_load_ps(bp);
 #pragma GCC unroll 12
       for (int r = 0; r < kMr; ++r) {
-        acc[r][0] = _mm512_fmadd_ps(_mm512_set1_ps(ap[r]), b0, acc[r][0]);
+        acc[r][0] = _mm512_fmadd_ps(_mm512_set1_ps(row[r][kk * kStep]), b0, acc[r][0]);
       }
-      ap += kMr;
       bp += kNr;
     }
   } else {
@@ -52,11 +57,10 @@ void micro_kernel(int kc, const float* ap, const float* bp, float* c, std::ptrdi
       const __m512 b1 = _mm512_load_ps(bp + 16);
 #pragma GCC unroll 12
       for (int r = 0; r < kMr; ++r) {
-        const __m512 a = _mm512_set1_ps(ap[r]);
+        const __m512 a = _mm512_set1_ps(row[r][kk * kStep]);
         acc[r][0] = _mm512_fmadd_ps(a, b0, acc[r][0]);
         acc[r][1] = _mm512_fmadd_ps(a, b1, acc[r][1]);
       }
-      ap += kMr;
       bp += kNr;
     }
   }
@@ -95,6 +99,18 @@ void micro_kernel(int kc, const float* ap, const float* bp, float* c, std::ptrdi
     _mm512_mask_storeu_ps(cr, m0, x0);
     _mm512_mask_storeu_ps(cr + 16, m1, x1);
   }
+}
+
+}  // namespace
+
+void micro_kernel(int kc, const float* ap, const float* bp, float* c, std::ptrdiff_t ldc, int mr,
+                  int nr, const TileStore& store) {
+  tile<true>(kc, ap, 0, bp, c, ldc, mr, nr, store);
+}
+
+void micro_kernel_unpacked_a(int kc, const float* a, std::ptrdiff_t lda, const float* bp, float* c,
+                             std::ptrdiff_t ldc, int mr, int nr, const TileStore& store) {
+  tile<false>(kc, a, lda, bp, c, ldc, mr, nr, store);
 }
 
 #elif defined(__AVX2__) && defined(__FMA__)
@@ -340,5 +356,28 @@ void pack_b_panel(bool trans, const float* b, std::ptrdiff_t ldb, int p0, int kc
   }
 #endif
 }
+
+#if !defined(__AVX512F__)
+void micro_kernel_unpacked_a(int kc, const float* a, std::ptrdiff_t lda, const float* bp, float* c,
+                             std::ptrdiff_t ldc, int mr, int nr, const TileStore& store) {
+  // Without the AVX-512 tile: pack into a local panel in k slices and accumulate via beta.
+  constexpr int kSlice = 256;
+  alignas(64) float ap[kSlice * kMr];
+  TileStore slice = store;
+  for (int p0 = 0; p0 < kc || p0 == 0; p0 += kSlice) {
+    const int depth = std::min(kSlice, kc - p0);
+    pack_a_panel(false, a, lda, 0, mr, p0, depth, ap);
+    TileStore s = slice;
+    if (p0 + depth < kc) {  // not the last slice: no epilogue yet
+      s.row_bias = s.col_bias = nullptr;
+      s.relu = false;
+    }
+    micro_kernel(depth, ap, bp + static_cast<std::ptrdiff_t>(p0) * kNr, c, ldc, mr, nr, s);
+    slice.alpha = store.alpha;
+    slice.beta = 1.0f;
+    if (kc == 0) break;
+  }
+}
+#endif
 
 }  // namespace alvinn::nets::detail

@@ -460,7 +460,7 @@ void pack_pixels_unpadded(const Im2colInput& src, int p0, int kc, int j0, int nr
 
 #endif  // __AVX512F__
 
-bool padded(const ConvGeometry& g) { return g.pad_h != 0 || g.pad_w != 0; }
+[[maybe_unused]] bool padded(const ConvGeometry& g) { return g.pad_h != 0 || g.pad_w != 0; }
 
 void pack_columns(const void* ctx, int p0, int kc, int j0, int nr, float* bp) {
   const auto& src = *static_cast<const Im2colInput*>(ctx);
