@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <climits>
 #include <cstdint>
+#include <type_traits>
 
 #include "nets/gemm_kernel.h"
 
@@ -233,6 +234,39 @@ void pack_columns_vector(const Im2colInput& src, int p0, int kc, int j0, int nr,
   }
 }
 
+// Calls f(std::integral_constant<int, count>{}) for 1 ≤ count ≤ kMaxHalfRuns: the unrolled
+// per-half packers below are instantiated for each run count.
+constexpr int kMaxHalfRuns = 8;
+template <class F>
+void with_run_count(int count, F&& f) {
+  switch (count) {
+    case 1:
+      f(std::integral_constant<int, 1>{});
+      break;
+    case 2:
+      f(std::integral_constant<int, 2>{});
+      break;
+    case 3:
+      f(std::integral_constant<int, 3>{});
+      break;
+    case 4:
+      f(std::integral_constant<int, 4>{});
+      break;
+    case 5:
+      f(std::integral_constant<int, 5>{});
+      break;
+    case 6:
+      f(std::integral_constant<int, 6>{});
+      break;
+    case 7:
+      f(std::integral_constant<int, 7>{});
+      break;
+    default:
+      f(std::integral_constant<int, kMaxHalfRuns>{});
+      break;
+  }
+}
+
 // One half of every row of an unpadded forward panel made of exactly kRuns runs: with the
 // count known the loop over runs unrolls, and each run's input columns, mask and row base
 // stay in registers across all taps.
@@ -274,42 +308,21 @@ void pack_columns_unpadded(const Im2colInput& src, int p0, int kc, int j0, int n
   const int count = pixel_runs(*src.geometry, j0, nr, runs);
   int split = 0;
   while (split < count && runs[split].half == 0) ++split;
-  if (split > 8 || count - split > 8) {
+  if (split > kMaxHalfRuns || count - split > kMaxHalfRuns) {
     pack_columns_vector<false>(src, p0, kc, j0, nr, bp);
     return;
   }
   for (int h = 0; h < 2; ++h) {
     const PixelRun* r = runs + (h == 0 ? 0 : split);
     float* dst = bp + 16 * h;
-    switch (h == 0 ? split : count - split) {
-      case 0:
-        for (int kk = 0; kk < kc; ++kk) _mm512_store_ps(dst + kk * kNr, _mm512_setzero_ps());
-        break;
-      case 1:
-        pack_columns_half<1>(src, r, p0, kc, dst);
-        break;
-      case 2:
-        pack_columns_half<2>(src, r, p0, kc, dst);
-        break;
-      case 3:
-        pack_columns_half<3>(src, r, p0, kc, dst);
-        break;
-      case 4:
-        pack_columns_half<4>(src, r, p0, kc, dst);
-        break;
-      case 5:
-        pack_columns_half<5>(src, r, p0, kc, dst);
-        break;
-      case 6:
-        pack_columns_half<6>(src, r, p0, kc, dst);
-        break;
-      case 7:
-        pack_columns_half<7>(src, r, p0, kc, dst);
-        break;
-      default:
-        pack_columns_half<8>(src, r, p0, kc, dst);
-        break;
+    const int half_runs = h == 0 ? split : count - split;
+    if (half_runs == 0) {
+      for (int kk = 0; kk < kc; ++kk) _mm512_store_ps(dst + kk * kNr, _mm512_setzero_ps());
+      continue;
     }
+    with_run_count(half_runs, [&](auto runs) {
+      pack_columns_half<decltype(runs)::value>(src, r, p0, kc, dst);
+    });
   }
 }
 
@@ -418,7 +431,7 @@ void pack_pixels_unpadded(const Im2colInput& src, int p0, int kc, int j0, int nr
   }
   int split = 0;
   while (split < count && runs[split].half == 0) ++split;
-  if (split > 8 || count - split > 8) {
+  if (split > kMaxHalfRuns || count - split > kMaxHalfRuns) {
     pack_pixels_vector<false>(src, p0, kc, j0, nr, bp);
     return;
   }
@@ -426,35 +439,14 @@ void pack_pixels_unpadded(const Im2colInput& src, int p0, int kc, int j0, int nr
     const TapRun* r = runs + (h == 0 ? 0 : split);
     const __mmask16* m = masks + (h == 0 ? 0 : split);
     float* dst = bp + 16 * h;
-    switch (h == 0 ? split : count - split) {
-      case 0:
-        for (int kk = 0; kk < kc; ++kk) _mm512_store_ps(dst + kk * kNr, _mm512_setzero_ps());
-        break;
-      case 1:
-        pack_pixels_half<1>(src, r, m, p0, kc, dst);
-        break;
-      case 2:
-        pack_pixels_half<2>(src, r, m, p0, kc, dst);
-        break;
-      case 3:
-        pack_pixels_half<3>(src, r, m, p0, kc, dst);
-        break;
-      case 4:
-        pack_pixels_half<4>(src, r, m, p0, kc, dst);
-        break;
-      case 5:
-        pack_pixels_half<5>(src, r, m, p0, kc, dst);
-        break;
-      case 6:
-        pack_pixels_half<6>(src, r, m, p0, kc, dst);
-        break;
-      case 7:
-        pack_pixels_half<7>(src, r, m, p0, kc, dst);
-        break;
-      default:
-        pack_pixels_half<8>(src, r, m, p0, kc, dst);
-        break;
+    const int half_runs = h == 0 ? split : count - split;
+    if (half_runs == 0) {
+      for (int kk = 0; kk < kc; ++kk) _mm512_store_ps(dst + kk * kNr, _mm512_setzero_ps());
+      continue;
     }
+    with_run_count(half_runs, [&](auto runs) {
+      pack_pixels_half<decltype(runs)::value>(src, r, m, p0, kc, dst);
+    });
   }
 }
 
