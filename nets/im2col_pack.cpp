@@ -4,6 +4,7 @@
 #include <climits>
 #include <cstdint>
 #include <type_traits>
+#include <utility>
 
 #include "nets/gemm_kernel.h"
 
@@ -237,34 +238,37 @@ void pack_columns_vector(const Im2colInput& src, int p0, int kc, int j0, int nr,
 // Calls f(std::integral_constant<int, count>{}) for 1 ≤ count ≤ kMaxHalfRuns: the unrolled
 // per-half packers below are instantiated for each run count.
 constexpr int kMaxHalfRuns = 8;
+template <class F, int... kCounts>
+void with_run_count(int count, F&& f, std::integer_sequence<int, kCounts...>) {
+  // The first count that matches calls f; counts above the last one take the last one.
+  const int n = std::clamp(count, 1, kMaxHalfRuns);
+  (void)((n == kCounts + 1 ? (f(std::integral_constant<int, kCounts + 1>{}), true) : false) || ...);
+}
 template <class F>
 void with_run_count(int count, F&& f) {
-  switch (count) {
-    case 1:
-      f(std::integral_constant<int, 1>{});
-      break;
-    case 2:
-      f(std::integral_constant<int, 2>{});
-      break;
-    case 3:
-      f(std::integral_constant<int, 3>{});
-      break;
-    case 4:
-      f(std::integral_constant<int, 4>{});
-      break;
-    case 5:
-      f(std::integral_constant<int, 5>{});
-      break;
-    case 6:
-      f(std::integral_constant<int, 6>{});
-      break;
-    case 7:
-      f(std::integral_constant<int, 7>{});
-      break;
-    default:
-      f(std::integral_constant<int, kMaxHalfRuns>{});
-      break;
+  with_run_count(count, f, std::make_integer_sequence<int, kMaxHalfRuns>{});
+}
+
+// Packs a panel half by half: runs [0, count) come in lane order, those of the low half
+// first; for each half, pack_half(run count as a constant, first run, dst) writes its 16
+// lanes of every row, and a half without runs is zeroed. Returns false (and writes nothing)
+// when a half has more than kMaxHalfRuns runs: the caller's general loop takes the panel.
+template <class Run, class PackHalf>
+bool pack_by_halves(const Run* runs, int count, int kc, float* bp, PackHalf&& pack_half) {
+  int split = 0;
+  while (split < count && runs[split].half == 0) ++split;
+  if (split > kMaxHalfRuns || count - split > kMaxHalfRuns) return false;
+  for (int h = 0; h < 2; ++h) {
+    const int first = h == 0 ? 0 : split;
+    const int n = h == 0 ? split : count - split;
+    float* dst = bp + 16 * h;
+    if (n == 0) {
+      for (int kk = 0; kk < kc; ++kk) _mm512_store_ps(dst + kk * kNr, _mm512_setzero_ps());
+      continue;
+    }
+    with_run_count(n, [&](auto k) { pack_half(k, first, dst); });
   }
+  return true;
 }
 
 // One half of every row of an unpadded forward panel made of exactly kRuns runs: with the
@@ -306,24 +310,10 @@ void pack_columns_half(const Im2colInput& src, const PixelRun* runs, int p0, int
 void pack_columns_unpadded(const Im2colInput& src, int p0, int kc, int j0, int nr, float* bp) {
   PixelRun runs[kNr];
   const int count = pixel_runs(*src.geometry, j0, nr, runs);
-  int split = 0;
-  while (split < count && runs[split].half == 0) ++split;
-  if (split > kMaxHalfRuns || count - split > kMaxHalfRuns) {
-    pack_columns_vector<false>(src, p0, kc, j0, nr, bp);
-    return;
-  }
-  for (int h = 0; h < 2; ++h) {
-    const PixelRun* r = runs + (h == 0 ? 0 : split);
-    float* dst = bp + 16 * h;
-    const int half_runs = h == 0 ? split : count - split;
-    if (half_runs == 0) {
-      for (int kk = 0; kk < kc; ++kk) _mm512_store_ps(dst + kk * kNr, _mm512_setzero_ps());
-      continue;
-    }
-    with_run_count(half_runs, [&](auto runs) {
-      pack_columns_half<decltype(runs)::value>(src, r, p0, kc, dst);
-    });
-  }
+  const bool done = pack_by_halves(runs, count, kc, bp, [&](auto k, int first, float* dst) {
+    pack_columns_half<decltype(k)::value>(src, runs + first, p0, kc, dst);
+  });
+  if (!done) pack_columns_vector<false>(src, p0, kc, j0, nr, bp);
 }
 
 // Transposed panel lanes [lane, lane + len) in one half that are consecutive kernel columns
@@ -429,25 +419,10 @@ void pack_pixels_unpadded(const Im2colInput& src, int p0, int kc, int j0, int nr
   for (int r = 0; r < count; ++r) {
     masks[r] = static_cast<__mmask16>(lanes(runs[r].len) << runs[r].lane);
   }
-  int split = 0;
-  while (split < count && runs[split].half == 0) ++split;
-  if (split > kMaxHalfRuns || count - split > kMaxHalfRuns) {
-    pack_pixels_vector<false>(src, p0, kc, j0, nr, bp);
-    return;
-  }
-  for (int h = 0; h < 2; ++h) {
-    const TapRun* r = runs + (h == 0 ? 0 : split);
-    const __mmask16* m = masks + (h == 0 ? 0 : split);
-    float* dst = bp + 16 * h;
-    const int half_runs = h == 0 ? split : count - split;
-    if (half_runs == 0) {
-      for (int kk = 0; kk < kc; ++kk) _mm512_store_ps(dst + kk * kNr, _mm512_setzero_ps());
-      continue;
-    }
-    with_run_count(half_runs, [&](auto runs) {
-      pack_pixels_half<decltype(runs)::value>(src, r, m, p0, kc, dst);
-    });
-  }
+  const bool done = pack_by_halves(runs, count, kc, bp, [&](auto k, int first, float* dst) {
+    pack_pixels_half<decltype(k)::value>(src, runs + first, masks + first, p0, kc, dst);
+  });
+  if (!done) pack_pixels_vector<false>(src, p0, kc, j0, nr, bp);
 }
 
 #endif  // __AVX512F__
