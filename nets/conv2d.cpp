@@ -157,9 +157,8 @@ void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
     const Im2colInput in{&g_, n, x.data()};
     gemm(Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, im2col_panels(in), 0.0f, c, cols, epilogue);
   } else {
-    // Materialised columns, shared with the backward (dW). Measured: with im2col vectorised,
-    // writing them and packing costs less than gathering the GEMM's panels straight from the
-    // image (nets/im2col_pack.h), at batch 1 too (inference 42.6 → 33.3 µs).
+    // Geometry the implicit panels have no vector path for (input rows > 32 floats, kernels
+    // one tap wide): materialised columns, shared with the backward (dW).
     im2col(g_, n, x.data(), columns);
     gemm(Trans::kNo, Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, columns, cols, 0.0f, c, cols,
          epilogue);

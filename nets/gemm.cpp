@@ -146,6 +146,11 @@ void kernel_block(const Problem& p, int ic, int mc, int jc, int nc, int pc, int 
   }
 }
 
+// Columns per B block when all of op(A)'s rows fit one A block: kL2BlockFloats of B.
+int one_row_block_nc(int kc_step) {
+  return std::clamp(kL2BlockFloats / (kc_step * kNr), 1, kNc / kNr) * kNr;
+}
+
 // All of op(A)'s rows fit one A block (every convolution here: m = out channels ≤ 144).
 // Then A is packed once per k block, and B goes in blocks small enough to stay in L2
 // between being packed and being read by the kernel (the general order below packs up to
@@ -154,11 +159,10 @@ void kernel_block(const Problem& p, int ic, int mc, int jc, int nc, int pc, int 
 // the same operations: results are bit-for-bit those of the general order.
 void compute_columns_one_row_block(const Problem& p, int j_begin, int j_end, int kc_step, float* ap,
                                    float* bp) {
-  const int panels = std::clamp(kL2BlockFloats / (kc_step * kNr), 1, kNc / kNr);
-  const int nc_step = panels * kNr;
+  const int nc_step = one_row_block_nc(kc_step);
   // With at most two B panels each A panel is read once or twice: reading A in place
   // (op(A) = A only) costs less than packing it.
-  const bool a_packed = p.ta || j_end - j_begin > 2 * kNr;
+  const bool a_packed = !detail::kUnpackedAIsFast || p.ta || j_end - j_begin > 2 * kNr;
   for (int pc = 0; pc < p.k; pc += kc_step) {
     const int kc = std::min(kc_step, p.k - pc);
     for (int ir = 0; a_packed && ir < p.m; ir += kMr) {
@@ -182,11 +186,12 @@ bool compute_columns(const Problem& p, int j_begin, int j_end) {
   const int kc_step = ceil_div(p.k, ceil_div(p.k, kKcMax));
   const int mc_step = ceil_div(ceil_div(p.m, ceil_div(p.m, kMcMax)), kMr) * kMr;
   float* ap = a_buffer.get(static_cast<std::size_t>(kc_step) * mc_step);
-  float* bp = b_buffer.get(static_cast<std::size_t>(kc_step) * kNc);
   if (p.m <= mc_step) {
+    float* bp = b_buffer.get(static_cast<std::size_t>(kc_step) * one_row_block_nc(kc_step));
     compute_columns_one_row_block(p, j_begin, j_end, kc_step, ap, bp);
     return false;
   }
+  float* bp = b_buffer.get(static_cast<std::size_t>(kc_step) * kNc);
   // One column block and one k block over all of C: each row block is final right after
   // its kernels run.
   const bool report_blocks = p.epilogue.rows_done != nullptr && j_begin == 0 && j_end == p.n &&

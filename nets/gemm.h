@@ -40,6 +40,7 @@ struct Epilogue {
   // pixels). Calls come on the calling thread, in increasing row order, and cover [0, m)
   // exactly once; on the packed path with one column block and one k block (n ≤ 4096 and
   // k ≤ 384 on AVX-512) on one thread, once per row block, otherwise once at the end.
+  // The callback must not call gemm itself: the caller's packing buffers are in use.
   void (*rows_done)(void* ctx, int row_begin, int row_end) = nullptr;
   void* rows_done_ctx = nullptr;
 };

@@ -3,8 +3,9 @@
 // packing, for the shapes where packing would cost as much as the arithmetic:
 // - dot kernel, C = A·Bᵀ with A (m×k) and B (n×k) both contiguous along k, with few rows
 //   or columns of C: a dense layer's forward at batch 1, or with few outputs;
-// - row kernel, C = op(A)·B with few rows (m ≤ 6, batch-1 dense layers) or few columns
-//   (n ≤ 16, batch-1 late convolutions), vectorised along the rows of B.
+// - row kernel, C = op(A)·B with few rows (m ≤ 6, batch-1 dense layers) or few rows and
+//   columns (n ≤ 16 and m < 12; with more rows the packed path's narrow tiles win),
+//   vectorised along the rows of B.
 // Both sum each element of C in one fixed order that depends on the shape only, never on
 // which columns a thread was given.
 
@@ -22,7 +23,7 @@ inline constexpr bool kHaveDirectKernels = true;
 inline constexpr bool kHaveDirectKernels = false;
 #endif
 
-// The row kernel is used for products with at most this many rows of C (or ≤ 16 columns).
+// The row kernel is used for products with at most this many rows of C (see above).
 inline constexpr int kFewRows = 6;
 
 // Depth of one k block of the dot kernel (C is revisited once per block with beta = 1).

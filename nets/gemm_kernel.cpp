@@ -1,7 +1,9 @@
 #include "nets/gemm_kernel.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
+#include <vector>
 
 #if defined(__AVX512F__) || defined(__AVX2__)
 // GCC 12's AVX-512 shuffle intrinsics self-initialise a dummy operand (`__m512 __Y = __Y;`)
@@ -313,7 +315,7 @@ void pack_b_panel(bool trans, const float* b, std::ptrdiff_t ldb, int p0, int kc
                                                       : (1u << (nr - 16)) - 1u);
     for (int kk = 0; kk < kc; ++kk, src += ldb, bp += kNr) {
       _mm512_store_ps(bp, _mm512_maskz_loadu_ps(lo, src));
-      _mm512_store_ps(bp + 16, _mm512_maskz_loadu_ps(hi, src + 16));
+      _mm512_store_ps(bp + 16, nr > 16 ? _mm512_maskz_loadu_ps(hi, src + 16) : _mm512_setzero_ps());
     }
     return;
 #endif
@@ -358,25 +360,16 @@ void pack_b_panel(bool trans, const float* b, std::ptrdiff_t ldb, int p0, int kc
 }
 
 #if !defined(__AVX512F__)
+// Without the AVX-512 tile: the same panel packed here, then the packed kernel (one k block,
+// so the same result as packing in the caller). The GEMM only takes this path where
+// kUnpackedAIsFast, so this serves other callers only.
 void micro_kernel_unpacked_a(int kc, const float* a, std::ptrdiff_t lda, const float* bp, float* c,
                              std::ptrdiff_t ldc, int mr, int nr, const TileStore& store) {
-  // Without the AVX-512 tile: pack into a local panel in k slices and accumulate via beta.
-  constexpr int kSlice = 256;
-  alignas(64) float ap[kSlice * kMr];
-  TileStore slice = store;
-  for (int p0 = 0; p0 < kc || p0 == 0; p0 += kSlice) {
-    const int depth = std::min(kSlice, kc - p0);
-    pack_a_panel(false, a, lda, 0, mr, p0, depth, ap);
-    TileStore s = slice;
-    if (p0 + depth < kc) {  // not the last slice: no epilogue yet
-      s.row_bias = s.col_bias = nullptr;
-      s.relu = false;
-    }
-    micro_kernel(depth, ap, bp + static_cast<std::ptrdiff_t>(p0) * kNr, c, ldc, mr, nr, s);
-    slice.alpha = store.alpha;
-    slice.beta = 1.0f;
-    if (kc == 0) break;
-  }
+  std::vector<float> ap(static_cast<std::size_t>(std::max(kc, 1)) * kMr + 16);
+  float* aligned = reinterpret_cast<float*>((reinterpret_cast<std::uintptr_t>(ap.data()) + 63) &
+                                            ~std::uintptr_t{63});
+  pack_a_panel(false, a, lda, 0, mr, 0, kc, aligned);
+  micro_kernel(kc, aligned, bp, c, ldc, mr, nr, store);
 }
 #endif
 

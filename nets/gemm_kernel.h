@@ -47,6 +47,13 @@ void micro_kernel(int kc, const float* ap, const float* bp, float* c, std::ptrdi
 // The same tile with op(A) = A read in place, row r at a + r·lda (no packed panel): for
 // products that use each A panel with only one or two B panels (batch-1 convolutions),
 // where packing A is a tenth of the work. Same results as micro_kernel on packed A.
+// True where micro_kernel_unpacked_a reads A in place (AVX-512); elsewhere it packs a copy
+// itself, and the GEMM packs A as usual instead.
+#if defined(__AVX512F__)
+inline constexpr bool kUnpackedAIsFast = true;
+#else
+inline constexpr bool kUnpackedAIsFast = false;
+#endif
 void micro_kernel_unpacked_a(int kc, const float* a, std::ptrdiff_t lda, const float* bp, float* c,
                              std::ptrdiff_t ldc, int mr, int nr, const TileStore& store);
 

@@ -6,6 +6,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "common/error.h"
 #include "nets/gemm_kernel.h"
 
 #if defined(__AVX512F__)
@@ -220,7 +221,8 @@ void pack_columns_vector(const Im2colInput& src, int p0, int kc, int j0, int nr,
         if (kPadded && static_cast<unsigned>(run.iy0 + tap.ti) >= static_cast<unsigned>(g.in_h)) {
           continue;
         }
-        const float* row = src.input + run.base + row_offset;
+        // One index first: run.base alone is negative for a top-padded row of sample 0.
+        const float* row = src.input + (run.base + row_offset);
         const __m512 lo = _mm512_maskz_loadu_ps(load_lo, row);
         const __m512 hi = two_halves ? _mm512_maskz_loadu_ps(load_hi, row + 16) : lo;
         const __m512i index = _mm512_add_epi32(run.column0, tj);
@@ -240,9 +242,9 @@ void pack_columns_vector(const Im2colInput& src, int p0, int kc, int j0, int nr,
 constexpr int kMaxHalfRuns = 8;
 template <class F, int... kCounts>
 void with_run_count(int count, F&& f, std::integer_sequence<int, kCounts...>) {
-  // The first count that matches calls f; counts above the last one take the last one.
-  const int n = std::clamp(count, 1, kMaxHalfRuns);
-  (void)((n == kCounts + 1 ? (f(std::integral_constant<int, kCounts + 1>{}), true) : false) || ...);
+  ALVINN_CHECK(count >= 1 && count <= kMaxHalfRuns);
+  (void)((count == kCounts + 1 ? (f(std::integral_constant<int, kCounts + 1>{}), true) : false) ||
+         ...);
 }
 template <class F>
 void with_run_count(int count, F&& f) {
@@ -452,9 +454,9 @@ void pack_pixels(const void* ctx, int p0, int kc, int j0, int nr, float* bp) {
   } else {
     pack_pixels_unpadded(src, p0, kc, j0, nr, bp);
   }
-  return;
-#endif
+#else
   pack_pixels_scalar(src, p0, kc, j0, nr, bp);
+#endif
 }
 
 }  // namespace

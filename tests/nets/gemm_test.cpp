@@ -259,7 +259,8 @@ TEST_P(GemmThreads, RowsDoneReportsEachRowOnceInOrderOnceFinal) {
                         {Trans::kNo, Trans::kNo, 30, 300, 50, 0, 1.0f, 0.0f},
                         {Trans::kNo, Trans::kYes, 300, 100, 900, 1, 1.0f, 0.0f},
                         {Trans::kNo, Trans::kNo, 4, 500, 60, 0, 1.0f, 0.0f},
-                        {Trans::kNo, Trans::kNo, 50, 20, 0, 0, 1.0f, 0.5f}};
+                        {Trans::kNo, Trans::kNo, 50, 20, 0, 0, 1.0f, 0.5f},
+                        {Trans::kNo, Trans::kNo, 7, 0, 5, 0, 1.0f, 0.0f}};
   for (const Case& t : cases) {
     const Operands o(t, rng);
     const std::vector<float> final_c = run(t, o);

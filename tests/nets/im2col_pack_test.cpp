@@ -21,27 +21,36 @@ std::vector<float> random_vector(std::size_t size, unsigned seed) {
   return v;
 }
 
-// Odd geometries: strides 1–3, paddings 0–2, non-square kernels and images; rows of 9 and
-// 20 floats (the vector paths, one and two registers per row) and of 37 (scalar forward).
+// Odd geometries: strides 1–3, paddings 0–2, non-square kernels and images; rows of 9, 16,
+// 17, 20 and 32 floats (the vector paths, one and two registers per row, at their limits)
+// and of 37 (scalar forward). Then shapes that give more than eight runs per panel half
+// (the general vector loops): output rows of 1–2 pixels, and kernels 1 and 2 taps wide.
 std::vector<ConvGeometry> odd_geometries() {
   std::vector<ConvGeometry> out;
-  for (int width : {9, 20, 37})
+  const auto add = [&](int width, int kh, int kw, int stride, int pad) {
+    ConvGeometry g;
+    g.in_c = 3;
+    g.in_h = 7;
+    g.in_w = width;
+    g.out_c = 13;
+    g.kernel_h = kh;
+    g.kernel_w = kw;
+    g.stride_h = stride;
+    g.stride_w = stride == 3 ? 2 : stride;
+    g.pad_h = pad;
+    g.pad_w = pad == 2 ? 1 : pad;
+    if (g.valid()) out.push_back(g);
+  };
+  for (int width : {9, 16, 17, 20, 32, 37}) {
     for (int stride : {1, 2, 3}) {
-      for (int pad : {0, 1, 2}) {
-        ConvGeometry g;
-        g.in_c = 3;
-        g.in_h = 7;
-        g.in_w = width;
-        g.out_c = 13;
-        g.kernel_h = 3;
-        g.kernel_w = 5;
-        g.stride_h = stride;
-        g.stride_w = stride == 3 ? 2 : stride;
-        g.pad_h = pad;
-        g.pad_w = pad == 2 ? 1 : pad;
-        if (g.valid()) out.push_back(g);
-      }
+      for (int pad : {0, 1, 2}) add(width, 3, 5, stride, pad);
     }
+  }
+  for (int stride : {1, 2}) {
+    add(6, 3, 5, stride, 0);   // out_w 1–2: 16+ pixel runs per panel
+    add(11, 2, 2, stride, 0);  // 2-tap kernel rows: 9+ tap runs in a half
+    add(11, 1, 1, stride, 0);  // 1×1 taps of 3 channels
+  }
   return out;
 }
 
