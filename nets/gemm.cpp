@@ -116,7 +116,7 @@ void pack_b_block(const Problem& p, int pc, int kc, int jc, int nc, float* bp) {
 // Runs the micro-kernel over rows [ic, ic+mc) × columns [jc, jc+nc) of C for k block pc
 // (A panels in ap, B panels in bp).
 void kernel_block(const Problem& p, int ic, int mc, int jc, int nc, int pc, int kc, const float* ap,
-                  const float* bp, bool a_packed = true) {
+                  const float* bp, [[maybe_unused]] bool a_packed = true) {
   const bool first = pc == 0;
   const bool last = pc + kc >= p.k;
   const bool relu = p.epilogue.activation == Activation::kRelu;
@@ -133,15 +133,17 @@ void kernel_block(const Problem& p, int ic, int mc, int jc, int nc, int pc, int 
         store.col_bias = p.epilogue.col_bias ? p.epilogue.col_bias + j : nullptr;
         store.relu = relu;
       }
-      if (a_packed) {
-        detail::micro_kernel(kc, ap + static_cast<std::ptrdiff_t>(ir / kMr) * kc * kMr, bpanel,
-                             p.c + i * p.ldc + j, p.ldc, std::min(kMr, mc - ir),
-                             std::min(kNr, nc - jr), store);
-      } else {
+#if defined(__AVX512F__)
+      if (!a_packed) {
         detail::micro_kernel_unpacked_a(kc, p.a + i * p.lda + pc, p.lda, bpanel,
                                         p.c + i * p.ldc + j, p.ldc, std::min(kMr, mc - ir),
                                         std::min(kNr, nc - jr), store);
+        continue;
       }
+#endif
+      detail::micro_kernel(kc, ap + static_cast<std::ptrdiff_t>(ir / kMr) * kc * kMr, bpanel,
+                           p.c + i * p.ldc + j, p.ldc, std::min(kMr, mc - ir),
+                           std::min(kNr, nc - jr), store);
     }
   }
 }
@@ -161,8 +163,12 @@ void compute_columns_one_row_block(const Problem& p, int j_begin, int j_end, int
                                    float* bp) {
   const int nc_step = one_row_block_nc(kc_step);
   // With at most two B panels each A panel is read once or twice: reading A in place
-  // (op(A) = A only) costs less than packing it.
-  const bool a_packed = !detail::kUnpackedAIsFast || p.ta || j_end - j_begin > 2 * kNr;
+  // (op(A) = A only, AVX-512 builds) costs less than packing it.
+#if defined(__AVX512F__)
+  const bool a_packed = p.ta || j_end - j_begin > 2 * kNr;
+#else
+  const bool a_packed = true;
+#endif
   for (int pc = 0; pc < p.k; pc += kc_step) {
     const int kc = std::min(kc_step, p.k - pc);
     for (int ir = 0; a_packed && ir < p.m; ir += kMr) {

@@ -1,9 +1,7 @@
 #include "nets/gemm_kernel.h"
 
 #include <algorithm>
-#include <cstdint>
 #include <cstring>
-#include <vector>
 
 #if defined(__AVX512F__) || defined(__AVX2__)
 // GCC 12's AVX-512 shuffle intrinsics self-initialise a dummy operand (`__m512 __Y = __Y;`)
@@ -358,19 +356,5 @@ void pack_b_panel(bool trans, const float* b, std::ptrdiff_t ldb, int p0, int kc
   }
 #endif
 }
-
-#if !defined(__AVX512F__)
-// Without the AVX-512 tile: the same panel packed here, then the packed kernel (one k block,
-// so the same result as packing in the caller). The GEMM only takes this path where
-// kUnpackedAIsFast, so this serves other callers only.
-void micro_kernel_unpacked_a(int kc, const float* a, std::ptrdiff_t lda, const float* bp, float* c,
-                             std::ptrdiff_t ldc, int mr, int nr, const TileStore& store) {
-  std::vector<float> ap(static_cast<std::size_t>(std::max(kc, 1)) * kMr + 16);
-  float* aligned = reinterpret_cast<float*>((reinterpret_cast<std::uintptr_t>(ap.data()) + 63) &
-                                            ~std::uintptr_t{63});
-  pack_a_panel(false, a, lda, 0, mr, 0, kc, aligned);
-  micro_kernel(kc, aligned, bp, c, ldc, mr, nr, store);
-}
-#endif
 
 }  // namespace alvinn::nets::detail

@@ -44,18 +44,14 @@ struct TileStore {
 void micro_kernel(int kc, const float* ap, const float* bp, float* c, std::ptrdiff_t ldc, int mr,
                   int nr, const TileStore& store);
 
+#if defined(__AVX512F__)
 // The same tile with op(A) = A read in place, row r at a + r·lda (no packed panel): for
 // products that use each A panel with only one or two B panels (batch-1 convolutions),
 // where packing A is a tenth of the work. Same results as micro_kernel on packed A.
-// True where micro_kernel_unpacked_a reads A in place (AVX-512); elsewhere it packs a copy
-// itself, and the GEMM packs A as usual instead.
-#if defined(__AVX512F__)
-inline constexpr bool kUnpackedAIsFast = true;
-#else
-inline constexpr bool kUnpackedAIsFast = false;
-#endif
+// AVX-512 only; other builds always pack A.
 void micro_kernel_unpacked_a(int kc, const float* a, std::ptrdiff_t lda, const float* bp, float* c,
                              std::ptrdiff_t ldc, int mr, int nr, const TileStore& store);
+#endif
 
 // Packs rows [i0, i0+mr) × columns [p0, p0+kc) of op(A) into one A panel (kMr × kc).
 // trans: A is stored k × m (op(A) = Aᵀ); lda is A's row stride in floats.

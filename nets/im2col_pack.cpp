@@ -153,6 +153,14 @@ inline const float* masked_base(const float* input, std::ptrdiff_t index) {
                                         static_cast<std::uintptr_t>(index * 4));
 }
 
+// Runs come in lane order; the index of the first one in the panel's high half (16–31).
+template <class Run>
+int high_half_start(const Run* runs, int count) {
+  int split = 0;
+  while (split < count && runs[split].half == 0) ++split;
+  return split;
+}
+
 // Forward panel lanes [lane, lane + len) in one half (16 lanes) of the panel that are
 // consecutive output columns of one output row: for every tap they read one input row,
 // and their input columns for kernel column tj are column0 + tj.
@@ -202,8 +210,7 @@ void pack_columns_vector(const Im2colInput& src, int p0, int kc, int j0, int nr,
   const ConvGeometry& g = *src.geometry;
   PixelRun runs[kNr];
   const int count = pixel_runs(g, j0, nr, runs);
-  int split = 0;
-  while (split < count && runs[split].half == 0) ++split;
+  const int split = high_half_start(runs, count);
   const __mmask16 load_lo = lanes(g.in_w), load_hi = lanes(g.in_w - 16);
   const bool two_halves = g.in_w > 16;
   const __m512i width = _mm512_set1_epi32(g.in_w);
@@ -257,8 +264,7 @@ void with_run_count(int count, F&& f) {
 // when a half has more than kMaxHalfRuns runs: the caller's general loop takes the panel.
 template <class Run, class PackHalf>
 bool pack_by_halves(const Run* runs, int count, int kc, float* bp, PackHalf&& pack_half) {
-  int split = 0;
-  while (split < count && runs[split].half == 0) ++split;
+  const int split = high_half_start(runs, count);
   if (split > kMaxHalfRuns || count - split > kMaxHalfRuns) return false;
   for (int h = 0; h < 2; ++h) {
     const int first = h == 0 ? 0 : split;
@@ -357,8 +363,7 @@ void pack_pixels_vector(const Im2colInput& src, int p0, int kc, int j0, int nr, 
   __mmask16 masks[kNr];
   for (int r = 0; r < count; ++r)
     masks[r] = static_cast<__mmask16>(lanes(runs[r].len) << runs[r].lane);
-  int split = 0;
-  while (split < count && runs[split].half == 0) ++split;
+  const int split = high_half_start(runs, count);
   ColumnWalker walk(g, p0);
   for (int kk = 0; kk < kc; ++kk, walk.next(), bp += kNr) {
     const Column col = walk.get();
