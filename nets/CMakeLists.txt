@@ -6,6 +6,7 @@ add_library(alvinn_nets STATIC
   arch.cpp
   bins.cpp
   conv2d.cpp
+  conv_direct.cpp
   dense.cpp
   gemm.cpp
   gemm_direct.cpp
@@ -23,6 +24,7 @@ add_library(alvinn_nets STATIC
   tensor.cpp
   trainer.cpp
   training_set.cpp
+  transpose.cpp
 )
 add_library(alvinn::nets ALIAS alvinn_nets)
 alvinn_target_defaults(alvinn_nets)

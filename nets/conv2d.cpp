@@ -5,8 +5,10 @@
 #include <cstring>
 
 #include "common/error.h"
+#include "nets/conv_direct.h"
 #include "nets/gemm.h"
 #include "nets/im2col_pack.h"
+#include "nets/transpose.h"
 
 #if defined(__AVX512F__)
 #include <immintrin.h>
@@ -39,7 +41,17 @@ std::size_t Conv2d::param_count() const {
 
 std::size_t Conv2d::scratch_floats(int batch) const {
   const std::size_t cols = static_cast<std::size_t>(batch) * g_.out_h() * g_.out_w();
-  return static_cast<std::size_t>(g_.col_rows()) * cols + static_cast<std::size_t>(g_.out_c) * cols;
+  // Columns (K × N·P), then two out_c × N·P areas: forward's output rows, which the
+  // backward reads as the ReLU's mask, and the output gradient.
+  return static_cast<std::size_t>(g_.col_rows()) * cols +
+         2 * static_cast<std::size_t>(g_.out_c) * cols;
+}
+
+bool Conv2d::forward_is_direct() const {
+  // The backward's dW reads forward's columns when neither the direct kernel nor implicit
+  // panels apply to it; then forward must materialise them.
+  return direct_forward_supported(g_) &&
+         (direct_weight_grad_supported(g_) || implicit_im2col_is_fast(g_));
 }
 
 void Conv2d::init(std::mt19937_64& rng, InitKind kind) {
@@ -148,6 +160,11 @@ void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
   epilogue.activation = relu_ ? Activation::kRelu : Activation::kNone;
   // For one sample, channel-major (O, P) is NCHW already: the GEMM writes y directly.
   float* c = n == 1 ? y.data() : out_cm;
+  if (forward_is_direct()) {
+    // The direct kernel: the image read in place, no column panels.
+    conv_forward_direct(g_, n, x.data(), w, epilogue.row_bias, relu_, out_cm, y.data());
+    return;
+  }
   if (g_.is_pointwise() && n == 1) {
     // A pointwise convolution of one sample reads the input as its own column matrix.
     gemm(Trans::kNo, Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, x.data(), cols, 0.0f, c, cols,
@@ -175,6 +192,24 @@ void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
   }
 }
 
+namespace {
+
+// The pixel-major gradient (count rows × width) through the fused ReLU, where keep (the
+// layer's output rows, same layout) is given: rows · [keep > 0]; and its column sums, the
+// bias gradient (each channel's pixels summed in order).
+void mask_and_sum_rows(float* rows, const float* keep, int count, int width, float* sum) {
+  for (int o = 0; o < width; ++o) sum[o] = 0.0f;
+  for (int r = 0; r < count; ++r, rows += width) {
+    if (keep != nullptr) {
+      for (int o = 0; o < width; ++o) rows[o] = keep[o] > 0.0f ? rows[o] : 0.0f;
+      keep += width;
+    }
+    for (int o = 0; o < width; ++o) sum[o] += rows[o];
+  }
+}
+
+}  // namespace
+
 void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor* dx,
                       float* scratch) {
   const int n = x.n();
@@ -185,13 +220,38 @@ void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor
   float* dy_cm = scratch + static_cast<std::size_t>(k) * cols;
   float* dw = grads_.data();
   float* db = dw + static_cast<std::size_t>(g_.out_c) * k;
+  const bool direct = g_.is_pointwise() && n == 1;
+  const bool pixel_major = !direct && direct_weight_grad_supported(g_);
+  if (pixel_major) {
+    // dY pixel-major (N·P × O), through the fused ReLU: the direct weight-gradient kernel
+    // reads each pixel's out_c values as vectors, and dColumnsᵀ = dY_pm · W below. The
+    // mask comes from the output rows the direct forward left in scratch (read in the same
+    // order as dY_pm), else from y during the transpose.
+    const bool rows_kept = forward_is_direct();
+    const float* y_rows = dy_cm;
+    float* dy_pm = dy_cm + static_cast<std::size_t>(g_.out_c) * cols;
+    for (int s = 0; s < n; ++s) {
+      transpose(dy.sample(s), pixels, g_.out_c, pixels,
+                dy_pm + static_cast<std::size_t>(s) * pixels * g_.out_c, g_.out_c,
+                relu_ && !rows_kept ? y.sample(s) : nullptr);
+    }
+    mask_and_sum_rows(dy_pm, relu_ && rows_kept ? y_rows : nullptr, cols, g_.out_c, db);
+    conv_weight_grad_direct(g_, n, x.data(), dy_pm, dw);
+    if (dx == nullptr) return;
+    Col2imProgress progress{&g_, n, columns, dx->data(), 0};
+    Epilogue then_col2im;
+    then_col2im.rows_done = &col2im_finished_samples;
+    then_col2im.rows_done_ctx = &progress;
+    gemm(Trans::kNo, Trans::kNo, cols, k, g_.out_c, 1.0f, dy_pm, g_.out_c, params_.data(), k, 0.0f,
+         columns, k, then_col2im);
+    return;
+  }
   // dY from NCHW to channel-major (O, N·P), through the fused ReLU (dY · [y > 0]); the
   // bias gradient is its row sums.
   for (int o = 0; o < g_.out_c; ++o) {
     db[o] = gather_grad_row(dy, relu_ ? &y : nullptr, static_cast<std::size_t>(o) * pixels, pixels,
                             dy_cm + static_cast<std::size_t>(o) * cols);
   }
-  const bool direct = g_.is_pointwise() && n == 1;
   // dW = dY_cm · columnsᵀ   (O × K): with columnsᵀ packed straight from the image, or with
   // forward's columns.
   if (!direct && implicit_im2col_is_fast(g_)) {

@@ -30,6 +30,10 @@ class Conv2d final : public Layer {
   const ConvGeometry& geometry() const { return g_; }
 
  private:
+  // True when forward runs the direct kernel (nets/conv_direct.h), leaving its output
+  // pixel-major in scratch for the backward.
+  bool forward_is_direct() const;
+
   ConvGeometry g_;
   bool relu_;
 };

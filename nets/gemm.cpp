@@ -301,6 +301,14 @@ void gemm(Trans trans_a, int m, int n, int k, float alpha, const float* a, int l
 
 int gemm_panel_width() { return kNr; }
 
+void detail::run_tasks(int tasks, void (*fn)(void*, int), void* ctx) {
+  if (tasks > 1 && g_pool != nullptr && tasks <= g_pool->size() &&
+      g_pool->try_run(tasks, fn, ctx)) {
+    return;
+  }
+  for (int t = 0; t < tasks; ++t) fn(ctx, t);
+}
+
 void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const float* a, int lda,
           const float* b, int ldb, float beta, float* c, int ldc) {
   gemm(trans_a, trans_b, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, Epilogue{});

@@ -45,4 +45,9 @@ class WorkerPool {
   std::vector<std::thread> workers_;
 };
 
+// Runs fn(ctx, t) for t in [0, tasks) on the GEMM's pool (nets::set_num_threads), task 0 on
+// the caller; tasks beyond the pool's size, or all of them when the pool is busy or absent,
+// run on the caller in turn. For kernels outside the GEMM whose tasks are independent.
+void run_tasks(int tasks, void (*fn)(void*, int), void* ctx);
+
 }  // namespace alvinn::nets::detail

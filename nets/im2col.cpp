@@ -212,40 +212,66 @@ RowPlace row_place(const ConvGeometry& g) {
   return r;
 }
 
+// Input rows of kChannels consecutive channels (same sample, same row iy) summed side by
+// side: the rows' sums are independent chains of adds, which one row alone left waiting on
+// the add latency. Each row's terms still arrive in the order described below.
+template <int kChannels>
+void col2im_rows(const ConvGeometry& g, const RowPlace& place, const float* sample_rows, int c,
+                 int iy, float* sample_grad) {
+  const int oh = g.out_h(), ow = g.out_w();
+  const std::size_t k = g.col_rows();
+  const std::size_t in_plane = static_cast<std::size_t>(g.in_h) * g.in_w;
+  const std::size_t channel_taps = static_cast<std::size_t>(g.kernel_h) * g.kernel_w;
+  const __mmask16 row_lo = lanes(g.in_w), row_hi = lanes(g.in_w - 16), load = lanes(g.kernel_w);
+  const bool two_halves = g.in_w > 16;
+  __m512 lo[kChannels], hi[kChannels];
+#pragma GCC unroll 8
+  for (int d = 0; d < kChannels; ++d) lo[d] = hi[d] = _mm512_setzero_ps();
+  for (int y = 0; y < oh; ++y) {
+    const int i = iy + g.pad_h - y * g.stride_h;
+    if (i < 0 || i >= g.kernel_h) continue;
+    const float* r = sample_rows + static_cast<std::size_t>(y) * ow * k +
+                     (static_cast<std::size_t>(c) * g.kernel_h + i) * g.kernel_w;
+    for (int x = 0; x < ow; ++x, r += k) {
+      const __m512i index[2] = {place.index[0][x], place.index[1][x]};
+      const __mmask16 valid[2] = {place.valid[0][x], place.valid[1][x]};
+#pragma GCC unroll 8
+      for (int d = 0; d < kChannels; ++d) {
+        add_permuted(lo[d], hi[d], two_halves, index, valid,
+                     _mm512_maskz_loadu_ps(load, r + d * channel_taps));
+      }
+    }
+  }
+#pragma GCC unroll 8
+  for (int d = 0; d < kChannels; ++d) {
+    float* dst = sample_grad + (c + d) * in_plane + static_cast<std::size_t>(iy) * g.in_w;
+    _mm512_mask_storeu_ps(dst, row_lo, lo[d]);
+    if (two_halves) _mm512_mask_storeu_ps(dst + 16, row_hi, hi[d]);
+  }
+}
+
 void col2im_pixel_major_short_rows(const ConvGeometry& g, int batch, const float* rows,
                                    float* input_grad) {
   const int oh = g.out_h(), ow = g.out_w();
   const std::size_t k = g.col_rows();
   const std::size_t in_plane = static_cast<std::size_t>(g.in_h) * g.in_w;
   const RowPlace place = row_place(g);
-  const __mmask16 row_lo = lanes(g.in_w), row_hi = lanes(g.in_w - 16), load = lanes(g.kernel_w);
-  const bool two_halves = g.in_w > 16;
   // Each input row is summed in registers from zero and stored once (no memset, no re-reading
   // a row just written: a masked load overlapping a masked store in flight stalls). One
   // output pixel's kernel row (kernel_w taps) is one contiguous load, placed by a permute.
   // Terms arrive in increasing output row, then output column, as in the scalar loop.
+  constexpr int kGroup = 4;
   for (int n = 0; n < batch; ++n) {
     const float* sample_rows = rows + static_cast<std::size_t>(n) * oh * ow * k;
-    for (int c = 0; c < g.in_c; ++c) {
-      float* plane = input_grad + (static_cast<std::size_t>(n) * g.in_c + c) * in_plane;
+    float* sample_grad = input_grad + static_cast<std::size_t>(n) * g.in_c * in_plane;
+    int c = 0;
+    for (; c + kGroup <= g.in_c; c += kGroup) {
       for (int iy = 0; iy < g.in_h; ++iy) {
-        __m512 lo = _mm512_setzero_ps();
-        __m512 hi = _mm512_setzero_ps();
-        for (int y = 0; y < oh; ++y) {
-          const int i = iy + g.pad_h - y * g.stride_h;
-          if (i < 0 || i >= g.kernel_h) continue;
-          const float* r = sample_rows + static_cast<std::size_t>(y) * ow * k +
-                           (static_cast<std::size_t>(c) * g.kernel_h + i) * g.kernel_w;
-          for (int x = 0; x < ow; ++x, r += k) {
-            const __m512i index[2] = {place.index[0][x], place.index[1][x]};
-            const __mmask16 valid[2] = {place.valid[0][x], place.valid[1][x]};
-            add_permuted(lo, hi, two_halves, index, valid, _mm512_maskz_loadu_ps(load, r));
-          }
-        }
-        float* dst = plane + static_cast<std::size_t>(iy) * g.in_w;
-        _mm512_mask_storeu_ps(dst, row_lo, lo);
-        if (two_halves) _mm512_mask_storeu_ps(dst + 16, row_hi, hi);
+        col2im_rows<kGroup>(g, place, sample_rows, c, iy, sample_grad);
       }
+    }
+    for (; c < g.in_c; ++c) {
+      for (int iy = 0; iy < g.in_h; ++iy) col2im_rows<1>(g, place, sample_rows, c, iy, sample_grad);
     }
   }
 }

@@ -1,0 +1,433 @@
+#include "nets/conv_direct.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <memory>
+#include <utility>
+
+#include "common/error.h"
+#include "nets/gemm.h"
+#include "nets/gemm_threads.h"
+#include "nets/tensor.h"
+#include "nets/transpose.h"
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
+namespace alvinn::nets {
+namespace {
+
+// 64-byte aligned scratch that only grows (one per thread that calls in).
+template <class T>
+class GrowingBuffer {
+ public:
+  T* get(std::size_t count) {
+    if (count > capacity_) {
+      data_.reset(reinterpret_cast<T*>(aligned_floats((count * sizeof(T) + 3) / 4)));
+      capacity_ = count;
+    }
+    return data_.get();
+  }
+
+ private:
+  struct Free {
+    void operator()(T* p) const { std::free(p); }
+  };
+  std::unique_ptr<T[], Free> data_;
+  std::size_t capacity_ = 0;
+};
+
+#if defined(__AVX512F__)
+
+constexpr int kMaxKernelW = 7;
+constexpr int kMaxVectors = 4;  // out_c ≤ 64
+
+inline __mmask16 last_lanes(int out_c) {
+  const int rem = out_c % 16;
+  return rem == 0 ? static_cast<__mmask16>(0xffff) : static_cast<__mmask16>((1u << rem) - 1u);
+}
+
+// Kernel rows (channel c, kernel row i) per register tile: kKw·kV accumulators each, with
+// kV vectors of dY and one broadcast in flight (32 zmm registers in all).
+constexpr int weight_grad_groups(int kw, int v) {
+  const int groups = (32 - v - 1) / (kw * v);
+  return groups < 1 ? 0 : groups > 3 ? 3 : groups;
+}
+
+// One register tile of the weight gradient, transposed: out[(g·kKw + r)·ldo + o] =
+// Σ_kk base[g][pixel[kk] + r] · dy[kk·ldd + o] for kG kernel rows (base[g] points at the
+// channel plane and kernel row of group g), taps r of each, all out_c (kV vectors, the last
+// masked by `last`) output channels. One running sum per element, pixels in order.
+template <int kKw, int kG, int kV>
+void weight_grad_tile(const float* const* base, const int* pixel, int count, const float* dy,
+                      int ldd, __mmask16 last, float* out, int ldo, bool accumulate) {
+  __m512 acc[kG * kKw][kV];
+#pragma GCC unroll 32
+  for (int r = 0; r < kG * kKw; ++r) {
+#pragma GCC unroll 4
+    for (int v = 0; v < kV; ++v) {
+      acc[r][v] = accumulate ? _mm512_load_ps(out + r * ldo + 16 * v) : _mm512_setzero_ps();
+    }
+  }
+  const float* b0 = base[0];
+  const float* b1 = kG > 1 ? base[1] : base[0];
+  const float* b2 = kG > 2 ? base[2] : base[0];
+  for (int kk = 0; kk < count; ++kk, dy += ldd) {
+    __m512 d[kV];
+#pragma GCC unroll 4
+    for (int v = 0; v < kV; ++v) {
+      d[v] = v + 1 < kV ? _mm512_loadu_ps(dy + 16 * v) : _mm512_maskz_loadu_ps(last, dy + 16 * v);
+    }
+    const int at = pixel[kk];
+    const float* rows[3] = {b0 + at, b1 + at, b2 + at};
+#pragma GCC unroll 3
+    for (int g = 0; g < kG; ++g) {
+#pragma GCC unroll 8
+      for (int r = 0; r < kKw; ++r) {
+        const __m512 x = _mm512_set1_ps(rows[g][r]);
+#pragma GCC unroll 4
+        for (int v = 0; v < kV; ++v)
+          acc[g * kKw + r][v] = _mm512_fmadd_ps(x, d[v], acc[g * kKw + r][v]);
+      }
+    }
+  }
+#pragma GCC unroll 32
+  for (int r = 0; r < kG * kKw; ++r) {
+#pragma GCC unroll 4
+    for (int v = 0; v < kV; ++v) _mm512_store_ps(out + r * ldo + 16 * v, acc[r][v]);
+  }
+}
+
+using TileFn = void (*)(const float* const*, const int*, int, const float*, int, __mmask16, float*,
+                        int, bool);
+
+template <int kKw, int kV>
+constexpr TileFn tile_for() {
+  if constexpr (weight_grad_groups(kKw, kV) == 0) {
+    return nullptr;
+  } else {
+    return &weight_grad_tile<kKw, weight_grad_groups(kKw, kV), kV>;
+  }
+}
+
+template <int... kW>
+constexpr auto tile_table(std::integer_sequence<int, kW...>) {
+  struct Table {
+    TileFn fn[kMaxKernelW + 1][kMaxVectors + 1];
+  } t{};
+  ((t.fn[kW + 1][1] = tile_for<kW + 1, 1>(), t.fn[kW + 1][2] = tile_for<kW + 1, 2>(),
+    t.fn[kW + 1][3] = tile_for<kW + 1, 3>(), t.fn[kW + 1][4] = tile_for<kW + 1, 4>()),
+   ...);
+  return t;
+}
+
+constexpr auto kTiles = tile_table(std::make_integer_sequence<int, kMaxKernelW>{});
+
+int vectors(const ConvGeometry& g) { return (g.out_c + 15) / 16; }
+
+struct WeightGradJob {
+  const ConvGeometry* g;
+  TileFn tile;
+  int groups;  // kernel rows per tile
+  int tiles;   // ceil(in_c·kernel_h / groups)
+  int tasks;
+  const float* input;
+  const int* pixel;  // input offset of each output pixel's top-left tap
+  int pixels;        // batch·out_h·out_w
+  const float* dy;
+  float* dwt;  // (tiles·groups·kernel_w) × (vectors·16): the transposed gradient
+};
+
+void weight_grad_task(void* ctx, int t) {
+  const WeightGradJob& job = *static_cast<const WeightGradJob*>(ctx);
+  const ConvGeometry& g = *job.g;
+  const int kernel_rows = g.in_c * g.kernel_h;
+  const int ldo = vectors(g) * 16;
+  const __mmask16 last = last_lanes(g.out_c);
+  const int first = job.tiles * t / job.tasks;
+  const int end = job.tiles * (t + 1) / job.tasks;
+  // Pixels in blocks whose dY rows (≈ 16 KiB) stay in L1 while every tile streams them;
+  // each tile carries its sums from block to block (same order as one pass).
+  const int block = std::max(64, 4096 / g.out_c);
+  for (int p0 = 0; p0 < job.pixels; p0 += block) {
+    const int count = std::min(block, job.pixels - p0);
+    for (int tile = first; tile < end; ++tile) {
+      const float* base[3];
+      for (int k = 0; k < 3; ++k) {
+        // Groups past the last kernel row read row 0 again; their rows of dwt are not used.
+        int row = tile * job.groups + k;
+        if (row >= kernel_rows || k >= job.groups) row = 0;
+        const int c = row / g.kernel_h, i = row % g.kernel_h;
+        base[k] = job.input + (static_cast<std::ptrdiff_t>(c) * g.in_h + i) * g.in_w;
+      }
+      job.tile(base, job.pixel + p0, count, job.dy + static_cast<std::ptrdiff_t>(p0) * g.out_c,
+               g.out_c, last,
+               job.dwt + static_cast<std::ptrdiff_t>(tile) * job.groups * g.kernel_w * ldo, ldo,
+               p0 > 0);
+    }
+  }
+}
+
+// ---- forward ----------------------------------------------------------------------------
+
+// Output pixels per register tile row group ("piece": consecutive pixels of one output row)
+// for kV vectors of channels: kR·kV accumulators per piece, kV weight vectors and one
+// broadcast in flight.
+constexpr int max_piece(int v) { return (32 - v - 1) / v; }
+constexpr int kMaxPiece = 8;
+constexpr int forward_groups(int r, int v) {
+  const int g = max_piece(v) / r;
+  return g > 3 ? 3 : g;
+}
+
+// One register tile of the forward: kG pieces of kR output pixels, all channels.
+// out[g][r·ldo + o] = act(bias[o] + Σ_kk base[g][tap[kk] + r·kSw] · wt[kk·ldw + o]), taps
+// in order; wt is the transposed weights, zero-padded to ldw = 16·kV columns.
+template <int kSw, int kR, int kG, int kV>
+void forward_tile(const float* const* base, const int* tap, int taps, const float* wt, int ldw,
+                  const float* bias, bool relu, __mmask16 last, float* const* out, int ldo) {
+  __m512 acc[kG * kR][kV];
+#pragma GCC unroll 32
+  for (int r = 0; r < kG * kR; ++r) {
+#pragma GCC unroll 4
+    for (int v = 0; v < kV; ++v) acc[r][v] = _mm512_setzero_ps();
+  }
+  const float* b0 = base[0];
+  const float* b1 = kG > 1 ? base[1] : base[0];
+  const float* b2 = kG > 2 ? base[2] : base[0];
+  for (int kk = 0; kk < taps; ++kk, wt += ldw) {
+    __m512 w[kV];
+#pragma GCC unroll 4
+    for (int v = 0; v < kV; ++v) w[v] = _mm512_load_ps(wt + 16 * v);
+    const int at = tap[kk];
+    const float* rows[3] = {b0 + at, b1 + at, b2 + at};
+#pragma GCC unroll 3
+    for (int g = 0; g < kG; ++g) {
+#pragma GCC unroll 8
+      for (int r = 0; r < kR; ++r) {
+        const __m512 x = _mm512_set1_ps(rows[g][r * kSw]);
+#pragma GCC unroll 4
+        for (int v = 0; v < kV; ++v)
+          acc[g * kR + r][v] = _mm512_fmadd_ps(x, w[v], acc[g * kR + r][v]);
+      }
+    }
+  }
+  const __m512 zero = _mm512_setzero_ps();
+#pragma GCC unroll 3
+  for (int g = 0; g < kG; ++g) {
+#pragma GCC unroll 8
+    for (int r = 0; r < kR; ++r) {
+#pragma GCC unroll 4
+      for (int v = 0; v < kV; ++v) {
+        __m512 t = _mm512_add_ps(acc[g * kR + r][v], _mm512_load_ps(bias + 16 * v));
+        if (relu) t = _mm512_max_ps(t, zero);
+        _mm512_mask_storeu_ps(out[g] + r * ldo + 16 * v, v + 1 < kV ? 0xffff : last, t);
+      }
+    }
+  }
+}
+
+using ForwardFn = void (*)(const float* const*, const int*, int, const float*, int, const float*,
+                           bool, __mmask16, float* const*, int);
+
+template <int kSw, int kR, int kV>
+constexpr ForwardFn forward_for() {
+  if constexpr (kR > max_piece(kV) || forward_groups(kR, kV) < 1) {
+    return nullptr;
+  } else {
+    return &forward_tile<kSw, kR, forward_groups(kR, kV), kV>;
+  }
+}
+
+template <int kSw, int... kR>
+constexpr void fill_forward(ForwardFn (&fn)[kMaxPiece + 1][kMaxVectors + 1],
+                            std::integer_sequence<int, kR...>) {
+  ((fn[kR + 1][1] = forward_for<kSw, kR + 1, 1>(), fn[kR + 1][2] = forward_for<kSw, kR + 1, 2>(),
+    fn[kR + 1][3] = forward_for<kSw, kR + 1, 3>(), fn[kR + 1][4] = forward_for<kSw, kR + 1, 4>()),
+   ...);
+}
+
+constexpr auto forward_table() {
+  struct Table {
+    ForwardFn fn[3][kMaxPiece + 1][kMaxVectors + 1];  // [stride_w][piece][vectors]
+  } t{};
+  fill_forward<1>(t.fn[1], std::make_integer_sequence<int, kMaxPiece>{});
+  fill_forward<2>(t.fn[2], std::make_integer_sequence<int, kMaxPiece>{});
+  return t;
+}
+
+constexpr auto kForward = forward_table();
+
+// Piece length for output rows of ow pixels, ≤ ow and as long as the registers allow. A
+// row's last piece is shifted left to end at the row's end, recomputing a few pixels, so
+// the length that recomputes fewest wins (14 → 2 × 7, not 8 + 8), then the longer one.
+int piece_length(const ConvGeometry& g) {
+  const int ow = g.out_w();
+  const int longest = std::min({ow, max_piece(vectors(g)), kMaxPiece});
+  int best = longest;
+  for (int r = longest; r >= 2; --r) {
+    const int computed = (ow + r - 1) / r * r;
+    if (computed < (ow + best - 1) / best * best) best = r;
+  }
+  return best;
+}
+
+struct ForwardJob {
+  const ConvGeometry* g;
+  ForwardFn tile;
+  int piece;   // pixels per piece
+  int groups;  // pieces per tile
+  int batch;
+  int tasks;
+  const float* input;
+  const int* tap;
+  const float* wt;
+  const float* bias;  // padded to 16·vectors
+  bool relu;
+  float* rows;  // batch·P × out_c
+  float* y;
+};
+
+void forward_task(void* ctx, int t) {
+  const ForwardJob& job = *static_cast<const ForwardJob*>(ctx);
+  const ConvGeometry& g = *job.g;
+  const int oh = g.out_h(), ow = g.out_w(), pixels = oh * ow;
+  const int per_row = (ow + job.piece - 1) / job.piece;
+  const int s0 = job.batch * t / job.tasks, s1 = job.batch * (t + 1) / job.tasks;
+  const int pieces = (s1 - s0) * oh * per_row;
+  const int ldw = vectors(g) * 16;
+  const __mmask16 last = last_lanes(g.out_c);
+  alignas(64) float sink[kMaxPiece * 16 * kMaxVectors];
+  for (int first = 0; first < pieces; first += job.groups) {
+    const float* base[3];
+    float* out[3];
+    for (int k = 0; k < 3; ++k) {
+      // Pieces past the last one repeat the first and write to the sink.
+      const bool real = k < job.groups && first + k < pieces;
+      const int q = real ? first + k : first;
+      const int row = q / per_row;  // output row within [s0, s1)
+      const int s = s0 + row / oh, y = row % oh;
+      const int x = std::min(q % per_row * job.piece, ow - job.piece);
+      base[k] = job.input +
+                (static_cast<std::ptrdiff_t>(s) * g.in_c * g.in_h + y * g.stride_h) * g.in_w +
+                x * g.stride_w;
+      out[k] =
+          real ? job.rows + (static_cast<std::ptrdiff_t>(s) * pixels + y * ow + x) * g.out_c : sink;
+    }
+    job.tile(base, job.tap, g.col_rows(), job.wt, ldw, job.bias, job.relu, last, out, g.out_c);
+  }
+  // Pixel-major rows → NCHW, per sample, while they are in cache.
+  for (int s = s0; s < s1; ++s) {
+    transpose(job.rows + static_cast<std::ptrdiff_t>(s) * pixels * g.out_c, g.out_c, pixels,
+              g.out_c, job.y + static_cast<std::ptrdiff_t>(s) * g.out_c * pixels, pixels);
+  }
+}
+
+#endif  // __AVX512F__
+
+}  // namespace
+
+bool direct_forward_supported(const ConvGeometry& g) {
+#if defined(__AVX512F__)
+  return g.pad_h == 0 && g.pad_w == 0 && (g.stride_w == 1 || g.stride_w == 2) && g.out_w() >= 2 &&
+         g.out_c <= 16 * kMaxVectors &&
+         kForward.fn[g.stride_w][piece_length(g)][vectors(g)] != nullptr;
+#else
+  (void)g;
+  return false;
+#endif
+}
+
+void conv_forward_direct(const ConvGeometry& g, int batch, const float* input, const float* weights,
+                         const float* bias, bool relu, float* rows, float* y) {
+  ALVINN_CHECK(direct_forward_supported(g) && batch >= 1);
+#if defined(__AVX512F__)
+  const int k = g.col_rows();
+  const int v = vectors(g);
+  const int ldw = v * 16;
+  thread_local GrowingBuffer<int> tap_buffer;
+  thread_local GrowingBuffer<float> wt_buffer;
+  int* tap = tap_buffer.get(static_cast<std::size_t>(k));
+  for (int c = 0, t = 0; c < g.in_c; ++c) {
+    for (int i = 0; i < g.kernel_h; ++i) {
+      for (int j = 0; j < g.kernel_w; ++j) tap[t++] = (c * g.in_h + i) * g.in_w + j;
+    }
+  }
+  // Weights transposed (taps × channels), zero-padded to whole vectors; the bias likewise.
+  float* wt = wt_buffer.get(static_cast<std::size_t>(k + 1) * ldw);
+  for (int t = 0; t < k; ++t) {
+    for (int o = g.out_c; o < ldw; ++o) wt[static_cast<std::ptrdiff_t>(t) * ldw + o] = 0.0f;
+  }
+  transpose(weights, k, g.out_c, k, wt, ldw);
+  float* padded_bias = wt + static_cast<std::ptrdiff_t>(k) * ldw;
+  for (int o = 0; o < ldw; ++o) padded_bias[o] = o < g.out_c ? bias[o] : 0.0f;
+  const int piece = piece_length(g);
+  const double flops = 2.0 * batch * g.out_h() * g.out_w() * k * g.out_c;
+  const int tasks = std::clamp(flops >= 4.0e6 ? num_threads() : 1, 1, batch);
+  ForwardJob job{&g,    kForward.fn[g.stride_w][piece][v],
+                 piece, forward_groups(piece, v),
+                 batch, tasks,
+                 input, tap,
+                 wt,    padded_bias,
+                 relu,  rows,
+                 y};
+  detail::run_tasks(tasks, &forward_task, &job);
+#else
+  (void)g, (void)batch, (void)input, (void)weights, (void)bias, (void)relu, (void)rows, (void)y;
+#endif
+}
+
+bool direct_weight_grad_supported(const ConvGeometry& g) {
+#if defined(__AVX512F__)
+  return g.pad_h == 0 && g.pad_w == 0 && g.kernel_w >= 2 && g.kernel_w <= kMaxKernelW &&
+         g.out_c <= 16 * kMaxVectors && kTiles.fn[g.kernel_w][vectors(g)] != nullptr;
+#else
+  (void)g;
+  return false;
+#endif
+}
+
+void conv_weight_grad_direct(const ConvGeometry& g, int batch, const float* input,
+                             const float* dy_pm, float* dw) {
+  ALVINN_CHECK(direct_weight_grad_supported(g) && batch >= 1);
+#if defined(__AVX512F__)
+  const int oh = g.out_h(), ow = g.out_w();
+  const int pixels = batch * oh * ow;
+  thread_local GrowingBuffer<int> pixel_buffer;
+  thread_local GrowingBuffer<float> dwt_buffer;
+  int* pixel = pixel_buffer.get(static_cast<std::size_t>(pixels));
+  {
+    int q = 0;
+    for (int s = 0; s < batch; ++s) {
+      for (int y = 0; y < oh; ++y) {
+        for (int x = 0; x < ow; ++x) {
+          pixel[q++] = (s * g.in_c * g.in_h + y * g.stride_h) * g.in_w + x * g.stride_w;
+        }
+      }
+    }
+  }
+  const int v = vectors(g);
+  const int groups = weight_grad_groups(g.kernel_w, v);
+  const int kernel_rows = g.in_c * g.kernel_h;
+  const int tiles = (kernel_rows + groups - 1) / groups;
+  const int ldo = v * 16;
+  float* dwt = dwt_buffer.get(static_cast<std::size_t>(tiles) * groups * g.kernel_w * ldo);
+  // Two tasks when a worker is there and each gets a few tiles' worth of work.
+  const double flops = 2.0 * pixels * g.col_rows() * g.out_c;
+  const int tasks = std::clamp(flops >= 4.0e6 ? std::min(num_threads(), tiles) : 1, 1, tiles);
+  WeightGradJob job{&g, kTiles.fn[g.kernel_w][v], groups, tiles, tasks, input, pixel, pixels, dy_pm,
+                    dwt};
+  detail::run_tasks(tasks, &weight_grad_task, &job);
+  // dwt (taps × channels) → dw (channels × taps).
+  const int k = g.col_rows();
+  for (int o = 0; o < g.out_c; ++o) {
+    float* row = dw + static_cast<std::ptrdiff_t>(o) * k;
+    for (int t = 0; t < k; ++t) row[t] = dwt[static_cast<std::ptrdiff_t>(t) * ldo + o];
+  }
+#else
+  (void)g, (void)batch, (void)input, (void)dy_pm, (void)dw;
+#endif
+}
+
+}  // namespace alvinn::nets

@@ -1,0 +1,16 @@
+#pragma once
+// Matrix transposition between a sample's channel planes (NCHW: channels × pixels) and
+// pixel-major rows (pixels × channels), which the direct convolution kernels
+// (nets/conv_direct.h) read and write.
+
+#include <cstddef>
+
+namespace alvinn::nets {
+
+// dst[j·ldd + i] = src[i·lds + j] for i < rows, j < cols, times [keep[i·lds + j] > 0] when
+// keep is given (a ReLU's backward mask, laid out like src). Writes only those elements.
+// AVX-512: 16 × 16 register transposes; elsewhere a scalar loop (same results).
+void transpose(const float* src, std::ptrdiff_t lds, int rows, int cols, float* dst,
+               std::ptrdiff_t ldd, const float* keep = nullptr);
+
+}  // namespace alvinn::nets
