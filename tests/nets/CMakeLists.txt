@@ -16,4 +16,5 @@ alvinn_add_test(nets_test
     optimizer_test.cpp
     synthetic_road_test.cpp
     trainer_test.cpp
+    transpose_test.cpp
   LIBS alvinn::nets)

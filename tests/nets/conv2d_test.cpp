@@ -1,8 +1,12 @@
 #include "nets/conv2d.h"
 
+#include "nets/conv_direct.h"
+#include "nets/gemm.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <random>
 #include <vector>
@@ -107,6 +111,67 @@ TEST(Conv2d, MatchesDirectConvolutionOnWideRows) {
       check_against_direct({2, 5, 2, pad, batch, 7, true, 41});
       check_against_direct({2, 3, 1, pad == 0 ? 0 : 1, batch, 5, false, 33});
     }
+}
+
+// The direct kernels (nets/conv_direct.h) over the channel counts that fill, split and
+// overflow their 16-lane vectors (64 is the most they take; 65 goes back to the GEMM) and
+// over output rows that their pixel pieces divide or overlap.
+TEST(Conv2d, DirectKernelsMatchOverChannelCountsAndRowWidths) {
+  for (int out_c : {1, 15, 16, 17, 24, 36, 48, 64, 65})
+    for (int kernel : {2, 3, 5, 7})
+      for (int stride : {1, 2}) {
+        const bool relu = (out_c + kernel) % 2 == 0;
+        check_against_direct({3, kernel, stride, 0, 3, out_c, relu, 31});
+        check_against_direct({2, kernel, stride, 0, 1, out_c, !relu, 14});
+      }
+}
+
+#if defined(__AVX512F__)
+TEST(Conv2d, BuiltinCnnLayersTakeTheDirectKernels) {
+  // conv 5x5 24 s2 → conv 5x5 36 s2 → conv 3x3 48 on 3×30×32 (nets/arch.cpp).
+  const ConvGeometry layers[] = {{3, 30, 32, 24, 5, 5, 2, 2, 0, 0},
+                                 {24, 13, 14, 36, 5, 5, 2, 2, 0, 0},
+                                 {36, 5, 5, 48, 3, 3, 1, 1, 0, 0}};
+  for (const ConvGeometry& g : layers) {
+    EXPECT_TRUE(direct_forward_supported(g)) << g.in_c;
+    EXPECT_TRUE(direct_weight_grad_supported(g)) << g.in_c;
+  }
+  ConvGeometry padded = layers[2];
+  padded.pad_h = padded.pad_w = 1;
+  EXPECT_FALSE(direct_forward_supported(padded));
+  EXPECT_FALSE(direct_weight_grad_supported(padded));
+}
+#endif
+
+// One and two threads give the same bits (the direct kernels split samples or kernel rows
+// between threads; each output is one thread's sum).
+TEST(Conv2d, OneAndTwoThreadsAreBitIdentical) {
+  ConvGeometry g{24, 13, 14, 36, 5, 5, 2, 2, 0, 0};
+  const int batch = 16;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  Conv2d conv(g, true);
+  std::vector<float> params(conv.param_count()), grads(conv.param_count());
+  for (auto& p : params) p = u(rng);
+  conv.bind(params, grads);
+  Tensor x(batch, {g.in_c, g.in_h, g.in_w}), dy(batch, conv.output_shape());
+  for (auto& v : x.span()) v = u(rng);
+  for (auto& v : dy.span()) v = u(rng);
+  std::vector<float> out[2];
+  for (int threads : {1, 2}) {
+    set_num_threads(threads);
+    Tensor y(batch, conv.output_shape()), dx(batch, x.shape());
+    AlignedBuffer scratch(conv.scratch_floats(batch));
+    conv.forward(x, y, scratch.data());
+    conv.backward(x, y, dy, &dx, scratch.data());
+    auto& o = out[threads - 1];
+    o.assign(y.span().begin(), y.span().end());
+    o.insert(o.end(), dx.span().begin(), dx.span().end());
+    o.insert(o.end(), grads.begin(), grads.end());
+  }
+  set_num_threads(1);
+  ASSERT_EQ(out[0].size(), out[1].size());
+  EXPECT_EQ(0, std::memcmp(out[0].data(), out[1].data(), out[0].size() * sizeof(float)));
 }
 
 TEST(Conv2d, HandComputedForward) {
