@@ -194,17 +194,38 @@ void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
 
 namespace {
 
-// The pixel-major gradient (count rows × width) through the fused ReLU, where keep (the
-// layer's output rows, same layout) is given: rows · [keep > 0]; and its column sums, the
-// bias gradient (each channel's pixels summed in order).
-void mask_and_sum_rows(float* rows, const float* keep, int count, int width, float* sum) {
-  for (int o = 0; o < width; ++o) sum[o] = 0.0f;
-  for (int r = 0; r < count; ++r, rows += width) {
-    if (keep != nullptr) {
-      for (int o = 0; o < width; ++o) rows[o] = keep[o] > 0.0f ? rows[o] : 0.0f;
-      keep += width;
+// The pixel-major gradient (count rows × width) through the fused ReLU: rows · [keep > 0],
+// keep being the layer's output rows in the same layout.
+void mask_rows(float* rows, const float* keep, std::size_t floats) {
+  for (std::size_t i = 0; i < floats; ++i) rows[i] = keep[i] > 0.0f ? rows[i] : 0.0f;
+}
+
+// The bias gradient (column sums of the pixel-major gradient, width ≤ 64 channels) summed
+// as gather_grad_row sums a channel: 16 lane sums, lane l taking each sample's pixels
+// l, l + 16, … in order (and + 0 for the lanes past a sample's last pixel), then one
+// reduction of the 16 lanes. So the bias gradient has the bits of the channel-major path.
+void bias_grad(const float* rows, int batch, int pixels, int width, float* db) {
+  ALVINN_CHECK(width <= 64);
+  float lane[16][64] = {};
+  for (int s = 0; s < batch; ++s) {
+    for (int p = 0; p < pixels; ++p, rows += width) {
+      float* sum = lane[p % 16];
+      for (int o = 0; o < width; ++o) sum[o] += rows[o];
     }
-    for (int o = 0; o < width; ++o) sum[o] += rows[o];
+    for (int l = pixels % 16; l != 0 && l < 16; ++l) {
+      for (int o = 0; o < width; ++o) lane[l][o] += 0.0f;
+    }
+  }
+  for (int o = 0; o < width; ++o) {
+#if defined(__AVX512F__)
+    alignas(64) float v[16];
+    for (int l = 0; l < 16; ++l) v[l] = lane[l][o];
+    db[o] = _mm512_reduce_add_ps(_mm512_load_ps(v));
+#else
+    float sum = 0.0f;
+    for (int l = 0; l < 16; ++l) sum += lane[l][o];
+    db[o] = sum;
+#endif
   }
 }
 
@@ -235,7 +256,8 @@ void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor
                 dy_pm + static_cast<std::size_t>(s) * pixels * g_.out_c, g_.out_c,
                 relu_ && !rows_kept ? y.sample(s) : nullptr);
     }
-    mask_and_sum_rows(dy_pm, relu_ && rows_kept ? y_rows : nullptr, cols, g_.out_c, db);
+    if (relu_ && rows_kept) mask_rows(dy_pm, y_rows, static_cast<std::size_t>(cols) * g_.out_c);
+    bias_grad(dy_pm, n, pixels, g_.out_c, db);
     conv_weight_grad_direct(g_, n, x.data(), dy_pm, dw);
     if (dx == nullptr) return;
     Col2imProgress progress{&g_, n, columns, dx->data(), 0};

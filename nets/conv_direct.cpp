@@ -58,17 +58,17 @@ constexpr int weight_grad_groups(int kw, int v) {
 // One register tile of the weight gradient, transposed: out[(g·kKw + r)·ldo + o] =
 // Σ_kk base[g][pixel[kk] + r] · dy[kk·ldd + o] for kG kernel rows (base[g] points at the
 // channel plane and kernel row of group g), taps r of each, all out_c (kV vectors, the last
-// masked by `last`) output channels. One running sum per element, pixels in order.
+// masked by `last`) output channels, over one block of pixels: the block's sum runs from
+// zero with the pixels in order, then out = sum (first block) or sum + out, + 0 (as the
+// GEMM's store, which turns −0 into +0): the GEMM's operations, so the GEMM's bits.
 template <int kKw, int kG, int kV>
 void weight_grad_tile(const float* const* base, const int* pixel, int count, const float* dy,
-                      int ldd, __mmask16 last, float* out, int ldo, bool accumulate) {
+                      int ldd, __mmask16 last, float* out, int ldo, bool first) {
   __m512 acc[kG * kKw][kV];
 #pragma GCC unroll 32
   for (int r = 0; r < kG * kKw; ++r) {
 #pragma GCC unroll 4
-    for (int v = 0; v < kV; ++v) {
-      acc[r][v] = accumulate ? _mm512_load_ps(out + r * ldo + 16 * v) : _mm512_setzero_ps();
-    }
+    for (int v = 0; v < kV; ++v) acc[r][v] = _mm512_setzero_ps();
   }
   const float* b0 = base[0];
   const float* b1 = kG > 1 ? base[1] : base[0];
@@ -92,10 +92,15 @@ void weight_grad_tile(const float* const* base, const int* pixel, int count, con
       }
     }
   }
+  const __m512 zero = _mm512_setzero_ps();
 #pragma GCC unroll 32
   for (int r = 0; r < kG * kKw; ++r) {
 #pragma GCC unroll 4
-    for (int v = 0; v < kV; ++v) _mm512_store_ps(out + r * ldo + 16 * v, acc[r][v]);
+    for (int v = 0; v < kV; ++v) {
+      float* o = out + r * ldo + 16 * v;
+      const __m512 sum = first ? acc[r][v] : _mm512_add_ps(_mm512_load_ps(o), acc[r][v]);
+      _mm512_store_ps(o, _mm512_add_ps(sum, zero));
+    }
   }
 }
 
@@ -147,9 +152,9 @@ void weight_grad_task(void* ctx, int t) {
   const __mmask16 last = last_lanes(g.out_c);
   const int first = job.tiles * t / job.tasks;
   const int end = job.tiles * (t + 1) / job.tasks;
-  // Pixels in blocks whose dY rows (≈ 16 KiB) stay in L1 while every tile streams them;
-  // each tile carries its sums from block to block (same order as one pass).
-  const int block = std::max(64, 4096 / g.out_c);
+  // Pixels in the GEMM's k blocks (gemm_k_block: 288–376 pixels here, their dY rows
+  // 30–55 KiB) so that every element sums as the im2col GEMM summed it.
+  const int block = gemm_k_block(job.pixels);
   for (int p0 = 0; p0 < job.pixels; p0 += block) {
     const int count = std::min(block, job.pixels - p0);
     for (int tile = first; tile < end; ++tile) {
@@ -164,7 +169,7 @@ void weight_grad_task(void* ctx, int t) {
       job.tile(base, job.pixel + p0, count, job.dy + static_cast<std::ptrdiff_t>(p0) * g.out_c,
                g.out_c, last,
                job.dwt + static_cast<std::ptrdiff_t>(tile) * job.groups * g.kernel_w * ldo, ldo,
-               p0 > 0);
+               p0 == 0);
     }
   }
 }
@@ -181,12 +186,15 @@ constexpr int forward_groups(int r, int v) {
   return g > 3 ? 3 : g;
 }
 
-// One register tile of the forward: kG pieces of kR output pixels, all channels.
-// out[g][r·ldo + o] = act(bias[o] + Σ_kk base[g][tap[kk] + r·kSw] · wt[kk·ldw + o]), taps
-// in order; wt is the transposed weights, zero-padded to ldw = 16·kV columns.
+// One register tile of the forward: kG pieces of kR output pixels, all channels, over one
+// block of taps: sum = Σ_kk base[g][tap[kk] + r·kSw] · wt[kk·ldw + o] from zero with the
+// taps in order (wt: the transposed weights, zero-padded to ldw = 16·kV columns), then
+// out[g][r·ldo + o] = sum (first block) or sum + out, then + bias[o] on the last block,
+// + 0, and the ReLU: the GEMM's store, so the GEMM's bits (nets/gemm.h, gemm_k_block).
 template <int kSw, int kR, int kG, int kV>
 void forward_tile(const float* const* base, const int* tap, int taps, const float* wt, int ldw,
-                  const float* bias, bool relu, __mmask16 last, float* const* out, int ldo) {
+                  const float* bias, bool relu, bool first, bool final, __mmask16 last,
+                  float* const* out, int ldo) {
   __m512 acc[kG * kR][kV];
 #pragma GCC unroll 32
   for (int r = 0; r < kG * kR; ++r) {
@@ -220,16 +228,21 @@ void forward_tile(const float* const* base, const int* tap, int taps, const floa
     for (int r = 0; r < kR; ++r) {
 #pragma GCC unroll 4
       for (int v = 0; v < kV; ++v) {
-        __m512 t = _mm512_add_ps(acc[g * kR + r][v], _mm512_load_ps(bias + 16 * v));
-        if (relu) t = _mm512_max_ps(t, zero);
-        _mm512_mask_storeu_ps(out[g] + r * ldo + 16 * v, v + 1 < kV ? 0xffff : last, t);
+        float* o = out[g] + r * ldo + 16 * v;
+        const __mmask16 m = v + 1 < kV ? 0xffff : last;
+        __m512 t = acc[g * kR + r][v];
+        if (!first) t = _mm512_add_ps(_mm512_maskz_loadu_ps(m, o), t);
+        if (final) t = _mm512_add_ps(t, _mm512_load_ps(bias + 16 * v));
+        t = _mm512_add_ps(t, zero);
+        if (final && relu) t = _mm512_max_ps(t, zero);
+        _mm512_mask_storeu_ps(o, m, t);
       }
     }
   }
 }
 
 using ForwardFn = void (*)(const float* const*, const int*, int, const float*, int, const float*,
-                           bool, __mmask16, float* const*, int);
+                           bool, bool, bool, __mmask16, float* const*, int);
 
 template <int kSw, int kR, int kV>
 constexpr ForwardFn forward_for() {
@@ -298,24 +311,44 @@ void forward_task(void* ctx, int t) {
   const int pieces = (s1 - s0) * oh * per_row;
   const int ldw = vectors(g) * 16;
   const __mmask16 last = last_lanes(g.out_c);
-  alignas(64) float sink[kMaxPiece * 16 * kMaxVectors];
+  // A row's last piece, shifted left to end at the row's end, and pieces past the last one
+  // (which repeat the first) write to a group's own buffer: pieces never write the same
+  // pixel, and the shifted piece's new pixels are copied out after its last k block.
+  alignas(64) float own[3][kMaxPiece * 16 * kMaxVectors] = {};
+  const int k = g.col_rows();
+  const int k_block = gemm_k_block(k);
   for (int first = 0; first < pieces; first += job.groups) {
     const float* base[3];
     float* out[3];
-    for (int k = 0; k < 3; ++k) {
-      // Pieces past the last one repeat the first and write to the sink.
-      const bool real = k < job.groups && first + k < pieces;
-      const int q = real ? first + k : first;
+    float* copy_to[3] = {nullptr, nullptr, nullptr};
+    int skip[3] = {0, 0, 0};
+    for (int gi = 0; gi < 3; ++gi) {
+      const bool real = gi < job.groups && first + gi < pieces;
+      const int q = real ? first + gi : first;
       const int row = q / per_row;  // output row within [s0, s1)
       const int s = s0 + row / oh, y = row % oh;
-      const int x = std::min(q % per_row * job.piece, ow - job.piece);
-      base[k] = job.input +
-                (static_cast<std::ptrdiff_t>(s) * g.in_c * g.in_h + y * g.stride_h) * g.in_w +
-                x * g.stride_w;
-      out[k] =
-          real ? job.rows + (static_cast<std::ptrdiff_t>(s) * pixels + y * ow + x) * g.out_c : sink;
+      const int nominal = q % per_row * job.piece;
+      const int x = std::min(nominal, ow - job.piece);
+      base[gi] = job.input +
+                 (static_cast<std::ptrdiff_t>(s) * g.in_c * g.in_h + y * g.stride_h) * g.in_w +
+                 x * g.stride_w;
+      float* dst = job.rows + (static_cast<std::ptrdiff_t>(s) * pixels + y * ow + x) * g.out_c;
+      out[gi] = real && x == nominal ? dst : own[gi];
+      if (real && x != nominal) {
+        skip[gi] = nominal - x;
+        copy_to[gi] = dst + static_cast<std::ptrdiff_t>(skip[gi]) * g.out_c;
+      }
     }
-    job.tile(base, job.tap, g.col_rows(), job.wt, ldw, job.bias, job.relu, last, out, g.out_c);
+    for (int p0 = 0; p0 < k; p0 += k_block) {
+      const int kc = std::min(k_block, k - p0);
+      job.tile(base, job.tap + p0, kc, job.wt + static_cast<std::ptrdiff_t>(p0) * ldw, ldw,
+               job.bias, job.relu, p0 == 0, p0 + kc >= k, last, out, g.out_c);
+    }
+    for (int gi = 0; gi < 3; ++gi) {
+      if (copy_to[gi] == nullptr) continue;
+      std::copy_n(own[gi] + static_cast<std::ptrdiff_t>(skip[gi]) * g.out_c,
+                  (job.piece - skip[gi]) * g.out_c, copy_to[gi]);
+    }
   }
   // Pixel-major rows → NCHW, per sample, while they are in cache.
   for (int s = s0; s < s1; ++s) {

@@ -189,7 +189,7 @@ bool compute_columns(const Problem& p, int j_begin, int j_end) {
   if (direct_columns(p, j_begin, j_end)) return false;
   thread_local PackBuffer a_buffer;
   thread_local PackBuffer b_buffer;
-  const int kc_step = ceil_div(p.k, ceil_div(p.k, kKcMax));
+  const int kc_step = gemm_k_block(p.k);
   const int mc_step = ceil_div(ceil_div(p.m, ceil_div(p.m, kMcMax)), kMr) * kMr;
   float* ap = a_buffer.get(static_cast<std::size_t>(kc_step) * mc_step);
   if (p.m <= mc_step) {
@@ -300,6 +300,8 @@ void gemm(Trans trans_a, int m, int n, int k, float alpha, const float* a, int l
 }
 
 int gemm_panel_width() { return kNr; }
+
+int gemm_k_block(int k) { return k <= 0 ? 1 : ceil_div(k, ceil_div(k, kKcMax)); }
 
 void detail::run_tasks(int tasks, void (*fn)(void*, int), void* ctx) {
   if (tasks > 1 && g_pool != nullptr && tasks <= g_pool->size() &&

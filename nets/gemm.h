@@ -65,6 +65,12 @@ struct PanelSource {
 // Columns per packed B panel of this build's micro-kernel (32 on AVX-512).
 int gemm_panel_width();
 
+// Depth of the k blocks the packed path splits a product of depth k into. Each element of
+// C is the first block's sum, then C = block sum + C for each further block, then the
+// epilogue: kernels outside the GEMM that must give its results bit for bit
+// (nets/conv_direct.h) sum in the same blocks.
+int gemm_k_block(int k);
+
 // C[m×n] = act(alpha · op(A)·B + beta · C + biases) with B given by `b` (k×n, packed on the
 // fly), always on the packed path; results are deterministic for any thread count and
 // bit-for-bit those of gemm() on the packed path with B materialised. Same rules as gemm.

@@ -1,16 +1,16 @@
 #include "nets/conv2d.h"
 
-#include "nets/conv_direct.h"
-#include "nets/gemm.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <vector>
 
+#include "nets/conv_direct.h"
+#include "nets/gemm.h"
+#include "nets/im2col_pack.h"
 #include "tests/nets/reference_conv.h"
 #include "tests/nets/tolerances.h"
 
@@ -142,6 +142,56 @@ TEST(Conv2d, BuiltinCnnLayersTakeTheDirectKernels) {
   EXPECT_FALSE(direct_weight_grad_supported(padded));
 }
 #endif
+
+// The direct kernels give the im2col GEMM's bits (same k blocks, same operations), so the
+// built-in models train exactly as they did on the GEMM path.
+TEST(Conv2d, DirectKernelsGiveTheGemmBits) {
+  const ConvGeometry layers[] = {{3, 30, 32, 24, 5, 5, 2, 2, 0, 0},
+                                 {24, 13, 14, 36, 5, 5, 2, 2, 0, 0},
+                                 {36, 5, 5, 48, 3, 3, 1, 1, 0, 0},
+                                 {5, 9, 31, 20, 3, 3, 2, 1, 0, 0}};
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (const ConvGeometry& g : layers) {
+    for (int batch : {1, 7, 64}) {
+      if (!direct_forward_supported(g) || !direct_weight_grad_supported(g)) continue;
+      const int k = g.col_rows(), pixels = g.out_h() * g.out_w(), cols = batch * pixels;
+      std::vector<float> x(static_cast<std::size_t>(batch) * g.in_c * g.in_h * g.in_w);
+      std::vector<float> w(static_cast<std::size_t>(g.out_c) * k), bias(g.out_c);
+      std::vector<float> dy_pm(static_cast<std::size_t>(cols) * g.out_c);
+      for (auto* v : {&x, &w, &bias, &dy_pm})
+        for (auto& e : *v) e = u(rng);
+      // Forward: direct vs GEMM on implicit panels, channel-major (O × N·P) → NCHW.
+      std::vector<float> rows(static_cast<std::size_t>(cols) * g.out_c), y(rows.size());
+      conv_forward_direct(g, batch, x.data(), w.data(), bias.data(), true, rows.data(), y.data());
+      const Im2colInput in{&g, batch, x.data()};
+      Epilogue e;
+      e.row_bias = bias.data();
+      e.activation = Activation::kRelu;
+      std::vector<float> cm(rows.size()), y_gemm(rows.size());
+      gemm(Trans::kNo, g.out_c, cols, k, 1.0f, w.data(), k, im2col_panels(in), 0.0f, cm.data(),
+           cols, e);
+      for (int s = 0; s < batch; ++s)
+        for (int o = 0; o < g.out_c; ++o)
+          for (int p = 0; p < pixels; ++p)
+            y_gemm[(static_cast<std::size_t>(s) * g.out_c + o) * pixels + p] =
+                cm[static_cast<std::size_t>(o) * cols + s * pixels + p];
+      EXPECT_EQ(0, std::memcmp(y.data(), y_gemm.data(), y.size() * sizeof(float)))
+          << "forward c" << g.in_c << " n" << batch;
+      // Weight gradient: direct vs dY_cm · columnsᵀ on implicit transposed panels.
+      std::vector<float> dw(w.size()), dw_gemm(w.size()), dy_cm(dy_pm.size());
+      for (int q = 0; q < cols; ++q)
+        for (int o = 0; o < g.out_c; ++o)
+          dy_cm[static_cast<std::size_t>(o) * cols + q] =
+              dy_pm[static_cast<std::size_t>(q) * g.out_c + o];
+      conv_weight_grad_direct(g, batch, x.data(), dy_pm.data(), dw.data());
+      gemm(Trans::kNo, g.out_c, k, cols, 1.0f, dy_cm.data(), cols, im2col_panels_transposed(in),
+           0.0f, dw_gemm.data(), k, Epilogue{});
+      EXPECT_EQ(0, std::memcmp(dw.data(), dw_gemm.data(), dw.size() * sizeof(float)))
+          << "dW c" << g.in_c << " n" << batch;
+    }
+  }
+}
 
 // One and two threads give the same bits (the direct kernels split samples or kernel rows
 // between threads; each output is one thread's sum).
