@@ -39,13 +39,23 @@ std::size_t Conv2d::param_count() const {
   return static_cast<std::size_t>(g_.out_c) * g_.col_rows() + g_.out_c;
 }
 
-std::size_t Conv2d::scratch_floats(int batch) const {
+Conv2d::Scratch Conv2d::scratch_layout(int batch) const {
+  // Each area starts on a 64-byte boundary (the direct kernels' buffers need it).
+  const auto round = [](std::size_t floats) { return (floats + 15) / 16 * 16; };
   const std::size_t cols = static_cast<std::size_t>(batch) * g_.out_h() * g_.out_w();
-  // Columns (K × N·P), then two out_c × N·P areas: forward's output rows, which the
-  // backward reads as the ReLU's mask, and the output gradient.
-  return static_cast<std::size_t>(g_.col_rows()) * cols +
-         2 * static_cast<std::size_t>(g_.out_c) * cols;
+  const std::size_t out = static_cast<std::size_t>(g_.out_c) * cols;
+  Scratch s;
+  s.out = round(static_cast<std::size_t>(g_.col_rows()) * cols);
+  s.dy_rows = s.out + round(out);
+  s.direct = s.dy_rows + (direct_weight_grad_supported(g_) ? round(out) : 0);
+  std::size_t direct = 0;
+  if (forward_is_direct()) direct = conv_forward_direct_scratch(g_);
+  direct = std::max(direct, conv_weight_grad_direct_scratch(g_, batch));
+  s.total = s.direct + round(direct);
+  return s;
 }
+
+std::size_t Conv2d::scratch_floats(int batch) const { return scratch_layout(batch).total; }
 
 bool Conv2d::forward_is_direct() const {
   // The backward's dW reads forward's columns when neither the direct kernel nor implicit
@@ -151,20 +161,23 @@ void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
   const int k = g_.col_rows();
   const int pixels = g_.out_h() * g_.out_w();
   const int cols = n * pixels;
+  const Scratch at = scratch_layout(n);
   float* columns = scratch;
-  float* out_cm = scratch + static_cast<std::size_t>(k) * cols;
+  float* out_cm = scratch + at.out;
   const float* w = params_.data();
+  const float* bias = w + static_cast<std::size_t>(g_.out_c) * k;
+  if (forward_is_direct()) {
+    // The direct kernel: the image read in place, no column panels. It leaves the output
+    // pixel-major in the out area too, for the backward's ReLU mask.
+    conv_forward_direct(g_, n, x.data(), w, bias, relu_, out_cm, y.data(), scratch + at.direct);
+    return;
+  }
   // Bias (one per output channel = row of C) and ReLU ride in the GEMM's final write.
   Epilogue epilogue;
-  epilogue.row_bias = w + static_cast<std::size_t>(g_.out_c) * k;
+  epilogue.row_bias = bias;
   epilogue.activation = relu_ ? Activation::kRelu : Activation::kNone;
   // For one sample, channel-major (O, P) is NCHW already: the GEMM writes y directly.
   float* c = n == 1 ? y.data() : out_cm;
-  if (forward_is_direct()) {
-    // The direct kernel: the image read in place, no column panels.
-    conv_forward_direct(g_, n, x.data(), w, epilogue.row_bias, relu_, out_cm, y.data());
-    return;
-  }
   if (g_.is_pointwise() && n == 1) {
     // A pointwise convolution of one sample reads the input as its own column matrix.
     gemm(Trans::kNo, Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, x.data(), cols, 0.0f, c, cols,
@@ -175,7 +188,8 @@ void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
     gemm(Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, im2col_panels(in), 0.0f, c, cols, epilogue);
   } else {
     // Geometry the implicit panels have no vector path for (input rows > 32 floats, kernels
-    // one tap wide): materialised columns, shared with the backward (dW).
+    // one tap wide): materialised columns, shared with the backward's dW (unless the direct
+    // kernel takes that).
     im2col(g_, n, x.data(), columns);
     gemm(Trans::kNo, Trans::kNo, g_.out_c, cols, k, 1.0f, w, k, columns, cols, 0.0f, c, cols,
          epilogue);
@@ -237,28 +251,28 @@ void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor
   const int k = g_.col_rows();
   const int pixels = g_.out_h() * g_.out_w();
   const int cols = n * pixels;
+  const Scratch at = scratch_layout(n);
   float* columns = scratch;
-  float* dy_cm = scratch + static_cast<std::size_t>(k) * cols;
+  float* dy_cm = scratch + at.out;
   float* dw = grads_.data();
   float* db = dw + static_cast<std::size_t>(g_.out_c) * k;
-  const bool direct = g_.is_pointwise() && n == 1;
-  const bool pixel_major = !direct && direct_weight_grad_supported(g_);
-  if (pixel_major) {
+  const bool pointwise_one = g_.is_pointwise() && n == 1;
+  if (direct_weight_grad_supported(g_)) {
     // dY pixel-major (N·P × O), through the fused ReLU: the direct weight-gradient kernel
     // reads each pixel's out_c values as vectors, and dColumnsᵀ = dY_pm · W below. The
-    // mask comes from the output rows the direct forward left in scratch (read in the same
-    // order as dY_pm), else from y during the transpose.
+    // mask comes from the output rows the direct forward left in the out area (in dY_pm's
+    // order), else from y during the transpose.
     const bool rows_kept = forward_is_direct();
-    const float* y_rows = dy_cm;
-    float* dy_pm = dy_cm + static_cast<std::size_t>(g_.out_c) * cols;
+    const float* out_rows = scratch + at.out;
+    float* dy_pm = scratch + at.dy_rows;
     for (int s = 0; s < n; ++s) {
       transpose(dy.sample(s), pixels, g_.out_c, pixels,
                 dy_pm + static_cast<std::size_t>(s) * pixels * g_.out_c, g_.out_c,
                 relu_ && !rows_kept ? y.sample(s) : nullptr);
     }
-    if (relu_ && rows_kept) mask_rows(dy_pm, y_rows, static_cast<std::size_t>(cols) * g_.out_c);
+    if (relu_ && rows_kept) mask_rows(dy_pm, out_rows, static_cast<std::size_t>(cols) * g_.out_c);
     bias_grad(dy_pm, n, pixels, g_.out_c, db);
-    conv_weight_grad_direct(g_, n, x.data(), dy_pm, dw);
+    conv_weight_grad_direct(g_, n, x.data(), dy_pm, dw, scratch + at.direct);
     if (dx == nullptr) return;
     Col2imProgress progress{&g_, n, columns, dx->data(), 0};
     Epilogue then_col2im;
@@ -276,17 +290,17 @@ void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor
   }
   // dW = dY_cm · columnsᵀ   (O × K): with columnsᵀ packed straight from the image, or with
   // forward's columns.
-  if (!direct && implicit_im2col_is_fast(g_)) {
+  if (!pointwise_one && implicit_im2col_is_fast(g_)) {
     const Im2colInput in{&g_, n, x.data()};
     gemm(Trans::kNo, g_.out_c, k, cols, 1.0f, dy_cm, cols, im2col_panels_transposed(in), 0.0f, dw,
          k, Epilogue{});
   } else {
-    const float* b_mat = direct ? x.data() : columns;
+    const float* b_mat = pointwise_one ? x.data() : columns;
     gemm(Trans::kNo, Trans::kYes, g_.out_c, k, cols, 1.0f, dy_cm, cols, b_mat, cols, 0.0f, dw, k);
   }
   if (dx == nullptr) return;
   // dColumns = Wᵀ · dY_cm, then scattered back to the input pixels.
-  if (direct) {
+  if (pointwise_one) {
     gemm(Trans::kYes, Trans::kNo, k, cols, g_.out_c, 1.0f, params_.data(), k, dy_cm, cols, 0.0f,
          dx->data(), cols);
     return;

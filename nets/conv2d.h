@@ -1,5 +1,7 @@
 #pragma once
-// Conv2d: 2-D convolution with bias, computed as im2col + one GEMM for the whole batch.
+// Conv2d: 2-D convolution with bias, for the whole batch at once: the direct kernels of
+// nets/conv_direct.h where they apply (AVX-512, unpadded; the built-in CNN's layers), else
+// im2col + one GEMM. Both sum every element in the same order (same results).
 
 #include "nets/im2col.h"
 #include "nets/layer.h"
@@ -8,15 +10,19 @@ namespace alvinn::nets {
 
 // Convolution of geometry g (dilation 1). Parameters: weights (out_c × in_c·kh·kw,
 // row-major, i.e. [o][c][i][j]) then biases (out_c).
-// Scratch per batch N (P = out_h·out_w): the im2col columns (K × N·P) and a channel-major
-// output (out_c × N·P) that the GEMM writes (bias and optional ReLU fused) and that is then
-// copied to NCHW; for N = 1 the GEMM writes the NCHW output directly. Backward reuses both
-// buffers: the second for dY in channel-major order; dW reads forward's columns from the
-// first, which then takes the column gradient, pixel-major (N·P × K), that
-// col2im_pixel_major sums into dX.
+// Scratch per batch N (P = out_h·out_w), in 64-byte aligned areas (scratch_layout):
+// - columns (K × N·P): im2col's columns when they are materialised; in the backward, the
+//   column gradient, pixel-major (N·P × K), that col2im_pixel_major sums into dX;
+// - out (out_c × N·P): the output before it goes to NCHW: channel-major from the GEMM
+//   (for N = 1 the GEMM writes y directly), or pixel-major from the direct kernel, which the
+//   backward then reads as the ReLU's mask; on the GEMM path the backward reuses it for dY
+//   in channel-major order;
+// - dy_rows (out_c × N·P, only where the direct weight-gradient kernel applies): dY
+//   pixel-major;
+// - direct: the direct kernels' own buffers (transposed weights, offset tables).
 class Conv2d final : public Layer {
  public:
-  // relu: apply a ReLU fused into the GEMM's epilogue (the backward masks dY with y > 0).
+  // relu: apply a ReLU fused into the output's final write (the backward masks dY with y > 0).
   explicit Conv2d(const ConvGeometry& g, bool relu = false);
   bool ends_in_relu() const override { return relu_; }
   std::string describe() const override;
@@ -33,6 +39,12 @@ class Conv2d final : public Layer {
   // True when forward runs the direct kernel (nets/conv_direct.h), leaving its output
   // pixel-major in scratch for the backward.
   bool forward_is_direct() const;
+
+  // Float offsets of the scratch areas for a batch (see the class comment) and the total.
+  struct Scratch {
+    std::size_t out = 0, dy_rows = 0, direct = 0, total = 0;
+  };
+  Scratch scratch_layout(int batch) const;
 
   ConvGeometry g_;
   bool relu_;

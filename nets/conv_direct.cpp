@@ -1,14 +1,12 @@
 #include "nets/conv_direct.h"
 
 #include <algorithm>
-#include <cstdlib>
-#include <memory>
+#include <limits>
 #include <utility>
 
 #include "common/error.h"
 #include "nets/gemm.h"
 #include "nets/gemm_threads.h"
-#include "nets/tensor.h"
 #include "nets/transpose.h"
 
 #if defined(__AVX512F__)
@@ -17,26 +15,6 @@
 
 namespace alvinn::nets {
 namespace {
-
-// 64-byte aligned scratch that only grows (one per thread that calls in).
-template <class T>
-class GrowingBuffer {
- public:
-  T* get(std::size_t count) {
-    if (count > capacity_) {
-      data_.reset(reinterpret_cast<T*>(aligned_floats((count * sizeof(T) + 3) / 4)));
-      capacity_ = count;
-    }
-    return data_.get();
-  }
-
- private:
-  struct Free {
-    void operator()(T* p) const { std::free(p); }
-  };
-  std::unique_ptr<T[], Free> data_;
-  std::size_t capacity_ = 0;
-};
 
 #if defined(__AVX512F__)
 
@@ -372,32 +350,38 @@ bool direct_forward_supported(const ConvGeometry& g) {
 #endif
 }
 
+std::size_t conv_forward_direct_scratch(const ConvGeometry& g) {
+  // Transposed weights and the padded bias ((K + 1) × 16·vectors), then K tap offsets.
+  const std::size_t k = static_cast<std::size_t>(g.col_rows());
+  const std::size_t ldw = 16 * static_cast<std::size_t>((g.out_c + 15) / 16);
+  return (k + 1) * ldw + (k + 15) / 16 * 16;
+}
+
 void conv_forward_direct(const ConvGeometry& g, int batch, const float* input, const float* weights,
-                         const float* bias, bool relu, float* rows, float* y) {
+                         const float* bias, bool relu, float* rows, float* y, float* scratch) {
   ALVINN_CHECK(direct_forward_supported(g) && batch >= 1);
 #if defined(__AVX512F__)
   const int k = g.col_rows();
   const int v = vectors(g);
   const int ldw = v * 16;
-  thread_local GrowingBuffer<int> tap_buffer;
-  thread_local GrowingBuffer<float> wt_buffer;
-  int* tap = tap_buffer.get(static_cast<std::size_t>(k));
-  for (int c = 0, t = 0; c < g.in_c; ++c) {
-    for (int i = 0; i < g.kernel_h; ++i) {
-      for (int j = 0; j < g.kernel_w; ++j) tap[t++] = (c * g.in_h + i) * g.in_w + j;
-    }
-  }
   // Weights transposed (taps × channels), zero-padded to whole vectors; the bias likewise.
-  float* wt = wt_buffer.get(static_cast<std::size_t>(k + 1) * ldw);
+  float* wt = scratch;
   for (int t = 0; t < k; ++t) {
     for (int o = g.out_c; o < ldw; ++o) wt[static_cast<std::ptrdiff_t>(t) * ldw + o] = 0.0f;
   }
   transpose(weights, k, g.out_c, k, wt, ldw);
   float* padded_bias = wt + static_cast<std::ptrdiff_t>(k) * ldw;
   for (int o = 0; o < ldw; ++o) padded_bias[o] = o < g.out_c ? bias[o] : 0.0f;
+  // The scratch's tail holds ints (written and read only as ints, within this call).
+  int* tap = reinterpret_cast<int*>(padded_bias + ldw);
+  for (int c = 0, t = 0; c < g.in_c; ++c) {
+    for (int i = 0; i < g.kernel_h; ++i) {
+      for (int j = 0; j < g.kernel_w; ++j) tap[t++] = (c * g.in_h + i) * g.in_w + j;
+    }
+  }
   const int piece = piece_length(g);
   const double flops = 2.0 * batch * g.out_h() * g.out_w() * k * g.out_c;
-  const int tasks = std::clamp(flops >= 4.0e6 ? num_threads() : 1, 1, batch);
+  const int tasks = std::clamp(flops >= detail::kParallelFlops ? num_threads() : 1, 1, batch);
   ForwardJob job{&g,    kForward.fn[g.stride_w][piece][v],
                  piece, forward_groups(piece, v),
                  batch, tasks,
@@ -407,7 +391,8 @@ void conv_forward_direct(const ConvGeometry& g, int batch, const float* input, c
                  y};
   detail::run_tasks(tasks, &forward_task, &job);
 #else
-  (void)g, (void)batch, (void)input, (void)weights, (void)bias, (void)relu, (void)rows, (void)y;
+  (void)g, (void)batch, (void)input, (void)weights, (void)bias, (void)relu, (void)rows, (void)y,
+      (void)scratch;
 #endif
 }
 
@@ -421,34 +406,52 @@ bool direct_weight_grad_supported(const ConvGeometry& g) {
 #endif
 }
 
+namespace {
+
+// Tiles of the weight gradient and their rows of the transposed gradient (taps × 16·vectors).
+int weight_grad_tiles(const ConvGeometry& g) {
+  const int groups = weight_grad_groups(g.kernel_w, (g.out_c + 15) / 16);
+  return groups < 1 ? 0 : (g.in_c * g.kernel_h + groups - 1) / groups;
+}
+
+}  // namespace
+
+std::size_t conv_weight_grad_direct_scratch(const ConvGeometry& g, int batch) {
+  if (!direct_weight_grad_supported(g)) return 0;
+  const std::size_t ldo = 16 * static_cast<std::size_t>((g.out_c + 15) / 16);
+  const std::size_t rows = static_cast<std::size_t>(weight_grad_tiles(g)) *
+                           weight_grad_groups(g.kernel_w, (g.out_c + 15) / 16) * g.kernel_w;
+  const std::size_t pixels = static_cast<std::size_t>(batch) * g.out_h() * g.out_w();
+  return rows * ldo + (pixels + 15) / 16 * 16;
+}
+
 void conv_weight_grad_direct(const ConvGeometry& g, int batch, const float* input,
-                             const float* dy_pm, float* dw) {
+                             const float* dy_pm, float* dw, float* scratch) {
   ALVINN_CHECK(direct_weight_grad_supported(g) && batch >= 1);
+  ALVINN_CHECK(static_cast<double>(batch) * g.in_c * g.in_h * g.in_w <
+               static_cast<double>(std::numeric_limits<int>::max()));
 #if defined(__AVX512F__)
   const int oh = g.out_h(), ow = g.out_w();
   const int pixels = batch * oh * ow;
-  thread_local GrowingBuffer<int> pixel_buffer;
-  thread_local GrowingBuffer<float> dwt_buffer;
-  int* pixel = pixel_buffer.get(static_cast<std::size_t>(pixels));
-  {
-    int q = 0;
-    for (int s = 0; s < batch; ++s) {
-      for (int y = 0; y < oh; ++y) {
-        for (int x = 0; x < ow; ++x) {
-          pixel[q++] = (s * g.in_c * g.in_h + y * g.stride_h) * g.in_w + x * g.stride_w;
-        }
+  const int v = vectors(g);
+  const int groups = weight_grad_groups(g.kernel_w, v);
+  const int tiles = weight_grad_tiles(g);
+  const int ldo = v * 16;
+  float* dwt = scratch;
+  // The scratch's tail holds ints (written and read only as ints, within this call).
+  int* pixel =
+      reinterpret_cast<int*>(dwt + static_cast<std::size_t>(tiles) * groups * g.kernel_w * ldo);
+  for (int s = 0, q = 0; s < batch; ++s) {
+    for (int y = 0; y < oh; ++y) {
+      for (int x = 0; x < ow; ++x) {
+        pixel[q++] = (s * g.in_c * g.in_h + y * g.stride_h) * g.in_w + x * g.stride_w;
       }
     }
   }
-  const int v = vectors(g);
-  const int groups = weight_grad_groups(g.kernel_w, v);
-  const int kernel_rows = g.in_c * g.kernel_h;
-  const int tiles = (kernel_rows + groups - 1) / groups;
-  const int ldo = v * 16;
-  float* dwt = dwt_buffer.get(static_cast<std::size_t>(tiles) * groups * g.kernel_w * ldo);
-  // Two tasks when a worker is there and each gets a few tiles' worth of work.
+  // Two tasks when a worker is there and the product is big enough to pay for waking it.
   const double flops = 2.0 * pixels * g.col_rows() * g.out_c;
-  const int tasks = std::clamp(flops >= 4.0e6 ? std::min(num_threads(), tiles) : 1, 1, tiles);
+  const int tasks =
+      std::clamp(flops >= detail::kParallelFlops ? std::min(num_threads(), tiles) : 1, 1, tiles);
   WeightGradJob job{&g, kTiles.fn[g.kernel_w][v], groups, tiles, tasks, input, pixel, pixels, dy_pm,
                     dwt};
   detail::run_tasks(tasks, &weight_grad_task, &job);
@@ -459,7 +462,7 @@ void conv_weight_grad_direct(const ConvGeometry& g, int batch, const float* inpu
     for (int t = 0; t < k; ++t) row[t] = dwt[static_cast<std::ptrdiff_t>(t) * ldo + o];
   }
 #else
-  (void)g, (void)batch, (void)input, (void)dy_pm, (void)dw;
+  (void)g, (void)batch, (void)input, (void)dy_pm, (void)dw, (void)scratch;
 #endif
 }
 

@@ -9,8 +9,10 @@
 // straight from the NCHW input: a kernel row's taps (or an output row's pixels) lie at
 // fixed small offsets from one pointer, so a register tile reads them with no index work.
 //
-// Each output element is one running sum in a fixed order (the taps or pixels in
-// increasing order), computed by one thread: results are the same for any thread count.
+// Every output element is summed as the im2col GEMM sums it (nets/gemm.h: the same k
+// blocks, the same operations in the same order), by one thread: results are bit for bit
+// those of the GEMM path, for any thread count. AVX-512 builds only; elsewhere the
+// *_supported predicates are false and the layers keep the GEMM.
 
 #include <cstddef>
 
@@ -18,28 +20,38 @@
 
 namespace alvinn::nets {
 
-// True when conv_forward_direct handles g on this build (AVX-512, no padding, stride_w 1 or
-// 2, output rows ≥ 2 pixels, ≤ 64 output channels).
+// True when conv_forward_direct handles g on this build: AVX-512, no padding, stride_w 1 or
+// 2, output rows ≥ 2 pixels, ≤ 64 output channels.
 bool direct_forward_supported(const ConvGeometry& g);
 
-// y (batch NCHW, out_c × out_h × out_w per sample) = act(W ⊛ input + bias) with W
-// (out_c × in_c·kh·kw) and bias (out_c) as in nets::Conv2d, relu: max(·, 0). rows is scratch
-// for batch·out_h·out_w × out_c floats (the output pixel-major, before its transpose into
-// y). Runs on the GEMM's threads, split by sample; each output one sum over the taps in
-// increasing order.
-void conv_forward_direct(const ConvGeometry& g, int batch, const float* input, const float* weights,
-                         const float* bias, bool relu, float* rows, float* y);
+// Floats of scratch conv_forward_direct needs (the transposed weights and the tap table).
+std::size_t conv_forward_direct_scratch(const ConvGeometry& g);
 
-// True when conv_weight_grad_direct handles g on this build (AVX-512, no padding, kernel
-// 2–7 taps wide, ≤ 64 output channels). Other geometries take the im2col GEMM.
+// y (batch NCHW, out_c × out_h × out_w per sample) = act(W ⊛ input + bias) with W
+// (out_c × in_c·kh·kw) and bias (out_c) as in nets::Conv2d, relu: max(·, 0). Also leaves
+// the same output pixel-major in rows ((batch·out_h·out_w) × out_c; the backward reads it
+// as the ReLU's mask). scratch: conv_forward_direct_scratch(g) floats, 64-byte aligned.
+// rows, y and scratch must not overlap each other or the inputs. Runs on the GEMM's
+// threads, split by sample; allocates nothing.
+void conv_forward_direct(const ConvGeometry& g, int batch, const float* input, const float* weights,
+                         const float* bias, bool relu, float* rows, float* y, float* scratch);
+
+// True when conv_weight_grad_direct handles g on this build: AVX-512, no padding, kernel
+// 2–7 taps wide, ≤ 64 output channels, and one tile of the kernel's taps × the channels
+// fits in the registers (not 7 taps with 49–64 channels).
 bool direct_weight_grad_supported(const ConvGeometry& g);
+
+// Floats of scratch conv_weight_grad_direct needs for batch (the pixel table and the
+// transposed gradient).
+std::size_t conv_weight_grad_direct_scratch(const ConvGeometry& g, int batch);
 
 // dW[o][c][i][j] = Σ over samples s and output pixels (y, x) of
 //   dy_pm[(s·P + y·out_w + x)·out_c + o] · input[s][c][y·stride_h + i][x·stride_w + j],
 // P = out_h·out_w: the weight gradient (out_c × in_c·kh·kw, nets::Conv2d's layout) from a
-// pixel-major output gradient and the batch NCHW input. Overwrites dw. Runs on the GEMM's
-// threads; allocates only on the first call of a larger size (buffers only grow).
+// pixel-major output gradient and the batch NCHW input (< 2³¹ floats). Overwrites dw.
+// scratch: conv_weight_grad_direct_scratch(g, batch) floats, 64-byte aligned, not
+// overlapping the others. Runs on the GEMM's threads; allocates nothing.
 void conv_weight_grad_direct(const ConvGeometry& g, int batch, const float* input,
-                             const float* dy_pm, float* dw);
+                             const float* dy_pm, float* dw, float* scratch);
 
 }  // namespace alvinn::nets

@@ -27,9 +27,7 @@ constexpr int kNc = 128 * kNr;
 // B block (floats) when A is a single block: a quarter of a 1 MiB L2.
 constexpr int kL2BlockFloats = 64 * 1024;
 
-// Below this many flops (2·m·n·k) a product stays on the calling thread: waking a worker
-// costs a few microseconds, which is the whole product at these sizes.
-constexpr double kParallelFlops = 4.0e6;
+using detail::kParallelFlops;  // 2·m·n·k below which a product stays on the caller
 // Each thread gets at least this many kNr-wide column panels.
 constexpr int kMinPanelsPerThread = 4;
 

@@ -1,7 +1,9 @@
 #pragma once
-// The GEMM at the heart of alvinn's networks. Every layer's forward and backward is one
-// call of this per batch (never a loop over samples). Matrices are row-major float32 with
-// explicit leading dimensions (the number of floats between the starts of two rows).
+// The GEMM at the heart of alvinn's networks. Each layer's product is one call of this per
+// batch (never a loop over samples), except the convolutions that the direct kernels of
+// nets/conv_direct.h take, which sum exactly as this GEMM does. Matrices are row-major
+// float32 with explicit leading dimensions (the number of floats between the starts of two
+// rows).
 //
 // Implementation (nets/gemm.cpp, nets/gemm_kernel.cpp): packed, cache-blocked GEMM with a
 // register-blocked micro-kernel (AVX-512 12×32 tiles, AVX2 6×16, portable C++ otherwise),

@@ -1,7 +1,7 @@
 #pragma once
-// Internal to the GEMM core: a pool of persistent worker threads that runs one job split
-// into a few tasks (one per thread). Started once by nets::set_num_threads, so a GEMM call
-// never creates threads.
+// Internal to nets' kernels (the GEMM core, the direct convolutions): a pool of persistent
+// worker threads that runs one job split into a few tasks (one per thread). Started once by
+// nets::set_num_threads, so a call never creates threads.
 
 #include <condition_variable>
 #include <cstdint>
@@ -45,9 +45,15 @@ class WorkerPool {
   std::vector<std::thread> workers_;
 };
 
+// Below this many flops a product stays on the calling thread: waking a worker costs a few
+// microseconds, which is the whole product at these sizes.
+inline constexpr double kParallelFlops = 4.0e6;
+
 // Runs fn(ctx, t) for t in [0, tasks) on the GEMM's pool (nets::set_num_threads), task 0 on
-// the caller; tasks beyond the pool's size, or all of them when the pool is busy or absent,
-// run on the caller in turn. For kernels outside the GEMM whose tasks are independent.
+// the caller, and returns when all have finished. If the pool is absent, busy (another
+// thread's job) or smaller than tasks, all tasks run on the caller in turn instead. For
+// kernels outside the GEMM whose tasks are independent (results must not depend on which
+// thread runs a task).
 void run_tasks(int tasks, void (*fn)(void*, int), void* ctx);
 
 }  // namespace alvinn::nets::detail

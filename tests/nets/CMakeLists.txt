@@ -6,6 +6,7 @@ alvinn_add_test(nets_test
     arch_test.cpp
     bins_test.cpp
     conv2d_test.cpp
+    conv_direct_test.cpp
     dense_test.cpp
     im2col_pack_test.cpp
     im2col_test.cpp

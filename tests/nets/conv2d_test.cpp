@@ -8,9 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "nets/conv_direct.h"
 #include "nets/gemm.h"
-#include "nets/im2col_pack.h"
 #include "tests/nets/reference_conv.h"
 #include "tests/nets/tolerances.h"
 
@@ -28,14 +26,17 @@ struct ConvCase {
   int in_c, kernel, stride, pad, batch, out_c;
   bool relu = false;  // fused ReLU: compared with max(0, direct)
   int in_w = 9;       // > 32: the materialised-columns path (see implicit_im2col_is_fast)
+  int in_h = 7;
 };
 
 // Runs Conv2d (im2col + GEMM) and the direct reference on the same random data and
 // compares y, dx, dW and db.
-void check_against_direct(const ConvCase& cc) {
+// With threads > 1 the GEMM and the direct kernels may split the work; *out (if given)
+// receives y, dx and the gradients.
+void check_against_direct(const ConvCase& cc, int threads = 1, std::vector<float>* out = nullptr) {
   ConvGeometry g;
   g.in_c = cc.in_c;
-  g.in_h = 7;
+  g.in_h = cc.in_h;
   g.in_w = cc.in_w;
   g.out_c = cc.out_c;
   g.kernel_h = g.kernel_w = cc.kernel;
@@ -59,8 +60,15 @@ void check_against_direct(const ConvCase& cc) {
   Tensor dx(cc.batch, x.shape());
   for (auto& v : dy.span()) v = u(rng);
   AlignedBuffer scratch(conv.scratch_floats(cc.batch));
+  set_num_threads(threads);
   conv.forward(x, y, scratch.data());
   conv.backward(x, y, dy, &dx, scratch.data());
+  set_num_threads(1);
+  if (out != nullptr) {
+    out->assign(y.span().begin(), y.span().end());
+    out->insert(out->end(), dx.span().begin(), dx.span().end());
+    out->insert(out->end(), grads.begin(), grads.end());
+  }
 
   const std::vector<float> xv(x.span().begin(), x.span().end());
   const std::vector<float> dyv(dy.span().begin(), dy.span().end());
@@ -114,8 +122,9 @@ TEST(Conv2d, MatchesDirectConvolutionOnWideRows) {
 }
 
 // The direct kernels (nets/conv_direct.h) over the channel counts that fill, split and
-// overflow their 16-lane vectors (64 is the most they take; 65 goes back to the GEMM) and
-// over output rows that their pixel pieces divide or overlap.
+// overflow their 16-lane vectors (64 is the most they take, and the weight gradient not with
+// 7-tap kernels above 48; 65 goes back to the GEMM) and over output rows that their pixel
+// pieces divide or overlap.
 TEST(Conv2d, DirectKernelsMatchOverChannelCountsAndRowWidths) {
   for (int out_c : {1, 15, 16, 17, 24, 36, 48, 64, 65})
     for (int kernel : {2, 3, 5, 7})
@@ -124,104 +133,21 @@ TEST(Conv2d, DirectKernelsMatchOverChannelCountsAndRowWidths) {
         check_against_direct({3, kernel, stride, 0, 3, out_c, relu, 31});
         check_against_direct({2, kernel, stride, 0, 1, out_c, !relu, 14});
       }
+  // Stride 3: the forward takes the GEMM, the weight gradient the direct kernel (its ReLU
+  // mask then comes from y, not from the direct forward's rows).
+  for (int out_c : {7, 36}) check_against_direct({3, 3, 3, 0, 3, out_c, true, 14});
 }
 
-#if defined(__AVX512F__)
-TEST(Conv2d, BuiltinCnnLayersTakeTheDirectKernels) {
-  // conv 5x5 24 s2 → conv 5x5 36 s2 → conv 3x3 48 on 3×30×32 (nets/arch.cpp).
-  const ConvGeometry layers[] = {{3, 30, 32, 24, 5, 5, 2, 2, 0, 0},
-                                 {24, 13, 14, 36, 5, 5, 2, 2, 0, 0},
-                                 {36, 5, 5, 48, 3, 3, 1, 1, 0, 0}};
-  for (const ConvGeometry& g : layers) {
-    EXPECT_TRUE(direct_forward_supported(g)) << g.in_c;
-    EXPECT_TRUE(direct_weight_grad_supported(g)) << g.in_c;
-  }
-  ConvGeometry padded = layers[2];
-  padded.pad_h = padded.pad_w = 1;
-  EXPECT_FALSE(direct_forward_supported(padded));
-  EXPECT_FALSE(direct_weight_grad_supported(padded));
-}
-#endif
-
-// The direct kernels give the im2col GEMM's bits (same k blocks, same operations), so the
-// built-in models train exactly as they did on the GEMM path.
-TEST(Conv2d, DirectKernelsGiveTheGemmBits) {
-  const ConvGeometry layers[] = {{3, 30, 32, 24, 5, 5, 2, 2, 0, 0},
-                                 {24, 13, 14, 36, 5, 5, 2, 2, 0, 0},
-                                 {36, 5, 5, 48, 3, 3, 1, 1, 0, 0},
-                                 {5, 9, 31, 20, 3, 3, 2, 1, 0, 0}};
-  std::mt19937 rng(9);
-  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  for (const ConvGeometry& g : layers) {
-    for (int batch : {1, 7, 64}) {
-      if (!direct_forward_supported(g) || !direct_weight_grad_supported(g)) continue;
-      const int k = g.col_rows(), pixels = g.out_h() * g.out_w(), cols = batch * pixels;
-      std::vector<float> x(static_cast<std::size_t>(batch) * g.in_c * g.in_h * g.in_w);
-      std::vector<float> w(static_cast<std::size_t>(g.out_c) * k), bias(g.out_c);
-      std::vector<float> dy_pm(static_cast<std::size_t>(cols) * g.out_c);
-      for (auto* v : {&x, &w, &bias, &dy_pm})
-        for (auto& e : *v) e = u(rng);
-      // Forward: direct vs GEMM on implicit panels, channel-major (O × N·P) → NCHW.
-      std::vector<float> rows(static_cast<std::size_t>(cols) * g.out_c), y(rows.size());
-      conv_forward_direct(g, batch, x.data(), w.data(), bias.data(), true, rows.data(), y.data());
-      const Im2colInput in{&g, batch, x.data()};
-      Epilogue e;
-      e.row_bias = bias.data();
-      e.activation = Activation::kRelu;
-      std::vector<float> cm(rows.size()), y_gemm(rows.size());
-      gemm(Trans::kNo, g.out_c, cols, k, 1.0f, w.data(), k, im2col_panels(in), 0.0f, cm.data(),
-           cols, e);
-      for (int s = 0; s < batch; ++s)
-        for (int o = 0; o < g.out_c; ++o)
-          for (int p = 0; p < pixels; ++p)
-            y_gemm[(static_cast<std::size_t>(s) * g.out_c + o) * pixels + p] =
-                cm[static_cast<std::size_t>(o) * cols + s * pixels + p];
-      EXPECT_EQ(0, std::memcmp(y.data(), y_gemm.data(), y.size() * sizeof(float)))
-          << "forward c" << g.in_c << " n" << batch;
-      // Weight gradient: direct vs dY_cm · columnsᵀ on implicit transposed panels.
-      std::vector<float> dw(w.size()), dw_gemm(w.size()), dy_cm(dy_pm.size());
-      for (int q = 0; q < cols; ++q)
-        for (int o = 0; o < g.out_c; ++o)
-          dy_cm[static_cast<std::size_t>(o) * cols + q] =
-              dy_pm[static_cast<std::size_t>(q) * g.out_c + o];
-      conv_weight_grad_direct(g, batch, x.data(), dy_pm.data(), dw.data());
-      gemm(Trans::kNo, g.out_c, k, cols, 1.0f, dy_cm.data(), cols, im2col_panels_transposed(in),
-           0.0f, dw_gemm.data(), k, Epilogue{});
-      EXPECT_EQ(0, std::memcmp(dw.data(), dw_gemm.data(), dw.size() * sizeof(float)))
-          << "dW c" << g.in_c << " n" << batch;
-    }
-  }
-}
-
-// One and two threads give the same bits (the direct kernels split samples or kernel rows
-// between threads; each output is one thread's sum).
-TEST(Conv2d, OneAndTwoThreadsAreBitIdentical) {
-  ConvGeometry g{24, 13, 14, 36, 5, 5, 2, 2, 0, 0};
-  const int batch = 16;
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  Conv2d conv(g, true);
-  std::vector<float> params(conv.param_count()), grads(conv.param_count());
-  for (auto& p : params) p = u(rng);
-  conv.bind(params, grads);
-  Tensor x(batch, {g.in_c, g.in_h, g.in_w}), dy(batch, conv.output_shape());
-  for (auto& v : x.span()) v = u(rng);
-  for (auto& v : dy.span()) v = u(rng);
-  std::vector<float> out[2];
-  for (int threads : {1, 2}) {
-    set_num_threads(threads);
-    Tensor y(batch, conv.output_shape()), dx(batch, x.shape());
-    AlignedBuffer scratch(conv.scratch_floats(batch));
-    conv.forward(x, y, scratch.data());
-    conv.backward(x, y, dy, &dx, scratch.data());
-    auto& o = out[threads - 1];
-    o.assign(y.span().begin(), y.span().end());
-    o.insert(o.end(), dx.span().begin(), dx.span().end());
-    o.insert(o.end(), grads.begin(), grads.end());
-  }
-  set_num_threads(1);
-  ASSERT_EQ(out[0].size(), out[1].size());
-  EXPECT_EQ(0, std::memcmp(out[0].data(), out[1].data(), out[0].size() * sizeof(float)));
+// Products big enough to run on two threads (the direct kernels split samples or kernel
+// rows; the GEMM column blocks) against the reference, and bit-identical to one thread.
+TEST(Conv2d, TwoThreadsMatchTheReferenceAndOneThreadBitForBit) {
+  // conv2 of the built-in CNN, an odd batch (samples split 7 + 8), 60 weight-gradient tiles.
+  const ConvCase cc{24, 5, 2, 0, 15, 36, true, 14, 13};
+  std::vector<float> one, two;
+  check_against_direct(cc, 1, &one);
+  check_against_direct(cc, 2, &two);
+  ASSERT_EQ(one.size(), two.size());
+  EXPECT_EQ(0, std::memcmp(one.data(), two.data(), one.size() * sizeof(float)));
 }
 
 TEST(Conv2d, HandComputedForward) {

@@ -21,12 +21,12 @@ TEST(Transpose, EqualsTheDefinitionAndWritesNothingElse) {
         for (auto& v : src) v = u(rng);
         for (auto& v : keep) v = u(rng);
         constexpr float kUntouched = 1234.5f;
-        std::vector<float> dst(static_cast<std::size_t>(cols) * ldd, kUntouched);
+        std::vector<float> dst(static_cast<std::size_t>(cols + 1) * ldd, kUntouched);
         transpose(src.data(), lds, rows, cols, dst.data(), ldd, masked ? keep.data() : nullptr);
-        for (int j = 0; j < cols; ++j) {
+        for (int j = 0; j <= cols; ++j) {
           for (int i = 0; i < ldd; ++i) {
             const float got = dst[static_cast<std::size_t>(j) * ldd + i];
-            if (i >= rows) {
+            if (i >= rows || j == cols) {
               ASSERT_EQ(got, kUntouched) << rows << "x" << cols << " padding written";
               continue;
             }

@@ -1,0 +1,133 @@
+#include "nets/conv_direct.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "nets/arch.h"
+#include "nets/conv2d.h"
+#include "nets/gemm.h"
+#include "nets/im2col_pack.h"
+#include "nets/tensor.h"
+
+namespace alvinn::nets {
+namespace {
+
+// A 64-byte aligned buffer with a band of sentinel floats after its `size` floats (the
+// kernels must write nothing past them).
+class Guarded {
+ public:
+  explicit Guarded(std::size_t size) : size(size), buffer_(size + kGuard) {
+    std::fill(buffer_.data(), buffer_.data() + size + kGuard, kSentinel);
+  }
+  float* data() { return buffer_.data(); }
+  const float* data() const { return buffer_.data(); }
+  bool guards_intact() const {
+    return std::all_of(buffer_.data() + size, buffer_.data() + size + kGuard,
+                       [](float v) { return v == kSentinel; });
+  }
+  const std::size_t size;
+
+ private:
+  static constexpr std::size_t kGuard = 64;
+  static constexpr float kSentinel = -7.25f;
+  AlignedBuffer buffer_;
+};
+
+// The direct kernels give the im2col GEMM's bits (same k blocks, same operations), so the
+// built-in models train exactly as they did on the GEMM path.
+TEST(ConvDirect, GivesTheGemmBitsAndWritesNothingElse) {
+  const ConvGeometry layers[] = {{3, 30, 32, 24, 5, 5, 2, 2, 0, 0},
+                                 {24, 13, 14, 36, 5, 5, 2, 2, 0, 0},
+                                 {36, 5, 5, 48, 3, 3, 1, 1, 0, 0},
+                                 {5, 9, 31, 20, 3, 3, 2, 1, 0, 0}};
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (const ConvGeometry& g : layers) {
+    for (int batch : {1, 7, 64}) {
+      if (!direct_forward_supported(g) || !direct_weight_grad_supported(g)) continue;
+      const int k = g.col_rows(), pixels = g.out_h() * g.out_w(), cols = batch * pixels;
+      std::vector<float> x(static_cast<std::size_t>(batch) * g.in_c * g.in_h * g.in_w);
+      std::vector<float> w(static_cast<std::size_t>(g.out_c) * k), bias(g.out_c);
+      std::vector<float> dy_pm(static_cast<std::size_t>(cols) * g.out_c);
+      for (auto* v : {&x, &w, &bias, &dy_pm})
+        for (auto& e : *v) e = u(rng);
+      // Forward: direct vs GEMM on implicit panels, channel-major (O × N·P) → NCHW.
+      Guarded rows(static_cast<std::size_t>(cols) * g.out_c), y(rows.size);
+      Guarded scratch(
+          std::max(conv_forward_direct_scratch(g), conv_weight_grad_direct_scratch(g, batch)));
+      conv_forward_direct(g, batch, x.data(), w.data(), bias.data(), true, rows.data(), y.data(),
+                          scratch.data());
+      const Im2colInput in{&g, batch, x.data()};
+      Epilogue e;
+      e.row_bias = bias.data();
+      e.activation = Activation::kRelu;
+      std::vector<float> cm(rows.size), y_gemm(rows.size);
+      gemm(Trans::kNo, g.out_c, cols, k, 1.0f, w.data(), k, im2col_panels(in), 0.0f, cm.data(),
+           cols, e);
+      for (int s = 0; s < batch; ++s)
+        for (int o = 0; o < g.out_c; ++o)
+          for (int p = 0; p < pixels; ++p)
+            y_gemm[(static_cast<std::size_t>(s) * g.out_c + o) * pixels + p] =
+                cm[static_cast<std::size_t>(o) * cols + s * pixels + p];
+      EXPECT_EQ(0, std::memcmp(y.data(), y_gemm.data(), y.size * sizeof(float)))
+          << "forward c" << g.in_c << " n" << batch;
+      // The pixel-major rows hold the same output.
+      for (int q = 0; q < cols; ++q)
+        for (int o = 0; o < g.out_c; ++o)
+          ASSERT_EQ(rows.data()[static_cast<std::size_t>(q) * g.out_c + o],
+                    cm[static_cast<std::size_t>(o) * cols + q]);
+      // Weight gradient: direct vs dY_cm · columnsᵀ on implicit transposed panels.
+      Guarded dw(w.size());
+      std::vector<float> dw_gemm(w.size()), dy_cm(dy_pm.size());
+      for (int q = 0; q < cols; ++q)
+        for (int o = 0; o < g.out_c; ++o)
+          dy_cm[static_cast<std::size_t>(o) * cols + q] =
+              dy_pm[static_cast<std::size_t>(q) * g.out_c + o];
+      conv_weight_grad_direct(g, batch, x.data(), dy_pm.data(), dw.data(), scratch.data());
+      gemm(Trans::kNo, g.out_c, k, cols, 1.0f, dy_cm.data(), cols, im2col_panels_transposed(in),
+           0.0f, dw_gemm.data(), k, Epilogue{});
+      EXPECT_EQ(0, std::memcmp(dw.data(), dw_gemm.data(), dw.size * sizeof(float)))
+          << "dW c" << g.in_c << " n" << batch;
+      for (const Guarded* b : {&rows, &y, &scratch, &dw}) EXPECT_TRUE(b->guards_intact());
+    }
+  }
+}
+
+// The built-in CNN's convolutions (built from its description, so a change of architecture
+// is seen here) take both direct kernels on AVX-512 builds, where they are the point;
+// padded geometry, stride 3 and 7-tap kernels with 49–64 channels do not.
+TEST(ConvDirect, WhichGeometriesTakeTheKernels) {
+  Network net = build_network("cnn", "test");
+  int convs = 0;
+  for (std::size_t i = 0; i < net.layer_count(); ++i) {
+    const auto* conv = dynamic_cast<const Conv2d*>(&net.layer(i));
+    if (conv == nullptr) continue;
+    ++convs;
+#if defined(__AVX512F__)
+    EXPECT_TRUE(direct_forward_supported(conv->geometry())) << i;
+    EXPECT_TRUE(direct_weight_grad_supported(conv->geometry())) << i;
+#else
+    EXPECT_FALSE(direct_forward_supported(conv->geometry())) << i;
+    EXPECT_FALSE(direct_weight_grad_supported(conv->geometry())) << i;
+#endif
+  }
+  EXPECT_EQ(convs, 3);
+  ConvGeometry padded{36, 5, 5, 48, 3, 3, 1, 1, 1, 1};
+  EXPECT_FALSE(direct_forward_supported(padded));
+  EXPECT_FALSE(direct_weight_grad_supported(padded));
+  ConvGeometry stride3{3, 14, 14, 16, 3, 3, 3, 3, 0, 0};
+  EXPECT_FALSE(direct_forward_supported(stride3));
+  ConvGeometry wide{4, 14, 14, 64, 7, 7, 1, 1, 0, 0};
+  EXPECT_FALSE(direct_weight_grad_supported(wide));
+#if defined(__AVX512F__)
+  wide.out_c = 48;
+  EXPECT_TRUE(direct_weight_grad_supported(wide));
+#endif
+}
+
+}  // namespace
+}  // namespace alvinn::nets
