@@ -47,17 +47,39 @@ Conv2d::Scratch Conv2d::scratch_layout(int batch) const {
   Scratch s;
   s.out = round(static_cast<std::size_t>(g_.col_rows()) * cols);
   s.dy_rows = s.out + round(out);
-  s.direct = s.dy_rows + (direct_weight_grad_supported(g_) ? round(out) : 0);
+  s.w_perm = s.dy_rows + (direct_weight_grad_supported(g_, in_pm_) ? round(out) : 0);
+  s.direct = s.w_perm + (in_pm_ ? round(static_cast<std::size_t>(g_.out_c) * g_.col_rows()) : 0);
   std::size_t direct = 0;
   if (forward_is_direct()) direct = conv_forward_direct_scratch(g_);
-  direct = std::max(direct, conv_weight_grad_direct_scratch(g_, batch));
+  direct = std::max(direct, conv_weight_grad_direct_scratch(g_, batch, in_pm_));
   s.total = s.direct + round(direct);
   return s;
+}
+
+bool Conv2d::can_take_pixel_major_input() const {
+  return direct_forward_supported(g_) && direct_weight_grad_supported(g_, true);
+}
+
+bool Conv2d::can_give_pixel_major_output() const {
+  // The output is the direct forward's rows; its gradient comes back pixel-major, which
+  // only the direct weight-gradient path reads.
+  return forward_is_direct() && direct_weight_grad_supported(g_, in_pm_);
+}
+
+void Conv2d::set_pixel_major(bool input, bool output) {
+  ALVINN_CHECK(!input || can_take_pixel_major_input());
+  const bool saved = in_pm_;
+  in_pm_ = input;
+  const bool output_ok = !output || can_give_pixel_major_output();
+  if (!output_ok) in_pm_ = saved;
+  ALVINN_CHECK(output_ok);
+  out_pm_ = output;
 }
 
 std::size_t Conv2d::scratch_floats(int batch) const { return scratch_layout(batch).total; }
 
 bool Conv2d::forward_is_direct() const {
+  if (in_pm_) return true;  // set_pixel_major checked it
   // The backward's dW reads forward's columns when neither the direct kernel nor implicit
   // panels apply to it; then forward must materialise them.
   return direct_forward_supported(g_) &&
@@ -137,8 +159,9 @@ struct Col2imProgress {
   const ConvGeometry* g;
   int batch;
   const float* rows;  // (batch·P) × K
-  float* dx;          // batch NCHW
+  float* dx;          // batch NCHW, or pixel-major
   int done;           // samples summed into dx so far
+  bool pixel_major;   // rows' columns in (i, j, c) order and dx pixel-major
 };
 
 // Epilogue::rows_done: col2im of every sample whose P rows are all below row_end.
@@ -148,9 +171,13 @@ void col2im_finished_samples(void* ctx, int /*row_begin*/, int row_end) {
   const int pixels = g.out_h() * g.out_w();
   const int finished = std::min(s.batch, row_end / pixels);
   if (finished <= s.done) return;
-  col2im_pixel_major(g, finished - s.done,
-                     s.rows + static_cast<std::size_t>(s.done) * pixels * g.col_rows(),
-                     s.dx + static_cast<std::size_t>(s.done) * g.in_c * g.in_h * g.in_w);
+  const float* rows = s.rows + static_cast<std::size_t>(s.done) * pixels * g.col_rows();
+  float* dx = s.dx + static_cast<std::size_t>(s.done) * g.in_c * g.in_h * g.in_w;
+  if (s.pixel_major) {
+    col2im_pixel_major_to_pixel_major(g, finished - s.done, rows, dx);
+  } else {
+    col2im_pixel_major(g, finished - s.done, rows, dx);
+  }
   s.done = finished;
 }
 
@@ -167,9 +194,11 @@ void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
   const float* w = params_.data();
   const float* bias = w + static_cast<std::size_t>(g_.out_c) * k;
   if (forward_is_direct()) {
-    // The direct kernel: the image read in place, no column panels. It leaves the output
-    // pixel-major in the out area too, for the backward's ReLU mask.
-    conv_forward_direct(g_, n, x.data(), w, bias, relu_, out_cm, y.data(), scratch + at.direct);
+    // The direct kernel: the image read in place, no column panels. Its pixel-major rows
+    // are the output itself when the next layer takes them, else they stay in the out
+    // area (the backward's ReLU mask) and y gets the NCHW copy.
+    conv_forward_direct(g_, n, x.data(), in_pm_, w, bias, relu_, out_pm_ ? y.data() : out_cm,
+                        out_pm_ ? nullptr : y.data(), scratch + at.direct);
     return;
   }
   // Bias (one per output channel = row of C) and ReLU ride in the GEMM's final write.
@@ -257,29 +286,49 @@ void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor
   float* dw = grads_.data();
   float* db = dw + static_cast<std::size_t>(g_.out_c) * k;
   const bool pointwise_one = g_.is_pointwise() && n == 1;
-  if (direct_weight_grad_supported(g_)) {
+  if (direct_weight_grad_supported(g_, in_pm_)) {
     // dY pixel-major (N·P × O), through the fused ReLU: the direct weight-gradient kernel
-    // reads each pixel's out_c values as vectors, and dColumnsᵀ = dY_pm · W below. The
-    // mask comes from the output rows the direct forward left in the out area (in dY_pm's
-    // order), else from y during the transpose.
-    const bool rows_kept = forward_is_direct();
-    const float* out_rows = scratch + at.out;
+    // reads each pixel's out_c values as vectors, and dColumnsᵀ = dY_pm · W below. It
+    // arrives pixel-major when the next layer is a convolution taking pixel-major input;
+    // else it is transposed here. The mask comes from the output rows of the direct forward
+    // (y itself, or the out area), else from y during the transpose.
+    const std::size_t floats = static_cast<std::size_t>(cols) * g_.out_c;
+    const float* out_rows = out_pm_ ? y.data() : forward_is_direct() ? scratch + at.out : nullptr;
     float* dy_pm = scratch + at.dy_rows;
-    for (int s = 0; s < n; ++s) {
-      transpose(dy.sample(s), pixels, g_.out_c, pixels,
-                dy_pm + static_cast<std::size_t>(s) * pixels * g_.out_c, g_.out_c,
-                relu_ && !rows_kept ? y.sample(s) : nullptr);
+    if (out_pm_) {
+      std::copy_n(dy.data(), floats, dy_pm);
+    } else {
+      for (int s = 0; s < n; ++s) {
+        transpose(dy.sample(s), pixels, g_.out_c, pixels,
+                  dy_pm + static_cast<std::size_t>(s) * pixels * g_.out_c, g_.out_c,
+                  relu_ && out_rows == nullptr ? y.sample(s) : nullptr);
+      }
     }
-    if (relu_ && rows_kept) mask_rows(dy_pm, out_rows, static_cast<std::size_t>(cols) * g_.out_c);
+    if (relu_ && out_rows != nullptr) mask_rows(dy_pm, out_rows, floats);
     bias_grad(dy_pm, n, pixels, g_.out_c, db);
-    conv_weight_grad_direct(g_, n, x.data(), dy_pm, dw, scratch + at.direct);
+    conv_weight_grad_direct(g_, n, x.data(), in_pm_, dy_pm, dw, scratch + at.direct);
     if (dx == nullptr) return;
-    Col2imProgress progress{&g_, n, columns, dx->data(), 0};
+    // dColumnsᵀ = dY_pm · W, then col2im of each sample as soon as its rows are done. For a
+    // pixel-major dX the columns of W go in (kernel row, kernel column, channel) order, so
+    // each kernel tap's channels are contiguous and col2im adds whole vectors.
+    const float* w = params_.data();
+    if (in_pm_) {
+      float* wp = scratch + at.w_perm;
+      for (int o = 0; o < g_.out_c; ++o) {
+        const float* src = w + static_cast<std::size_t>(o) * k;
+        float* dst = wp + static_cast<std::size_t>(o) * k;
+        for (int c = 0, t = 0; c < g_.in_c; ++c) {
+          for (int ij = 0; ij < g_.kernel_h * g_.kernel_w; ++ij) dst[ij * g_.in_c + c] = src[t++];
+        }
+      }
+      w = wp;
+    }
+    Col2imProgress progress{&g_, n, columns, dx->data(), 0, in_pm_};
     Epilogue then_col2im;
     then_col2im.rows_done = &col2im_finished_samples;
     then_col2im.rows_done_ctx = &progress;
-    gemm(Trans::kNo, Trans::kNo, cols, k, g_.out_c, 1.0f, dy_pm, g_.out_c, params_.data(), k, 0.0f,
-         columns, k, then_col2im);
+    gemm(Trans::kNo, Trans::kNo, cols, k, g_.out_c, 1.0f, dy_pm, g_.out_c, w, k, 0.0f, columns, k,
+         then_col2im);
     return;
   }
   // dY from NCHW to channel-major (O, N·P), through the fused ReLU (dY · [y > 0]); the
@@ -309,7 +358,7 @@ void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor
   // so col2im reads them in single loads and sums every input row in registers. col2im runs
   // on each sample as soon as the GEMM has finished its rows, while they are still in L2
   // (one pass afterwards read all N·P × K of them back from L3).
-  Col2imProgress progress{&g_, n, columns, dx->data(), 0};
+  Col2imProgress progress{&g_, n, columns, dx->data(), 0, false};
   Epilogue then_col2im;
   then_col2im.rows_done = &col2im_finished_samples;
   then_col2im.rows_done_ctx = &progress;

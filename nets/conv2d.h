@@ -19,6 +19,8 @@ namespace alvinn::nets {
 //   in channel-major order;
 // - dy_rows (out_c × N·P, only where the direct weight-gradient kernel applies): dY
 //   pixel-major;
+// - w_perm (out_c × K, only with pixel-major input): the weights with their columns in
+//   (kernel row, kernel column, channel) order, for a pixel-major column gradient;
 // - direct: the direct kernels' own buffers (transposed weights, offset tables).
 class Conv2d final : public Layer {
  public:
@@ -35,6 +37,18 @@ class Conv2d final : public Layer {
                 float* scratch) override;
   const ConvGeometry& geometry() const { return g_; }
 
+  // Layouts: by default x, y, dx and dy are NCHW. Between two convolutions the network
+  // (nets::Network) switches the tensors to pixel-major (N, H, W, C): the direct kernels
+  // read and write that layout, so neither layer transposes. Results are the same bits.
+  bool can_take_pixel_major_input() const;
+  // True when the output can be pixel-major (given the input layout set so far).
+  bool can_give_pixel_major_output() const;
+  // Sets the input and output layouts (checked against the two predicates above); before
+  // the workspace is prepared (scratch_floats depends on them).
+  void set_pixel_major(bool input, bool output);
+  bool input_pixel_major() const { return in_pm_; }
+  bool output_pixel_major() const { return out_pm_; }
+
  private:
   // True when forward runs the direct kernel (nets/conv_direct.h), leaving its output
   // pixel-major in scratch for the backward.
@@ -42,12 +56,14 @@ class Conv2d final : public Layer {
 
   // Float offsets of the scratch areas for a batch (see the class comment) and the total.
   struct Scratch {
-    std::size_t out = 0, dy_rows = 0, direct = 0, total = 0;
+    std::size_t out = 0, dy_rows = 0, w_perm = 0, direct = 0, total = 0;
   };
   Scratch scratch_layout(int batch) const;
 
   ConvGeometry g_;
   bool relu_;
+  bool in_pm_ = false;
+  bool out_pm_ = false;
 };
 
 }  // namespace alvinn::nets

@@ -109,11 +109,61 @@ constexpr auto kTiles = tile_table(std::make_integer_sequence<int, kMaxKernelW>{
 
 int vectors(const ConvGeometry& g) { return (g.out_c + 15) / 16; }
 
+// Floats between neighbours of the input along each axis, for NCHW or pixel-major (NHWC).
+struct Strides {
+  int sample, channel, row, column;
+};
+Strides input_strides(const ConvGeometry& g, bool pixel_major) {
+  const int plane = g.in_h * g.in_w;
+  if (pixel_major) return {plane * g.in_c, 1, g.in_w * g.in_c, g.in_c};
+  return {plane * g.in_c, plane, g.in_w, 1};
+}
+
+// Input channels per weight-gradient group on pixel-major input (consecutive channels of
+// one kernel tap, consecutive floats): the most, up to kMaxKernelW, that divides in_c and
+// has a tile; 0 if none.
+int channel_chunk(const ConvGeometry& g) {
+  for (int r = std::min(kMaxKernelW, g.in_c); r >= 2; --r) {
+    if (g.in_c % r == 0 && kTiles.fn[r][vectors(g)] != nullptr) return r;
+  }
+  return 0;
+}
+
+// A weight-gradient group: `run` taps at consecutive input floats (one kernel row on NCHW
+// input, `run` consecutive channels of one tap on pixel-major input). Group q's input
+// offset and its taps' indices.
+struct TapGroups {
+  const ConvGeometry* g;
+  bool pixel_major;
+  int run;
+  int count;
+  int offset(int q) const {
+    const Strides st = input_strides(*g, pixel_major);
+    if (!pixel_major) return (q / g->kernel_h) * st.channel + (q % g->kernel_h) * st.row;
+    const int chunks = g->in_c / run;
+    const int tap = q / chunks;  // i·kernel_w + j
+    return (tap / g->kernel_w) * st.row + (tap % g->kernel_w) * st.column + (q % chunks) * run;
+  }
+  int tap(int q, int r) const {
+    if (!pixel_major) return q * g->kernel_w + r;
+    const int chunks = g->in_c / run;
+    const int t = q / chunks, c = q % chunks * run + r;
+    return (c * g->kernel_h + t / g->kernel_w) * g->kernel_w + t % g->kernel_w;
+  }
+};
+
+TapGroups tap_groups(const ConvGeometry& g, bool pixel_major) {
+  if (!pixel_major) return {&g, false, g.kernel_w, g.in_c * g.kernel_h};
+  const int run = channel_chunk(g);
+  return {&g, true, run, run == 0 ? 0 : g.kernel_h * g.kernel_w * g.in_c / run};
+}
+
 struct WeightGradJob {
   const ConvGeometry* g;
+  TapGroups taps;
   TileFn tile;
-  int groups;  // kernel rows per tile
-  int tiles;   // ceil(in_c·kernel_h / groups)
+  int groups;  // tap groups per tile
+  int tiles;   // ceil(taps.count / groups)
   int tasks;
   const float* input;
   const int* pixel;  // input offset of each output pixel's top-left tap
@@ -125,7 +175,6 @@ struct WeightGradJob {
 void weight_grad_task(void* ctx, int t) {
   const WeightGradJob& job = *static_cast<const WeightGradJob*>(ctx);
   const ConvGeometry& g = *job.g;
-  const int kernel_rows = g.in_c * g.kernel_h;
   const int ldo = vectors(g) * 16;
   const __mmask16 last = last_lanes(g.out_c);
   const int first = job.tiles * t / job.tasks;
@@ -138,15 +187,14 @@ void weight_grad_task(void* ctx, int t) {
     for (int tile = first; tile < end; ++tile) {
       const float* base[3];
       for (int k = 0; k < 3; ++k) {
-        // Groups past the last kernel row read row 0 again; their rows of dwt are not used.
-        int row = tile * job.groups + k;
-        if (row >= kernel_rows || k >= job.groups) row = 0;
-        const int c = row / g.kernel_h, i = row % g.kernel_h;
-        base[k] = job.input + (static_cast<std::ptrdiff_t>(c) * g.in_h + i) * g.in_w;
+        // Groups past the last one read group 0 again; their rows of dwt are not used.
+        int q = tile * job.groups + k;
+        if (q >= job.taps.count || k >= job.groups) q = 0;
+        base[k] = job.input + job.taps.offset(q);
       }
       job.tile(base, job.pixel + p0, count, job.dy + static_cast<std::ptrdiff_t>(p0) * g.out_c,
                g.out_c, last,
-               job.dwt + static_cast<std::ptrdiff_t>(tile) * job.groups * g.kernel_w * ldo, ldo,
+               job.dwt + static_cast<std::ptrdiff_t>(tile) * job.groups * job.taps.run * ldo, ldo,
                p0 == 0);
     }
   }
@@ -165,14 +213,16 @@ constexpr int forward_groups(int r, int v) {
 }
 
 // One register tile of the forward: kG pieces of kR output pixels, all channels, over one
-// block of taps: sum = Σ_kk base[g][tap[kk] + r·kSw] · wt[kk·ldw + o] from zero with the
+// block of taps: sum = Σ_kk base[g][tap[kk] + r·step] · wt[kk·ldw + o] (step = kSw, or the
+// argument when kSw is 0) from zero with the
 // taps in order (wt: the transposed weights, zero-padded to ldw = 16·kV columns), then
 // out[g][r·ldo + o] = sum (first block) or sum + out, then + bias[o] on the last block,
 // + 0, and the ReLU: the GEMM's store, so the GEMM's bits (nets/gemm.h, gemm_k_block).
 template <int kSw, int kR, int kG, int kV>
-void forward_tile(const float* const* base, const int* tap, int taps, const float* wt, int ldw,
-                  const float* bias, bool relu, bool first, bool final, __mmask16 last,
+void forward_tile(const float* const* base, int step, const int* tap, int taps, const float* wt,
+                  int ldw, const float* bias, bool relu, bool first, bool final, __mmask16 last,
                   float* const* out, int ldo) {
+  const int rs = kSw > 0 ? kSw : step;
   __m512 acc[kG * kR][kV];
 #pragma GCC unroll 32
   for (int r = 0; r < kG * kR; ++r) {
@@ -192,7 +242,7 @@ void forward_tile(const float* const* base, const int* tap, int taps, const floa
     for (int g = 0; g < kG; ++g) {
 #pragma GCC unroll 8
       for (int r = 0; r < kR; ++r) {
-        const __m512 x = _mm512_set1_ps(rows[g][r * kSw]);
+        const __m512 x = _mm512_set1_ps(rows[g][r * rs]);
 #pragma GCC unroll 4
         for (int v = 0; v < kV; ++v)
           acc[g * kR + r][v] = _mm512_fmadd_ps(x, w[v], acc[g * kR + r][v]);
@@ -219,8 +269,8 @@ void forward_tile(const float* const* base, const int* tap, int taps, const floa
   }
 }
 
-using ForwardFn = void (*)(const float* const*, const int*, int, const float*, int, const float*,
-                           bool, bool, bool, __mmask16, float* const*, int);
+using ForwardFn = void (*)(const float* const*, int, const int*, int, const float*, int,
+                           const float*, bool, bool, bool, __mmask16, float* const*, int);
 
 template <int kSw, int kR, int kV>
 constexpr ForwardFn forward_for() {
@@ -241,8 +291,10 @@ constexpr void fill_forward(ForwardFn (&fn)[kMaxPiece + 1][kMaxVectors + 1],
 
 constexpr auto forward_table() {
   struct Table {
-    ForwardFn fn[3][kMaxPiece + 1][kMaxVectors + 1];  // [stride_w][piece][vectors]
+    // [column step: 0 = any, given at run time; 1, 2][piece][vectors]
+    ForwardFn fn[3][kMaxPiece + 1][kMaxVectors + 1];
   } t{};
+  fill_forward<0>(t.fn[0], std::make_integer_sequence<int, kMaxPiece>{});
   fill_forward<1>(t.fn[1], std::make_integer_sequence<int, kMaxPiece>{});
   fill_forward<2>(t.fn[2], std::make_integer_sequence<int, kMaxPiece>{});
   return t;
@@ -272,12 +324,13 @@ struct ForwardJob {
   int batch;
   int tasks;
   const float* input;
+  Strides in;  // the input's layout
   const int* tap;
   const float* wt;
   const float* bias;  // padded to 16·vectors
   bool relu;
   float* rows;  // batch·P × out_c
-  float* y;
+  float* y;     // NCHW, or null: rows is the output
 };
 
 void forward_task(void* ctx, int t) {
@@ -307,9 +360,9 @@ void forward_task(void* ctx, int t) {
       const int s = s0 + row / oh, y = row % oh;
       const int nominal = q % per_row * job.piece;
       const int x = std::min(nominal, ow - job.piece);
-      base[gi] = job.input +
-                 (static_cast<std::ptrdiff_t>(s) * g.in_c * g.in_h + y * g.stride_h) * g.in_w +
-                 x * g.stride_w;
+      base[gi] = job.input + static_cast<std::ptrdiff_t>(s) * job.in.sample +
+                 static_cast<std::ptrdiff_t>(y) * g.stride_h * job.in.row +
+                 static_cast<std::ptrdiff_t>(x) * g.stride_w * job.in.column;
       float* dst = job.rows + (static_cast<std::ptrdiff_t>(s) * pixels + y * ow + x) * g.out_c;
       out[gi] = real && x == nominal ? dst : own[gi];
       if (real && x != nominal) {
@@ -319,8 +372,9 @@ void forward_task(void* ctx, int t) {
     }
     for (int p0 = 0; p0 < k; p0 += k_block) {
       const int kc = std::min(k_block, k - p0);
-      job.tile(base, job.tap + p0, kc, job.wt + static_cast<std::ptrdiff_t>(p0) * ldw, ldw,
-               job.bias, job.relu, p0 == 0, p0 + kc >= k, last, out, g.out_c);
+      job.tile(base, g.stride_w * job.in.column, job.tap + p0, kc,
+               job.wt + static_cast<std::ptrdiff_t>(p0) * ldw, ldw, job.bias, job.relu, p0 == 0,
+               p0 + kc >= k, last, out, g.out_c);
     }
     for (int gi = 0; gi < 3; ++gi) {
       if (copy_to[gi] == nullptr) continue;
@@ -329,7 +383,7 @@ void forward_task(void* ctx, int t) {
     }
   }
   // Pixel-major rows → NCHW, per sample, while they are in cache.
-  for (int s = s0; s < s1; ++s) {
+  for (int s = s0; s < s1 && job.y != nullptr; ++s) {
     transpose(job.rows + static_cast<std::ptrdiff_t>(s) * pixels * g.out_c, g.out_c, pixels,
               g.out_c, job.y + static_cast<std::ptrdiff_t>(s) * g.out_c * pixels, pixels);
   }
@@ -343,7 +397,8 @@ bool direct_forward_supported(const ConvGeometry& g) {
 #if defined(__AVX512F__)
   return g.pad_h == 0 && g.pad_w == 0 && (g.stride_w == 1 || g.stride_w == 2) && g.out_w() >= 2 &&
          g.out_c <= 16 * kMaxVectors &&
-         kForward.fn[g.stride_w][piece_length(g)][vectors(g)] != nullptr;
+         kForward.fn[g.stride_w][piece_length(g)][vectors(g)] != nullptr &&
+         kForward.fn[0][piece_length(g)][vectors(g)] != nullptr;
 #else
   (void)g;
   return false;
@@ -357,8 +412,9 @@ std::size_t conv_forward_direct_scratch(const ConvGeometry& g) {
   return (k + 1) * ldw + (k + 15) / 16 * 16;
 }
 
-void conv_forward_direct(const ConvGeometry& g, int batch, const float* input, const float* weights,
-                         const float* bias, bool relu, float* rows, float* y, float* scratch) {
+void conv_forward_direct(const ConvGeometry& g, int batch, const float* input,
+                         bool input_pixel_major, const float* weights, const float* bias, bool relu,
+                         float* rows, float* y, float* scratch) {
   ALVINN_CHECK(direct_forward_supported(g) && batch >= 1);
 #if defined(__AVX512F__)
   const int k = g.col_rows();
@@ -374,77 +430,83 @@ void conv_forward_direct(const ConvGeometry& g, int batch, const float* input, c
   for (int o = 0; o < ldw; ++o) padded_bias[o] = o < g.out_c ? bias[o] : 0.0f;
   // The scratch's tail holds ints (written and read only as ints, within this call).
   int* tap = reinterpret_cast<int*>(padded_bias + ldw);
+  const Strides in = input_strides(g, input_pixel_major);
   for (int c = 0, t = 0; c < g.in_c; ++c) {
     for (int i = 0; i < g.kernel_h; ++i) {
-      for (int j = 0; j < g.kernel_w; ++j) tap[t++] = (c * g.in_h + i) * g.in_w + j;
+      for (int j = 0; j < g.kernel_w; ++j) tap[t++] = c * in.channel + i * in.row + j * in.column;
     }
   }
   const int piece = piece_length(g);
   const double flops = 2.0 * batch * g.out_h() * g.out_w() * k * g.out_c;
   const int tasks = std::clamp(flops >= detail::kParallelFlops ? num_threads() : 1, 1, batch);
-  ForwardJob job{&g,    kForward.fn[g.stride_w][piece][v],
-                 piece, forward_groups(piece, v),
-                 batch, tasks,
-                 input, tap,
-                 wt,    padded_bias,
-                 relu,  rows,
-                 y};
+  // NCHW input steps stride_w floats between a piece's pixels (a constant in the kernel);
+  // pixel-major input stride_w·in_c.
+  const int step_kind = input_pixel_major ? 0 : g.stride_w;
+  ForwardJob job{&g,          kForward.fn[step_kind][piece][v],
+                 piece,       forward_groups(piece, v),
+                 batch,       tasks,
+                 input,       in,
+                 tap,         wt,
+                 padded_bias, relu,
+                 rows,        y};
   detail::run_tasks(tasks, &forward_task, &job);
 #else
-  (void)g, (void)batch, (void)input, (void)weights, (void)bias, (void)relu, (void)rows, (void)y,
-      (void)scratch;
+  (void)g, (void)batch, (void)input, (void)input_pixel_major, (void)weights, (void)bias, (void)relu,
+      (void)rows, (void)y, (void)scratch;
 #endif
 }
 
-bool direct_weight_grad_supported(const ConvGeometry& g) {
+bool direct_weight_grad_supported(const ConvGeometry& g, bool input_pixel_major) {
 #if defined(__AVX512F__)
-  return g.pad_h == 0 && g.pad_w == 0 && g.kernel_w >= 2 && g.kernel_w <= kMaxKernelW &&
-         g.out_c <= 16 * kMaxVectors && kTiles.fn[g.kernel_w][vectors(g)] != nullptr;
+  if (g.pad_h != 0 || g.pad_w != 0 || g.out_c > 16 * kMaxVectors) return false;
+  if (input_pixel_major) return channel_chunk(g) != 0;
+  return g.kernel_w >= 2 && g.kernel_w <= kMaxKernelW &&
+         kTiles.fn[g.kernel_w][vectors(g)] != nullptr;
 #else
-  (void)g;
+  (void)g, (void)input_pixel_major;
   return false;
 #endif
 }
 
-namespace {
-
-// Tiles of the weight gradient and their rows of the transposed gradient (taps × 16·vectors).
-int weight_grad_tiles(const ConvGeometry& g) {
-  const int groups = weight_grad_groups(g.kernel_w, (g.out_c + 15) / 16);
-  return groups < 1 ? 0 : (g.in_c * g.kernel_h + groups - 1) / groups;
-}
-
-}  // namespace
-
-std::size_t conv_weight_grad_direct_scratch(const ConvGeometry& g, int batch) {
-  if (!direct_weight_grad_supported(g)) return 0;
-  const std::size_t ldo = 16 * static_cast<std::size_t>((g.out_c + 15) / 16);
-  const std::size_t rows = static_cast<std::size_t>(weight_grad_tiles(g)) *
-                           weight_grad_groups(g.kernel_w, (g.out_c + 15) / 16) * g.kernel_w;
+std::size_t conv_weight_grad_direct_scratch(const ConvGeometry& g, int batch,
+                                            bool input_pixel_major) {
+  if (!direct_weight_grad_supported(g, input_pixel_major)) return 0;
+#if defined(__AVX512F__)
+  const TapGroups taps = tap_groups(g, input_pixel_major);
+  const int groups = weight_grad_groups(taps.run, vectors(g));
+  const std::size_t tiles = static_cast<std::size_t>((taps.count + groups - 1) / groups);
+  const std::size_t ldo = 16 * static_cast<std::size_t>(vectors(g));
   const std::size_t pixels = static_cast<std::size_t>(batch) * g.out_h() * g.out_w();
-  return rows * ldo + (pixels + 15) / 16 * 16;
+  return tiles * groups * taps.run * ldo + (pixels + 15) / 16 * 16;
+#else
+  (void)batch;
+  return 0;
+#endif
 }
 
 void conv_weight_grad_direct(const ConvGeometry& g, int batch, const float* input,
-                             const float* dy_pm, float* dw, float* scratch) {
-  ALVINN_CHECK(direct_weight_grad_supported(g) && batch >= 1);
+                             bool input_pixel_major, const float* dy_pm, float* dw,
+                             float* scratch) {
+  ALVINN_CHECK(direct_weight_grad_supported(g, input_pixel_major) && batch >= 1);
   ALVINN_CHECK(static_cast<double>(batch) * g.in_c * g.in_h * g.in_w <
                static_cast<double>(std::numeric_limits<int>::max()));
 #if defined(__AVX512F__)
   const int oh = g.out_h(), ow = g.out_w();
   const int pixels = batch * oh * ow;
   const int v = vectors(g);
-  const int groups = weight_grad_groups(g.kernel_w, v);
-  const int tiles = weight_grad_tiles(g);
+  const TapGroups taps = tap_groups(g, input_pixel_major);
+  const int groups = weight_grad_groups(taps.run, v);
+  const int tiles = (taps.count + groups - 1) / groups;
   const int ldo = v * 16;
   float* dwt = scratch;
   // The scratch's tail holds ints (written and read only as ints, within this call).
   int* pixel =
-      reinterpret_cast<int*>(dwt + static_cast<std::size_t>(tiles) * groups * g.kernel_w * ldo);
+      reinterpret_cast<int*>(dwt + static_cast<std::size_t>(tiles) * groups * taps.run * ldo);
+  const Strides in = input_strides(g, input_pixel_major);
   for (int s = 0, q = 0; s < batch; ++s) {
     for (int y = 0; y < oh; ++y) {
       for (int x = 0; x < ow; ++x) {
-        pixel[q++] = (s * g.in_c * g.in_h + y * g.stride_h) * g.in_w + x * g.stride_w;
+        pixel[q++] = s * in.sample + y * g.stride_h * in.row + x * g.stride_w * in.column;
       }
     }
   }
@@ -452,17 +514,20 @@ void conv_weight_grad_direct(const ConvGeometry& g, int batch, const float* inpu
   const double flops = 2.0 * pixels * g.col_rows() * g.out_c;
   const int tasks =
       std::clamp(flops >= detail::kParallelFlops ? std::min(num_threads(), tiles) : 1, 1, tiles);
-  WeightGradJob job{&g, kTiles.fn[g.kernel_w][v], groups, tiles, tasks, input, pixel, pixels, dy_pm,
-                    dwt};
+  WeightGradJob job{&g,    taps, kTiles.fn[taps.run][v], groups, tiles, tasks, input, pixel, pixels,
+                    dy_pm, dwt};
   detail::run_tasks(tasks, &weight_grad_task, &job);
-  // dwt (taps × channels) → dw (channels × taps).
+  // dwt (group rows × channels) → dw (channels × taps).
   const int k = g.col_rows();
-  for (int o = 0; o < g.out_c; ++o) {
-    float* row = dw + static_cast<std::ptrdiff_t>(o) * k;
-    for (int t = 0; t < k; ++t) row[t] = dwt[static_cast<std::ptrdiff_t>(t) * ldo + o];
+  for (int q = 0; q < taps.count; ++q) {
+    for (int r = 0; r < taps.run; ++r) {
+      const float* src = dwt + (static_cast<std::ptrdiff_t>(q) * taps.run + r) * ldo;
+      const int t = taps.tap(q, r);
+      for (int o = 0; o < g.out_c; ++o) dw[static_cast<std::ptrdiff_t>(o) * k + t] = src[o];
+    }
   }
 #else
-  (void)g, (void)batch, (void)input, (void)dy_pm, (void)dw, (void)scratch;
+  (void)g, (void)batch, (void)input, (void)input_pixel_major, (void)dy_pm, (void)dw, (void)scratch;
 #endif
 }
 

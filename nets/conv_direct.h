@@ -27,31 +27,38 @@ bool direct_forward_supported(const ConvGeometry& g);
 // Floats of scratch conv_forward_direct needs (the transposed weights and the tap table).
 std::size_t conv_forward_direct_scratch(const ConvGeometry& g);
 
-// y (batch NCHW, out_c × out_h × out_w per sample) = act(W ⊛ input + bias) with W
-// (out_c × in_c·kh·kw) and bias (out_c) as in nets::Conv2d, relu: max(·, 0). Also leaves
-// the same output pixel-major in rows ((batch·out_h·out_w) × out_c; the backward reads it
-// as the ReLU's mask). scratch: conv_forward_direct_scratch(g) floats, 64-byte aligned.
-// rows, y and scratch must not overlap each other or the inputs. Runs on the GEMM's
-// threads, split by sample; allocates nothing.
-void conv_forward_direct(const ConvGeometry& g, int batch, const float* input, const float* weights,
-                         const float* bias, bool relu, float* rows, float* y, float* scratch);
+// Layouts: a batch is NCHW, or pixel-major (N, H, W, C: each pixel's channels contiguous,
+// the layout convolutions hand each other inside a network, see nets::Conv2d).
+//
+// rows (pixel-major output, (batch·out_h·out_w) × out_c) = act(W ⊛ input + bias) with W
+// (out_c × in_c·kh·kw) and bias (out_c) as in nets::Conv2d, relu: max(·, 0); and the same
+// output NCHW in y unless y is null. input is NCHW, or pixel-major if input_pixel_major.
+// scratch: conv_forward_direct_scratch(g) floats, 64-byte aligned. rows, y and scratch must
+// not overlap each other or the inputs. Runs on the GEMM's threads, split by sample;
+// allocates nothing.
+void conv_forward_direct(const ConvGeometry& g, int batch, const float* input,
+                         bool input_pixel_major, const float* weights, const float* bias, bool relu,
+                         float* rows, float* y, float* scratch);
 
-// True when conv_weight_grad_direct handles g on this build: AVX-512, no padding, kernel
-// 2–7 taps wide, ≤ 64 output channels, and one tile of the kernel's taps × the channels
-// fits in the registers (not 7 taps with 49–64 channels).
-bool direct_weight_grad_supported(const ConvGeometry& g);
+// True when conv_weight_grad_direct handles g with that input layout on this build:
+// AVX-512, no padding, ≤ 64 output channels, and a register tile of a run of consecutive
+// input floats × the channels: on NCHW input a kernel row (2–7 taps wide, and not 7 taps
+// with 49–64 channels), on pixel-major input 2–7 channels dividing in_c.
+bool direct_weight_grad_supported(const ConvGeometry& g, bool input_pixel_major = false);
 
 // Floats of scratch conv_weight_grad_direct needs for batch (the pixel table and the
 // transposed gradient).
-std::size_t conv_weight_grad_direct_scratch(const ConvGeometry& g, int batch);
+std::size_t conv_weight_grad_direct_scratch(const ConvGeometry& g, int batch,
+                                            bool input_pixel_major = false);
 
 // dW[o][c][i][j] = Σ over samples s and output pixels (y, x) of
 //   dy_pm[(s·P + y·out_w + x)·out_c + o] · input[s][c][y·stride_h + i][x·stride_w + j],
 // P = out_h·out_w: the weight gradient (out_c × in_c·kh·kw, nets::Conv2d's layout) from a
-// pixel-major output gradient and the batch NCHW input (< 2³¹ floats). Overwrites dw.
-// scratch: conv_weight_grad_direct_scratch(g, batch) floats, 64-byte aligned, not
-// overlapping the others. Runs on the GEMM's threads; allocates nothing.
+// pixel-major output gradient and the batch input (< 2³¹ floats; NCHW, or pixel-major if
+// input_pixel_major). Overwrites dw. scratch: conv_weight_grad_direct_scratch(g, batch,
+// input_pixel_major) floats, 64-byte aligned, not overlapping the others. Runs on the
+// GEMM's threads; allocates nothing.
 void conv_weight_grad_direct(const ConvGeometry& g, int batch, const float* input,
-                             const float* dy_pm, float* dw, float* scratch);
+                             bool input_pixel_major, const float* dy_pm, float* dw, float* scratch);
 
 }  // namespace alvinn::nets

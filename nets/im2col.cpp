@@ -1,5 +1,6 @@
 #include "nets/im2col.h"
 
+#include <algorithm>
 #include <cstring>
 
 #if defined(__AVX512F__)
@@ -357,6 +358,53 @@ void col2im(const ConvGeometry& g, int batch, const float* columns, float* input
             float* dst = plane + static_cast<std::size_t>(iy) * g.in_w;
             const float* s = src + static_cast<std::size_t>(y) * ow;
             for (int x = x0; x < x1; ++x) dst[x * sw + shift] += s[x];
+          }
+        }
+      }
+    }
+  }
+}
+
+void col2im_pixel_major_to_pixel_major(const ConvGeometry& g, int batch, const float* rows,
+                                       float* input_grad) {
+  const int oh = g.out_h(), ow = g.out_w(), c = g.in_c;
+  const std::size_t k = g.col_rows();
+  const std::size_t sample = static_cast<std::size_t>(g.in_h) * g.in_w * c;
+  const std::size_t sample_rows = static_cast<std::size_t>(oh) * ow * k;
+  // Taps in decreasing order outside, pixels in increasing order inside: an input element
+  // still receives its terms in increasing output row, then column (a larger output row
+  // reaches it through a smaller kernel row), and consecutive adds go to different
+  // elements (re-reading an element right after storing it waits for the store).
+  for (int n = 0; n < batch; ++n) {
+    float* dx = input_grad + n * sample;
+    const float* sr = rows + n * sample_rows;
+    std::fill_n(dx, sample, 0.0f);
+    for (int i = g.kernel_h - 1; i >= 0; --i) {
+      for (int j = g.kernel_w - 1; j >= 0; --j) {
+        const float* tap = sr + static_cast<std::size_t>(i * g.kernel_w + j) * c;
+        for (int y = 0; y < oh; ++y) {
+          const int iy = y * g.stride_h - g.pad_h + i;
+          if (iy < 0 || iy >= g.in_h) continue;
+          for (int x = 0; x < ow; ++x) {
+            const int ix = x * g.stride_w - g.pad_w + j;
+            if (ix < 0 || ix >= g.in_w) continue;
+            const float* src = tap + (static_cast<std::size_t>(y) * ow + x) * k;
+            float* dst = dx + (static_cast<std::size_t>(iy) * g.in_w + ix) * c;
+#if defined(__AVX512F__)
+            int q = 0;
+            for (; q + 16 <= c; q += 16) {
+              _mm512_storeu_ps(dst + q,
+                               _mm512_add_ps(_mm512_loadu_ps(dst + q), _mm512_loadu_ps(src + q)));
+            }
+            if (q < c) {
+              const __mmask16 m = lanes(c - q);
+              _mm512_mask_storeu_ps(dst + q, m,
+                                    _mm512_add_ps(_mm512_maskz_loadu_ps(m, dst + q),
+                                                  _mm512_maskz_loadu_ps(m, src + q)));
+            }
+#else
+            for (int q = 0; q < c; ++q) dst[q] += src[q];
+#endif
           }
         }
       }

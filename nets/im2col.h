@@ -47,4 +47,12 @@ void col2im(const ConvGeometry& g, int batch, const float* columns, float* input
 // each input pixel sums its terms in increasing output row, then output column.
 void col2im_pixel_major(const ConvGeometry& g, int batch, const float* rows, float* input_grad);
 
+// The same sums into a pixel-major input_grad (batch × in_h × in_w × in_c) from rows whose
+// columns come in (kernel row i, kernel column j, channel c) order, row = output pixel:
+// each tap's channels are contiguous in both, so every term is a vector add. Overwrites
+// input_grad; each element sums its terms in increasing output row, then output column
+// (the order of col2im_pixel_major: the same bits).
+void col2im_pixel_major_to_pixel_major(const ConvGeometry& g, int batch, const float* rows,
+                                       float* input_grad);
+
 }  // namespace alvinn::nets

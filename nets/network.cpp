@@ -43,6 +43,18 @@ Network::Network(SampleShape input, std::vector<std::unique_ptr<Layer>> layers)
             std::span<float>(grads_).subspan(offset, n));
     offset += n;
   }
+  // Consecutive convolutions hand each other pixel-major tensors when both sides' direct
+  // kernels can (nets/conv2d.h): no transposes between them, the same results.
+  pixel_major_.assign(layers_.size() + 1, false);
+  for (std::size_t i = 0; i + 1 < layers_.size(); ++i) {
+    auto* a = dynamic_cast<Conv2d*>(layers_[i].get());
+    auto* b = dynamic_cast<Conv2d*>(layers_[i + 1].get());
+    if (a == nullptr || b == nullptr) continue;
+    if (!a->can_give_pixel_major_output() || !b->can_take_pixel_major_input()) continue;
+    a->set_pixel_major(a->input_pixel_major(), true);
+    b->set_pixel_major(true, false);
+    pixel_major_[i + 1] = true;
+  }
 }
 
 void Network::init(std::uint64_t seed) {
@@ -55,6 +67,13 @@ void Network::init(std::uint64_t seed) {
     }
     layers_[i]->init(rng, kind);
   }
+}
+
+void Network::use_nchw_only() {
+  for (auto& l : layers_) {
+    if (auto* c = dynamic_cast<Conv2d*>(l.get())) c->set_pixel_major(false, false);
+  }
+  pixel_major_.assign(layers_.size() + 1, false);
 }
 
 SampleShape Network::output_shape() const { return layers_.back()->output_shape(); }

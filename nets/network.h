@@ -34,7 +34,9 @@ class Workspace {
   const Tensor& output() const { return acts_.back(); }
   // dLoss/dOutput: the caller (a loss) writes it before Network::backward.
   Tensor& output_grad() { return grads_.back(); }
-  // Activation i (0 = input, i+1 = output of layer i); for tests and inspection.
+  // Activation i (0 = input, i+1 = output of layer i); for tests and inspection. Between
+  // two convolutions it may be pixel-major (N, H, W, C) instead of NCHW: see
+  // Network::pixel_major(i).
   const Tensor& activation(std::size_t i) const { return acts_.at(i); }
   // Gradient with respect to activation i (i ≥ 1; gradient of the input is not kept).
   const Tensor& activation_grad(std::size_t i) const { return grads_.at(i); }
@@ -69,6 +71,13 @@ class Network {
 
   SampleShape input_shape() const { return input_; }
   SampleShape output_shape() const;
+  // True when activation i (and its gradient) is pixel-major (N, H, W, C) rather than
+  // NCHW: the edges between two convolutions whose direct kernels take that layout. The
+  // input and the output are always NCHW.
+  bool pixel_major(std::size_t i) const { return pixel_major_.at(i); }
+  // Makes every activation NCHW (for inspecting activations; results stay the same bits).
+  // Call before Workspace::prepare.
+  void use_nchw_only();
   std::size_t param_count() const { return params_.size(); }
   std::span<float> params() { return params_; }
   std::span<const float> params() const { return params_; }
@@ -87,6 +96,7 @@ class Network {
   std::vector<std::unique_ptr<Layer>> layers_;
   std::vector<float> params_;
   std::vector<float> grads_;
+  std::vector<bool> pixel_major_;
 };
 
 }  // namespace alvinn::nets

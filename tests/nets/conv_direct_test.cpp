@@ -59,8 +59,8 @@ TEST(ConvDirect, GivesTheGemmBitsAndWritesNothingElse) {
       Guarded rows(static_cast<std::size_t>(cols) * g.out_c), y(rows.size);
       Guarded scratch(
           std::max(conv_forward_direct_scratch(g), conv_weight_grad_direct_scratch(g, batch)));
-      conv_forward_direct(g, batch, x.data(), w.data(), bias.data(), true, rows.data(), y.data(),
-                          scratch.data());
+      conv_forward_direct(g, batch, x.data(), false, w.data(), bias.data(), true, rows.data(),
+                          y.data(), scratch.data());
       const Im2colInput in{&g, batch, x.data()};
       Epilogue e;
       e.row_bias = bias.data();
@@ -87,12 +87,34 @@ TEST(ConvDirect, GivesTheGemmBitsAndWritesNothingElse) {
         for (int o = 0; o < g.out_c; ++o)
           dy_cm[static_cast<std::size_t>(o) * cols + q] =
               dy_pm[static_cast<std::size_t>(q) * g.out_c + o];
-      conv_weight_grad_direct(g, batch, x.data(), dy_pm.data(), dw.data(), scratch.data());
+      conv_weight_grad_direct(g, batch, x.data(), false, dy_pm.data(), dw.data(), scratch.data());
       gemm(Trans::kNo, g.out_c, k, cols, 1.0f, dy_cm.data(), cols, im2col_panels_transposed(in),
            0.0f, dw_gemm.data(), k, Epilogue{});
       EXPECT_EQ(0, std::memcmp(dw.data(), dw_gemm.data(), dw.size * sizeof(float)))
           << "dW c" << g.in_c << " n" << batch;
       for (const Guarded* b : {&rows, &y, &scratch, &dw}) EXPECT_TRUE(b->guards_intact());
+
+      // The same with the input pixel-major (N, H, W, C): the same bits.
+      if (!direct_weight_grad_supported(g, true)) continue;
+      const int plane = g.in_h * g.in_w;
+      std::vector<float> x_pm(x.size());
+      for (int s = 0; s < batch; ++s)
+        for (int c = 0; c < g.in_c; ++c)
+          for (int p = 0; p < plane; ++p)
+            x_pm[(static_cast<std::size_t>(s) * plane + p) * g.in_c + c] =
+                x[(static_cast<std::size_t>(s) * g.in_c + c) * plane + p];
+      Guarded rows_pm(rows.size), dw_pm(dw.size);
+      Guarded scratch_pm(std::max(conv_forward_direct_scratch(g),
+                                  conv_weight_grad_direct_scratch(g, batch, true)));
+      conv_forward_direct(g, batch, x_pm.data(), true, w.data(), bias.data(), true, rows_pm.data(),
+                          nullptr, scratch_pm.data());
+      EXPECT_EQ(0, std::memcmp(rows_pm.data(), rows.data(), rows.size * sizeof(float)))
+          << "pixel-major forward c" << g.in_c << " n" << batch;
+      conv_weight_grad_direct(g, batch, x_pm.data(), true, dy_pm.data(), dw_pm.data(),
+                              scratch_pm.data());
+      EXPECT_EQ(0, std::memcmp(dw_pm.data(), dw.data(), dw.size * sizeof(float)))
+          << "pixel-major dW c" << g.in_c << " n" << batch;
+      for (const Guarded* b : {&rows_pm, &scratch_pm, &dw_pm}) EXPECT_TRUE(b->guards_intact());
     }
   }
 }

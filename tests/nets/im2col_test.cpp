@@ -177,6 +177,23 @@ TEST(Im2Col, AllPathsEqualTheNaiveDefinitionBitForBit) {
           ASSERT_EQ(back_pm, naive_col2im_pixel_major(g, batch, c))
               << "pixel-major in_w " << in_w << " kw " << kernel_w << " s " << stride << " p "
               << pad;
+          // Pixel-major dX from rows with (i, j, c) columns: the same numbers, moved.
+          {
+            const int taps = g.kernel_h * g.kernel_w, plane = g.in_h * g.in_w;
+            std::vector<float> c_ijc(c.size()), back_nhwc(x.size(), 9.0f);
+            for (std::size_t p = 0; p < c.size() / g.col_rows(); ++p)
+              for (int ch = 0; ch < g.in_c; ++ch)
+                for (int t = 0; t < taps; ++t)
+                  c_ijc[p * g.col_rows() + t * g.in_c + ch] = c[p * g.col_rows() + ch * taps + t];
+            col2im_pixel_major_to_pixel_major(g, batch, c_ijc.data(), back_nhwc.data());
+            for (int s = 0; s < batch; ++s)
+              for (int ch = 0; ch < g.in_c; ++ch)
+                for (int q = 0; q < plane; ++q)
+                  ASSERT_EQ(back_nhwc[(static_cast<std::size_t>(s) * plane + q) * g.in_c + ch],
+                            back_pm[(static_cast<std::size_t>(s) * g.in_c + ch) * plane + q])
+                      << "to pixel-major in_w " << in_w << " kw " << kernel_w << " s " << stride
+                      << " p " << pad;
+          }
           ASSERT_EQ(cols, want_cols)
               << "in_w " << in_w << " kw " << kernel_w << " s " << stride << " p " << pad;
           ASSERT_EQ(back, want_back)

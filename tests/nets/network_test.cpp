@@ -4,10 +4,12 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <cstring>
 #include <new>
 #include <random>
 
 #include "nets/arch.h"
+#include "nets/gemm.h"
 #include "nets/losses.h"
 #include "tests/nets/tolerances.h"
 
@@ -66,6 +68,42 @@ TEST(Workspace, ForwardAndBackwardAllocateNothingAfterPrepare) {
     EXPECT_EQ(ws.input().data(), input_ptr);
     EXPECT_EQ(ws.output().data(), output_ptr);
   }
+}
+
+// Between consecutive convolutions the activations are pixel-major (AVX-512 builds); the
+// outputs and every gradient are the same bits as with NCHW everywhere, on one and two
+// threads.
+TEST(Network, PixelMajorEdgesGiveTheNchwBits) {
+  Network a = build_network("cnn", "test");
+  Network b = build_network("cnn", "test");
+  b.use_nchw_only();
+  a.init(3);
+  b.init(3);
+#if defined(__AVX512F__)
+  EXPECT_TRUE(a.pixel_major(1) && a.pixel_major(2));
+#endif
+  EXPECT_FALSE(a.pixel_major(0) || a.pixel_major(3));
+  for (std::size_t i = 0; i <= b.layer_count(); ++i) EXPECT_FALSE(b.pixel_major(i));
+  for (int threads : {1, 2}) {
+    set_num_threads(threads);
+    std::vector<float> out[2], grads[2];
+    for (int k = 0; k < 2; ++k) {
+      Network& net = k == 0 ? a : b;
+      Workspace ws;
+      ws.prepare(net, 9);
+      fill_input(ws, 9, 4);
+      std::vector<float> targets(9 * 30, 1.0f / 30);
+      net.forward(ws);
+      softmax_cross_entropy(ws.output(), targets.data(), &ws.output_grad());
+      net.backward(ws);
+      out[k].assign(ws.output().span().begin(), ws.output().span().end());
+      grads[k].assign(net.grads().begin(), net.grads().end());
+    }
+    EXPECT_EQ(out[0], out[1]) << threads;
+    EXPECT_EQ(0, std::memcmp(grads[0].data(), grads[1].data(), grads[0].size() * sizeof(float)))
+        << threads;
+  }
+  set_num_threads(1);
 }
 
 TEST(Network, WholeNetworkGradientMatchesFiniteDifferences) {
