@@ -237,10 +237,10 @@ void Conv2d::forward(const Tensor& x, Tensor& y, float* scratch) {
 
 namespace {
 
-// The pixel-major gradient (count rows × width) through the fused ReLU: rows · [keep > 0],
-// keep being the layer's output rows in the same layout.
-void mask_rows(float* rows, const float* keep, std::size_t floats) {
-  for (std::size_t i = 0; i < floats; ++i) rows[i] = keep[i] > 0.0f ? rows[i] : 0.0f;
+// The pixel-major gradient through the fused ReLU: dst = src · [keep > 0], keep being the
+// layer's output rows in the same layout (dst may be src).
+void mask_rows(float* dst, const float* src, const float* keep, std::size_t floats) {
+  for (std::size_t i = 0; i < floats; ++i) dst[i] = keep[i] > 0.0f ? src[i] : 0.0f;
 }
 
 // The bias gradient (column sums of the pixel-major gradient, width ≤ 64 channels) summed
@@ -296,7 +296,12 @@ void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor
     const float* out_rows = out_pm_ ? y.data() : forward_is_direct() ? scratch + at.out : nullptr;
     float* dy_pm = scratch + at.dy_rows;
     if (out_pm_) {
-      std::copy_n(dy.data(), floats, dy_pm);
+      // Already pixel-major: masked (or copied) straight into dY_pm in one pass.
+      if (relu_) {
+        mask_rows(dy_pm, dy.data(), out_rows, floats);
+      } else {
+        std::copy_n(dy.data(), floats, dy_pm);
+      }
     } else {
       for (int s = 0; s < n; ++s) {
         transpose(dy.sample(s), pixels, g_.out_c, pixels,
@@ -304,7 +309,7 @@ void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor
                   relu_ && out_rows == nullptr ? y.sample(s) : nullptr);
       }
     }
-    if (relu_ && out_rows != nullptr) mask_rows(dy_pm, out_rows, floats);
+    if (relu_ && !out_pm_ && out_rows != nullptr) mask_rows(dy_pm, dy_pm, out_rows, floats);
     bias_grad(dy_pm, n, pixels, g_.out_c, db);
     conv_weight_grad_direct(g_, n, x.data(), in_pm_, dy_pm, dw, scratch + at.direct);
     if (dx == nullptr) return;
