@@ -57,7 +57,10 @@ Conv2d::Scratch Conv2d::scratch_layout(int batch) const {
 }
 
 bool Conv2d::can_take_pixel_major_input() const {
-  return direct_forward_supported(g_) && direct_weight_grad_supported(g_, true);
+  // Also on NCHW the forward must be direct and dW on the direct kernel or implicit panels
+  // (the GEMM's packed path): then both layouts sum every element in the same order.
+  return direct_forward_supported(g_) && direct_weight_grad_supported(g_, true) &&
+         (direct_weight_grad_supported(g_) || implicit_im2col_is_fast(g_));
 }
 
 bool Conv2d::can_give_pixel_major_output() const {

@@ -12,11 +12,12 @@ namespace alvinn::nets {
 // row-major, i.e. [o][c][i][j]) then biases (out_c).
 // Scratch per batch N (P = out_h·out_w), in 64-byte aligned areas (scratch_layout):
 // - columns (K × N·P): im2col's columns when they are materialised; in the backward, the
-//   column gradient, pixel-major (N·P × K), that col2im_pixel_major sums into dX;
+//   column gradient, pixel-major (N·P × K), that col2im_pixel_major sums into dX (with
+//   (i, j, c)-ordered columns and col2im_pixel_major_to_pixel_major for a pixel-major dX);
 // - out (out_c × N·P): the output before it goes to NCHW: channel-major from the GEMM
 //   (for N = 1 the GEMM writes y directly), or pixel-major from the direct kernel, which the
-//   backward then reads as the ReLU's mask; on the GEMM path the backward reuses it for dY
-//   in channel-major order;
+//   backward then reads as the ReLU's mask (unused when y itself is pixel-major); on the
+//   GEMM path the backward reuses it for dY in channel-major order;
 // - dy_rows (out_c × N·P, only where the direct weight-gradient kernel applies): dY
 //   pixel-major;
 // - w_perm (out_c × K, only with pixel-major input): the weights with their columns in
@@ -43,16 +44,19 @@ class Conv2d final : public Layer {
   bool can_take_pixel_major_input() const;
   // True when the output can be pixel-major (given the input layout set so far).
   bool can_give_pixel_major_output() const;
-  // Sets the input and output layouts (checked against the two predicates above); before
-  // the workspace is prepared (scratch_floats depends on them).
-  void set_pixel_major(bool input, bool output);
   bool input_pixel_major() const { return in_pm_; }
   bool output_pixel_major() const { return out_pm_; }
 
  private:
   // True when forward runs the direct kernel (nets/conv_direct.h), leaving its output
-  // pixel-major in scratch for the backward.
+  // pixel-major (in scratch, or as y) for the backward.
   bool forward_is_direct() const;
+
+  // Sets the input and output layouts (checked against the predicates above). Only the
+  // network does, for both sides of an edge at once and before a workspace is prepared
+  // (scratch_floats depends on the layouts).
+  friend class Network;
+  void set_pixel_major(bool input, bool output);
 
   // Float offsets of the scratch areas for a batch (see the class comment) and the total.
   struct Scratch {

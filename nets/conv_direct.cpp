@@ -26,19 +26,20 @@ inline __mmask16 last_lanes(int out_c) {
   return rem == 0 ? static_cast<__mmask16>(0xffff) : static_cast<__mmask16>((1u << rem) - 1u);
 }
 
-// Kernel rows (channel c, kernel row i) per register tile: kKw·kV accumulators each, with
-// kV vectors of dY and one broadcast in flight (32 zmm registers in all).
+// Tap groups (runs of kw consecutive input floats: a kernel row, or a run of channels) per
+// register tile: kw·kV accumulators each, with kV vectors of dY and one broadcast in flight
+// (32 zmm registers in all).
 constexpr int weight_grad_groups(int kw, int v) {
   const int groups = (32 - v - 1) / (kw * v);
   return groups < 1 ? 0 : groups > 3 ? 3 : groups;
 }
 
 // One register tile of the weight gradient, transposed: out[(g·kKw + r)·ldo + o] =
-// Σ_kk base[g][pixel[kk] + r] · dy[kk·ldd + o] for kG kernel rows (base[g] points at the
-// channel plane and kernel row of group g), taps r of each, all out_c (kV vectors, the last
-// masked by `last`) output channels, over one block of pixels: the block's sum runs from
-// zero with the pixels in order, then out = sum (first block) or sum + out, + 0 (as the
-// GEMM's store, which turns −0 into +0): the GEMM's operations, so the GEMM's bits.
+// Σ_kk base[g][pixel[kk] + r] · dy[kk·ldd + o] for kG groups of kKw taps at consecutive
+// input floats (base[g] points at group g's first tap), taps r of each, all out_c (kV vectors, the
+// last masked by `last`) output channels, over one block of pixels: the block's sum runs from zero
+// with the pixels in order, then out = sum (first block) or sum + out, + 0 (as the GEMM's store,
+// which turns −0 into +0): the GEMM's operations, so the GEMM's bits.
 template <int kKw, int kG, int kV>
 void weight_grad_tile(const float* const* base, const int* pixel, int count, const float* dy,
                       int ldd, __mmask16 last, float* out, int ldo, bool first) {
@@ -169,7 +170,7 @@ struct WeightGradJob {
   const int* pixel;  // input offset of each output pixel's top-left tap
   int pixels;        // batch·out_h·out_w
   const float* dy;
-  float* dwt;  // (tiles·groups·kernel_w) × (vectors·16): the transposed gradient
+  float* dwt;  // (tiles·groups·taps.run) × (vectors·16): the transposed gradient
 };
 
 void weight_grad_task(void* ctx, int t) {

@@ -6,12 +6,14 @@
 // this project's convolutions (24–48 output channels on 30×32 images) packing cost as much
 // as the multiply-adds. Here the vector lanes run over output channels (a pixel-major
 // operand, out_c floats per pixel, is contiguous), and the image values are broadcast
-// straight from the NCHW input: a kernel row's taps (or an output row's pixels) lie at
-// fixed small offsets from one pointer, so a register tile reads them with no index work.
+// straight from the input: a run of taps (a kernel row in NCHW, a run of channels in the
+// pixel-major layout) or an output row's pixels lie at fixed offsets from one pointer, so a
+// register tile reads them with no index work.
 //
-// Every output element is summed as the im2col GEMM sums it (nets/gemm.h: the same k
-// blocks, the same operations in the same order), by one thread: results are bit for bit
-// those of the GEMM path, for any thread count. AVX-512 builds only; elsewhere the
+// Every output element is summed as the GEMM's packed path sums it (nets/gemm.h: the same k
+// blocks, the same operations in the same order; the path nets::gemm takes for products on
+// implicit im2col panels), by one thread: results are bit for bit those of that path, for
+// any thread count and either input layout. AVX-512 builds only; elsewhere the
 // *_supported predicates are false and the layers keep the GEMM.
 
 #include <cstddef>

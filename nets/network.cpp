@@ -27,6 +27,7 @@ void Workspace::prepare(const Network& net, int batch) {
     scratch_.emplace_back(l.scratch_floats(batch));
   }
   capacity_ = batch;
+  layouts_ = net.layouts_;
 }
 
 Network::Network(SampleShape input, std::vector<std::unique_ptr<Layer>> layers)
@@ -74,12 +75,13 @@ void Network::use_nchw_only() {
     if (auto* c = dynamic_cast<Conv2d*>(l.get())) c->set_pixel_major(false, false);
   }
   pixel_major_.assign(layers_.size() + 1, false);
+  ++layouts_;
 }
 
 SampleShape Network::output_shape() const { return layers_.back()->output_shape(); }
 
 void Network::forward(Workspace& ws) {
-  ALVINN_CHECK(ws.acts_.size() == layers_.size() + 1);
+  ALVINN_CHECK(ws.acts_.size() == layers_.size() + 1 && ws.layouts_ == layouts_);
   const int n = ws.acts_[0].n();
   ALVINN_CHECK(n >= 1 && n <= ws.capacity_);
   for (std::size_t i = 0; i < layers_.size(); ++i) {
@@ -90,7 +92,7 @@ void Network::forward(Workspace& ws) {
 }
 
 void Network::backward(Workspace& ws) {
-  ALVINN_CHECK(ws.acts_.size() == layers_.size() + 1);
+  ALVINN_CHECK(ws.acts_.size() == layers_.size() + 1 && ws.layouts_ == layouts_);
   for (std::size_t i = layers_.size(); i-- > 0;) {
     // The first layer's input gradient is useless for training: skip that GEMM.
     Tensor* dx = i == 0 ? nullptr : &ws.grads_[i];

@@ -38,12 +38,14 @@ class Workspace {
   // two convolutions it may be pixel-major (N, H, W, C) instead of NCHW: see
   // Network::pixel_major(i).
   const Tensor& activation(std::size_t i) const { return acts_.at(i); }
-  // Gradient with respect to activation i (i ≥ 1; gradient of the input is not kept).
+  // Gradient with respect to activation i (i ≥ 1; gradient of the input is not kept), in
+  // the same layout as activation i.
   const Tensor& activation_grad(std::size_t i) const { return grads_.at(i); }
 
  private:
   friend class Network;
   int capacity_ = 0;
+  int layouts_ = -1;  // Network::layouts_ when prepared (a change needs a new prepare)
   std::vector<Tensor> acts_;
   std::vector<Tensor> grads_;
   std::vector<AlignedBuffer> scratch_;
@@ -76,7 +78,7 @@ class Network {
   // input and the output are always NCHW.
   bool pixel_major(std::size_t i) const { return pixel_major_.at(i); }
   // Makes every activation NCHW (for inspecting activations; results stay the same bits).
-  // Call before Workspace::prepare.
+  // Workspaces prepared before must be prepared again (forward and backward check).
   void use_nchw_only();
   std::size_t param_count() const { return params_.size(); }
   std::span<float> params() { return params_; }
@@ -96,7 +98,9 @@ class Network {
   std::vector<std::unique_ptr<Layer>> layers_;
   std::vector<float> params_;
   std::vector<float> grads_;
+  friend class Workspace;
   std::vector<bool> pixel_major_;
+  int layouts_ = 0;  // bumped by every change of the layers' layouts
 };
 
 }  // namespace alvinn::nets

@@ -5,7 +5,10 @@
 // H rows × W columns, stored NCHW row-major in one contiguous float32 buffer:
 //   element (n, c, h, w) is at  ((n·C + c)·H + h)·W + w.
 // Row 0 is the top of an image. Dense activations are N×C×1×1. The buffer is 64-byte
-// aligned (one AVX-512 register / cache line) and owned by the tensor.
+// aligned (one AVX-512 register / cache line) and owned by the tensor. One exception, inside
+// a network: the activations (and their gradients) between two convolutions may hold the
+// same elements pixel-major, (n, h, w, c) at ((n·H + h)·W + w)·C + c (see
+// nets::Network::pixel_major); the shape still reads C, H, W.
 
 #include <cstddef>
 #include <cstdint>

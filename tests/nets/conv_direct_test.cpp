@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "nets/arch.h"
@@ -37,86 +38,99 @@ class Guarded {
   AlignedBuffer buffer_;
 };
 
-// The direct kernels give the im2col GEMM's bits (same k blocks, same operations), so the
-// built-in models train exactly as they did on the GEMM path.
+// The direct kernels give the bits of the GEMM's packed path (same k blocks, same
+// operations), on NCHW and on pixel-major input, so the built-in models train exactly as
+// they did on the GEMM path. Includes geometries only the pixel-major kernels take (a 1×1
+// and a 9-tap-wide kernel).
 TEST(ConvDirect, GivesTheGemmBitsAndWritesNothingElse) {
-  const ConvGeometry layers[] = {{3, 30, 32, 24, 5, 5, 2, 2, 0, 0},
-                                 {24, 13, 14, 36, 5, 5, 2, 2, 0, 0},
-                                 {36, 5, 5, 48, 3, 3, 1, 1, 0, 0},
-                                 {5, 9, 31, 20, 3, 3, 2, 1, 0, 0}};
+  const ConvGeometry layers[] = {
+      {3, 30, 32, 24, 5, 5, 2, 2, 0, 0}, {24, 13, 14, 36, 5, 5, 2, 2, 0, 0},
+      {36, 5, 5, 48, 3, 3, 1, 1, 0, 0},  {5, 9, 31, 20, 3, 3, 2, 1, 0, 0},
+      {12, 9, 14, 8, 1, 1, 1, 1, 0, 0},  {6, 12, 20, 8, 3, 9, 1, 2, 0, 0}};
   std::mt19937 rng(9);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  int nchw_checked = 0, pm_checked = 0;
   for (const ConvGeometry& g : layers) {
     for (int batch : {1, 7, 64}) {
-      if (!direct_forward_supported(g) || !direct_weight_grad_supported(g)) continue;
+      const bool nchw = direct_forward_supported(g) && direct_weight_grad_supported(g);
+      const bool pm = direct_forward_supported(g) && direct_weight_grad_supported(g, true);
+      if (!nchw && !pm) continue;
       const int k = g.col_rows(), pixels = g.out_h() * g.out_w(), cols = batch * pixels;
       std::vector<float> x(static_cast<std::size_t>(batch) * g.in_c * g.in_h * g.in_w);
       std::vector<float> w(static_cast<std::size_t>(g.out_c) * k), bias(g.out_c);
       std::vector<float> dy_pm(static_cast<std::size_t>(cols) * g.out_c);
       for (auto* v : {&x, &w, &bias, &dy_pm})
         for (auto& e : *v) e = u(rng);
-      // Forward: direct vs GEMM on implicit panels, channel-major (O × N·P) → NCHW.
-      Guarded rows(static_cast<std::size_t>(cols) * g.out_c), y(rows.size);
-      Guarded scratch(
-          std::max(conv_forward_direct_scratch(g), conv_weight_grad_direct_scratch(g, batch)));
-      conv_forward_direct(g, batch, x.data(), false, w.data(), bias.data(), true, rows.data(),
-                          y.data(), scratch.data());
+      // The GEMM on implicit panels: forward channel-major (O × N·P), then NCHW and
+      // pixel-major copies; dW = dY_cm · columnsᵀ.
       const Im2colInput in{&g, batch, x.data()};
       Epilogue e;
       e.row_bias = bias.data();
       e.activation = Activation::kRelu;
-      std::vector<float> cm(rows.size), y_gemm(rows.size);
+      const std::size_t outs = static_cast<std::size_t>(cols) * g.out_c;
+      std::vector<float> cm(outs), y_gemm(outs), rows_gemm(outs);
       gemm(Trans::kNo, g.out_c, cols, k, 1.0f, w.data(), k, im2col_panels(in), 0.0f, cm.data(),
            cols, e);
       for (int s = 0; s < batch; ++s)
         for (int o = 0; o < g.out_c; ++o)
-          for (int p = 0; p < pixels; ++p)
-            y_gemm[(static_cast<std::size_t>(s) * g.out_c + o) * pixels + p] =
-                cm[static_cast<std::size_t>(o) * cols + s * pixels + p];
-      EXPECT_EQ(0, std::memcmp(y.data(), y_gemm.data(), y.size * sizeof(float)))
-          << "forward c" << g.in_c << " n" << batch;
-      // The pixel-major rows hold the same output.
-      for (int q = 0; q < cols; ++q)
-        for (int o = 0; o < g.out_c; ++o)
-          ASSERT_EQ(rows.data()[static_cast<std::size_t>(q) * g.out_c + o],
-                    cm[static_cast<std::size_t>(o) * cols + q]);
-      // Weight gradient: direct vs dY_cm · columnsᵀ on implicit transposed panels.
-      Guarded dw(w.size());
+          for (int p = 0; p < pixels; ++p) {
+            const float v = cm[static_cast<std::size_t>(o) * cols + s * pixels + p];
+            y_gemm[(static_cast<std::size_t>(s) * g.out_c + o) * pixels + p] = v;
+            rows_gemm[(static_cast<std::size_t>(s) * pixels + p) * g.out_c + o] = v;
+          }
       std::vector<float> dw_gemm(w.size()), dy_cm(dy_pm.size());
       for (int q = 0; q < cols; ++q)
         for (int o = 0; o < g.out_c; ++o)
           dy_cm[static_cast<std::size_t>(o) * cols + q] =
               dy_pm[static_cast<std::size_t>(q) * g.out_c + o];
-      conv_weight_grad_direct(g, batch, x.data(), false, dy_pm.data(), dw.data(), scratch.data());
       gemm(Trans::kNo, g.out_c, k, cols, 1.0f, dy_cm.data(), cols, im2col_panels_transposed(in),
            0.0f, dw_gemm.data(), k, Epilogue{});
-      EXPECT_EQ(0, std::memcmp(dw.data(), dw_gemm.data(), dw.size * sizeof(float)))
-          << "dW c" << g.in_c << " n" << batch;
-      for (const Guarded* b : {&rows, &y, &scratch, &dw}) EXPECT_TRUE(b->guards_intact());
-
-      // The same with the input pixel-major (N, H, W, C): the same bits.
-      if (!direct_weight_grad_supported(g, true)) continue;
-      const int plane = g.in_h * g.in_w;
-      std::vector<float> x_pm(x.size());
-      for (int s = 0; s < batch; ++s)
-        for (int c = 0; c < g.in_c; ++c)
-          for (int p = 0; p < plane; ++p)
-            x_pm[(static_cast<std::size_t>(s) * plane + p) * g.in_c + c] =
-                x[(static_cast<std::size_t>(s) * g.in_c + c) * plane + p];
-      Guarded rows_pm(rows.size), dw_pm(dw.size);
-      Guarded scratch_pm(std::max(conv_forward_direct_scratch(g),
-                                  conv_weight_grad_direct_scratch(g, batch, true)));
-      conv_forward_direct(g, batch, x_pm.data(), true, w.data(), bias.data(), true, rows_pm.data(),
-                          nullptr, scratch_pm.data());
-      EXPECT_EQ(0, std::memcmp(rows_pm.data(), rows.data(), rows.size * sizeof(float)))
-          << "pixel-major forward c" << g.in_c << " n" << batch;
-      conv_weight_grad_direct(g, batch, x_pm.data(), true, dy_pm.data(), dw_pm.data(),
-                              scratch_pm.data());
-      EXPECT_EQ(0, std::memcmp(dw_pm.data(), dw.data(), dw.size * sizeof(float)))
-          << "pixel-major dW c" << g.in_c << " n" << batch;
-      for (const Guarded* b : {&rows_pm, &scratch_pm, &dw_pm}) EXPECT_TRUE(b->guards_intact());
+      // Built with append: GCC 12 warns falsely (-Wrestrict) on chains of operator+.
+      std::string label = "c";
+      label.append(std::to_string(g.in_c)).append(" k").append(std::to_string(g.kernel_w));
+      label.append(" n").append(std::to_string(batch));
+      if (nchw) {
+        ++nchw_checked;
+        Guarded rows(outs), y(outs), dw(w.size());
+        Guarded scratch(
+            std::max(conv_forward_direct_scratch(g), conv_weight_grad_direct_scratch(g, batch)));
+        conv_forward_direct(g, batch, x.data(), false, w.data(), bias.data(), true, rows.data(),
+                            y.data(), scratch.data());
+        EXPECT_EQ(0, std::memcmp(y.data(), y_gemm.data(), outs * sizeof(float))) << label;
+        EXPECT_EQ(0, std::memcmp(rows.data(), rows_gemm.data(), outs * sizeof(float))) << label;
+        conv_weight_grad_direct(g, batch, x.data(), false, dy_pm.data(), dw.data(), scratch.data());
+        EXPECT_EQ(0, std::memcmp(dw.data(), dw_gemm.data(), dw.size * sizeof(float))) << label;
+        for (const Guarded* b : {&rows, &y, &scratch, &dw}) EXPECT_TRUE(b->guards_intact());
+      }
+      if (pm) {
+        // The same with the input pixel-major (N, H, W, C).
+        ++pm_checked;
+        const int plane = g.in_h * g.in_w;
+        std::vector<float> x_pm(x.size());
+        for (int s = 0; s < batch; ++s)
+          for (int c = 0; c < g.in_c; ++c)
+            for (int p = 0; p < plane; ++p)
+              x_pm[(static_cast<std::size_t>(s) * plane + p) * g.in_c + c] =
+                  x[(static_cast<std::size_t>(s) * g.in_c + c) * plane + p];
+        Guarded rows(outs), dw(w.size());
+        Guarded scratch(std::max(conv_forward_direct_scratch(g),
+                                 conv_weight_grad_direct_scratch(g, batch, true)));
+        conv_forward_direct(g, batch, x_pm.data(), true, w.data(), bias.data(), true, rows.data(),
+                            nullptr, scratch.data());
+        EXPECT_EQ(0, std::memcmp(rows.data(), rows_gemm.data(), outs * sizeof(float)))
+            << "pixel-major " << label;
+        conv_weight_grad_direct(g, batch, x_pm.data(), true, dy_pm.data(), dw.data(),
+                                scratch.data());
+        EXPECT_EQ(0, std::memcmp(dw.data(), dw_gemm.data(), dw.size * sizeof(float)))
+            << "pixel-major " << label;
+        for (const Guarded* b : {&rows, &scratch, &dw}) EXPECT_TRUE(b->guards_intact());
+      }
     }
   }
+#if defined(__AVX512F__)
+  EXPECT_EQ(nchw_checked, 12);
+  EXPECT_EQ(pm_checked, 18);
+#endif
 }
 
 // The built-in CNN's convolutions (built from its description, so a change of architecture

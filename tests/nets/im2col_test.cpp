@@ -139,7 +139,7 @@ std::vector<float> naive_col2im_pixel_major(const ConvGeometry& g, int batch,
 
 // Widths around the vectorised short-row path's limits (input row ≤ 32, output row ≤ 16,
 // kernel width ≤ 16) and past them, every stride and padding up to the kernel, odd heights,
-// 2–12 channels.
+// 2–24 channels.
 TEST(Im2Col, AllPathsEqualTheNaiveDefinitionBitForBit) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
@@ -149,8 +149,10 @@ TEST(Im2Col, AllPathsEqualTheNaiveDefinitionBitForBit) {
       for (int stride : {1, 2, 3})
         for (int pad : {0, 1, 2, 4}) {
           ConvGeometry g;
-          // 2–12 channels: col2im sums channels in fours, the rest one by one.
-          g.in_c = 2 + (in_w + kernel_w + stride + pad) % 3 * 3 + (pad == 4 ? 4 : 0);
+          // 2–24 channels: col2im sums channels in fours, the rest one by one; the
+          // pixel-major one adds whole vectors of 16 and a masked rest.
+          constexpr int kChannels[] = {2, 5, 9, 16, 17, 24};
+          g.in_c = kChannels[(in_w + kernel_w + stride + pad) % 6];
           g.in_h = 5;
           g.in_w = in_w;
           g.kernel_h = 3;

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <new>
 #include <random>
+#include <string>
+#include <utility>
 
 #include "nets/arch.h"
 #include "nets/gemm.h"
@@ -70,40 +72,85 @@ TEST(Workspace, ForwardAndBackwardAllocateNothingAfterPrepare) {
   }
 }
 
-// Between consecutive convolutions the activations are pixel-major (AVX-512 builds); the
-// outputs and every gradient are the same bits as with NCHW everywhere, on one and two
-// threads.
-TEST(Network, PixelMajorEdgesGiveTheNchwBits) {
-  Network a = build_network("cnn", "test");
-  Network b = build_network("cnn", "test");
+// Runs arch with the default layouts and with NCHW everywhere (same weights, same input)
+// and expects the same outputs and gradients bit for bit, and every pixel-major activation
+// to be the NCHW one transposed. Returns which activations were pixel-major.
+std::vector<bool> expect_layouts_give_the_same_bits(const std::string& arch, int batch,
+                                                    int threads) {
+  Network a = build_network(arch, "test");
+  Network b = build_network(arch, "test");
   b.use_nchw_only();
   a.init(3);
   b.init(3);
-#if defined(__AVX512F__)
-  EXPECT_TRUE(a.pixel_major(1) && a.pixel_major(2));
-#endif
-  EXPECT_FALSE(a.pixel_major(0) || a.pixel_major(3));
-  for (std::size_t i = 0; i <= b.layer_count(); ++i) EXPECT_FALSE(b.pixel_major(i));
-  for (int threads : {1, 2}) {
-    set_num_threads(threads);
-    std::vector<float> out[2], grads[2];
-    for (int k = 0; k < 2; ++k) {
-      Network& net = k == 0 ? a : b;
-      Workspace ws;
-      ws.prepare(net, 9);
-      fill_input(ws, 9, 4);
-      std::vector<float> targets(9 * 30, 1.0f / 30);
-      net.forward(ws);
-      softmax_cross_entropy(ws.output(), targets.data(), &ws.output_grad());
-      net.backward(ws);
-      out[k].assign(ws.output().span().begin(), ws.output().span().end());
-      grads[k].assign(net.grads().begin(), net.grads().end());
-    }
-    EXPECT_EQ(out[0], out[1]) << threads;
-    EXPECT_EQ(0, std::memcmp(grads[0].data(), grads[1].data(), grads[0].size() * sizeof(float)))
-        << threads;
+  set_num_threads(threads);
+  Workspace ws[2];
+  std::vector<float> grads[2];
+  for (int k = 0; k < 2; ++k) {
+    Network& net = k == 0 ? a : b;
+    ws[k].prepare(net, batch);
+    fill_input(ws[k], batch, 4);
+    net.forward(ws[k]);
+    std::vector<float> targets(static_cast<std::size_t>(batch) * net.output_shape().c,
+                               1.0f / static_cast<float>(net.output_shape().c));
+    softmax_cross_entropy(ws[k].output(), targets.data(), &ws[k].output_grad());
+    net.backward(ws[k]);
+    grads[k].assign(net.grads().begin(), net.grads().end());
   }
   set_num_threads(1);
+  // Built with append: GCC 12 warns falsely (-Wrestrict) on chains of operator+.
+  std::string label = arch;
+  label.append(" n").append(std::to_string(batch)).append(" t").append(std::to_string(threads));
+  EXPECT_EQ(0, std::memcmp(ws[0].output().data(), ws[1].output().data(),
+                           ws[0].output().size() * sizeof(float)))
+      << label;
+  EXPECT_EQ(0, std::memcmp(grads[0].data(), grads[1].data(), grads[0].size() * sizeof(float)))
+      << label;
+  std::vector<bool> pm(a.layer_count() + 1);
+  for (std::size_t i = 0; i <= a.layer_count(); ++i) {
+    EXPECT_FALSE(b.pixel_major(i));
+    pm[i] = a.pixel_major(i);
+    const Tensor& t = ws[0].activation(i);
+    const Tensor& ref = ws[1].activation(i);
+    const SampleShape sh = ref.shape();
+    const int plane = sh.h * sh.w;
+    int mismatches = 0;
+    for (int n = 0; n < batch; ++n)
+      for (int c = 0; c < sh.c; ++c)
+        for (int p = 0; p < plane; ++p) {
+          const float want = ref.data()[(static_cast<std::size_t>(n) * sh.c + c) * plane + p];
+          const std::size_t at = pm[i] ? (static_cast<std::size_t>(n) * plane + p) * sh.c + c
+                                       : (static_cast<std::size_t>(n) * sh.c + c) * plane + p;
+          if (t.data()[at] != want) ++mismatches;
+        }
+    EXPECT_EQ(mismatches, 0) << label << " activation " << i;
+  }
+  EXPECT_FALSE(pm.front() || pm.back()) << label;  // input and output stay NCHW
+  return pm;
+}
+
+// Between consecutive convolutions the activations are pixel-major (AVX-512 builds): the
+// same outputs and gradients as with NCHW everywhere, on one and two threads, batch 1 (the
+// driving policy) and 64 (training).
+TEST(Network, PixelMajorEdgesGiveTheNchwBits) {
+  for (auto [batch, threads] : {std::pair{9, 1}, std::pair{1, 1}, std::pair{64, 2}}) {
+    const std::vector<bool> pm = expect_layouts_give_the_same_bits("cnn", batch, threads);
+#if defined(__AVX512F__)
+    EXPECT_TRUE(pm[1] && pm[2]);
+#endif
+    EXPECT_FALSE(pm[3]);  // conv3 → flatten
+  }
+  // Without fused ReLUs (the gradient arrives pixel-major and is copied, not masked).
+  expect_layouts_give_the_same_bits("in 3x30x32 | conv 5x5 12 s2 | conv 3x3 16 | flatten | fc 30",
+                                    5, 1);
+  // Edges that stay NCHW: a 1×1 kernel after (its NCHW weight gradient takes another GEMM
+  // family), 11 input channels (no run of 2–7 divides them), a padded convolution.
+  for (const char* arch :
+       {"in 3x30x32 | conv 5x5 12 s2 relu | conv 1x1 8 relu | flatten | fc 30",
+        "in 3x30x32 | conv 3x3 11 s2 relu | conv 3x3 8 relu | flatten | fc 30",
+        "in 3x30x32 | conv 3x3 12 s2 relu | conv 3x3 8 p1 relu | flatten | fc 30"}) {
+    const std::vector<bool> pm = expect_layouts_give_the_same_bits(arch, 5, 1);
+    EXPECT_FALSE(pm[2]) << arch;
+  }
 }
 
 TEST(Network, WholeNetworkGradientMatchesFiniteDifferences) {
