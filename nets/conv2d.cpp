@@ -56,11 +56,15 @@ Conv2d::Scratch Conv2d::scratch_layout(int batch) const {
   return s;
 }
 
+bool Conv2d::nchw_weight_grad_packed() const {
+  return direct_weight_grad_supported(g_) || implicit_im2col_is_fast(g_);
+}
+
 bool Conv2d::can_take_pixel_major_input() const {
   // Also on NCHW the forward must be direct and dW on the direct kernel or implicit panels
   // (the GEMM's packed path): then both layouts sum every element in the same order.
   return direct_forward_supported(g_) && direct_weight_grad_supported(g_, true) &&
-         (direct_weight_grad_supported(g_) || implicit_im2col_is_fast(g_));
+         nchw_weight_grad_packed();
 }
 
 bool Conv2d::can_give_pixel_major_output() const {
@@ -85,8 +89,7 @@ bool Conv2d::forward_is_direct() const {
   if (in_pm_) return true;  // set_pixel_major checked it
   // The backward's dW reads forward's columns when neither the direct kernel nor implicit
   // panels apply to it; then forward must materialise them.
-  return direct_forward_supported(g_) &&
-         (direct_weight_grad_supported(g_) || implicit_im2col_is_fast(g_));
+  return direct_forward_supported(g_) && nchw_weight_grad_packed();
 }
 
 void Conv2d::init(std::mt19937_64& rng, InitKind kind) {
@@ -298,21 +301,18 @@ void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor
     const std::size_t floats = static_cast<std::size_t>(cols) * g_.out_c;
     const float* out_rows = out_pm_ ? y.data() : forward_is_direct() ? scratch + at.out : nullptr;
     float* dy_pm = scratch + at.dy_rows;
-    if (out_pm_) {
-      // Already pixel-major: masked (or copied) straight into dY_pm in one pass.
-      if (relu_) {
-        mask_rows(dy_pm, dy.data(), out_rows, floats);
-      } else {
-        std::copy_n(dy.data(), floats, dy_pm);
-      }
-    } else {
-      for (int s = 0; s < n; ++s) {
-        transpose(dy.sample(s), pixels, g_.out_c, pixels,
-                  dy_pm + static_cast<std::size_t>(s) * pixels * g_.out_c, g_.out_c,
-                  relu_ && out_rows == nullptr ? y.sample(s) : nullptr);
-      }
+    // A pixel-major dY is read where it is; an NCHW one is transposed into dY_pm first.
+    const float* src = out_pm_ ? dy.data() : dy_pm;
+    for (int s = 0; !out_pm_ && s < n; ++s) {
+      transpose(dy.sample(s), pixels, g_.out_c, pixels,
+                dy_pm + static_cast<std::size_t>(s) * pixels * g_.out_c, g_.out_c,
+                relu_ && out_rows == nullptr ? y.sample(s) : nullptr);
     }
-    if (relu_ && !out_pm_ && out_rows != nullptr) mask_rows(dy_pm, dy_pm, out_rows, floats);
+    if (relu_ && out_rows != nullptr) {
+      mask_rows(dy_pm, src, out_rows, floats);
+    } else if (src != dy_pm) {
+      std::copy_n(src, floats, dy_pm);
+    }
     bias_grad(dy_pm, n, pixels, g_.out_c, db);
     conv_weight_grad_direct(g_, n, x.data(), in_pm_, dy_pm, dw, scratch + at.direct);
     if (dx == nullptr) return;

@@ -51,6 +51,9 @@ class Conv2d final : public Layer {
   // True when forward runs the direct kernel (nets/conv_direct.h), leaving its output
   // pixel-major (in scratch, or as y) for the backward.
   bool forward_is_direct() const;
+  // True when dW on NCHW input takes the direct kernel or implicit panels (the packed
+  // path), not the forward's materialised columns.
+  bool nchw_weight_grad_packed() const;
 
   // Sets the input and output layouts (checked against the predicates above). Only the
   // network does, for both sides of an edge at once and before a workspace is prepared
