@@ -253,6 +253,57 @@ inline void load_transposed_16x16(const float* src, std::ptrdiff_t ld, int rows,
 }  // namespace
 #endif
 
+#if !defined(__AVX512F__) && defined(__AVX2__) && defined(__FMA__)
+namespace {
+
+static_assert(kMr == 6 && kNr == 16, "the AVX2 packers below write 6-row A and 16-column B panels");
+
+// Lanes x < n all ones (the mask of _mm256_maskload_ps), for 0 ≤ n ≤ 8.
+inline __m256i first_lanes(int n) {
+  return _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+}
+
+// src[0:n] into the first n lanes, zeros after (src[n:8] is not read).
+inline __m256 load_first(const float* src, int n) {
+  return n >= 8 ? _mm256_loadu_ps(src) : _mm256_maskload_ps(src, first_lanes(n));
+}
+
+// The first 6 lanes of v to dst[0:6] (an A panel's k step; dst[6:8] belongs to the next one).
+inline void store_six(float* dst, __m256 v) {
+  _mm_storeu_ps(dst, _mm256_castps256_ps128(v));
+  _mm_storel_pi(reinterpret_cast<__m64*>(dst + 4), _mm256_extractf128_ps(v, 1));
+}
+
+// The AVX2 form of load_transposed_16x16: a rows × cols block (rows, cols ≤ 8; the rest
+// reads as zero) of a row-major matrix, transposed: out[x] holds column x, one lane per row.
+inline void load_transposed_8x8(const float* src, std::ptrdiff_t ld, int rows, int cols,
+                                __m256 out[8]) {
+  __m256 r[8];
+  for (int i = 0; i < 8; ++i) r[i] = i < rows ? load_first(src + i * ld, cols) : _mm256_setzero_ps();
+  // Interleave row pairs within each 128-bit lane: t[2g] holds columns 0, 1 (4, 5) and
+  // t[2g + 1] columns 2, 3 (6, 7) of rows 2g, 2g + 1.
+  __m256 t[8];
+  for (int i = 0; i < 8; i += 2) {
+    t[i] = _mm256_unpacklo_ps(r[i], r[i + 1]);
+    t[i + 1] = _mm256_unpackhi_ps(r[i], r[i + 1]);
+  }
+  // s[4h + x]: column x (low 128 bits) and x + 4 (high) of rows 4h .. 4h+3.
+  __m256 s[8];
+  for (int h = 0; h < 2; ++h) {
+    s[4 * h + 0] = _mm256_shuffle_ps(t[4 * h], t[4 * h + 2], _MM_SHUFFLE(1, 0, 1, 0));
+    s[4 * h + 1] = _mm256_shuffle_ps(t[4 * h], t[4 * h + 2], _MM_SHUFFLE(3, 2, 3, 2));
+    s[4 * h + 2] = _mm256_shuffle_ps(t[4 * h + 1], t[4 * h + 3], _MM_SHUFFLE(1, 0, 1, 0));
+    s[4 * h + 3] = _mm256_shuffle_ps(t[4 * h + 1], t[4 * h + 3], _MM_SHUFFLE(3, 2, 3, 2));
+  }
+  for (int x = 0; x < 4; ++x) {
+    out[x] = _mm256_permute2f128_ps(s[x], s[4 + x], 0x20);
+    out[4 + x] = _mm256_permute2f128_ps(s[x], s[4 + x], 0x31);
+  }
+}
+
+}  // namespace
+#endif
+
 void pack_a_panel(bool trans, const float* a, std::ptrdiff_t lda, int i0, int mr, int p0, int kc,
                   float* ap) {
   if (trans) {
@@ -265,6 +316,13 @@ void pack_a_panel(bool trans, const float* a, std::ptrdiff_t lda, int i0, int mr
     const auto panel = static_cast<__mmask16>((1u << kMr) - 1u);
     for (int kk = 0; kk < kc; ++kk, src += lda, ap += kMr) {
       _mm512_mask_storeu_ps(ap, panel, _mm512_maskz_loadu_ps(rows, src));
+    }
+    return;
+#elif defined(__AVX2__) && defined(__FMA__)
+    // One masked load and a 6-float store per k step (zeros past mr), as above.
+    const __m256i rows = first_lanes(mr);
+    for (int kk = 0; kk < kc; ++kk, src += lda, ap += kMr) {
+      store_six(ap, _mm256_maskload_ps(src, rows));
     }
     return;
 #endif
@@ -287,6 +345,16 @@ void pack_a_panel(bool trans, const float* a, std::ptrdiff_t lda, int i0, int mr
     __m512 col[16];
     load_transposed_16x16(src + kk, lda, mr, depth, col);
     for (int x = 0; x < depth; ++x) _mm512_mask_storeu_ps(ap + (kk + x) * kMr, lanes, col[x]);
+  }
+  return;
+#elif defined(__AVX2__) && defined(__FMA__)
+  // op(A) = A: transpose 8-deep slabs in registers (rows past mr read as zero).
+  const float* src = a + static_cast<std::ptrdiff_t>(i0) * lda + p0;
+  for (int kk = 0; kk < kc; kk += 8) {
+    const int depth = std::min(8, kc - kk);
+    __m256 col[8];
+    load_transposed_8x8(src + kk, lda, mr, depth, col);
+    for (int x = 0; x < depth; ++x) store_six(ap + (kk + x) * kMr, col[x]);
   }
   return;
 #endif
@@ -316,6 +384,14 @@ void pack_b_panel(bool trans, const float* b, std::ptrdiff_t ldb, int p0, int kc
       _mm512_store_ps(bp + 16, nr > 16 ? _mm512_maskz_loadu_ps(hi, src + 16) : _mm512_setzero_ps());
     }
     return;
+#elif defined(__AVX2__) && defined(__FMA__)
+    // Two loads and two aligned stores per k step, zeros past nr (see pack_a_panel).
+    const int lo = std::min(nr, 8), hi = std::max(nr - 8, 0);
+    for (int kk = 0; kk < kc; ++kk, src += ldb, bp += kNr) {
+      _mm256_store_ps(bp, load_first(src, lo));
+      _mm256_store_ps(bp + 8, hi > 0 ? load_first(src + 8, hi) : _mm256_setzero_ps());
+    }
+    return;
 #endif
     for (int kk = 0; kk < kc; ++kk, src += ldb, bp += kNr) {
       if (nr == kNr) {
@@ -343,6 +419,24 @@ void pack_b_panel(bool trans, const float* b, std::ptrdiff_t ldb, int p0, int kc
       load_transposed_16x16(b + static_cast<std::ptrdiff_t>(j0 + 16 * h) * ldb + p0 + kk, ldb, rows,
                             depth, col);
       for (int x = 0; x < depth; ++x) _mm512_store_ps(bp + (kk + x) * kNr + 16 * h, col[x]);
+    }
+  }
+#elif defined(__AVX2__) && defined(__FMA__)
+  // op(B) = Bᵀ: transpose 8 × 8 blocks in registers, two per 16-wide panel.
+  for (int kk = 0; kk < kc; kk += 8) {
+    const int depth = std::min(8, kc - kk);
+    for (int h = 0; h < kNr / 8; ++h) {
+      const int rows = std::clamp(nr - 8 * h, 0, 8);
+      if (rows == 0) {
+        for (int x = 0; x < depth; ++x) {
+          _mm256_store_ps(bp + (kk + x) * kNr + 8 * h, _mm256_setzero_ps());
+        }
+        continue;
+      }
+      __m256 col[8];
+      load_transposed_8x8(b + static_cast<std::ptrdiff_t>(j0 + 8 * h) * ldb + p0 + kk, ldb, rows,
+                          depth, col);
+      for (int x = 0; x < depth; ++x) _mm256_store_ps(bp + (kk + x) * kNr + 8 * h, col[x]);
     }
   }
 #else
