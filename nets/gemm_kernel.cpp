@@ -131,18 +131,34 @@ void micro_kernel(int kc, const float* ap, const float* bp, float* c, std::ptrdi
 #pragma GCC unroll 6
   for (int r = 0; r < kMr; ++r) acc[r][0] = acc[r][1] = _mm256_setzero_ps();
 
+  if (nr <= 8) {
+    // At most 8 columns (a dense layer with 5 outputs, the last panel of 75 or 100): the
+    // right half of the panel is zeros, so skip its FMAs. Each computed lane sums the same
+    // terms in the same order as below.
 #pragma GCC unroll 2
-  for (int kk = 0; kk < kc; ++kk) {
-    const __m256 b0 = _mm256_load_ps(bp);
-    const __m256 b1 = _mm256_load_ps(bp + 8);
+    for (int kk = 0; kk < kc; ++kk) {
+      const __m256 b0 = _mm256_load_ps(bp);
 #pragma GCC unroll 6
-    for (int r = 0; r < kMr; ++r) {
-      const __m256 a = _mm256_broadcast_ss(ap + r);
-      acc[r][0] = _mm256_fmadd_ps(a, b0, acc[r][0]);
-      acc[r][1] = _mm256_fmadd_ps(a, b1, acc[r][1]);
+      for (int r = 0; r < kMr; ++r) {
+        acc[r][0] = _mm256_fmadd_ps(_mm256_broadcast_ss(ap + r), b0, acc[r][0]);
+      }
+      ap += kMr;
+      bp += kNr;
     }
-    ap += kMr;
-    bp += kNr;
+  } else {
+#pragma GCC unroll 2
+    for (int kk = 0; kk < kc; ++kk) {
+      const __m256 b0 = _mm256_load_ps(bp);
+      const __m256 b1 = _mm256_load_ps(bp + 8);
+#pragma GCC unroll 6
+      for (int r = 0; r < kMr; ++r) {
+        const __m256 a = _mm256_broadcast_ss(ap + r);
+        acc[r][0] = _mm256_fmadd_ps(a, b0, acc[r][0]);
+        acc[r][1] = _mm256_fmadd_ps(a, b1, acc[r][1]);
+      }
+      ap += kMr;
+      bp += kNr;
+    }
   }
 
   const __m256i m0 = column_mask(nr, 0);
