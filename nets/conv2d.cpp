@@ -87,9 +87,9 @@ std::size_t Conv2d::scratch_floats(int batch) const { return scratch_layout(batc
 
 bool Conv2d::forward_is_direct() const {
   if (in_pm_) return true;  // set_pixel_major checked it
-  // The backward's dW reads forward's columns when neither the direct kernel nor implicit
-  // panels apply to it; then forward must materialise them.
-  return direct_forward_supported(g_) && nchw_weight_grad_packed();
+  // When neither the direct kernel nor implicit panels take dW, the backward builds the
+  // column matrix itself (AVX2 builds: the direct forward, and im2col once per step).
+  return direct_forward_supported(g_);
 }
 
 void Conv2d::init(std::mt19937_64& rng, InitKind kind) {
@@ -352,6 +352,8 @@ void Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor
     gemm(Trans::kNo, g_.out_c, k, cols, 1.0f, dy_cm, cols, im2col_panels_transposed(in), 0.0f, dw,
          k, Epilogue{});
   } else {
+    // Forward's columns, unless the direct forward ran and left none.
+    if (!pointwise_one && forward_is_direct()) im2col(g_, n, x.data(), columns);
     const float* b_mat = pointwise_one ? x.data() : columns;
     gemm(Trans::kNo, Trans::kYes, g_.out_c, k, cols, 1.0f, dy_cm, cols, b_mat, cols, 0.0f, dw, k);
   }

@@ -1,7 +1,8 @@
 #pragma once
 // Conv2d: 2-D convolution with bias, for the whole batch at once: the direct kernels of
-// nets/conv_direct.h where they apply (AVX-512, unpadded; the built-in CNN's layers), else
-// im2col + one GEMM. Both sum every element in the same order (same results).
+// nets/conv_direct.h where they apply (unpadded, the built-in CNN's layers: forward and dW on
+// AVX-512, the forward on AVX2), else im2col + one GEMM. Both sum every element in the same
+// order (same results).
 
 #include "nets/im2col.h"
 #include "nets/layer.h"
@@ -11,7 +12,8 @@ namespace alvinn::nets {
 // Convolution of geometry g (dilation 1). Parameters: weights (out_c × in_c·kh·kw,
 // row-major, i.e. [o][c][i][j]) then biases (out_c).
 // Scratch per batch N (P = out_h·out_w), in 64-byte aligned areas (scratch_layout):
-// - columns (K × N·P): im2col's columns when they are materialised; in the backward, the
+// - columns (K × N·P): im2col's columns when they are materialised (by the forward, or by
+//   the backward when the forward was direct and dW still needs them); in the backward, the
 //   column gradient, pixel-major (N·P × K), that col2im_pixel_major sums into dX (with
 //   (i, j, c)-ordered columns and col2im_pixel_major_to_pixel_major for a pixel-major dX);
 // - out (out_c × N·P): the output before it goes to NCHW: channel-major from the GEMM

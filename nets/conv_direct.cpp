@@ -9,8 +9,10 @@
 #include "nets/gemm_threads.h"
 #include "nets/transpose.h"
 
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
 #include <immintrin.h>
+// The forward kernels: AVX-512, or AVX2 + FMA with the same code at 8 lanes.
+#define ALVINN_DIRECT_FORWARD 1
 #endif
 
 namespace alvinn::nets {
@@ -18,13 +20,78 @@ namespace {
 
 #if defined(__AVX512F__)
 
-constexpr int kMaxKernelW = 7;
-constexpr int kMaxVectors = 4;  // out_c ≤ 64
+// The vector operations the forward kernels use, for this build's instruction set.
+struct Simd {
+  using Vec = __m512;
+  using Mask = __mmask16;
+  static constexpr int kLanes = 16;
+  static constexpr int kRegisters = 32;
+  static Mask all() { return static_cast<Mask>(0xffff); }
+  static Vec zero() { return _mm512_setzero_ps(); }
+  static Vec load(const float* p) { return _mm512_load_ps(p); }  // 64-byte aligned
+  static Vec maskz_loadu(Mask m, const float* p) { return _mm512_maskz_loadu_ps(m, p); }
+  static void mask_storeu(float* p, Mask m, Vec v) { _mm512_mask_storeu_ps(p, m, v); }
+  static Vec set1(float x) { return _mm512_set1_ps(x); }
+  static Vec fmadd(Vec a, Vec b, Vec c) { return _mm512_fmadd_ps(a, b, c); }
+  static Vec add(Vec a, Vec b) { return _mm512_add_ps(a, b); }
+  static Vec max(Vec a, Vec b) { return _mm512_max_ps(a, b); }
+};
 
-inline __mmask16 last_lanes(int out_c) {
-  const int rem = out_c % 16;
+#elif defined(ALVINN_DIRECT_FORWARD)
+
+struct Simd {
+  using Vec = __m256;
+  using Mask = __m256i;  // all ones in the lanes to load or store
+  static constexpr int kLanes = 8;
+  static constexpr int kRegisters = 16;
+  static Mask all() { return _mm256_set1_epi32(-1); }
+  static Vec zero() { return _mm256_setzero_ps(); }
+  static Vec load(const float* p) { return _mm256_load_ps(p); }  // 32-byte aligned
+  static Vec maskz_loadu(Mask m, const float* p) { return _mm256_maskload_ps(p, m); }
+  static void mask_storeu(float* p, Mask m, Vec v) { _mm256_maskstore_ps(p, m, v); }
+  static Vec set1(float x) { return _mm256_set1_ps(x); }
+  static Vec fmadd(Vec a, Vec b, Vec c) { return _mm256_fmadd_ps(a, b, c); }
+  static Vec add(Vec a, Vec b) { return _mm256_add_ps(a, b); }
+  static Vec max(Vec a, Vec b) { return _mm256_max_ps(a, b); }
+};
+
+#endif
+
+#if defined(ALVINN_DIRECT_FORWARD)
+
+using Vec = Simd::Vec;
+using Mask = Simd::Mask;
+constexpr int kLanes = Simd::kLanes;
+constexpr int kMaxVectors = 64 / kLanes;  // out_c ≤ 64
+
+// The lanes of the last vector of out_c channels that hold channels.
+inline Mask last_lanes(int out_c) {
+  const int rem = out_c % kLanes;
+#if defined(__AVX512F__)
   return rem == 0 ? static_cast<__mmask16>(0xffff) : static_cast<__mmask16>((1u << rem) - 1u);
+#else
+  return _mm256_cmpgt_epi32(_mm256_set1_epi32(rem == 0 ? kLanes : rem),
+                            _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+#endif
 }
+
+int vectors(const ConvGeometry& g) { return (g.out_c + kLanes - 1) / kLanes; }
+
+// Floats between neighbours of the input along each axis, for NCHW or pixel-major (NHWC).
+struct Strides {
+  int sample, channel, row, column;
+};
+Strides input_strides(const ConvGeometry& g, bool pixel_major) {
+  const int plane = g.in_h * g.in_w;
+  if (pixel_major) return {plane * g.in_c, 1, g.in_w * g.in_c, g.in_c};
+  return {plane * g.in_c, plane, g.in_w, 1};
+}
+
+#endif  // ALVINN_DIRECT_FORWARD
+
+#if defined(__AVX512F__)
+
+constexpr int kMaxKernelW = 7;
 
 // Tap groups (runs of kw consecutive input floats: a kernel row, or a run of channels) per
 // register tile: kw·kV accumulators each, with kV vectors of dY and one broadcast in flight
@@ -108,17 +175,6 @@ constexpr auto tile_table(std::integer_sequence<int, kW...>) {
 
 constexpr auto kTiles = tile_table(std::make_integer_sequence<int, kMaxKernelW>{});
 
-int vectors(const ConvGeometry& g) { return (g.out_c + 15) / 16; }
-
-// Floats between neighbours of the input along each axis, for NCHW or pixel-major (NHWC).
-struct Strides {
-  int sample, channel, row, column;
-};
-Strides input_strides(const ConvGeometry& g, bool pixel_major) {
-  const int plane = g.in_h * g.in_w;
-  if (pixel_major) return {plane * g.in_c, 1, g.in_w * g.in_c, g.in_c};
-  return {plane * g.in_c, plane, g.in_w, 1};
-}
 
 // Input channels per weight-gradient group on pixel-major input (consecutive channels of
 // one kernel tap, consecutive floats): the most, up to kMaxKernelW, that divides in_c and
@@ -201,12 +257,16 @@ void weight_grad_task(void* ctx, int t) {
   }
 }
 
+#endif  // __AVX512F__
+
+#if defined(ALVINN_DIRECT_FORWARD)
+
 // ---- forward ----------------------------------------------------------------------------
 
 // Output pixels per register tile row group ("piece": consecutive pixels of one output row)
 // for kV vectors of channels: kR·kV accumulators per piece, kV weight vectors and one
 // broadcast in flight.
-constexpr int max_piece(int v) { return (32 - v - 1) / v; }
+constexpr int max_piece(int v) { return (Simd::kRegisters - v - 1) / v; }
 constexpr int kMaxPiece = 8;
 constexpr int forward_groups(int r, int v) {
   const int g = max_piece(v) / r;
@@ -221,57 +281,56 @@ constexpr int forward_groups(int r, int v) {
 // + 0, and the ReLU: the GEMM's store, so the GEMM's bits (nets/gemm.h, gemm_k_block).
 template <int kSw, int kR, int kG, int kV>
 void forward_tile(const float* const* base, int step, const int* tap, int taps, const float* wt,
-                  int ldw, const float* bias, bool relu, bool first, bool final, __mmask16 last,
+                  int ldw, const float* bias, bool relu, bool first, bool final, Mask last,
                   float* const* out, int ldo) {
   const int rs = kSw > 0 ? kSw : step;
-  __m512 acc[kG * kR][kV];
+  Vec acc[kG * kR][kV];
 #pragma GCC unroll 32
   for (int r = 0; r < kG * kR; ++r) {
-#pragma GCC unroll 4
-    for (int v = 0; v < kV; ++v) acc[r][v] = _mm512_setzero_ps();
+#pragma GCC unroll 8
+    for (int v = 0; v < kV; ++v) acc[r][v] = Simd::zero();
   }
   const float* b0 = base[0];
   const float* b1 = kG > 1 ? base[1] : base[0];
   const float* b2 = kG > 2 ? base[2] : base[0];
   for (int kk = 0; kk < taps; ++kk, wt += ldw) {
-    __m512 w[kV];
-#pragma GCC unroll 4
-    for (int v = 0; v < kV; ++v) w[v] = _mm512_load_ps(wt + 16 * v);
+    Vec w[kV];
+#pragma GCC unroll 8
+    for (int v = 0; v < kV; ++v) w[v] = Simd::load(wt + kLanes * v);
     const int at = tap[kk];
     const float* rows[3] = {b0 + at, b1 + at, b2 + at};
 #pragma GCC unroll 3
     for (int g = 0; g < kG; ++g) {
 #pragma GCC unroll 8
       for (int r = 0; r < kR; ++r) {
-        const __m512 x = _mm512_set1_ps(rows[g][r * rs]);
-#pragma GCC unroll 4
-        for (int v = 0; v < kV; ++v)
-          acc[g * kR + r][v] = _mm512_fmadd_ps(x, w[v], acc[g * kR + r][v]);
+        const Vec x = Simd::set1(rows[g][r * rs]);
+#pragma GCC unroll 8
+        for (int v = 0; v < kV; ++v) acc[g * kR + r][v] = Simd::fmadd(x, w[v], acc[g * kR + r][v]);
       }
     }
   }
-  const __m512 zero = _mm512_setzero_ps();
+  const Vec zero = Simd::zero();
 #pragma GCC unroll 3
   for (int g = 0; g < kG; ++g) {
 #pragma GCC unroll 8
     for (int r = 0; r < kR; ++r) {
-#pragma GCC unroll 4
+#pragma GCC unroll 8
       for (int v = 0; v < kV; ++v) {
-        float* o = out[g] + r * ldo + 16 * v;
-        const __mmask16 m = v + 1 < kV ? 0xffff : last;
-        __m512 t = acc[g * kR + r][v];
-        if (!first) t = _mm512_add_ps(_mm512_maskz_loadu_ps(m, o), t);
-        if (final) t = _mm512_add_ps(t, _mm512_load_ps(bias + 16 * v));
-        t = _mm512_add_ps(t, zero);
-        if (final && relu) t = _mm512_max_ps(t, zero);
-        _mm512_mask_storeu_ps(o, m, t);
+        float* o = out[g] + r * ldo + kLanes * v;
+        const Mask m = v + 1 < kV ? Simd::all() : last;
+        Vec t = acc[g * kR + r][v];
+        if (!first) t = Simd::add(Simd::maskz_loadu(m, o), t);
+        if (final) t = Simd::add(t, Simd::load(bias + kLanes * v));
+        t = Simd::add(t, zero);
+        if (final && relu) t = Simd::max(t, zero);
+        Simd::mask_storeu(o, m, t);
       }
     }
   }
 }
 
 using ForwardFn = void (*)(const float* const*, int, const int*, int, const float*, int,
-                           const float*, bool, bool, bool, __mmask16, float* const*, int);
+                           const float*, bool, bool, bool, Mask, float* const*, int);
 
 template <int kSw, int kR, int kV>
 constexpr ForwardFn forward_for() {
@@ -288,6 +347,11 @@ constexpr void fill_forward(ForwardFn (&fn)[kMaxPiece + 1][kMaxVectors + 1],
   ((fn[kR + 1][1] = forward_for<kSw, kR + 1, 1>(), fn[kR + 1][2] = forward_for<kSw, kR + 1, 2>(),
     fn[kR + 1][3] = forward_for<kSw, kR + 1, 3>(), fn[kR + 1][4] = forward_for<kSw, kR + 1, 4>()),
    ...);
+  if constexpr (kMaxVectors > 4) {
+    ((fn[kR + 1][5] = forward_for<kSw, kR + 1, 5>(), fn[kR + 1][6] = forward_for<kSw, kR + 1, 6>(),
+      fn[kR + 1][7] = forward_for<kSw, kR + 1, 7>(), fn[kR + 1][8] = forward_for<kSw, kR + 1, 8>()),
+     ...);
+  }
 }
 
 constexpr auto forward_table() {
@@ -341,12 +405,12 @@ void forward_task(void* ctx, int t) {
   const int per_row = (ow + job.piece - 1) / job.piece;
   const int s0 = job.batch * t / job.tasks, s1 = job.batch * (t + 1) / job.tasks;
   const int pieces = (s1 - s0) * oh * per_row;
-  const int ldw = vectors(g) * 16;
-  const __mmask16 last = last_lanes(g.out_c);
+  const int ldw = vectors(g) * kLanes;
+  const Mask last = last_lanes(g.out_c);
   // A row's last piece, shifted left to end at the row's end, and pieces past the last one
   // (which repeat the first) write to a group's own buffer: pieces never write the same
   // pixel, and the shifted piece's new pixels are copied out after its last k block.
-  alignas(64) float own[3][kMaxPiece * 16 * kMaxVectors] = {};
+  alignas(64) float own[3][kMaxPiece * kLanes * kMaxVectors] = {};
   const int k = g.col_rows();
   const int k_block = gemm_k_block(k);
   for (int first = 0; first < pieces; first += job.groups) {
@@ -390,14 +454,14 @@ void forward_task(void* ctx, int t) {
   }
 }
 
-#endif  // __AVX512F__
+#endif  // ALVINN_DIRECT_FORWARD
 
 }  // namespace
 
 bool direct_forward_supported(const ConvGeometry& g) {
-#if defined(__AVX512F__)
+#if defined(ALVINN_DIRECT_FORWARD)
   return g.pad_h == 0 && g.pad_w == 0 && (g.stride_w == 1 || g.stride_w == 2) && g.out_w() >= 2 &&
-         g.out_c <= 16 * kMaxVectors &&
+         g.out_c <= kLanes * kMaxVectors &&
          kForward.fn[g.stride_w][piece_length(g)][vectors(g)] != nullptr &&
          kForward.fn[0][piece_length(g)][vectors(g)] != nullptr;
 #else
@@ -407,9 +471,14 @@ bool direct_forward_supported(const ConvGeometry& g) {
 }
 
 std::size_t conv_forward_direct_scratch(const ConvGeometry& g) {
-  // Transposed weights and the padded bias ((K + 1) × 16·vectors), then K tap offsets.
+  // Transposed weights and the padded bias ((K + 1) × lanes·vectors), then K tap offsets.
+#if defined(ALVINN_DIRECT_FORWARD)
+  constexpr std::size_t lanes = kLanes;
+#else
+  constexpr std::size_t lanes = 16;
+#endif
   const std::size_t k = static_cast<std::size_t>(g.col_rows());
-  const std::size_t ldw = 16 * static_cast<std::size_t>((g.out_c + 15) / 16);
+  const std::size_t ldw = lanes * ((g.out_c + lanes - 1) / lanes);
   return (k + 1) * ldw + (k + 15) / 16 * 16;
 }
 
@@ -417,10 +486,10 @@ void conv_forward_direct(const ConvGeometry& g, int batch, const float* input,
                          bool input_pixel_major, const float* weights, const float* bias, bool relu,
                          float* rows, float* y, float* scratch) {
   ALVINN_CHECK(direct_forward_supported(g) && batch >= 1);
-#if defined(__AVX512F__)
+#if defined(ALVINN_DIRECT_FORWARD)
   const int k = g.col_rows();
   const int v = vectors(g);
-  const int ldw = v * 16;
+  const int ldw = v * kLanes;
   // Weights transposed (taps × channels), zero-padded to whole vectors; the bias likewise.
   float* wt = scratch;
   for (int t = 0; t < k; ++t) {

@@ -13,8 +13,10 @@
 // Every output element is summed as the GEMM's packed path sums it (nets/gemm.h: the same k
 // blocks, the same operations in the same order; the path nets::gemm takes for products on
 // implicit im2col panels), by one thread: results are bit for bit those of that path, for
-// any thread count and either input layout. AVX-512 builds only; elsewhere the
-// *_supported predicates are false and the layers keep the GEMM.
+// any thread count and either input layout. The forward kernels run on AVX-512 (16 lanes,
+// 32 registers) and AVX2 + FMA builds (8 lanes, 16 registers: smaller tiles); the
+// weight-gradient kernels on AVX-512 only. Elsewhere the *_supported predicates are false
+// and the layers keep the GEMM.
 
 #include <cstddef>
 
@@ -22,8 +24,8 @@
 
 namespace alvinn::nets {
 
-// True when conv_forward_direct handles g on this build: AVX-512, no padding, stride_w 1 or
-// 2, output rows ≥ 2 pixels, ≤ 64 output channels.
+// True when conv_forward_direct handles g on this build: AVX-512 or AVX2 + FMA, no padding,
+// stride_w 1 or 2, output rows ≥ 2 pixels, ≤ 64 output channels.
 bool direct_forward_supported(const ConvGeometry& g);
 
 // Floats of scratch conv_forward_direct needs (the transposed weights and the tap table).

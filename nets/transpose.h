@@ -9,7 +9,7 @@ namespace alvinn::nets {
 
 // dst[j·ldd + i] = src[i·lds + j] for i < rows, j < cols, times [keep[i·lds + j] > 0] when
 // keep is given (a ReLU's backward mask, laid out like src). Writes only those elements.
-// AVX-512: 16 × 16 register transposes; elsewhere a scalar loop (same results).
+// AVX-512: 16 × 16 register transposes; AVX2: 8 × 8; elsewhere a scalar loop (same results).
 void transpose(const float* src, std::ptrdiff_t lds, int rows, int cols, float* dst,
                std::ptrdiff_t ldd, const float* keep = nullptr);
 

@@ -49,12 +49,14 @@ TEST(ConvDirect, GivesTheGemmBitsAndWritesNothingElse) {
       {12, 9, 14, 8, 1, 1, 1, 1, 0, 0},  {6, 12, 20, 8, 3, 9, 1, 2, 0, 0}};
   std::mt19937 rng(9);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  int nchw_checked = 0, pm_checked = 0;
+  int nchw_checked = 0, pm_checked = 0, forward_checked = 0;
   for (const ConvGeometry& g : layers) {
     for (int batch : {1, 7, 64}) {
       const bool nchw = direct_forward_supported(g) && direct_weight_grad_supported(g);
       const bool pm = direct_forward_supported(g) && direct_weight_grad_supported(g, true);
-      if (!nchw && !pm) continue;
+      // The forward alone (AVX2 builds have no direct weight-gradient kernel).
+      const bool forward_only = direct_forward_supported(g) && !nchw;
+      if (!nchw && !pm && !forward_only) continue;
       const int k = g.col_rows(), pixels = g.out_h() * g.out_w(), cols = batch * pixels;
       std::vector<float> x(static_cast<std::size_t>(batch) * g.in_c * g.in_h * g.in_w);
       std::vector<float> w(static_cast<std::size_t>(g.out_c) * k), bias(g.out_c);
@@ -102,6 +104,15 @@ TEST(ConvDirect, GivesTheGemmBitsAndWritesNothingElse) {
         EXPECT_EQ(0, std::memcmp(dw.data(), dw_gemm.data(), dw.size * sizeof(float))) << label;
         for (const Guarded* b : {&rows, &y, &scratch, &dw}) EXPECT_TRUE(b->guards_intact());
       }
+      if (forward_only) {
+        ++forward_checked;
+        Guarded rows(outs), y(outs), scratch(conv_forward_direct_scratch(g));
+        conv_forward_direct(g, batch, x.data(), false, w.data(), bias.data(), true, rows.data(),
+                            y.data(), scratch.data());
+        EXPECT_EQ(0, std::memcmp(y.data(), y_gemm.data(), outs * sizeof(float))) << label;
+        EXPECT_EQ(0, std::memcmp(rows.data(), rows_gemm.data(), outs * sizeof(float))) << label;
+        for (const Guarded* b : {&rows, &y, &scratch}) EXPECT_TRUE(b->guards_intact());
+      }
       if (pm) {
         // The same with the input pixel-major (N, H, W, C).
         ++pm_checked;
@@ -130,6 +141,8 @@ TEST(ConvDirect, GivesTheGemmBitsAndWritesNothingElse) {
 #if defined(__AVX512F__)
   EXPECT_EQ(nchw_checked, 12);
   EXPECT_EQ(pm_checked, 18);
+#elif defined(__AVX2__) && defined(__FMA__)
+  EXPECT_EQ(forward_checked, 18);  // every geometry at every batch size
 #endif
 }
 
@@ -146,6 +159,10 @@ TEST(ConvDirect, WhichGeometriesTakeTheKernels) {
 #if defined(__AVX512F__)
     EXPECT_TRUE(direct_forward_supported(conv->geometry())) << i;
     EXPECT_TRUE(direct_weight_grad_supported(conv->geometry())) << i;
+#elif defined(__AVX2__) && defined(__FMA__)
+    // AVX2: the forward kernels only (8 lanes, 16 registers).
+    EXPECT_TRUE(direct_forward_supported(conv->geometry())) << i;
+    EXPECT_FALSE(direct_weight_grad_supported(conv->geometry())) << i;
 #else
     EXPECT_FALSE(direct_forward_supported(conv->geometry())) << i;
     EXPECT_FALSE(direct_weight_grad_supported(conv->geometry())) << i;
