@@ -5,11 +5,12 @@ add_library(alvinn_options INTERFACE)
 target_compile_options(alvinn_options INTERFACE -Wall -Wextra -Werror)
 if(ALVINN_NATIVE)
   target_compile_options(alvinn_options INTERFACE -march=native)
-  # GCC 12's own avx512fintrin.h self-initialises (`__m512 __Y = __Y;`) and trips
-  # -Wmaybe-uninitialized once Eigen's AVX-512 paths inline (GCC bug 105593).
-  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-    target_compile_options(alvinn_options INTERFACE -Wno-maybe-uninitialized)
-  endif()
+endif()
+# GCC 12's own avx512fintrin.h self-initialises (`__m512 __Y = __Y;`) and trips
+# -Wmaybe-uninitialized once its AVX-512 intrinsics inline (GCC bug 105593): with
+# -march=native on an AVX-512 machine, or an AVX-512 -march given in CMAKE_CXX_FLAGS.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(alvinn_options INTERFACE -Wno-maybe-uninitialized)
 endif()
 if(ALVINN_SANITIZE)
   target_compile_options(alvinn_options INTERFACE

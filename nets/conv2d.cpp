@@ -87,9 +87,16 @@ std::size_t Conv2d::scratch_floats(int batch) const { return scratch_layout(batc
 
 bool Conv2d::forward_is_direct() const {
   if (in_pm_) return true;  // set_pixel_major checked it
-  // When neither the direct kernel nor implicit panels take dW, the backward builds the
-  // column matrix itself (AVX2 builds: the direct forward, and im2col once per step).
+#if defined(__AVX512F__)
+  // The backward's dW reads forward's columns when neither the direct kernel nor implicit
+  // panels apply to it; then forward materialises them (and its GEMM may take a direct
+  // small-product kernel, which sums in another order than the direct forward).
+  return direct_forward_supported(g_) && nchw_weight_grad_packed();
+#else
+  // AVX2 has no direct dW kernel and no implicit panels: the forward is direct and the
+  // backward builds the column matrix for dW itself (both paths sum as the packed GEMM).
   return direct_forward_supported(g_);
+#endif
 }
 
 void Conv2d::init(std::mt19937_64& rng, InitKind kind) {

@@ -48,7 +48,15 @@ struct Simd {
   static Vec zero() { return _mm256_setzero_ps(); }
   static Vec load(const float* p) { return _mm256_load_ps(p); }  // 32-byte aligned
   static Vec maskz_loadu(Mask m, const float* p) { return _mm256_maskload_ps(p, m); }
-  static void mask_storeu(float* p, Mask m, Vec v) { _mm256_maskstore_ps(p, m, v); }
+  // A plain store when every lane is stored: AMD's masked stores (vmaskmovps) cost about
+  // ten times a plain one.
+  static void mask_storeu(float* p, Mask m, Vec v) {
+    if (_mm256_movemask_ps(_mm256_castsi256_ps(m)) == 0xff) {
+      _mm256_storeu_ps(p, v);
+    } else {
+      _mm256_maskstore_ps(p, m, v);
+    }
+  }
   static Vec set1(float x) { return _mm256_set1_ps(x); }
   static Vec fmadd(Vec a, Vec b, Vec c) { return _mm256_fmadd_ps(a, b, c); }
   static Vec add(Vec a, Vec b) { return _mm256_add_ps(a, b); }
@@ -174,7 +182,6 @@ constexpr auto tile_table(std::integer_sequence<int, kW...>) {
 }
 
 constexpr auto kTiles = tile_table(std::make_integer_sequence<int, kMaxKernelW>{});
-
 
 // Input channels per weight-gradient group on pixel-major input (consecutive channels of
 // one kernel tap, consecutive floats): the most, up to kMaxKernelW, that divides in_c and

@@ -161,15 +161,24 @@ void micro_kernel(int kc, const float* ap, const float* bp, float* c, std::ptrdi
     }
   }
 
+  // Whole vectors move with plain loads and stores: AMD's masked stores (vmaskmovps) cost
+  // about ten times a plain one, and were most of the time of products with a small k.
   const __m256i m0 = column_mask(nr, 0);
   const __m256i m1 = column_mask(nr, 1);
+  const bool whole0 = nr >= 8, whole1 = nr >= 16, has1 = nr > 8;
+  const auto load0 = [&](const float* p) {
+    return whole0 ? _mm256_loadu_ps(p) : _mm256_maskload_ps(p, m0);
+  };
+  const auto load1 = [&](const float* p) {
+    return whole1 ? _mm256_loadu_ps(p) : has1 ? _mm256_maskload_ps(p, m1) : _mm256_setzero_ps();
+  };
   const __m256 alpha = _mm256_set1_ps(store.alpha);
   const __m256 beta = _mm256_set1_ps(store.beta);
   const __m256 zero = _mm256_setzero_ps();
   __m256 cb0 = zero, cb1 = zero;
   if (store.col_bias != nullptr) {
-    cb0 = _mm256_maskload_ps(store.col_bias, m0);
-    cb1 = _mm256_maskload_ps(store.col_bias + 8, m1);
+    cb0 = load0(store.col_bias);
+    cb1 = load1(store.col_bias + 8);
   }
 #pragma GCC unroll 6
   for (int r = 0; r < kMr; ++r) {
@@ -178,8 +187,8 @@ void micro_kernel(int kc, const float* ap, const float* bp, float* c, std::ptrdi
     __m256 x0 = _mm256_mul_ps(acc[r][0], alpha);
     __m256 x1 = _mm256_mul_ps(acc[r][1], alpha);
     if (store.beta != 0.0f) {
-      x0 = _mm256_fmadd_ps(beta, _mm256_maskload_ps(cr, m0), x0);
-      x1 = _mm256_fmadd_ps(beta, _mm256_maskload_ps(cr + 8, m1), x1);
+      x0 = _mm256_fmadd_ps(beta, load0(cr), x0);
+      x1 = _mm256_fmadd_ps(beta, load1(cr + 8), x1);
     }
     if (store.row_bias != nullptr) {
       const __m256 rb = _mm256_set1_ps(store.row_bias[r]);
@@ -192,8 +201,16 @@ void micro_kernel(int kc, const float* ap, const float* bp, float* c, std::ptrdi
       x0 = _mm256_max_ps(x0, zero);
       x1 = _mm256_max_ps(x1, zero);
     }
-    _mm256_maskstore_ps(cr, m0, x0);
-    _mm256_maskstore_ps(cr + 8, m1, x1);
+    if (whole0) {
+      _mm256_storeu_ps(cr, x0);
+    } else {
+      _mm256_maskstore_ps(cr, m0, x0);
+    }
+    if (whole1) {
+      _mm256_storeu_ps(cr + 8, x1);
+    } else if (has1) {
+      _mm256_maskstore_ps(cr + 8, m1, x1);
+    }
   }
 }
 
@@ -295,7 +312,8 @@ inline void store_six(float* dst, __m256 v) {
 inline void load_transposed_8x8(const float* src, std::ptrdiff_t ld, int rows, int cols,
                                 __m256 out[8]) {
   __m256 r[8];
-  for (int i = 0; i < 8; ++i) r[i] = i < rows ? load_first(src + i * ld, cols) : _mm256_setzero_ps();
+  for (int i = 0; i < 8; ++i)
+    r[i] = i < rows ? load_first(src + i * ld, cols) : _mm256_setzero_ps();
   // Interleave row pairs within each 128-bit lane: t[2g] holds columns 0, 1 (4, 5) and
   // t[2g + 1] columns 2, 3 (6, 7) of rows 2g, 2g + 1.
   __m256 t[8];

@@ -318,8 +318,8 @@ void row_gather(const ConvGeometry& g, RowGather& r) {
       }
       r.index[j][h] = _mm256_load_si256(reinterpret_cast<const __m256i*>(idx));
       for (int k = 0; k < 4; ++k) {
-        r.take[j][h][k] = _mm256_castsi256_ps(
-            _mm256_load_si256(reinterpret_cast<const __m256i*>(take[k])));
+        r.take[j][h][k] =
+            _mm256_castsi256_ps(_mm256_load_si256(reinterpret_cast<const __m256i*>(take[k])));
       }
     }
   }
@@ -386,11 +386,10 @@ void im2col_short_rows(const ConvGeometry& g, int batch, const float* input, flo
   RowGather gather;
   row_gather(g, gather);
   using Fn = void (*)(const ConvGeometry&, const RowGather&, int, const float*, float*);
-  constexpr Fn kFixed[4][2] = {
-      {&im2col_short_rows_fixed<1, 1>, &im2col_short_rows_fixed<1, 2>},
-      {&im2col_short_rows_fixed<2, 1>, &im2col_short_rows_fixed<2, 2>},
-      {&im2col_short_rows_fixed<3, 1>, &im2col_short_rows_fixed<3, 2>},
-      {&im2col_short_rows_fixed<4, 1>, &im2col_short_rows_fixed<4, 2>}};
+  constexpr Fn kFixed[4][2] = {{&im2col_short_rows_fixed<1, 1>, &im2col_short_rows_fixed<1, 2>},
+                               {&im2col_short_rows_fixed<2, 1>, &im2col_short_rows_fixed<2, 2>},
+                               {&im2col_short_rows_fixed<3, 1>, &im2col_short_rows_fixed<3, 2>},
+                               {&im2col_short_rows_fixed<4, 1>, &im2col_short_rows_fixed<4, 2>}};
   kFixed[(g.in_w + 7) / 8 - 1][g.out_w() > 8 ? 1 : 0](g, gather, batch, input, columns);
 }
 
@@ -398,8 +397,8 @@ void im2col_short_rows(const ConvGeometry& g, int batch, const float* input, flo
 // q = 8k + l) receives tap j = q − (x·stride − pad) of the kernel row read for output column
 // x, where 0 ≤ j < kernel_w: lane j mod 8 of that row's half j / 8.
 struct RowPlace {
-  __m256i index[kShortRowOut][4];   // [x][quarter]: j mod 8 per lane
-  __m256 take[kShortRowOut][4][2];  // [x][quarter][half]: lanes receiving a tap of that half
+  __m256i index[kShortRowOut][4];    // [x][quarter]: j mod 8 per lane
+  __m256 take[kShortRowOut][4][2];   // [x][quarter][half]: lanes receiving a tap of that half
   unsigned halves[kShortRowOut][4];  // bit s: some lane of the quarter receives from half s
 };
 
@@ -419,8 +418,8 @@ void row_place(const ConvGeometry& g, RowPlace& r) {
       }
       r.index[x][k] = _mm256_load_si256(reinterpret_cast<const __m256i*>(idx));
       for (int h = 0; h < 2; ++h) {
-        r.take[x][k][h] = _mm256_castsi256_ps(
-            _mm256_load_si256(reinterpret_cast<const __m256i*>(take[h])));
+        r.take[x][k][h] =
+            _mm256_castsi256_ps(_mm256_load_si256(reinterpret_cast<const __m256i*>(take[h])));
       }
       r.halves[x][k] = halves;
     }
@@ -467,22 +466,31 @@ void col2im_rows(const ConvGeometry& g, const RowPlace& place, const float* samp
           __m256 v = _mm256_and_ps(_mm256_permutevar8x32_ps(t[d][0], place.index[x][q]),
                                    place.take[x][q][0]);
           if (kHalves > 1) {
-            v = _mm256_or_ps(v, _mm256_and_ps(_mm256_permutevar8x32_ps(t[d][kHalves - 1],
-                                                                       place.index[x][q]),
-                                              place.take[x][q][kHalves - 1]));
+            v = _mm256_or_ps(
+                v, _mm256_and_ps(_mm256_permutevar8x32_ps(t[d][kHalves - 1], place.index[x][q]),
+                                 place.take[x][q][kHalves - 1]));
           }
           acc[d][q] = _mm256_add_ps(acc[d][q], v);
         }
       }
     }
   }
+  // The last quarter's lanes past the row hold zeros; a whole-vector store of them runs into
+  // the next rows of the same plane, which are stored after this one, so only a store that
+  // would leave the plane is masked (AMD's masked stores cost about ten plain ones).
   const __m256i last_quarter = first_lanes(g.in_w - 8 * (kQuarters - 1));
+  const bool whole_last =
+      static_cast<std::size_t>(iy) * g.in_w + 8 * static_cast<std::size_t>(kQuarters) <= in_plane;
 #pragma GCC unroll 2
   for (int d = 0; d < kChannels; ++d) {
     float* dst = sample_grad + (c + d) * in_plane + static_cast<std::size_t>(iy) * g.in_w;
 #pragma GCC unroll 4
     for (int q = 0; q + 1 < kQuarters; ++q) _mm256_storeu_ps(dst + 8 * q, acc[d][q]);
-    _mm256_maskstore_ps(dst + 8 * (kQuarters - 1), last_quarter, acc[d][kQuarters - 1]);
+    if (whole_last) {
+      _mm256_storeu_ps(dst + 8 * (kQuarters - 1), acc[d][kQuarters - 1]);
+    } else {
+      _mm256_maskstore_ps(dst + 8 * (kQuarters - 1), last_quarter, acc[d][kQuarters - 1]);
+    }
   }
 }
 
@@ -516,11 +524,10 @@ void col2im_pixel_major_short_rows(const ConvGeometry& g, int batch, const float
   RowPlace place;
   row_place(g, place);
   using Fn = void (*)(const ConvGeometry&, const RowPlace&, int, const float*, float*);
-  constexpr Fn kFixed[4][2] = {
-      {&col2im_pixel_major_fixed<1, 1>, &col2im_pixel_major_fixed<1, 2>},
-      {&col2im_pixel_major_fixed<2, 1>, &col2im_pixel_major_fixed<2, 2>},
-      {&col2im_pixel_major_fixed<3, 1>, &col2im_pixel_major_fixed<3, 2>},
-      {&col2im_pixel_major_fixed<4, 1>, &col2im_pixel_major_fixed<4, 2>}};
+  constexpr Fn kFixed[4][2] = {{&col2im_pixel_major_fixed<1, 1>, &col2im_pixel_major_fixed<1, 2>},
+                               {&col2im_pixel_major_fixed<2, 1>, &col2im_pixel_major_fixed<2, 2>},
+                               {&col2im_pixel_major_fixed<3, 1>, &col2im_pixel_major_fixed<3, 2>},
+                               {&col2im_pixel_major_fixed<4, 1>, &col2im_pixel_major_fixed<4, 2>}};
   kFixed[(g.in_w + 7) / 8 - 1][g.kernel_w > 8 ? 1 : 0](g, place, batch, rows, input_grad);
 }
 

@@ -115,7 +115,8 @@ void transpose(const float* src, std::ptrdiff_t lds, int rows, int cols, float* 
           const std::ptrdiff_t at = (i0 + i) * lds + j0;
           r[i] = nj == 8 ? _mm256_loadu_ps(src + at) : _mm256_maskload_ps(src + at, load);
           if (keep != nullptr) {
-            const __m256 k = nj == 8 ? _mm256_loadu_ps(keep + at) : _mm256_maskload_ps(keep + at, load);
+            const __m256 k =
+                nj == 8 ? _mm256_loadu_ps(keep + at) : _mm256_maskload_ps(keep + at, load);
             r[i] = _mm256_and_ps(r[i], _mm256_cmp_ps(k, zero, _CMP_GT_OQ));
           }
         } else {

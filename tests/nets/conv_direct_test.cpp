@@ -182,5 +182,51 @@ TEST(ConvDirect, WhichGeometriesTakeTheKernels) {
 #endif
 }
 
+// The forward alone over channel counts up to 64 (on AVX2 up to 8 vectors, the last one
+// partly used) and short output rows at stride 1 and 2: bit for bit the GEMM on implicit
+// panels, with nothing written past the outputs.
+TEST(ConvDirect, ForwardOfManyChannelsAndShortRowsGivesTheGemmBits) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  int checked = 0;
+  for (int out_c : {1, 7, 9, 17, 33, 41, 49, 56, 57, 64})
+    for (int in_w : {5, 9, 16})
+      for (int stride : {1, 2}) {
+        const ConvGeometry g{3, 6, in_w, out_c, 3, 3, stride, stride, 0, 0};
+        if (!direct_forward_supported(g)) continue;
+        const int batch = 2, k = g.col_rows(), pixels = g.out_h() * g.out_w();
+        const int cols = batch * pixels;
+        std::vector<float> x(static_cast<std::size_t>(batch) * g.in_c * g.in_h * g.in_w);
+        std::vector<float> w(static_cast<std::size_t>(g.out_c) * k), bias(g.out_c);
+        for (auto* v : {&x, &w, &bias})
+          for (auto& e : *v) e = u(rng);
+        const Im2colInput in{&g, batch, x.data()};
+        Epilogue e;
+        e.row_bias = bias.data();
+        e.activation = Activation::kRelu;
+        const std::size_t outs = static_cast<std::size_t>(cols) * g.out_c;
+        std::vector<float> cm(outs), y_gemm(outs);
+        gemm(Trans::kNo, g.out_c, cols, k, 1.0f, w.data(), k, im2col_panels(in), 0.0f, cm.data(),
+             cols, e);
+        for (int s = 0; s < batch; ++s)
+          for (int o = 0; o < g.out_c; ++o)
+            for (int p = 0; p < pixels; ++p)
+              y_gemm[(static_cast<std::size_t>(s) * g.out_c + o) * pixels + p] =
+                  cm[static_cast<std::size_t>(o) * cols + s * pixels + p];
+        Guarded rows(outs), y(outs), scratch(conv_forward_direct_scratch(g));
+        conv_forward_direct(g, batch, x.data(), false, w.data(), bias.data(), true, rows.data(),
+                            y.data(), scratch.data());
+        EXPECT_EQ(0, std::memcmp(y.data(), y_gemm.data(), outs * sizeof(float)))
+            << "out_c " << out_c << " in_w " << in_w << " stride " << stride;
+        for (const Guarded* b : {&rows, &y, &scratch}) EXPECT_TRUE(b->guards_intact());
+        ++checked;
+      }
+#if defined(__AVX512F__)
+  EXPECT_EQ(checked, 60);
+#elif defined(__AVX2__) && defined(__FMA__)
+  EXPECT_EQ(checked, 48);  // 57–64 channels (8 vectors) leave no register for a tile
+#endif
+}
+
 }  // namespace
 }  // namespace alvinn::nets

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <vector>
 
@@ -162,20 +163,41 @@ TEST(Im2Col, AllPathsEqualTheNaiveDefinitionBitForBit) {
           g.pad_h = 1;
           g.pad_w = pad;
           if (!g.valid() || g.out_w() < 1 || g.out_h() < 1) continue;
-          const int batch = 3;
+          // Batch 1 and 3 (the vector paths' whole-vector stores stop at the buffer's end).
+          const int batch = (in_w + kernel_w + stride + pad) % 2 == 0 ? 3 : 1;
           std::vector<float> x(static_cast<std::size_t>(batch) * g.in_c * g.in_h * g.in_w);
           for (auto& v : x) v = u(rng);
           const std::size_t ncols =
               static_cast<std::size_t>(g.col_rows()) * batch * g.out_h() * g.out_w();
-          std::vector<float> cols(ncols, 5.0f), c(ncols), back(x.size(), 9.0f);
+          // The outputs get a band of sentinels after their end, which must stay untouched.
+          constexpr std::size_t kGuard = 16;
+          constexpr float kSentinel = -7.25f;
+          const auto intact = [&](const std::vector<float>& v, std::size_t size) {
+            return std::all_of(v.begin() + static_cast<std::ptrdiff_t>(size), v.end(),
+                               [&](float e) { return e == kSentinel; });
+          };
+          std::vector<float> cols(ncols + kGuard, kSentinel), c(ncols),
+              back(x.size() + kGuard, kSentinel);
+          std::fill_n(cols.begin(), ncols, 5.0f);
+          std::fill_n(back.begin(), x.size(), 9.0f);
           for (auto& v : c) v = u(rng);
           im2col(g, batch, x.data(), cols.data());
           col2im(g, batch, c.data(), back.data());
+          ASSERT_TRUE(intact(cols, ncols) && intact(back, x.size()))
+              << "wrote past the end: in_w " << in_w << " kw " << kernel_w << " s " << stride
+              << " p " << pad;
+          cols.resize(ncols);
+          back.resize(x.size());
           const std::vector<float> want_cols = naive_im2col(g, batch, x);
           const std::vector<float> want_back = naive_col2im(g, batch, c);
           // The same numbers read as the pixel-major (transposed) layout.
-          std::vector<float> back_pm(x.size(), 9.0f);
+          std::vector<float> back_pm(x.size() + kGuard, kSentinel);
+          std::fill_n(back_pm.begin(), x.size(), 9.0f);
           col2im_pixel_major(g, batch, c.data(), back_pm.data());
+          ASSERT_TRUE(intact(back_pm, x.size()))
+              << "pixel-major wrote past the end: in_w " << in_w << " kw " << kernel_w << " s "
+              << stride << " p " << pad;
+          back_pm.resize(x.size());
           ASSERT_EQ(back_pm, naive_col2im_pixel_major(g, batch, c))
               << "pixel-major in_w " << in_w << " kw " << kernel_w << " s " << stride << " p "
               << pad;
