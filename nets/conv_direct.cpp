@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "common/error.h"
+#include "nets/avx2_lanes.h"
 #include "nets/gemm.h"
 #include "nets/gemm_threads.h"
 #include "nets/transpose.h"
@@ -48,14 +49,9 @@ struct Simd {
   static Vec zero() { return _mm256_setzero_ps(); }
   static Vec load(const float* p) { return _mm256_load_ps(p); }  // 32-byte aligned
   static Vec maskz_loadu(Mask m, const float* p) { return _mm256_maskload_ps(p, m); }
-  // A plain store when every lane is stored: AMD's masked stores (vmaskmovps) cost about
-  // ten times a plain one.
+  // m holds the first n lanes: plain stores of n floats (see nets/avx2_lanes.h).
   static void mask_storeu(float* p, Mask m, Vec v) {
-    if (_mm256_movemask_ps(_mm256_castsi256_ps(m)) == 0xff) {
-      _mm256_storeu_ps(p, v);
-    } else {
-      _mm256_maskstore_ps(p, m, v);
-    }
+    detail::store_first(p, v, __builtin_popcount(_mm256_movemask_ps(_mm256_castsi256_ps(m))));
   }
   static Vec set1(float x) { return _mm256_set1_ps(x); }
   static Vec fmadd(Vec a, Vec b, Vec c) { return _mm256_fmadd_ps(a, b, c); }

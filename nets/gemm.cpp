@@ -95,6 +95,20 @@ bool direct_columns(const Problem& p, int j_begin, int j_end) {
                           p.ldb, p.c, p.ldc, whole);
       return true;
     }
+  } else if constexpr (detail::kHaveRowKernelOnly) {
+    // One k block (the packed path's bits), few rows: a batch-1 dense layer's dX and dW.
+    if (p.source == nullptr && !p.tb && p.m <= detail::kFewRows &&
+        p.k <= std::min(detail::kRowKernelMaxK, kKcMax)) {
+      detail::TileStore whole;
+      whole.alpha = p.alpha;
+      whole.beta = p.beta;
+      whole.row_bias = p.epilogue.row_bias;
+      whole.col_bias = p.epilogue.col_bias;
+      whole.relu = p.epilogue.activation == Activation::kRelu;
+      detail::row_columns(p.m, j_begin, j_end, p.k, p.a, p.ta ? 1 : p.lda, p.ta ? p.lda : 1, p.b,
+                          p.ldb, p.c, p.ldc, whole);
+      return true;
+    }
   }
   return false;
 }

@@ -220,3 +220,91 @@ void row_columns(int m, int j_begin, int j_end, int k, const float* a, std::ptrd
 }  // namespace alvinn::nets::detail
 
 #endif  // __AVX512F__
+
+#if !defined(__AVX512F__) && defined(__AVX2__) && defined(__FMA__)
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <array>
+#include <utility>
+
+#include "nets/avx2_lanes.h"
+
+namespace alvinn::nets::detail {
+namespace {
+
+// One R-row × (8·V)-column tile of C = op(A)·B over all of k (a single k block), vectorised
+// along B's rows (nr columns; nothing past them is read or written), op(A) read as scalars
+// through its two strides. The packed path's operations in its order: one FMA chain from
+// zero per element in k order, then alpha·sum, + beta·C, + row bias, + column bias (or +0),
+// ReLU: so its bits.
+template <int R, int V>
+void row_tile(int k, const float* a, std::ptrdiff_t a_row, std::ptrdiff_t a_col, const float* b,
+              std::ptrdiff_t ldb, float* c, std::ptrdiff_t ldc, int nr, float alpha, float beta,
+              const float* row_bias, const float* col_bias, bool relu) {
+  int lanes[V];
+#pragma GCC unroll 2
+  for (int v = 0; v < V; ++v) lanes[v] = std::clamp(nr - 8 * v, 0, 8);
+  __m256 acc[R][V];
+#pragma GCC unroll 6
+  for (int r = 0; r < R; ++r) {
+#pragma GCC unroll 2
+    for (int v = 0; v < V; ++v) acc[r][v] = _mm256_setzero_ps();
+  }
+  for (int p = 0; p < k; ++p) {
+    __m256 bv[V];
+#pragma GCC unroll 2
+    for (int v = 0; v < V; ++v) bv[v] = load_first(b + p * ldb + 8 * v, lanes[v]);
+#pragma GCC unroll 6
+    for (int r = 0; r < R; ++r) {
+      const __m256 av = _mm256_set1_ps(a[r * a_row + p * a_col]);
+#pragma GCC unroll 2
+      for (int v = 0; v < V; ++v) acc[r][v] = _mm256_fmadd_ps(av, bv[v], acc[r][v]);
+    }
+  }
+  const __m256 valpha = _mm256_set1_ps(alpha);
+  const __m256 vbeta = _mm256_set1_ps(beta);
+  const __m256 zero = _mm256_setzero_ps();
+#pragma GCC unroll 6
+  for (int r = 0; r < R; ++r) {
+    float* cr = c + r * ldc;
+#pragma GCC unroll 2
+    for (int v = 0; v < V; ++v) {
+      __m256 x = _mm256_mul_ps(acc[r][v], valpha);
+      if (beta != 0.0f) x = _mm256_fmadd_ps(vbeta, load_first(cr + 8 * v, lanes[v]), x);
+      if (row_bias) x = _mm256_add_ps(x, _mm256_set1_ps(row_bias[r]));
+      x = _mm256_add_ps(x, col_bias ? load_first(col_bias + 8 * v, lanes[v]) : zero);
+      if (relu) x = _mm256_max_ps(x, zero);
+      store_first(cr + 8 * v, x, lanes[v]);
+    }
+  }
+}
+
+using RowTile = void (*)(int, const float*, std::ptrdiff_t, std::ptrdiff_t, const float*,
+                         std::ptrdiff_t, float*, std::ptrdiff_t, int, float, float, const float*,
+                         const float*, bool);
+
+// R ≤ kFewRows rows × 1–2 vectors: 12 accumulators, 2 operand vectors and a broadcast.
+template <int... Rs>
+constexpr auto row_table(std::integer_sequence<int, Rs...>) {
+  return std::array{std::array<RowTile, 2>{&row_tile<Rs + 1, 1>, &row_tile<Rs + 1, 2>}...};
+}
+constexpr auto kRowTiles = row_table(std::make_integer_sequence<int, kFewRows>{});
+
+}  // namespace
+
+void row_columns(int m, int j_begin, int j_end, int k, const float* a, std::ptrdiff_t a_row,
+                 std::ptrdiff_t a_col, const float* b, std::ptrdiff_t ldb, float* c,
+                 std::ptrdiff_t ldc, const TileStore& store) {
+  for (int j = j_begin; j < j_end; j += 16) {
+    const int nr = std::min(16, j_end - j);
+    kRowTiles[m - 1][(nr + 7) / 8 - 1](k, a, a_row, a_col, b + j, ldb, c + j, ldc, nr, store.alpha,
+                                       store.beta, store.row_bias,
+                                       store.col_bias ? store.col_bias + j : nullptr, store.relu);
+  }
+}
+
+}  // namespace alvinn::nets::detail
+
+#endif  // AVX2

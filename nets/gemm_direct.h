@@ -7,7 +7,8 @@
 //   columns (n ≤ 16 and m < 12; with more rows the packed path's narrow tiles win),
 //   vectorised along the rows of B.
 // Both sum each element of C in one fixed order that depends on the shape only, never on
-// which columns a thread was given.
+// which columns a thread was given. AVX-512 builds have both; AVX2 builds the row kernel
+// for few rows and one k block only (see kHaveRowKernelOnly).
 
 #include <cstddef>
 
@@ -23,6 +24,17 @@ inline constexpr bool kHaveDirectKernels = true;
 inline constexpr bool kHaveDirectKernels = false;
 #endif
 
+// AVX2 + FMA builds without AVX-512 have the row kernel alone, for products with few rows
+// and one k block (k ≤ kRowKernelMaxK): then it sums every element as the packed path does
+// (one chain of FMAs from zero in k order, the same store), so it gives the packed path's
+// bits.
+#if !defined(__AVX512F__) && defined(__AVX2__) && defined(__FMA__)
+inline constexpr bool kHaveRowKernelOnly = true;
+#else
+inline constexpr bool kHaveRowKernelOnly = false;
+#endif
+inline constexpr int kRowKernelMaxK = 384;
+
 // The row kernel is used for products with at most this many rows of C (see above).
 inline constexpr int kFewRows = 6;
 
@@ -37,7 +49,8 @@ void dot_columns(int m, int j_begin, int j_end, int k, const float* a, std::ptrd
                  const TileStore& store);
 
 // Same contract for C = op(A)·B with B k×n (row stride ldb) not transposed; op(A)[i][p] is
-// a[i·a_row + p·a_col] (A: a_row = lda, a_col = 1; Aᵀ: a_row = 1, a_col = lda).
+// a[i·a_row + p·a_col] (A: a_row = lda, a_col = 1; Aᵀ: a_row = 1, a_col = lda). On AVX2
+// builds (kHaveRowKernelOnly): m ≤ kFewRows and k ≤ kRowKernelMaxK only.
 void row_columns(int m, int j_begin, int j_end, int k, const float* a, std::ptrdiff_t a_row,
                  std::ptrdiff_t a_col, const float* b, std::ptrdiff_t ldb, float* c,
                  std::ptrdiff_t ldc, const TileStore& store);

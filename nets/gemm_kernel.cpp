@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "nets/avx2_lanes.h"
+
 #if defined(__AVX512F__) || defined(__AVX2__)
 // GCC 12's AVX-512 shuffle intrinsics self-initialise a dummy operand (`__m512 __Y = __Y;`)
 // and, once inlined here, trip -Wuninitialized (GCC bug 105593); the value is never used.
@@ -204,12 +206,12 @@ void micro_kernel(int kc, const float* ap, const float* bp, float* c, std::ptrdi
     if (whole0) {
       _mm256_storeu_ps(cr, x0);
     } else {
-      _mm256_maskstore_ps(cr, m0, x0);
+      store_first(cr, x0, nr);
     }
     if (whole1) {
       _mm256_storeu_ps(cr + 8, x1);
     } else if (has1) {
-      _mm256_maskstore_ps(cr + 8, m1, x1);
+      store_first(cr + 8, x1, nr - 8);
     }
   }
 }
@@ -290,16 +292,6 @@ inline void load_transposed_16x16(const float* src, std::ptrdiff_t ld, int rows,
 namespace {
 
 static_assert(kMr == 6 && kNr == 16, "the AVX2 packers below write 6-row A and 16-column B panels");
-
-// Lanes x < n all ones (the mask of _mm256_maskload_ps), for 0 ≤ n ≤ 8.
-inline __m256i first_lanes(int n) {
-  return _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-}
-
-// src[0:n] into the first n lanes, zeros after (src[n:8] is not read).
-inline __m256 load_first(const float* src, int n) {
-  return n >= 8 ? _mm256_loadu_ps(src) : _mm256_maskload_ps(src, first_lanes(n));
-}
 
 // The first 6 lanes of v to dst[0:6] (an A panel's k step; dst[6:8] belongs to the next one).
 inline void store_six(float* dst, __m256 v) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "nets/avx2_lanes.h"
+
 #if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
 #include <immintrin.h>
 #endif
@@ -293,10 +295,8 @@ bool short_rows(const ConvGeometry& g) {
   return g.in_w <= kShortRowIn && g.out_w() <= kShortRowOut && g.kernel_w <= kShortRowTaps;
 }
 
-// Lanes x < n all ones (a maskload / maskstore mask), for any n.
-inline __m256i first_lanes(int n) {
-  return _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-}
+using detail::first_lanes;
+using detail::store_first;
 
 struct RowGather {
   __m256i index[kShortRowTaps][2];   // [j][half]: q mod 8 per lane
@@ -334,7 +334,7 @@ void im2col_short_rows_fixed(const ConvGeometry& g, const RowGather& gather, int
   const std::size_t out_pixels = static_cast<std::size_t>(oh) * ow;
   const std::size_t cols = out_pixels * batch;
   const std::size_t in_plane = static_cast<std::size_t>(g.in_h) * g.in_w;
-  const __m256i tail[2] = {first_lanes(std::min(ow, 8)), first_lanes(ow - 8)};
+  const int tail[2] = {std::min(ow, 8), ow - 8};
   const __m256i last_quarter = first_lanes(g.in_w - 8 * (kQuarters - 1));
   const __m256 zero = _mm256_setzero_ps();
   for (int c = 0; c < g.in_c; ++c) {
@@ -372,7 +372,7 @@ void im2col_short_rows_fixed(const ConvGeometry& g, const RowGather& gather, int
               if (at + 8 * h + 8 <= cols) {
                 _mm256_storeu_ps(o, v);
               } else {
-                _mm256_maskstore_ps(o, tail[h], v);
+                store_first(o, v, tail[h]);
               }
             }
           }
@@ -477,8 +477,8 @@ void col2im_rows(const ConvGeometry& g, const RowPlace& place, const float* samp
   }
   // The last quarter's lanes past the row hold zeros; a whole-vector store of them runs into
   // the next rows of the same plane, which are stored after this one, so only a store that
-  // would leave the plane is masked (AMD's masked stores cost about ten plain ones).
-  const __m256i last_quarter = first_lanes(g.in_w - 8 * (kQuarters - 1));
+  // would leave the plane stops at the row's end.
+  const int last_lanes = g.in_w - 8 * (kQuarters - 1);
   const bool whole_last =
       static_cast<std::size_t>(iy) * g.in_w + 8 * static_cast<std::size_t>(kQuarters) <= in_plane;
 #pragma GCC unroll 2
@@ -489,7 +489,7 @@ void col2im_rows(const ConvGeometry& g, const RowPlace& place, const float* samp
     if (whole_last) {
       _mm256_storeu_ps(dst + 8 * (kQuarters - 1), acc[d][kQuarters - 1]);
     } else {
-      _mm256_maskstore_ps(dst + 8 * (kQuarters - 1), last_quarter, acc[d][kQuarters - 1]);
+      store_first(dst + 8 * (kQuarters - 1), acc[d][kQuarters - 1], last_lanes);
     }
   }
 }

@@ -1,5 +1,7 @@
 #include "nets/transpose.h"
 
+#include "nets/avx2_lanes.h"
+
 #if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
 #include <immintrin.h>
 #endif
@@ -42,10 +44,8 @@ inline void transpose16(__m512 r[16]) {
 
 #elif defined(__AVX2__) && defined(__FMA__)
 
-// Lanes x < count all ones (a maskload / maskstore mask).
-inline __m256i lanes(int count) {
-  return _mm256_cmpgt_epi32(_mm256_set1_epi32(count), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-}
+using detail::first_lanes;
+using detail::store_first;
 
 // r[i] (row i, 8 lanes) becomes column i: afterwards r[j] holds the old lane j of every row.
 inline void transpose8(__m256 r[8]) {
@@ -107,7 +107,7 @@ void transpose(const float* src, std::ptrdiff_t lds, int rows, int cols, float* 
     const int ni = rows - i0 < 8 ? rows - i0 : 8;
     for (int j0 = 0; j0 < cols; j0 += 8) {
       const int nj = cols - j0 < 8 ? cols - j0 : 8;
-      const __m256i load = lanes(nj), store = lanes(ni);
+      const __m256i load = first_lanes(nj);
       __m256 r[8];
 #pragma GCC unroll 8
       for (int i = 0; i < 8; ++i) {
@@ -128,11 +128,7 @@ void transpose(const float* src, std::ptrdiff_t lds, int rows, int cols, float* 
       for (int j = 0; j < 8; ++j) {
         if (j >= nj) break;
         float* d = dst + (j0 + j) * ldd + i0;
-        if (ni == 8) {
-          _mm256_storeu_ps(d, r[j]);
-        } else {
-          _mm256_maskstore_ps(d, store, r[j]);
-        }
+        store_first(d, r[j], ni);
       }
     }
   }

@@ -315,6 +315,46 @@ TEST(Gemm, ResultIsBitIdenticalForOneAndTwoThreads) {
   }
 }
 
+#if !defined(__AVX512F__) && defined(__AVX2__) && defined(__FMA__)
+// AVX2 builds take products of ≤ 6 rows and one k block to the row kernel, which must give
+// the packed path's bits (so the models train as before): each row of such a product equals
+// the same row of a 13-row product (the packed path), bit for bit, with biases and ReLU, for
+// A and Aᵀ, and with beta = 1 on a C that already holds values.
+TEST(Gemm, FewRowProductsHaveThePackedPathsBits) {
+  std::mt19937 rng(12);
+  int checked = 0;
+  for (const Trans ta : {Trans::kNo, Trans::kYes})
+    for (int m : {1, 2, 5, 6})
+      for (int n : {1, 5, 8, 9, 16, 30, 100, 960})
+        for (int k : {1, 5, 30, 384}) {
+          constexpr int kBig = 13;
+          const bool t = ta == Trans::kYes;
+          const int lda = t ? kBig : k;
+          const std::vector<float> a = random_vector(static_cast<std::size_t>(kBig) * k, rng);
+          const std::vector<float> b = random_vector(static_cast<std::size_t>(k) * n, rng);
+          const std::vector<float> row_bias = random_vector(kBig, rng);
+          const std::vector<float> col_bias = random_vector(n, rng);
+          const std::vector<float> c0 = random_vector(static_cast<std::size_t>(kBig) * n, rng);
+          for (const float beta : {0.0f, 1.0f}) {
+            Epilogue e;
+            e.row_bias = row_bias.data();
+            e.col_bias = col_bias.data();
+            e.activation = Activation::kRelu;
+            std::vector<float> big = c0, few = c0;
+            few.resize(static_cast<std::size_t>(m) * n);
+            // op(A)'s first m rows: A's first m rows, or Aᵀ's first m columns (same lda).
+            gemm(ta, Trans::kNo, kBig, n, k, 1.0f, a.data(), lda, b.data(), n, beta, big.data(), n,
+                 e);
+            gemm(ta, Trans::kNo, m, n, k, 1.0f, a.data(), lda, b.data(), n, beta, few.data(), n, e);
+            EXPECT_EQ(0, std::memcmp(few.data(), big.data(), few.size() * sizeof(float)))
+                << "ta " << t << " m " << m << " n " << n << " k " << k << " beta " << beta;
+            ++checked;
+          }
+        }
+  EXPECT_EQ(checked, 512);
+}
+#endif
+
 // Two caller threads share the pool: one gets it, the other computes alone (try_run
 // fails over), and both get the same bits as a one-thread run.
 TEST(Gemm, ConcurrentCallersGetTheSameResult) {

@@ -1,0 +1,47 @@
+#pragma once
+// Internal to nets/: AVX2 helpers for partial vectors (the first n of 8 float lanes), used by
+// the AVX2 paths of the GEMM packers and micro-kernel, im2col/col2im, the transpose and the
+// direct forward. AMD's masked store (vmaskmovps) costs about ten plain stores (it was most
+// of the time of small GEMM tiles on Zen 3), so partial stores here are plain 4-, 2- and
+// 1-float stores; masked loads are cheap and stay.
+
+#if defined(__AVX2__) && defined(__FMA__)
+#include <immintrin.h>
+
+namespace alvinn::nets::detail {
+
+// Lanes x < n all ones (the mask of _mm256_maskload_ps), for any n.
+inline __m256i first_lanes(int n) {
+  return _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+}
+
+// src[0:n] into the first n lanes, zeros after; src[n:8] is not read (n ≥ 0).
+inline __m256 load_first(const float* src, int n) {
+  return n >= 8 ? _mm256_loadu_ps(src) : _mm256_maskload_ps(src, first_lanes(n));
+}
+
+// dst[0:n] = the first n lanes of v; dst[n:8] is not written (n ≥ 0).
+inline void store_first(float* dst, __m256 v, int n) {
+  if (n >= 8) {
+    _mm256_storeu_ps(dst, v);
+    return;
+  }
+  __m128 part = _mm256_castps256_ps128(v);
+  if (n >= 4) {
+    _mm_storeu_ps(dst, part);
+    part = _mm256_extractf128_ps(v, 1);
+    dst += 4;
+    n -= 4;
+  }
+  if (n >= 2) {
+    _mm_storel_pi(reinterpret_cast<__m64*>(dst), part);
+    part = _mm_movehl_ps(part, part);
+    dst += 2;
+    n -= 2;
+  }
+  if (n == 1) _mm_store_ss(dst, part);
+}
+
+}  // namespace alvinn::nets::detail
+
+#endif
