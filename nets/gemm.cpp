@@ -76,15 +76,21 @@ struct Problem {
 // returns true when the shape is one of theirs. The kernel family is chosen from the shape
 // alone (never from the column range), so every thread count computes each element with
 // the same code and order. An implicit B exists only as panels: always packed.
+// The store of a whole product (beta, both biases, the ReLU), for the direct kernels.
+inline detail::TileStore whole_store(const Problem& p) {
+  detail::TileStore whole;
+  whole.alpha = p.alpha;
+  whole.beta = p.beta;
+  whole.row_bias = p.epilogue.row_bias;
+  whole.col_bias = p.epilogue.col_bias;
+  whole.relu = p.epilogue.activation == Activation::kRelu;
+  return whole;
+}
+
 bool direct_columns(const Problem& p, int j_begin, int j_end) {
   if constexpr (detail::kHaveDirectKernels) {
     if (p.source != nullptr) return false;
-    detail::TileStore whole;
-    whole.alpha = p.alpha;
-    whole.beta = p.beta;
-    whole.row_bias = p.epilogue.row_bias;
-    whole.col_bias = p.epilogue.col_bias;
-    whole.relu = p.epilogue.activation == Activation::kRelu;
+    const detail::TileStore whole = whole_store(p);
     // A·Bᵀ with few rows or columns: packing would be most of the work.
     if (!p.ta && p.tb && (p.m <= detail::kFewRows || p.n <= 16)) {
       detail::dot_columns(p.m, j_begin, j_end, p.k, p.a, p.lda, p.b, p.ldb, p.c, p.ldc, whole);
@@ -99,14 +105,8 @@ bool direct_columns(const Problem& p, int j_begin, int j_end) {
     // One k block (the packed path's bits), few rows: a batch-1 dense layer's dX and dW.
     if (p.source == nullptr && !p.tb && p.m <= detail::kFewRows &&
         p.k <= std::min(detail::kRowKernelMaxK, kKcMax)) {
-      detail::TileStore whole;
-      whole.alpha = p.alpha;
-      whole.beta = p.beta;
-      whole.row_bias = p.epilogue.row_bias;
-      whole.col_bias = p.epilogue.col_bias;
-      whole.relu = p.epilogue.activation == Activation::kRelu;
       detail::row_columns(p.m, j_begin, j_end, p.k, p.a, p.ta ? 1 : p.lda, p.ta ? p.lda : 1, p.b,
-                          p.ldb, p.c, p.ldc, whole);
+                          p.ldb, p.c, p.ldc, whole_store(p));
       return true;
     }
   }

@@ -38,6 +38,21 @@ class Guarded {
   AlignedBuffer buffer_;
 };
 
+// The forward on the GEMM's packed path (implicit panels, bias and ReLU in the epilogue):
+// channel-major, out_c × batch·P.
+std::vector<float> gemm_forward(const ConvGeometry& g, int batch, const std::vector<float>& x,
+                                const std::vector<float>& w, const std::vector<float>& bias) {
+  const int k = g.col_rows(), cols = batch * g.out_h() * g.out_w();
+  const Im2colInput in{&g, batch, x.data()};
+  Epilogue e;
+  e.row_bias = bias.data();
+  e.activation = Activation::kRelu;
+  std::vector<float> cm(static_cast<std::size_t>(cols) * g.out_c);
+  gemm(Trans::kNo, g.out_c, cols, k, 1.0f, w.data(), k, im2col_panels(in), 0.0f, cm.data(), cols,
+       e);
+  return cm;
+}
+
 // The direct kernels give the bits of the GEMM's packed path (same k blocks, same
 // operations), on NCHW and on pixel-major input, so the built-in models train exactly as
 // they did on the GEMM path. Includes geometries only the pixel-major kernels take (a 1×1
@@ -66,13 +81,9 @@ TEST(ConvDirect, GivesTheGemmBitsAndWritesNothingElse) {
       // The GEMM on implicit panels: forward channel-major (O × N·P), then NCHW and
       // pixel-major copies; dW = dY_cm · columnsᵀ.
       const Im2colInput in{&g, batch, x.data()};
-      Epilogue e;
-      e.row_bias = bias.data();
-      e.activation = Activation::kRelu;
       const std::size_t outs = static_cast<std::size_t>(cols) * g.out_c;
-      std::vector<float> cm(outs), y_gemm(outs), rows_gemm(outs);
-      gemm(Trans::kNo, g.out_c, cols, k, 1.0f, w.data(), k, im2col_panels(in), 0.0f, cm.data(),
-           cols, e);
+      const std::vector<float> cm = gemm_forward(g, batch, x, w, bias);
+      std::vector<float> y_gemm(outs), rows_gemm(outs);
       for (int s = 0; s < batch; ++s)
         for (int o = 0; o < g.out_c; ++o)
           for (int p = 0; p < pixels; ++p) {
@@ -200,14 +211,9 @@ TEST(ConvDirect, ForwardOfManyChannelsAndShortRowsGivesTheGemmBits) {
         std::vector<float> w(static_cast<std::size_t>(g.out_c) * k), bias(g.out_c);
         for (auto* v : {&x, &w, &bias})
           for (auto& e : *v) e = u(rng);
-        const Im2colInput in{&g, batch, x.data()};
-        Epilogue e;
-        e.row_bias = bias.data();
-        e.activation = Activation::kRelu;
         const std::size_t outs = static_cast<std::size_t>(cols) * g.out_c;
-        std::vector<float> cm(outs), y_gemm(outs);
-        gemm(Trans::kNo, g.out_c, cols, k, 1.0f, w.data(), k, im2col_panels(in), 0.0f, cm.data(),
-             cols, e);
+        const std::vector<float> cm = gemm_forward(g, batch, x, w, bias);
+        std::vector<float> y_gemm(outs);
         for (int s = 0; s < batch; ++s)
           for (int o = 0; o < g.out_c; ++o)
             for (int p = 0; p < pixels; ++p)
