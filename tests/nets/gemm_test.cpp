@@ -318,9 +318,18 @@ TEST(Gemm, ResultIsBitIdenticalForOneAndTwoThreads) {
 #if !defined(__AVX512F__) && defined(__AVX2__) && defined(__FMA__)
 // AVX2 builds take products of ≤ 6 rows and one k block to the row kernel, which must give
 // the packed path's bits (so the models train as before): each row of such a product equals
-// the same row of a 13-row product (the packed path), bit for bit, with biases and ReLU, for
-// A and Aᵀ, and with beta = 1 on a C that already holds values.
+// the same row of a 13-row product (the packed path), bit for bit, for A and Aᵀ, with and
+// without biases and ReLU, alpha ≠ 1 (also negative: −0 results), beta 0, 1 and other, C
+// wider than the product (nothing past n written), and on two threads.
 TEST(Gemm, FewRowProductsHaveThePackedPathsBits) {
+  struct Variant {
+    float alpha, beta;
+    bool biases, relu;
+  };
+  constexpr Variant kVariants[] = {{1.0f, 0.0f, true, true},
+                                   {1.0f, 1.0f, true, true},
+                                   {0.7f, 0.37f, false, false},
+                                   {-1.3f, 0.0f, false, true}};
   std::mt19937 rng(12);
   int checked = 0;
   for (const Trans ta : {Trans::kNo, Trans::kYes})
@@ -329,29 +338,37 @@ TEST(Gemm, FewRowProductsHaveThePackedPathsBits) {
         for (int k : {1, 5, 30, 384}) {
           constexpr int kBig = 13;
           const bool t = ta == Trans::kYes;
-          const int lda = t ? kBig : k;
+          const int lda = t ? kBig : k, ldc = n + 3;
           const std::vector<float> a = random_vector(static_cast<std::size_t>(kBig) * k, rng);
           const std::vector<float> b = random_vector(static_cast<std::size_t>(k) * n, rng);
           const std::vector<float> row_bias = random_vector(kBig, rng);
           const std::vector<float> col_bias = random_vector(n, rng);
-          const std::vector<float> c0 = random_vector(static_cast<std::size_t>(kBig) * n, rng);
-          for (const float beta : {0.0f, 1.0f}) {
+          std::vector<float> c0 = random_vector(static_cast<std::size_t>(kBig) * ldc, rng);
+          for (int i = 0; i < kBig; ++i) std::fill_n(c0.begin() + i * ldc + n, 3, kGuard);
+          for (const Variant& v : kVariants) {
             Epilogue e;
-            e.row_bias = row_bias.data();
-            e.col_bias = col_bias.data();
-            e.activation = Activation::kRelu;
-            std::vector<float> big = c0, few = c0;
-            few.resize(static_cast<std::size_t>(m) * n);
+            e.row_bias = v.biases ? row_bias.data() : nullptr;
+            e.col_bias = v.biases ? col_bias.data() : nullptr;
+            e.activation = v.relu ? Activation::kRelu : Activation::kNone;
+            std::vector<float> big = c0;
             // op(A)'s first m rows: A's first m rows, or Aᵀ's first m columns (same lda).
-            gemm(ta, Trans::kNo, kBig, n, k, 1.0f, a.data(), lda, b.data(), n, beta, big.data(), n,
-                 e);
-            gemm(ta, Trans::kNo, m, n, k, 1.0f, a.data(), lda, b.data(), n, beta, few.data(), n, e);
-            EXPECT_EQ(0, std::memcmp(few.data(), big.data(), few.size() * sizeof(float)))
-                << "ta " << t << " m " << m << " n " << n << " k " << k << " beta " << beta;
-            ++checked;
+            gemm(ta, Trans::kNo, kBig, n, k, v.alpha, a.data(), lda, b.data(), n, v.beta,
+                 big.data(), ldc, e);
+            for (int threads : {1, 2}) {
+              if (threads == 2 && n < 960) continue;
+              set_num_threads(threads);
+              std::vector<float> few(c0.begin(), c0.begin() + m * ldc);
+              gemm(ta, Trans::kNo, m, n, k, v.alpha, a.data(), lda, b.data(), n, v.beta, few.data(),
+                   ldc, e);
+              set_num_threads(1);
+              EXPECT_EQ(0, std::memcmp(few.data(), big.data(), few.size() * sizeof(float)))
+                  << "ta " << t << " m " << m << " n " << n << " k " << k << " alpha " << v.alpha
+                  << " beta " << v.beta << " threads " << threads;
+              ++checked;
+            }
           }
         }
-  EXPECT_EQ(checked, 512);
+  EXPECT_EQ(checked, 2 * 4 * 8 * 4 * 4 + 2 * 4 * 4 * 4);
 }
 #endif
 
