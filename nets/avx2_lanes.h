@@ -1,5 +1,6 @@
 #pragma once
-// Internal to nets/: AVX2 helpers for partial vectors (the first n of 8 float lanes), used by
+// Internal to nets/: AVX2 helpers for partial vectors (the first n of 8 float lanes) and an
+// 8 × 8 register transpose, used by
 // the AVX2 paths of the GEMM packers and micro-kernel, im2col/col2im, the transpose and the
 // direct forward. AMD's masked store (vmaskmovps) costs about ten plain stores (it was most
 // of the time of small GEMM tiles on Zen 3), so partial stores here are plain 4-, 2- and
@@ -40,6 +41,28 @@ inline void store_first(float* dst, __m256 v, int n) {
     n -= 2;
   }
   if (n == 1) _mm_store_ss(dst, part);
+}
+
+// r[i] (row i, 8 lanes) becomes column i: afterwards r[j] holds the old lane j of every row.
+// Interleave row pairs within each 128-bit lane, then pairs of pairs, then swap halves.
+inline void transpose8(__m256 r[8]) {
+  __m256 t[8];
+  for (int i = 0; i < 8; i += 2) {
+    t[i] = _mm256_unpacklo_ps(r[i], r[i + 1]);
+    t[i + 1] = _mm256_unpackhi_ps(r[i], r[i + 1]);
+  }
+  // u[4h + x]: column x (low 128 bits) and x + 4 (high) of rows 4h .. 4h+3.
+  __m256 u[8];
+  for (int i = 0; i < 8; i += 4) {
+    u[i] = _mm256_shuffle_ps(t[i], t[i + 2], 0x44);
+    u[i + 1] = _mm256_shuffle_ps(t[i], t[i + 2], 0xee);
+    u[i + 2] = _mm256_shuffle_ps(t[i + 1], t[i + 3], 0x44);
+    u[i + 3] = _mm256_shuffle_ps(t[i + 1], t[i + 3], 0xee);
+  }
+  for (int i = 0; i < 4; ++i) {
+    r[i] = _mm256_permute2f128_ps(u[i], u[i + 4], 0x20);
+    r[i + 4] = _mm256_permute2f128_ps(u[i], u[i + 4], 0x31);
+  }
 }
 
 }  // namespace alvinn::nets::detail

@@ -72,10 +72,6 @@ struct Problem {
   const PanelSource* source = nullptr;  // B packed on the fly (then b is unused)
 };
 
-// The direct (unpacked) kernels for thin shapes: computes columns [j_begin, j_end) and
-// returns true when the shape is one of theirs. The kernel family is chosen from the shape
-// alone (never from the column range), so every thread count computes each element with
-// the same code and order. An implicit B exists only as panels: always packed.
 // The store of a whole product (beta, both biases, the ReLU), for the direct kernels.
 inline detail::TileStore whole_store(const Problem& p) {
   detail::TileStore whole;
@@ -87,6 +83,10 @@ inline detail::TileStore whole_store(const Problem& p) {
   return whole;
 }
 
+// The direct (unpacked) kernels for thin shapes: computes columns [j_begin, j_end) and
+// returns true when the shape is one of theirs. The kernel family is chosen from the shape
+// alone (never from the column range), so every thread count computes each element with
+// the same code and order. An implicit B exists only as panels: always packed.
 bool direct_columns(const Problem& p, int j_begin, int j_end) {
   if constexpr (detail::kHaveDirectKernels) {
     if (p.source != nullptr) return false;

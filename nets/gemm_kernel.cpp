@@ -303,28 +303,10 @@ inline void store_six(float* dst, __m256 v) {
 // reads as zero) of a row-major matrix, transposed: out[x] holds column x, one lane per row.
 inline void load_transposed_8x8(const float* src, std::ptrdiff_t ld, int rows, int cols,
                                 __m256 out[8]) {
-  __m256 r[8];
-  for (int i = 0; i < 8; ++i)
-    r[i] = i < rows ? load_first(src + i * ld, cols) : _mm256_setzero_ps();
-  // Interleave row pairs within each 128-bit lane: t[2g] holds columns 0, 1 (4, 5) and
-  // t[2g + 1] columns 2, 3 (6, 7) of rows 2g, 2g + 1.
-  __m256 t[8];
-  for (int i = 0; i < 8; i += 2) {
-    t[i] = _mm256_unpacklo_ps(r[i], r[i + 1]);
-    t[i + 1] = _mm256_unpackhi_ps(r[i], r[i + 1]);
+  for (int i = 0; i < 8; ++i) {
+    out[i] = i < rows ? load_first(src + i * ld, cols) : _mm256_setzero_ps();
   }
-  // s[4h + x]: column x (low 128 bits) and x + 4 (high) of rows 4h .. 4h+3.
-  __m256 s[8];
-  for (int h = 0; h < 2; ++h) {
-    s[4 * h + 0] = _mm256_shuffle_ps(t[4 * h], t[4 * h + 2], _MM_SHUFFLE(1, 0, 1, 0));
-    s[4 * h + 1] = _mm256_shuffle_ps(t[4 * h], t[4 * h + 2], _MM_SHUFFLE(3, 2, 3, 2));
-    s[4 * h + 2] = _mm256_shuffle_ps(t[4 * h + 1], t[4 * h + 3], _MM_SHUFFLE(1, 0, 1, 0));
-    s[4 * h + 3] = _mm256_shuffle_ps(t[4 * h + 1], t[4 * h + 3], _MM_SHUFFLE(3, 2, 3, 2));
-  }
-  for (int x = 0; x < 4; ++x) {
-    out[x] = _mm256_permute2f128_ps(s[x], s[4 + x], 0x20);
-    out[4 + x] = _mm256_permute2f128_ps(s[x], s[4 + x], 0x31);
-  }
+  transpose8(out);
 }
 
 }  // namespace

@@ -31,13 +31,10 @@ void valid_columns(const ConvGeometry& g, int j, int ow, int& x0, int& x1) {
   if (x0 > x1) x0 = x1;
 }
 
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
 
-// Short rows (in_w ≤ 32, out_w ≤ 16, kernel_w ≤ 16; every layer of the driving CNN): one
-// input row fits in two zmm registers and one output row in one, so the out_w strided
-// reads of kernel column j are a single two-source permute, with the padding masked to
-// zero; col2im's scatter-add is the inverse permute. This replaces per-element loops of
-// 3–14 elements, where loop overhead was most of the time.
+// Short rows (in_w ≤ 32, out_w ≤ 16, kernel_w ≤ 16; every layer of the driving CNN), which
+// the vector paths below take.
 constexpr int kShortRowIn = 32;
 constexpr int kShortRowOut = 16;
 constexpr int kShortRowTaps = 16;
@@ -45,6 +42,15 @@ constexpr int kShortRowTaps = 16;
 bool short_rows(const ConvGeometry& g) {
   return g.in_w <= kShortRowIn && g.out_w() <= kShortRowOut && g.kernel_w <= kShortRowTaps;
 }
+
+#endif
+
+#if defined(__AVX512F__)
+
+// AVX-512: one input row fits in two zmm registers and one output row in one, so the out_w
+// strided reads of kernel column j are a single two-source permute, with the padding masked
+// to zero; col2im's scatter-add is the inverse permute. This replaces per-element loops of
+// 3–14 elements, where loop overhead was most of the time.
 
 inline __mmask16 lanes(int count) {
   return count <= 0 ? 0 : count >= 16 ? 0xffff : static_cast<__mmask16>((1u << count) - 1u);
@@ -287,13 +293,6 @@ void col2im_pixel_major_short_rows(const ConvGeometry& g, int batch, const float
 // quarters of 8, an output row of ≤ 16 two halves. Output lane x of kernel column j reads
 // input float q = x·stride − pad + j, lane q mod 8 of quarter q / 8: one permute per quarter
 // a half reads from, blended in where valid (padding stays zero).
-constexpr int kShortRowIn = 32;
-constexpr int kShortRowOut = 16;
-constexpr int kShortRowTaps = 16;
-
-bool short_rows(const ConvGeometry& g) {
-  return g.in_w <= kShortRowIn && g.out_w() <= kShortRowOut && g.kernel_w <= kShortRowTaps;
-}
 
 using detail::first_lanes;
 using detail::store_first;

@@ -44,28 +44,9 @@ inline void transpose16(__m512 r[16]) {
 
 #elif defined(__AVX2__) && defined(__FMA__)
 
-using detail::first_lanes;
+using detail::load_first;
 using detail::store_first;
-
-// r[i] (row i, 8 lanes) becomes column i: afterwards r[j] holds the old lane j of every row.
-inline void transpose8(__m256 r[8]) {
-  __m256 t[8];
-  for (int i = 0; i < 8; i += 2) {
-    t[i] = _mm256_unpacklo_ps(r[i], r[i + 1]);
-    t[i + 1] = _mm256_unpackhi_ps(r[i], r[i + 1]);
-  }
-  __m256 u[8];
-  for (int i = 0; i < 8; i += 4) {
-    u[i] = _mm256_shuffle_ps(t[i], t[i + 2], 0x44);
-    u[i + 1] = _mm256_shuffle_ps(t[i], t[i + 2], 0xee);
-    u[i + 2] = _mm256_shuffle_ps(t[i + 1], t[i + 3], 0x44);
-    u[i + 3] = _mm256_shuffle_ps(t[i + 1], t[i + 3], 0xee);
-  }
-  for (int i = 0; i < 4; ++i) {
-    r[i] = _mm256_permute2f128_ps(u[i], u[i + 4], 0x20);
-    r[i + 4] = _mm256_permute2f128_ps(u[i], u[i + 4], 0x31);
-  }
-}
+using detail::transpose8;
 
 #endif
 
@@ -107,17 +88,14 @@ void transpose(const float* src, std::ptrdiff_t lds, int rows, int cols, float* 
     const int ni = rows - i0 < 8 ? rows - i0 : 8;
     for (int j0 = 0; j0 < cols; j0 += 8) {
       const int nj = cols - j0 < 8 ? cols - j0 : 8;
-      const __m256i load = first_lanes(nj);
       __m256 r[8];
 #pragma GCC unroll 8
       for (int i = 0; i < 8; ++i) {
         if (i < ni) {
           const std::ptrdiff_t at = (i0 + i) * lds + j0;
-          r[i] = nj == 8 ? _mm256_loadu_ps(src + at) : _mm256_maskload_ps(src + at, load);
+          r[i] = load_first(src + at, nj);
           if (keep != nullptr) {
-            const __m256 k =
-                nj == 8 ? _mm256_loadu_ps(keep + at) : _mm256_maskload_ps(keep + at, load);
-            r[i] = _mm256_and_ps(r[i], _mm256_cmp_ps(k, zero, _CMP_GT_OQ));
+            r[i] = _mm256_and_ps(r[i], _mm256_cmp_ps(load_first(keep + at, nj), zero, _CMP_GT_OQ));
           }
         } else {
           r[i] = zero;
