@@ -10,7 +10,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(ALVINN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(ALVINN_NATIVE "Compile for this machine's CPU (-march=native)" ON)
+# Off by default: the generic code is built for baseline x86-64 and the kernels pick AVX-512,
+# AVX2 or Eigen at run time (nets/isa.h), so the binary runs on any x86-64. ON compiles all
+# code with -march=native: the binary then needs this machine's CPU (or a newer one).
+option(ALVINN_NATIVE "Compile all code for this machine's CPU (-march=native); ties the binary to it" OFF)
 option(ALVINN_TESTS "Build the GoogleTest suites" ON)
 option(ALVINN_BENCH "Build the benchmarks under tools/bench" OFF)
 option(ALVINN_BENCH_TORCH "Build the libtorch side-by-side benchmark (needs libtorch-dev)" OFF)

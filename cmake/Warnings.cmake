@@ -7,8 +7,8 @@ if(ALVINN_NATIVE)
   target_compile_options(alvinn_options INTERFACE -march=native)
 endif()
 # GCC 12's own avx512fintrin.h self-initialises (`__m512 __Y = __Y;`) and trips
-# -Wmaybe-uninitialized once its AVX-512 intrinsics inline (GCC bug 105593): with
-# -march=native on an AVX-512 machine, or an AVX-512 -march given in CMAKE_CXX_FLAGS.
+# -Wmaybe-uninitialized once its AVX-512 intrinsics inline (GCC bug 105593): in the AVX-512
+# backend's sources (nets/avx512/), and in any code built with an AVX-512 -march.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   target_compile_options(alvinn_options INTERFACE -Wno-maybe-uninitialized)
 endif()

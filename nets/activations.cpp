@@ -17,7 +17,7 @@ const char* activation_name(ActivationKind kind) {
   return "?";
 }
 
-void ActivationLayer::forward(const Tensor& x, Tensor& y, float* /*scratch*/) {
+void ActivationLayer::forward(const LayerContext& /*ctx*/, const Tensor& x, Tensor& y) {
   const std::size_t n = x.size();
   const float* in = x.data();
   float* out = y.data();
@@ -34,8 +34,8 @@ void ActivationLayer::forward(const Tensor& x, Tensor& y, float* /*scratch*/) {
   }
 }
 
-void ActivationLayer::backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor* dx,
-                               float* /*scratch*/) {
+void ActivationLayer::backward(const LayerContext& /*ctx*/, const Tensor& x, const Tensor& y,
+                               const Tensor& dy, Tensor* dx) {
   if (dx == nullptr) return;
   const std::size_t n = x.size();
   const float* out = y.data();
@@ -54,12 +54,12 @@ void ActivationLayer::backward(const Tensor& x, const Tensor& y, const Tensor& d
   }
 }
 
-void Flatten::forward(const Tensor& x, Tensor& y, float* /*scratch*/) {
+void Flatten::forward(const LayerContext& /*ctx*/, const Tensor& x, Tensor& y) {
   std::memcpy(y.data(), x.data(), x.size() * sizeof(float));
 }
 
-void Flatten::backward(const Tensor& /*x*/, const Tensor& /*y*/, const Tensor& dy, Tensor* dx,
-                       float* /*scratch*/) {
+void Flatten::backward(const LayerContext& /*ctx*/, const Tensor& /*x*/, const Tensor& /*y*/,
+                       const Tensor& dy, Tensor* dx) {
   if (dx != nullptr) std::memcpy(dx->data(), dy.data(), dy.size() * sizeof(float));
 }
 

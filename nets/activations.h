@@ -18,9 +18,10 @@ class ActivationLayer final : public Layer {
   ActivationLayer(SampleShape in, ActivationKind kind) : shape_(in), kind_(kind) {}
   std::string describe() const override { return activation_name(kind_); }
   SampleShape output_shape() const override { return shape_; }
-  void forward(const Tensor& x, Tensor& y, float* scratch) override;
-  void backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor* dx,
-                float* scratch) override;
+  bool is_relu() const override { return kind_ == ActivationKind::kRelu; }
+  void forward(const LayerContext& ctx, const Tensor& x, Tensor& y) override;
+  void backward(const LayerContext& ctx, const Tensor& x, const Tensor& y, const Tensor& dy,
+                Tensor* dx) override;
   ActivationKind kind() const { return kind_; }
 
  private:
@@ -34,9 +35,9 @@ class Flatten final : public Layer {
   explicit Flatten(SampleShape in) : in_(in) {}
   std::string describe() const override { return "flatten"; }
   SampleShape output_shape() const override { return {in_.size(), 1, 1}; }
-  void forward(const Tensor& x, Tensor& y, float* scratch) override;
-  void backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor* dx,
-                float* scratch) override;
+  void forward(const LayerContext& ctx, const Tensor& x, Tensor& y) override;
+  void backward(const LayerContext& ctx, const Tensor& x, const Tensor& y, const Tensor& dy,
+                Tensor* dx) override;
 
  private:
   SampleShape in_;

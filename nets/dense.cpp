@@ -26,6 +26,8 @@ std::size_t Dense::param_count() const {
   return static_cast<std::size_t>(outputs_) * inputs_ + outputs_;
 }
 
+std::uint64_t Dense::forward_macs() const { return static_cast<std::uint64_t>(outputs_) * inputs_; }
+
 std::size_t Dense::scratch_floats(int batch) const {
   return relu_ ? static_cast<std::size_t>(batch) * outputs_ : 0;
 }
@@ -38,19 +40,20 @@ void Dense::init(std::mt19937_64& rng, InitKind kind) {
   for (int o = 0; o < outputs_; ++o) params_[weights + o] = 0.0f;
 }
 
-void Dense::forward(const Tensor& x, Tensor& y, float* /*scratch*/) {
+void Dense::forward(const LayerContext& ctx, const Tensor& x, Tensor& y) {
   const int n = x.n();
   const float* w = params_.data();
   // Bias (one per output column) and ReLU ride in the GEMM's final write of y.
   Epilogue epilogue;
   epilogue.col_bias = w + static_cast<std::size_t>(outputs_) * inputs_;
   epilogue.activation = relu_ ? Activation::kRelu : Activation::kNone;
-  gemm(Trans::kNo, Trans::kYes, n, outputs_, inputs_, 1.0f, x.data(), inputs_, w, inputs_, 0.0f,
-       y.data(), outputs_, epilogue);
+  gemm(ctx.compute, Trans::kNo, Trans::kYes, n, outputs_, inputs_, 1.0f, x.data(), inputs_, w,
+       inputs_, 0.0f, y.data(), outputs_, epilogue);
 }
 
-void Dense::backward(const Tensor& x, const Tensor& y, const Tensor& dy_in, Tensor* dx,
-                     float* scratch) {
+void Dense::backward(const LayerContext& ctx, const Tensor& x, const Tensor& y, const Tensor& dy_in,
+                     Tensor* dx) {
+  float* scratch = ctx.scratch;
   const int n = x.n();
   // Through the fused ReLU: dY · [y > 0] (y is the rectified output).
   const float* dy = dy_in.data();
@@ -63,8 +66,8 @@ void Dense::backward(const Tensor& x, const Tensor& y, const Tensor& dy_in, Tens
   float* dw = grads_.data();
   float* db = dw + static_cast<std::size_t>(outputs_) * inputs_;
   // dW = dyᵀ · x   (outputs × inputs)
-  gemm(Trans::kYes, Trans::kNo, outputs_, inputs_, n, 1.0f, dy, outputs_, x.data(), inputs_, 0.0f,
-       dw, inputs_);
+  gemm(ctx.compute, Trans::kYes, Trans::kNo, outputs_, inputs_, n, 1.0f, dy, outputs_, x.data(),
+       inputs_, 0.0f, dw, inputs_);
   for (int o = 0; o < outputs_; ++o) db[o] = 0.0f;
   for (int s = 0; s < n; ++s) {
     const float* row = dy + static_cast<std::size_t>(s) * outputs_;
@@ -72,8 +75,8 @@ void Dense::backward(const Tensor& x, const Tensor& y, const Tensor& dy_in, Tens
   }
   // dx = dy · W   (n × inputs)
   if (dx != nullptr) {
-    gemm(Trans::kNo, Trans::kNo, n, inputs_, outputs_, 1.0f, dy, outputs_, params_.data(), inputs_,
-         0.0f, dx->data(), inputs_);
+    gemm(ctx.compute, Trans::kNo, Trans::kNo, n, inputs_, outputs_, 1.0f, dy, outputs_,
+         params_.data(), inputs_, 0.0f, dx->data(), inputs_);
   }
 }
 

@@ -13,14 +13,17 @@ class Dense final : public Layer {
  public:
   Dense(SampleShape in, int outputs, bool relu = false);
   bool ends_in_relu() const override { return relu_; }
-  std::size_t scratch_floats(int batch) const override;
   std::string describe() const override;
   SampleShape output_shape() const override { return {outputs_, 1, 1}; }
   std::size_t param_count() const override;
+  std::uint64_t forward_macs() const override;
   void init(std::mt19937_64& rng, InitKind kind) override;
-  void forward(const Tensor& x, Tensor& y, float* scratch) override;
-  void backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor* dx,
-                float* scratch) override;
+  void forward(const LayerContext& ctx, const Tensor& x, Tensor& y) override;
+  void backward(const LayerContext& ctx, const Tensor& x, const Tensor& y, const Tensor& dy,
+                Tensor* dx) override;
+
+ protected:
+  std::size_t scratch_floats(int batch) const override;
 
  private:
   int inputs_;

@@ -6,30 +6,33 @@
 #include <memory>
 
 #include "common/error.h"
-#include "nets/gemm_direct.h"
-#include "nets/gemm_kernel.h"
-#include "nets/gemm_threads.h"
+#include "nets/backend.h"
 #include "nets/tensor.h"
+#include "nets/thread_pool.h"
 
 namespace alvinn::nets {
 namespace {
 
-using detail::kMr;
-using detail::kNr;
+using detail::Backend;
+using detail::kParallelFlops;  // 2·m·n·k below which a product stays on the caller
+using detail::StoredProduct;
+using detail::TileStore;
 
-// Cache blocking. A k block of one B panel (kKcMax × kNr floats = 48 KiB on AVX-512) stays
-// in L1 while all A panels of a row block stream past it; an A block (kMcMax × kKcMax,
-// ≤ 216 KiB) stays in L2; a B block (kKcMax × kNc) in L3. k and m are split into
-// near-equal blocks (k = 600 → 2 × 300, not 384 + 216) so no block is a thin remainder.
+// Cache blocking, in the backend's tile (mr × nr). A k block of one B panel (kKcMax × nr
+// floats = 48 KiB on AVX-512) stays in L1 while all A panels of a row block stream past it;
+// an A block (kMcPanels·mr × kKcMax, ≤ 216 KiB) stays in L2; a B block (kKcMax ×
+// kNcPanels·nr) in L3. k and m are split into near-equal blocks (k = 600 → 2 × 300, not
+// 384 + 216) so no block is a thin remainder.
 constexpr int kKcMax = 384;
-constexpr int kMcMax = 12 * kMr;
-constexpr int kNc = 128 * kNr;
+constexpr int kMcPanels = 12;
+constexpr int kNcPanels = 128;
 // B block (floats) when A is a single block: a quarter of a 1 MiB L2.
 constexpr int kL2BlockFloats = 64 * 1024;
-
-using detail::kParallelFlops;  // 2·m·n·k below which a product stays on the caller
-// Each thread gets at least this many kNr-wide column panels.
+// Each thread gets at least this many nr-wide column panels.
 constexpr int kMinPanelsPerThread = 4;
+// A backend without a packed path (Eigen) gets big products in column blocks of about this
+// many columns, fixed by the shape, so that any thread count computes the same blocks.
+constexpr int kProductColumns = 512;
 
 int ceil_div(int a, int b) { return (a + b - 1) / b; }
 
@@ -55,6 +58,7 @@ class PackBuffer {
 };
 
 struct Problem {
+  const Backend* be;
   bool ta;
   bool tb;
   int m;
@@ -72,55 +76,35 @@ struct Problem {
   const PanelSource* source = nullptr;  // B packed on the fly (then b is unused)
 };
 
-// The store of a whole product (beta, both biases, the ReLU), for the direct kernels.
-inline detail::TileStore whole_store(const Problem& p) {
-  detail::TileStore whole;
-  whole.alpha = p.alpha;
-  whole.beta = p.beta;
-  whole.row_bias = p.epilogue.row_bias;
-  whole.col_bias = p.epilogue.col_bias;
-  whole.relu = p.epilogue.activation == Activation::kRelu;
-  return whole;
+// The store of a whole product (beta, both biases, the ReLU).
+TileStore whole_store(const Problem& p) {
+  return TileStore{p.alpha, p.beta, p.epilogue.row_bias, p.epilogue.col_bias,
+                   p.epilogue.activation == Activation::kRelu};
 }
 
-// The direct (unpacked) kernels for thin shapes: computes columns [j_begin, j_end) and
-// returns true when the shape is one of theirs. The kernel family is chosen from the shape
-// alone (never from the column range), so every thread count computes each element with
-// the same code and order. An implicit B exists only as panels: always packed.
+StoredProduct stored(const Problem& p) {
+  return StoredProduct{p.ta,  p.tb, p.m,   p.n, p.k,   p.a,
+                       p.lda, p.b,  p.ldb, p.c, p.ldc, whole_store(p)};
+}
+
+// The backend's in-place kernels for thin shapes: computes columns [j_begin, j_end) and
+// returns true when the shape is one of theirs (chosen from the shape alone, so every
+// thread count computes each element with the same code and order). An implicit B exists
+// only as panels: always packed.
 bool direct_columns(const Problem& p, int j_begin, int j_end) {
-  if constexpr (detail::kHaveDirectKernels) {
-    if (p.source != nullptr) return false;
-    const detail::TileStore whole = whole_store(p);
-    // A·Bᵀ with few rows or columns: packing would be most of the work.
-    if (!p.ta && p.tb && (p.m <= detail::kFewRows || p.n <= 16)) {
-      detail::dot_columns(p.m, j_begin, j_end, p.k, p.a, p.lda, p.b, p.ldb, p.c, p.ldc, whole);
-      return true;
-    }
-    if (!p.tb && (p.m <= detail::kFewRows || (p.n <= 16 && p.m < 12))) {
-      detail::row_columns(p.m, j_begin, j_end, p.k, p.a, p.ta ? 1 : p.lda, p.ta ? p.lda : 1, p.b,
-                          p.ldb, p.c, p.ldc, whole);
-      return true;
-    }
-  } else if constexpr (detail::kHaveRowKernelOnly) {
-    // One k block (the packed path's bits), few rows: a batch-1 dense layer's dX and dW.
-    if (p.source == nullptr && !p.tb && p.m <= detail::kFewRows &&
-        p.k <= std::min(detail::kRowKernelMaxK, kKcMax)) {
-      detail::row_columns(p.m, j_begin, j_end, p.k, p.a, p.ta ? 1 : p.lda, p.ta ? p.lda : 1, p.b,
-                          p.ldb, p.c, p.ldc, whole_store(p));
-      return true;
-    }
-  }
-  return false;
+  if (p.source != nullptr || p.be->direct_columns == nullptr) return false;
+  return p.be->direct_columns(stored(p), j_begin, j_end);
 }
 
-// Packs the B panels of columns [jc, jc+nc) × k rows [pc, pc+kc) into bp (one per kNr).
+// Packs the B panels of columns [jc, jc+nc) × k rows [pc, pc+kc) into bp (one per nr).
 void pack_b_block(const Problem& p, int pc, int kc, int jc, int nc, float* bp) {
-  for (int jr = 0; jr < nc; jr += kNr) {
-    float* panel = bp + static_cast<std::ptrdiff_t>(jr / kNr) * kc * kNr;
+  const int nr = p.be->nr;
+  for (int jr = 0; jr < nc; jr += nr) {
+    float* panel = bp + static_cast<std::ptrdiff_t>(jr / nr) * kc * nr;
     if (p.source != nullptr) {
-      p.source->pack(p.source->ctx, pc, kc, jc + jr, std::min(kNr, nc - jr), panel);
+      p.source->pack(p.source->ctx, pc, kc, jc + jr, std::min(nr, nc - jr), nr, panel);
     } else {
-      detail::pack_b_panel(p.tb, p.b, p.ldb, pc, kc, jc + jr, std::min(kNr, nc - jr), panel);
+      p.be->pack_b(p.tb, p.b, p.ldb, pc, kc, jc + jr, std::min(nr, nc - jr), panel);
     }
   }
 }
@@ -128,41 +112,38 @@ void pack_b_block(const Problem& p, int pc, int kc, int jc, int nc, float* bp) {
 // Runs the micro-kernel over rows [ic, ic+mc) × columns [jc, jc+nc) of C for k block pc
 // (A panels in ap, B panels in bp).
 void kernel_block(const Problem& p, int ic, int mc, int jc, int nc, int pc, int kc, const float* ap,
-                  const float* bp, [[maybe_unused]] bool a_packed = true) {
+                  const float* bp, bool a_packed = true) {
+  const Backend& be = *p.be;
+  const int mr = be.mr, nr = be.nr;
   const bool first = pc == 0;
   const bool last = pc + kc >= p.k;
   const bool relu = p.epilogue.activation == Activation::kRelu;
-  for (int jr = 0; jr < nc; jr += kNr) {
+  for (int jr = 0; jr < nc; jr += nr) {
     const int j = jc + jr;
-    const float* bpanel = bp + static_cast<std::ptrdiff_t>(jr / kNr) * kc * kNr;
-    for (int ir = 0; ir < mc; ir += kMr) {
+    const float* bpanel = bp + static_cast<std::ptrdiff_t>(jr / nr) * kc * nr;
+    for (int ir = 0; ir < mc; ir += mr) {
       const int i = ic + ir;
-      detail::TileStore store;
-      store.alpha = p.alpha;
-      store.beta = first ? p.beta : 1.0f;
+      TileStore store{p.alpha, first ? p.beta : 1.0f, nullptr, nullptr, false};
       if (last) {
         store.row_bias = p.epilogue.row_bias ? p.epilogue.row_bias + i : nullptr;
         store.col_bias = p.epilogue.col_bias ? p.epilogue.col_bias + j : nullptr;
         store.relu = relu;
       }
-#if defined(__AVX512F__)
       if (!a_packed) {
-        detail::micro_kernel_unpacked_a(kc, p.a + i * p.lda + pc, p.lda, bpanel,
-                                        p.c + i * p.ldc + j, p.ldc, std::min(kMr, mc - ir),
-                                        std::min(kNr, nc - jr), store);
+        be.micro_kernel_in_place_a(kc, p.a + i * p.lda + pc, p.lda, bpanel, p.c + i * p.ldc + j,
+                                   p.ldc, std::min(mr, mc - ir), std::min(nr, nc - jr), store);
         continue;
       }
-#endif
-      detail::micro_kernel(kc, ap + static_cast<std::ptrdiff_t>(ir / kMr) * kc * kMr, bpanel,
-                           p.c + i * p.ldc + j, p.ldc, std::min(kMr, mc - ir),
-                           std::min(kNr, nc - jr), store);
+      be.micro_kernel(kc, ap + static_cast<std::ptrdiff_t>(ir / mr) * kc * mr, bpanel,
+                      p.c + i * p.ldc + j, p.ldc, std::min(mr, mc - ir), std::min(nr, nc - jr),
+                      store);
     }
   }
 }
 
 // Columns per B block when all of op(A)'s rows fit one A block: kL2BlockFloats of B.
-int one_row_block_nc(int kc_step) {
-  return std::clamp(kL2BlockFloats / (kc_step * kNr), 1, kNc / kNr) * kNr;
+int one_row_block_nc(int kc_step, int nr) {
+  return std::clamp(kL2BlockFloats / (kc_step * nr), 1, kNcPanels) * nr;
 }
 
 // All of op(A)'s rows fit one A block (every convolution here: m = out channels ≤ 144).
@@ -173,19 +154,17 @@ int one_row_block_nc(int kc_step) {
 // the same operations: results are bit-for-bit those of the general order.
 void compute_columns_one_row_block(const Problem& p, int j_begin, int j_end, int kc_step, float* ap,
                                    float* bp) {
-  const int nc_step = one_row_block_nc(kc_step);
+  const int mr = p.be->mr, nr = p.be->nr;
+  const int nc_step = one_row_block_nc(kc_step, nr);
   // With at most two B panels each A panel is read once or twice: reading A in place
-  // (op(A) = A only, AVX-512 builds) costs less than packing it.
-#if defined(__AVX512F__)
-  const bool a_packed = p.ta || j_end - j_begin > 2 * kNr;
-#else
-  const bool a_packed = true;
-#endif
+  // (op(A) = A only, backends with such a kernel) costs less than packing it.
+  const bool a_packed =
+      p.be->micro_kernel_in_place_a == nullptr || p.ta || j_end - j_begin > 2 * nr;
   for (int pc = 0; pc < p.k; pc += kc_step) {
     const int kc = std::min(kc_step, p.k - pc);
-    for (int ir = 0; a_packed && ir < p.m; ir += kMr) {
-      detail::pack_a_panel(p.ta, p.a, p.lda, ir, std::min(kMr, p.m - ir), pc, kc,
-                           ap + static_cast<std::ptrdiff_t>(ir / kMr) * kc * kMr);
+    for (int ir = 0; a_packed && ir < p.m; ir += mr) {
+      p.be->pack_a(p.ta, p.a, p.lda, ir, std::min(mr, p.m - ir), pc, kc,
+                   ap + static_cast<std::ptrdiff_t>(ir / mr) * kc * mr);
     }
     for (int jc = j_begin; jc < j_end; jc += nc_step) {
       const int nc = std::min(nc_step, j_end - jc);
@@ -201,11 +180,13 @@ bool compute_columns(const Problem& p, int j_begin, int j_end) {
   if (direct_columns(p, j_begin, j_end)) return false;
   thread_local PackBuffer a_buffer;
   thread_local PackBuffer b_buffer;
+  const int mr = p.be->mr, nr = p.be->nr;
   const int kc_step = gemm_k_block(p.k);
-  const int mc_step = ceil_div(ceil_div(p.m, ceil_div(p.m, kMcMax)), kMr) * kMr;
+  const int mc_step = ceil_div(ceil_div(p.m, ceil_div(p.m, kMcPanels * mr)), mr) * mr;
+  const int kNc = kNcPanels * nr;
   float* ap = a_buffer.get(static_cast<std::size_t>(kc_step) * mc_step);
   if (p.m <= mc_step) {
-    float* bp = b_buffer.get(static_cast<std::size_t>(kc_step) * one_row_block_nc(kc_step));
+    float* bp = b_buffer.get(static_cast<std::size_t>(kc_step) * one_row_block_nc(kc_step, nr));
     compute_columns_one_row_block(p, j_begin, j_end, kc_step, ap, bp);
     return false;
   }
@@ -221,9 +202,9 @@ bool compute_columns(const Problem& p, int j_begin, int j_end) {
       pack_b_block(p, pc, kc, jc, nc, bp);
       for (int ic = 0; ic < p.m; ic += mc_step) {
         const int mc = std::min(mc_step, p.m - ic);
-        for (int ir = 0; ir < mc; ir += kMr) {
-          detail::pack_a_panel(p.ta, p.a, p.lda, ic + ir, std::min(kMr, mc - ir), pc, kc,
-                               ap + static_cast<std::ptrdiff_t>(ir / kMr) * kc * kMr);
+        for (int ir = 0; ir < mc; ir += mr) {
+          p.be->pack_a(p.ta, p.a, p.lda, ic + ir, std::min(mr, mc - ir), pc, kc,
+                       ap + static_cast<std::ptrdiff_t>(ir / mr) * kc * mr);
         }
         kernel_block(p, ic, mc, jc, nc, pc, kc, ap, bp);
         if (report_blocks) p.epilogue.rows_done(p.epilogue.rows_done_ctx, ic, ic + mc);
@@ -248,37 +229,89 @@ void scale_only(const Problem& p) {
   }
 }
 
+// Columns [j_begin, j_end) on a backend without a packed path: its product on stored
+// operands; an implicit B is first gathered (in nr-wide panels) into a k × columns matrix.
+void product_columns(const Problem& p, int j_begin, int j_end) {
+  if (p.source == nullptr) {
+    p.be->product(stored(p), j_begin, j_end);
+    return;
+  }
+  thread_local PackBuffer b_buffer;
+  thread_local PackBuffer panel_buffer;
+  const int nr = p.be->nr, w = j_end - j_begin;
+  float* b = b_buffer.get(static_cast<std::size_t>(p.k) * w);
+  float* panel = panel_buffer.get(static_cast<std::size_t>(p.k) * nr);
+  for (int j = j_begin; j < j_end; j += nr) {
+    const int cols = std::min(nr, j_end - j);
+    p.source->pack(p.source->ctx, 0, p.k, j, cols, nr, panel);
+    for (int kk = 0; kk < p.k; ++kk) {
+      std::copy_n(panel + static_cast<std::ptrdiff_t>(kk) * nr, cols,
+                  b + static_cast<std::ptrdiff_t>(kk) * w + (j - j_begin));
+    }
+  }
+  StoredProduct block{p.ta, false, p.m,           w,     p.k,           p.a, p.lda,
+                      b,    w,     p.c + j_begin, p.ldc, whole_store(p)};
+  if (block.whole.col_bias != nullptr) block.whole.col_bias += j_begin;
+  p.be->product(block, 0, w);
+}
+
+// One task's share of a split product: a contiguous range of `units` (nr-wide panels on the
+// packed path, column blocks of `unit_columns` for a product backend).
 struct Split {
   const Problem* problem;
-  int panels;
+  int units;
+  int unit_columns;
   int tasks;
 };
 
 void run_task(void* ctx, int t) {
   const Split& s = *static_cast<const Split*>(ctx);
-  const int first = s.panels * t / s.tasks;
-  const int end = s.panels * (t + 1) / s.tasks;
-  compute_columns(*s.problem, first * kNr, std::min(s.problem->n, end * kNr));
+  const int first = s.units * t / s.tasks;
+  const int end = s.units * (t + 1) / s.tasks;
+  const int j_begin = first * s.unit_columns;
+  const int j_end = std::min(s.problem->n, end * s.unit_columns);
+  if (s.problem->be->product != nullptr) {
+    // Each column block is one product, whichever task computes it.
+    for (int j = j_begin; j < j_end; j += s.unit_columns) {
+      product_columns(*s.problem, j, std::min(j_end, j + s.unit_columns));
+    }
+    return;
+  }
+  compute_columns(*s.problem, j_begin, j_end);
 }
 
-int g_threads = 1;
-std::unique_ptr<detail::WorkerPool> g_pool;
-
-void run(const Problem& p) {
+void run(const Compute& cx, const Problem& p) {
   const int m = p.m, n = p.n, k = p.k;
   if (k == 0 || p.alpha == 0.0f) {
     scale_only(p);
     if (p.epilogue.rows_done != nullptr) p.epilogue.rows_done(p.epilogue.rows_done_ctx, 0, m);
     return;
   }
-  const int panels = ceil_div(n, kNr);
-  int tasks = 1;
-  if (g_pool != nullptr && 2.0 * m * n * k >= kParallelFlops) {
-    tasks = std::clamp(panels / kMinPanelsPerThread, 1, g_pool->size());
+  const bool big = 2.0 * m * n * k >= kParallelFlops;
+  ThreadPool* pool = cx.pool();
+  const int threads = pool == nullptr ? 1 : pool->size();
+  Split split{&p, 0, 0, 1};
+  if (p.be->product != nullptr) {
+    // Column blocks fixed by the shape (one for a small product).
+    split.units = big ? ceil_div(n, kProductColumns) : 1;
+    split.unit_columns = ceil_div(n, split.units);
+  } else {
+    split.unit_columns = p.be->nr;
+    split.units = ceil_div(n, split.unit_columns);
   }
-  Split split{&p, panels, tasks};
+  if (threads > 1 && big) {
+    const int per_task = p.be->product != nullptr ? 1 : kMinPanelsPerThread;
+    split.tasks = std::clamp(split.units / per_task, 1, threads);
+  }
   bool reported = false;
-  if (!(tasks > 1 && g_pool->try_run(tasks, run_task, &split))) reported = compute_columns(p, 0, n);
+  if (!(split.tasks > 1 && pool->try_run(split.tasks, run_task, &split))) {
+    if (p.be->product != nullptr) {
+      split.tasks = 1;
+      run_task(&split, 0);
+    } else {
+      reported = compute_columns(p, 0, n);
+    }
+  }
   if (!reported && p.epilogue.rows_done != nullptr) {
     p.epilogue.rows_done(p.epilogue.rows_done_ctx, 0, m);
   }
@@ -286,8 +319,9 @@ void run(const Problem& p) {
 
 }  // namespace
 
-void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const float* a, int lda,
-          const float* b, int ldb, float beta, float* c, int ldc, const Epilogue& epilogue) {
+void gemm(const Compute& cx, Trans trans_a, Trans trans_b, int m, int n, int k, float alpha,
+          const float* a, int lda, const float* b, int ldb, float beta, float* c, int ldc,
+          const Epilogue& epilogue) {
   ALVINN_CHECK(m >= 0 && n >= 0 && k >= 0);
   if (m == 0 || n == 0) {
     if (m > 0 && epilogue.rows_done != nullptr) epilogue.rows_done(epilogue.rows_done_ctx, 0, m);
@@ -296,11 +330,11 @@ void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const 
   const bool ta = trans_a == Trans::kYes;
   const bool tb = trans_b == Trans::kYes;
   ALVINN_CHECK(ldc >= n && lda >= (ta ? m : k) && ldb >= (tb ? k : n));
-  run(Problem{ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, epilogue});
+  run(cx, Problem{&cx.backend(), ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, epilogue});
 }
 
-void gemm(Trans trans_a, int m, int n, int k, float alpha, const float* a, int lda,
-          const PanelSource& b, float beta, float* c, int ldc, const Epilogue& epilogue) {
+void gemm(const Compute& cx, Trans trans_a, int m, int n, int k, float alpha, const float* a,
+          int lda, const PanelSource& b, float beta, float* c, int ldc, const Epilogue& epilogue) {
   ALVINN_CHECK(m >= 0 && n >= 0 && k >= 0 && b.pack != nullptr);
   if (m == 0 || n == 0) {
     if (m > 0 && epilogue.rows_done != nullptr) epilogue.rows_done(epilogue.rows_done_ctx, 0, m);
@@ -308,34 +342,17 @@ void gemm(Trans trans_a, int m, int n, int k, float alpha, const float* a, int l
   }
   const bool ta = trans_a == Trans::kYes;
   ALVINN_CHECK(ldc >= n && lda >= (ta ? m : k));
-  run(Problem{ta, false, m, n, k, alpha, a, lda, nullptr, 0, beta, c, ldc, epilogue, &b});
+  run(cx, Problem{&cx.backend(), ta, false, m, n, k, alpha, a, lda, nullptr, 0, beta, c, ldc,
+                  epilogue, &b});
 }
 
-int gemm_panel_width() { return kNr; }
+void gemm(const Compute& cx, Trans trans_a, Trans trans_b, int m, int n, int k, float alpha,
+          const float* a, int lda, const float* b, int ldb, float beta, float* c, int ldc) {
+  gemm(cx, trans_a, trans_b, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, Epilogue{});
+}
+
+int gemm_panel_width(const Compute& cx) { return cx.backend().nr; }
 
 int gemm_k_block(int k) { return k <= 0 ? 1 : ceil_div(k, ceil_div(k, kKcMax)); }
-
-void detail::run_tasks(int tasks, void (*fn)(void*, int), void* ctx) {
-  if (tasks > 1 && g_pool != nullptr && tasks <= g_pool->size() &&
-      g_pool->try_run(tasks, fn, ctx)) {
-    return;
-  }
-  for (int t = 0; t < tasks; ++t) fn(ctx, t);
-}
-
-void gemm(Trans trans_a, Trans trans_b, int m, int n, int k, float alpha, const float* a, int lda,
-          const float* b, int ldb, float beta, float* c, int ldc) {
-  gemm(trans_a, trans_b, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc, Epilogue{});
-}
-
-void set_num_threads(int threads) {
-  ALVINN_CHECK(threads >= 1);
-  if (threads == g_threads) return;
-  g_pool.reset();
-  if (threads > 1) g_pool = std::make_unique<detail::WorkerPool>(threads);
-  g_threads = threads;
-}
-
-int num_threads() { return g_threads; }
 
 }  // namespace alvinn::nets

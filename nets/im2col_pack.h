@@ -17,17 +17,18 @@ struct Im2colInput {
   const float* input = nullptr;
 };
 
-// op(B) = the column matrix (K × N·P), for out = W · columns (the forward). ctx points at
-// the Im2colInput, which must outlive the GEMM call.
-PanelSource im2col_panels(const Im2colInput& in);
+// op(B) = the column matrix (K × N·P), for out = W · columns (the forward), packed by cx's
+// backend (for a GEMM on that backend). ctx points at the Im2colInput, which must outlive
+// the GEMM call.
+PanelSource im2col_panels(const Compute& cx, const Im2colInput& in);
 
 // op(B) = the column matrix transposed (N·P × K), for dW = dY · columnsᵀ (the weight
 // gradient): panel rows are output pixels, lanes are taps. Same rules as im2col_panels.
-PanelSource im2col_panels_transposed(const Im2colInput& in);
+PanelSource im2col_panels_transposed(const Compute& cx, const Im2colInput& in);
 
-// True when this build packs both panel kinds with vector code for geometry g (AVX-512,
+// True when cx's backend packs both panel kinds with vector code for geometry g (AVX-512:
 // input rows ≤ 32 floats, kernel rows ≥ 2 taps): then they cost less than writing the
-// column matrix and packing it. Otherwise they are correct but slow (scalar or gathers).
-bool implicit_im2col_is_fast(const ConvGeometry& g);
+// column matrix and packing it. Otherwise they are correct but slow (scalar loops).
+bool implicit_im2col_is_fast(const Compute& cx, const ConvGeometry& g);
 
 }  // namespace alvinn::nets

@@ -3,16 +3,19 @@
 //
 // A layer keeps its constant description (shapes) and views (spans) of its parameters and
 // their gradients; the storage of those belongs to the Network, which lays all parameters
-// out in one flat vector (what the optimiser and the model file see). Per-batch buffers
-// (activations, im2col columns) live in the Workspace; a layer only says how many scratch
-// floats it needs. forward/backward never allocate.
+// out in one flat vector (what the optimiser and the model file see). How a layer runs —
+// its paths, its tensors' layouts, its scratch — is decided once per workspace by plan()
+// and kept in the Workspace with the per-batch buffers (activations, im2col columns), so the
+// layer itself stays constant. forward/backward never allocate.
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <random>
 #include <span>
 #include <string>
 
+#include "nets/compute.h"
 #include "nets/tensor.h"
 
 namespace alvinn::nets {
@@ -20,6 +23,36 @@ namespace alvinn::nets {
 // How a layer's weights are initialised: He (for ReLU-fed layers) or Xavier (tanh,
 // sigmoid, linear outputs). Both uniform; biases start at 0.
 enum class InitKind { kHe, kXavier };
+
+// The layout of an activation (and of its gradient): NCHW (nets/tensor.h), or pixel-major
+// (N, H, W, C), which consecutive convolutions hand each other where their direct kernels
+// read and write it (no transposes between them; the same bits).
+enum class Layout { kNchw, kPixelMajor };
+
+// What a plan is made for: batches of up to `batch` samples with these layouts, on cx.
+struct PlanRequest {
+  int batch;
+  Layout input;   // x and dx
+  Layout output;  // y and dy
+  const Compute& compute;
+};
+
+// How a layer runs in one workspace, made once by Layer::plan; forward and backward read it.
+// Layers with choices of their own derive from it (nets::ConvPlan).
+struct LayerPlan {
+  virtual ~LayerPlan() = default;
+  Layout input = Layout::kNchw;
+  Layout output = Layout::kNchw;
+  std::size_t scratch_floats = 0;  // kept alive by the workspace between forward and backward
+};
+
+// What forward and backward get besides tensors: where to run (the workspace's Compute),
+// the layer's plan and its scratch (plan.scratch_floats floats, 64-byte aligned).
+struct LayerContext {
+  const Compute& compute;
+  const LayerPlan& plan;
+  float* scratch;
+};
 
 class Layer {
  public:
@@ -31,9 +64,8 @@ class Layer {
   virtual SampleShape output_shape() const = 0;
   // Number of parameters (weights then biases); 0 for parameter-free layers.
   virtual std::size_t param_count() const { return 0; }
-  // Scratch floats the layer needs per forward+backward for a batch of `batch` samples;
-  // the workspace keeps them alive between forward and backward.
-  virtual std::size_t scratch_floats(int /*batch*/) const { return 0; }
+  // Multiply-adds of one forward sample in its products (conv and dense layers).
+  virtual std::uint64_t forward_macs() const { return 0; }
 
   // Points the layer at its parameters and gradients (each param_count() floats), owned
   // by the network. Called by the network before any forward.
@@ -43,16 +75,30 @@ class Layer {
   }
   // True when the layer applies a ReLU to its own output (fused into its GEMM).
   virtual bool ends_in_relu() const { return false; }
+  // True when the layer is a plain ReLU of its input (so the layer before it feeds a ReLU).
+  virtual bool is_relu() const { return false; }
   // Fills the parameters from rng (fan-in / fan-out of this layer). No-op without params.
   virtual void init(std::mt19937_64& /*rng*/, InitKind /*kind*/) {}
 
-  // y = f(x) for the batch x.n(); y has already been set to x.n() samples of
-  // output_shape(). scratch holds scratch_floats(capacity) floats.
-  virtual void forward(const Tensor& x, Tensor& y, float* scratch) = 0;
+  // Layouts the layer reads its input in on cx (NCHW always), and writes its output in given
+  // the input's layout (NCHW always). The network asks both sides of an edge before making it
+  // pixel-major.
+  virtual bool accepts(Layout input, const Compute& /*cx*/) const { return input == Layout::kNchw; }
+  virtual bool produces(Layout output, Layout /*input*/, const Compute& /*cx*/) const {
+    return output == Layout::kNchw;
+  }
+  // The plan for a request whose layouts accepts/produces allow (checked). The default: the
+  // requested layouts and scratch_floats(batch).
+  virtual std::unique_ptr<LayerPlan> plan(const PlanRequest& request) const;
+
+  // y = f(x) for the batch x.n() (≤ the plan's batch); y has already been set to x.n()
+  // samples of output_shape(). ctx.plan is this layer's plan.
+  virtual void forward(const LayerContext& ctx, const Tensor& x, Tensor& y) = 0;
   // Given dL/dy, overwrites the parameter gradients with dL/dparams (summed over the
-  // batch) and, if dx is non-null, writes dL/dx. x, y and scratch are as forward left them.
-  virtual void backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor* dx,
-                        float* scratch) = 0;
+  // batch) and, if dx is non-null, writes dL/dx. x, y and the scratch are as forward left
+  // them.
+  virtual void backward(const LayerContext& ctx, const Tensor& x, const Tensor& y, const Tensor& dy,
+                        Tensor* dx) = 0;
 
   std::span<float> params() { return params_; }
   std::span<const float> params() const { return params_; }
@@ -60,8 +106,34 @@ class Layer {
   std::span<const float> grads() const { return grads_; }
 
  protected:
+  // Scratch floats the default plan gives for a batch of `batch` samples.
+  virtual std::size_t scratch_floats(int /*batch*/) const { return 0; }
+
   std::span<float> params_;
   std::span<float> grads_;
+};
+
+// One layer run on its own, outside a network (tests, benchmarks): its plan for NCHW tensors
+// of up to `batch` samples on cx and that plan's scratch. Borrows the layer (and cx's pool).
+class StandaloneLayer {
+ public:
+  StandaloneLayer(Layer& layer, int batch, const Compute& cx = Compute())
+      : layer_(layer),
+        cx_(cx),
+        plan_(layer.plan(PlanRequest{batch, Layout::kNchw, Layout::kNchw, cx})),
+        scratch_(plan_->scratch_floats) {}
+  // Layer::forward and backward with this plan and scratch (x.n() ≤ batch).
+  void forward(const Tensor& x, Tensor& y) { layer_.forward(context(), x, y); }
+  void backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor* dx) {
+    layer_.backward(context(), x, y, dy, dx);
+  }
+
+ private:
+  LayerContext context() { return {cx_, *plan_, scratch_.data()}; }
+  Layer& layer_;
+  Compute cx_;
+  std::unique_ptr<LayerPlan> plan_;
+  AlignedBuffer scratch_;
 };
 
 // Uniform float in [-limit, limit] from rng, computed from raw bits so it is identical

@@ -3,18 +3,36 @@
 #include <random>
 
 #include "common/error.h"
-#include "nets/activations.h"
-#include "nets/conv2d.h"
-#include "nets/dense.h"
 
 namespace alvinn::nets {
 
-void Workspace::prepare(const Network& net, int batch) {
+std::unique_ptr<LayerPlan> Layer::plan(const PlanRequest& request) const {
+  ALVINN_CHECK(accepts(request.input, request.compute) &&
+               produces(request.output, request.input, request.compute));
+  auto p = std::make_unique<LayerPlan>();
+  p->input = request.input;
+  p->output = request.output;
+  p->scratch_floats = scratch_floats(request.batch);
+  return p;
+}
+
+void Workspace::prepare(const Network& net, int batch, const Compute& cx, Layouts layouts) {
   ALVINN_CHECK(batch >= 1);
   const std::size_t count = net.layer_count();
+  // An edge is pixel-major when the layer before writes that layout (given its own input's)
+  // and the layer after reads it: consecutive convolutions whose direct kernels take it.
+  layouts_.assign(count + 1, Layout::kNchw);
+  for (std::size_t i = 0; layouts == Layouts::kFastest && i + 1 < count; ++i) {
+    if (net.layer(i).produces(Layout::kPixelMajor, layouts_[i], cx) &&
+        net.layer(i + 1).accepts(Layout::kPixelMajor, cx)) {
+      layouts_[i + 1] = Layout::kPixelMajor;
+    }
+  }
+  plans_.clear();
   acts_.clear();
   grads_.clear();
   scratch_.clear();
+  plans_.reserve(count);
   acts_.reserve(count + 1);
   grads_.reserve(count + 1);
   scratch_.reserve(count);
@@ -22,12 +40,18 @@ void Workspace::prepare(const Network& net, int batch) {
   grads_.emplace_back();  // the input's gradient is never needed
   for (std::size_t i = 0; i < count; ++i) {
     const Layer& l = net.layer(i);
+    plans_.push_back(l.plan(PlanRequest{batch, layouts_[i], layouts_[i + 1], cx}));
     acts_.emplace_back(batch, l.output_shape());
     grads_.emplace_back(batch, l.output_shape());
-    scratch_.emplace_back(l.scratch_floats(batch));
+    scratch_.emplace_back(plans_.back()->scratch_floats);
   }
   capacity_ = batch;
-  layouts_ = net.layouts_;
+  compute_ = cx;
+  network_ = &net.layer(0);
+}
+
+bool Workspace::prepared_for(const Network& net) const {
+  return network_ != nullptr && network_ == &net.layer(0) && plans_.size() == net.layer_count();
 }
 
 Network::Network(SampleShape input, std::vector<std::unique_ptr<Layer>> layers)
@@ -44,72 +68,43 @@ Network::Network(SampleShape input, std::vector<std::unique_ptr<Layer>> layers)
             std::span<float>(grads_).subspan(offset, n));
     offset += n;
   }
-  // Consecutive convolutions hand each other pixel-major tensors when both sides' direct
-  // kernels can (nets/conv2d.h): no transposes between them, the same results.
-  pixel_major_.assign(layers_.size() + 1, false);
-  for (std::size_t i = 0; i + 1 < layers_.size(); ++i) {
-    auto* a = dynamic_cast<Conv2d*>(layers_[i].get());
-    auto* b = dynamic_cast<Conv2d*>(layers_[i + 1].get());
-    if (a == nullptr || b == nullptr) continue;
-    if (!a->can_give_pixel_major_output() || !b->can_take_pixel_major_input()) continue;
-    a->set_pixel_major(a->input_pixel_major(), true);
-    b->set_pixel_major(true, false);
-    pixel_major_[i + 1] = true;
-  }
 }
 
 void Network::init(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   for (std::size_t i = 0; i < layers_.size(); ++i) {
-    InitKind kind = layers_[i]->ends_in_relu() ? InitKind::kHe : InitKind::kXavier;
-    if (i + 1 < layers_.size()) {
-      const auto* act = dynamic_cast<const ActivationLayer*>(layers_[i + 1].get());
-      if (act != nullptr && act->kind() == ActivationKind::kRelu) kind = InitKind::kHe;
-    }
-    layers_[i]->init(rng, kind);
+    const bool into_relu =
+        layers_[i]->ends_in_relu() || (i + 1 < layers_.size() && layers_[i + 1]->is_relu());
+    layers_[i]->init(rng, into_relu ? InitKind::kHe : InitKind::kXavier);
   }
-}
-
-void Network::use_nchw_only() {
-  for (auto& l : layers_) {
-    if (auto* c = dynamic_cast<Conv2d*>(l.get())) c->set_pixel_major(false, false);
-  }
-  pixel_major_.assign(layers_.size() + 1, false);
-  ++layouts_;
 }
 
 SampleShape Network::output_shape() const { return layers_.back()->output_shape(); }
 
 void Network::forward(Workspace& ws) {
-  ALVINN_CHECK(ws.acts_.size() == layers_.size() + 1 && ws.layouts_ == layouts_);
-  const int n = ws.acts_[0].n();
-  ALVINN_CHECK(n >= 1 && n <= ws.capacity_);
+  ALVINN_CHECK(ws.prepared_for(*this));
+  const int n = ws.input().n();
+  ALVINN_CHECK(n >= 1 && n <= ws.capacity());
   for (std::size_t i = 0; i < layers_.size(); ++i) {
-    ws.acts_[i + 1].set_batch(n);
-    ws.grads_[i + 1].set_batch(n);
-    layers_[i]->forward(ws.acts_[i], ws.acts_[i + 1], ws.scratch_[i].data());
+    ws.layer_output(i).set_batch(n);
+    ws.layer_output_grad(i).set_batch(n);
+    layers_[i]->forward(ws.layer_context(i), ws.layer_input(i), ws.layer_output(i));
   }
 }
 
 void Network::backward(Workspace& ws) {
-  ALVINN_CHECK(ws.acts_.size() == layers_.size() + 1 && ws.layouts_ == layouts_);
+  ALVINN_CHECK(ws.prepared_for(*this));
   for (std::size_t i = layers_.size(); i-- > 0;) {
     // The first layer's input gradient is useless for training: skip that GEMM.
-    Tensor* dx = i == 0 ? nullptr : &ws.grads_[i];
-    layers_[i]->backward(ws.acts_[i], ws.acts_[i + 1], ws.grads_[i + 1], dx, ws.scratch_[i].data());
+    Tensor* dx = i == 0 ? nullptr : &ws.layer_input_grad(i);
+    layers_[i]->backward(ws.layer_context(i), ws.layer_input(i), ws.layer_output(i),
+                         ws.layer_output_grad(i), dx);
   }
 }
 
 std::uint64_t Network::forward_macs() const {
   std::uint64_t macs = 0;
-  for (const auto& l : layers_) {
-    if (const auto* c = dynamic_cast<const Conv2d*>(l.get())) {
-      const ConvGeometry& g = c->geometry();
-      macs += static_cast<std::uint64_t>(g.out_c) * g.col_rows() * g.out_h() * g.out_w();
-    } else if (dynamic_cast<const Dense*>(l.get()) != nullptr) {
-      macs += l->param_count() - l->output_shape().c;
-    }
-  }
+  for (const auto& l : layers_) macs += l->forward_macs();
   return macs;
 }
 

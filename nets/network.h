@@ -2,10 +2,11 @@
 // Network: a sequential stack of layers with one flat parameter vector, and the
 // Workspace that holds everything a forward/backward pass of one batch size needs.
 //
-// The split follows MuJoCo's model/data: a Network is the constant-shaped model (layers
-// and weights); a Workspace is the mutable per-batch data (activations, their gradients,
-// im2col scratch). After Workspace::prepare(net, batch), forward and backward for any
-// batch ≤ that size allocate nothing.
+// The split follows MuJoCo's model/data: a Network is the constant model (layers and
+// weights); a Workspace is the mutable per-batch data (activations, their gradients,
+// scratch) together with how the layers run there: the Compute (backend and threads), the
+// activations' layouts and each layer's plan, all decided once by Workspace::prepare. After
+// that, forward and backward for any batch ≤ its capacity allocate nothing.
 
 #include <cstdint>
 #include <memory>
@@ -13,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "nets/compute.h"
 #include "nets/layer.h"
 #include "nets/tensor.h"
 
@@ -20,32 +22,58 @@ namespace alvinn::nets {
 
 class Network;
 
-// Buffers of one network for batches up to capacity(). Owned by the caller; one
+// Which layouts a workspace may give the activations between layers.
+enum class Layouts {
+  kFastest,   // pixel-major between layers that both take it (the default; the same bits)
+  kNchwOnly,  // every activation NCHW (for inspecting activations)
+};
+
+// Buffers and plans of one network for batches up to capacity(). Owned by the caller; one
 // workspace per thread of inference.
 class Workspace {
  public:
-  // Sizes every buffer for batches of up to `batch` samples of `net` (allocates).
-  void prepare(const Network& net, int batch);
+  // Sizes every buffer and makes every layer's plan for batches of up to `batch` samples of
+  // `net`, run on cx (which borrows its pool: it must outlive the workspace's use). Allocates.
+  void prepare(const Network& net, int batch, const Compute& cx = Compute(),
+               Layouts layouts = Layouts::kFastest);
   // Largest batch the workspace holds (0 before prepare).
   int capacity() const { return capacity_; }
+  // Where the layers run.
+  const Compute& compute() const { return compute_; }
   // The network input: the caller writes samples here and sets its batch size.
   Tensor& input() { return acts_.front(); }
   // The network output (logits etc.) of the last forward.
   const Tensor& output() const { return acts_.back(); }
   // dLoss/dOutput: the caller (a loss) writes it before Network::backward.
   Tensor& output_grad() { return grads_.back(); }
-  // Activation i (0 = input, i+1 = output of layer i); for tests and inspection. Between
-  // two convolutions it may be pixel-major (N, H, W, C) instead of NCHW: see
-  // Network::pixel_major(i).
+  // Activation i (0 = input, i+1 = output of layer i); for tests and inspection, in
+  // layout(i).
   const Tensor& activation(std::size_t i) const { return acts_.at(i); }
   // Gradient with respect to activation i (i ≥ 1; gradient of the input is not kept), in
   // the same layout as activation i.
   const Tensor& activation_grad(std::size_t i) const { return grads_.at(i); }
+  // The layout of activation i: pixel-major only between two layers that both take it; the
+  // input and the output are always NCHW.
+  Layout layout(std::size_t i) const { return layouts_.at(i); }
+
+  // For Network::forward and backward: layer i's input and output tensors, the gradients
+  // of both, and its context.
+  Tensor& layer_input(std::size_t i) { return acts_.at(i); }
+  Tensor& layer_output(std::size_t i) { return acts_.at(i + 1); }
+  Tensor& layer_input_grad(std::size_t i) { return grads_.at(i); }
+  Tensor& layer_output_grad(std::size_t i) { return grads_.at(i + 1); }
+  LayerContext layer_context(std::size_t i) {
+    return {compute_, *plans_.at(i), scratch_.at(i).data()};
+  }
+  // True when prepared for net (its layers, not only a network of the same shape).
+  bool prepared_for(const Network& net) const;
 
  private:
-  friend class Network;
   int capacity_ = 0;
-  int layouts_ = -1;  // Network::layouts_ when prepared (a change needs a new prepare)
+  Compute compute_;
+  const void* network_ = nullptr;  // the first layer of the network prepared for
+  std::vector<Layout> layouts_;
+  std::vector<std::unique_ptr<LayerPlan>> plans_;
   std::vector<Tensor> acts_;
   std::vector<Tensor> grads_;
   std::vector<AlignedBuffer> scratch_;
@@ -65,7 +93,8 @@ class Network {
   void init(std::uint64_t seed);
 
   // Runs the layers on ws.input() (its current batch n ≤ ws.capacity()); the result is
-  // ws.output() with batch n. Allocates nothing.
+  // ws.output() with batch n. ws must be prepared for this network (checked). Allocates
+  // nothing.
   void forward(Workspace& ws);
   // Back-propagates ws.output_grad() (batch n as in the last forward), overwriting
   // grads() with dLoss/dParams summed over the batch. Allocates nothing.
@@ -73,13 +102,6 @@ class Network {
 
   SampleShape input_shape() const { return input_; }
   SampleShape output_shape() const;
-  // True when activation i (and its gradient) is pixel-major (N, H, W, C) rather than
-  // NCHW: the edges between two convolutions whose direct kernels take that layout. The
-  // input and the output are always NCHW.
-  bool pixel_major(std::size_t i) const { return pixel_major_.at(i); }
-  // Makes every activation NCHW (for inspecting activations; results stay the same bits).
-  // Workspaces prepared before must be prepared again (forward and backward check).
-  void use_nchw_only();
   std::size_t param_count() const { return params_.size(); }
   std::span<float> params() { return params_; }
   std::span<const float> params() const { return params_; }
@@ -98,9 +120,6 @@ class Network {
   std::vector<std::unique_ptr<Layer>> layers_;
   std::vector<float> params_;
   std::vector<float> grads_;
-  friend class Workspace;
-  std::vector<bool> pixel_major_;
-  int layouts_ = 0;  // bumped by every change of the layers' layouts
 };
 
 }  // namespace alvinn::nets

@@ -8,7 +8,7 @@
 // aligned (one AVX-512 register / cache line) and owned by the tensor. One exception, inside
 // a network: the activations (and their gradients) between two convolutions may hold the
 // same elements pixel-major, (n, h, w, c) at ((n·H + h)·W + w)·C + c (see
-// nets::Network::pixel_major); the shape still reads C, H, W.
+// nets::Workspace::layout); the shape still reads C, H, W.
 
 #include <cstddef>
 #include <cstdint>

@@ -5,8 +5,8 @@
 #include <numeric>
 
 #include "common/error.h"
-#include "nets/gemm.h"
 #include "nets/losses.h"
+#include "nets/thread_pool.h"
 
 namespace alvinn::nets {
 namespace {
@@ -101,13 +101,6 @@ Metrics evaluate_with(Model& m, const TrainingSet& set, Workspace& ws, BatchBuff
   return sum.result();
 }
 
-// Restores the previous GEMM thread count when a run ends (also by exception).
-struct ThreadScope {
-  explicit ThreadScope(int threads) : previous(num_threads()) { set_num_threads(threads); }
-  ~ThreadScope() { set_num_threads(previous); }
-  int previous;
-};
-
 }  // namespace
 
 void shuffle_indices(std::vector<std::size_t>& v, std::uint64_t& rng_state) {
@@ -150,7 +143,9 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
   }
   check_shapes(model, train_set, "training set");
   if (validation != nullptr) check_shapes(model, *validation, "validation set");
-  ThreadScope threads(config.threads);
+  // This run's own threads: nothing it does changes another run's (nets/thread_pool.h).
+  ThreadPool pool(config.threads);
+  const Compute cx(active_isa(), &pool);
 
   // Split off a validation set when none was given (seeded, disjoint).
   std::uint64_t rng = config.seed;
@@ -172,7 +167,7 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
 
   const int batch = config.batch;
   Workspace ws;
-  ws.prepare(model.net, batch);
+  ws.prepare(model.net, batch, cx);
   BatchBuffers b(model, batch);
   Optimizer opt(config.optimizer, model.net.param_count());
   std::vector<float> best_params(model.net.params().begin(), model.net.params().end());

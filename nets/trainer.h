@@ -22,7 +22,7 @@ struct TrainConfig {
   // Share of the training set held out when no explicit validation set is given, [0, 1).
   double validation_fraction = 0.2;
   int patience = 0;                      // stop after this many epochs without improvement; 0 = off
-  int threads = 1;                       // GEMM threads; 1 = bit-for-bit deterministic
+  int threads = 1;                       // threads of this run's own pool (nets/thread_pool.h)
   BinDecode decode = kDefaultBinDecode;  // how bin outputs become curvatures in metrics
 };
 
@@ -54,15 +54,18 @@ struct TrainResult {
   bool stopped_early = false;
 };
 
-// Trains model in place. validation may be null: then validation_fraction of `train` is
-// held out (seeded); pass the datasets module's by-episode split explicitly instead.
-// progress is called after each epoch. Throws alvinn::Error for a bad config or when the
-// set's frame shape is not the model's input.
+// Trains model in place, on the process's backend (nets/isa.h) and a pool of config.threads
+// threads of its own, so runs on several threads of one process do not interfere; results
+// are bit-for-bit reproducible for one backend and thread count. validation may be null:
+// then validation_fraction of `train` is held out (seeded); pass the datasets module's
+// by-episode split explicitly instead. progress is called after each epoch. Throws
+// alvinn::Error for a bad config, a bad ALVINN_ISA or when the set's frame shape is not the
+// model's input.
 TrainResult train(Model& model, const TrainingSet& train, const TrainingSet* validation,
                   const TrainConfig& config,
                   const std::function<void(const EpochReport&)>& progress = {});
 
-// Evaluates model on every sample of set in batches of `batch`.
+// Evaluates model on every sample of set in batches of `batch`, on the calling thread.
 Metrics evaluate(Model& model, const TrainingSet& set, int batch = 256,
                  BinDecode decode = kDefaultBinDecode);
 

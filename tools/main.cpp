@@ -6,13 +6,18 @@
 #include <exception>
 
 #include "common/error.h"
+#include "nets/isa.h"
 #include "tools/commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
       "alvinn: learn to steer from a 30x32 camera image (ALVINN) in SUMO traffic, with "
       "behaviour cloning and DAgger"};
-  app.set_version_flag("--version", std::string("alvinn ") + ALVINN_VERSION);
+  // "alvinn 0.1.0 (kernels: avx512; available: avx512 avx2 eigen)": which kernel backend
+  // this process uses (nets/isa.h; a bad ALVINN_ISA is reported as an error).
+  app.set_version_flag("--version", [] {
+    return std::string("alvinn ") + ALVINN_VERSION + " (" + alvinn::nets::kernels_summary() + ")";
+  });
   app.require_subcommand(1);
   app.fallthrough(false);
   // In the order of the workflow: tracks, driving, camera, data, learning, outputs.
@@ -27,6 +32,8 @@ int main(int argc, char** argv) {
   alvinn::tools::register_leaderboard(app);
 
   try {
+    // A bad ALVINN_ISA stops every command here, before any work, with its message.
+    alvinn::nets::active_isa();
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);

@@ -11,6 +11,7 @@ alvinn_add_test(nets_test
     im2col_pack_test.cpp
     im2col_test.cpp
     input_normalisation_test.cpp
+    isa_test.cpp
     losses_test.cpp
     model_file_test.cpp
     network_test.cpp

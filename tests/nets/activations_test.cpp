@@ -27,16 +27,16 @@ TEST(ActivationLayer, HandComputedForward) {
   x.data()[2] = 1.0f;
   Tensor y(1, {3, 1, 1});
   ActivationLayer relu({3, 1, 1}, ActivationKind::kRelu);
-  relu.forward(x, y, nullptr);
+  StandaloneLayer(relu, x.n()).forward(x, y);
   EXPECT_EQ(y.data()[0], 0.0f);
   EXPECT_EQ(y.data()[1], 0.0f);
   EXPECT_EQ(y.data()[2], 1.0f);
   ActivationLayer tanh_layer({3, 1, 1}, ActivationKind::kTanh);
-  tanh_layer.forward(x, y, nullptr);
+  StandaloneLayer(tanh_layer, x.n()).forward(x, y);
   EXPECT_NEAR(y.data()[0], -0.9640276f, 1e-6);
   EXPECT_NEAR(y.data()[2], 0.7615942f, 1e-6);
   ActivationLayer sigmoid({3, 1, 1}, ActivationKind::kSigmoid);
-  sigmoid.forward(x, y, nullptr);
+  StandaloneLayer(sigmoid, x.n()).forward(x, y);
   EXPECT_NEAR(y.data()[0], 0.1192029f, 1e-6);
   EXPECT_NEAR(y.data()[1], 0.5f, 1e-7);
   EXPECT_NEAR(y.data()[2], 0.7310586f, 1e-6);
@@ -55,7 +55,7 @@ TEST(Flatten, KeepsNchwOrderAndGradients) {
   EXPECT_EQ(f.output_shape(), (SampleShape{24, 1, 1}));
   Tensor x = inputs_away_from_zero();
   Tensor y(2, f.output_shape());
-  f.forward(x, y, nullptr);
+  StandaloneLayer(f, x.n()).forward(x, y);
   EXPECT_EQ(y.at(1, 13, 0, 0), x.at(1, 1, 0, 1));
   testing::check_layer_gradients(f, x, "flatten");
 }

@@ -8,7 +8,8 @@
 #include <random>
 #include <vector>
 
-#include "nets/gemm.h"
+#include "nets/thread_pool.h"
+#include "tests/nets/backends.h"
 #include "tests/nets/reference_conv.h"
 #include "tests/nets/tolerances.h"
 
@@ -29,11 +30,12 @@ struct ConvCase {
   int in_h = 7;
 };
 
-// Runs Conv2d (im2col + GEMM) and the direct reference on the same random data and
+// Runs Conv2d (its plan on backend isa) and the direct reference on the same random data and
 // compares y, dx, dW and db.
 // With threads > 1 the GEMM and the direct kernels may split the work; *out (if given)
 // receives y, dx and the gradients.
-void check_against_direct(const ConvCase& cc, int threads = 1, std::vector<float>* out = nullptr) {
+void check_against_direct(Isa isa, const ConvCase& cc, int threads = 1,
+                          std::vector<float>* out = nullptr) {
   ConvGeometry g;
   g.in_c = cc.in_c;
   g.in_h = cc.in_h;
@@ -59,11 +61,10 @@ void check_against_direct(const ConvCase& cc, int threads = 1, std::vector<float
   Tensor y(cc.batch, conv.output_shape()), dy(cc.batch, conv.output_shape());
   Tensor dx(cc.batch, x.shape());
   for (auto& v : dy.span()) v = u(rng);
-  AlignedBuffer scratch(conv.scratch_floats(cc.batch));
-  set_num_threads(threads);
-  conv.forward(x, y, scratch.data());
-  conv.backward(x, y, dy, &dx, scratch.data());
-  set_num_threads(1);
+  ThreadPool pool(threads);
+  StandaloneLayer run(conv, cc.batch, Compute(isa, &pool));
+  run.forward(x, y);
+  run.backward(x, y, dy, &dx);
   if (out != nullptr) {
     out->assign(y.span().begin(), y.span().end());
     out->insert(out->end(), dx.span().begin(), dx.span().end());
@@ -91,33 +92,39 @@ void check_against_direct(const ConvCase& cc, int threads = 1, std::vector<float
     expect_close(grads[i], ref_dp[i], label + " dW/db");
 }
 
-TEST(Conv2d, MatchesDirectConvolutionOnOddShapes) {
+// Every case on every backend this CPU has (their direct kernels and GEMM paths).
+class Conv2dBackend : public ::testing::TestWithParam<Isa> {
+ protected:
+  void check(const ConvCase& cc) const { check_against_direct(GetParam(), cc); }
+};
+
+TEST_P(Conv2dBackend, MatchesDirectConvolutionOnOddShapes) {
   for (int stride : {1, 2, 3})
     for (int pad : {0, 1, 2})
       for (int batch : {1, 3})
-        for (int in_c : {1, 3}) check_against_direct({in_c, 3, stride, pad, batch, 5});
+        for (int in_c : {1, 3}) check({in_c, 3, stride, pad, batch, 5});
 }
 
-TEST(Conv2d, FusedReluMatchesDirectConvolutionThenRelu) {
+TEST_P(Conv2dBackend, FusedReluMatchesDirectConvolutionThenRelu) {
   for (int stride : {1, 2})
-    for (int batch : {1, 3}) check_against_direct({3, 3, stride, 1, batch, 6, true});
-  check_against_direct({3, 1, 1, 0, 1, 4, true});
+    for (int batch : {1, 3}) check({3, 3, stride, 1, batch, 6, true});
+  check({3, 1, 1, 0, 1, 4, true});
 }
 
-TEST(Conv2d, MatchesDirectConvolutionForOtherKernels) {
+TEST_P(Conv2dBackend, MatchesDirectConvolutionForOtherKernels) {
   for (int kernel : {1, 2, 5})
     for (int batch : {1, 3}) {
-      check_against_direct({3, kernel, 1, 0, batch, 4});
-      check_against_direct({3, kernel, 2, kernel > 2 ? 2 : 0, batch, 4});
+      check({3, kernel, 1, 0, batch, 4});
+      check({3, kernel, 2, kernel > 2 ? 2 : 0, batch, 4});
     }
 }
 
 // Rows wider than the implicit panels' vector path: columns materialised by im2col.
-TEST(Conv2d, MatchesDirectConvolutionOnWideRows) {
+TEST_P(Conv2dBackend, MatchesDirectConvolutionOnWideRows) {
   for (int pad : {0, 2})
     for (int batch : {1, 3}) {
-      check_against_direct({2, 5, 2, pad, batch, 7, true, 41});
-      check_against_direct({2, 3, 1, pad == 0 ? 0 : 1, batch, 5, false, 33});
+      check({2, 5, 2, pad, batch, 7, true, 41});
+      check({2, 3, 1, pad == 0 ? 0 : 1, batch, 5, false, 33});
     }
 }
 
@@ -125,32 +132,32 @@ TEST(Conv2d, MatchesDirectConvolutionOnWideRows) {
 // overflow their 16-lane vectors (64 is the most they take, and the weight gradient not with
 // 7-tap kernels above 48; 65 goes back to the GEMM) and over output rows that their pixel
 // pieces divide or overlap.
-TEST(Conv2d, DirectKernelsMatchOverChannelCountsAndRowWidths) {
+TEST_P(Conv2dBackend, DirectKernelsMatchOverChannelCountsAndRowWidths) {
   for (int out_c : {1, 15, 16, 17, 24, 36, 48, 64, 65})
     for (int kernel : {2, 3, 5, 7})
       for (int stride : {1, 2}) {
         const bool relu = (out_c + kernel) % 2 == 0;
-        check_against_direct({3, kernel, stride, 0, 3, out_c, relu, 31});
-        check_against_direct({2, kernel, stride, 0, 1, out_c, !relu, 14});
+        check({3, kernel, stride, 0, 3, out_c, relu, 31});
+        check({2, kernel, stride, 0, 1, out_c, !relu, 14});
       }
   // Stride 3: the forward takes the GEMM, the weight gradient the direct kernel (its ReLU
   // mask then comes from y, not from the direct forward's rows).
-  for (int out_c : {7, 36}) check_against_direct({3, 3, 3, 0, 3, out_c, true, 14});
+  for (int out_c : {7, 36}) check({3, 3, 3, 0, 3, out_c, true, 14});
 }
 
 // Products big enough to run on two threads (the direct kernels split samples or kernel
 // rows; the GEMM column blocks) against the reference, and bit-identical to one thread.
-TEST(Conv2d, TwoThreadsMatchTheReferenceAndOneThreadBitForBit) {
+TEST_P(Conv2dBackend, TwoThreadsMatchTheReferenceAndOneThreadBitForBit) {
   // conv2 of the built-in CNN, an odd batch (samples split 7 + 8), 60 weight-gradient tiles.
   const ConvCase cc{24, 5, 2, 0, 15, 36, true, 14, 13};
   std::vector<float> one, two;
-  check_against_direct(cc, 1, &one);
-  check_against_direct(cc, 2, &two);
+  check_against_direct(GetParam(), cc, 1, &one);
+  check_against_direct(GetParam(), cc, 2, &two);
   ASSERT_EQ(one.size(), two.size());
   EXPECT_EQ(0, std::memcmp(one.data(), two.data(), one.size() * sizeof(float)));
 }
 
-TEST(Conv2d, HandComputedForward) {
+TEST_P(Conv2dBackend, HandComputedForward) {
   // 1×3×3 input 1..9, one 2×2 kernel of ones, bias 0.5, stride 1: sums of 2×2 windows.
   ConvGeometry g;
   g.in_c = 1;
@@ -163,13 +170,15 @@ TEST(Conv2d, HandComputedForward) {
   Tensor x(1, {1, 3, 3});
   for (int i = 0; i < 9; ++i) x.data()[i] = static_cast<float>(i + 1);
   Tensor y(1, conv.output_shape());
-  AlignedBuffer scratch(conv.scratch_floats(1));
-  conv.forward(x, y, scratch.data());
+  StandaloneLayer(conv, 1, Compute(GetParam())).forward(x, y);
   EXPECT_FLOAT_EQ(y.at(0, 0, 0, 0), 1 + 2 + 4 + 5 + 0.5f);
   EXPECT_FLOAT_EQ(y.at(0, 0, 0, 1), 2 + 3 + 5 + 6 + 0.5f);
   EXPECT_FLOAT_EQ(y.at(0, 0, 1, 0), 4 + 5 + 7 + 8 + 0.5f);
   EXPECT_FLOAT_EQ(y.at(0, 0, 1, 1), 5 + 6 + 8 + 9 + 0.5f);
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, Conv2dBackend, ::testing::ValuesIn(testing::test_isas()),
+                         testing::isa_param_name);
 
 }  // namespace
 }  // namespace alvinn::nets

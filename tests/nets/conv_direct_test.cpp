@@ -13,9 +13,17 @@
 #include "nets/gemm.h"
 #include "nets/im2col_pack.h"
 #include "nets/tensor.h"
+#include "tests/nets/backends.h"
 
 namespace alvinn::nets {
 namespace {
+
+// Every case on every backend this CPU has; what each backend's kernels take is checked too
+// (AVX-512: forward and weight gradient; AVX2: the forward; Eigen: none).
+class ConvDirect : public ::testing::TestWithParam<Isa> {
+ protected:
+  const Compute cx_{GetParam()};
+};
 
 // A 64-byte aligned buffer with a band of sentinel floats after its `size` floats (the
 // kernels must write nothing past them).
@@ -40,16 +48,17 @@ class Guarded {
 
 // The forward on the GEMM's packed path (implicit panels, bias and ReLU in the epilogue):
 // channel-major, out_c × batch·P.
-std::vector<float> gemm_forward(const ConvGeometry& g, int batch, const std::vector<float>& x,
-                                const std::vector<float>& w, const std::vector<float>& bias) {
+std::vector<float> gemm_forward(const Compute& cx, const ConvGeometry& g, int batch,
+                                const std::vector<float>& x, const std::vector<float>& w,
+                                const std::vector<float>& bias) {
   const int k = g.col_rows(), cols = batch * g.out_h() * g.out_w();
   const Im2colInput in{&g, batch, x.data()};
   Epilogue e;
   e.row_bias = bias.data();
   e.activation = Activation::kRelu;
   std::vector<float> cm(static_cast<std::size_t>(cols) * g.out_c);
-  gemm(Trans::kNo, g.out_c, cols, k, 1.0f, w.data(), k, im2col_panels(in), 0.0f, cm.data(), cols,
-       e);
+  gemm(cx, Trans::kNo, g.out_c, cols, k, 1.0f, w.data(), k, im2col_panels(cx, in), 0.0f, cm.data(),
+       cols, e);
   return cm;
 }
 
@@ -57,7 +66,7 @@ std::vector<float> gemm_forward(const ConvGeometry& g, int batch, const std::vec
 // operations), on NCHW and on pixel-major input, so the built-in models train exactly as
 // they did on the GEMM path. Includes geometries only the pixel-major kernels take (a 1×1
 // and a 9-tap-wide kernel).
-TEST(ConvDirect, GivesTheGemmBitsAndWritesNothingElse) {
+TEST_P(ConvDirect, GivesTheGemmBitsAndWritesNothingElse) {
   const ConvGeometry layers[] = {
       {3, 30, 32, 24, 5, 5, 2, 2, 0, 0}, {24, 13, 14, 36, 5, 5, 2, 2, 0, 0},
       {36, 5, 5, 48, 3, 3, 1, 1, 0, 0},  {5, 9, 31, 20, 3, 3, 2, 1, 0, 0},
@@ -67,10 +76,11 @@ TEST(ConvDirect, GivesTheGemmBitsAndWritesNothingElse) {
   int nchw_checked = 0, pm_checked = 0, forward_checked = 0;
   for (const ConvGeometry& g : layers) {
     for (int batch : {1, 7, 64}) {
-      const bool nchw = direct_forward_supported(g) && direct_weight_grad_supported(g);
-      const bool pm = direct_forward_supported(g) && direct_weight_grad_supported(g, true);
+      const bool nchw = direct_forward_supported(cx_, g) && direct_weight_grad_supported(cx_, g);
+      const bool pm =
+          direct_forward_supported(cx_, g) && direct_weight_grad_supported(cx_, g, true);
       // The forward alone (AVX2 builds have no direct weight-gradient kernel).
-      const bool forward_only = direct_forward_supported(g) && !nchw;
+      const bool forward_only = direct_forward_supported(cx_, g) && !nchw;
       if (!nchw && !pm && !forward_only) continue;
       const int k = g.col_rows(), pixels = g.out_h() * g.out_w(), cols = batch * pixels;
       std::vector<float> x(static_cast<std::size_t>(batch) * g.in_c * g.in_h * g.in_w);
@@ -82,7 +92,7 @@ TEST(ConvDirect, GivesTheGemmBitsAndWritesNothingElse) {
       // pixel-major copies; dW = dY_cm · columnsᵀ.
       const Im2colInput in{&g, batch, x.data()};
       const std::size_t outs = static_cast<std::size_t>(cols) * g.out_c;
-      const std::vector<float> cm = gemm_forward(g, batch, x, w, bias);
+      const std::vector<float> cm = gemm_forward(cx_, g, batch, x, w, bias);
       std::vector<float> y_gemm(outs), rows_gemm(outs);
       for (int s = 0; s < batch; ++s)
         for (int o = 0; o < g.out_c; ++o)
@@ -96,8 +106,8 @@ TEST(ConvDirect, GivesTheGemmBitsAndWritesNothingElse) {
         for (int o = 0; o < g.out_c; ++o)
           dy_cm[static_cast<std::size_t>(o) * cols + q] =
               dy_pm[static_cast<std::size_t>(q) * g.out_c + o];
-      gemm(Trans::kNo, g.out_c, k, cols, 1.0f, dy_cm.data(), cols, im2col_panels_transposed(in),
-           0.0f, dw_gemm.data(), k, Epilogue{});
+      gemm(cx_, Trans::kNo, g.out_c, k, cols, 1.0f, dy_cm.data(), cols,
+           im2col_panels_transposed(cx_, in), 0.0f, dw_gemm.data(), k, Epilogue{});
       // Built with append: GCC 12 warns falsely (-Wrestrict) on chains of operator+.
       std::string label = "c";
       label.append(std::to_string(g.in_c)).append(" k").append(std::to_string(g.kernel_w));
@@ -105,21 +115,22 @@ TEST(ConvDirect, GivesTheGemmBitsAndWritesNothingElse) {
       if (nchw) {
         ++nchw_checked;
         Guarded rows(outs), y(outs), dw(w.size());
-        Guarded scratch(
-            std::max(conv_forward_direct_scratch(g), conv_weight_grad_direct_scratch(g, batch)));
-        conv_forward_direct(g, batch, x.data(), false, w.data(), bias.data(), true, rows.data(),
-                            y.data(), scratch.data());
+        Guarded scratch(std::max(conv_forward_direct_scratch(cx_, g),
+                                 conv_weight_grad_direct_scratch(cx_, g, batch)));
+        conv_forward_direct(cx_, g, batch, x.data(), false, w.data(), bias.data(), true,
+                            rows.data(), y.data(), scratch.data());
         EXPECT_EQ(0, std::memcmp(y.data(), y_gemm.data(), outs * sizeof(float))) << label;
         EXPECT_EQ(0, std::memcmp(rows.data(), rows_gemm.data(), outs * sizeof(float))) << label;
-        conv_weight_grad_direct(g, batch, x.data(), false, dy_pm.data(), dw.data(), scratch.data());
+        conv_weight_grad_direct(cx_, g, batch, x.data(), false, dy_pm.data(), dw.data(),
+                                scratch.data());
         EXPECT_EQ(0, std::memcmp(dw.data(), dw_gemm.data(), dw.size * sizeof(float))) << label;
         for (const Guarded* b : {&rows, &y, &scratch, &dw}) EXPECT_TRUE(b->guards_intact());
       }
       if (forward_only) {
         ++forward_checked;
-        Guarded rows(outs), y(outs), scratch(conv_forward_direct_scratch(g));
-        conv_forward_direct(g, batch, x.data(), false, w.data(), bias.data(), true, rows.data(),
-                            y.data(), scratch.data());
+        Guarded rows(outs), y(outs), scratch(conv_forward_direct_scratch(cx_, g));
+        conv_forward_direct(cx_, g, batch, x.data(), false, w.data(), bias.data(), true,
+                            rows.data(), y.data(), scratch.data());
         EXPECT_EQ(0, std::memcmp(y.data(), y_gemm.data(), outs * sizeof(float))) << label;
         EXPECT_EQ(0, std::memcmp(rows.data(), rows_gemm.data(), outs * sizeof(float))) << label;
         for (const Guarded* b : {&rows, &y, &scratch}) EXPECT_TRUE(b->guards_intact());
@@ -135,13 +146,13 @@ TEST(ConvDirect, GivesTheGemmBitsAndWritesNothingElse) {
               x_pm[(static_cast<std::size_t>(s) * plane + p) * g.in_c + c] =
                   x[(static_cast<std::size_t>(s) * g.in_c + c) * plane + p];
         Guarded rows(outs), dw(w.size());
-        Guarded scratch(std::max(conv_forward_direct_scratch(g),
-                                 conv_weight_grad_direct_scratch(g, batch, true)));
-        conv_forward_direct(g, batch, x_pm.data(), true, w.data(), bias.data(), true, rows.data(),
-                            nullptr, scratch.data());
+        Guarded scratch(std::max(conv_forward_direct_scratch(cx_, g),
+                                 conv_weight_grad_direct_scratch(cx_, g, batch, true)));
+        conv_forward_direct(cx_, g, batch, x_pm.data(), true, w.data(), bias.data(), true,
+                            rows.data(), nullptr, scratch.data());
         EXPECT_EQ(0, std::memcmp(rows.data(), rows_gemm.data(), outs * sizeof(float)))
             << "pixel-major " << label;
-        conv_weight_grad_direct(g, batch, x_pm.data(), true, dy_pm.data(), dw.data(),
+        conv_weight_grad_direct(cx_, g, batch, x_pm.data(), true, dy_pm.data(), dw.data(),
                                 scratch.data());
         EXPECT_EQ(0, std::memcmp(dw.data(), dw_gemm.data(), dw.size * sizeof(float)))
             << "pixel-major " << label;
@@ -149,54 +160,52 @@ TEST(ConvDirect, GivesTheGemmBitsAndWritesNothingElse) {
       }
     }
   }
-#if defined(__AVX512F__)
-  EXPECT_EQ(nchw_checked, 12);
-  EXPECT_EQ(pm_checked, 18);
-#elif defined(__AVX2__) && defined(__FMA__)
-  EXPECT_EQ(forward_checked, 18);  // every geometry at every batch size
-#endif
+  switch (GetParam()) {
+    case Isa::kAvx512:
+      EXPECT_EQ(nchw_checked, 12);
+      EXPECT_EQ(pm_checked, 18);
+      EXPECT_EQ(forward_checked, 6);  // the 1×1 and 9-tap kernels on NCHW input
+      break;
+    case Isa::kAvx2:
+      EXPECT_EQ(forward_checked, 18);  // every geometry at every batch size
+      EXPECT_EQ(nchw_checked + pm_checked, 0);
+      break;
+    case Isa::kEigen:
+      EXPECT_EQ(nchw_checked + pm_checked + forward_checked, 0);
+      break;
+  }
 }
 
 // The built-in CNN's convolutions (built from its description, so a change of architecture
-// is seen here) take both direct kernels on AVX-512 builds, where they are the point;
-// padded geometry, stride 3 and 7-tap kernels with 49–64 channels do not.
-TEST(ConvDirect, WhichGeometriesTakeTheKernels) {
+// is seen here) take both direct kernels on AVX-512, where they are the point, and the
+// forward on AVX2; padded geometry, stride 3 and 7-tap kernels with 49–64 channels do not.
+TEST_P(ConvDirect, WhichGeometriesTakeTheKernels) {
+  const bool avx512 = GetParam() == Isa::kAvx512, avx2 = GetParam() == Isa::kAvx2;
   Network net = build_network("cnn", "test");
   int convs = 0;
   for (std::size_t i = 0; i < net.layer_count(); ++i) {
     const auto* conv = dynamic_cast<const Conv2d*>(&net.layer(i));
     if (conv == nullptr) continue;
     ++convs;
-#if defined(__AVX512F__)
-    EXPECT_TRUE(direct_forward_supported(conv->geometry())) << i;
-    EXPECT_TRUE(direct_weight_grad_supported(conv->geometry())) << i;
-#elif defined(__AVX2__) && defined(__FMA__)
-    // AVX2: the forward kernels only (8 lanes, 16 registers).
-    EXPECT_TRUE(direct_forward_supported(conv->geometry())) << i;
-    EXPECT_FALSE(direct_weight_grad_supported(conv->geometry())) << i;
-#else
-    EXPECT_FALSE(direct_forward_supported(conv->geometry())) << i;
-    EXPECT_FALSE(direct_weight_grad_supported(conv->geometry())) << i;
-#endif
+    EXPECT_EQ(direct_forward_supported(cx_, conv->geometry()), avx512 || avx2) << i;
+    EXPECT_EQ(direct_weight_grad_supported(cx_, conv->geometry()), avx512) << i;
   }
   EXPECT_EQ(convs, 3);
   ConvGeometry padded{36, 5, 5, 48, 3, 3, 1, 1, 1, 1};
-  EXPECT_FALSE(direct_forward_supported(padded));
-  EXPECT_FALSE(direct_weight_grad_supported(padded));
+  EXPECT_FALSE(direct_forward_supported(cx_, padded));
+  EXPECT_FALSE(direct_weight_grad_supported(cx_, padded));
   ConvGeometry stride3{3, 14, 14, 16, 3, 3, 3, 3, 0, 0};
-  EXPECT_FALSE(direct_forward_supported(stride3));
+  EXPECT_FALSE(direct_forward_supported(cx_, stride3));
   ConvGeometry wide{4, 14, 14, 64, 7, 7, 1, 1, 0, 0};
-  EXPECT_FALSE(direct_weight_grad_supported(wide));
-#if defined(__AVX512F__)
+  EXPECT_FALSE(direct_weight_grad_supported(cx_, wide));
   wide.out_c = 48;
-  EXPECT_TRUE(direct_weight_grad_supported(wide));
-#endif
+  EXPECT_EQ(direct_weight_grad_supported(cx_, wide), avx512);
 }
 
 // The forward alone over channel counts up to 64 (on AVX2 up to 8 vectors, the last one
 // partly used) and short output rows at stride 1 and 2: bit for bit the GEMM on implicit
 // panels, with nothing written past the outputs.
-TEST(ConvDirect, ForwardOfManyChannelsAndShortRowsGivesTheGemmBits) {
+TEST_P(ConvDirect, ForwardOfManyChannelsAndShortRowsGivesTheGemmBits) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   int checked = 0;
@@ -204,7 +213,7 @@ TEST(ConvDirect, ForwardOfManyChannelsAndShortRowsGivesTheGemmBits) {
     for (int in_w : {5, 9, 16})
       for (int stride : {1, 2}) {
         const ConvGeometry g{3, 6, in_w, out_c, 3, 3, stride, stride, 0, 0};
-        if (!direct_forward_supported(g)) continue;
+        if (!direct_forward_supported(cx_, g)) continue;
         const int batch = 2, k = g.col_rows(), pixels = g.out_h() * g.out_w();
         const int cols = batch * pixels;
         std::vector<float> x(static_cast<std::size_t>(batch) * g.in_c * g.in_h * g.in_w);
@@ -212,27 +221,27 @@ TEST(ConvDirect, ForwardOfManyChannelsAndShortRowsGivesTheGemmBits) {
         for (auto* v : {&x, &w, &bias})
           for (auto& e : *v) e = u(rng);
         const std::size_t outs = static_cast<std::size_t>(cols) * g.out_c;
-        const std::vector<float> cm = gemm_forward(g, batch, x, w, bias);
+        const std::vector<float> cm = gemm_forward(cx_, g, batch, x, w, bias);
         std::vector<float> y_gemm(outs);
         for (int s = 0; s < batch; ++s)
           for (int o = 0; o < g.out_c; ++o)
             for (int p = 0; p < pixels; ++p)
               y_gemm[(static_cast<std::size_t>(s) * g.out_c + o) * pixels + p] =
                   cm[static_cast<std::size_t>(o) * cols + s * pixels + p];
-        Guarded rows(outs), y(outs), scratch(conv_forward_direct_scratch(g));
-        conv_forward_direct(g, batch, x.data(), false, w.data(), bias.data(), true, rows.data(),
-                            y.data(), scratch.data());
+        Guarded rows(outs), y(outs), scratch(conv_forward_direct_scratch(cx_, g));
+        conv_forward_direct(cx_, g, batch, x.data(), false, w.data(), bias.data(), true,
+                            rows.data(), y.data(), scratch.data());
         EXPECT_EQ(0, std::memcmp(y.data(), y_gemm.data(), outs * sizeof(float)))
             << "out_c " << out_c << " in_w " << in_w << " stride " << stride;
         for (const Guarded* b : {&rows, &y, &scratch}) EXPECT_TRUE(b->guards_intact());
         ++checked;
       }
-#if defined(__AVX512F__)
-  EXPECT_EQ(checked, 60);
-#elif defined(__AVX2__) && defined(__FMA__)
-  EXPECT_EQ(checked, 48);  // 57–64 channels (8 vectors) leave no register for a tile
-#endif
+  // On AVX2 57–64 channels (8 vectors) leave no register for a tile; Eigen has no kernel.
+  EXPECT_EQ(checked, GetParam() == Isa::kAvx512 ? 60 : GetParam() == Isa::kAvx2 ? 48 : 0);
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, ConvDirect, ::testing::ValuesIn(testing::test_isas()),
+                         testing::isa_param_name);
 
 }  // namespace
 }  // namespace alvinn::nets

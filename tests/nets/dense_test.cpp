@@ -5,12 +5,16 @@
 #include <random>
 #include <vector>
 
+#include "tests/nets/backends.h"
 #include "tests/nets/gradcheck.h"
 
 namespace alvinn::nets {
 namespace {
 
-TEST(Dense, HandComputedForward) {
+// The layer's products on every backend this CPU has.
+class DenseBackend : public ::testing::TestWithParam<Isa> {};
+
+TEST_P(DenseBackend, HandComputedForward) {
   // W = [[1, 2, 3], [-1, 0, 1]], b = [0.5, -0.5]; x = [1, 1, 2] → [9.5, 0.5].
   Dense d({3, 1, 1}, 2);
   std::vector<float> params = {1, 2, 3, -1, 0, 1, 0.5f, -0.5f}, grads(8);
@@ -20,12 +24,12 @@ TEST(Dense, HandComputedForward) {
   x.data()[1] = 1;
   x.data()[2] = 2;
   Tensor y(1, d.output_shape());
-  d.forward(x, y, nullptr);
+  StandaloneLayer(d, x.n(), Compute(GetParam())).forward(x, y);
   EXPECT_FLOAT_EQ(y.data()[0], 9.5f);
   EXPECT_FLOAT_EQ(y.data()[1], 0.5f);
 }
 
-TEST(Dense, GradientsMatchFiniteDifferences) {
+TEST_P(DenseBackend, GradientsMatchFiniteDifferences) {
   // A 2×2×3 input (flattened implicitly), batch 3.
   Dense d({2, 2, 3}, 4);
   std::vector<float> params(d.param_count()), grads(d.param_count());
@@ -35,10 +39,10 @@ TEST(Dense, GradientsMatchFiniteDifferences) {
   d.bind(params, grads);
   Tensor x(3, {2, 2, 3});
   for (auto& v : x.span()) v = u(rng);
-  testing::check_layer_gradients(d, x, "dense");
+  testing::check_layer_gradients(d, x, "dense", Compute(GetParam()));
 }
 
-TEST(Dense, FusedReluForwardAndGradients) {
+TEST_P(DenseBackend, FusedReluForwardAndGradients) {
   Dense d({3, 1, 1}, 2, true);
   std::vector<float> params = {1, 2, 3, -1, 0, 1, 0.5f, -5.0f}, grads(8);
   d.bind(params, grads);
@@ -47,7 +51,7 @@ TEST(Dense, FusedReluForwardAndGradients) {
   x.data()[1] = 1;
   x.data()[2] = 2;
   Tensor y(1, d.output_shape());
-  d.forward(x, y, nullptr);
+  StandaloneLayer(d, x.n(), Compute(GetParam())).forward(x, y);
   EXPECT_FLOAT_EQ(y.data()[0], 9.5f);
   EXPECT_FLOAT_EQ(y.data()[1], 0.0f);  // 1 − 5 rectified
   // Gradients with pre-activations kept away from the kink.
@@ -59,7 +63,7 @@ TEST(Dense, FusedReluForwardAndGradients) {
   Tensor gx(2, {4, 1, 1});
   const float xs[8] = {1.0f, 0.5f, -0.5f, 1.0f, -1.0f, 0.3f, 0.8f, 0.2f};
   std::copy(xs, xs + 8, gx.data());
-  testing::check_layer_gradients(g, gx, "dense relu");
+  testing::check_layer_gradients(g, gx, "dense relu", Compute(GetParam()));
 }
 
 TEST(Dense, InitIsSeededAndBounded) {
@@ -78,6 +82,9 @@ TEST(Dense, InitIsSeededAndBounded) {
   EXPECT_GT(max_abs, 0.9f * limit);
   for (std::size_t i = 960 * 5; i < a.size(); ++i) EXPECT_EQ(a[i], 0.0f);
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, DenseBackend, ::testing::ValuesIn(testing::test_isas()),
+                         testing::isa_param_name);
 
 }  // namespace
 }  // namespace alvinn::nets

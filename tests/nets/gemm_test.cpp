@@ -6,17 +6,26 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <random>
 #include <thread>
+#include <tuple>
 #include <utility>
 #include <vector>
+
+#include "nets/backend.h"
+#include "nets/thread_pool.h"
+#include "tests/nets/backends.h"
+#include "tests/nets/tolerances.h"
 
 namespace alvinn::nets {
 namespace {
 
-// Tolerance: float rounding grows with the sum of |a·b| terms; 1e-5 of it is ~80 ulps of
-// headroom per term at these depths and still fails on any wrong index or missed term.
-constexpr double kRelTol = 1e-5;
+using testing::isa_param_name;
+using testing::isa_threads_param_name;
+using testing::test_isas;
+
+constexpr double kRelTol = testing::kProductRelTol;
 constexpr float kGuard = 12345.0f;  // written around C to catch out-of-bounds stores
 
 struct Case {
@@ -75,7 +84,8 @@ struct Operands {
   }
 };
 
-std::vector<float> run(const Case& t, const Operands& o, const Epilogue* ep = nullptr) {
+std::vector<float> run(const Compute& cx, const Case& t, const Operands& o,
+                       const Epilogue* ep = nullptr) {
   std::vector<float> c = o.c0;
   if (t.beta == 0.0f) {
     // beta == 0 must not read C: poison it.
@@ -84,11 +94,11 @@ std::vector<float> run(const Case& t, const Operands& o, const Epilogue* ep = nu
     }
   }
   if (ep != nullptr) {
-    gemm(t.ta, t.tb, t.m, t.n, t.k, t.alpha, o.a.data(), o.lda, o.b.data(), o.ldb, t.beta, c.data(),
-         o.ldc, *ep);
+    gemm(cx, t.ta, t.tb, t.m, t.n, t.k, t.alpha, o.a.data(), o.lda, o.b.data(), o.ldb, t.beta,
+         c.data(), o.ldc, *ep);
   } else {
-    gemm(t.ta, t.tb, t.m, t.n, t.k, t.alpha, o.a.data(), o.lda, o.b.data(), o.ldb, t.beta, c.data(),
-         o.ldc);
+    gemm(cx, t.ta, t.tb, t.m, t.n, t.k, t.alpha, o.a.data(), o.lda, o.b.data(), o.ldb, t.beta,
+         c.data(), o.ldc);
   }
   return c;
 }
@@ -114,15 +124,18 @@ void expect_matches(const Case& t, const Operands& o, const std::vector<float>& 
   }
 }
 
-void check(const Case& t, std::mt19937& rng) {
-  const Operands o(t, rng);
-  expect_matches(t, o, run(t, o));
-}
-
-class GemmThreads : public ::testing::TestWithParam<int> {
+// Every case runs on each backend this CPU has, on one and on two threads.
+class GemmThreads : public ::testing::TestWithParam<std::tuple<Isa, int>> {
  protected:
-  void SetUp() override { set_num_threads(GetParam()); }
-  void TearDown() override { set_num_threads(1); }
+  GemmThreads()
+      : pool_(std::make_unique<ThreadPool>(std::get<1>(GetParam()))),
+        cx_(std::get<0>(GetParam()), pool_.get()) {}
+  void check(const Case& t, std::mt19937& rng) const {
+    const Operands o(t, rng);
+    expect_matches(t, o, run(cx_, t, o));
+  }
+  std::unique_ptr<ThreadPool> pool_;
+  Compute cx_;
 };
 
 TEST_P(GemmThreads, OddShapesAllTransposesMatchNaive) {
@@ -206,7 +219,7 @@ TEST_P(GemmThreads, EpilogueAddsBiasAndAppliesRelu) {
             want.scale[i * t.n + j] += 2.0;
           }
         }
-        expect_matches(t, want, run(t, o, &ep));
+        expect_matches(t, want, run(cx_, t, o, &ep));
       }
     }
   }
@@ -217,14 +230,14 @@ TEST_P(GemmThreads, DefaultEpilogueIsBitIdenticalToPlainGemm) {
   const Case t{Trans::kYes, Trans::kNo, 50, 300, 700, 1, 0.5f, 0.25f};
   const Operands o(t, rng);
   const Epilogue none;
-  EXPECT_EQ(run(t, o), run(t, o, &none));
+  EXPECT_EQ(run(cx_, t, o), run(cx_, t, o, &none));
 }
 
 TEST_P(GemmThreads, EmptyProductLeavesCUntouched) {
   std::vector<float> c(4, kGuard);
   const float a = 1.0f, b = 1.0f;
-  gemm(Trans::kNo, Trans::kNo, 0, 2, 3, 1.0f, &a, 3, &b, 2, 0.0f, c.data(), 2);
-  gemm(Trans::kNo, Trans::kNo, 2, 0, 3, 1.0f, &a, 3, &b, 1, 0.0f, c.data(), 2);
+  gemm(cx_, Trans::kNo, Trans::kNo, 0, 2, 3, 1.0f, &a, 3, &b, 2, 0.0f, c.data(), 2);
+  gemm(cx_, Trans::kNo, Trans::kNo, 2, 0, 3, 1.0f, &a, 3, &b, 1, 0.0f, c.data(), 2);
   EXPECT_EQ(c, std::vector<float>(4, kGuard));
 }
 
@@ -263,7 +276,7 @@ TEST_P(GemmThreads, RowsDoneReportsEachRowOnceInOrderOnceFinal) {
                         {Trans::kNo, Trans::kNo, 7, 0, 5, 0, 1.0f, 0.0f}};
   for (const Case& t : cases) {
     const Operands o(t, rng);
-    const std::vector<float> final_c = run(t, o);
+    const std::vector<float> final_c = run(cx_, t, o);
     std::vector<float> c = o.c0;
     RowsDoneLog log;
     log.final_c = &final_c;
@@ -273,8 +286,8 @@ TEST_P(GemmThreads, RowsDoneReportsEachRowOnceInOrderOnceFinal) {
     Epilogue ep;
     ep.rows_done = &log_rows_done;
     ep.rows_done_ctx = &log;
-    gemm(t.ta, t.tb, t.m, t.n, t.k, t.alpha, o.a.data(), o.lda, o.b.data(), o.ldb, t.beta, c.data(),
-         o.ldc, ep);
+    gemm(cx_, t.ta, t.tb, t.m, t.n, t.k, t.alpha, o.a.data(), o.lda, o.b.data(), o.ldb, t.beta,
+         c.data(), o.ldc, ep);
     ASSERT_FALSE(log.calls.empty()) << "m=" << t.m;
     int next = 0;
     for (const auto& [begin, end] : log.calls) {
@@ -285,43 +298,52 @@ TEST_P(GemmThreads, RowsDoneReportsEachRowOnceInOrderOnceFinal) {
     EXPECT_EQ(next, t.m);
     EXPECT_TRUE(log.rows_were_final) << "m=" << t.m << " n=" << t.n << " k=" << t.k;
     EXPECT_EQ(c, final_c);
-    // The col2im shape on one thread is reported block by block.
-    if (t.m == 1600 && GetParam() == 1) {
+    // The col2im shape on one thread is reported block by block (on the packed path).
+    if (t.m == 1600 && std::get<1>(GetParam()) == 1 && cx_.backend().product == nullptr) {
       EXPECT_GT(log.calls.size(), 1u);
     }
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Threads, GemmThreads, ::testing::Values(1, 2),
-                         [](const auto& info) { return std::to_string(info.param); });
+INSTANTIATE_TEST_SUITE_P(Backends, GemmThreads,
+                         ::testing::Combine(::testing::ValuesIn(test_isas()),
+                                            ::testing::Values(1, 2)),
+                         isa_threads_param_name);
 
-// Every element is summed by one thread in a fixed k order: any thread count gives the
-// same bits, so one-thread determinism carries over to two threads.
-TEST(Gemm, ResultIsBitIdenticalForOneAndTwoThreads) {
+class GemmBackend : public ::testing::TestWithParam<Isa> {};
+
+// Every element is summed by one thread in an order fixed by the shape: any thread count
+// gives the same bits, so one-thread determinism carries over to two threads.
+TEST_P(GemmBackend, ResultIsBitIdenticalForOneAndTwoThreads) {
   std::mt19937 rng(8);
+  ThreadPool pool(2);
+  const Compute one_thread(GetParam()), two_threads(GetParam(), &pool);
   const Case cases[] = {{Trans::kNo, Trans::kNo, 36, 25 * 256, 600},
                         {Trans::kNo, Trans::kYes, 48, 324, 9 * 256},
                         {Trans::kYes, Trans::kNo, 600, 1600, 36}};
   for (const Case& t : cases) {
     const Operands o(t, rng);
-    set_num_threads(1);
-    const std::vector<float> one = run(t, o);
-    const std::vector<float> again = run(t, o);
-    set_num_threads(2);
-    const std::vector<float> two = run(t, o);
-    set_num_threads(1);
+    const std::vector<float> one = run(one_thread, t, o);
+    const std::vector<float> again = run(one_thread, t, o);
+    const std::vector<float> two = run(two_threads, t, o);
     EXPECT_EQ(0, std::memcmp(one.data(), again.data(), one.size() * sizeof(float)));
     EXPECT_EQ(0, std::memcmp(one.data(), two.data(), one.size() * sizeof(float)));
   }
 }
 
-#if !defined(__AVX512F__) && defined(__AVX2__) && defined(__FMA__)
-// AVX2 builds take products of ≤ 6 rows and one k block to the row kernel, which must give
-// the packed path's bits (so the models train as before): each row of such a product equals
-// the same row of a 13-row product (the packed path), bit for bit, for A and Aᵀ, with and
-// without biases and ReLU, alpha ≠ 1 (also negative: −0 results), beta 0, 1 and other, C
-// wider than the product (nothing past n written), and on two threads.
-TEST(Gemm, FewRowProductsHaveThePackedPathsBits) {
+// A backend whose stored products claim the packed path's bits (AVX2: products of ≤ 6 rows
+// and one k block go to the row kernel) must give them, so that Conv2d may mix its paths:
+// each row of such a product equals the same row of a 13-row product (the packed path), bit
+// for bit, for A and Aᵀ, with and without biases and ReLU, alpha ≠ 1 (also negative: −0
+// results), beta 0, 1 and other, C wider than the product (nothing past n written), and on
+// two threads.
+TEST_P(GemmBackend, FewRowProductsHaveThePackedPathsBitsWhereClaimed) {
+  const Compute cx(GetParam());
+  if (!cx.backend().stored_products_have_packed_bits) {
+    GTEST_SKIP() << isa_name(GetParam()) << " does not claim the packed path's bits";
+  }
+  ThreadPool pool(2);
+  const Compute two_threads(GetParam(), &pool);
   struct Variant {
     float alpha, beta;
     bool biases, relu;
@@ -352,15 +374,13 @@ TEST(Gemm, FewRowProductsHaveThePackedPathsBits) {
             e.activation = v.relu ? Activation::kRelu : Activation::kNone;
             std::vector<float> big = c0;
             // op(A)'s first m rows: A's first m rows, or Aᵀ's first m columns (same lda).
-            gemm(ta, Trans::kNo, kBig, n, k, v.alpha, a.data(), lda, b.data(), n, v.beta,
+            gemm(cx, ta, Trans::kNo, kBig, n, k, v.alpha, a.data(), lda, b.data(), n, v.beta,
                  big.data(), ldc, e);
             for (int threads : {1, 2}) {
               if (threads == 2 && n < 960) continue;
-              set_num_threads(threads);
               std::vector<float> few(c0.begin(), c0.begin() + m * ldc);
-              gemm(ta, Trans::kNo, m, n, k, v.alpha, a.data(), lda, b.data(), n, v.beta, few.data(),
-                   ldc, e);
-              set_num_threads(1);
+              gemm(threads == 1 ? cx : two_threads, ta, Trans::kNo, m, n, k, v.alpha, a.data(), lda,
+                   b.data(), n, v.beta, few.data(), ldc, e);
               EXPECT_EQ(0, std::memcmp(few.data(), big.data(), few.size() * sizeof(float)))
                   << "ta " << t << " m " << m << " n " << n << " k " << k << " alpha " << v.alpha
                   << " beta " << v.beta << " threads " << threads;
@@ -370,26 +390,24 @@ TEST(Gemm, FewRowProductsHaveThePackedPathsBits) {
         }
   EXPECT_EQ(checked, 2 * 4 * 8 * 4 * 4 + 2 * 4 * 4 * 4);
 }
-#endif
 
-// Two caller threads share the pool: one gets it, the other computes alone (try_run
+// Two caller threads share one pool: one gets it, the other computes alone (try_run
 // fails over), and both get the same bits as a one-thread run.
-TEST(Gemm, ConcurrentCallersGetTheSameResult) {
+TEST_P(GemmBackend, ConcurrentCallersOfOnePoolGetTheSameResult) {
   std::mt19937 rng(9);
   const Case t{Trans::kNo, Trans::kNo, 36, 25 * 64, 600};
   const Operands o(t, rng);
-  set_num_threads(1);
-  const std::vector<float> want = run(t, o);
-  set_num_threads(2);
+  const std::vector<float> want = run(Compute(GetParam()), t, o);
+  ThreadPool pool(2);
+  const Compute shared(GetParam(), &pool);
   std::vector<float> got[2];
   std::thread callers[2];
   for (int i = 0; i < 2; ++i) {
     callers[i] = std::thread([&, i] {
-      for (int rep = 0; rep < 10; ++rep) got[i] = run(t, o);
+      for (int rep = 0; rep < 10; ++rep) got[i] = run(shared, t, o);
     });
   }
   for (auto& c : callers) c.join();
-  set_num_threads(1);
   EXPECT_EQ(got[0], want);
   EXPECT_EQ(got[1], want);
 }
@@ -402,9 +420,8 @@ struct StoredB {
   bool trans;
 };
 
-void pack_stored(const void* ctx, int p0, int kc, int j0, int nr, float* bp) {
+void pack_stored(const void* ctx, int p0, int kc, int j0, int nr, int width, float* bp) {
   const auto& s = *static_cast<const StoredB*>(ctx);
-  const int width = gemm_panel_width();
   for (int kk = 0; kk < kc; ++kk) {
     for (int j = 0; j < width; ++j) {
       const int p = p0 + kk, q = j0 + j;
@@ -414,9 +431,12 @@ void pack_stored(const void* ctx, int p0, int kc, int j0, int nr, float* bp) {
 }
 
 // The implicit-B entry point equals the naive product on odd shapes (edges of every tile
-// and k block, alpha/beta, epilogue), and the explicit packed GEMM bit for bit.
-TEST(Gemm, PanelSourceMatchesNaiveOnOddShapes) {
+// and k block, alpha/beta, epilogue), and the explicit GEMM bit for bit where that takes the
+// same path (the packed one; on Eigen, Eigen's product of a stored B).
+TEST_P(GemmBackend, PanelSourceMatchesNaiveOnOddShapes) {
   std::mt19937 rng(21);
+  const Compute cx(GetParam());
+  const bool packed = cx.backend().product == nullptr;
   for (const Trans ta : {Trans::kNo, Trans::kYes}) {
     for (const Trans tb : {Trans::kNo, Trans::kYes}) {
       for (const int m : {1, 7, 13, 37}) {
@@ -432,7 +452,7 @@ TEST(Gemm, PanelSourceMatchesNaiveOnOddShapes) {
             const StoredB stored{o.b.data(), o.ldb, tb == Trans::kYes};
             const PanelSource src{&pack_stored, &stored};
             std::vector<float> got = o.c0;
-            gemm(ta, m, n, k, t.alpha, o.a.data(), o.lda, src, t.beta, got.data(), o.ldc, ep);
+            gemm(cx, ta, m, n, k, t.alpha, o.a.data(), o.lda, src, t.beta, got.data(), o.ldc, ep);
             for (int i = 0; i < m; ++i) {
               for (int j = 0; j < o.ldc; ++j) {
                 const float g = got[i * o.ldc + j];
@@ -446,9 +466,9 @@ TEST(Gemm, PanelSourceMatchesNaiveOnOddShapes) {
                     << m << "x" << n << "x" << k << " at " << i << "," << j;
               }
             }
-            if (m > 6 && n > 16) {
+            if (packed ? m > 6 && n > 16 : tb == Trans::kNo) {
               std::vector<float> want = o.c0;
-              gemm(ta, tb, m, n, k, t.alpha, o.a.data(), o.lda, o.b.data(), o.ldb, t.beta,
+              gemm(cx, ta, tb, m, n, k, t.alpha, o.a.data(), o.lda, o.b.data(), o.ldb, t.beta,
                    want.data(), o.ldc, ep);
               EXPECT_EQ(got, want) << m << "x" << n << "x" << k;
             }
@@ -459,12 +479,15 @@ TEST(Gemm, PanelSourceMatchesNaiveOnOddShapes) {
   }
 }
 
-TEST(Gemm, ThreadCountIsReported) {
-  set_num_threads(2);
-  EXPECT_EQ(num_threads(), 2);
-  set_num_threads(1);
-  EXPECT_EQ(num_threads(), 1);
+TEST_P(GemmBackend, ComputeReportsItsBackendAndThreads) {
+  ThreadPool pool(2);
+  EXPECT_EQ(Compute(GetParam()).threads(), 1);
+  EXPECT_EQ(Compute(GetParam(), &pool).threads(), 2);
+  EXPECT_EQ(Compute(GetParam(), &pool).isa(), GetParam());
+  EXPECT_STREQ(Compute(GetParam()).backend().name, isa_name(GetParam()));
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, GemmBackend, ::testing::ValuesIn(test_isas()), isa_param_name);
 
 }  // namespace
 }  // namespace alvinn::nets

@@ -6,10 +6,20 @@
 #include <random>
 #include <vector>
 
+#include "nets/compute.h"
+#include "tests/nets/backends.h"
+#include "tests/nets/tolerances.h"
+
 namespace alvinn::nets {
 namespace {
 
-TEST(Im2Col, PaddedBorderIsZero) {
+// Every case on every backend this CPU has (their vector paths and the portable loops).
+class Im2Col : public ::testing::TestWithParam<Isa> {
+ protected:
+  const Compute cx_{GetParam()};
+};
+
+TEST_P(Im2Col, PaddedBorderIsZero) {
   ConvGeometry g;
   g.in_c = 1;
   g.in_h = 2;
@@ -20,7 +30,7 @@ TEST(Im2Col, PaddedBorderIsZero) {
   ASSERT_EQ(g.out_h(), 2);
   const std::vector<float> x = {1, 2, 3, 4};
   std::vector<float> cols(static_cast<std::size_t>(g.col_rows()) * 4, -1.0f);
-  im2col(g, 1, x.data(), cols.data());
+  im2col(cx_, g, 1, x.data(), cols.data());
   // Kernel tap (0,0) of output (0,0) reads input (-1,-1): padding.
   EXPECT_EQ(cols[0 * 4 + 0], 0.0f);
   // Tap (1,1) (centre) of output (oh, ow) reads input (oh, ow).
@@ -30,7 +40,7 @@ TEST(Im2Col, PaddedBorderIsZero) {
   EXPECT_EQ(cols[8 * 4 + 3], 0.0f);
 }
 
-TEST(Im2Col, Col2ImIsTheAdjoint) {
+TEST_P(Im2Col, Col2ImIsTheAdjoint) {
   // <im2col(x), c> == <x, col2im(c)> for every geometry: the backward is exact.
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
@@ -53,19 +63,20 @@ TEST(Im2Col, Col2ImIsTheAdjoint) {
       std::vector<float> c(ncols), cols(ncols), back(x.size());
       for (auto& v : x) v = u(rng);
       for (auto& v : c) v = u(rng);
-      im2col(g, batch, x.data(), cols.data());
-      col2im(g, batch, c.data(), back.data());
+      im2col(cx_, g, batch, x.data(), cols.data());
+      col2im(cx_, g, batch, c.data(), back.data());
       double lhs = 0, rhs = 0;
       for (std::size_t i = 0; i < ncols; ++i) lhs += static_cast<double>(cols[i]) * c[i];
       for (std::size_t i = 0; i < x.size(); ++i) rhs += static_cast<double>(x[i]) * back[i];
-      EXPECT_NEAR(lhs, rhs, 1e-3) << "stride " << stride << " pad " << pad;
+      EXPECT_NEAR(lhs, rhs, testing::kAdjointTol) << "stride " << stride << " pad " << pad;
       // The pixel-major variant is the same adjoint for the transposed column matrix.
       const std::size_t pixels = ncols / g.col_rows();
       std::vector<float> rows(ncols), back_pm(x.size());
       for (std::size_t t = 0; t < static_cast<std::size_t>(g.col_rows()); ++t)
         for (std::size_t q = 0; q < pixels; ++q) rows[q * g.col_rows() + t] = c[t * pixels + q];
-      col2im_pixel_major(g, batch, rows.data(), back_pm.data());
-      for (std::size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(back_pm[i], back[i], 1e-5);
+      col2im_pixel_major(cx_, g, batch, rows.data(), back_pm.data());
+      for (std::size_t i = 0; i < x.size(); ++i)
+        EXPECT_NEAR(back_pm[i], back[i], testing::kSumOrderTol);
     }
   }
 }
@@ -141,7 +152,7 @@ std::vector<float> naive_col2im_pixel_major(const ConvGeometry& g, int batch,
 // Widths around the vectorised short-row path's limits (input row ≤ 32, output row ≤ 16,
 // kernel width ≤ 16) and past them, every stride and padding up to the kernel, odd heights,
 // 2–24 channels.
-TEST(Im2Col, AllPathsEqualTheNaiveDefinitionBitForBit) {
+TEST_P(Im2Col, AllPathsEqualTheNaiveDefinitionBitForBit) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   int checked = 0;
@@ -181,8 +192,8 @@ TEST(Im2Col, AllPathsEqualTheNaiveDefinitionBitForBit) {
           std::fill_n(cols.begin(), ncols, 5.0f);
           std::fill_n(back.begin(), x.size(), 9.0f);
           for (auto& v : c) v = u(rng);
-          im2col(g, batch, x.data(), cols.data());
-          col2im(g, batch, c.data(), back.data());
+          im2col(cx_, g, batch, x.data(), cols.data());
+          col2im(cx_, g, batch, c.data(), back.data());
           ASSERT_TRUE(intact(cols, ncols) && intact(back, x.size()))
               << "wrote past the end: in_w " << in_w << " kw " << kernel_w << " s " << stride
               << " p " << pad;
@@ -193,7 +204,7 @@ TEST(Im2Col, AllPathsEqualTheNaiveDefinitionBitForBit) {
           // The same numbers read as the pixel-major (transposed) layout.
           std::vector<float> back_pm(x.size() + kGuard, kSentinel);
           std::fill_n(back_pm.begin(), x.size(), 9.0f);
-          col2im_pixel_major(g, batch, c.data(), back_pm.data());
+          col2im_pixel_major(cx_, g, batch, c.data(), back_pm.data());
           ASSERT_TRUE(intact(back_pm, x.size()))
               << "pixel-major wrote past the end: in_w " << in_w << " kw " << kernel_w << " s "
               << stride << " p " << pad;
@@ -209,7 +220,7 @@ TEST(Im2Col, AllPathsEqualTheNaiveDefinitionBitForBit) {
               for (int ch = 0; ch < g.in_c; ++ch)
                 for (int t = 0; t < taps; ++t)
                   c_ijc[p * g.col_rows() + t * g.in_c + ch] = c[p * g.col_rows() + ch * taps + t];
-            col2im_pixel_major_to_pixel_major(g, batch, c_ijc.data(), back_nhwc.data());
+            col2im_pixel_major_to_pixel_major(cx_, g, batch, c_ijc.data(), back_nhwc.data());
             for (int s = 0; s < batch; ++s)
               for (int ch = 0; ch < g.in_c; ++ch)
                 for (int q = 0; q < plane; ++q)
@@ -226,6 +237,9 @@ TEST(Im2Col, AllPathsEqualTheNaiveDefinitionBitForBit) {
         }
   EXPECT_GT(checked, 300);
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, Im2Col, ::testing::ValuesIn(testing::test_isas()),
+                         testing::isa_param_name);
 
 }  // namespace
 }  // namespace alvinn::nets

@@ -11,8 +11,9 @@
 #include <utility>
 
 #include "nets/arch.h"
-#include "nets/gemm.h"
 #include "nets/losses.h"
+#include "nets/thread_pool.h"
+#include "tests/nets/backends.h"
 #include "tests/nets/tolerances.h"
 
 // Counts every operator new of the process, so a test can assert that a stretch of code
@@ -46,12 +47,16 @@ void fill_input(Workspace& ws, int n, unsigned seed) {
   for (auto& v : ws.input().span()) v = u(rng);
 }
 
-TEST(Workspace, ForwardAndBackwardAllocateNothingAfterPrepare) {
+// Every case on every backend this CPU has.
+class NetworkBackend : public ::testing::TestWithParam<Isa> {};
+
+TEST_P(NetworkBackend, ForwardAndBackwardAllocateNothingAfterPrepare) {
+  ThreadPool pool(2);
   for (const char* arch : {"mlp", "cnn"}) {
     Network net = build_network(arch, "test");
     net.init(1);
     Workspace ws;
-    ws.prepare(net, 16);
+    ws.prepare(net, 16, Compute(GetParam(), &pool));
     std::vector<float> targets(16 * 30, 1.0f / 30);
     const float* input_ptr = ws.input().data();
     const float* output_ptr = ws.output().data();
@@ -72,22 +77,22 @@ TEST(Workspace, ForwardAndBackwardAllocateNothingAfterPrepare) {
   }
 }
 
-// Runs arch with the default layouts and with NCHW everywhere (same weights, same input)
-// and expects the same outputs and gradients bit for bit, and every pixel-major activation
-// to be the NCHW one transposed. Returns which activations were pixel-major.
-std::vector<bool> expect_layouts_give_the_same_bits(const std::string& arch, int batch,
+// Runs arch with the default layouts and with NCHW everywhere (same weights, same input) on
+// backend isa and expects the same outputs and gradients bit for bit, and every pixel-major
+// activation to be the NCHW one transposed. Returns which activations were pixel-major.
+std::vector<bool> expect_layouts_give_the_same_bits(Isa isa, const std::string& arch, int batch,
                                                     int threads) {
   Network a = build_network(arch, "test");
   Network b = build_network(arch, "test");
-  b.use_nchw_only();
   a.init(3);
   b.init(3);
-  set_num_threads(threads);
+  ThreadPool pool(threads);
+  const Compute cx(isa, &pool);
   Workspace ws[2];
   std::vector<float> grads[2];
   for (int k = 0; k < 2; ++k) {
     Network& net = k == 0 ? a : b;
-    ws[k].prepare(net, batch);
+    ws[k].prepare(net, batch, cx, k == 0 ? Layouts::kFastest : Layouts::kNchwOnly);
     fill_input(ws[k], batch, 4);
     net.forward(ws[k]);
     std::vector<float> targets(static_cast<std::size_t>(batch) * net.output_shape().c,
@@ -96,10 +101,10 @@ std::vector<bool> expect_layouts_give_the_same_bits(const std::string& arch, int
     net.backward(ws[k]);
     grads[k].assign(net.grads().begin(), net.grads().end());
   }
-  set_num_threads(1);
   // Built with append: GCC 12 warns falsely (-Wrestrict) on chains of operator+.
   std::string label = arch;
   label.append(" n").append(std::to_string(batch)).append(" t").append(std::to_string(threads));
+  label.append(" ").append(isa_name(isa));
   EXPECT_EQ(0, std::memcmp(ws[0].output().data(), ws[1].output().data(),
                            ws[0].output().size() * sizeof(float)))
       << label;
@@ -107,8 +112,8 @@ std::vector<bool> expect_layouts_give_the_same_bits(const std::string& arch, int
       << label;
   std::vector<bool> pm(a.layer_count() + 1);
   for (std::size_t i = 0; i <= a.layer_count(); ++i) {
-    EXPECT_FALSE(b.pixel_major(i));
-    pm[i] = a.pixel_major(i);
+    EXPECT_EQ(ws[1].layout(i), Layout::kNchw);
+    pm[i] = ws[0].layout(i) == Layout::kPixelMajor;
     const Tensor& t = ws[0].activation(i);
     const Tensor& ref = ws[1].activation(i);
     const SampleShape sh = ref.shape();
@@ -128,37 +133,36 @@ std::vector<bool> expect_layouts_give_the_same_bits(const std::string& arch, int
   return pm;
 }
 
-// Between consecutive convolutions the activations are pixel-major (AVX-512 builds): the
-// same outputs and gradients as with NCHW everywhere, on one and two threads, batch 1 (the
-// driving policy) and 64 (training).
-TEST(Network, PixelMajorEdgesGiveTheNchwBits) {
+// Between consecutive convolutions the activations are pixel-major (on AVX-512, whose direct
+// kernels read and write it): the same outputs and gradients as with NCHW everywhere, on one
+// and two threads, batch 1 (the driving policy) and 64 (training).
+TEST_P(NetworkBackend, PixelMajorEdgesGiveTheNchwBits) {
+  const Isa isa = GetParam();
   for (auto [batch, threads] : {std::pair{9, 1}, std::pair{1, 1}, std::pair{64, 2}}) {
-    const std::vector<bool> pm = expect_layouts_give_the_same_bits("cnn", batch, threads);
-#if defined(__AVX512F__)
-    EXPECT_TRUE(pm[1] && pm[2]);
-#endif
+    const std::vector<bool> pm = expect_layouts_give_the_same_bits(isa, "cnn", batch, threads);
+    EXPECT_EQ(pm[1] && pm[2], isa == Isa::kAvx512);
     EXPECT_FALSE(pm[3]);  // conv3 → flatten
   }
   // Without fused ReLUs (the gradient arrives pixel-major and is copied, not masked).
-  expect_layouts_give_the_same_bits("in 3x30x32 | conv 5x5 12 s2 | conv 3x3 16 | flatten | fc 30",
-                                    5, 1);
+  expect_layouts_give_the_same_bits(
+      isa, "in 3x30x32 | conv 5x5 12 s2 | conv 3x3 16 | flatten | fc 30", 5, 1);
   // Edges that stay NCHW: a 1×1 kernel after (its NCHW weight gradient takes another GEMM
   // family), 11 input channels (no run of 2–7 divides them), a padded convolution.
   for (const char* arch :
        {"in 3x30x32 | conv 5x5 12 s2 relu | conv 1x1 8 relu | flatten | fc 30",
         "in 3x30x32 | conv 3x3 11 s2 relu | conv 3x3 8 relu | flatten | fc 30",
         "in 3x30x32 | conv 3x3 12 s2 relu | conv 3x3 8 p1 relu | flatten | fc 30"}) {
-    const std::vector<bool> pm = expect_layouts_give_the_same_bits(arch, 5, 1);
+    const std::vector<bool> pm = expect_layouts_give_the_same_bits(isa, arch, 5, 1);
     EXPECT_FALSE(pm[2]) << arch;
   }
 }
 
-TEST(Network, WholeNetworkGradientMatchesFiniteDifferences) {
+TEST_P(NetworkBackend, WholeNetworkGradientMatchesFiniteDifferences) {
   // A small conv → tanh → fc network with cross-entropy: checks the chaining of backward.
   Network net = build_network("in 2x5x6 | conv 3x3 3 s1 p1 tanh | flatten | fc 4", "test");
   net.init(3);
   Workspace ws;
-  ws.prepare(net, 2);
+  ws.prepare(net, 2, Compute(GetParam()));
   fill_input(ws, 2, 9);
   const std::vector<float> t = {0.1f, 0.2f, 0.3f, 0.4f, 0.7f, 0.1f, 0.1f, 0.1f};
   net.forward(ws);
@@ -193,13 +197,13 @@ TEST(Network, InitIsSeeded) {
   EXPECT_FALSE(std::equal(a.params().begin(), a.params().end(), c.params().begin()));
 }
 
-TEST(Network, BatchResultsEqualSingleSampleResults) {
+TEST_P(NetworkBackend, BatchResultsEqualSingleSampleResults) {
   // One GEMM for the batch must give each sample what it gets alone (to rounding).
   Network net = build_network("cnn", "test");
   net.init(2);
   Workspace big, one;
-  big.prepare(net, 5);
-  one.prepare(net, 1);
+  big.prepare(net, 5, Compute(GetParam()));
+  one.prepare(net, 1, Compute(GetParam()));
   fill_input(big, 5, 4);
   net.forward(big);
   for (int s = 0; s < 5; ++s) {
@@ -208,10 +212,25 @@ TEST(Network, BatchResultsEqualSingleSampleResults) {
               one.input().data());
     net.forward(one);
     for (int k = 0; k < 30; ++k) {
-      EXPECT_NEAR(one.output().data()[k], big.output().sample(s)[k], 1e-4) << s << " " << k;
+      EXPECT_NEAR(one.output().data()[k], big.output().sample(s)[k], testing::kBatchVsSingleTol)
+          << s << " " << k;
     }
   }
 }
+
+// A workspace belongs to the network it was prepared for, not to another one of the same
+// shape.
+TEST(Workspace, RefusesAnotherNetwork) {
+  Network a = build_network("mlp", "test"), b = build_network("mlp", "test");
+  Workspace ws;
+  ws.prepare(a, 1);
+  EXPECT_TRUE(ws.prepared_for(a));
+  EXPECT_FALSE(ws.prepared_for(b));
+  EXPECT_DEATH(b.forward(ws), "prepared_for");
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, NetworkBackend, ::testing::ValuesIn(testing::test_isas()),
+                         testing::isa_param_name);
 
 }  // namespace
 }  // namespace alvinn::nets

@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <thread>
+#include <vector>
 
 #include "common/error.h"
 #include "nets/synthetic_road.h"
@@ -128,6 +130,41 @@ TEST(Trainer, RejectsBadConfigAndShapes) {
     EXPECT_NE(std::string(e.what()).find("epochs must be"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("batch must be"), std::string::npos);
   }
+}
+
+}  // namespace
+}  // namespace alvinn::nets
+
+namespace alvinn::nets {
+namespace {
+
+// Each training run owns its thread pool: two runs on two threads of one process at once,
+// each on 2 pool threads, get the bits each gets alone (and the runs differ from each other,
+// so a mix-up would show).
+TEST(Trainer, TwoConcurrentRunsGetTheirOwnBits) {
+  SyntheticRoadConfig road;
+  const auto set = make_synthetic_road(road, 400, 5);
+  const auto run = [&](std::uint64_t seed) {
+    Model m = make_model("cnn", HeadKind::kBins, BinLayout{}, InputSpec{}, seed, "test");
+    TrainConfig cfg;
+    cfg.epochs = 2;
+    cfg.batch = 64;
+    cfg.seed = seed;
+    cfg.threads = 2;
+    train(m, set, nullptr, cfg);
+    return std::vector<float>(m.net.params().begin(), m.net.params().end());
+  };
+  const std::vector<float> alone[2] = {run(21), run(22)};
+  std::vector<float> together[2];
+  std::thread runs[2];
+  for (int i = 0; i < 2; ++i) runs[i] = std::thread([&, i] { together[i] = run(21 + i); });
+  for (auto& t : runs) t.join();
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_EQ(together[i].size(), alone[i].size());
+    EXPECT_EQ(0, std::memcmp(together[i].data(), alone[i].data(), alone[i].size() * sizeof(float)))
+        << "run " << i;
+  }
+  EXPECT_NE(0, std::memcmp(alone[0].data(), alone[1].data(), alone[0].size() * sizeof(float)));
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
-// GEMM at the im2col / dense shapes of alvinn's models: our core (nets::gemm) vs OpenBLAS
-// cblas_sgemm vs plain Eigen, 1 and 2 threads, GFLOP/s per run and a ratio table at the
-// end. Run OpenBLAS with its own kernel choice: `env -u OPENBLAS_CORETYPE -u
-// OPENBLAS_L2_SIZE alvinn_gemm_bench` (see docs/BENCHMARKS.md).
+// GEMM at the im2col / dense shapes of alvinn's models: our core (nets::gemm, on the process's
+// kernel backend: ALVINN_ISA chooses, the header prints it) vs OpenBLAS cblas_sgemm vs plain
+// Eigen, 1 and 2 threads, GFLOP/s per run and a ratio table at the end. Run OpenBLAS with its own
+// kernel choice: `env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE alvinn_gemm_bench` (see
+// docs/BENCHMARKS.md).
 
 #include <benchmark/benchmark.h>
 #include <cblas.h>
@@ -17,6 +18,8 @@
 #include <vector>
 
 #include "nets/gemm.h"
+#include "nets/isa.h"
+#include "nets/thread_pool.h"
 #include "tools/bench/gemm_shapes.h"
 #include "tools/bench/ratio_reporter.h"
 
@@ -63,14 +66,15 @@ void run_gemm(benchmark::State& state, GemmShape s, Impl impl, int threads) {
   const bool tb = s.tb == nets::Trans::kYes;
   const int lda = ta ? s.m : s.k;
   const int ldb = tb ? s.k : s.n;
-  nets::set_num_threads(threads);
+  nets::ThreadPool pool(threads);
+  const nets::Compute cx(nets::active_isa(), &pool);
   openblas_set_num_threads(threads);
   Eigen::setNbThreads(threads);
   for (auto _ : state) {
     switch (impl) {
       case Impl::kAlvinn:
-        nets::gemm(s.ta, s.tb, s.m, s.n, s.k, 1.0f, a.data(), lda, b.data(), ldb, 0.0f, c.data(),
-                   s.n);
+        nets::gemm(cx, s.ta, s.tb, s.m, s.n, s.k, 1.0f, a.data(), lda, b.data(), ldb, 0.0f,
+                   c.data(), s.n);
         break;
       case Impl::kOpenBlas:
         cblas_sgemm(CblasRowMajor, ta ? CblasTrans : CblasNoTrans, tb ? CblasTrans : CblasNoTrans,
@@ -85,7 +89,6 @@ void run_gemm(benchmark::State& state, GemmShape s, Impl impl, int threads) {
   }
   state.counters["GFLOPs"] =
       benchmark::Counter(s.flops() * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
-  nets::set_num_threads(1);
 }
 
 // Registers every (shape, threads, library) run; returns the table's row keys in order.
@@ -115,6 +118,7 @@ std::vector<std::string> register_all() {
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
+  benchmark::AddCustomContext("alvinn", alvinn::nets::kernels_summary());
   benchmark::AddCustomContext("openblas_core", openblas_get_corename());
   benchmark::AddCustomContext("openblas_config", openblas_get_config());
   alvinn::tools::bench::RatioReporter reporter(

@@ -11,10 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "nets/gemm.h"
+#include "nets/compute.h"
 #include "nets/losses.h"
 #include "nets/model.h"
 #include "nets/optimizer.h"
+#include "nets/thread_pool.h"
 
 namespace alvinn::tools::bench {
 
@@ -61,12 +62,13 @@ inline void set_samples_counter(benchmark::State& state, int batch) {
       benchmark::Counter(batch, benchmark::Counter::kIsIterationInvariantRate);
 }
 
-// One full training step per iteration at `batch`, on `threads` GEMM threads.
+// One full training step per iteration at `batch`, on `threads` threads (a pool of its own)
+// and the process's kernel backend (ALVINN_ISA chooses).
 inline void alvinn_train_step(benchmark::State& state, ModelCase mc, int batch, int threads) {
-  nets::set_num_threads(threads);
+  nets::ThreadPool pool(threads);
   nets::Model model = make_bench_model(mc);
   nets::Workspace ws;
-  ws.prepare(model.net, batch);
+  ws.prepare(model.net, batch, nets::Compute(nets::active_isa(), &pool));
   ws.input().set_batch(batch);
   fill_uniform(ws.input().data(), ws.input().size(), 2);
   const std::vector<float> targets = soft_targets(batch, model.bins.count, 3);
@@ -79,15 +81,14 @@ inline void alvinn_train_step(benchmark::State& state, ModelCase mc, int batch, 
     benchmark::DoNotOptimize(loss);
   }
   set_samples_counter(state, batch);
-  nets::set_num_threads(1);
 }
 
 // Forward only (inference) of `batch` samples per iteration.
 inline void alvinn_infer(benchmark::State& state, ModelCase mc, int batch, int threads) {
-  nets::set_num_threads(threads);
+  nets::ThreadPool pool(threads);
   nets::Model model = make_bench_model(mc);
   nets::Workspace ws;
-  ws.prepare(model.net, batch);
+  ws.prepare(model.net, batch, nets::Compute(nets::active_isa(), &pool));
   ws.input().set_batch(batch);
   fill_uniform(ws.input().data(), ws.input().size(), 2);
   for (auto _ : state) {
@@ -96,7 +97,6 @@ inline void alvinn_infer(benchmark::State& state, ModelCase mc, int batch, int t
     benchmark::ClobberMemory();
   }
   set_samples_counter(state, batch);
-  nets::set_num_threads(1);
 }
 
 // Batch sizes and thread counts every model benchmark runs at.

@@ -1,6 +1,7 @@
 // alvinn's networks on their own: per-layer forward and backward, a full training step
 // (samples/s at batch 64) and inference (batch 1 latency, batch 64 throughput) for the
-// built-in "mlp" and "cnn" models, on 1 and 2 GEMM threads. See docs/BENCHMARKS.md.
+// built-in "mlp" and "cnn" models, on 1 and 2 threads, on the process's kernel backend
+// (ALVINN_ISA chooses; printed in the header). See docs/BENCHMARKS.md.
 
 #include <benchmark/benchmark.h>
 
@@ -8,10 +9,11 @@
 #include <utility>
 #include <vector>
 
-#include "nets/gemm.h"
+#include "nets/isa.h"
 #include "nets/layer.h"
 #include "nets/model.h"
 #include "nets/tensor.h"
+#include "nets/thread_pool.h"
 #include "tools/bench/model_bench.h"
 
 namespace alvinn::tools::bench {
@@ -21,7 +23,7 @@ namespace {
 // (pass 1, including dL/dx unless it is the first layer) of `batch` samples.
 void layer_pass(benchmark::State& state, ModelCase mc, std::size_t index, int pass, int batch,
                 int threads) {
-  nets::set_num_threads(threads);
+  nets::ThreadPool pool(threads);
   nets::Model model = make_bench_model(mc);
   nets::Layer& layer = model.net.layer(index);
   nets::SampleShape in_shape = model.net.input_shape();
@@ -30,21 +32,20 @@ void layer_pass(benchmark::State& state, ModelCase mc, std::size_t index, int pa
   nets::Tensor y(batch, layer.output_shape()), dy(batch, layer.output_shape());
   fill_uniform(x.data(), x.size(), 4);
   fill_uniform(dy.data(), dy.size(), 5);
-  nets::AlignedBuffer scratch(layer.scratch_floats(batch) + 1);
-  layer.forward(x, y, scratch.data());
+  nets::StandaloneLayer run(layer, batch, nets::Compute(nets::active_isa(), &pool));
+  run.forward(x, y);
   nets::Tensor* dx_ptr = index == 0 ? nullptr : &dx;
   for (auto _ : state) {
     if (pass == 0) {
-      layer.forward(x, y, scratch.data());
+      run.forward(x, y);
       benchmark::DoNotOptimize(y.data());
     } else {
-      layer.backward(x, y, dy, dx_ptr, scratch.data());
+      run.backward(x, y, dy, dx_ptr);
       benchmark::DoNotOptimize(dx.data());
     }
     benchmark::ClobberMemory();
   }
   set_samples_counter(state, batch);
-  nets::set_num_threads(1);
 }
 
 // A layer's description as one benchmark-name token ("conv 5x5 24 s2" → "conv_5x5_24_s2").
@@ -92,6 +93,7 @@ void register_all() {
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
+  benchmark::AddCustomContext("alvinn", alvinn::nets::kernels_summary());
   alvinn::tools::bench::register_all();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

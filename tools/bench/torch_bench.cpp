@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "nets/isa.h"
 #include "tools/bench/model_bench.h"
 #include "tools/bench/ratio_reporter.h"
 
@@ -107,6 +108,7 @@ std::vector<std::string> register_all() {
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
+  benchmark::AddCustomContext("alvinn", alvinn::nets::kernels_summary());
   benchmark::AddCustomContext("torch_threads_default", std::to_string(torch::get_num_threads()));
   alvinn::tools::bench::RatioReporter reporter(alvinn::tools::bench::register_all(),
                                                {"alvinn", "torch"}, "samples/s", "samples/s");

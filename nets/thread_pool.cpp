@@ -1,16 +1,16 @@
-#include "nets/gemm_threads.h"
+#include "nets/thread_pool.h"
 
 #include "common/error.h"
 
-namespace alvinn::nets::detail {
+namespace alvinn::nets {
 
-WorkerPool::WorkerPool(int threads) {
+ThreadPool::ThreadPool(int threads) {
   ALVINN_CHECK(threads >= 1);
   workers_.reserve(static_cast<std::size_t>(threads - 1));
   for (int i = 1; i < threads; ++i) workers_.emplace_back([this, i] { worker_loop(i); });
 }
 
-WorkerPool::~WorkerPool() {
+ThreadPool::~ThreadPool() {
   {
     std::lock_guard lock(mutex_);
     stop_ = true;
@@ -19,7 +19,7 @@ WorkerPool::~WorkerPool() {
   for (auto& w : workers_) w.join();
 }
 
-bool WorkerPool::try_run(int tasks, void (*fn)(void*, int), void* ctx) {
+bool ThreadPool::try_run(int tasks, void (*fn)(void*, int), void* ctx) {
   ALVINN_CHECK(tasks >= 1 && tasks <= size());
   std::unique_lock job(job_mutex_, std::try_to_lock);
   if (!job.owns_lock()) return false;
@@ -40,7 +40,7 @@ bool WorkerPool::try_run(int tasks, void (*fn)(void*, int), void* ctx) {
   return true;
 }
 
-void WorkerPool::worker_loop(int index) {
+void ThreadPool::worker_loop(int index) {
   std::uint64_t seen = 0;
   for (;;) {
     void (*fn)(void*, int) = nullptr;
@@ -64,4 +64,4 @@ void WorkerPool::worker_loop(int index) {
   }
 }
 
-}  // namespace alvinn::nets::detail
+}  // namespace alvinn::nets
