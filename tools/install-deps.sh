@@ -14,7 +14,7 @@ packages=(
   libhdf5-dev
   sumo sumo-tools
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libspdlog-dev libfmt-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev qemu-user
   python3 python3-h5py python3-numpy python3-matplotlib
   chromium
 )
