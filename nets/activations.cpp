@@ -17,7 +17,7 @@ const char* activation_name(ActivationKind kind) {
   return "?";
 }
 
-void ActivationLayer::forward(const LayerContext& /*ctx*/, const Tensor& x, Tensor& y) {
+void ActivationLayer::forward(const LayerContext& /*ctx*/, const Tensor& x, Tensor& y) const {
   const std::size_t n = x.size();
   const float* in = x.data();
   float* out = y.data();
@@ -35,7 +35,7 @@ void ActivationLayer::forward(const LayerContext& /*ctx*/, const Tensor& x, Tens
 }
 
 void ActivationLayer::backward(const LayerContext& /*ctx*/, const Tensor& x, const Tensor& y,
-                               const Tensor& dy, Tensor* dx) {
+                               const Tensor& dy, Tensor* dx) const {
   if (dx == nullptr) return;
   const std::size_t n = x.size();
   const float* out = y.data();
@@ -54,12 +54,12 @@ void ActivationLayer::backward(const LayerContext& /*ctx*/, const Tensor& x, con
   }
 }
 
-void Flatten::forward(const LayerContext& /*ctx*/, const Tensor& x, Tensor& y) {
+void Flatten::forward(const LayerContext& /*ctx*/, const Tensor& x, Tensor& y) const {
   std::memcpy(y.data(), x.data(), x.size() * sizeof(float));
 }
 
 void Flatten::backward(const LayerContext& /*ctx*/, const Tensor& /*x*/, const Tensor& /*y*/,
-                       const Tensor& dy, Tensor* dx) {
+                       const Tensor& dy, Tensor* dx) const {
   if (dx != nullptr) std::memcpy(dx->data(), dy.data(), dy.size() * sizeof(float));
 }
 

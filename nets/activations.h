@@ -19,9 +19,9 @@ class ActivationLayer final : public Layer {
   std::string describe() const override { return activation_name(kind_); }
   SampleShape output_shape() const override { return shape_; }
   bool is_relu() const override { return kind_ == ActivationKind::kRelu; }
-  void forward(const LayerContext& ctx, const Tensor& x, Tensor& y) override;
+  void forward(const LayerContext& ctx, const Tensor& x, Tensor& y) const override;
   void backward(const LayerContext& ctx, const Tensor& x, const Tensor& y, const Tensor& dy,
-                Tensor* dx) override;
+                Tensor* dx) const override;
   ActivationKind kind() const { return kind_; }
 
  private:
@@ -35,9 +35,9 @@ class Flatten final : public Layer {
   explicit Flatten(SampleShape in) : in_(in) {}
   std::string describe() const override { return "flatten"; }
   SampleShape output_shape() const override { return {in_.size(), 1, 1}; }
-  void forward(const LayerContext& ctx, const Tensor& x, Tensor& y) override;
+  void forward(const LayerContext& ctx, const Tensor& x, Tensor& y) const override;
   void backward(const LayerContext& ctx, const Tensor& x, const Tensor& y, const Tensor& dy,
-                Tensor* dx) override;
+                Tensor* dx) const override;
 
  private:
   SampleShape in_;

@@ -188,7 +188,7 @@ void mask_rows(float* dst, const float* src, const float* keep, std::size_t floa
 
 }  // namespace
 
-void Conv2d::forward(const LayerContext& ctx, const Tensor& x, Tensor& y) {
+void Conv2d::forward(const LayerContext& ctx, const Tensor& x, Tensor& y) const {
   const Compute& cx = ctx.compute;
   const auto& plan = static_cast<const ConvPlan&>(ctx.plan);
   const int n = x.n();
@@ -236,7 +236,7 @@ void Conv2d::forward(const LayerContext& ctx, const Tensor& x, Tensor& y) {
 }
 
 void Conv2d::backward(const LayerContext& ctx, const Tensor& x, const Tensor& y, const Tensor& dy,
-                      Tensor* dx) {
+                      Tensor* dx) const {
   const Compute& cx = ctx.compute;
   const auto& plan = static_cast<const ConvPlan&>(ctx.plan);
   const int n = x.n();
@@ -244,7 +244,7 @@ void Conv2d::backward(const LayerContext& ctx, const Tensor& x, const Tensor& y,
   const int pixels = g_.out_h() * g_.out_w();
   const int cols = n * pixels;
   float* columns = ctx.scratch;
-  float* dw = grads_.data();
+  float* dw = ctx.grads.data();
   float* db = dw + static_cast<std::size_t>(g_.out_c) * k;
   const bool in_pm = plan.input == Layout::kPixelMajor;
   const bool out_pm = plan.output == Layout::kPixelMajor;

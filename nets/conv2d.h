@@ -68,9 +68,9 @@ class Conv2d final : public Layer {
   // which only the direct weight-gradient path reads.
   bool produces(Layout output, Layout input, const Compute& cx) const override;
   std::unique_ptr<LayerPlan> plan(const PlanRequest& request) const override;
-  void forward(const LayerContext& ctx, const Tensor& x, Tensor& y) override;
+  void forward(const LayerContext& ctx, const Tensor& x, Tensor& y) const override;
   void backward(const LayerContext& ctx, const Tensor& x, const Tensor& y, const Tensor& dy,
-                Tensor* dx) override;
+                Tensor* dx) const override;
   const ConvGeometry& geometry() const { return g_; }
 
  private:

@@ -40,7 +40,7 @@ void Dense::init(std::mt19937_64& rng, InitKind kind) {
   for (int o = 0; o < outputs_; ++o) params_[weights + o] = 0.0f;
 }
 
-void Dense::forward(const LayerContext& ctx, const Tensor& x, Tensor& y) {
+void Dense::forward(const LayerContext& ctx, const Tensor& x, Tensor& y) const {
   const int n = x.n();
   const float* w = params_.data();
   // Bias (one per output column) and ReLU ride in the GEMM's final write of y.
@@ -52,7 +52,7 @@ void Dense::forward(const LayerContext& ctx, const Tensor& x, Tensor& y) {
 }
 
 void Dense::backward(const LayerContext& ctx, const Tensor& x, const Tensor& y, const Tensor& dy_in,
-                     Tensor* dx) {
+                     Tensor* dx) const {
   float* scratch = ctx.scratch;
   const int n = x.n();
   // Through the fused ReLU: dY · [y > 0] (y is the rectified output).
@@ -63,7 +63,7 @@ void Dense::backward(const LayerContext& ctx, const Tensor& x, const Tensor& y, 
     for (std::size_t i = 0; i < total; ++i) scratch[i] = yv[i] > 0.0f ? dy[i] : 0.0f;
     dy = scratch;
   }
-  float* dw = grads_.data();
+  float* dw = ctx.grads.data();
   float* db = dw + static_cast<std::size_t>(outputs_) * inputs_;
   // dW = dyᵀ · x   (outputs × inputs)
   gemm(ctx.compute, Trans::kYes, Trans::kNo, outputs_, inputs_, n, 1.0f, dy, outputs_, x.data(),

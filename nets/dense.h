@@ -18,9 +18,9 @@ class Dense final : public Layer {
   std::size_t param_count() const override;
   std::uint64_t forward_macs() const override;
   void init(std::mt19937_64& rng, InitKind kind) override;
-  void forward(const LayerContext& ctx, const Tensor& x, Tensor& y) override;
+  void forward(const LayerContext& ctx, const Tensor& x, Tensor& y) const override;
   void backward(const LayerContext& ctx, const Tensor& x, const Tensor& y, const Tensor& dy,
-                Tensor* dx) override;
+                Tensor* dx) const override;
 
  protected:
   std::size_t scratch_floats(int batch) const override;

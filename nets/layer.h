@@ -1,12 +1,13 @@
 #pragma once
 // Layer: one stage of a sequential network, with forward and backward passes.
 //
-// A layer keeps its constant description (shapes) and views (spans) of its parameters and
-// their gradients; the storage of those belongs to the Network, which lays all parameters
-// out in one flat vector (what the optimiser and the model file see). How a layer runs —
-// its paths, its tensors' layouts, its scratch — is decided once per workspace by plan()
-// and kept in the Workspace with the per-batch buffers (activations, im2col columns), so the
-// layer itself stays constant. forward/backward never allocate.
+// A layer keeps its constant description (shapes) and a view (span) of its parameters, whose
+// storage belongs to the Network, which lays all parameters out in one flat vector (what the
+// optimiser and the model file see). Everything a pass writes lives in the Workspace: how a
+// layer runs (its paths, its tensors' layouts, its scratch, decided once by plan()), the
+// per-batch buffers (activations, im2col columns) and the parameter gradients, handed to
+// backward through LayerContext. So the layer and the network stay constant during a pass,
+// and passes on several workspaces may run at once. forward/backward never allocate.
 
 #include <cstddef>
 #include <cstdint>
@@ -14,6 +15,7 @@
 #include <random>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "nets/compute.h"
 #include "nets/tensor.h"
@@ -47,11 +49,14 @@ struct LayerPlan {
 };
 
 // What forward and backward get besides tensors: where to run (the workspace's Compute),
-// the layer's plan and its scratch (plan.scratch_floats floats, 64-byte aligned).
+// the layer's plan, its scratch (plan.scratch_floats floats, 64-byte aligned) and where
+// backward writes dL/dparams (param_count() floats, the layer's slice of the workspace's
+// gradient vector).
 struct LayerContext {
   const Compute& compute;
   const LayerPlan& plan;
   float* scratch;
+  std::span<float> grads;
 };
 
 class Layer {
@@ -67,12 +72,9 @@ class Layer {
   // Multiply-adds of one forward sample in its products (conv and dense layers).
   virtual std::uint64_t forward_macs() const { return 0; }
 
-  // Points the layer at its parameters and gradients (each param_count() floats), owned
-  // by the network. Called by the network before any forward.
-  void bind(std::span<float> params, std::span<float> grads) {
-    params_ = params;
-    grads_ = grads;
-  }
+  // Points the layer at its parameters (param_count() floats), owned by the network. Called
+  // by the network before any forward.
+  void bind(std::span<float> params) { params_ = params; }
   // True when the layer applies a ReLU to its own output (fused into its GEMM).
   virtual bool ends_in_relu() const { return false; }
   // True when the layer is a plain ReLU of its input (so the layer before it feeds a ReLU).
@@ -93,47 +95,48 @@ class Layer {
 
   // y = f(x) for the batch x.n() (≤ the plan's batch); y has already been set to x.n()
   // samples of output_shape(). ctx.plan is this layer's plan.
-  virtual void forward(const LayerContext& ctx, const Tensor& x, Tensor& y) = 0;
-  // Given dL/dy, overwrites the parameter gradients with dL/dparams (summed over the
-  // batch) and, if dx is non-null, writes dL/dx. x, y and the scratch are as forward left
-  // them.
+  virtual void forward(const LayerContext& ctx, const Tensor& x, Tensor& y) const = 0;
+  // Given dL/dy, overwrites ctx.grads with dL/dparams (summed over the batch) and, if dx
+  // is non-null, writes dL/dx. x, y and the scratch are as forward left them.
   virtual void backward(const LayerContext& ctx, const Tensor& x, const Tensor& y, const Tensor& dy,
-                        Tensor* dx) = 0;
+                        Tensor* dx) const = 0;
 
   std::span<float> params() { return params_; }
   std::span<const float> params() const { return params_; }
-  std::span<float> grads() { return grads_; }
-  std::span<const float> grads() const { return grads_; }
 
  protected:
   // Scratch floats the default plan gives for a batch of `batch` samples.
   virtual std::size_t scratch_floats(int /*batch*/) const { return 0; }
 
   std::span<float> params_;
-  std::span<float> grads_;
 };
 
 // One layer run on its own, outside a network (tests, benchmarks): its plan for NCHW tensors
-// of up to `batch` samples on cx and that plan's scratch. Borrows the layer (and cx's pool).
+// of up to `batch` samples on cx, that plan's scratch and the parameter gradients. Borrows
+// the layer (and cx's pool).
 class StandaloneLayer {
  public:
-  StandaloneLayer(Layer& layer, int batch, const Compute& cx = Compute())
+  StandaloneLayer(const Layer& layer, int batch, const Compute& cx = Compute())
       : layer_(layer),
         cx_(cx),
         plan_(layer.plan(PlanRequest{batch, Layout::kNchw, Layout::kNchw, cx})),
-        scratch_(plan_->scratch_floats) {}
+        scratch_(plan_->scratch_floats),
+        grads_(layer.param_count(), 0.0f) {}
   // Layer::forward and backward with this plan and scratch (x.n() ≤ batch).
   void forward(const Tensor& x, Tensor& y) { layer_.forward(context(), x, y); }
   void backward(const Tensor& x, const Tensor& y, const Tensor& dy, Tensor* dx) {
     layer_.backward(context(), x, y, dy, dx);
   }
+  // dL/dparams of the last backward.
+  std::span<const float> grads() const { return grads_; }
 
  private:
-  LayerContext context() { return {cx_, *plan_, scratch_.data()}; }
-  Layer& layer_;
+  LayerContext context() { return {cx_, *plan_, scratch_.data(), grads_}; }
+  const Layer& layer_;
   Compute cx_;
   std::unique_ptr<LayerPlan> plan_;
   AlignedBuffer scratch_;
+  std::vector<float> grads_;
 };
 
 // Uniform float in [-limit, limit] from rng, computed from raw bits so it is identical

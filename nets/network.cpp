@@ -45,6 +45,11 @@ void Workspace::prepare(const Network& net, int batch, const Compute& cx, Layout
     grads_.emplace_back(batch, l.output_shape());
     scratch_.emplace_back(plans_.back()->scratch_floats);
   }
+  grad_offsets_.assign(1, 0);
+  for (std::size_t i = 0; i < count; ++i) {
+    grad_offsets_.push_back(grad_offsets_.back() + net.layer(i).param_count());
+  }
+  param_grads_.assign(net.param_count(), 0.0f);
   capacity_ = batch;
   compute_ = cx;
   network_ = &net.layer(0);
@@ -60,12 +65,10 @@ Network::Network(SampleShape input, std::vector<std::unique_ptr<Layer>> layers)
   std::size_t total = 0;
   for (const auto& l : layers_) total += l->param_count();
   params_.assign(total, 0.0f);
-  grads_.assign(total, 0.0f);
   std::size_t offset = 0;
   for (auto& l : layers_) {
     const std::size_t n = l->param_count();
-    l->bind(std::span<float>(params_).subspan(offset, n),
-            std::span<float>(grads_).subspan(offset, n));
+    l->bind(std::span<float>(params_).subspan(offset, n));
     offset += n;
   }
 }
@@ -81,7 +84,7 @@ void Network::init(std::uint64_t seed) {
 
 SampleShape Network::output_shape() const { return layers_.back()->output_shape(); }
 
-void Network::forward(Workspace& ws) {
+void Network::forward(Workspace& ws) const {
   ALVINN_CHECK(ws.prepared_for(*this));
   const int n = ws.input().n();
   ALVINN_CHECK(n >= 1 && n <= ws.capacity());
@@ -92,7 +95,7 @@ void Network::forward(Workspace& ws) {
   }
 }
 
-void Network::backward(Workspace& ws) {
+void Network::backward(Workspace& ws) const {
   ALVINN_CHECK(ws.prepared_for(*this));
   for (std::size_t i = layers_.size(); i-- > 0;) {
     // The first layer's input gradient is useless for training: skip that GEMM.

@@ -3,10 +3,11 @@
 // Workspace that holds everything a forward/backward pass of one batch size needs.
 //
 // The split follows MuJoCo's model/data: a Network is the constant model (layers and
-// weights); a Workspace is the mutable per-batch data (activations, their gradients,
-// scratch) together with how the layers run there: the Compute (backend and threads), the
-// activations' layouts and each layer's plan, all decided once by Workspace::prepare. After
-// that, forward and backward for any batch ≤ its capacity allocate nothing.
+// weights); a Workspace is the mutable per-batch data (activations, their gradients, the
+// parameter gradients, scratch) together with how the layers run there: the Compute (backend
+// and threads), the activations' layouts and each layer's plan, all decided once by
+// Workspace::prepare. After that, forward and backward for any batch ≤ its capacity allocate
+// nothing, and passes on several workspaces of one network may run at once.
 
 #include <cstdint>
 #include <memory>
@@ -55,6 +56,10 @@ class Workspace {
   // The layout of activation i: pixel-major only between two layers that both take it; the
   // input and the output are always NCHW.
   Layout layout(std::size_t i) const { return layouts_.at(i); }
+  // dLoss/dParams of the last Network::backward, summed over its batch, laid out as
+  // Network::params() (what an optimiser step reads).
+  std::span<float> param_grads() { return param_grads_; }
+  std::span<const float> param_grads() const { return param_grads_; }
 
   // For Network::forward and backward: layer i's input and output tensors, the gradients
   // of both, and its context.
@@ -63,7 +68,9 @@ class Workspace {
   Tensor& layer_input_grad(std::size_t i) { return grads_.at(i); }
   Tensor& layer_output_grad(std::size_t i) { return grads_.at(i + 1); }
   LayerContext layer_context(std::size_t i) {
-    return {compute_, *plans_.at(i), scratch_.at(i).data()};
+    return {compute_, *plans_.at(i), scratch_.at(i).data(),
+            std::span<float>(param_grads_)
+                .subspan(grad_offsets_.at(i), grad_offsets_.at(i + 1) - grad_offsets_.at(i))};
   }
   // True when prepared for net (its layers, not only a network of the same shape).
   bool prepared_for(const Network& net) const;
@@ -77,10 +84,13 @@ class Workspace {
   std::vector<Tensor> acts_;
   std::vector<Tensor> grads_;
   std::vector<AlignedBuffer> scratch_;
+  std::vector<float> param_grads_;
+  std::vector<std::size_t> grad_offsets_;  // layer i's slice: [offsets[i], offsets[i + 1])
 };
 
-// A sequential network; owns its layers and one flat vector of parameters (layer by
-// layer, each layer's weights then biases) and one of gradients of the same size.
+// A sequential network; owns its layers and one flat vector of parameters (layer by layer,
+// each layer's weights then biases). Constant during forward and backward: everything they
+// write is in the Workspace.
 class Network {
  public:
   // Takes the layers (each constructed for the previous one's output shape; checked).
@@ -95,18 +105,16 @@ class Network {
   // Runs the layers on ws.input() (its current batch n ≤ ws.capacity()); the result is
   // ws.output() with batch n. ws must be prepared for this network (checked). Allocates
   // nothing.
-  void forward(Workspace& ws);
+  void forward(Workspace& ws) const;
   // Back-propagates ws.output_grad() (batch n as in the last forward), overwriting
-  // grads() with dLoss/dParams summed over the batch. Allocates nothing.
-  void backward(Workspace& ws);
+  // ws.param_grads() with dLoss/dParams summed over the batch. Allocates nothing.
+  void backward(Workspace& ws) const;
 
   SampleShape input_shape() const { return input_; }
   SampleShape output_shape() const;
   std::size_t param_count() const { return params_.size(); }
   std::span<float> params() { return params_; }
   std::span<const float> params() const { return params_; }
-  std::span<float> grads() { return grads_; }
-  std::span<const float> grads() const { return grads_; }
   std::size_t layer_count() const { return layers_.size(); }
   Layer& layer(std::size_t i) { return *layers_.at(i); }
   const Layer& layer(std::size_t i) const { return *layers_.at(i); }
@@ -119,7 +127,6 @@ class Network {
   SampleShape input_;
   std::vector<std::unique_ptr<Layer>> layers_;
   std::vector<float> params_;
-  std::vector<float> grads_;
 };
 
 }  // namespace alvinn::nets

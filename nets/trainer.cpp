@@ -190,7 +190,7 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
       loss_sum += head_loss(model, ws, b, n, true) * n;
       seen += n;
       model.net.backward(ws);
-      opt.step(model.net.params(), model.net.grads(), lr);
+      opt.step(model.net.params(), ws.param_grads(), lr);
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -305,7 +305,7 @@ void register_train(CLI::App &app) {
   cmd->add_option("--seed", o->seed,
                   "Seed of initialisation, shuffling and split");
   cmd->add_option("--threads", o->threads,
-                  "GEMM threads (1 = bit-for-bit deterministic)");
+                  "Threads of the kernels (the results do not depend on it)");
   cmd->add_option("--optimizer", o->optimizer, "sgd | adam");
   cmd->add_option("--schedule", o->schedule,
                   "Learning-rate schedule: constant | step | cosine");

@@ -21,13 +21,23 @@ using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::Row
 using ConstView = Eigen::Map<const RowMajor, Eigen::Unaligned, Eigen::OuterStride<>>;
 using View = Eigen::Map<RowMajor, Eigen::Unaligned, Eigen::OuterStride<>>;
 
-// C = alpha·A·B + beta·C (beta == 0: C is not read).
+// C = alpha·A·B + beta·C (beta == 0: C is not read). alpha = 1, what every layer passes, is
+// kept out of the expression: Eigen evaluates a scaled operand of a matrix-vector product
+// (batch 1) into a heap temporary.
 template <class A, class B>
 void multiply(const A& a, const B& b, float alpha, float beta, View& c) {
   if (beta == 0.0f) {
-    c.noalias() = (alpha * a) * b;
+    if (alpha == 1.0f) {
+      c.noalias() = a * b;
+    } else {
+      c.noalias() = (alpha * a) * b;
+    }
+    return;
+  }
+  if (beta != 1.0f) c *= beta;
+  if (alpha == 1.0f) {
+    c.noalias() += a * b;
   } else {
-    if (beta != 1.0f) c *= beta;
     c.noalias() += (alpha * a) * b;
   }
 }

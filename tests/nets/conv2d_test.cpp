@@ -50,11 +50,11 @@ void check_against_direct(Isa isa, const ConvCase& cc, int threads = 1,
                 cc.batch, cc.in_w);
   const std::string label = buf;
   Conv2d conv(g, cc.relu);
-  std::vector<float> params(conv.param_count()), grads(conv.param_count());
+  std::vector<float> params(conv.param_count());
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   for (auto& p : params) p = u(rng);
-  conv.bind(params, grads);
+  conv.bind(params);
 
   Tensor x(cc.batch, {g.in_c, g.in_h, g.in_w});
   for (auto& v : x.span()) v = u(rng);
@@ -65,6 +65,7 @@ void check_against_direct(Isa isa, const ConvCase& cc, int threads = 1,
   StandaloneLayer run(conv, cc.batch, Compute(isa, &pool));
   run.forward(x, y);
   run.backward(x, y, dy, &dx);
+  const std::vector<float> grads(run.grads().begin(), run.grads().end());
   if (out != nullptr) {
     out->assign(y.span().begin(), y.span().end());
     out->insert(out->end(), dx.span().begin(), dx.span().end());
@@ -165,8 +166,8 @@ TEST_P(Conv2dBackend, HandComputedForward) {
   g.in_w = 3;
   g.kernel_h = g.kernel_w = 2;
   Conv2d conv(g);
-  std::vector<float> params = {1, 1, 1, 1, 0.5f}, grads(5);
-  conv.bind(params, grads);
+  std::vector<float> params = {1, 1, 1, 1, 0.5f};
+  conv.bind(params);
   Tensor x(1, {1, 3, 3});
   for (int i = 0; i < 9; ++i) x.data()[i] = static_cast<float>(i + 1);
   Tensor y(1, conv.output_shape());

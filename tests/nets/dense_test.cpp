@@ -17,8 +17,8 @@ class DenseBackend : public ::testing::TestWithParam<Isa> {};
 TEST_P(DenseBackend, HandComputedForward) {
   // W = [[1, 2, 3], [-1, 0, 1]], b = [0.5, -0.5]; x = [1, 1, 2] → [9.5, 0.5].
   Dense d({3, 1, 1}, 2);
-  std::vector<float> params = {1, 2, 3, -1, 0, 1, 0.5f, -0.5f}, grads(8);
-  d.bind(params, grads);
+  std::vector<float> params = {1, 2, 3, -1, 0, 1, 0.5f, -0.5f};
+  d.bind(params);
   Tensor x(1, {3, 1, 1});
   x.data()[0] = 1;
   x.data()[1] = 1;
@@ -32,11 +32,11 @@ TEST_P(DenseBackend, HandComputedForward) {
 TEST_P(DenseBackend, GradientsMatchFiniteDifferences) {
   // A 2×2×3 input (flattened implicitly), batch 3.
   Dense d({2, 2, 3}, 4);
-  std::vector<float> params(d.param_count()), grads(d.param_count());
+  std::vector<float> params(d.param_count());
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   for (auto& p : params) p = u(rng);
-  d.bind(params, grads);
+  d.bind(params);
   Tensor x(3, {2, 2, 3});
   for (auto& v : x.span()) v = u(rng);
   testing::check_layer_gradients(d, x, "dense", Compute(GetParam()));
@@ -44,8 +44,8 @@ TEST_P(DenseBackend, GradientsMatchFiniteDifferences) {
 
 TEST_P(DenseBackend, FusedReluForwardAndGradients) {
   Dense d({3, 1, 1}, 2, true);
-  std::vector<float> params = {1, 2, 3, -1, 0, 1, 0.5f, -5.0f}, grads(8);
-  d.bind(params, grads);
+  std::vector<float> params = {1, 2, 3, -1, 0, 1, 0.5f, -5.0f};
+  d.bind(params);
   Tensor x(1, {3, 1, 1});
   x.data()[0] = 1;
   x.data()[1] = 1;
@@ -57,9 +57,8 @@ TEST_P(DenseBackend, FusedReluForwardAndGradients) {
   // Gradients with pre-activations kept away from the kink.
   Dense g({4, 1, 1}, 3, true);
   std::vector<float> gp = {0.5f, -0.2f, 0.3f, 0.1f, -0.4f, 0.2f,  0.6f, -0.3f,
-                           0.2f, 0.2f,  0.2f, 0.2f, 0.8f,  -0.9f, 0.1f},
-                     gg(15);
-  g.bind(gp, gg);
+                           0.2f, 0.2f,  0.2f, 0.2f, 0.8f,  -0.9f, 0.1f};
+  g.bind(gp);
   Tensor gx(2, {4, 1, 1});
   const float xs[8] = {1.0f, 0.5f, -0.5f, 1.0f, -1.0f, 0.3f, 0.8f, 0.2f};
   std::copy(xs, xs + 8, gx.data());
@@ -68,11 +67,11 @@ TEST_P(DenseBackend, FusedReluForwardAndGradients) {
 
 TEST(Dense, InitIsSeededAndBounded) {
   Dense d({960, 1, 1}, 5);
-  std::vector<float> a(d.param_count()), b(d.param_count()), g(d.param_count());
+  std::vector<float> a(d.param_count()), b(d.param_count());
   std::mt19937_64 r1(42), r2(42);
-  d.bind(a, g);
+  d.bind(a);
   d.init(r1, InitKind::kXavier);
-  d.bind(b, g);
+  d.bind(b);
   d.init(r2, InitKind::kXavier);
   EXPECT_EQ(a, b);
   const float limit = std::sqrt(6.0f / 965.0f);

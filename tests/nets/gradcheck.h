@@ -42,7 +42,7 @@ inline void check_layer_gradients(Layer& layer_under_test, Tensor x, const std::
   StandaloneLayer layer(layer_under_test, n, cx);
   layer.forward(x, y);
   layer.backward(x, y, r, &dx);
-  const std::vector<float> grads(layer_under_test.grads().begin(), layer_under_test.grads().end());
+  const std::vector<float> grads(layer.grads().begin(), layer.grads().end());
   const float h = kFdStep;
   for (std::size_t i = 0; i < x.size(); ++i) {
     const float keep = x.data()[i];

@@ -17,8 +17,9 @@
 #include "tests/nets/tolerances.h"
 
 // Counts every operator new of the process, so a test can assert that a stretch of code
-// allocates nothing. (Eigen's own blocking buffers use malloc, not new; the GEMM core
-// promises no allocation after its first call of a size, so a warm-up pass runs first.)
+// allocates nothing. (The GEMM core promises no allocation after its first call of a size,
+// so a warm-up pass runs first. Eigen allocates with malloc, not new: the Eigen backend keeps
+// its GEMM buffers on the stack and its operands plain, nets/eigen/product.cpp.)
 namespace {
 std::atomic<long long> g_news{0};
 }
@@ -99,7 +100,7 @@ std::vector<bool> expect_layouts_give_the_same_bits(Isa isa, const std::string& 
                                1.0f / static_cast<float>(net.output_shape().c));
     softmax_cross_entropy(ws[k].output(), targets.data(), &ws[k].output_grad());
     net.backward(ws[k]);
-    grads[k].assign(net.grads().begin(), net.grads().end());
+    grads[k].assign(ws[k].param_grads().begin(), ws[k].param_grads().end());
   }
   // Built with append: GCC 12 warns falsely (-Wrestrict) on chains of operator+.
   std::string label = arch;
@@ -168,7 +169,7 @@ TEST_P(NetworkBackend, WholeNetworkGradientMatchesFiniteDifferences) {
   net.forward(ws);
   softmax_cross_entropy(ws.output(), t.data(), &ws.output_grad());
   net.backward(ws);
-  const std::vector<float> grads(net.grads().begin(), net.grads().end());
+  const std::vector<float> grads(ws.param_grads().begin(), ws.param_grads().end());
   auto params = net.params();
   const float h = testing::kFdStep;
   for (std::size_t i = 0; i < params.size(); i += 3) {

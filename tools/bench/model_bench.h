@@ -77,7 +77,7 @@ inline void alvinn_train_step(benchmark::State& state, ModelCase mc, int batch, 
     model.net.forward(ws);
     const double loss = nets::softmax_cross_entropy(ws.output(), targets.data(), &ws.output_grad());
     model.net.backward(ws);
-    opt.step(model.net.params(), model.net.grads(), 1e-4f);
+    opt.step(model.net.params(), ws.param_grads(), 1e-4f);
     benchmark::DoNotOptimize(loss);
   }
   set_samples_counter(state, batch);
