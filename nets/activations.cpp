@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "nets/relu_select.h"
+
 namespace alvinn::nets {
 
 const char* activation_name(ActivationKind kind) {
@@ -23,7 +25,7 @@ void ActivationLayer::forward(const LayerContext& /*ctx*/, const Tensor& x, Tens
   float* out = y.data();
   switch (kind_) {
     case ActivationKind::kRelu:
-      for (std::size_t i = 0; i < n; ++i) out[i] = in[i] > 0.0f ? in[i] : 0.0f;
+      for (std::size_t i = 0; i < n; ++i) out[i] = detail::keep_where_positive(in[i], in[i]);
       break;
     case ActivationKind::kTanh:
       for (std::size_t i = 0; i < n; ++i) out[i] = std::tanh(in[i]);
@@ -43,7 +45,7 @@ void ActivationLayer::backward(const LayerContext& /*ctx*/, const Tensor& x, con
   float* d = dx->data();
   switch (kind_) {
     case ActivationKind::kRelu:
-      for (std::size_t i = 0; i < n; ++i) d[i] = out[i] > 0.0f ? g[i] : 0.0f;
+      for (std::size_t i = 0; i < n; ++i) d[i] = detail::keep_where_positive(g[i], out[i]);
       break;
     case ActivationKind::kTanh:
       for (std::size_t i = 0; i < n; ++i) d[i] = g[i] * (1.0f - out[i] * out[i]);

@@ -9,6 +9,7 @@
 #include "nets/conv_direct.h"
 #include "nets/gemm.h"
 #include "nets/im2col_pack.h"
+#include "nets/relu_select.h"
 #include "nets/transpose.h"
 
 namespace alvinn::nets {
@@ -127,7 +128,7 @@ float gather_grad_row(const Compute& cx, const float* dy, const float* y, std::p
     const float* ys = y != nullptr ? y + s * stride : nullptr;
     float* d = dst + static_cast<std::ptrdiff_t>(s) * pixels;
     for (int p = 0; p < pixels; ++p) {
-      d[p] = ys == nullptr || ys[p] > 0.0f ? src[p] : 0.0f;
+      d[p] = ys == nullptr ? src[p] : detail::keep_where_positive(src[p], ys[p]);
       sum += d[p];
     }
   }
@@ -183,7 +184,7 @@ void col2im_finished_samples(void* ctx, int /*row_begin*/, int row_end) {
 // The pixel-major gradient through the fused ReLU: dst = src · [keep > 0], keep being the
 // layer's output rows in the same layout (dst may be src).
 void mask_rows(float* dst, const float* src, const float* keep, std::size_t floats) {
-  for (std::size_t i = 0; i < floats; ++i) dst[i] = keep[i] > 0.0f ? src[i] : 0.0f;
+  for (std::size_t i = 0; i < floats; ++i) dst[i] = detail::keep_where_positive(src[i], keep[i]);
 }
 
 }  // namespace

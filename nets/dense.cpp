@@ -4,6 +4,7 @@
 
 #include "common/error.h"
 #include "nets/gemm.h"
+#include "nets/relu_select.h"
 
 namespace alvinn::nets {
 
@@ -60,7 +61,7 @@ void Dense::backward(const LayerContext& ctx, const Tensor& x, const Tensor& y, 
   if (relu_) {
     const std::size_t total = static_cast<std::size_t>(n) * outputs_;
     const float* yv = y.data();
-    for (std::size_t i = 0; i < total; ++i) scratch[i] = yv[i] > 0.0f ? dy[i] : 0.0f;
+    for (std::size_t i = 0; i < total; ++i) scratch[i] = detail::keep_where_positive(dy[i], yv[i]);
     dy = scratch;
   }
   float* dw = ctx.grads.data();

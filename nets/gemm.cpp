@@ -99,8 +99,10 @@ bool direct_columns(const Problem& p, int j_begin, int j_end) {
 // Packs the B panels of columns [jc, jc+nc) × k rows [pc, pc+kc) into bp (one per nr).
 void pack_b_block(const Problem& p, int pc, int kc, int jc, int nc, float* bp) {
   const int nr = p.be->nr;
-  for (int jr = 0; jr < nc; jr += nr) {
-    float* panel = bp + static_cast<std::ptrdiff_t>(jr / nr) * kc * nr;
+  // Panels follow each other (kc·nr floats apart): running pointers, no division per panel
+  // (mr and nr come from the table at run time).
+  float* panel = bp;
+  for (int jr = 0; jr < nc; jr += nr, panel += static_cast<std::ptrdiff_t>(kc) * nr) {
     if (p.source != nullptr) {
       p.source->pack(p.source->ctx, pc, kc, jc + jr, std::min(nr, nc - jr), nr, panel);
     } else {
@@ -118,10 +120,12 @@ void kernel_block(const Problem& p, int ic, int mc, int jc, int nc, int pc, int 
   const bool first = pc == 0;
   const bool last = pc + kc >= p.k;
   const bool relu = p.epilogue.activation == Activation::kRelu;
-  for (int jr = 0; jr < nc; jr += nr) {
+  const std::ptrdiff_t a_panel = static_cast<std::ptrdiff_t>(kc) * mr;
+  const float* bpanel = bp;
+  for (int jr = 0; jr < nc; jr += nr, bpanel += static_cast<std::ptrdiff_t>(kc) * nr) {
     const int j = jc + jr;
-    const float* bpanel = bp + static_cast<std::ptrdiff_t>(jr / nr) * kc * nr;
-    for (int ir = 0; ir < mc; ir += mr) {
+    const float* apanel = ap;
+    for (int ir = 0; ir < mc; ir += mr, apanel += a_panel) {
       const int i = ic + ir;
       TileStore store{p.alpha, first ? p.beta : 1.0f, nullptr, nullptr, false};
       if (last) {
@@ -134,9 +138,8 @@ void kernel_block(const Problem& p, int ic, int mc, int jc, int nc, int pc, int 
                                    p.ldc, std::min(mr, mc - ir), std::min(nr, nc - jr), store);
         continue;
       }
-      be.micro_kernel(kc, ap + static_cast<std::ptrdiff_t>(ir / mr) * kc * mr, bpanel,
-                      p.c + i * p.ldc + j, p.ldc, std::min(mr, mc - ir), std::min(nr, nc - jr),
-                      store);
+      be.micro_kernel(kc, apanel, bpanel, p.c + i * p.ldc + j, p.ldc, std::min(mr, mc - ir),
+                      std::min(nr, nc - jr), store);
     }
   }
 }
@@ -162,9 +165,10 @@ void compute_columns_one_row_block(const Problem& p, int j_begin, int j_end, int
       p.be->micro_kernel_in_place_a == nullptr || p.ta || j_end - j_begin > 2 * nr;
   for (int pc = 0; pc < p.k; pc += kc_step) {
     const int kc = std::min(kc_step, p.k - pc);
-    for (int ir = 0; a_packed && ir < p.m; ir += mr) {
-      p.be->pack_a(p.ta, p.a, p.lda, ir, std::min(mr, p.m - ir), pc, kc,
-                   ap + static_cast<std::ptrdiff_t>(ir / mr) * kc * mr);
+    float* apanel = ap;
+    for (int ir = 0; a_packed && ir < p.m;
+         ir += mr, apanel += static_cast<std::ptrdiff_t>(kc) * mr) {
+      p.be->pack_a(p.ta, p.a, p.lda, ir, std::min(mr, p.m - ir), pc, kc, apanel);
     }
     for (int jc = j_begin; jc < j_end; jc += nc_step) {
       const int nc = std::min(nc_step, j_end - jc);
@@ -202,9 +206,9 @@ bool compute_columns(const Problem& p, int j_begin, int j_end) {
       pack_b_block(p, pc, kc, jc, nc, bp);
       for (int ic = 0; ic < p.m; ic += mc_step) {
         const int mc = std::min(mc_step, p.m - ic);
-        for (int ir = 0; ir < mc; ir += mr) {
-          p.be->pack_a(p.ta, p.a, p.lda, ic + ir, std::min(mr, mc - ir), pc, kc,
-                       ap + static_cast<std::ptrdiff_t>(ir / mr) * kc * mr);
+        float* apanel = ap;
+        for (int ir = 0; ir < mc; ir += mr, apanel += static_cast<std::ptrdiff_t>(kc) * mr) {
+          p.be->pack_a(p.ta, p.a, p.lda, ic + ir, std::min(mr, mc - ir), pc, kc, apanel);
         }
         kernel_block(p, ic, mc, jc, nc, pc, kc, ap, bp);
         if (report_blocks) p.epilogue.rows_done(p.epilogue.rows_done_ctx, ic, ic + mc);

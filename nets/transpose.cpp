@@ -2,6 +2,7 @@
 
 #include "nets/backend.h"
 #include "nets/compute.h"
+#include "nets/relu_select.h"
 
 namespace alvinn::nets {
 
@@ -15,7 +16,7 @@ void transpose(const Compute& cx, const float* src, std::ptrdiff_t lds, int rows
   for (int i = 0; i < rows; ++i) {
     for (int j = 0; j < cols; ++j) {
       const float v = src[i * lds + j];
-      dst[j * ldd + i] = keep == nullptr || keep[i * lds + j] > 0.0f ? v : 0.0f;
+      dst[j * ldd + i] = keep == nullptr ? v : detail::keep_where_positive(v, keep[i * lds + j]);
     }
   }
 }
