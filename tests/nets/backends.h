@@ -5,11 +5,19 @@
 
 #include <gtest/gtest.h>
 
+#include <ostream>
 #include <string>
 #include <tuple>
 #include <vector>
 
 #include "nets/isa.h"
+
+namespace alvinn::nets {
+
+// How GoogleTest prints a backend parameter (in test listings and CTest's names).
+inline void PrintTo(Isa isa, std::ostream* os) { *os << isa_name(isa); }
+
+}  // namespace alvinn::nets
 
 namespace alvinn::nets::testing {
 

@@ -21,10 +21,13 @@ struct Result {
   std::string output;
 };
 
-// `env qemu-x86_64 -cpu CPU COMMAND`, stdout and stderr together, without qemu's own warnings
-// about CPU features it does not emulate (irrelevant here).
+// `qemu-x86_64 -cpu CPU COMMAND` with the test's own ALVINN_ISA dropped and env's
+// assignments added, stdout and stderr together, without qemu's own warnings about CPU
+// features it does not emulate (irrelevant here).
 Result under_qemu(const std::string& cpu, const std::string& command, const std::string& env = "") {
-  FILE* pipe = popen((env + " qemu-x86_64 -cpu " + cpu + " " + command + " 2>&1").c_str(), "r");
+  const std::string cmd =
+      "env -u ALVINN_ISA " + env + " qemu-x86_64 -cpu " + cpu + " " + command + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
   if (pipe == nullptr) return {-1, "popen failed"};
   std::string out;
   char buf[4096];
