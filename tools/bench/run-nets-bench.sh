@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Builds the nets benchmarks (GEMM vs OpenBLAS/Eigen, our networks, and alvinn vs libtorch
-# when libtorch-dev is installed) into their own build directory and runs them.
+# when libtorch-dev is installed) into their own build directory and runs them, once per
+# kernel backend listed in $ALVINN_BENCH_ISAS (e.g. "avx512 avx2 eigen": each run forced with
+# ALVINN_ISA; default: the backend this machine picks). Each binary prints its backend.
 # Usage: tools/bench/run-nets-bench.sh [extra Google Benchmark flags, e.g. --benchmark_filter=/t1]
 # Build directory: $ALVINN_BENCH_BUILD_DIR, default build-bench/ in the repository.
 set -euo pipefail
@@ -14,12 +16,19 @@ targets=(alvinn_gemm_bench alvinn_nets_bench)
 if [ "$torch" = ON ]; then targets+=(alvinn_torch_bench); fi
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]}"
 
-echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; $(date -u '+%Y-%m-%d %H:%M UTC');" \
+echo "machine: $(lscpu | sed -n 's/^Model name: *//p') (family $(lscpu | sed -n 's/^CPU family: *//p')," \
+  "model $(lscpu | sed -n 's/^Model: *//p')), $(nproc) cores; $(date -u '+%Y-%m-%d %H:%M UTC');" \
   "$(c++ --version | head -1)"
 # Repetitions interleaved at random and best-of in the tables: other load on the machine
 # only ever slows a run down.
 flags=(--benchmark_repetitions=3 --benchmark_enable_random_interleaving=true "$@")
 # OpenBLAS picks its own kernel only without these (they force the AVX2 Haswell kernel).
-env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE "$build/tools/bench/alvinn_gemm_bench" "${flags[@]}"
-"$build/tools/bench/alvinn_nets_bench" "${flags[@]}"
-if [ "$torch" = ON ]; then "$build/tools/bench/alvinn_torch_bench" "${flags[@]}"; fi
+for isa in ${ALVINN_BENCH_ISAS:-default}; do
+  isa_env=()
+  if [ "$isa" != default ]; then isa_env=(ALVINN_ISA="$isa"); fi
+  echo "== kernels: $isa"
+  env "${isa_env[@]}" -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE \
+    "$build/tools/bench/alvinn_gemm_bench" "${flags[@]}"
+  env "${isa_env[@]}" "$build/tools/bench/alvinn_nets_bench" "${flags[@]}"
+  if [ "$torch" = ON ]; then env "${isa_env[@]}" "$build/tools/bench/alvinn_torch_bench" "${flags[@]}"; fi
+done
