@@ -7,7 +7,7 @@ add_library(alvinn_datasets STATIC
   episode_file.cpp
   h264_writer.cpp
   manifest.cpp
-  training_set.cpp
+  training_data.cpp
   video_composer.cpp
   video_export.cpp
 )

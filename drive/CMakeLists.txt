@@ -1,5 +1,21 @@
-# alvinn_drive: scenarios, the SUMO world (the only libsumo user: world.cpp), vehicle
-# model, expert, policies, episodes, monitor and metrics, worker processes.
+# alvinn_drive: the glue between SUMO, the camera and the networks, one subfolder per job.
+# A subfolder may include itself and the folders listed before it, never one listed after
+# (tools/check_drive_includes.py checks it; a CTest test runs it):
+#
+#   world/     one SUMO simulation (world.cpp is the only libsumo user), road geometry and
+#              its graph, routes and their centre lines, scenarios, building networks
+#              (netconvert, netgenerate). Includes nothing else of drive/.
+#   camera/    what the sensors give (Observation, Frame, FrameSource), the scene built from
+#              the world for the renderer, the camera a model needs. May include world/.
+#   drivers/   what drives: the Policy interface, the scripted expert, a network, DAgger's
+#              beta-mixture, recovery views' poses and labels. May include world/, camera/.
+#   episodes/  running episodes: the step-by-step runner and its hooks, the ego's dynamics,
+#              the monitor and metrics, recording into datasets, one factory that builds an
+#              episode, worker processes, recording dataset folders. May include the above.
+#   dagger/    the DAgger experiment: its config, run folder, train and evaluate steps.
+#              May include world/ … episodes/.
+#   suites/    versioned benchmark suites: definitions, running, scoring. May include
+#              world/ … episodes/ (not dagger/).
 set(ALVINN_SCENARIO_FILES
   oval.toml oval.nod.xml oval.edg.xml
   country.toml country.nod.xml country.edg.xml
@@ -11,40 +27,39 @@ list(TRANSFORM ALVINN_SCENARIO_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/scenari
 add_custom_command(OUTPUT ${embedded_cpp}
   COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/scenarios
           "-DFILES=${ALVINN_SCENARIO_FILES}" -DOUT=${embedded_cpp}
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
-  DEPENDS ${scenario_deps} ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/world/embed_files.cmake
+  DEPENDS ${scenario_deps} ${CMAKE_CURRENT_SOURCE_DIR}/world/embed_files.cmake
   COMMENT "Embedding the built-in scenarios"
   VERBATIM)
 
 add_library(alvinn_drive STATIC
   ${embedded_cpp}
-  camera_source.cpp
-  dagger.cpp
-  dagger_config.cpp
-  dagger_steps.cpp
-  episode_recorder.cpp
-  episode.cpp
-  expert.cpp
-  model_camera.cpp
-  monitor.cpp
-  net_policy.cpp
-  path.cpp
-  policy.cpp
-  recovery.cpp
-  rollout.cpp
-  route_planner.cpp
-  saliency.cpp
-  sample_set_adapter.cpp
-  scene_builder.cpp
-  scenario.cpp
-  stats.cpp
-  subprocess.cpp
-  suite.cpp
-  suite_run.cpp
-  suite_score.cpp
-  vehicle.cpp
-  workers.cpp
-  world.cpp
+  world/path.cpp
+  world/route_planner.cpp
+  world/scenario.cpp
+  world/subprocess.cpp
+  world/world.cpp
+  camera/camera_source.cpp
+  camera/model_camera.cpp
+  camera/scene_builder.cpp
+  drivers/expert.cpp
+  drivers/net_policy.cpp
+  drivers/policy.cpp
+  drivers/recovery.cpp
+  episodes/episode_recorder.cpp
+  episodes/monitor.cpp
+  episodes/rollout.cpp
+  episodes/run_episode.cpp
+  episodes/stats.cpp
+  episodes/vehicle.cpp
+  episodes/workers.cpp
+  dagger/dagger.cpp
+  dagger/dagger_config.cpp
+  dagger/dagger_steps.cpp
+  dagger/training_input.cpp
+  suites/suite.cpp
+  suites/suite_run.cpp
+  suites/suite_score.cpp
 )
 add_library(alvinn::drive ALIAS alvinn_drive)
 alvinn_target_defaults(alvinn_drive)

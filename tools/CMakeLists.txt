@@ -1,4 +1,5 @@
 add_subdirectory(leaderboard)
+add_subdirectory(saliency)
 # The alvinn command line: one executable, one file per subcommand (cmd_<name>.cpp).
 add_executable(alvinn
   main.cpp
@@ -16,7 +17,8 @@ add_executable(alvinn
 )
 alvinn_target_defaults(alvinn)
 target_link_libraries(alvinn PRIVATE
-  alvinn::common alvinn::nets alvinn::render alvinn::datasets alvinn::drive alvinn::leaderboard CLI11::CLI11)
+  alvinn::common alvinn::nets alvinn::render alvinn::datasets alvinn::drive alvinn::leaderboard alvinn::saliency
+  CLI11::CLI11)
 
 if(ALVINN_BENCH)
   add_subdirectory(bench)

@@ -11,12 +11,12 @@
 #include <string>
 
 #include "common/error.h"
-#include "drive/expert.h"
-#include "drive/model_camera.h"
-#include "drive/net_policy.h"
-#include "drive/suite.h"
-#include "drive/suite_run.h"
-#include "drive/suite_score.h"
+#include "drive/drivers/expert.h"
+#include "drive/camera/model_camera.h"
+#include "drive/drivers/net_policy.h"
+#include "drive/suites/suite.h"
+#include "drive/suites/suite_run.h"
+#include "drive/suites/suite_score.h"
 #include "nets/model_file.h"
 #include "tools/commands.h"
 #include "tools/leaderboard/results.h"

@@ -12,8 +12,8 @@
 
 #include "common/error.h"
 #include "datasets/manifest.h"
-#include "drive/rollout.h"
-#include "drive/scenario.h"
+#include "drive/episodes/rollout.h"
+#include "drive/world/scenario.h"
 #include "tools/commands.h"
 #include "tools/scratch_dir.h"
 

@@ -11,8 +11,8 @@
 #include <string>
 
 #include "common/error.h"
-#include "drive/dagger.h"
-#include "drive/dagger_config.h"
+#include "drive/dagger/dagger.h"
+#include "drive/dagger/dagger_config.h"
 #include "tools/commands.h"
 #include "tools/report/dagger_report.h"
 

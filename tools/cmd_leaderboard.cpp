@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "common/error.h"
-#include "drive/stats.h"
-#include "drive/suite.h"
+#include "drive/episodes/stats.h"
+#include "drive/suites/suite.h"
 #include "tools/commands.h"
 #include "tools/leaderboard/board.h"
 #include "tools/leaderboard/results.h"

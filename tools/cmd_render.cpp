@@ -13,11 +13,11 @@
 #include <vector>
 
 #include "common/error.h"
-#include "drive/camera_source.h"
-#include "drive/episode.h"
-#include "drive/expert.h"
-#include "drive/scenario.h"
-#include "drive/world.h"
+#include "drive/camera/camera_source.h"
+#include "drive/episodes/run_episode.h"
+#include "drive/drivers/expert.h"
+#include "drive/world/scenario.h"
+#include "drive/world/world.h"
 #include "render/camera_renderer.h"
 #include "render/image_io.h"
 #include "tools/commands.h"

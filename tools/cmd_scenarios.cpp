@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-#include "drive/scenario.h"
+#include "drive/world/scenario.h"
 #include "tools/commands.h"
 
 namespace alvinn::tools {

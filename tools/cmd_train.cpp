@@ -15,7 +15,7 @@
 
 #include "common/error.h"
 #include "common/steering_bins.h"
-#include "drive/sample_set_adapter.h"
+#include "drive/dagger/training_input.h"
 #include "nets/arch.h"
 #include "nets/model_file.h"
 #include "nets/synthetic_road.h"

@@ -1,6 +1,6 @@
 // `alvinn video EPISODE.h5`: what the car saw and what it decided, as an H.264 MP4, a PNG
 // sequence or a contact sheet (datasets/video_export.h); optionally with a model's saliency
-// (drive/saliency.h) blended over the camera view.
+// (tools/saliency/saliency.h) blended over the camera view.
 
 #include <cstdio>
 #include <filesystem>
@@ -10,7 +10,7 @@
 #include "common/error.h"
 #include "datasets/episode_file.h"
 #include "datasets/video_export.h"
-#include "drive/saliency.h"
+#include "tools/saliency/saliency.h"
 #include "tools/commands.h"
 
 namespace alvinn::tools {
@@ -43,10 +43,10 @@ void run_video(const VideoArgs& a) {
   o.fourcc = a.codec;
   o.preset = a.preset;
   if (!a.saliency.empty()) {
-    drive::SaliencyOptions so;
-    so.method = drive::parse_saliency_method(a.saliency_method, "--saliency-method");
+    SaliencyOptions so;
+    so.method = parse_saliency_method(a.saliency_method, "--saliency-method");
     if (!std::filesystem::exists(a.saliency)) throw Error(a.saliency, "no such model file");
-    o.saliency = drive::saliency_function(std::make_shared<drive::Saliency>(a.saliency, so));
+    o.saliency = saliency_function(std::make_shared<Saliency>(a.saliency, so));
   }
   const bool images = !a.png_dir.empty() || !a.contact_sheet.empty();
   if (!a.out.empty() || !images) {

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <string>
 
-#include "drive/scenario.h"
+#include "drive/world/scenario.h"
 
 namespace alvinn::drive::testing {
 

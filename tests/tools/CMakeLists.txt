@@ -1,14 +1,11 @@
 # tools/: the command line's libraries and end-to-end runs of `alvinn` subcommands.
 # One alvinn_add_test per area; append new suites below.
 
-# Bench: suite definitions, scoring, and `alvinn bench` end to end (real SUMO, OSMesa).
-alvinn_add_test(bench_tests
-  SOURCES
-    bench_suite_test.cpp
-    bench_score_test.cpp
-    bench_run_test.cpp
+# `alvinn bench` end to end (real SUMO, OSMesa): the driving suite and its results file.
+alvinn_add_test(bench_command_tests
+  SOURCES bench_command_test.cpp
   LIBS alvinn::leaderboard alvinn::drive alvinn::nets)
-add_dependencies(bench_tests alvinn)
+add_dependencies(bench_command_tests alvinn)
 
 # Leaderboard: results files, validation, ranking, Markdown, the HTML page in real
 # headless Chromium, and `alvinn leaderboard` end to end.
@@ -24,6 +21,17 @@ alvinn_add_test(dagger_command_tests
   SOURCES dagger_command_test.cpp
   LIBS alvinn::datasets)
 add_dependencies(dagger_command_tests alvinn)
+
+# `alvinn drive` end to end: stats, trajectories, workers that die, --net.
+alvinn_add_test(drive_command_tests
+  SOURCES drive_command_test.cpp
+  LIBS alvinn::drive nlohmann_json::nlohmann_json)
+add_dependencies(drive_command_tests alvinn)
+
+# Saliency maps of models (forward passes only).
+alvinn_add_test(saliency_tests
+  SOURCES saliency_test.cpp
+  LIBS alvinn::saliency)
 
 # Video: `alvinn video --saliency` and `alvinn drive --video` (real SUMO, OSMesa, ffprobe).
 alvinn_add_test(video_command_tests

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "tests/tools/bench_test_util.h"
+#include "tests/tools/suite_test_util.h"
 #include "tools/leaderboard/board.h"
 #include "tools/leaderboard/results.h"
 

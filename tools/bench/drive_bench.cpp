@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "drive/episode.h"
-#include "drive/expert.h"
-#include "drive/scenario.h"
-#include "drive/workers.h"
+#include "drive/episodes/run_episode.h"
+#include "drive/drivers/expert.h"
+#include "drive/world/scenario.h"
+#include "drive/episodes/workers.h"
 
 namespace {
 

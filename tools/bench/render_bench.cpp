@@ -21,11 +21,11 @@
 #include <thread>
 #include <vector>
 
-#include "drive/camera_source.h"
-#include "drive/path.h"
-#include "drive/route_planner.h"
-#include "drive/scenario.h"
-#include "drive/world.h"
+#include "drive/camera/camera_source.h"
+#include "drive/world/path.h"
+#include "drive/world/route_planner.h"
+#include "drive/world/scenario.h"
+#include "drive/world/world.h"
 
 namespace {
 

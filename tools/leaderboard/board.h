@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "drive/suite.h"
+#include "drive/suites/suite.h"
 #include "tools/leaderboard/results.h"
 
 namespace alvinn::tools::leaderboard {

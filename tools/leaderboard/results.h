@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "drive/stats.h"
-#include "drive/suite.h"
-#include "drive/suite_score.h"
+#include "drive/episodes/stats.h"
+#include "drive/suites/suite.h"
+#include "drive/suites/suite_score.h"
 
 namespace alvinn::tools::leaderboard {
 

@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "common/error.h"
-#include "drive/dagger_steps.h"
+#include "drive/dagger/dagger_steps.h"
 #include "tools/report/line_chart.h"
 
 namespace fs = std::filesystem;

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <string>
 
-#include "drive/dagger.h"
-#include "drive/dagger_config.h"
+#include "drive/dagger/dagger.h"
+#include "drive/dagger/dagger_config.h"
 
 namespace alvinn::tools {
 

@@ -1,0 +1,107 @@
+#pragma once
+// The settings of one DAgger experiment (`alvinn dagger --config FILE`): which scenarios
+// train and which are held out, episodes per iteration, the beta schedule, training,
+// recovery views and baselines. TOML, validated with every problem reported at once; the
+// built-in default (default_dagger_config_text) is the experiment `alvinn dagger` runs.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "drive/drivers/recovery.h"
+
+namespace alvinn::drive {
+
+// How the probability that the expert drives changes with the iteration i (0-based).
+enum class BetaKind {
+  kIndicator,    // beta = 1 at i = 0, else 0 (Ross et al.'s best schedule)
+  kExponential,  // beta = p^i
+  kLinear,       // beta = max(0, 1 - i / iterations_to_zero)
+};
+
+// A beta schedule.
+struct BetaSchedule {
+  BetaKind kind = BetaKind::kIndicator;
+  double p = 0.5;              // base of the exponential schedule, in (0, 1)
+  int iterations_to_zero = 4;  // the linear schedule reaches 0 at this iteration
+};
+
+// Beta of iteration i (0-based); always 1 at i = 0.
+double beta_at(const BetaSchedule& s, int iteration);
+
+// "indicator", "exponential", "linear".
+const char* beta_kind_name(BetaKind k);
+
+// One DAgger experiment.
+struct DaggerConfig {
+  std::uint64_t seed = 1;  // base of every episode seed, the split and the initialisation
+  int workers = 2;         // episode worker processes
+
+  // Built-in names or TOML files, each optionally with ":lane=N" (parse_scenario_choice).
+  // By default both lanes of the two-lane oval: the right lane alone always has a solid edge
+  // line on its right, and a network that only ever saw that does not recognise a lane
+  // between two dashed lines (boulevard's middle lane).
+  std::vector<std::string> train_scenarios = {"oval", "oval:lane=1", "country"};
+  std::vector<std::string> heldout_scenarios = {"boulevard"};  // never trained on
+  int episodes_per_iteration = 2;                              // per training scenario
+  double episode_length_m = 800;                               // [m] of each training episode
+  int eval_episodes = 2;        // per scenario, for validation and for held-out evaluation
+  double eval_length_m = 1200;  // [m] of each evaluation episode
+  int traffic_vehicles = -1;    // overrides the scenarios' traffic when >= 0
+
+  int iterations = 4;  // maximum number of DAgger iterations, iteration 0 included
+  BetaSchedule beta;
+  bool warm_start = true;  // retrain from the previous model (else from scratch)
+  // Early stop: when the learner disagrees (by more than one bin) with the expert on fewer
+  // than this share of the new frames, the new data no longer differs. 0 = off.
+  double stop_disagreement = 0.0;
+  // Early stop: when the relative L2 change of the parameters falls below this. 0 = off.
+  double stop_param_change = 0.0;
+
+  std::string learner = "cnn";  // architecture of the DAgger learner (nets/arch.h)
+  std::string mlp = "mlp:H=5";  // ALVINN's MLP, trained on the final aggregate ("" = none)
+  int epochs = 8;               // training epochs (the first training; warm starts too)
+  int mlp_epochs = 30;
+  int batch = 64;
+  double learning_rate = 1e-3;
+  double mlp_learning_rate = 3e-3;
+  double validation_fraction = 0.2;  // share of episodes held out of training (by episode)
+  bool balance = false;              // inverse bin-frequency sample weights
+  // Add left-right mirrored copies (a left curve seen as a right one; the dashed line on the
+  // other side).
+  bool mirror = true;
+  // Per-pixel input standardisation (nets/input_normalisation.h) of freshly trained models:
+  // for the learner and the baselines, and for ALVINN's MLP.
+  bool pixel_normalisation = false;
+  bool mlp_pixel_normalisation = true;
+
+  RecoveryConfig recovery;
+  bool baseline_bc = true;           // BC on as many expert labels as DAgger's final aggregate
+  bool baseline_bc_recovery = true;  // BC with recovery views, same label budget
+};
+
+// A scenario entry of the config: "NAME" (the scenario's own ego lane) or "NAME:lane=N"
+// (the ego drives lane N, 0 = the rightmost).
+struct ScenarioChoice {
+  std::string scenario;  // built-in name or TOML file
+  int lane = -1;         // -1 = the scenario's own; -2 = malformed suffix
+};
+
+// Splits an entry of scenarios.train / scenarios.heldout (never throws; see lane = -2).
+ScenarioChoice parse_scenario_choice(const std::string& spec);
+
+// Parses and validates TOML `text` (`file` names it in errors). Missing keys keep the
+// defaults above. Throws alvinn::Error(file, every problem joined by "; ").
+DaggerConfig parse_dagger_config(std::string_view text, const std::string& file);
+
+// Reads and parses a config file; throws alvinn::Error for a missing file or bad content.
+DaggerConfig load_dagger_config(const std::string& path);
+
+// Every problem of a config (empty when valid), one sentence each.
+std::vector<std::string> dagger_config_problems(const DaggerConfig& c);
+
+// The config as TOML text that parse_dagger_config reads back to the same values.
+std::string dagger_config_to_toml(const DaggerConfig& c);
+
+}  // namespace alvinn::drive

@@ -1,0 +1,268 @@
+#include "drive/dagger/dagger_steps.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "common/error.h"
+#include "datasets/atomic_file.h"
+#include "drive/episodes/rollout.h"
+#include "drive/dagger/training_input.h"
+#include "drive/episodes/stats.h"
+#include "drive/episodes/workers.h"
+#include "nets/arch.h"
+#include "nets/input_normalisation.h"
+#include "nets/model_file.h"
+#include "nets/trainer.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace alvinn::drive {
+namespace {
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error(file.string(), "cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+json parse_json(const fs::path& file) {
+  try {
+    return json::parse(read_text(file));
+  } catch (const json::exception& e) {
+    throw Error(file.string(), std::string("malformed JSON: ") + e.what());
+  }
+}
+
+nets::Model initial_model(const TrainSpec& spec, const nets::SampleShape& shape) {
+  if (!spec.warm_start.empty()) return nets::load_model(spec.warm_start);
+  const nets::BinLayout bins;
+  std::string arch = spec.architecture;
+  if (nets::is_builtin_architecture(arch)) {
+    std::vector<std::string> opts;
+    if (arch.find("N=") == std::string::npos) opts.push_back("N=" + std::to_string(bins.count));
+    if (shape.c != 1 && arch.find("C=") == std::string::npos) {
+      opts.push_back("C=" + std::to_string(shape.c));
+    }
+    for (const auto& o : opts) {
+      arch.append(arch.find(':') == std::string::npos ? ":" : ",");
+      arch.append(o);
+    }
+  }
+  nets::InputSpec in;
+  in.channels = shape.c;
+  in.height = shape.h;
+  in.width = shape.w;
+  return nets::make_model(arch, nets::HeadKind::kBins, bins, in, spec.seed,
+                          "architecture '" + spec.architecture + "'");
+}
+
+}  // namespace
+
+void write_text_atomically(const fs::path& path, const std::string& text) {
+  datasets::write_file_atomically(path, text);
+}
+
+TrainSummary train_on_datasets(const std::vector<fs::path>& data, const TrainSpec& spec,
+                               const fs::path& model_out, const fs::path& summary_out,
+                               const std::string& label) {
+  const auto t0 = std::chrono::steady_clock::now();
+  datasets::TrainingOptions to;
+  to.validation_fraction = spec.validation_fraction;
+  to.split_seed = spec.seed;
+  to.include_recovery = spec.include_recovery;
+  to.mirror = spec.mirror;
+  to.balance = spec.balance ? datasets::Balance::kInverseBinFrequency : datasets::Balance::kNone;
+  DatasetTrainingInput in = load_dataset_training_input(data, to);
+  nets::Model model = initial_model(spec, in.train->frame_shape());
+  if (spec.warm_start.empty() && spec.pixel_normalisation) {
+    nets::fit_pixel_normalisation(*in.train, model.input);
+  }
+  const std::vector<float> before(model.net.params().begin(), model.net.params().end());
+
+  nets::TrainConfig cfg;
+  cfg.epochs = spec.epochs;
+  cfg.batch = spec.batch;
+  cfg.seed = spec.seed;
+  cfg.threads = 1;  // bit-for-bit deterministic: a resumed run retrains to the same weights
+  cfg.optimizer.kind = nets::OptimizerKind::kAdam;
+  cfg.optimizer.learning_rate = static_cast<float>(spec.learning_rate);
+  cfg.optimizer.schedule = nets::LrSchedule::kCosine;
+  cfg.optimizer.total_epochs = spec.epochs;
+  cfg.validation_fraction = spec.validation_fraction;
+  std::fprintf(stderr, "%s: training %s on %s\n", label.c_str(),
+               spec.warm_start.empty()
+                   ? spec.architecture.c_str()
+                   : ("warm start " + fs::path(spec.warm_start).filename().string()).c_str(),
+               in.description.c_str());
+  const nets::TrainingSet* val = in.validation->size() > 0 ? in.validation.get() : nullptr;
+  const nets::TrainResult r =
+      nets::train(model, *in.train, val, cfg, [&](const nets::EpochReport& e) {
+        std::fprintf(stderr,
+                     "%s:   epoch %2d/%d  train loss %.4f  val loss %.4f  within 1 bin %5.1f%%  "
+                     "%6.0f samples/s%s\n",
+                     label.c_str(), e.epoch, spec.epochs, e.train_loss, e.validation.loss,
+                     100.0 * e.validation.within_one_bin, e.samples_per_s, e.best ? "  *" : "");
+      });
+
+  TrainSummary s;
+  s.train_samples = in.train->size();
+  s.validation_samples = in.validation->size();
+  s.episodes = in.episodes;
+  s.best_epoch = r.best_epoch;
+  s.val_loss = r.best.loss;
+  s.val_within_one_bin = r.best.within_one_bin;
+  s.val_mean_abs_error_per_m = r.best.mean_abs_error_per_m;
+  if (!spec.warm_start.empty()) {
+    double d2 = 0, n2 = 0;
+    const auto after = model.net.params();
+    for (std::size_t i = 0; i < before.size(); ++i) {
+      d2 += double(after[i] - before[i]) * double(after[i] - before[i]);
+      n2 += double(before[i]) * double(before[i]);
+    }
+    s.param_change = n2 > 0 ? std::sqrt(d2 / n2) : 0.0;
+  }
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  nets::save_model(model, model_out);
+  const json j = {{"train_samples", s.train_samples},
+                  {"validation_samples", s.validation_samples},
+                  {"episodes", s.episodes},
+                  {"best_epoch", s.best_epoch},
+                  {"val_loss", s.val_loss},
+                  {"val_within_one_bin", s.val_within_one_bin},
+                  {"val_mean_abs_error_per_m", s.val_mean_abs_error_per_m},
+                  {"param_change", s.param_change},
+                  {"seconds", s.seconds}};
+  write_text_atomically(summary_out, j.dump(2) + "\n");
+  return s;
+}
+
+TrainSummary read_train_summary(const fs::path& file) {
+  const json j = parse_json(file);
+  try {
+    TrainSummary s;
+    s.train_samples = j.at("train_samples").get<std::size_t>();
+    s.validation_samples = j.at("validation_samples").get<std::size_t>();
+    s.episodes = j.at("episodes").get<std::size_t>();
+    s.best_epoch = j.at("best_epoch").get<int>();
+    s.val_loss = j.at("val_loss").get<double>();
+    s.val_within_one_bin = j.at("val_within_one_bin").get<double>();
+    s.val_mean_abs_error_per_m = j.at("val_mean_abs_error_per_m").get<double>();
+    s.param_change = j.at("param_change").get<double>();
+    s.seconds = j.at("seconds").get<double>();
+    return s;
+  } catch (const json::exception& e) {
+    throw Error(file.string(), std::string("not a training summary: ") + e.what());
+  }
+}
+
+EvalSummary evaluate_model(const std::string& model_file, const EvalSet& set, const fs::path& out,
+                           const std::string& label) {
+  struct Item {
+    int scenario, episode;
+  };
+  std::vector<Item> items;
+  std::vector<std::uint64_t> seeds;
+  for (int s = 0; s < static_cast<int>(set.scenarios.size()); ++s) {
+    for (int e = 0; e < set.episodes; ++e) {
+      items.push_back({s, e});
+      seeds.push_back(episode_seed(set.run_seed, set.purpose, 0, s, e));
+    }
+  }
+  const EpisodeFn fn = [&](int index, std::uint64_t seed, int /*attempt*/) {
+    RolloutJob job;
+    job.scenario = &set.scenarios[static_cast<std::size_t>(items[index].scenario)];
+    job.model_file = model_file;
+    job.beta = 0.0;
+    job.length_m = set.length_m;
+    job.traffic = set.traffic;
+    job.keep_trajectory = index == 0;
+    return run_rollout(job, seed);
+  };
+  const ProgressFn progress = [&](const EpisodeOutcome& o, int done, int total) {
+    const Item& it = items[static_cast<std::size_t>(o.index)];
+    if (!o.ok) {
+      std::fprintf(stderr, "%s: eval %d/%d FAILED: %s\n", label.c_str(), done, total,
+                   o.failures.empty() ? "" : o.failures.back().c_str());
+      return;
+    }
+    const auto& m = o.result.metrics;
+    std::fprintf(stderr, "%s: eval %d/%d %s #%d: %.2f km, %d interventions, autonomy %.1f%%\n",
+                 label.c_str(), done, total,
+                 set.scenarios[static_cast<std::size_t>(it.scenario)].name.c_str(), it.episode,
+                 m.km(), m.interventions, m.autonomy_pct());
+  };
+  const auto outcomes = run_in_workers(seeds, set.workers, fn, progress);
+
+  EvalSummary sum;
+  sum.policy = model_file.empty() ? "expert" : fs::path(model_file).filename().string();
+  for (const auto& sc : set.scenarios) sum.scenarios.push_back({sc.name, {}, {}, {}});
+  for (const auto& o : outcomes) {
+    if (!o.ok) {
+      throw Error(label, "evaluation episode " + std::to_string(o.index) +
+                             " failed twice: " + (o.failures.empty() ? "" : o.failures.back()));
+    }
+    ScenarioEval& se = sum.scenarios[static_cast<std::size_t>(items[o.index].scenario)];
+    se.seeds.push_back(o.seed);
+    se.episodes.push_back(o.result.metrics);
+    accumulate(se.total, o.result.metrics);
+    accumulate(sum.total, o.result.metrics);
+    if (o.index == 0) {
+      for (const auto& p : o.result.trajectory) {
+        sum.first_time_s.push_back(p.time_s);
+        sum.first_offset_m.push_back(p.lateral_offset_m);
+      }
+    }
+  }
+  json j = {{"policy", sum.policy}, {"total", metrics_to_json(sum.total)}};
+  json scen = json::array();
+  for (const auto& se : sum.scenarios) {
+    json eps = json::array();
+    for (std::size_t i = 0; i < se.episodes.size(); ++i) {
+      json e = metrics_to_json(se.episodes[i]);
+      e["seed"] = se.seeds[i];
+      eps.push_back(e);
+    }
+    scen.push_back(
+        {{"scenario", se.scenario}, {"total", metrics_to_json(se.total)}, {"episodes", eps}});
+  }
+  j["scenarios"] = scen;
+  j["first_episode"] = {{"time_s", sum.first_time_s}, {"lateral_offset_m", sum.first_offset_m}};
+  write_text_atomically(out, j.dump(1) + "\n");
+  std::fprintf(stderr, "%s: %.2f km, %d interventions, %.2f per km, autonomy %.2f%%\n",
+               label.c_str(), sum.total.km(), sum.total.interventions,
+               sum.total.interventions_per_km(), sum.total.autonomy_pct());
+  return sum;
+}
+
+EvalSummary read_eval_summary(const fs::path& file) {
+  const json j = parse_json(file);
+  try {
+    EvalSummary s;
+    s.policy = j.at("policy").get<std::string>();
+    s.total = metrics_from_json(j.at("total"));
+    for (const auto& sj : j.at("scenarios")) {
+      ScenarioEval se;
+      se.scenario = sj.at("scenario").get<std::string>();
+      se.total = metrics_from_json(sj.at("total"));
+      for (const auto& e : sj.at("episodes")) {
+        se.episodes.push_back(metrics_from_json(e));
+        se.seeds.push_back(e.at("seed").get<std::uint64_t>());
+      }
+      s.scenarios.push_back(std::move(se));
+    }
+    s.first_time_s = j.at("first_episode").at("time_s").get<std::vector<double>>();
+    s.first_offset_m = j.at("first_episode").at("lateral_offset_m").get<std::vector<double>>();
+    return s;
+  } catch (const json::exception& e) {
+    throw Error(file.string(), std::string("not an evaluation summary: ") + e.what());
+  }
+}
+
+}  // namespace alvinn::drive

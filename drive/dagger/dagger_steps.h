@@ -1,0 +1,92 @@
+#pragma once
+// The two non-driving steps of a DAgger run, each with an output written atomically so a
+// resumed run can tell it is done: training a model on dataset folders, and evaluating a
+// model with beta = 0 on a set of scenarios (episodes in worker processes).
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "drive/episodes/monitor.h"
+#include "drive/world/scenario.h"
+
+namespace alvinn::drive {
+
+// How to train one model.
+struct TrainSpec {
+  std::string architecture;  // built-in ("cnn", "mlp:H=5") or description; ignored on warm start
+  std::string warm_start;    // model file to continue from ("" = fresh initialisation)
+  int epochs = 8;
+  int batch = 64;
+  double learning_rate = 1e-3;
+  std::uint64_t seed = 1;  // initialisation, shuffling and the episode split
+  double validation_fraction = 0.2;
+  bool include_recovery = false;
+  bool balance = false;
+  bool mirror = false;
+  // Fit a per-pixel input standardisation on the training frames (fresh models only; a warm
+  // start keeps the model's own).
+  bool pixel_normalisation = false;
+};
+
+// What a training produced (also the content of its JSON file).
+struct TrainSummary {
+  std::size_t train_samples = 0, validation_samples = 0, episodes = 0;
+  int best_epoch = 0;
+  double val_loss = 0, val_within_one_bin = 0, val_mean_abs_error_per_m = 0;
+  double param_change =
+      0;               // relative L2 change of the parameters against the warm start (0 if none)
+  double seconds = 0;  // [s] wall time of the training
+};
+
+// Trains on every counted episode of `data` and writes `model_out` (atomically), then
+// `summary_out` (JSON). Deterministic given its inputs (one GEMM thread, seeded). Progress
+// lines on stderr start with `label`. Throws alvinn::Error on bad data or spec.
+TrainSummary train_on_datasets(const std::vector<std::filesystem::path>& data,
+                               const TrainSpec& spec, const std::filesystem::path& model_out,
+                               const std::filesystem::path& summary_out, const std::string& label);
+
+// Reads a TrainSummary JSON; throws alvinn::Error naming the file when it is malformed.
+TrainSummary read_train_summary(const std::filesystem::path& file);
+
+// Metrics of a policy on one scenario.
+struct ScenarioEval {
+  std::string scenario;
+  std::vector<std::uint64_t> seeds;
+  std::vector<EpisodeMetrics> episodes;
+  EpisodeMetrics total;
+};
+
+// Metrics of a policy on a set of scenarios, plus |lateral offset| over time of the set's
+// first episode (for the compounding-errors plot).
+struct EvalSummary {
+  std::string policy;  // model file name, or "expert"
+  std::vector<ScenarioEval> scenarios;
+  EpisodeMetrics total;
+  std::vector<double> first_time_s, first_offset_m;  // [s], [m] signed
+};
+
+// One evaluation set: built scenarios, episodes per scenario, and the seed purpose.
+struct EvalSet {
+  std::vector<Scenario> scenarios;  // built (build_network)
+  int episodes = 2;
+  double length_m = 1000;  // [m]
+  int traffic = -1;
+  std::uint64_t run_seed = 1;
+  std::string purpose = "validation";  // seeds: episode_seed(run_seed, purpose, 0, s, e)
+  int workers = 2;
+};
+
+// Drives `model_file` ("" = the expert) with beta = 0 on every episode of `set` and writes
+// the summary to `out` (JSON, atomically). Throws alvinn::Error when an episode fails twice.
+EvalSummary evaluate_model(const std::string& model_file, const EvalSet& set,
+                           const std::filesystem::path& out, const std::string& label);
+
+// Reads an EvalSummary JSON; throws alvinn::Error naming the file when it is malformed.
+EvalSummary read_eval_summary(const std::filesystem::path& file);
+
+// Writes `text` to `path` atomically (temporary, fsync, rename).
+void write_text_atomically(const std::filesystem::path& path, const std::string& text);
+
+}  // namespace alvinn::drive

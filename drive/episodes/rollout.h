@@ -1,0 +1,58 @@
+#pragma once
+// One data-collection or evaluation episode as it runs inside a worker process: the camera,
+// the driver (expert, network, or DAgger's beta-mixture of both), an optional recorder
+// that writes the episode file atomically, and the seeds that make every run repeatable.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "drive/drivers/recovery.h"
+#include "drive/episodes/run_episode.h"
+#include "drive/world/scenario.h"
+
+namespace alvinn::drive {
+
+// What one rollout does. The scenario must have been through build_network().
+struct RolloutJob {
+  const Scenario* scenario = nullptr;
+  std::string model_file;             // the learner ("" = the expert drives alone)
+  double beta = 1.0;                  // probability that the expert drives a step (with a learner)
+  double length_m = -1;               // [m] overrides the scenario's episode length when >= 0
+  int traffic = -1;                   // overrides the scenario's traffic when >= 0
+  std::filesystem::path dataset_dir;  // record into DIR/file_name ("" = do not record)
+  std::string file_name;
+  int iteration = 0;                         // DAgger iteration written into the episode
+  const RecoveryConfig* recovery = nullptr;  // render recovery views when set
+  bool keep_trajectory = false;
+};
+
+// Runs the job in this process (call it inside a worker: it starts SUMO and OSMesa). The
+// episode file, when recorded, is written atomically, so it is either complete or absent.
+// Throws alvinn::Error on bad input (a missing or bad model file, a scenario SUMO refuses).
+EpisodeResult run_rollout(const RolloutJob& job, std::uint64_t seed);
+
+// The seed of one episode: a hash of the run seed, the purpose (e.g. "collect", "eval"),
+// the iteration, the scenario and the episode index; in [1, 2^31) (SUMO takes int seeds).
+std::uint64_t episode_seed(std::uint64_t run_seed, const std::string& purpose, int iteration,
+                           int scenario, int episode);
+
+// One planned recorded episode of a dataset folder.
+struct PlannedEpisode {
+  std::string file;  // name inside the dataset folder
+  int scenario = 0;  // index into the scenario list of the caller
+  std::uint64_t seed = 0;
+};
+
+// Records the planned episodes into `dir` with run_in_workers: episodes already counted in
+// the manifest are skipped, complete files that a killed run wrote but had not counted are
+// adopted, the rest are run; finally the manifest is ordered by file name, so the folder's
+// contents do not depend on where a run was interrupted. `make_job` returns the job of a
+// plan entry. Progress lines go to stderr with `label`. Throws alvinn::Error when an
+// episode fails twice or reports bad input.
+void record_episodes(const std::filesystem::path& dir, const std::vector<PlannedEpisode>& plan,
+                     int workers, const std::string& label,
+                     const std::function<RolloutJob(const PlannedEpisode&)>& make_job);
+
+}  // namespace alvinn::drive

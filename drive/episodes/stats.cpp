@@ -1,0 +1,193 @@
+#include "drive/episodes/stats.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "common/error.h"
+
+namespace alvinn::drive {
+namespace {
+
+using nlohmann::json;
+
+}  // namespace
+
+json metrics_to_json(const EpisodeMetrics& m) {
+  return json{{"km", m.km()},
+              {"distance_m", m.distance_m},
+              {"elapsed_s", m.elapsed_s},
+              {"interventions", m.interventions},
+              {"interventions_per_km", m.interventions_per_km()},
+              {"autonomy_pct", m.autonomy_pct()},
+              {"collisions", m.collisions},
+              {"lane_departures", m.lane_departures},
+              {"mean_abs_offset_m", m.mean_abs_offset_m()},
+              {"max_abs_offset_m", m.max_abs_offset_m},
+              {"sum_abs_offset_m", m.sum_abs_offset_m},
+              {"steps", m.steps},
+              {"expert_steps", m.expert_steps},
+              {"mean_traffic_vehicles", m.mean_traffic_vehicles()},
+              {"sum_traffic_vehicles", m.sum_traffic_vehicles},
+              {"min_leader_gap_m", m.min_leader_gap_m}};
+}
+
+EpisodeMetrics metrics_from_json(const json& j) {
+  EpisodeMetrics m;
+  m.distance_m = j.at("distance_m").get<double>();
+  m.elapsed_s = j.at("elapsed_s").get<double>();
+  m.interventions = j.at("interventions").get<int>();
+  m.collisions = j.at("collisions").get<int>();
+  m.lane_departures = j.at("lane_departures").get<int>();
+  m.sum_abs_offset_m = j.at("sum_abs_offset_m").get<double>();
+  m.max_abs_offset_m = j.at("max_abs_offset_m").get<double>();
+  m.steps = j.at("steps").get<std::int64_t>();
+  m.expert_steps = j.at("expert_steps").get<std::int64_t>();
+  if (j.contains("sum_traffic_vehicles"))
+    m.sum_traffic_vehicles = j.at("sum_traffic_vehicles").get<double>();
+  if (j.contains("min_leader_gap_m")) m.min_leader_gap_m = j.at("min_leader_gap_m").get<double>();
+  return m;
+}
+
+void accumulate(EpisodeMetrics& total, const EpisodeMetrics& m) {
+  total.distance_m += m.distance_m;
+  total.elapsed_s += m.elapsed_s;
+  total.interventions += m.interventions;
+  total.collisions += m.collisions;
+  total.lane_departures += m.lane_departures;
+  total.sum_abs_offset_m += m.sum_abs_offset_m;
+  total.max_abs_offset_m = std::max(total.max_abs_offset_m, m.max_abs_offset_m);
+  total.steps += m.steps;
+  total.expert_steps += m.expert_steps;
+  total.sum_traffic_vehicles += m.sum_traffic_vehicles;
+  total.min_leader_gap_m = std::min(total.min_leader_gap_m, m.min_leader_gap_m);
+}
+
+std::string episode_result_to_json(const EpisodeResult& r) {
+  json traj = json::array();
+  for (const auto& p : r.trajectory) {
+    traj.push_back({p.time_s, p.x_m, p.y_m, p.heading_rad, p.speed_mps, p.curvature_per_m,
+                    p.expert_curvature_per_m, p.lateral_offset_m, static_cast<int>(p.who),
+                    p.intervention ? 1 : 0});
+  }
+  json j{{"metrics", metrics_to_json(r.metrics)},
+         {"end_reason", r.end_reason},
+         {"policy", r.policy},
+         {"route_length_m", r.route_length_m},
+         {"trajectory", std::move(traj)}};
+  return j.dump();
+}
+
+EpisodeResult episode_result_from_json(const std::string& text) {
+  try {
+    const json j = json::parse(text);
+    EpisodeResult r;
+    r.metrics = metrics_from_json(j.at("metrics"));
+    r.end_reason = j.at("end_reason").get<std::string>();
+    r.policy = j.at("policy").get<std::string>();
+    r.route_length_m = j.at("route_length_m").get<double>();
+    for (const auto& p : j.at("trajectory")) {
+      r.trajectory.push_back({p[0].get<double>(), p[1].get<double>(), p[2].get<double>(),
+                              p[3].get<double>(), p[4].get<double>(), p[5].get<double>(),
+                              p[6].get<double>(), p[7].get<double>(),
+                              static_cast<Driver>(p[8].get<int>()), p[9].get<int>() != 0});
+    }
+    return r;
+  } catch (const json::exception& e) {
+    throw Error("worker", std::string("malformed episode result: ") + e.what());
+  }
+}
+
+EpisodeMetrics aggregate(const std::vector<EpisodeOutcome>& outcomes) {
+  EpisodeMetrics a;
+  for (const auto& o : outcomes)
+    if (o.ok) accumulate(a, o.result.metrics);
+  return a;
+}
+
+std::string run_stats_json(const std::string& scenario, const std::string& policy,
+                           std::uint64_t seed, int workers,
+                           const std::vector<EpisodeOutcome>& outcomes) {
+  json eps = json::array();
+  int failed = 0;
+  for (const auto& o : outcomes) {
+    json e{{"index", o.index},
+           {"seed", o.seed},
+           {"ok", o.ok},
+           {"attempts", o.attempts},
+           {"failures", o.failures}};
+    if (o.ok) {
+      e["metrics"] = metrics_to_json(o.result.metrics);
+      e["end_reason"] = o.result.end_reason;
+      e["route_length_m"] = o.result.route_length_m;
+    } else {
+      ++failed;
+    }
+    eps.push_back(std::move(e));
+  }
+  json j{{"scenario", scenario},
+         {"policy", policy},
+         {"seed", seed},
+         {"workers", workers},
+         {"episodes", std::move(eps)},
+         {"failed_episodes", failed},
+         {"aggregate", metrics_to_json(aggregate(outcomes))}};
+  return j.dump(2) + "\n";
+}
+
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
+    o << text;
+    o.flush();
+    if (!o) {
+      std::filesystem::remove(tmp);
+      throw Error(path, "cannot write file");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw Error(path, "cannot rename into place: " + ec.message());
+}
+
+void write_trajectory_csv(const std::vector<TrajectoryPoint>& t, const std::string& path) {
+  std::ostringstream o;
+  o << "time_s,x_m,y_m,heading_rad,speed_mps,curvature_per_m,expert_curvature_per_m,"
+       "lateral_offset_m,who,intervention\n";
+  char buf[512];
+  for (const auto& p : t) {
+    std::snprintf(buf, sizeof buf, "%.3f,%.4f,%.4f,%.6f,%.4f,%.6f,%.6f,%.4f,%s,%d\n", p.time_s,
+                  p.x_m, p.y_m, p.heading_rad, p.speed_mps, p.curvature_per_m,
+                  p.expert_curvature_per_m, p.lateral_offset_m, driver_name(p.who),
+                  p.intervention ? 1 : 0);
+    o << buf;
+  }
+  write_file_atomically(path, o.str());
+}
+
+void write_trajectory_fcd(const std::vector<TrajectoryPoint>& t, double front_offset_m,
+                          const std::string& path) {
+  std::ostringstream o;
+  o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fcd-export>\n";
+  char buf[512];
+  for (const auto& p : t) {
+    const double fx = p.x_m + front_offset_m * std::cos(p.heading_rad);
+    const double fy = p.y_m + front_offset_m * std::sin(p.heading_rad);
+    double angle = std::fmod(90.0 - p.heading_rad * 180.0 / M_PI, 360.0);
+    if (angle < 0) angle += 360.0;
+    std::snprintf(buf, sizeof buf,
+                  "  <timestep time=\"%.2f\">\n    <vehicle id=\"ego\" x=\"%.2f\" y=\"%.2f\" "
+                  "angle=\"%.2f\" type=\"alvinn_ego\" speed=\"%.2f\"/>\n  </timestep>\n",
+                  p.time_s, fx, fy, angle, p.speed_mps);
+    o << buf;
+  }
+  o << "</fcd-export>\n";
+  write_file_atomically(path, o.str());
+}
+
+}  // namespace alvinn::drive

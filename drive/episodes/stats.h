@@ -1,0 +1,58 @@
+#pragma once
+// Episode results as JSON (the worker-to-parent wire format and DIR/stats.json), aggregate
+// metrics over a run, and the ego trajectory files (CSV, SUMO FCD XML).
+
+#include <cstdint>
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+#include <vector>
+
+#include "drive/episodes/run_episode.h"
+
+namespace alvinn::drive {
+
+// What became of one episode of a run (possibly after a retry).
+struct EpisodeOutcome {
+  int index = 0;
+  std::uint64_t seed = 0;
+  bool ok = false;   // a result is present
+  int attempts = 0;  // worker processes used (1 or 2)
+  std::vector<std::string>
+      failures;          // why earlier attempts died, e.g. "killed by signal 9 (Killed)"
+  EpisodeResult result;  // valid when ok
+};
+
+// EpisodeMetrics as JSON: the raw sums and the derived figures (km, interventions/km,
+// autonomy, means), the one format of stats.json, DAgger metrics and leaderboard results.
+// from_json reads the raw sums and recomputes the rest; the traffic sums are optional (files
+// written before they existed); throws nlohmann::json::exception on missing or mistyped keys.
+nlohmann::json metrics_to_json(const EpisodeMetrics& m);
+EpisodeMetrics metrics_from_json(const nlohmann::json& j);
+
+// Adds episode `m` to the running `total` (sums; maximum offset; minimum leader gap).
+void accumulate(EpisodeMetrics& total, const EpisodeMetrics& m);
+
+// Exact round trip (doubles printed with 17 significant digits). from_json throws
+// alvinn::Error("worker", ...) on malformed text.
+std::string episode_result_to_json(const EpisodeResult& r);
+EpisodeResult episode_result_from_json(const std::string& text);
+
+// Sums over the successful episodes (autonomy from the summed interventions and time).
+EpisodeMetrics aggregate(const std::vector<EpisodeOutcome>& outcomes);
+
+// DIR/stats.json contents: run description, per-episode entries and the aggregate.
+// Trajectories are not included (they go to their own files).
+std::string run_stats_json(const std::string& scenario, const std::string& policy,
+                           std::uint64_t seed, int workers,
+                           const std::vector<EpisodeOutcome>& outcomes);
+
+// Ego trajectory as CSV (one row per step, header first) and as SUMO FCD XML (front bumper
+// x/y, SUMO degrees, as sumo's --fcd-output writes it). Written to `path`.tmp then renamed;
+// throws alvinn::Error naming the file on I/O failure.
+void write_trajectory_csv(const std::vector<TrajectoryPoint>& t, const std::string& path);
+void write_trajectory_fcd(const std::vector<TrajectoryPoint>& t, double front_offset_m,
+                          const std::string& path);
+// Writes `text` to `path`.tmp and renames it over `path`.
+void write_file_atomically(const std::string& path, const std::string& text);
+
+}  // namespace alvinn::drive

@@ -1,0 +1,253 @@
+#include "drive/suites/suite.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "common/error.h"
+#include "drive/world/scenario.h"
+#include "nets/model_file.h"
+
+namespace alvinn::drive {
+namespace {
+
+using nlohmann::json;
+
+const char* kind_name(NetworkKind k) {
+  return k == NetworkKind::kBuiltin ? "builtin" : "generated";
+}
+
+json condition_json(const SuiteCondition& c) {
+  json j{{"id", c.id},
+         {"network", kind_name(c.kind)},
+         {"traffic_vehicles", c.traffic_vehicles},
+         {"traffic", c.traffic_label},
+         {"appearance", c.appearance_randomised ? "randomised" : "clear"},
+         {"length_m", c.length_m},
+         {"seeds", c.seeds}};
+  if (c.kind == NetworkKind::kBuiltin) {
+    j["scenario"] = c.scenario;
+  } else {
+    j["generator"] = c.generator;
+    j["net_seed"] = c.net_seed;
+  }
+  return j;
+}
+
+SuiteCondition condition(std::string scenario, int traffic, std::string traffic_label,
+                         bool randomised, double length_m, std::vector<std::uint64_t> seeds) {
+  SuiteCondition c;
+  c.id = scenario + "/" + traffic_label + "/" + (randomised ? "randomised" : "clear");
+  c.scenario = std::move(scenario);
+  c.traffic_vehicles = traffic;
+  c.traffic_label = std::move(traffic_label);
+  c.appearance_randomised = randomised;
+  c.length_m = length_m;
+  c.seeds = std::move(seeds);
+  return c;
+}
+
+Suite standard_v1() {
+  Suite s;
+  s.name = "standard";
+  s.version = 1;
+  s.description =
+      "Every built-in track (oval, country, boulevard) and a netgenerate random network no "
+      "policy trains on; nominal and dense traffic; the nominal look and randomised "
+      "appearance; 1 km per episode, 2 seeds per condition.";
+  const double len = 1000;
+  const std::vector<std::uint64_t> seeds = {1001, 1002};
+  s.conditions.push_back(condition("oval", 30, "nominal", false, len, seeds));
+  s.conditions.push_back(condition("oval", 60, "dense", false, len, seeds));
+  s.conditions.push_back(condition("oval", 30, "nominal", true, len, seeds));
+  s.conditions.push_back(condition("country", 40, "nominal", false, len, seeds));
+  s.conditions.push_back(condition("country", 40, "nominal", true, len, seeds));
+  s.conditions.push_back(condition("boulevard", 50, "nominal", false, len, seeds));
+  s.conditions.push_back(condition("boulevard", 90, "dense", false, len, seeds));
+  SuiteCondition g = condition("random-net", 25, "nominal", false, len, seeds);
+  g.kind = NetworkKind::kGenerated;
+  g.scenario.clear();
+  g.generator = "rand";
+  g.net_seed = 7;
+  s.conditions.push_back(g);
+  return s;
+}
+
+Suite test_tiny_v1() {
+  Suite s;
+  s.name = "test-tiny";
+  s.version = 1;
+  s.description = "Two short episodes on the oval (one with randomised appearance), for tests.";
+  s.conditions.push_back(condition("oval", 10, "light", false, 150, {5}));
+  s.conditions.push_back(condition("oval", 10, "light", true, 150, {6}));
+  return s;
+}
+
+// Collects problems while reading a JSON object, so that all of them are reported at once.
+class Reader {
+ public:
+  explicit Reader(std::vector<std::string>& problems) : problems_(problems) {}
+
+  template <typename T>
+  T get(const json& obj, const std::string& key, const std::string& where, T fallback) {
+    if (!obj.is_object() || !obj.contains(key)) {
+      problems_.push_back(where + ": missing '" + key + "'");
+      return fallback;
+    }
+    try {
+      return obj.at(key).get<T>();
+    } catch (const json::exception&) {
+      problems_.push_back(where + ": '" + key + "' has the wrong type");
+      return fallback;
+    }
+  }
+
+ private:
+  std::vector<std::string>& problems_;
+};
+
+}  // namespace
+
+int Suite::episode_count() const {
+  int n = 0;
+  for (const auto& c : conditions) n += static_cast<int>(c.seeds.size());
+  return n;
+}
+
+std::vector<SuiteEpisode> suite_episodes(const Suite& suite) {
+  std::vector<SuiteEpisode> out;
+  for (std::size_t c = 0; c < suite.conditions.size(); ++c) {
+    for (std::uint64_t seed : suite.conditions[c].seeds) {
+      out.push_back({static_cast<int>(out.size()), static_cast<int>(c), seed});
+    }
+  }
+  return out;
+}
+
+std::string suite_canonical_json(const Suite& suite) {
+  json conds = json::array();
+  for (const auto& c : suite.conditions) conds.push_back(condition_json(c));
+  const json j{{"name", suite.name},
+               {"version", suite.version},
+               {"description", suite.description},
+               {"scoring",
+                {{"collision", suite.scoring.collision},
+                 {"intervention", suite.scoring.intervention},
+                 {"lane_departure", suite.scoring.lane_departure}}},
+               {"conditions", std::move(conds)}};
+  return j.dump();
+}
+
+std::string hex64(std::uint64_t value) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(value));
+  return buf;
+}
+
+std::string suite_hash(const Suite& suite) {
+  const std::string text = suite_canonical_json(suite);
+  return hex64(nets::fnv1a64({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()}));
+}
+
+std::vector<Suite> builtin_suites() { return {standard_v1(), test_tiny_v1()}; }
+
+Suite parse_suite(std::string_view json_text, const std::string& file) {
+  json j;
+  try {
+    j = json::parse(json_text);
+  } catch (const json::exception& e) {
+    throw Error(file, std::string("not valid JSON: ") + e.what());
+  }
+  std::vector<std::string> problems;
+  Reader r(problems);
+  Suite s;
+  s.name = r.get<std::string>(j, "name", "suite", "");
+  s.version = r.get<int>(j, "version", "suite", 0);
+  s.description = r.get<std::string>(j, "description", "suite", "");
+  if (s.name.empty()) problems.push_back("suite: 'name' must not be empty");
+  if (s.version < 1) problems.push_back("suite: 'version' must be at least 1");
+  const json sc = j.is_object() && j.contains("scoring") ? j["scoring"] : json::object();
+  s.scoring.collision = r.get<double>(sc, "collision", "scoring", 0.6);
+  s.scoring.intervention = r.get<double>(sc, "intervention", "scoring", 0.7);
+  s.scoring.lane_departure = r.get<double>(sc, "lane_departure", "scoring", 0.95);
+  for (double p : {s.scoring.collision, s.scoring.intervention, s.scoring.lane_departure}) {
+    if (!(p > 0 && p <= 1)) problems.push_back("scoring: penalty factors must be in (0, 1]");
+  }
+  const json conds = j.is_object() && j.contains("conditions") ? j["conditions"] : json();
+  if (!conds.is_array() || conds.empty()) {
+    problems.push_back("suite: 'conditions' must be a non-empty array");
+  }
+  std::set<std::string> ids;
+  std::vector<std::string> builtin_names;
+  for (const auto& b : builtin_scenarios()) builtin_names.push_back(b.name);
+  for (std::size_t i = 0; conds.is_array() && i < conds.size(); ++i) {
+    const json& cj = conds[i];
+    const std::string where = "conditions[" + std::to_string(i) + "]";
+    SuiteCondition c;
+    c.id = r.get<std::string>(cj, "id", where, "");
+    if (c.id.empty()) problems.push_back(where + ": 'id' must not be empty");
+    if (!ids.insert(c.id).second) problems.push_back(where + ": duplicate id '" + c.id + "'");
+    const std::string kind = r.get<std::string>(cj, "network", where, "builtin");
+    if (kind == "builtin") {
+      c.kind = NetworkKind::kBuiltin;
+      c.scenario = r.get<std::string>(cj, "scenario", where, "");
+      bool known = false;
+      for (const auto& n : builtin_names) known = known || n == c.scenario;
+      if (!known) problems.push_back(where + ": unknown built-in scenario '" + c.scenario + "'");
+    } else if (kind == "generated") {
+      c.kind = NetworkKind::kGenerated;
+      c.generator = r.get<std::string>(cj, "generator", where, "");
+      c.net_seed = r.get<std::uint64_t>(cj, "net_seed", where, 1);
+      if (c.generator != "rand" && c.generator != "grid") {
+        problems.push_back(where + ": 'generator' must be \"rand\" or \"grid\"");
+      }
+    } else {
+      problems.push_back(where + ": 'network' must be \"builtin\" or \"generated\"");
+    }
+    c.traffic_vehicles = r.get<int>(cj, "traffic_vehicles", where, 0);
+    c.traffic_label = r.get<std::string>(cj, "traffic", where, "");
+    const std::string look = r.get<std::string>(cj, "appearance", where, "clear");
+    if (look != "clear" && look != "randomised") {
+      problems.push_back(where + ": 'appearance' must be \"clear\" or \"randomised\"");
+    }
+    c.appearance_randomised = look == "randomised";
+    c.length_m = r.get<double>(cj, "length_m", where, 0);
+    c.seeds = r.get<std::vector<std::uint64_t>>(cj, "seeds", where, {});
+    if (c.traffic_vehicles < 0) problems.push_back(where + ": 'traffic_vehicles' must be >= 0");
+    if (!(c.length_m > 0 && std::isfinite(c.length_m))) {
+      problems.push_back(where + ": 'length_m' must be positive");
+    }
+    if (c.seeds.empty()) problems.push_back(where + ": 'seeds' must not be empty");
+    s.conditions.push_back(std::move(c));
+  }
+  if (!problems.empty()) {
+    std::string msg = "invalid suite:";
+    for (const auto& p : problems) msg += "\n  " + p;
+    throw Error(file, msg);
+  }
+  return s;
+}
+
+Suite resolve_suite(const std::string& name_or_file) {
+  const auto suites = builtin_suites();
+  const Suite* newest = nullptr;
+  for (const auto& s : suites) {
+    if (s.full_name() == name_or_file) return s;
+    if (s.name == name_or_file && (!newest || s.version > newest->version)) newest = &s;
+  }
+  if (newest) return *newest;
+  std::ifstream in(name_or_file, std::ios::binary);
+  if (!in) {
+    std::string known;
+    for (const auto& s : suites) known += (known.empty() ? "" : ", ") + s.full_name();
+    throw Error(name_or_file, "no such suite (built-in: " + known + ") and no such file");
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_suite(ss.str(), name_or_file);
+}
+
+}  // namespace alvinn::drive

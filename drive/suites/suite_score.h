@@ -1,0 +1,50 @@
+#pragma once
+// Scoring of benchmark episodes: route completion, the infraction penalty and the Driving
+// Score in the CARLA leaderboard's form (route completion × product of penalties), plus the
+// aggregate numbers of a set of episodes. docs/SCORING.md explains every number.
+
+#include <vector>
+
+#include "drive/episodes/monitor.h"
+#include "drive/suites/suite.h"
+
+namespace alvinn::drive {
+
+// The score of one episode.
+struct EpisodeScore {
+  double route_completion = 0;  // [0, 1] distance driven / episode length (0 if it failed)
+  double penalty = 1;           // (0, 1] product of the infraction factors
+  double driving_score = 0;     // [0, 1] route_completion * penalty
+};
+
+// Scores one episode of `length_m` [m]; `ok` false (the worker died twice) scores zero.
+EpisodeScore score_episode(const ScoringCoefficients& c, const EpisodeMetrics& m, double length_m,
+                           bool ok);
+
+// One scored episode, as the aggregate takes it.
+struct ScoredEpisode {
+  EpisodeMetrics metrics;
+  EpisodeScore score;
+  bool ok = false;
+};
+
+// Aggregate over a set of episodes: scores are means over episodes (CARLA averages over
+// routes), counts are sums, rates come from the summed counts.
+struct AggregateScore {
+  int episodes = 0;
+  int failed_episodes = 0;
+  double driving_score = 0;     // [0, 1] mean over episodes
+  double route_completion = 0;  // [0, 1] mean over episodes
+  double penalty = 0;           // mean over episodes
+  double km = 0;                // [km] driven in total
+  int interventions = 0, collisions = 0, lane_departures = 0;
+  double interventions_per_km = 0;
+  double autonomy_pct = 0;       // PilotNet's formula on the summed interventions and time
+  double mean_abs_offset_m = 0;  // [m] over all steps
+  double max_abs_offset_m = 0;   // [m]
+};
+
+// Aggregates `episodes` (empty gives all zeros).
+AggregateScore aggregate_scores(const std::vector<ScoredEpisode>& episodes);
+
+}  // namespace alvinn::drive

@@ -1,0 +1,93 @@
+#pragma once
+// drive::World: one SUMO simulation in this process (libsumo), the only code that touches
+// libsumo. It reads the road network back once at start, keeps the traffic state of each
+// step (ego excluded) and lets the ego be placed by pose (moveToXY, keepRoute 2) so that the
+// traffic sees it and reacts. SI units only leave this class.
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "drive/world/scenario.h"
+#include "drive/world/world_types.h"
+
+namespace alvinn::drive {
+
+class RoadGraph;
+
+// Settings that are not part of the scenario file.
+struct WorldOptions {
+  std::uint64_t seed = 1;           // SUMO's --seed and the traffic route generator
+  double ego_length_m = 4.5;        // [m] the ego's box as SUMO sees it
+  double ego_width_m = 1.8;         // [m]
+  double ego_front_offset_m = 3.6;  // [m] rear axle to front bumper (SUMO's reference point)
+};
+
+// One running SUMO simulation. Only one may exist per process (libsumo is global state) and
+// all calls must come from one thread; the destructor closes SUMO. Constructing a second one
+// while one exists fails an ALVINN_CHECK.
+class World {
+ public:
+  // Starts SUMO on the scenario's built network (build_network() first) or .sumocfg and
+  // reads the road network back. Throws alvinn::Error naming the file if SUMO refuses it.
+  World(const Scenario& scenario, const WorldOptions& options);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // Lanes (internal ones included), widths, links and junction shapes, read once at start.
+  const RoadNetwork& road_network() const { return network_; }
+  // The edge graph of road_network().
+  const RoadGraph& graph() const { return *graph_; }
+
+  // Adds the ego vehicle on `route` (edges, must exist) at lane `lane`; call once before the
+  // first step(). Throws alvinn::Error if SUMO rejects the route.
+  void add_ego(const std::vector<std::string>& route, int lane);
+  // Keeps `count` traffic vehicles on random routes (re-adding one whenever one arrives),
+  // inserted where there is free space. Call before the first step().
+  void set_traffic(int count);
+
+  // Places the ego (rear-axle pose; converted to SUMO's front bumper and degrees) for the
+  // next step.
+  void set_ego(const EgoPose& pose);
+  // Advances SUMO one step and refreshes vehicles().
+  void step();
+  // [s] SUMO's simulation time.
+  double time_s() const { return time_s_; }
+  // [s] SUMO's step length.
+  double step_s() const { return step_s_; }
+  // The traffic of the current step (ego excluded), centre poses in radians.
+  const std::vector<VehicleState>& vehicles() const { return vehicles_; }
+
+ private:
+  // What does not change during a vehicle's life, read once per vehicle id.
+  struct StaticInfo {
+    std::string type;
+    double length_m, width_m, height_m;
+    unsigned rgba;
+  };
+  void read_network();
+  void read_vehicles();
+  void add_traffic_vehicle();
+
+  std::string source_;  // the file named in errors
+  WorldOptions options_;
+  double step_s_ = 0.1;
+  double time_s_ = 0;
+  RoadNetwork network_;
+  std::unique_ptr<RoadGraph> graph_;
+  std::vector<VehicleState> vehicles_;
+  std::vector<std::string> ids_;
+  std::unordered_map<std::string, StaticInfo> static_cache_;
+  int traffic_target_ = 0;
+  int traffic_counter_ = 0;
+  bool has_ego_ = false;
+  std::mt19937_64 rng_;
+  std::vector<std::string> spawn_edges_;    // traffic starts here
+  std::vector<double> spawn_cumulative_m_;  // cumulative lengths for weighted picks
+};
+
+}  // namespace alvinn::drive

@@ -1,0 +1,153 @@
+#include "datasets/training_data.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <set>
+
+#include "common/error.h"
+#include "datasets/manifest.h"
+#include "tests/datasets/test_util.h"
+
+namespace alvinn::datasets {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::make_episode;
+using testing::TempDir;
+
+// Two folders (two DAgger iterations) of `per_dir` episodes each, 30 steps per episode.
+std::vector<fs::path> make_run(const fs::path& root, int per_dir) {
+  std::vector<fs::path> dirs = {root / "iter_0", root / "iter_1"};
+  for (const auto& d : dirs) {
+    DatasetWriter w(d);
+    for (int i = 0; i < per_dir; ++i) w.add(make_episode(30, uint64_t(i * 11)));
+  }
+  return dirs;
+}
+
+TEST(TrainingSet, SplitIsByEpisodeNeverByFrame) {
+  TempDir dir;
+  const auto dirs = make_run(dir.path(), 6);
+  TrainingOptions o;
+  o.validation_fraction = 0.3;
+  const TrainingData d = load_training_data(dirs, o);
+  ASSERT_EQ(d.episodes.size(), 12u);
+  EXPECT_EQ(d.train.size() + d.validation.size(), 12u * 30);
+  EXPECT_GT(d.validation.size(), 0u);
+  EXPECT_GT(d.train.size(), 0u);
+  std::set<int32_t> train_eps(d.train.episode.begin(), d.train.episode.end());
+  for (int32_t e : d.validation.episode) {
+    EXPECT_EQ(train_eps.count(e), 0u);
+    EXPECT_TRUE(d.episode_is_validation[size_t(e)]);
+  }
+  EXPECT_EQ(d.train.size() % 30, 0u);
+}
+
+TEST(TrainingSet, SplitIsSeededAndStableAsDataGrows) {
+  TempDir dir;
+  // Enough episodes that neither side is empty by chance (no fix-up, see the header).
+  auto dirs = make_run(dir.path(), 10);
+  TrainingOptions o;
+  o.validation_fraction = 0.4;
+  const TrainingData a = load_training_data({dirs[0]}, o);
+  const TrainingData b = load_training_data(dirs, o);
+  for (size_t i = 0; i < a.episodes.size(); ++i) {
+    EXPECT_EQ(a.episodes[i], b.episodes[i]);
+    EXPECT_EQ(a.episode_is_validation[i], b.episode_is_validation[i]);
+  }
+  bool differs = false;
+  for (uint64_t seed = 2; seed < 12 && !differs; ++seed) {
+    o.split_seed = seed;
+    differs = load_training_data(dirs, o).episode_is_validation != b.episode_is_validation;
+  }
+  EXPECT_TRUE(differs);
+}
+
+TEST(TrainingSet, FramesAndLabelsMatchTheEpisodes) {
+  TempDir dir;
+  DatasetWriter w(dir.path() / "d");
+  const Episode e = make_episode(30, 4);
+  w.add(e);
+  TrainingOptions o;
+  o.validation_fraction = 0;
+  const TrainingData d = load_training_data({dir.path() / "d"}, o);
+  ASSERT_EQ(d.train.size(), 30u);
+  EXPECT_EQ(d.train.frame_bytes(), 960u);
+  EXPECT_EQ(0, std::memcmp(d.train.frame(17), e.frame(17), 960));
+  EXPECT_EQ(d.train.curvature_per_m[17], e.expert_curvature_per_m[17]);
+  EXPECT_EQ(d.train.bin[17], e.expert_bin[17]);
+  EXPECT_EQ(d.bins.n, 30);
+}
+
+TEST(TrainingSet, RecoveryViewsAndMirrorsAreAdded) {
+  TempDir dir;
+  DatasetWriter w(dir.path() / "d");
+  const Episode e = make_episode(30, 4);
+  w.add(e);
+  TrainingOptions o;
+  o.validation_fraction = 0;
+  o.include_recovery = true;
+  o.mirror = true;
+  const TrainingData d = load_training_data({dir.path() / "d"}, o);
+  ASSERT_EQ(d.train.size(), 2u * (30 + 3));
+  // Sample 1 is the mirror of step 0: columns reversed, label negated, bin mirrored.
+  EXPECT_EQ(d.train.frame(1)[5 * 32 + 0], e.frame(0)[5 * 32 + 31]);
+  EXPECT_EQ(d.train.curvature_per_m[1], -e.expert_curvature_per_m[0]);
+  EXPECT_EQ(d.train.bin[1], 29 - e.expert_bin[0]);
+  EXPECT_NEAR(d.train.mean_curvature_per_m(), 0.0, 1e-12);
+  EXPECT_EQ(d.train.curvature_per_m[60], e.recovery.expert_curvature_per_m[0]);
+}
+
+TEST(TrainingSet, InverseFrequencyBalancingEqualisesBins) {
+  TempDir dir;
+  DatasetWriter w(dir.path() / "d");
+  Episode e = make_episode(0, 1, false);
+  std::vector<uint8_t> frame(e.frame_bytes(), 1);
+  for (int i = 0; i < 100; ++i) {
+    Step s;
+    s.expert_bin = i < 90 ? 15 : 3;  // 90% straight, 10% one curve
+    s.expert_curvature_per_m = i < 90 ? 0.0 : -0.08;
+    e.append(s, frame);
+  }
+  w.add(e);
+  TrainingOptions o;
+  o.validation_fraction = 0;
+  o.balance = Balance::kInverseBinFrequency;
+  const TrainingData d = load_training_data({dir.path() / "d"}, o);
+  double straight = 0, curve = 0, total = 0;
+  for (size_t i = 0; i < d.train.size(); ++i) {
+    (d.train.bin[i] == 15 ? straight : curve) += d.train.weight[i];
+    total += d.train.weight[i];
+  }
+  EXPECT_NEAR(total / double(d.train.size()), 1.0, 1e-5);
+  EXPECT_NEAR(straight, curve, 1e-3);
+  const auto order = weighted_order(d.train, 5);
+  const auto curves =
+      std::count_if(order.begin(), order.end(), [&](size_t i) { return d.train.bin[i] == 3; });
+  EXPECT_GT(curves, 30);
+  EXPECT_LT(curves, 70);
+}
+
+TEST(TrainingSet, MismatchedGeometryOrCorruptEpisodeNamesTheFile) {
+  TempDir dir;
+  DatasetWriter w(dir.path() / "d");
+  w.add(make_episode(10));
+  Episode other = make_episode(0, 1, false);
+  other.channels = 3;
+  other.append(Step{}, std::vector<uint8_t>(other.frame_bytes()));
+  w.add(other);
+  try {
+    load_training_data({dir.path() / "d"}, {});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("episode_000001.h5: frame geometry differs"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(load_training_data({dir.path() / "missing"}, {}), Error);
+}
+
+}  // namespace
+}  // namespace alvinn::datasets

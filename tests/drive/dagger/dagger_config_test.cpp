@@ -1,0 +1,131 @@
+// DAgger experiment configs: defaults, round trip through TOML, every problem reported at
+// once, and the beta schedules.
+#include "drive/dagger/dagger_config.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "common/error.h"
+
+namespace alvinn::drive {
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_dagger_config(text, "bad.toml");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(DaggerConfig, EmptyTextGivesTheValidDefaults) {
+  const DaggerConfig c = parse_dagger_config("", "empty.toml");
+  EXPECT_TRUE(dagger_config_problems(c).empty());
+  EXPECT_EQ(c.learner, "cnn");
+  EXPECT_EQ(c.beta.kind, BetaKind::kIndicator);
+  EXPECT_FALSE(c.train_scenarios.empty());
+}
+
+TEST(DaggerConfig, TomlRoundTripKeepsEveryValue) {
+  DaggerConfig c;
+  c.seed = 77;
+  c.workers = 3;
+  c.train_scenarios = {"oval", "a \"quoted\" file.toml"};
+  c.heldout_scenarios = {};
+  c.episodes_per_iteration = 5;
+  c.episode_length_m = 321.5;
+  c.iterations = 7;
+  c.beta.kind = BetaKind::kExponential;
+  c.beta.p = 0.25;
+  c.warm_start = false;
+  c.stop_disagreement = 0.05;
+  c.learner = "mlp:H=8";
+  c.mlp = "";
+  c.learning_rate = 2.5e-4;
+  c.balance = true;
+  c.pixel_normalisation = true;
+  c.mlp_pixel_normalisation = false;
+  c.recovery.shift_m = {-1.0, 0.0, 1.0};
+  c.recovery.yaw_deg = {3.0, -4.0, 0.5};
+  c.baseline_bc = false;
+  const DaggerConfig r = parse_dagger_config(dagger_config_to_toml(c), "round.toml");
+  EXPECT_EQ(dagger_config_to_toml(r), dagger_config_to_toml(c));
+  EXPECT_EQ(r.train_scenarios, c.train_scenarios);
+  EXPECT_TRUE(r.heldout_scenarios.empty());
+  EXPECT_EQ(r.recovery.yaw_deg, c.recovery.yaw_deg);
+  EXPECT_DOUBLE_EQ(r.learning_rate, 2.5e-4);
+  EXPECT_EQ(r.beta.kind, BetaKind::kExponential);
+  EXPECT_TRUE(r.pixel_normalisation);
+  EXPECT_FALSE(r.mlp_pixel_normalisation);
+}
+
+TEST(DaggerConfig, BadConfigListsEveryProblemAtOnce) {
+  const std::string msg = error_of(
+      "[run]\nworkers = 0\ncolour = 'red'\n"
+      "[dagger]\nbeta = 'sometimes'\niterations = 'four'\n"
+      "[training]\nepochs = 0\n"
+      "[recovery]\nshift_m = [0.5]\nyaw_deg = [1.0, 2.0]\n"
+      "[extras]\n");
+  EXPECT_NE(msg.find("bad.toml"), std::string::npos) << msg;
+  for (const char* p :
+       {"run.workers", "unknown key 'run.colour'", "dagger.beta", "dagger.iterations",
+        "training.epochs", "same length", "unknown section 'extras'"}) {
+    EXPECT_NE(msg.find(p), std::string::npos) << "missing '" << p << "' in: " << msg;
+  }
+}
+
+TEST(DaggerConfig, ScenarioBothTrainedAndHeldOutIsRejected) {
+  const std::string msg = error_of("[scenarios]\ntrain = ['oval']\nheldout = ['oval']\n");
+  EXPECT_NE(msg.find("both trained on and held out"), std::string::npos) << msg;
+}
+
+TEST(DaggerConfig, SameTrackInAnotherLaneIsStillHeldOut) {
+  const std::string msg = error_of("[scenarios]\ntrain = ['oval:lane=1']\nheldout = ['oval']\n");
+  EXPECT_NE(msg.find("both trained on and held out"), std::string::npos) << msg;
+}
+
+TEST(DaggerConfig, ScenarioLaneChoiceIsParsedAndChecked) {
+  EXPECT_EQ(parse_scenario_choice("oval").lane, -1);
+  const ScenarioChoice c = parse_scenario_choice("tracks/my.toml:lane=2");
+  EXPECT_EQ(c.scenario, "tracks/my.toml");
+  EXPECT_EQ(c.lane, 2);
+  EXPECT_EQ(parse_scenario_choice("oval:lane=x").lane, -2);
+  const std::string msg = error_of("[scenarios]\ntrain = ['oval:lane=', 'country:lane=-1']\n");
+  EXPECT_NE(msg.find("'oval:lane='"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'country:lane=-1'"), std::string::npos) << msg;
+  EXPECT_TRUE(dagger_config_problems(
+                  parse_dagger_config("[scenarios]\ntrain = ['oval', 'oval:lane=1']\n", "ok.toml"))
+                  .empty());
+}
+
+TEST(DaggerConfig, MalformedTomlNamesTheLine) {
+  const std::string msg = error_of("[run]\nseed = \n");
+  EXPECT_NE(msg.find("line 2"), std::string::npos) << msg;
+}
+
+TEST(DaggerConfig, MissingFileIsAnError) {
+  EXPECT_THROW(load_dagger_config("/nonexistent/dagger.toml"), Error);
+}
+
+TEST(BetaSchedule, IndicatorExponentialAndLinear) {
+  BetaSchedule s;
+  EXPECT_EQ(beta_at(s, 0), 1.0);
+  EXPECT_EQ(beta_at(s, 1), 0.0);
+  EXPECT_EQ(beta_at(s, 5), 0.0);
+  s.kind = BetaKind::kExponential;
+  s.p = 0.5;
+  EXPECT_EQ(beta_at(s, 0), 1.0);
+  EXPECT_DOUBLE_EQ(beta_at(s, 1), 0.5);
+  EXPECT_DOUBLE_EQ(beta_at(s, 3), 0.125);
+  s.kind = BetaKind::kLinear;
+  s.iterations_to_zero = 4;
+  EXPECT_DOUBLE_EQ(beta_at(s, 1), 0.75);
+  EXPECT_DOUBLE_EQ(beta_at(s, 4), 0.0);
+  EXPECT_DOUBLE_EQ(beta_at(s, 9), 0.0);
+}
+
+}  // namespace
+}  // namespace alvinn::drive

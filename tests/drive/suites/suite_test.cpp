@@ -1,0 +1,115 @@
+#include <gtest/gtest.h>
+
+#include <set>
+#include <string>
+
+#include "common/error.h"
+#include "drive/world/scenario.h"
+#include "drive/suites/suite.h"
+
+namespace alvinn::drive {
+namespace {
+
+Suite standard() { return resolve_suite("standard-v1"); }
+
+TEST(Suite, StandardV1HashIsPinned) {
+  // Changing anything in standard-v1 changes every number on the leaderboard: such a change
+  // must ship as a new version (standard-v2), not as an edit of v1.
+  EXPECT_EQ(suite_hash(standard()), "b83980b9b6fb5a5d") << suite_canonical_json(standard());
+}
+
+TEST(Suite, CanonicalJsonParsesBackToTheSameHash) {
+  for (const Suite& s : builtin_suites()) {
+    const Suite back = parse_suite(suite_canonical_json(s), "canonical");
+    EXPECT_EQ(suite_hash(back), suite_hash(s)) << s.full_name();
+    EXPECT_EQ(back.episode_count(), s.episode_count());
+  }
+}
+
+TEST(Suite, AnyChangeChangesTheHash) {
+  Suite s = standard();
+  const std::string h = suite_hash(s);
+  Suite a = s;
+  a.conditions[0].seeds[0] += 1;
+  Suite b = s;
+  b.scoring.collision = 0.5;
+  Suite c = s;
+  c.version = 2;
+  EXPECT_NE(suite_hash(a), h);
+  EXPECT_NE(suite_hash(b), h);
+  EXPECT_NE(suite_hash(c), h);
+}
+
+TEST(Suite, StandardCoversEveryBuiltinScenarioAGeneratedNetworkAndConditions) {
+  const Suite s = standard();
+  std::set<std::string> scenarios, traffic;
+  bool generated = false, randomised = false, clear = false;
+  for (const auto& c : s.conditions) {
+    if (c.kind == NetworkKind::kBuiltin) scenarios.insert(c.scenario);
+    generated = generated || c.kind == NetworkKind::kGenerated;
+    randomised = randomised || c.appearance_randomised;
+    clear = clear || !c.appearance_randomised;
+    traffic.insert(c.traffic_label);
+  }
+  for (const auto& b : builtin_scenarios()) EXPECT_TRUE(scenarios.count(b.name)) << b.name;
+  EXPECT_TRUE(generated);
+  EXPECT_TRUE(randomised);
+  EXPECT_TRUE(clear);
+  EXPECT_GE(traffic.size(), 2u);
+}
+
+TEST(Suite, EpisodesFollowConditionsThenSeeds) {
+  const Suite s = standard();
+  const auto eps = suite_episodes(s);
+  ASSERT_EQ(static_cast<int>(eps.size()), s.episode_count());
+  std::size_t i = 0;
+  for (std::size_t c = 0; c < s.conditions.size(); ++c) {
+    for (auto seed : s.conditions[c].seeds) {
+      EXPECT_EQ(eps[i].index, static_cast<int>(i));
+      EXPECT_EQ(eps[i].condition, static_cast<int>(c));
+      EXPECT_EQ(eps[i].seed, seed);
+      ++i;
+    }
+  }
+}
+
+TEST(Suite, ResolvesFullNameAndPlainName) {
+  EXPECT_EQ(resolve_suite("standard").full_name(), "standard-v1");
+  EXPECT_EQ(resolve_suite("test-tiny-v1").full_name(), "test-tiny-v1");
+  EXPECT_THROW(resolve_suite("standard-v9"), Error);
+}
+
+TEST(Suite, ParseReportsEveryProblemAtOnce) {
+  const std::string bad = R"({"name": "", "version": 0, "description": "x",
+    "scoring": {"collision": 1.5, "intervention": 0.7, "lane_departure": 0.9},
+    "conditions": [
+      {"id": "a", "network": "builtin", "scenario": "nowhere", "traffic_vehicles": -1,
+       "traffic": "t", "appearance": "foggy", "length_m": 0, "seeds": []},
+      {"id": "a", "network": "teleport", "traffic_vehicles": 1, "traffic": "t",
+       "appearance": "clear", "length_m": 10, "seeds": [1]}]})";
+  try {
+    parse_suite(bad, "bad.json");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    for (const char* want :
+         {"bad.json", "'name' must not be empty", "'version' must be", "penalty factors",
+          "unknown built-in scenario 'nowhere'", "'traffic_vehicles' must be >= 0",
+          "'appearance' must be", "'length_m' must be positive", "'seeds' must not be empty",
+          "duplicate id 'a'", "'network' must be"}) {
+      EXPECT_NE(m.find(want), std::string::npos) << want << " missing in: " << m;
+    }
+  }
+}
+
+TEST(Suite, MalformedJsonNamesTheFile) {
+  try {
+    parse_suite("{not json", "broken.json");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("broken.json"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace alvinn::drive

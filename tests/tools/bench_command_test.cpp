@@ -1,0 +1,105 @@
+// `alvinn bench` end to end on the tiny test suite: real SUMO in worker processes, the real
+// camera for a network policy, the results file checked by the leaderboard reader.
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "drive/suites/suite.h"
+#include "nets/arch.h"
+#include "nets/model.h"
+#include "nets/model_file.h"
+#include "tests/tools/suite_test_util.h"
+#include "tools/leaderboard/results.h"
+
+namespace alvinn::tools::leaderboard {
+namespace {
+
+using alvinn::testing::alvinn_binary;
+using alvinn::testing::read_text;
+using alvinn::testing::run_shell;
+using alvinn::testing::TempDir;
+
+// The file without its "created_utc" line (the only line allowed to differ between runs).
+std::string without_timestamp(const std::string& text) {
+  std::string out;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    const std::string line = text.substr(pos, end - pos);
+    if (line.find("\"created_utc\"") == std::string::npos) out += line + "\n";
+    pos = end + 1;
+  }
+  return out;
+}
+
+std::string bench_cmd(const std::string& policy, const std::string& out, int workers) {
+  return alvinn_binary() + " bench --quiet --suite test-tiny --policy " + policy + " --workers " +
+         std::to_string(workers) + " --out " + out + " > " + out + ".log 2>&1";
+}
+
+TEST(Bench, SamePolicyTwiceGivesIdenticalFilesApartFromTimestamps) {
+  TempDir dir;
+  ASSERT_EQ(run_shell(bench_cmd("expert", dir / "a.json", 2)), 0) << read_text(dir / "a.json.log");
+  ASSERT_EQ(run_shell(bench_cmd("expert", dir / "b.json", 2)), 0) << read_text(dir / "b.json.log");
+  const std::string a = read_text(dir / "a.json"), b = read_text(dir / "b.json");
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(without_timestamp(a), without_timestamp(b));
+
+  // The file is a valid entry of its suite, and the expert drives the tiny suite cleanly.
+  const Entry e = read_results(dir / "a.json", drive::resolve_suite("test-tiny-v1"));
+  ASSERT_TRUE(e.accepted()) << e.problems.front();
+  EXPECT_EQ(e.who.name, "expert");
+  EXPECT_EQ(e.total.episodes, 2);
+  EXPECT_EQ(e.total.failed_episodes, 0);
+  EXPECT_GT(e.total.km, 0.25);
+  EXPECT_EQ(e.total.interventions, 0);
+  EXPECT_EQ(e.total.collisions, 0);
+  EXPECT_NEAR(e.total.driving_score, 1.0, 1e-9);
+  EXPECT_EQ(e.suite_hash, drive::suite_hash(drive::resolve_suite("test-tiny-v1")));
+}
+
+TEST(Bench, NetworkPolicyDrivesFromTheCameraAndRecordsItsModelHash) {
+  TempDir dir;
+  const std::string model_file = dir / "tiny-mlp.alv";
+  nets::Model model =
+      nets::make_model(nets::expand_architecture("mlp", "test"), nets::HeadKind::kBins,
+                       nets::BinLayout{}, nets::InputSpec{}, 3, "test");
+  // The last parameters are the output layer's biases: favour the hardest left bin, so the
+  // network steers the tightest left curve of the bins (a 33 m circle with the default
+  // layout) whatever it sees, and the safety driver must take over.
+  auto p = model.net.params();
+  p[p.size() - 1] = 10.0f;
+  nets::save_model(model, model_file);
+  ASSERT_EQ(run_shell(bench_cmd(model_file, dir / "m.json", 2)), 0)
+      << read_text(dir / "m.json.log");
+  const Entry e = read_results(dir / "m.json", drive::resolve_suite("test-tiny-v1"));
+  ASSERT_TRUE(e.accepted()) << e.problems.front();
+  EXPECT_EQ(e.who.name, "tiny-mlp");
+  EXPECT_EQ(e.who.policy, "model");
+  EXPECT_EQ(e.who.model_hash, file_hash(model_file));
+  EXPECT_EQ(e.total.failed_episodes, 0);
+  EXPECT_GT(e.total.km, 0.25);
+  EXPECT_GT(e.total.interventions, 0);
+  EXPECT_LT(e.total.driving_score, 1.0);
+}
+
+TEST(Bench, BadModelFileFailsBeforeAnyEpisodeAndWritesNothing) {
+  TempDir dir;
+  alvinn::testing::write_text(dir / "junk.alv", "not a model");
+  EXPECT_NE(run_shell(bench_cmd(dir / "junk.alv", dir / "x.json", 1)), 0);
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.json"));
+  EXPECT_NE(read_text(dir / "x.json.log").find("junk.alv"), std::string::npos);
+}
+
+TEST(Bench, UnknownSuiteIsAnError) {
+  TempDir dir;
+  const std::string cmd = alvinn_binary() + " bench --suite standard-v7 --out " + (dir / "x.json") +
+                          " > " + (dir / "log") + " 2>&1";
+  EXPECT_NE(run_shell(cmd), 0);
+  EXPECT_NE(read_text(dir / "log").find("standard-v7"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace alvinn::tools::leaderboard

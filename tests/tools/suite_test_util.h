@@ -1,0 +1,85 @@
+#pragma once
+// Helpers shared by the bench and leaderboard tests: temporary folders, running the alvinn
+// binary, reading files, and synthetic episode outcomes for a suite.
+
+#include <stdlib.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "drive/episodes/stats.h"
+#include "drive/suites/suite.h"
+
+namespace alvinn::testing {
+
+// A fresh folder under the build tree, removed at the end of the test.
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = std::string(ALVINN_BINARY_DIR) + "/tmp-bench-XXXXXX";
+    std::filesystem::create_directories(ALVINN_BINARY_DIR);
+    path_ = mkdtemp(tmpl.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+inline std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+inline void write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+// Runs a shell command line; returns its exit status (-1 when it could not run).
+inline int run_shell(const std::string& command) {
+  const int rc = std::system(command.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// The alvinn executable of this build.
+inline std::string alvinn_binary() { return std::string(ALVINN_BINARY_DIR) + "/tools/alvinn"; }
+
+// Outcomes for every episode of `suite`: each episode drives its full length at 10 m/s
+// with `interventions` interventions, one lane departure per intervention and `collisions`.
+inline std::vector<drive::EpisodeOutcome> synthetic_outcomes(const drive::Suite& suite,
+                                                             int interventions, int collisions) {
+  std::vector<drive::EpisodeOutcome> out;
+  for (const auto& e : drive::suite_episodes(suite)) {
+    drive::EpisodeOutcome o;
+    o.index = e.index;
+    o.seed = e.seed;
+    o.ok = true;
+    o.attempts = 1;
+    auto& m = o.result.metrics;
+    m.distance_m = suite.conditions[e.condition].length_m;
+    m.elapsed_s = m.distance_m / 10.0;
+    m.steps = static_cast<std::int64_t>(m.elapsed_s * 10);
+    m.interventions = interventions;
+    m.collisions = collisions;
+    m.lane_departures = interventions;
+    m.sum_abs_offset_m = 0.1 * m.steps;
+    m.max_abs_offset_m = 0.9;
+    o.result.end_reason = "distance";
+    out.push_back(o);
+  }
+  return out;
+}
+
+}  // namespace alvinn::testing
