@@ -1,1 +1,6 @@
-alvinn_add_test(common_test SOURCES error_test.cpp LIBS alvinn::common)
+# common/: errors, problems, text files and atomic writes (a writer killed mid-write),
+# hashes, numbers as text, config-key tables.
+alvinn_add_test(common_test
+  SOURCES config_keys_test.cpp error_test.cpp hash_test.cpp problems_test.cpp
+    text_file_test.cpp
+  LIBS alvinn::common)

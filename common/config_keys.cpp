@@ -1,0 +1,56 @@
+#include "common/config_keys.h"
+
+#include <cmath>
+
+#include "common/number_text.h"
+
+namespace alvinn {
+namespace {
+
+// A bound for messages: whole numbers without an exponent ("100000", not "1e+05").
+std::string bound_text(double v) {
+  if (std::isfinite(v) && v == std::floor(v) && std::fabs(v) < 1e15) {
+    return std::to_string(static_cast<long long>(v));
+  }
+  return shortest_text(v);
+}
+
+}  // namespace
+
+bool Range::contains(double v) const {
+  if (std::isinf(lo) && std::isinf(hi) && lo < 0 && hi > 0) return true;
+  if (!(lo_open ? v > lo : v >= lo)) return false;
+  return hi_open ? v < hi : v <= hi;
+}
+
+std::string Range::describe() const {
+  if (integer) {
+    const std::string l = bound_text(lo);
+    if (std::isinf(hi)) return "at least " + l;
+    return "in " + l + ".." + bound_text(hi);
+  }
+  return std::string("in ") + (lo_open ? "(" : "[") + bound_text(lo) + ", " + bound_text(hi) +
+         (hi_open ? ")" : "]");
+}
+
+std::string toml_quoted(const std::string& text) {
+  std::string s = "\"";
+  for (char c : text) s += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  return s + "\"";
+}
+
+std::string toml_value(double v) { return shortest_text(v); }
+
+std::string toml_value(const std::vector<std::string>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + toml_quoted(v[i]);
+  return s + "]";
+}
+
+std::string toml_value(const std::vector<double>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + shortest_text(v[i]);
+  return s + "]";
+}
+
+}  // namespace alvinn

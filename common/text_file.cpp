@@ -1,0 +1,161 @@
+#include "common/text_file.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+
+#include "common/error.h"
+
+namespace fs = std::filesystem;
+
+namespace alvinn {
+namespace {
+
+constexpr std::string_view kMarker = ".tmp-";
+
+std::string errno_text() { return std::strerror(errno); }
+
+// Opens and fsyncs a file or folder; false with errno set on failure.
+bool fsync_path(const fs::path& p, bool folder) {
+  const int fd = ::open(p.c_str(), (folder ? O_DIRECTORY : 0) | O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool ok = ::fsync(fd) == 0;
+  const int saved = errno;
+  ::close(fd);
+  errno = saved;
+  return ok;
+}
+
+// The PID in a temporary's name, or -1 when the name is not a temporary's.
+long temporary_pid(std::string_view name) {
+  const std::size_t at = name.rfind(kMarker);
+  if (at == std::string_view::npos || at == 0) return -1;
+  const std::string_view rest = name.substr(at + kMarker.size());
+  const std::size_t digits = rest.find_first_not_of("0123456789");
+  const std::string_view pid = rest.substr(0, digits);
+  if (pid.empty() || pid.size() > 9) return -1;
+  if (digits != std::string_view::npos && rest[digits] != '.') return -1;
+  return std::stol(std::string(pid));
+}
+
+// The test hook of the header comment.
+void stop_here_if_asked(const fs::path& target) {
+  const char* suffix = std::getenv("ALVINN_TEST_STOP_BEFORE_RENAME");
+  if (suffix && *suffix && target.string().ends_with(suffix)) ::raise(SIGSTOP);
+}
+
+void remove_quietly(const fs::path& p) {
+  std::error_code ignored;
+  fs::remove(p, ignored);
+}
+
+}  // namespace
+
+std::string read_text_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path.string(), "cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw Error(path.string(), "cannot read");
+  return ss.str();
+}
+
+fs::path temporary_path(const fs::path& target) {
+  const std::string name = target.filename().string();
+  const std::string stem = target.stem().string(), ext = target.extension().string();
+  const std::string tmp = (stem.empty() ? name : stem) + std::string(kMarker) +
+                          std::to_string(::getpid()) + (stem.empty() ? "" : ext);
+  return target.parent_path() / tmp;
+}
+
+bool is_temporary_name(std::string_view file_name) { return temporary_pid(file_name) >= 0; }
+
+void commit_temporary(const fs::path& tmp, const fs::path& target) {
+  auto fail = [&](const std::string& what) {
+    const std::string text = what + ": " + errno_text();
+    remove_quietly(tmp);
+    throw Error(target.string(), text);
+  };
+  if (!fsync_path(tmp, false)) fail("cannot fsync the temporary file");
+  stop_here_if_asked(target);
+  if (::rename(tmp.c_str(), target.c_str()) != 0) fail("cannot rename the temporary file");
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  if (!fsync_path(folder, true))
+    throw Error(target.string(), "cannot fsync its folder: " + errno_text());
+}
+
+void write_via_temporary(const fs::path& target,
+                         const std::function<void(const fs::path& tmp)>& write) {
+  const fs::path tmp = temporary_path(target);
+  try {
+    write(tmp);
+  } catch (...) {
+    remove_quietly(tmp);
+    throw;
+  }
+  commit_temporary(tmp, target);
+}
+
+void write_file_atomically(const fs::path& target, std::string_view bytes) {
+  const fs::path tmp = temporary_path(target);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw Error(target.string(), "cannot create " + tmp.string() + ": " + errno_text());
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string text = n == 0 ? "no space left" : errno_text();
+      ::close(fd);
+      remove_quietly(tmp);
+      throw Error(target.string(), "cannot write: " + text);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0) {
+    const std::string text = errno_text();
+    remove_quietly(tmp);
+    throw Error(target.string(), "cannot write: " + text);
+  }
+  commit_temporary(tmp, target);
+}
+
+void write_file_atomically(const fs::path& target, std::span<const std::uint8_t> bytes) {
+  write_file_atomically(
+      target, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+void copy_file_atomically(const fs::path& source, const fs::path& target) {
+  write_via_temporary(target, [&](const fs::path& tmp) {
+    std::error_code ec;
+    fs::copy_file(source, tmp, fs::copy_options::overwrite_existing, ec);
+    if (ec) throw Error(source.string(), "cannot copy to " + target.string() + ": " + ec.message());
+  });
+}
+
+int remove_stale_temporaries(const fs::path& folder, bool recursive) {
+  int removed = 0;
+  std::error_code ec;
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    std::error_code kind;
+    if (recursive && it->is_directory(kind) && !it->is_symlink(kind)) {
+      removed += remove_stale_temporaries(it->path(), true);
+      continue;
+    }
+    const long pid = temporary_pid(it->path().filename().string());
+    if (pid < 0 || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM) continue;  // writer alive
+    std::error_code rm;
+    if (fs::remove(it->path(), rm)) ++removed;
+  }
+  return removed;
+}
+
+}  // namespace alvinn
