@@ -7,6 +7,7 @@ add_library(alvinn_common STATIC
   hash.cpp
   number_text.cpp
   problems.cpp
+  steering_bins.cpp
   text_file.cpp
 )
 add_library(alvinn::common ALIAS alvinn_common)

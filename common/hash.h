@@ -2,6 +2,11 @@
 // The one hash of the project: FNV-1a 64 (file checksums of models, dataset manifests, suite
 // and results hashes, the episode split and episode seeds) and the splitmix64 mixer that
 // spreads its bits. Values are part of file formats: never change them.
+//
+// Note: the offset basis is 1469598103934665603, not FNV's published 14695981039346656037
+// (0xcbf29ce484222325): a digit was lost when the hash was first written. Every model file,
+// manifest, suite and results hash ever written uses this basis, so it stays; the prime is
+// FNV's. The mixing is as good; only the published test vectors do not apply.
 
 #include <cstddef>
 #include <cstdint>

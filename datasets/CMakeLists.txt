@@ -1,7 +1,6 @@
 # alvinn_datasets: episode files (HDF5), dataset folders with manifests, training input,
 # and video export. Depends on no other alvinn library (see ../shared/DESIGN.md).
 add_library(alvinn_datasets STATIC
-  atomic_file.cpp
   compose_ahead.cpp
   episode.cpp
   episode_file.cpp

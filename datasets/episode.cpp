@@ -56,7 +56,7 @@ std::vector<std::string> Episode::problems() const {
   if (rows <= 0 || cols <= 0 || channels <= 0)
     p.push_back("frame geometry " + std::to_string(rows) + "x" + std::to_string(cols) + "x" +
                 std::to_string(channels) + " is not positive");
-  if (bins.n < 2) p.push_back("bin layout needs at least 2 bins, has " + std::to_string(bins.n));
+  if (bins.count < 2) p.push_back("bin layout needs at least 2 bins, has " + std::to_string(bins.count));
   if (!(bins.kappa_max_per_m > 0)) p.push_back("bin layout kappa_max must be > 0");
   if (!(bins.sigma_bins > 0)) p.push_back("bin layout sigma must be > 0");
   if (!(control_rate_hz > 0)) p.push_back("control rate must be > 0 Hz");
@@ -68,7 +68,7 @@ std::vector<std::string> Episode::problems() const {
   check_len(p, "expert_bin", expert_bin.size(), n);
   check_len(p, "driver_curvature_per_m", driver_curvature_per_m.size(), n);
   check_len(p, "driver_is_expert", driver_is_expert.size(), n);
-  if (!driver_output.empty()) check_len(p, "driver_output", driver_output.size(), n * bins.n);
+  if (!driver_output.empty()) check_len(p, "driver_output", driver_output.size(), n * bins.count);
   check_len(p, "pose x_m", x_m.size(), n);
   check_len(p, "pose y_m", y_m.size(), n);
   check_len(p, "pose heading_rad", heading_rad.size(), n);
@@ -77,9 +77,9 @@ std::vector<std::string> Episode::problems() const {
   check_len(p, "heading_error_rad", heading_error_rad.size(), n);
   check_len(p, "intervention", intervention.size(), n);
   for (size_t i = 0; i < expert_bin.size(); ++i)
-    if (expert_bin[i] < 0 || expert_bin[i] >= bins.n) {
+    if (expert_bin[i] < 0 || expert_bin[i] >= bins.count) {
       p.push_back("expert_bin[" + std::to_string(i) + "] = " + std::to_string(expert_bin[i]) +
-                  " is outside 0.." + std::to_string(bins.n - 1));
+                  " is outside 0.." + std::to_string(bins.count - 1));
       break;
     }
   const size_t m = recovery.count();
@@ -94,7 +94,7 @@ std::vector<std::string> Episode::problems() const {
       break;
     }
   for (size_t i = 0; i < recovery.expert_bin.size(); ++i)
-    if (recovery.expert_bin[i] < 0 || recovery.expert_bin[i] >= bins.n) {
+    if (recovery.expert_bin[i] < 0 || recovery.expert_bin[i] >= bins.count) {
       p.push_back("recovery expert_bin[" + std::to_string(i) + "] is outside the bins");
       break;
     }

@@ -18,15 +18,6 @@
 
 namespace alvinn::datasets {
 
-// ALVINN's steering-bin layout the labels were made with: n bins spanning curvature
-// [-kappa_max, +kappa_max], target hump of width sigma [bins]. Defaults: the project's
-// one layout (common/steering_bins.h), the same as nets::BinLayout's.
-struct BinLayout {
-  int n = kDefaultBinCount;                       // number of output units
-  double kappa_max_per_m = kDefaultKappaMaxPerM;  // [1/m]
-  double sigma_bins = kDefaultBinSigma;           // Gaussian target width [bins]
-};
-
 // The values of one control step other than the frame (see Episode for the meaning).
 struct Step {
   double time_s = 0;                  // simulation time [s]
@@ -74,7 +65,7 @@ struct TrafficBoxes {
 };
 
 // A whole episode. Owns all its data; copyable. Per-step vectors have steps() entries;
-// driver_output is either empty or steps() x bins.n activations of the driving network.
+// driver_output is either empty or steps() x bins.count activations of the driving network.
 struct Episode {
   int rows = 30, cols = 32, channels = 1;  // frame geometry
 
@@ -84,7 +75,7 @@ struct Episode {
   std::vector<int32_t> expert_bin;
   std::vector<double> driver_curvature_per_m;
   std::vector<uint8_t> driver_is_expert;  // 1 = expert drove
-  std::vector<float> driver_output;       // empty or steps x bins.n
+  std::vector<float> driver_output;       // empty or steps x bins.count
   std::vector<double> x_m, y_m, heading_rad, speed_mps;
   std::vector<double> lateral_offset_m, heading_error_rad;
   std::vector<uint8_t> intervention;  // 1 = intervention at this step
@@ -99,7 +90,7 @@ struct Episode {
   int32_t dagger_iteration = 0;    // 0 = expert data
   double beta = 1.0;               // probability that the expert drove a step
   std::string camera_json = "{}";  // camera settings as JSON text
-  BinLayout bins;
+  BinLayout bins;  // the layout the labels were made with (common/steering_bins.h)
   double control_rate_hz = 10.0;  // steps per simulated second
   std::string program_version;    // alvinn version that wrote it
 
@@ -110,7 +101,7 @@ struct Episode {
   // Pointer to frame i (frame_bytes() bytes); i < steps().
   const uint8_t* frame(size_t i) const { return frames.data() + i * frame_bytes(); }
   // Appends one step; frame must hold frame_bytes() bytes and driver_output either
-  // nothing or bins.n values (consistently over the episode, else validate() fails).
+  // nothing or bins.count values (consistently over the episode, else validate() fails).
   void append(const Step& step, std::span<const uint8_t> frame,
               std::span<const float> driver_output = {});
   // The non-frame values of step i; i < steps().

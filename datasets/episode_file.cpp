@@ -12,7 +12,8 @@
 #include <utility>
 
 #include "common/error.h"
-#include "datasets/atomic_file.h"
+#include "common/problems.h"
+#include "common/text_file.h"
 
 namespace alvinn::datasets {
 
@@ -142,7 +143,7 @@ void write_contents(Writer& w, const Episode& e) {
   w.vector1("driver_curvature_per_m", H5T_NATIVE_DOUBLE, e.driver_curvature_per_m);
   w.vector1("driver_is_expert", H5T_NATIVE_UINT8, e.driver_is_expert);
   if (!e.driver_output.empty())
-    w.dataset("driver_output", H5T_NATIVE_FLOAT, {n, hsize_t(e.bins.n)}, e.driver_output.data(),
+    w.dataset("driver_output", H5T_NATIVE_FLOAT, {n, hsize_t(e.bins.count)}, e.driver_output.data(),
               256);
   w.vector1("pose_x_m", H5T_NATIVE_DOUBLE, e.x_m);
   w.vector1("pose_y_m", H5T_NATIVE_DOUBLE, e.y_m);
@@ -185,10 +186,11 @@ void write_contents(Writer& w, const Episode& e) {
   w.attribute("dagger_iteration", H5T_NATIVE_INT32, &e.dagger_iteration);
   w.attribute("beta", H5T_NATIVE_DOUBLE, &e.beta);
   w.attribute("camera_json", e.camera_json);
-  const int32_t bins_n = e.bins.n;
+  const int32_t bins_n = e.bins.count;
+  const double kappa_max = e.bins.kappa_max_per_m, sigma = e.bins.sigma_bins;
   w.attribute("bins_n", H5T_NATIVE_INT32, &bins_n);
-  w.attribute("bins_kappa_max_per_m", H5T_NATIVE_DOUBLE, &e.bins.kappa_max_per_m);
-  w.attribute("bins_sigma_bins", H5T_NATIVE_DOUBLE, &e.bins.sigma_bins);
+  w.attribute("bins_kappa_max_per_m", H5T_NATIVE_DOUBLE, &kappa_max);
+  w.attribute("bins_sigma_bins", H5T_NATIVE_DOUBLE, &sigma);
   w.attribute("control_rate_hz", H5T_NATIVE_DOUBLE, &e.control_rate_hz);
   w.attribute("program_version", e.program_version);
 }
@@ -313,9 +315,9 @@ class Reader {
   // Throws all problems collected so far, if any.
   void throw_if_problems() const {
     if (problems.empty()) return;
-    std::string text = "not a valid alvinn episode file: ";
-    for (size_t i = 0; i < problems.size(); ++i) text += (i ? "; " : "") + problems[i];
-    throw Error(path_, text);
+    Problems p;
+    p.add_all(problems);
+    throw Error(path_, "not a valid alvinn episode file: " + p.message());
   }
 
  private:
@@ -367,11 +369,11 @@ void read_attributes(Reader& r, EpisodeHeader& h, Episode* e) {
   h.dagger_iteration = r.attribute<int32_t>("dagger_iteration", H5T_NATIVE_INT32, H5T_INTEGER, 0);
   h.beta = r.attribute<double>("beta", H5T_NATIVE_DOUBLE, H5T_FLOAT, 1.0);
   const BinLayout defaults;
-  h.bins.n = r.attribute<int32_t>("bins_n", H5T_NATIVE_INT32, H5T_INTEGER, defaults.n);
-  h.bins.kappa_max_per_m = r.attribute<double>("bins_kappa_max_per_m", H5T_NATIVE_DOUBLE, H5T_FLOAT,
-                                               defaults.kappa_max_per_m);
-  h.bins.sigma_bins =
-      r.attribute<double>("bins_sigma_bins", H5T_NATIVE_DOUBLE, H5T_FLOAT, defaults.sigma_bins);
+  h.bins.count = r.attribute<int32_t>("bins_n", H5T_NATIVE_INT32, H5T_INTEGER, defaults.count);
+  h.bins.kappa_max_per_m = static_cast<float>(r.attribute<double>(
+      "bins_kappa_max_per_m", H5T_NATIVE_DOUBLE, H5T_FLOAT, defaults.kappa_max_per_m));
+  h.bins.sigma_bins = static_cast<float>(
+      r.attribute<double>("bins_sigma_bins", H5T_NATIVE_DOUBLE, H5T_FLOAT, defaults.sigma_bins));
   h.control_rate_hz = r.attribute<double>("control_rate_hz", H5T_NATIVE_DOUBLE, H5T_FLOAT, 10.0);
   if (e) {
     e->camera_json = r.string_attribute("camera_json");
@@ -403,7 +405,7 @@ void read_contents(Reader& r, Episode& e) {
   r.vector1("driver_is_expert", H5T_NATIVE_UINT8, H5T_INTEGER, n, e.driver_is_expert);
   if (r.has("driver_output")) {
     auto d = r.read("driver_output", H5T_NATIVE_FLOAT, H5T_FLOAT, 2, e.driver_output);
-    if (d && ((*d)[0] != n || (*d)[1] != hsize_t(e.bins.n)))
+    if (d && ((*d)[0] != n || (*d)[1] != hsize_t(e.bins.count)))
       r.problems.push_back("dataset 'driver_output' is not steps x bins_n");
   }
   r.vector1("pose_x_m", H5T_NATIVE_DOUBLE, H5T_FLOAT, n, e.x_m);
@@ -444,16 +446,12 @@ void read_contents(Reader& r, Episode& e) {
 
 }  // namespace
 
-bool is_temporary_name(const std::string& file_name) {
-  return file_name.find(".tmp-") != std::string::npos;
-}
-
 void write_episode_file(const fs::path& path, const Episode& episode) {
   const auto problems = episode.problems();
   if (!problems.empty()) {
-    std::string text = "refusing to write an inconsistent episode: ";
-    for (size_t i = 0; i < problems.size(); ++i) text += (i ? "; " : "") + problems[i];
-    throw Error(path.string(), text);
+    Problems p;
+    p.add_all(problems);
+    throw Error(path.string(), "refusing to write an inconsistent episode: " + p.message());
   }
   const fs::path tmp = temporary_path(path);
   {

@@ -54,7 +54,4 @@ struct EpisodeHeader {
 };
 EpisodeHeader read_episode_header(const std::filesystem::path& path);
 
-// True for names of unfinished writes ("*.tmp-*"), which readers and scans ignore.
-bool is_temporary_name(const std::string& file_name);
-
 }  // namespace alvinn::datasets

@@ -8,7 +8,8 @@
 #include <system_error>
 
 #include "common/error.h"
-#include "datasets/atomic_file.h"
+#include "common/hash.h"
+#include "common/text_file.h"
 #include "datasets/episode_file.h"
 
 namespace alvinn::datasets {
@@ -103,23 +104,7 @@ void write_manifest(const fs::path& dir, const Manifest& m) {
   write_file_atomically(dir / kManifestName, j.dump(1) + "\n");
 }
 
-std::string file_fnv1a64(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(file.string(), "cannot be read for hashing");
-  uint64_t h = 1469598103934665603ull;
-  std::vector<char> buffer(1 << 16);
-  while (in) {
-    in.read(buffer.data(), std::streamsize(buffer.size()));
-    const std::streamsize got = in.gcount();
-    for (std::streamsize i = 0; i < got; ++i) {
-      h ^= uint8_t(buffer[size_t(i)]);
-      h *= 1099511628211ull;
-    }
-  }
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
-  return text;
-}
+std::string file_hash_text(const fs::path& file) { return hex64(file_fnv1a64(file)); }
 
 std::vector<std::string> scan_episode_files(const fs::path& dir) {
   std::vector<std::string> names;
@@ -149,7 +134,7 @@ std::vector<std::string> verify_dataset(const fs::path& dir, bool hashes) {
                          std::to_string(e.bytes));
       continue;
     }
-    if (hashes && file_fnv1a64(p) != e.fnv1a64)
+    if (hashes && file_hash_text(p) != e.fnv1a64)
       problems.push_back(p.string() + ": contents differ from the manifest's hash");
   }
   return problems;
@@ -203,7 +188,7 @@ ManifestEntry DatasetWriter::count(const std::string& name) {
   entry.dagger_iteration = h.dagger_iteration;
   entry.beta = h.beta;
   entry.bytes = fs::file_size(path);
-  entry.fnv1a64 = file_fnv1a64(path);
+  entry.fnv1a64 = file_hash_text(path);
   Manifest updated = manifest_;
   const long at = updated.find(name);
   if (at >= 0)

@@ -3,7 +3,7 @@
 // count. An episode file lands first (atomically), then the manifest is replaced
 // atomically with the new entry, so a writer killed at any moment leaves either nothing
 // counted or a complete, listed episode. Files on disk but not in the manifest (and
-// "*.tmp-*" leftovers) do not count. One writer per folder at a time.
+// temporaries, common/text_file.h) do not count. One writer per folder at a time.
 //
 // manifest.json: {"format": "alvinn-dataset", "format_version": 1, "episodes": [
 //   {"file": "episode_000000.h5", "steps": 600, "scenario": "...", "seed": 7,
@@ -50,11 +50,11 @@ Manifest read_manifest(const std::filesystem::path& dir);
 // Replaces DIR/manifest.json atomically. Throws alvinn::Error on I/O failure.
 void write_manifest(const std::filesystem::path& dir, const Manifest& manifest);
 
-// FNV-1a 64-bit hash of a file's bytes as 16 lowercase hex digits. Throws alvinn::Error
-// when the file cannot be read.
-std::string file_fnv1a64(const std::filesystem::path& file);
+// The manifest's hash of a file: FNV-1a 64 of its bytes as 16 lower-case hex digits
+// (common/hash.h). Throws alvinn::Error when the file cannot be read.
+std::string file_hash_text(const std::filesystem::path& file);
 
-// Episode files ("*.h5", not "*.tmp-*") present in DIR, sorted by name; counted or not.
+// Episode files ("*.h5", not temporaries) present in DIR, sorted by name; counted or not.
 std::vector<std::string> scan_episode_files(const std::filesystem::path& dir);
 
 // Checks that every manifest entry's file exists with the recorded size (and, when

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "common/error.h"
+#include "common/hash.h"
 #include "datasets/episode_file.h"
 #include "datasets/manifest.h"
 
@@ -14,20 +15,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-uint64_t splitmix64(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
-
 // Uniform in [0, 1), a pure function of key and seed (portable, unlike std::shuffle).
 double split_draw(const std::string& key, uint64_t seed) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : key) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
+  const uint64_t h = fnv1a64_text(key);
   return double(splitmix64(h ^ splitmix64(seed)) >> 11) * 0x1.0p-53;
 }
 
@@ -62,7 +52,7 @@ void add_episode(SampleSet& s, const Episode& e, int32_t index, const TrainingOp
   for (size_t i = 0; i < e.steps(); ++i) {
     append_sample(s, e.frame(i), e.expert_curvature_per_m[i], e.expert_bin[i], index);
     if (o.mirror)
-      append_mirrored(s, e.frame(i), e.expert_curvature_per_m[i], e.expert_bin[i], index, e.bins.n);
+      append_mirrored(s, e.frame(i), e.expert_curvature_per_m[i], e.expert_bin[i], index, e.bins.count);
   }
   if (!o.include_recovery) return;
   const auto& rv = e.recovery;
@@ -70,7 +60,7 @@ void add_episode(SampleSet& s, const Episode& e, int32_t index, const TrainingOp
     const uint8_t* f = rv.frames.data() + i * e.frame_bytes();
     append_sample(s, f, rv.expert_curvature_per_m[i], rv.expert_bin[i], index);
     if (o.mirror)
-      append_mirrored(s, f, rv.expert_curvature_per_m[i], rv.expert_bin[i], index, e.bins.n);
+      append_mirrored(s, f, rv.expert_curvature_per_m[i], rv.expert_bin[i], index, e.bins.count);
   }
 }
 
@@ -146,7 +136,7 @@ TrainingData load_training_data(const std::vector<fs::path>& dirs, const Trainin
   }
   bool first = true;
   for (size_t i = 0; i < items.size(); ++i) {
-    if (o.verify_hashes && file_fnv1a64(items[i].path) != items[i].hash)
+    if (o.verify_hashes && file_hash_text(items[i].path) != items[i].hash)
       throw Error(items[i].path.string(), "contents differ from the manifest's hash");
     const Episode e = read_episode_file(items[i].path);
     if (first) {
@@ -160,7 +150,7 @@ TrainingData load_training_data(const std::vector<fs::path>& dirs, const Trainin
     } else if (e.rows != data.train.rows || e.cols != data.train.cols ||
                e.channels != data.train.channels) {
       throw Error(items[i].path.string(), "frame geometry differs from the first episode's");
-    } else if (e.bins.n != data.bins.n || e.bins.kappa_max_per_m != data.bins.kappa_max_per_m) {
+    } else if (e.bins.count != data.bins.count || e.bins.kappa_max_per_m != data.bins.kappa_max_per_m) {
       throw Error(items[i].path.string(), "bin layout differs from the first episode's");
     }
     data.episodes.push_back(items[i].key);
@@ -168,8 +158,8 @@ TrainingData load_training_data(const std::vector<fs::path>& dirs, const Trainin
     add_episode(validation[i] ? data.validation : data.train, e, int32_t(i), o);
   }
   if (o.balance == Balance::kInverseBinFrequency) {
-    balance(data.train, data.bins.n, o.max_weight);
-    balance(data.validation, data.bins.n, o.max_weight);
+    balance(data.train, data.bins.count, o.max_weight);
+    balance(data.validation, data.bins.count, o.max_weight);
   }
   return data;
 }

@@ -28,7 +28,7 @@ int even(int v) { return v + (v & 1); }
 
 double curvature_to_bin_position(double curvature_per_m, const BinLayout& bins) {
   const double u = std::clamp(curvature_per_m / bins.kappa_max_per_m, -1.0, 1.0);
-  return (u + 1.0) * 0.5 * (bins.n - 1);
+  return (u + 1.0) * 0.5 * (bins.count - 1);
 }
 
 double decode_bin_position(const float* a, int n) {
@@ -171,7 +171,7 @@ void VideoComposer::draw_camera(size_t step, cv::Mat& roi, const float* saliency
 
 void VideoComposer::draw_bins(size_t step, cv::Mat& roi) {
   roi.setTo(kBackground);
-  const int n = e_.bins.n;
+  const int n = e_.bins.count;
   const double bw = double(roi.cols) / n;
   const int top = 14, bottom = roi.rows - 4, h = bottom - top;
   // Left turns (high bins, positive curvature) on the left, as the driver sees them.

@@ -11,7 +11,7 @@
 #include <system_error>
 
 #include "common/error.h"
-#include "datasets/atomic_file.h"
+#include "common/text_file.h"
 #include "datasets/compose_ahead.h"
 #include "datasets/h264_writer.h"
 
@@ -20,12 +20,6 @@ namespace alvinn::datasets {
 namespace fs = std::filesystem;
 
 namespace {
-
-// "DIR/NAME.tmp-PID.EXT": keeps the extension, which selects the container and codec.
-fs::path temporary_keeping_extension(const fs::path& out) {
-  return out.parent_path() /
-         (out.stem().string() + ".tmp-" + std::to_string(::getpid()) + out.extension().string());
-}
 
 void require_writable_folder(const fs::path& out) {
   const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
@@ -36,22 +30,17 @@ void require_writable_folder(const fs::path& out) {
     throw Error(out.string(), "output folder " + dir.string() + " is not writable");
 }
 
-// Runs `write(tmp)` and renames tmp to `out`; removes tmp on any failure.
+// Writes `out` through its temporary (common/text_file.h; the name keeps the extension,
+// which selects the container and codec), OpenCV's exceptions said in our words.
 template <class F>
 void write_via_temporary(const fs::path& out, F&& write) {
-  const fs::path tmp = temporary_keeping_extension(out);
-  try {
-    write(tmp);
-  } catch (const cv::Exception& e) {
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
-    throw Error(out.string(), std::string("OpenCV: ") + e.what());
-  } catch (...) {
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
-    throw;
-  }
-  commit_temporary(tmp, out);
+  alvinn::write_via_temporary(out, [&](const fs::path& tmp) {
+    try {
+      write(tmp);
+    } catch (const cv::Exception& e) {
+      throw Error(out.string(), std::string("OpenCV: ") + e.what());
+    }
+  });
 }
 
 }  // namespace

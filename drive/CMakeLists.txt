@@ -36,8 +36,10 @@ add_library(alvinn_drive STATIC
   ${embedded_cpp}
   world/path.cpp
   world/route_planner.cpp
+  world/network_build.cpp
   world/scenario.cpp
   world/subprocess.cpp
+  world/toml_keys.cpp
   world/world.cpp
   camera/camera_source.cpp
   camera/model_camera.cpp
@@ -46,7 +48,9 @@ add_library(alvinn_drive STATIC
   drivers/net_policy.cpp
   drivers/policy.cpp
   drivers/recovery.cpp
+  episodes/episode_factory.cpp
   episodes/episode_recorder.cpp
+  episodes/episode_runner.cpp
   episodes/monitor.cpp
   episodes/rollout.cpp
   episodes/run_episode.cpp
@@ -56,6 +60,7 @@ add_library(alvinn_drive STATIC
   dagger/dagger.cpp
   dagger/dagger_config.cpp
   dagger/dagger_steps.cpp
+  dagger/run_folder.cpp
   dagger/training_input.cpp
   suites/suite.cpp
   suites/suite_run.cpp

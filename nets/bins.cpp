@@ -35,16 +35,6 @@ float centre_of_mass(std::span<const float> a, int peak) {
 
 }  // namespace
 
-int BinLayout::nearest_bin(float curvature_per_m) const {
-  const float p = std::round(position(curvature_per_m));
-  return static_cast<int>(std::clamp(p, 0.0f, static_cast<float>(count - 1)));
-}
-
-bool BinLayout::valid() const {
-  return count >= 2 && count <= kMaxBins && std::isfinite(kappa_max_per_m) && kappa_max_per_m > 0 &&
-         std::isfinite(sigma_bins) && sigma_bins > 0;
-}
-
 void encode_bins(const BinLayout& layout, float curvature_per_m, std::span<float> out) {
   ALVINN_CHECK(static_cast<int>(out.size()) == layout.count);
   const double centre = layout.position(clamp_curvature(layout, curvature_per_m));

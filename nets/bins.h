@@ -1,7 +1,7 @@
 #pragma once
 // Steering bins (ALVINN): N output units spanning curvature [−κmax, +κmax] [1/m],
-// positive = left. Bin i has centre −κmax + i·2κmax/(N−1): bin 0 is the hardest right
-// turn, bin N−1 the hardest left, the middle is straight ahead.
+// positive = left (the layout, BinLayout, is in common/steering_bins.h): encoding a label
+// as a Gaussian hump and decoding an output into a curvature.
 //
 // The defaults (30 bins, κmax = 0.03 1/m, σ = √5 bins) live in common/steering_bins.h,
 // which says why; tighter roads (urban corners, roundabouts at ~10 m radius) need a layout
@@ -20,30 +20,8 @@ enum class BinDecode {
   kGaussianFit,   // least-squares fit of a Gaussian (parabola on log outputs, ALVINN 1992)
 };
 
-// Most bins a layout may have (decoders keep one row of probabilities on the stack).
-inline constexpr int kMaxBins = 256;
-
-// Layout of the bins and width of the training hump.
-struct BinLayout {
-  int count = kDefaultBinCount;  // number of bins, ≥ 2
-  // Curvature of the outer bin centres [1/m], > 0.
-  float kappa_max_per_m = static_cast<float>(kDefaultKappaMaxPerM);
-  // Width of the Gaussian target hump [bins]; ALVINN's exp(−d²/10) is σ = √5 ≈ 2.236.
-  float sigma_bins = static_cast<float>(kDefaultBinSigma);
-  // Bin spacing [1/m per bin].
-  float spacing_per_m() const { return 2.0f * kappa_max_per_m / (count - 1); }
-  // Centre of bin i [1/m].
-  float centre_per_m(int i) const { return -kappa_max_per_m + i * spacing_per_m(); }
-  // Continuous bin coordinate of a curvature (0 at bin 0; not clamped).
-  float position(float curvature_per_m) const {
-    return (curvature_per_m + kappa_max_per_m) / spacing_per_m();
-  }
-  // Nearest bin of a curvature, clamped to [0, count − 1].
-  int nearest_bin(float curvature_per_m) const;
-  // True when 2 ≤ count ≤ kMaxBins, κmax > 0 and σ > 0 (all finite).
-  bool valid() const;
-  bool operator==(const BinLayout&) const = default;
-};
+// The layout of the bins (common/steering_bins.h), shared with the datasets' episode files.
+using BinLayout = alvinn::BinLayout;
 
 // Writes the normalised Gaussian hump (sums to 1) centred on the curvature (clamped to
 // the range) into out[0..count).

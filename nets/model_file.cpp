@@ -1,7 +1,5 @@
 #include "nets/model_file.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +7,8 @@
 #include <fstream>
 
 #include "common/error.h"
+#include "common/problems.h"
+#include "common/text_file.h"
 #include "nets/arch.h"
 
 namespace alvinn::nets {
@@ -66,15 +66,6 @@ class Reader {
 
 }  // namespace
 
-std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (std::uint8_t b : bytes) {
-    h ^= b;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
 std::vector<std::uint8_t> serialize_model(const Model& m) {
   static_assert(std::endian::native == std::endian::little, "model files are little-endian");
   Writer w;
@@ -105,27 +96,7 @@ std::vector<std::uint8_t> serialize_model(const Model& m) {
 }
 
 void save_model(const Model& model, const std::filesystem::path& path) {
-  const auto bytes = serialize_model(model);
-  const std::filesystem::path tmp =
-      path.string() + ".tmp." + std::to_string(static_cast<long>(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(path.string(), "cannot create temporary file " + tmp.string());
-    out.write(reinterpret_cast<const char*>(bytes.data()),
-              static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw Error(path.string(), "cannot write model file (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw Error(path.string(), "cannot rename the temporary file into place: " + ec.message());
-  }
+  write_file_atomically(path, std::span<const std::uint8_t>(serialize_model(model)));
 }
 
 Model load_model(const std::filesystem::path& path) {
@@ -203,9 +174,9 @@ Model parse_model(std::span<const std::uint8_t> bytes, const std::string& source
   Network net = build_network(arch, source);
   const auto problems = model_problems(static_cast<HeadKind>(head), bins, input, net);
   if (!problems.empty()) {
-    std::string msg;
-    for (const auto& s : problems) msg += (msg.empty() ? "" : "; ") + s;
-    throw Error(source, msg);
+    Problems p;
+    p.add_all(problems);
+    p.throw_if_any(source);
   }
   if (count != net.param_count()) {
     throw Error(source, "architecture mismatch: the file holds " + std::to_string(count) +

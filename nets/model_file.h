@@ -11,7 +11,7 @@
 //           per-pixel scales (InputSpec::pixel_mean/pixel_scale; version ≥ 2 only)
 //   52+8M   u32 architecture length L, then L bytes of architecture text (nets/arch.h)
 //   56+8M+L u64 parameter count P, then P f32 parameters (Network::params order)
-//   end−8   u64 FNV-1a 64 checksum of every byte before it
+//   end−8   u64 FNV-1a 64 checksum of every byte before it (common/hash.h)
 //
 // Version 1 files (no M field: the architecture length follows the scale at 48) still load.
 //
@@ -25,6 +25,7 @@
 #include <span>
 #include <vector>
 
+#include "common/hash.h"
 #include "nets/model.h"
 
 namespace alvinn::nets {
@@ -32,14 +33,11 @@ namespace alvinn::nets {
 // Version written; 2 added the per-pixel input normalisation.
 inline constexpr std::uint32_t kModelFormatVersion = 2;
 
-// FNV-1a 64-bit hash of bytes (the file checksum).
-std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes);
-
 // The file image of a model (what save_model writes).
 std::vector<std::uint8_t> serialize_model(const Model& model);
 
-// Writes the model atomically: a temporary file next to path, then rename. Throws
-// alvinn::Error(path, problem) when it cannot be written.
+// Writes the model atomically (common/text_file.h: a temporary next to path, fsync,
+// rename). Throws alvinn::Error(path, problem) when it cannot be written.
 void save_model(const Model& model, const std::filesystem::path& path);
 
 // Reads and checks a model file (see the header comment).

@@ -3,6 +3,7 @@ add_subdirectory(saliency)
 # The alvinn command line: one executable, one file per subcommand (cmd_<name>.cpp).
 add_executable(alvinn
   main.cpp
+  cli_options.cpp
   cmd_video.cpp
   cmd_drive.cpp
   cmd_render.cpp

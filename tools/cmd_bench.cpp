@@ -11,15 +11,16 @@
 #include <string>
 
 #include "common/error.h"
-#include "drive/drivers/expert.h"
+#include "common/text_file.h"
 #include "drive/camera/model_camera.h"
-#include "drive/drivers/net_policy.h"
 #include "drive/suites/suite.h"
 #include "drive/suites/suite_run.h"
 #include "drive/suites/suite_score.h"
 #include "nets/model_file.h"
+#include "tools/cli_options.h"
 #include "tools/commands.h"
 #include "tools/leaderboard/results.h"
+#include "tools/scratch_dir.h"
 
 namespace fs = std::filesystem;
 
@@ -34,26 +35,6 @@ struct BenchArgs {
   int workers = 2;
   bool quiet = false;
   bool list = false;
-};
-
-// A scratch folder for the suite's networks, removed when the run ends.
-class ScratchDir {
- public:
-  ScratchDir() {
-    std::string tmpl = (fs::temp_directory_path() / "alvinn-bench-XXXXXX").string();
-    if (!mkdtemp(tmpl.data())) throw Error(tmpl, "cannot create a temporary folder");
-    path_ = tmpl;
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
 };
 
 void list_suites() {
@@ -78,18 +59,14 @@ void run_bench(const BenchArgs& args) {
   if (args.policy == "expert") {
     who.policy = "expert";
     who.name = args.name.empty() ? "expert" : args.name;
-    opt.make_policy = [] { return std::make_unique<drive::Expert>(); };
   } else {
-    // Load once here so that a bad file fails before any episode, and to fit the camera.
-    const nets::Model model = nets::load_model(args.policy);
+    // Load once here so that a bad file fails before any episode (and its camera with it).
+    drive::camera_for_model(nets::load_model(args.policy), args.policy);
     who.policy = "model";
     who.model_file = fs::path(args.policy).filename().string();
     who.model_hash = leaderboard::file_hash(args.policy);
     who.name = args.name.empty() ? fs::path(args.policy).stem().string() : args.name;
-    opt.needs_camera = true;
-    opt.camera = drive::camera_for_model(model, args.policy);
-    const std::string file = args.policy;
-    opt.make_policy = [file] { return std::make_unique<drive::NetPolicy>(file); };
+    opt.driver = {args.policy, 0.0};
   }
 
   const auto episodes = drive::suite_episodes(suite);
@@ -120,7 +97,7 @@ void run_bench(const BenchArgs& args) {
                  suite.full_name().c_str(), drive::suite_hash(suite).c_str(), suite.episode_count(),
                  args.workers);
   }
-  ScratchDir work;
+  ScratchDir work("bench");  // the suite's networks
   const auto scenarios = drive::prepare_suite(suite, work.path());
   const auto outcomes = drive::run_suite(suite, scenarios, opt);
   const std::string text =
@@ -128,7 +105,7 @@ void run_bench(const BenchArgs& args) {
 
   const fs::path out(args.out);
   if (out.has_parent_path()) fs::create_directories(out.parent_path());
-  drive::write_file_atomically(args.out, text);
+  write_file_atomically(args.out, text);
 
   std::vector<drive::ScoredEpisode> scored;
   bool all_ok = true;
@@ -159,15 +136,12 @@ void register_bench(CLI::App& app) {
   auto args = std::make_shared<BenchArgs>();
   CLI::App* cmd = app.add_subcommand(
       "bench", "Run a policy through a versioned benchmark suite and write a results file");
-  cmd->add_option("--policy", args->policy, "'expert' or a model file (.alv)")
-      ->capture_default_str();
-  cmd->add_option("--suite", args->suite, "Built-in suite (see --list) or a suite JSON file")
-      ->capture_default_str();
+  add_policy_option(cmd, args->policy);
+  add_suite_option(cmd, args->suite, "Built-in suite (see --list) or a suite JSON file");
   cmd->add_option("--name", args->name, "Entry name on the leaderboard (default: file stem)");
-  cmd->add_option("--out", args->out, "Results file to write (RESULTS.json)");
-  cmd->add_option("--workers", args->workers, "Worker processes running episodes in parallel")
-      ->capture_default_str();
-  cmd->add_flag("--quiet", args->quiet, "No progress lines");
+  add_out_option(cmd, args->out, "Results file to write (RESULTS.json)", false);
+  add_workers_option(cmd, args->workers);
+  add_quiet_flag(cmd, args->quiet, "No progress lines");
   cmd->add_flag("--list", args->list, "List the built-in suites with their hashes and exit");
   cmd->callback([args]() { run_bench(*args); });
 }

@@ -11,9 +11,11 @@
 #include <string>
 
 #include "common/error.h"
+#include "common/problems.h"
 #include "datasets/manifest.h"
 #include "drive/episodes/rollout.h"
 #include "drive/world/scenario.h"
+#include "tools/cli_options.h"
 #include "tools/commands.h"
 #include "tools/scratch_dir.h"
 
@@ -36,25 +38,18 @@ struct CollectArgs {
 };
 
 void run_collect(const CollectArgs& a) {
-  std::vector<std::string> problems;
-  if (a.episodes < 1) problems.push_back("--episodes must be at least 1");
-  if (a.workers < 1) problems.push_back("--workers must be at least 1");
-  if (a.out.empty()) problems.push_back("--out DATA is required");
+  Problems problems;
+  problems.need(a.episodes >= 1, "--episodes must be at least 1");
+  problems.need(a.workers >= 1, "--workers must be at least 1");
+  problems.need(!a.out.empty(), "--out DATA is required");
   const bool expert = a.policy == "expert";
-  if (!expert && !fs::exists(a.policy))
-    problems.push_back("--policy: no such model file: " + a.policy);
+  problems.need(expert || fs::exists(a.policy), "--policy: no such model file: " + a.policy);
   const double beta = a.beta >= 0 ? a.beta : (expert ? 1.0 : 0.0);
-  if (beta > 1) problems.push_back("--beta must be in [0, 1]");
-  if (expert && a.beta >= 0 && a.beta < 1)
-    problems.push_back("--beta < 1 needs a model as --policy");
-  if (!problems.empty()) {
-    std::string msg;
-    for (const auto& p : problems) msg += (msg.empty() ? "" : "; ") + p;
-    throw Error("alvinn collect", msg);
-  }
+  problems.need(beta <= 1, "--beta must be in [0, 1]");
+  problems.need(!expert || a.beta < 0 || a.beta >= 1, "--beta < 1 needs a model as --policy");
+  problems.throw_if_any("alvinn collect");
   ScratchDir work("collect");
-  const drive::Scenario scenario = drive::build_network(
-      drive::resolve_scenario(a.scenario, work.path()), (fs::path(work.path()) / "net").string());
+  const drive::Scenario scenario = drive::prepare_scenario(a.scenario, work.path());
   const drive::RecoveryConfig recovery;
 
   // Continue numbering after what the folder already counts.
@@ -72,14 +67,13 @@ void run_collect(const CollectArgs& a) {
                a.policy.c_str(), beta, scenario.name.c_str(), a.out.c_str());
   drive::record_episodes(a.out, plan, a.workers, "collect", [&](const drive::PlannedEpisode& p) {
     drive::RolloutJob job;
-    job.scenario = &scenario;
-    job.model_file = expert ? "" : a.policy;
-    job.beta = beta;
-    job.length_m = a.length_m;
-    job.traffic = a.traffic;
+    job.episode.scenario = &scenario;
+    job.episode.driver = {expert ? "" : a.policy, beta};
+    job.episode.length_m = a.length_m;
+    job.episode.traffic = a.traffic;
+    job.episode.recovery = a.recovery ? &recovery : nullptr;
     job.dataset_dir = a.out;
     job.file_name = p.file;
-    job.recovery = a.recovery ? &recovery : nullptr;
     return job;
   });
   const auto m = datasets::read_manifest(a.out);
@@ -92,23 +86,19 @@ void register_collect(CLI::App& app) {
   auto a = std::make_shared<CollectArgs>();
   CLI::App* cmd = app.add_subcommand(
       "collect", "Record labelled camera episodes (expert, model or beta-mixture) into a dataset");
-  cmd->add_option("--scenario", a->scenario, "Built-in scenario name or scenario TOML file")
-      ->capture_default_str();
-  cmd->add_option("--policy", a->policy, "'expert' or a model file (MODEL.alv)")
-      ->capture_default_str();
+  add_scenario_option(cmd, a->scenario);
+  add_policy_option(cmd, a->policy);
   cmd->add_option(
       "--beta", a->beta,
       "Probability that the expert drives a step (default 1 for expert, 0 for a model)");
-  cmd->add_option("--episodes", a->episodes, "Number of episodes")->capture_default_str();
-  cmd->add_option("--out", a->out, "Dataset folder (created; new episodes are appended)")
-      ->required();
-  cmd->add_option("--workers", a->workers, "Worker processes")->capture_default_str();
-  cmd->add_option("--seed", a->seed, "Seed of the first episode (episode i uses seed + i)")
-      ->capture_default_str();
-  cmd->add_option("--length-m", a->length_m, "Override the episode length [m]");
-  cmd->add_option("--traffic", a->traffic, "Override the number of traffic vehicles");
-  cmd->add_flag("--recovery", a->recovery,
-                "Also render recovery views (shifted +-0.6 m, rotated +-6 deg) every 4th step");
+  add_episodes_option(cmd, a->episodes);
+  add_out_option(cmd, a->out, "Dataset folder (created; new episodes are appended)", true);
+  add_workers_option(cmd, a->workers);
+  add_seed_option(cmd, a->seed);
+  add_length_option(cmd, a->length_m);
+  add_traffic_option(cmd, a->traffic);
+  add_recovery_flag(cmd, a->recovery,
+                    "Also render recovery views (shifted +-0.6 m, rotated +-6 deg) every 4th step");
   cmd->callback([a] { run_collect(*a); });
 }
 

@@ -42,7 +42,7 @@ void run(const DaggerArgs& a) {
   if (a.print_config) {
     const drive::DaggerConfig c =
         a.config.empty() ? drive::DaggerConfig{} : drive::load_dagger_config(a.config);
-    std::printf("%s", drive::dagger_config_to_toml(c).c_str());
+    std::printf("%s", drive::dagger_config_to_toml(c, /*with_help=*/true).c_str());
     return;
   }
   if (!a.resume.empty() && (!a.out.empty() || !a.config.empty())) {
@@ -55,14 +55,14 @@ void run(const DaggerArgs& a) {
   drive::DaggerConfig c;
   if (!a.resume.empty()) {
     dir = a.resume;
-    if (!fs::exists(dir / "config.toml"))
-      throw Error(a.resume, "not a run folder (no config.toml)");
-    c = drive::load_dagger_config((dir / "config.toml").string());
+    const drive::RunFolder run(dir);
+    if (!fs::exists(run.config())) throw Error(a.resume, "not a run folder (no config.toml)");
+    c = drive::load_dagger_config(run.config().string());
     std::fprintf(stderr, "resuming %s\n", dir.string().c_str());
   } else {
     if (!a.config.empty()) c = drive::load_dagger_config(a.config);
     dir = a.out.empty() ? fs::path(default_run_dir(c.seed)) : fs::path(a.out);
-    drive::prepare_run_dir(c, dir);
+    drive::RunFolder(dir).create(c);
     std::fprintf(stderr, "DAgger run in %s (%s)\n", dir.string().c_str(),
                  a.config.empty() ? "the default experiment" : a.config.c_str());
   }
@@ -88,7 +88,7 @@ void register_dagger(CLI::App& app) {
   cmd->add_option("--resume", a->resume,
                   "Continue an interrupted run folder (or reprint a finished one)");
   cmd->add_flag("--print-config", a->print_config,
-                "Print the (default or given) config as TOML and exit");
+                "Print the (default or given) config as TOML, each key with its help, and exit");
   cmd->callback([a] { run(*a); });
 }
 

@@ -9,23 +9,20 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/error.h"
+#include "common/problems.h"
+#include "common/text_file.h"
 #include "datasets/video_export.h"
-#include "drive/camera/camera_source.h"
-#include "drive/episodes/run_episode.h"
-#include "drive/episodes/episode_recorder.h"
-#include "drive/drivers/expert.h"
 #include "drive/camera/model_camera.h"
-#include "drive/drivers/net_policy.h"
+#include "drive/episodes/episode_factory.h"
 #include "drive/world/scenario.h"
 #include "drive/episodes/stats.h"
 #include "drive/episodes/workers.h"
-#include "nets/model.h"
 #include "nets/model_file.h"
+#include "tools/cli_options.h"
 #include "tools/commands.h"
 #include "tools/scratch_dir.h"
 
@@ -59,12 +56,6 @@ fs::path video_path(const std::string& video, int index, int episodes) {
   return p.parent_path() / (p.stem().string() + suffix + p.extension().string());
 }
 
-std::unique_ptr<drive::Policy> make_policy(const std::string& spec) {
-  if (spec == "expert") return std::make_unique<drive::Expert>();
-  if (!fs::exists(spec)) throw Error(spec, "no such model file (and not 'expert')");
-  return std::make_unique<drive::NetPolicy>(spec);
-}
-
 void print_table(const std::vector<drive::EpisodeOutcome>& outcomes) {
   std::printf("\n%4s %8s %8s %6s %8s %9s %5s %5s %8s %8s %-10s\n", "ep", "seed", "km", "int",
               "int/km", "auton%", "coll", "dep", "mean|o|", "max|o|", "end");
@@ -88,17 +79,16 @@ void print_table(const std::vector<drive::EpisodeOutcome>& outcomes) {
 }
 
 void run_drive(const DriveArgs& args) {
-  if (args.episodes < 1) throw Error("--episodes", "must be at least 1");
-  if (args.workers < 1) throw Error("--workers", "must be at least 1");
-  if (args.out.empty()) throw Error("--out", "an output folder is required");
-  // Fail early on a bad policy, before any work; a network drives from the camera.
-  std::optional<render::CameraConfig> camera;
-  nets::BinLayout bins;
-  if (args.policy != "expert") {
+  Problems problems;
+  problems.need(args.episodes >= 1, "--episodes must be at least 1");
+  problems.need(args.workers >= 1, "--workers must be at least 1");
+  problems.need(!args.out.empty(), "--out: an output folder is required");
+  problems.throw_if_any("alvinn drive");
+  // Fail early on a bad policy (or a model no camera can feed), before any work.
+  const bool expert = args.policy == "expert";
+  if (!expert) {
     if (!fs::exists(args.policy)) throw Error(args.policy, "no such model file (and not 'expert')");
-    const nets::Model model = nets::load_model(args.policy);
-    camera = drive::camera_for_model(model, args.policy);
-    bins = model.bins;
+    drive::camera_for_model(nets::load_model(args.policy), args.policy);
   }
   if (!args.video.empty()) {
     // The video's folder must be there (or be made) before any driving is done.
@@ -109,59 +99,39 @@ void run_drive(const DriveArgs& args) {
       throw Error(args.video, "cannot create the video's folder: " + ec.message());
     if (::access(dir.empty() ? "." : dir.c_str(), W_OK) != 0)
       throw Error(args.video, "the video's folder is not writable");
-    // The expert needs no camera, but a video shows what the camera saw.
-    if (!camera) camera = render::CameraConfig{};
   }
 
   ScratchDir work("drive");
-  drive::Scenario scenario;
-  if (!args.net.empty()) {
-    scenario = drive::scenario_for_net(args.net, args.traffic >= 0 ? args.traffic : 30, args.seed);
-  } else {
-    scenario = drive::resolve_scenario(args.scenario, work.path());
-  }
-  scenario = drive::build_network(scenario, (fs::path(work.path()) / "net").string());
+  const drive::Scenario scenario =
+      args.net.empty() ? drive::prepare_scenario(args.scenario, work.path())
+                       : drive::prepare_network_scenario(
+                             args.net, args.traffic >= 0 ? args.traffic : 30, args.seed,
+                             work.path());
 
   std::vector<std::uint64_t> seeds;
   for (int i = 0; i < args.episodes; ++i)
     seeds.push_back(args.seed + static_cast<std::uint64_t>(i));
 
   const drive::EpisodeFn fn = [&](int index, std::uint64_t seed, int attempt) {
-    auto policy = make_policy(args.policy);
-    // One camera (and OSMesa context) per worker process, made after the fork.
-    std::unique_ptr<drive::CameraSource> source;
-    if (camera) source = std::make_unique<drive::CameraSource>(*camera);
-    drive::EpisodeOptions opt;
-    opt.seed = seed;
-    opt.camera = source.get();
-    opt.keep_trajectory = true;
-    opt.noise_std_per_m = args.noise_std;
-    opt.length_m = args.length_m;
-    opt.traffic_vehicles = args.traffic;
-    std::optional<drive::EpisodeRecorder> recorder;
-    if (!args.video.empty()) {
-      drive::RecorderOptions ro;
-      ro.bins = bins;
-      ro.keep_map = ro.keep_traffic = ro.keep_driver_output = true;
-      recorder.emplace(ro);
-      opt.observer = recorder->observer();
-    }
+    drive::EpisodeSpec spec;
+    spec.scenario = &scenario;
+    spec.seed = seed;
+    spec.driver = {expert ? "" : args.policy, 0.0};
+    spec.keep_trajectory = true;
+    spec.noise_std_per_m = args.noise_std;
+    spec.length_m = args.length_m;
+    spec.traffic = args.traffic;
+    spec.record = !args.video.empty();  // a video shows what the camera saw, the expert's too
     if (index == args.kill_episode && attempt == 0) {
       // Fault injection for tests: this worker dies mid-episode as if SUMO had aborted it.
-      opt.observer = [record = opt.observer](const drive::StepRecord& r) {
-        if (record) record(r);
+      spec.observer = [](const drive::StepRecord& r) {
         if (r.step == 30) raise(SIGKILL);
       };
     }
-    drive::EpisodeResult result = drive::run_episode(scenario, *policy, opt);
-    if (recorder) {
-      datasets::Episode& e = recorder->episode();
-      e.scenario = scenario.name;
-      e.seed = seed;
-      e.beta = args.policy == "expert" ? 1.0 : 0.0;
-      e.control_rate_hz = scenario.control_hz;
-      e.program_version = ALVINN_VERSION;
-      datasets::export_video(e, video_path(args.video, index, args.episodes), {});
+    drive::EpisodeSetup setup(std::move(spec));
+    drive::EpisodeResult result = setup.run();
+    if (!args.video.empty()) {
+      datasets::export_video(setup.recording(), video_path(args.video, index, args.episodes), {});
     }
     return result;
   };
@@ -195,13 +165,9 @@ void run_drive(const DriveArgs& args) {
   }
   // The network the run drove on, so that the FCD files open in sumo-gui next to it.
   const fs::path net_copy = fs::path(args.out) / "network.net.xml";
-  if (!scenario.net_file.empty()) {
-    fs::copy_file(scenario.net_file, net_copy.string() + ".tmp",
-                  fs::copy_options::overwrite_existing);
-    fs::rename(net_copy.string() + ".tmp", net_copy);
-  }
-  drive::write_file_atomically(
-      (fs::path(args.out) / "stats.json").string(),
+  if (!scenario.net_file.empty()) copy_file_atomically(scenario.net_file, net_copy);
+  write_file_atomically(
+      fs::path(args.out) / "stats.json",
       drive::run_stats_json(scenario.name, args.policy, args.seed, args.workers, outcomes));
   if (!args.quiet) print_table(outcomes);
   if (!args.quiet && !args.video.empty()) {
@@ -217,20 +183,17 @@ void register_drive(CLI::App& app) {
   auto args = std::make_shared<DriveArgs>();
   CLI::App* cmd = app.add_subcommand(
       "drive", "Drive episodes of a policy in SUMO traffic (headless) and report PilotNet metrics");
-  cmd->add_option("--scenario", args->scenario, "Built-in scenario name or scenario TOML file")
-      ->capture_default_str();
+  add_scenario_option(cmd, args->scenario);
   cmd->add_option("--net", args->net,
                   "Drive any SUMO .net.xml instead (automatic long route, random traffic)");
-  cmd->add_option("--policy", args->policy, "'expert' or a model file")->capture_default_str();
-  cmd->add_option("--episodes", args->episodes, "Number of episodes")->capture_default_str();
-  cmd->add_option("--seed", args->seed, "Seed of the first episode (episode i uses seed + i)")
-      ->capture_default_str();
-  cmd->add_option("--out", args->out, "Output folder (stats.json, trajectories)")->required();
-  cmd->add_option("--workers", args->workers, "Worker processes running episodes in parallel")
-      ->capture_default_str();
-  cmd->add_option("--traffic", args->traffic, "Override the number of traffic vehicles");
-  cmd->add_option("--length-m", args->length_m, "Override the episode length [m]");
-  cmd->add_flag("--quiet", args->quiet, "No progress or table");
+  add_policy_option(cmd, args->policy);
+  add_episodes_option(cmd, args->episodes);
+  add_seed_option(cmd, args->seed);
+  add_out_option(cmd, args->out, "Output folder (stats.json, trajectories)", true);
+  add_workers_option(cmd, args->workers);
+  add_traffic_option(cmd, args->traffic);
+  add_length_option(cmd, args->length_m);
+  add_quiet_flag(cmd, args->quiet, "No progress or table");
   cmd->add_option("--video", args->video,
                   "Also write each episode's video (H.264 MP4, `alvinn video` layout) to this "
                   "file (several episodes: FILE_NNN.mp4)");

@@ -10,8 +10,10 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/text_file.h"
 #include "drive/episodes/stats.h"
 #include "drive/suites/suite.h"
+#include "tools/cli_options.h"
 #include "tools/commands.h"
 #include "tools/leaderboard/board.h"
 #include "tools/leaderboard/results.h"
@@ -36,9 +38,9 @@ void run_leaderboard(const LeaderboardArgs& args) {
   const leaderboard::Leaderboard board = leaderboard::build_leaderboard(suite, std::move(entries));
 
   fs::create_directories(args.out);
-  drive::write_file_atomically((fs::path(args.out) / "leaderboard.md").string(),
+  write_file_atomically(fs::path(args.out) / "leaderboard.md",
                                leaderboard::leaderboard_markdown(board));
-  drive::write_file_atomically((fs::path(args.out) / "index.html").string(),
+  write_file_atomically(fs::path(args.out) / "index.html",
                                leaderboard::leaderboard_html(board));
 
   std::printf("%s (hash %s): %zu ranked, %zu rejected\n", suite.full_name().c_str(),
@@ -64,9 +66,8 @@ void register_leaderboard(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "leaderboard", "Rank benchmark results files into Markdown and a self-contained HTML page");
   cmd->add_option("files", args->files, "Results files written by `alvinn bench`")->required();
-  cmd->add_option("--suite", args->suite, "The suite this leaderboard is for (name or JSON file)")
-      ->capture_default_str();
-  cmd->add_option("--out", args->out, "Output folder (leaderboard.md, index.html)")->required();
+  add_suite_option(cmd, args->suite, "The suite this leaderboard is for (name or JSON file)");
+  add_out_option(cmd, args->out, "Output folder (leaderboard.md, index.html)", true);
   cmd->callback([args]() { run_leaderboard(*args); });
 }
 

@@ -13,13 +13,14 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/problems.h"
 #include "drive/camera/camera_source.h"
-#include "drive/episodes/run_episode.h"
-#include "drive/drivers/expert.h"
+#include "drive/episodes/episode_factory.h"
 #include "drive/world/scenario.h"
 #include "drive/world/world.h"
 #include "render/camera_renderer.h"
 #include "render/image_io.h"
+#include "tools/cli_options.h"
 #include "tools/commands.h"
 #include "tools/scratch_dir.h"
 
@@ -51,41 +52,34 @@ struct Snapshot {
 };
 
 void run_render(const RenderArgs& args) {
-  std::string problems;
-  if (!(args.time_s > 0)) problems += " --time must be positive;";
-  if (args.out.empty()) problems += " --out PREFIX is required;";
-  if (args.scale < 1 || args.scale > 100) problems += " --scale must be in [1, 100];";
-  if (args.bev_px < 16 || args.bev_px > 4096) problems += " --bev-px must be in [16, 4096];";
-  if (!(args.bev_m > 1)) problems += " --bev-m must exceed 1;";
-  if (!problems.empty()) {
-    problems.pop_back();
-    throw Error("alvinn render", "bad arguments:" + problems);
-  }
+  Problems problems;
+  problems.need(args.time_s > 0, "--time must be positive");
+  problems.need(!args.out.empty(), "--out PREFIX is required");
+  problems.need(args.bev_px >= 16 && args.bev_px <= 4096, "--bev-px must be in [16, 4096]");
+  problems.need(args.bev_m > 1, "--bev-m must exceed 1");
+  problems.throw_if_any("alvinn render");
   const fs::path out_dir = fs::path(args.out).parent_path();
   if (!out_dir.empty() && !fs::is_directory(out_dir)) {
     throw Error(out_dir.string(), "output folder does not exist");
   }
 
   ScratchDir work("render");
-  drive::Scenario scenario = drive::resolve_scenario(args.scenario, work.path());
-  scenario = drive::build_network(scenario, (fs::path(work.path()) / "net").string());
-
-  render::CameraConfig camera;
-  camera.colour = render::parse_colour_mode(args.colour, "--colour");
-  render::AppearanceRandomisation randomise;
-  randomise.enabled = args.appearance_seed >= 0;
-  drive::CameraSource cam(camera, {},
-                          render::sample_appearance(randomise, static_cast<std::uint64_t>(std::max(
-                                                                   0L, args.appearance_seed))));
+  const drive::Scenario scenario = drive::prepare_scenario(args.scenario, work.path());
 
   Snapshot last;
-  drive::EpisodeOptions opt;
-  opt.seed = args.seed;
-  opt.camera = &cam;
-  opt.length_s = args.time_s;
-  opt.length_m = 0;  // no distance limit: stop at --time
-  opt.traffic_vehicles = args.traffic;
-  opt.observer = [&](const drive::StepRecord& r) {
+  drive::EpisodeSpec spec;
+  spec.scenario = &scenario;
+  spec.seed = args.seed;
+  spec.camera = render::CameraConfig{};
+  spec.camera->colour = render::parse_colour_mode(args.colour, "--colour");
+  render::AppearanceRandomisation randomise;
+  randomise.enabled = args.appearance_seed >= 0;
+  spec.appearance = render::sample_appearance(
+      randomise, static_cast<std::uint64_t>(std::max(0L, args.appearance_seed)));
+  spec.length_s = args.time_s;
+  spec.length_m = 0;  // no distance limit: stop at --time
+  spec.traffic = args.traffic;
+  spec.observer = [&](const drive::StepRecord& r) {
     last.valid = r.frame && !r.frame->empty() && r.world;
     if (!last.valid) return;
     last.frame = *r.frame;
@@ -93,8 +87,9 @@ void run_render(const RenderArgs& args) {
     last.traffic = r.world->vehicles();
     last.time_s = r.time_s;
   };
-  drive::Expert expert;
-  const drive::EpisodeResult result = drive::run_episode(scenario, expert, opt);
+  drive::EpisodeSetup setup(std::move(spec));
+  const drive::EpisodeResult result = setup.run();
+  drive::CameraSource& cam = *setup.camera();
   if (!last.valid) throw Error(args.scenario, "the episode produced no camera frame");
 
   const std::string ego_png = args.out + "_ego.png";
@@ -135,19 +130,17 @@ void register_render(CLI::App& app) {
       "render",
       "Drive a scenario with the expert until --time, then write the ego camera view "
       "(PREFIX_ego.png) and a bird's-eye view (PREFIX_bev.png)");
-  cmd->add_option("--scenario", args->scenario, "built-in scenario name or scenario TOML file")
-      ->capture_default_str();
+  add_scenario_option(cmd, args->scenario);
   cmd->add_option("--time", args->time_s, "[s] simulated time to drive before the picture")
       ->capture_default_str();
-  cmd->add_option("--out", args->out, "output prefix, e.g. docs/img/oval")->required();
-  cmd->add_option("--scale", args->scale, "enlargement of the 30x32 ego view (nearest-neighbour)")
-      ->capture_default_str();
+  add_out_option(cmd, args->out, "output prefix, e.g. docs/img/oval", true);
+  add_scale_option(cmd, args->scale, 100);
   cmd->add_option("--colour", args->colour, "ego camera pixels: gray, rgb or blue")
       ->capture_default_str();
   cmd->add_option("--bev-px", args->bev_px, "bird's-eye image size [px]")->capture_default_str();
   cmd->add_option("--bev-m", args->bev_m, "[m] bird's-eye view width")->capture_default_str();
-  cmd->add_option("--traffic", args->traffic, "traffic vehicles (default: the scenario's)");
-  cmd->add_option("--seed", args->seed, "SUMO and traffic seed")->capture_default_str();
+  add_traffic_option(cmd, args->traffic);
+  add_seed_option(cmd, args->seed, "SUMO and traffic seed");
   cmd->add_option("--appearance-seed", args->appearance_seed,
                   "randomise the appearance (light, tones, wear, camera jitter) with this seed");
   cmd->callback([args] { run_render(*args); });

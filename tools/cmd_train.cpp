@@ -1,7 +1,7 @@
-// `alvinn train`: trains an ALVINN network (MLP or CNN) on labelled frames and
-// writes a model file; `--demo` trains both built-ins on the synthetic road and
-// shows what they learned. The data source is one function (make_data_source)
-// so that dataset folders plug in next to the synthetic generator.
+// `alvinn train`: trains an ALVINN network (MLP or CNN) on labelled frames — the
+// episodes of dataset folders (`--data`, recorded by `alvinn collect` or `alvinn
+// dagger`) or a generated road (`--synthetic`) — and writes a model file; `--demo`
+// trains both built-ins on the synthetic road and shows what they learned.
 
 #include <CLI/CLI.hpp>
 
@@ -14,12 +14,14 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/problems.h"
 #include "common/steering_bins.h"
 #include "drive/dagger/training_input.h"
 #include "nets/arch.h"
 #include "nets/model_file.h"
 #include "nets/synthetic_road.h"
 #include "nets/trainer.h"
+#include "tools/cli_options.h"
 #include "tools/commands.h"
 
 namespace alvinn::tools {
@@ -41,7 +43,7 @@ struct TrainOptions {
   int patience = 0;
   double val_fraction = 0.2;
   int synthetic = 0; // samples of the synthetic road (0 = not used)
-  std::vector<std::string> data; // dataset folders (`--data`, drive/sample_set_adapter.h)
+  std::vector<std::string> data; // dataset folders (`--data`, drive/dagger/training_input.h)
   bool recovery = false;         // also train on the datasets' recovery views
   int bins = kDefaultBinCount;
   float kappa_max = static_cast<float>(kDefaultKappaMaxPerM); // [1/m]
@@ -57,9 +59,8 @@ struct DataSource {
   std::string description;
 };
 
-// The one place that decides where samples come from. Dataset folders
-// (`--data`) add a branch here that returns the datasets module's episode
-// split.
+// The one place that decides where samples come from: dataset folders (`--data`,
+// split by episode) or the synthetic road (`--synthetic`).
 DataSource make_data_source(const TrainOptions &o) {
   DataSource d;
   if (!o.data.empty()) {
@@ -187,13 +188,9 @@ void print_bins(const nets::BinLayout &l, float truth, float pred) {
 }
 
 void run_train(const TrainOptions &o) {
-  const auto problems = option_problems(o);
-  if (!problems.empty()) {
-    std::string msg;
-    for (const auto &s : problems)
-      msg += (msg.empty() ? "" : "; ") + s;
-    throw Error("alvinn train", msg);
-  }
+  Problems problems;
+  problems.add_all(option_problems(o));
+  problems.throw_if_any("alvinn train");
   DataSource data = make_data_source(o);
   nets::Model model = make_or_load_model(o);
   const nets::TrainConfig cfg = train_config(o, o.epochs);
@@ -297,13 +294,11 @@ void register_train(CLI::App &app) {
                   "FILE.alv (warm start)");
   cmd->add_option("--head", o->head,
                   "Output head: bins | regression | gaussian");
-  cmd->add_option("--out", o->out,
-                  "Model file to write (MODEL.alv); with --demo a folder");
+  add_out_option(cmd, o->out, "Model file to write (MODEL.alv); with --demo a folder", false);
   cmd->add_option("--epochs", o->epochs, "Passes over the training set");
   cmd->add_option("--batch", o->batch, "Samples per step");
   cmd->add_option("--lr", o->lr, "Learning rate");
-  cmd->add_option("--seed", o->seed,
-                  "Seed of initialisation, shuffling and split");
+  add_seed_option(cmd, o->seed, "Seed of initialisation, shuffling and split");
   cmd->add_option("--threads", o->threads,
                   "GEMM threads (1 = bit-for-bit deterministic)");
   cmd->add_option("--optimizer", o->optimizer, "sgd | adam");
@@ -318,15 +313,14 @@ void register_train(CLI::App &app) {
                   "Train on N generated road frames");
   cmd->add_option("--data", o->data,
                   "Train on the episodes of dataset folders (alvinn collect/dagger)");
-  cmd->add_flag("--recovery", o->recovery,
-                "With --data: also train on the recovery views");
+  add_recovery_flag(cmd, o->recovery, "With --data: also train on the recovery views");
   cmd->add_option("--bins", o->bins, "Number of steering bins");
   cmd->add_option("--kappa-max", o->kappa_max,
                   "Curvature of the outer bins [1/m]");
   cmd->add_option("--sigma", o->sigma, "Width of the target hump [bins]");
   cmd->add_flag("--demo", o->demo,
                 "Train mlp and cnn on the synthetic road and show the result");
-  cmd->add_flag("--quiet", o->quiet, "Only the final line");
+  add_quiet_flag(cmd, o->quiet, "Only the final line");
   cmd->callback([o] {
     if (o->demo) {
       run_demo(*o);

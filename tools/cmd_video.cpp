@@ -11,6 +11,7 @@
 #include "datasets/episode_file.h"
 #include "datasets/video_export.h"
 #include "tools/saliency/saliency.h"
+#include "tools/cli_options.h"
 #include "tools/commands.h"
 
 namespace alvinn::tools {
@@ -75,11 +76,10 @@ void register_video(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "video", "Render an episode file as an MP4 (camera view, ALVINN's output display, map, HUD)");
   cmd->add_option("episode", args->episode, "Episode file (.h5)")->required();
-  cmd->add_option("-o,--out", args->out, "Output MP4 (default: EPISODE with .mp4)");
+  add_out_option(cmd, args->out, "Output MP4 (default: EPISODE with .mp4)", false, "-o,--out");
   cmd->add_option("--speed", args->speed, "Playback speed-up: fps = control rate x SPEED")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--scale", args->scale, "Camera pixel enlargement (1..40)")
-      ->check(CLI::Range(1, 40));
+  add_scale_option(cmd, args->scale, 40);
   cmd->add_flag("--no-map", args->no_map, "Hide the bird's-eye map");
   cmd->add_flag("--no-bins", args->no_bins, "Hide ALVINN's output display");
   cmd->add_flag("--no-hud", args->no_hud, "Hide the text HUD");

@@ -1,125 +1,108 @@
 #include "drive/dagger/dagger_config.h"
 
-#include <toml++/toml.h>
-
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
+#include "common/config_keys.h"
 #include "common/error.h"
+#include "common/problems.h"
+#include "common/text_file.h"
+#include "drive/world/toml_keys.h"
 
 namespace alvinn::drive {
 namespace {
 
-// Reads one section of the config, collecting every problem instead of stopping.
-class Reader {
- public:
-  Reader(const toml::table* t, std::string section, std::vector<std::string>& problems)
-      : t_(t), section_(std::move(section)), problems_(problems) {}
+using Key = ConfigKey<DaggerConfig>;
 
-  void check_keys(std::initializer_list<const char*> known) {
-    if (!t_) return;
-    for (const auto& [k, v] : *t_) {
-      bool ok = false;
-      for (const char* n : known) ok = ok || k.str() == n;
-      if (!ok) problems_.push_back("unknown key '" + name(std::string(k.str())) + "'");
-    }
-  }
-  void number(const char* key, double& out) {
-    const toml::node* n = node(key);
-    if (!n) return;
-    if (!n->is_number()) return bad(key, "expected a number");
-    out = n->value<double>().value_or(out);
-  }
-  void integer(const char* key, int& out) {
-    const toml::node* n = node(key);
-    if (!n) return;
-    if (!n->is_integer()) return bad(key, "expected an integer");
-    out = static_cast<int>(n->value<std::int64_t>().value_or(out));
-  }
-  void seed(const char* key, std::uint64_t& out) {
-    const toml::node* n = node(key);
-    if (!n) return;
-    if (!n->is_integer() || n->value<std::int64_t>().value_or(-1) < 0) {
-      return bad(key, "expected a non-negative integer");
-    }
-    out = static_cast<std::uint64_t>(*n->value<std::int64_t>());
-  }
-  void boolean(const char* key, bool& out) {
-    const toml::node* n = node(key);
-    if (!n) return;
-    if (!n->is_boolean()) return bad(key, "expected true or false");
-    out = *n->value<bool>();
-  }
-  void string(const char* key, std::string& out) {
-    const toml::node* n = node(key);
-    if (!n) return;
-    if (!n->is_string()) return bad(key, "expected a string");
-    out = *n->value<std::string>();
-  }
-  void strings(const char* key, std::vector<std::string>& out) {
-    const toml::node* n = node(key);
-    if (!n) return;
-    const toml::array* a = n->as_array();
-    if (!a) return bad(key, "expected an array of strings");
-    out.clear();
-    for (const auto& e : *a) {
-      if (!e.is_string()) return bad(key, "expected an array of strings");
-      out.push_back(*e.value<std::string>());
-    }
-  }
-  void numbers(const char* key, std::vector<double>& out) {
-    const toml::node* n = node(key);
-    if (!n) return;
-    const toml::array* a = n->as_array();
-    if (!a) return bad(key, "expected an array of numbers");
-    out.clear();
-    for (const auto& e : *a) {
-      if (!e.is_number()) return bad(key, "expected an array of numbers");
-      out.push_back(*e.value<double>());
-    }
-  }
+// Accessors of the table below; one line per key.
+#define ALVINN_MEMBER(type, expr) \
+  static_cast<type& (*)(DaggerConfig&)>([](DaggerConfig& c) -> type& { return expr; })
 
- private:
-  const toml::node* node(const char* key) const { return t_ ? t_->get(key) : nullptr; }
-  std::string name(const std::string& key) const { return section_ + "." + key; }
-  void bad(const char* key, const char* what) { problems_.push_back(name(key) + ": " + what); }
+bool set_beta_kind(DaggerConfig& c, const std::string& name) {
+  for (BetaKind k : {BetaKind::kIndicator, BetaKind::kExponential, BetaKind::kLinear}) {
+    if (name == beta_kind_name(k)) {
+      c.beta.kind = k;
+      return true;
+    }
+  }
+  return false;
+}
 
-  const toml::table* t_;
-  std::string section_;
-  std::vector<std::string>& problems_;
+// Every key of the experiment config, declared once: read, range-checked, printed and
+// written back from this table, in this order (the field comments of dagger_config.h say
+// more about each).
+const Key kKeys[] = {
+    {"run", "seed", ALVINN_MEMBER(std::uint64_t, c.seed), Range::any(),
+     "base of every episode seed, the split and the initialisation"},
+    {"run", "workers", ALVINN_MEMBER(int, c.workers), Range::integers(1, 64),
+     "episode worker processes"},
+    {"scenarios", "train", ALVINN_MEMBER(std::vector<std::string>, c.train_scenarios),
+     Range::any(), "built-in names or TOML files, each optionally with :lane=N"},
+    {"scenarios", "heldout", ALVINN_MEMBER(std::vector<std::string>, c.heldout_scenarios),
+     Range::any(), "never trained on"},
+    {"episodes", "per_iteration", ALVINN_MEMBER(int, c.episodes_per_iteration),
+     Range::integers(1, 1000), "recorded episodes per training scenario and iteration"},
+    {"episodes", "length_m", ALVINN_MEMBER(double, c.episode_length_m), Range::closed(50, 1e5),
+     "[m] of each training episode"},
+    {"episodes", "eval_episodes", ALVINN_MEMBER(int, c.eval_episodes), Range::integers(1, 1000),
+     "per scenario, for validation and for held-out evaluation"},
+    {"episodes", "eval_length_m", ALVINN_MEMBER(double, c.eval_length_m),
+     Range::closed(50, 1e5), "[m] of each evaluation episode"},
+    {"episodes", "traffic", ALVINN_MEMBER(int, c.traffic_vehicles), Range::integers(-1, 500),
+     "overrides the scenarios' traffic when >= 0"},
+    {"dagger", "iterations", ALVINN_MEMBER(int, c.iterations), Range::integers(1, 100),
+     "maximum number of DAgger iterations, iteration 0 included"},
+    {"dagger", "beta",
+     ChoiceKey<DaggerConfig>{[](const DaggerConfig& c) -> std::string {
+                               return beta_kind_name(c.beta.kind);
+                             },
+                             set_beta_kind, "indicator, exponential or linear"},
+     Range::any(), "beta schedule: indicator, exponential (beta_p^i) or linear"},
+    {"dagger", "beta_p", ALVINN_MEMBER(double, c.beta.p), Range::open(0, 1),
+     "base of the exponential schedule"},
+    {"dagger", "beta_iterations_to_zero", ALVINN_MEMBER(int, c.beta.iterations_to_zero),
+     Range::integers(1), "the linear schedule reaches 0 at this iteration"},
+    {"dagger", "warm_start", ALVINN_MEMBER(bool, c.warm_start), Range::any(),
+     "retrain from the previous model (else from scratch)"},
+    {"dagger", "stop_disagreement", ALVINN_MEMBER(double, c.stop_disagreement),
+     Range::half_open(0, 1), "stop when fewer new frames than this share disagree (0 = off)"},
+    {"dagger", "stop_param_change", ALVINN_MEMBER(double, c.stop_param_change),
+     Range::half_open(0, 1), "stop when the parameters change less than this (0 = off)"},
+    {"training", "learner", ALVINN_MEMBER(std::string, c.learner), Range::any(),
+     "architecture of the DAgger learner (nets/arch.h)"},
+    {"training", "mlp", ALVINN_MEMBER(std::string, c.mlp), Range::any(),
+     "ALVINN's MLP, trained on the final aggregate (\"\" = none)"},
+    {"training", "epochs", ALVINN_MEMBER(int, c.epochs), Range::integers(1, 1000),
+     "training epochs (the first training; warm starts too)"},
+    {"training", "mlp_epochs", ALVINN_MEMBER(int, c.mlp_epochs), Range::integers(1, 1000),
+     "training epochs of the MLP"},
+    {"training", "batch", ALVINN_MEMBER(int, c.batch), Range::integers(1, 4096),
+     "samples per step"},
+    {"training", "learning_rate", ALVINN_MEMBER(double, c.learning_rate), Range::open(0, 1),
+     "Adam's learning rate (cosine schedule)"},
+    {"training", "mlp_learning_rate", ALVINN_MEMBER(double, c.mlp_learning_rate),
+     Range::open(0, 1), "the MLP's learning rate"},
+    {"training", "validation_fraction", ALVINN_MEMBER(double, c.validation_fraction),
+     Range::half_open(0, 1), "share of episodes held out of training (by episode)"},
+    {"training", "balance", ALVINN_MEMBER(bool, c.balance), Range::any(),
+     "inverse bin-frequency sample weights"},
+    {"training", "mirror", ALVINN_MEMBER(bool, c.mirror), Range::any(),
+     "add left-right mirrored copies"},
+    {"training", "pixel_normalisation", ALVINN_MEMBER(bool, c.pixel_normalisation),
+     Range::any(), "per-pixel input standardisation of the learner and the baselines"},
+    {"training", "mlp_pixel_normalisation", ALVINN_MEMBER(bool, c.mlp_pixel_normalisation),
+     Range::any(), "per-pixel input standardisation of the MLP"},
+    {"recovery", "shift_m", ALVINN_MEMBER(std::vector<double>, c.recovery.shift_m),
+     Range::closed(-3, 3), "[m] sideways shift of each recovery view, positive = left"},
+    {"recovery", "yaw_deg", ALVINN_MEMBER(std::vector<double>, c.recovery.yaw_deg),
+     Range::closed(-45, 45), "[deg] rotation of each recovery view, counter-clockwise"},
+    {"recovery", "every_steps", ALVINN_MEMBER(int, c.recovery.every_steps), Range::integers(1),
+     "render the views at every n-th recorded step"},
+    {"baselines", "bc", ALVINN_MEMBER(bool, c.baseline_bc), Range::any(),
+     "BC on as many expert labels as DAgger's final aggregate"},
+    {"baselines", "bc_recovery", ALVINN_MEMBER(bool, c.baseline_bc_recovery), Range::any(),
+     "BC with recovery views, same label budget"},
 };
-
-std::string join(const std::vector<std::string>& v, const char* sep) {
-  std::string s;
-  for (const auto& e : v) s += (s.empty() ? "" : sep) + e;
-  return s;
-}
-
-void need(bool ok, const std::string& problem, std::vector<std::string>& p) {
-  if (!ok) p.push_back(problem);
-}
-
-std::string toml_string(const std::string& v) {
-  std::string s = "\"";
-  for (char c : v) s += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-  return s + "\"";
-}
-
-std::string toml_strings(const std::vector<std::string>& v) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + toml_string(v[i]);
-  return s + "]";
-}
-
-std::string toml_numbers(const std::vector<double>& v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << "[";
-  for (std::size_t i = 0; i < v.size(); ++i) os << (i ? ", " : "") << v[i];
-  os << "]";
-  return os.str();
-}
+#undef ALVINN_MEMBER
 
 }  // namespace
 
@@ -148,210 +131,50 @@ const char* beta_kind_name(BetaKind k) {
   return "?";
 }
 
-ScenarioChoice parse_scenario_choice(const std::string& spec) {
-  ScenarioChoice c;
-  c.scenario = spec;
-  const std::string kSuffix = ":lane=";
-  const auto at = spec.rfind(kSuffix);
-  if (at == std::string::npos) return c;
-  c.scenario = spec.substr(0, at);
-  const std::string digits = spec.substr(at + kSuffix.size());
-  c.lane = -2;  // malformed until proven otherwise
-  if (!digits.empty() && digits.size() <= 2 &&
-      digits.find_first_not_of("0123456789") == std::string::npos) {
-    c.lane = std::stoi(digits);
-  }
-  return c;
-}
-
 std::vector<std::string> dagger_config_problems(const DaggerConfig& c) {
-  std::vector<std::string> p;
-  need(c.workers >= 1 && c.workers <= 64, "run.workers must be in 1..64", p);
-  need(!c.train_scenarios.empty(), "scenarios.train must name at least one scenario", p);
+  Problems p;
+  check_ranges<DaggerConfig>(kKeys, c, p);
+  p.need(!c.train_scenarios.empty(), "scenarios.train must name at least one scenario");
   for (const auto* list : {&c.train_scenarios, &c.heldout_scenarios}) {
     for (const auto& s : *list) {
       const ScenarioChoice sc = parse_scenario_choice(s);
-      need(sc.lane != -2 && !sc.scenario.empty(),
-           "scenario '" + s + "': expected NAME or NAME:lane=N with N in 0..99", p);
+      p.need(sc.lane != -2 && !sc.scenario.empty(),
+             "scenario '" + s + "': expected NAME or NAME:lane=N with N in 0..99");
     }
   }
   for (const auto& s : c.train_scenarios) {
     for (const auto& h : c.heldout_scenarios) {
       // The same track in another lane is still the same track.
-      need(parse_scenario_choice(s).scenario != parse_scenario_choice(h).scenario,
-           "scenario '" + s + "' is both trained on and held out", p);
+      p.need(parse_scenario_choice(s).scenario != parse_scenario_choice(h).scenario,
+             "scenario '" + s + "' is both trained on and held out");
     }
   }
-  need(c.episodes_per_iteration >= 1 && c.episodes_per_iteration <= 1000,
-       "episodes.per_iteration must be in 1..1000", p);
-  need(c.episode_length_m >= 50 && c.episode_length_m <= 1e5,
-       "episodes.length_m must be in [50, 100000]", p);
-  need(c.eval_episodes >= 1 && c.eval_episodes <= 1000, "episodes.eval_episodes must be in 1..1000",
-       p);
-  need(c.eval_length_m >= 50 && c.eval_length_m <= 1e5,
-       "episodes.eval_length_m must be in [50, 100000]", p);
-  need(c.traffic_vehicles >= -1 && c.traffic_vehicles <= 500, "episodes.traffic must be in -1..500",
-       p);
-  need(c.iterations >= 1 && c.iterations <= 100, "dagger.iterations must be in 1..100", p);
-  need(c.beta.p > 0 && c.beta.p < 1, "dagger.beta_p must be in (0, 1)", p);
-  need(c.beta.iterations_to_zero >= 1, "dagger.beta_iterations_to_zero must be at least 1", p);
-  need(c.stop_disagreement >= 0 && c.stop_disagreement < 1,
-       "dagger.stop_disagreement must be in [0, 1)", p);
-  need(c.stop_param_change >= 0 && c.stop_param_change < 1,
-       "dagger.stop_param_change must be in [0, 1)", p);
-  need(!c.learner.empty(), "training.learner must name an architecture", p);
-  need(c.epochs >= 1 && c.epochs <= 1000, "training.epochs must be in 1..1000", p);
-  need(c.mlp_epochs >= 1 && c.mlp_epochs <= 1000, "training.mlp_epochs must be in 1..1000", p);
-  need(c.batch >= 1 && c.batch <= 4096, "training.batch must be in 1..4096", p);
-  need(c.learning_rate > 0 && c.learning_rate < 1, "training.learning_rate must be in (0, 1)", p);
-  need(c.mlp_learning_rate > 0 && c.mlp_learning_rate < 1,
-       "training.mlp_learning_rate must be in (0, 1)", p);
-  need(c.validation_fraction >= 0 && c.validation_fraction < 1,
-       "training.validation_fraction must be in [0, 1)", p);
-  need(c.recovery.shift_m.size() == c.recovery.yaw_deg.size(),
-       "recovery.shift_m and recovery.yaw_deg must have the same length (one view each)", p);
-  for (double s : c.recovery.shift_m)
-    need(std::fabs(s) <= 3.0, "recovery.shift_m values must be within ±3 m", p);
-  for (double y : c.recovery.yaw_deg)
-    need(std::fabs(y) <= 45.0, "recovery.yaw_deg values must be within ±45°", p);
-  need(c.recovery.every_steps >= 1, "recovery.every_steps must be at least 1", p);
-  need(!c.baseline_bc_recovery || !c.recovery.shift_m.empty(),
-       "baselines.bc_recovery needs at least one recovery view", p);
-  return p;
+  p.need(!c.learner.empty(), "training.learner must name an architecture");
+  p.need(c.recovery.shift_m.size() == c.recovery.yaw_deg.size(),
+         "recovery.shift_m and recovery.yaw_deg must have the same length (one view each)");
+  p.need(!c.baseline_bc_recovery || !c.recovery.shift_m.empty(),
+         "baselines.bc_recovery needs at least one recovery view");
+  return p.list();
 }
 
 DaggerConfig parse_dagger_config(std::string_view text, const std::string& file) {
-  toml::table root;
-  try {
-    root = toml::parse(text, file);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream os;
-    os << "malformed TOML at line " << e.source().begin.line << ": " << e.description();
-    throw Error(file, os.str());
-  }
+  const toml::table root = parse_toml(text, file);
   DaggerConfig c;
-  std::vector<std::string> p;
-  for (const auto& [k, v] : root) {
-    const std::string key(k.str());
-    static const char* kSections[] = {"run",      "scenarios", "episodes", "dagger",
-                                      "training", "recovery",  "baselines"};
-    bool ok = false;
-    for (const char* s : kSections) ok = ok || key == s;
-    if (!ok)
-      p.push_back("unknown section '" + key + "'");
-    else if (!v.is_table())
-      p.push_back("'" + key + "' must be a table ([" + key + "])");
-  }
-  auto section = [&](const char* name) {
-    const toml::node* n = root.get(name);
-    return n ? n->as_table() : nullptr;
-  };
-  Reader run(section("run"), "run", p);
-  run.check_keys({"seed", "workers"});
-  run.seed("seed", c.seed);
-  run.integer("workers", c.workers);
-
-  Reader sc(section("scenarios"), "scenarios", p);
-  sc.check_keys({"train", "heldout"});
-  sc.strings("train", c.train_scenarios);
-  sc.strings("heldout", c.heldout_scenarios);
-
-  Reader ep(section("episodes"), "episodes", p);
-  ep.check_keys({"per_iteration", "length_m", "eval_episodes", "eval_length_m", "traffic"});
-  ep.integer("per_iteration", c.episodes_per_iteration);
-  ep.number("length_m", c.episode_length_m);
-  ep.integer("eval_episodes", c.eval_episodes);
-  ep.number("eval_length_m", c.eval_length_m);
-  ep.integer("traffic", c.traffic_vehicles);
-
-  Reader dg(section("dagger"), "dagger", p);
-  dg.check_keys({"iterations", "beta", "beta_p", "beta_iterations_to_zero", "warm_start",
-                 "stop_disagreement", "stop_param_change"});
-  dg.integer("iterations", c.iterations);
-  std::string beta = beta_kind_name(c.beta.kind);
-  dg.string("beta", beta);
-  if (beta == "indicator")
-    c.beta.kind = BetaKind::kIndicator;
-  else if (beta == "exponential")
-    c.beta.kind = BetaKind::kExponential;
-  else if (beta == "linear")
-    c.beta.kind = BetaKind::kLinear;
-  else
-    p.push_back("dagger.beta: '" + beta + "' is not indicator, exponential or linear");
-  dg.number("beta_p", c.beta.p);
-  dg.integer("beta_iterations_to_zero", c.beta.iterations_to_zero);
-  dg.boolean("warm_start", c.warm_start);
-  dg.number("stop_disagreement", c.stop_disagreement);
-  dg.number("stop_param_change", c.stop_param_change);
-
-  Reader tr(section("training"), "training", p);
-  tr.check_keys({"learner", "mlp", "epochs", "mlp_epochs", "batch", "learning_rate",
-                 "mlp_learning_rate", "validation_fraction", "balance", "mirror",
-                 "pixel_normalisation", "mlp_pixel_normalisation"});
-  tr.string("learner", c.learner);
-  tr.string("mlp", c.mlp);
-  tr.integer("epochs", c.epochs);
-  tr.integer("mlp_epochs", c.mlp_epochs);
-  tr.integer("batch", c.batch);
-  tr.number("learning_rate", c.learning_rate);
-  tr.number("mlp_learning_rate", c.mlp_learning_rate);
-  tr.number("validation_fraction", c.validation_fraction);
-  tr.boolean("balance", c.balance);
-  tr.boolean("mirror", c.mirror);
-  tr.boolean("pixel_normalisation", c.pixel_normalisation);
-  tr.boolean("mlp_pixel_normalisation", c.mlp_pixel_normalisation);
-
-  Reader rc(section("recovery"), "recovery", p);
-  rc.check_keys({"shift_m", "yaw_deg", "every_steps"});
-  rc.numbers("shift_m", c.recovery.shift_m);
-  rc.numbers("yaw_deg", c.recovery.yaw_deg);
-  rc.integer("every_steps", c.recovery.every_steps);
-
-  Reader bl(section("baselines"), "baselines", p);
-  bl.check_keys({"bc", "bc_recovery"});
-  bl.boolean("bc", c.baseline_bc);
-  bl.boolean("bc_recovery", c.baseline_bc_recovery);
-
-  for (auto& s : dagger_config_problems(c)) p.push_back(std::move(s));
-  if (!p.empty()) throw Error(file, join(p, "; "));
+  Problems p;
+  read_toml_keys<DaggerConfig>(root, kKeys, c, p);
+  p.add_all(dagger_config_problems(c));
+  p.throw_if_any(file);
   return c;
 }
 
 DaggerConfig load_dagger_config(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path, "cannot open the DAgger config");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_dagger_config(ss.str(), path);
+  return parse_dagger_config(read_text_file(path), path);
 }
 
-std::string dagger_config_to_toml(const DaggerConfig& c) {
-  std::ostringstream os;
-  os.precision(17);
-  auto b = [](bool v) { return v ? "true" : "false"; };
-  os << "# alvinn dagger experiment (see drive/dagger_config.h for every key)\n"
-     << "[run]\nseed = " << c.seed << "\nworkers = " << c.workers << "\n\n"
-     << "[scenarios]\ntrain = " << toml_strings(c.train_scenarios)
-     << "\nheldout = " << toml_strings(c.heldout_scenarios) << "\n\n"
-     << "[episodes]\nper_iteration = " << c.episodes_per_iteration
-     << "\nlength_m = " << c.episode_length_m << "\neval_episodes = " << c.eval_episodes
-     << "\neval_length_m = " << c.eval_length_m << "\ntraffic = " << c.traffic_vehicles << "\n\n"
-     << "[dagger]\niterations = " << c.iterations << "\nbeta = \"" << beta_kind_name(c.beta.kind)
-     << "\"\nbeta_p = " << c.beta.p << "\nbeta_iterations_to_zero = " << c.beta.iterations_to_zero
-     << "\nwarm_start = " << b(c.warm_start) << "\nstop_disagreement = " << c.stop_disagreement
-     << "\nstop_param_change = " << c.stop_param_change << "\n\n"
-     << "[training]\nlearner = " << toml_string(c.learner) << "\nmlp = " << toml_string(c.mlp)
-     << "\nepochs = " << c.epochs << "\nmlp_epochs = " << c.mlp_epochs << "\nbatch = " << c.batch
-     << "\nlearning_rate = " << c.learning_rate << "\nmlp_learning_rate = " << c.mlp_learning_rate
-     << "\nvalidation_fraction = " << c.validation_fraction << "\nbalance = " << b(c.balance)
-     << "\nmirror = " << b(c.mirror) << "\npixel_normalisation = " << b(c.pixel_normalisation)
-     << "\nmlp_pixel_normalisation = " << b(c.mlp_pixel_normalisation) << "\n\n"
-     << "[recovery]\nshift_m = " << toml_numbers(c.recovery.shift_m)
-     << "\nyaw_deg = " << toml_numbers(c.recovery.yaw_deg)
-     << "\nevery_steps = " << c.recovery.every_steps << "\n\n"
-     << "[baselines]\nbc = " << b(c.baseline_bc) << "\nbc_recovery = " << b(c.baseline_bc_recovery)
-     << "\n";
-  return os.str();
+std::string dagger_config_to_toml(const DaggerConfig& c, bool with_help) {
+  return write_toml<DaggerConfig>(
+      kKeys, c, "# alvinn dagger experiment (see drive/dagger/dagger_config.h for every key)\n",
+      with_help);
 }
 
 }  // namespace alvinn::drive

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "drive/drivers/recovery.h"
+#include "drive/world/scenario.h"
 
 namespace alvinn::drive {
 
@@ -38,7 +39,7 @@ struct DaggerConfig {
   std::uint64_t seed = 1;  // base of every episode seed, the split and the initialisation
   int workers = 2;         // episode worker processes
 
-  // Built-in names or TOML files, each optionally with ":lane=N" (parse_scenario_choice).
+  // Built-in names or TOML files, each optionally with ":lane=N" (world/scenario.h).
   // By default both lanes of the two-lane oval: the right lane alone always has a solid edge
   // line on its right, and a network that only ever saw that does not recognise a lane
   // between two dashed lines (boulevard's middle lane).
@@ -81,18 +82,8 @@ struct DaggerConfig {
   bool baseline_bc_recovery = true;  // BC with recovery views, same label budget
 };
 
-// A scenario entry of the config: "NAME" (the scenario's own ego lane) or "NAME:lane=N"
-// (the ego drives lane N, 0 = the rightmost).
-struct ScenarioChoice {
-  std::string scenario;  // built-in name or TOML file
-  int lane = -1;         // -1 = the scenario's own; -2 = malformed suffix
-};
-
-// Splits an entry of scenarios.train / scenarios.heldout (never throws; see lane = -2).
-ScenarioChoice parse_scenario_choice(const std::string& spec);
-
 // Parses and validates TOML `text` (`file` names it in errors). Missing keys keep the
-// defaults above. Throws alvinn::Error(file, every problem joined by "; ").
+// defaults above. Throws alvinn::Error(file, every problem; common/problems.h).
 DaggerConfig parse_dagger_config(std::string_view text, const std::string& file);
 
 // Reads and parses a config file; throws alvinn::Error for a missing file or bad content.
@@ -101,7 +92,8 @@ DaggerConfig load_dagger_config(const std::string& path);
 // Every problem of a config (empty when valid), one sentence each.
 std::vector<std::string> dagger_config_problems(const DaggerConfig& c);
 
-// The config as TOML text that parse_dagger_config reads back to the same values.
-std::string dagger_config_to_toml(const DaggerConfig& c);
+// The config as TOML text that parse_dagger_config reads back to the same values (numbers
+// in their shortest round-trip form); with `with_help`, each key's help as a comment.
+std::string dagger_config_to_toml(const DaggerConfig& c, bool with_help = false);
 
 }  // namespace alvinn::drive

@@ -8,7 +8,6 @@
 #include <sstream>
 
 #include "common/error.h"
-#include "datasets/atomic_file.h"
 #include "drive/episodes/rollout.h"
 #include "drive/dagger/training_input.h"
 #include "drive/episodes/stats.h"
@@ -23,22 +22,6 @@ using nlohmann::json;
 
 namespace alvinn::drive {
 namespace {
-
-std::string read_text(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(file.string(), "cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-json parse_json(const fs::path& file) {
-  try {
-    return json::parse(read_text(file));
-  } catch (const json::exception& e) {
-    throw Error(file.string(), std::string("malformed JSON: ") + e.what());
-  }
-}
 
 nets::Model initial_model(const TrainSpec& spec, const nets::SampleShape& shape) {
   if (!spec.warm_start.empty()) return nets::load_model(spec.warm_start);
@@ -65,13 +48,8 @@ nets::Model initial_model(const TrainSpec& spec, const nets::SampleShape& shape)
 
 }  // namespace
 
-void write_text_atomically(const fs::path& path, const std::string& text) {
-  datasets::write_file_atomically(path, text);
-}
-
 TrainSummary train_on_datasets(const std::vector<fs::path>& data, const TrainSpec& spec,
-                               const fs::path& model_out, const fs::path& summary_out,
-                               const std::string& label) {
+                               const fs::path& model_out, const std::string& label) {
   const auto t0 = std::chrono::steady_clock::now();
   datasets::TrainingOptions to;
   to.validation_fraction = spec.validation_fraction;
@@ -130,39 +108,10 @@ TrainSummary train_on_datasets(const std::vector<fs::path>& data, const TrainSpe
   }
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nets::save_model(model, model_out);
-  const json j = {{"train_samples", s.train_samples},
-                  {"validation_samples", s.validation_samples},
-                  {"episodes", s.episodes},
-                  {"best_epoch", s.best_epoch},
-                  {"val_loss", s.val_loss},
-                  {"val_within_one_bin", s.val_within_one_bin},
-                  {"val_mean_abs_error_per_m", s.val_mean_abs_error_per_m},
-                  {"param_change", s.param_change},
-                  {"seconds", s.seconds}};
-  write_text_atomically(summary_out, j.dump(2) + "\n");
   return s;
 }
 
-TrainSummary read_train_summary(const fs::path& file) {
-  const json j = parse_json(file);
-  try {
-    TrainSummary s;
-    s.train_samples = j.at("train_samples").get<std::size_t>();
-    s.validation_samples = j.at("validation_samples").get<std::size_t>();
-    s.episodes = j.at("episodes").get<std::size_t>();
-    s.best_epoch = j.at("best_epoch").get<int>();
-    s.val_loss = j.at("val_loss").get<double>();
-    s.val_within_one_bin = j.at("val_within_one_bin").get<double>();
-    s.val_mean_abs_error_per_m = j.at("val_mean_abs_error_per_m").get<double>();
-    s.param_change = j.at("param_change").get<double>();
-    s.seconds = j.at("seconds").get<double>();
-    return s;
-  } catch (const json::exception& e) {
-    throw Error(file.string(), std::string("not a training summary: ") + e.what());
-  }
-}
-
-EvalSummary evaluate_model(const std::string& model_file, const EvalSet& set, const fs::path& out,
+EvalSummary evaluate_model(const std::string& model_file, const EvalSet& set,
                            const std::string& label) {
   struct Item {
     int scenario, episode;
@@ -177,13 +126,12 @@ EvalSummary evaluate_model(const std::string& model_file, const EvalSet& set, co
   }
   const EpisodeFn fn = [&](int index, std::uint64_t seed, int /*attempt*/) {
     RolloutJob job;
-    job.scenario = &set.scenarios[static_cast<std::size_t>(items[index].scenario)];
-    job.model_file = model_file;
-    job.beta = 0.0;
-    job.length_m = set.length_m;
-    job.traffic = set.traffic;
-    job.keep_trajectory = index == 0;
-    return run_rollout(job, seed);
+    job.episode.scenario = &set.scenarios[static_cast<std::size_t>(items[index].scenario)];
+    job.episode.driver = {model_file, 0.0};
+    job.episode.length_m = set.length_m;
+    job.episode.traffic = set.traffic;
+    job.episode.keep_trajectory = index == 0;
+    return run_rollout(std::move(job), seed);
   };
   const ProgressFn progress = [&](const EpisodeOutcome& o, int done, int total) {
     const Item& it = items[static_cast<std::size_t>(o.index)];
@@ -220,49 +168,10 @@ EvalSummary evaluate_model(const std::string& model_file, const EvalSet& set, co
       }
     }
   }
-  json j = {{"policy", sum.policy}, {"total", metrics_to_json(sum.total)}};
-  json scen = json::array();
-  for (const auto& se : sum.scenarios) {
-    json eps = json::array();
-    for (std::size_t i = 0; i < se.episodes.size(); ++i) {
-      json e = metrics_to_json(se.episodes[i]);
-      e["seed"] = se.seeds[i];
-      eps.push_back(e);
-    }
-    scen.push_back(
-        {{"scenario", se.scenario}, {"total", metrics_to_json(se.total)}, {"episodes", eps}});
-  }
-  j["scenarios"] = scen;
-  j["first_episode"] = {{"time_s", sum.first_time_s}, {"lateral_offset_m", sum.first_offset_m}};
-  write_text_atomically(out, j.dump(1) + "\n");
   std::fprintf(stderr, "%s: %.2f km, %d interventions, %.2f per km, autonomy %.2f%%\n",
                label.c_str(), sum.total.km(), sum.total.interventions,
                sum.total.interventions_per_km(), sum.total.autonomy_pct());
   return sum;
-}
-
-EvalSummary read_eval_summary(const fs::path& file) {
-  const json j = parse_json(file);
-  try {
-    EvalSummary s;
-    s.policy = j.at("policy").get<std::string>();
-    s.total = metrics_from_json(j.at("total"));
-    for (const auto& sj : j.at("scenarios")) {
-      ScenarioEval se;
-      se.scenario = sj.at("scenario").get<std::string>();
-      se.total = metrics_from_json(sj.at("total"));
-      for (const auto& e : sj.at("episodes")) {
-        se.episodes.push_back(metrics_from_json(e));
-        se.seeds.push_back(e.at("seed").get<std::uint64_t>());
-      }
-      s.scenarios.push_back(std::move(se));
-    }
-    s.first_time_s = j.at("first_episode").at("time_s").get<std::vector<double>>();
-    s.first_offset_m = j.at("first_episode").at("lateral_offset_m").get<std::vector<double>>();
-    return s;
-  } catch (const json::exception& e) {
-    throw Error(file.string(), std::string("not an evaluation summary: ") + e.what());
-  }
 }
 
 }  // namespace alvinn::drive

@@ -1,7 +1,7 @@
 #pragma once
-// The two non-driving steps of a DAgger run, each with an output written atomically so a
-// resumed run can tell it is done: training a model on dataset folders, and evaluating a
-// model with beta = 0 on a set of scenarios (episodes in worker processes).
+// The two steps of a DAgger run besides recording: training a model on dataset folders, and
+// evaluating a model with beta = 0 on a set of scenarios (episodes in worker processes).
+// Their results go into the run folder (run_folder.h).
 
 #include <cstdint>
 #include <filesystem>
@@ -40,15 +40,12 @@ struct TrainSummary {
   double seconds = 0;  // [s] wall time of the training
 };
 
-// Trains on every counted episode of `data` and writes `model_out` (atomically), then
-// `summary_out` (JSON). Deterministic given its inputs (one GEMM thread, seeded). Progress
-// lines on stderr start with `label`. Throws alvinn::Error on bad data or spec.
+// Trains on every counted episode of `data` and writes `model_out` (atomically).
+// Deterministic given its inputs (one GEMM thread, seeded). Progress lines on stderr start
+// with `label`. Throws alvinn::Error on bad data or spec.
 TrainSummary train_on_datasets(const std::vector<std::filesystem::path>& data,
                                const TrainSpec& spec, const std::filesystem::path& model_out,
-                               const std::filesystem::path& summary_out, const std::string& label);
-
-// Reads a TrainSummary JSON; throws alvinn::Error naming the file when it is malformed.
-TrainSummary read_train_summary(const std::filesystem::path& file);
+                               const std::string& label);
 
 // Metrics of a policy on one scenario.
 struct ScenarioEval {
@@ -69,7 +66,7 @@ struct EvalSummary {
 
 // One evaluation set: built scenarios, episodes per scenario, and the seed purpose.
 struct EvalSet {
-  std::vector<Scenario> scenarios;  // built (build_network)
+  std::vector<Scenario> scenarios;  // converted (convert_network)
   int episodes = 2;
   double length_m = 1000;  // [m]
   int traffic = -1;
@@ -78,15 +75,9 @@ struct EvalSet {
   int workers = 2;
 };
 
-// Drives `model_file` ("" = the expert) with beta = 0 on every episode of `set` and writes
-// the summary to `out` (JSON, atomically). Throws alvinn::Error when an episode fails twice.
+// Drives `model_file` ("" = the expert) with beta = 0 on every episode of `set` (worker
+// processes). Throws alvinn::Error when an episode fails twice.
 EvalSummary evaluate_model(const std::string& model_file, const EvalSet& set,
-                           const std::filesystem::path& out, const std::string& label);
-
-// Reads an EvalSummary JSON; throws alvinn::Error naming the file when it is malformed.
-EvalSummary read_eval_summary(const std::filesystem::path& file);
-
-// Writes `text` to `path` atomically (temporary, fsync, rename).
-void write_text_atomically(const std::filesystem::path& path, const std::string& text);
+                           const std::string& label);
 
 }  // namespace alvinn::drive

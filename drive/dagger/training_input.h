@@ -30,7 +30,7 @@ class SampleSetTrainingSet final : public nets::TrainingSet {
 // Training and validation sets of some dataset folders, split by episode.
 struct DatasetTrainingInput {
   std::unique_ptr<SampleSetTrainingSet> train, validation;  // validation may be empty (size 0)
-  datasets::BinLayout bins;                                 // the layout the labels were made with
+  BinLayout bins;  // the layout the labels were made with
   std::size_t episodes = 0;
   std::string description;  // "N frames of E episodes from D folder(s)"
 };

@@ -13,9 +13,7 @@ namespace alvinn::drive {
 EpisodeRecorder::EpisodeRecorder(RecorderOptions options) : opt_(std::move(options)) {
   ALVINN_CHECK(opt_.shift_m.size() == opt_.yaw_rad.size());
   ALVINN_CHECK(opt_.every_steps >= 1);
-  episode_.bins.n = opt_.bins.count;
-  episode_.bins.kappa_max_per_m = opt_.bins.kappa_max_per_m;
-  episode_.bins.sigma_bins = opt_.bins.sigma_bins;
+  episode_.bins = opt_.bins;
   output_.assign(static_cast<std::size_t>(opt_.bins.count), 0.0f);
   if (opt_.keep_traffic) episode_.traffic.offsets.push_back(0);
 }

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "datasets/episode.h"
-#include "drive/episodes/run_episode.h"
+#include "drive/episodes/episode_runner.h"
 #include "drive/drivers/expert.h"
 #include "nets/bins.h"
 

@@ -1,37 +1,33 @@
 #pragma once
-// One data-collection or evaluation episode as it runs inside a worker process: the camera,
-// the driver (expert, network, or DAgger's beta-mixture of both), an optional recorder
-// that writes the episode file atomically, and the seeds that make every run repeatable.
+// Data-collection and evaluation episodes as they run inside worker processes (built by
+// episode_factory.h), the episode files they record, the dataset folders they fill, and the
+// seeds that make every run repeatable.
 
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include "drive/drivers/recovery.h"
-#include "drive/episodes/run_episode.h"
+#include <functional>
+
+#include "drive/episodes/episode_factory.h"
 #include "drive/world/scenario.h"
 
 namespace alvinn::drive {
 
-// What one rollout does. The scenario must have been through build_network().
+// What one rollout does: an episode (its seed is set by run_rollout) and, to record it, the
+// episode file to write.
 struct RolloutJob {
-  const Scenario* scenario = nullptr;
-  std::string model_file;             // the learner ("" = the expert drives alone)
-  double beta = 1.0;                  // probability that the expert drives a step (with a learner)
-  double length_m = -1;               // [m] overrides the scenario's episode length when >= 0
-  int traffic = -1;                   // overrides the scenario's traffic when >= 0
+  EpisodeSpec episode;                // record is set from dataset_dir
   std::filesystem::path dataset_dir;  // record into DIR/file_name ("" = do not record)
   std::string file_name;
-  int iteration = 0;                         // DAgger iteration written into the episode
-  const RecoveryConfig* recovery = nullptr;  // render recovery views when set
-  bool keep_trajectory = false;
 };
 
-// Runs the job in this process (call it inside a worker: it starts SUMO and OSMesa). The
-// episode file, when recorded, is written atomically, so it is either complete or absent.
-// Throws alvinn::Error on bad input (a missing or bad model file, a scenario SUMO refuses).
-EpisodeResult run_rollout(const RolloutJob& job, std::uint64_t seed);
+// Runs the job's episode with `seed` in this process (call it inside a worker: it starts
+// SUMO and OSMesa). The episode file, when recorded, is written atomically, so it is either
+// complete or absent. Throws alvinn::Error on bad input (a missing or bad model file, a
+// scenario SUMO refuses).
+EpisodeResult run_rollout(RolloutJob job, std::uint64_t seed);
 
 // The seed of one episode: a hash of the run seed, the purpose (e.g. "collect", "eval"),
 // the iteration, the scenario and the episode index; in [1, 2^31) (SUMO takes int seeds).

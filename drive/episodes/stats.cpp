@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/text_file.h"
 
 namespace alvinn::drive {
 namespace {
@@ -51,6 +52,15 @@ EpisodeMetrics metrics_from_json(const json& j) {
     m.sum_traffic_vehicles = j.at("sum_traffic_vehicles").get<double>();
   if (j.contains("min_leader_gap_m")) m.min_leader_gap_m = j.at("min_leader_gap_m").get<double>();
   return m;
+}
+
+json read_json_file(const std::filesystem::path& file) {
+  const std::string text = read_text_file(file);
+  try {
+    return json::parse(text);
+  } catch (const json::exception& e) {
+    throw Error(file.string(), std::string("malformed JSON: ") + e.what());
+  }
 }
 
 void accumulate(EpisodeMetrics& total, const EpisodeMetrics& m) {
@@ -137,22 +147,6 @@ std::string run_stats_json(const std::string& scenario, const std::string& polic
          {"failed_episodes", failed},
          {"aggregate", metrics_to_json(aggregate(outcomes))}};
   return j.dump(2) + "\n";
-}
-
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
-    o << text;
-    o.flush();
-    if (!o) {
-      std::filesystem::remove(tmp);
-      throw Error(path, "cannot write file");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error(path, "cannot rename into place: " + ec.message());
 }
 
 void write_trajectory_csv(const std::vector<TrajectoryPoint>& t, const std::string& path) {

@@ -3,11 +3,12 @@
 // metrics over a run, and the ego trajectory files (CSV, SUMO FCD XML).
 
 #include <cstdint>
+#include <filesystem>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
-#include "drive/episodes/run_episode.h"
+#include "drive/episodes/episode_runner.h"
 
 namespace alvinn::drive {
 
@@ -29,6 +30,10 @@ struct EpisodeOutcome {
 nlohmann::json metrics_to_json(const EpisodeMetrics& m);
 EpisodeMetrics metrics_from_json(const nlohmann::json& j);
 
+// Reads a JSON file. Throws alvinn::Error naming the file when it cannot be read or is not
+// JSON.
+nlohmann::json read_json_file(const std::filesystem::path& file);
+
 // Adds episode `m` to the running `total` (sums; maximum offset; minimum leader gap).
 void accumulate(EpisodeMetrics& total, const EpisodeMetrics& m);
 
@@ -47,12 +52,10 @@ std::string run_stats_json(const std::string& scenario, const std::string& polic
                            const std::vector<EpisodeOutcome>& outcomes);
 
 // Ego trajectory as CSV (one row per step, header first) and as SUMO FCD XML (front bumper
-// x/y, SUMO degrees, as sumo's --fcd-output writes it). Written to `path`.tmp then renamed;
-// throws alvinn::Error naming the file on I/O failure.
+// x/y, SUMO degrees, as sumo's --fcd-output writes it). Written atomically
+// (common/text_file.h); throws alvinn::Error naming the file on I/O failure.
 void write_trajectory_csv(const std::vector<TrajectoryPoint>& t, const std::string& path);
 void write_trajectory_fcd(const std::vector<TrajectoryPoint>& t, double front_offset_m,
                           const std::string& path);
-// Writes `text` to `path`.tmp and renames it over `path`.
-void write_file_atomically(const std::string& path, const std::string& text);
 
 }  // namespace alvinn::drive

@@ -8,8 +8,10 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/hash.h"
+#include "common/problems.h"
+#include "common/text_file.h"
 #include "drive/world/scenario.h"
-#include "nets/model_file.h"
 
 namespace alvinn::drive {
 namespace {
@@ -89,24 +91,24 @@ Suite test_tiny_v1() {
 // Collects problems while reading a JSON object, so that all of them are reported at once.
 class Reader {
  public:
-  explicit Reader(std::vector<std::string>& problems) : problems_(problems) {}
+  explicit Reader(Problems& problems) : problems_(problems) {}
 
   template <typename T>
   T get(const json& obj, const std::string& key, const std::string& where, T fallback) {
     if (!obj.is_object() || !obj.contains(key)) {
-      problems_.push_back(where + ": missing '" + key + "'");
+      problems_.add(where + ": missing '" + key + "'");
       return fallback;
     }
     try {
       return obj.at(key).get<T>();
     } catch (const json::exception&) {
-      problems_.push_back(where + ": '" + key + "' has the wrong type");
+      problems_.add(where + ": '" + key + "' has the wrong type");
       return fallback;
     }
   }
 
  private:
-  std::vector<std::string>& problems_;
+  Problems& problems_;
 };
 
 }  // namespace
@@ -141,15 +143,9 @@ std::string suite_canonical_json(const Suite& suite) {
   return j.dump();
 }
 
-std::string hex64(std::uint64_t value) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(value));
-  return buf;
-}
-
 std::string suite_hash(const Suite& suite) {
   const std::string text = suite_canonical_json(suite);
-  return hex64(nets::fnv1a64({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()}));
+  return hex64(fnv1a64_text(text));
 }
 
 std::vector<Suite> builtin_suites() { return {standard_v1(), test_tiny_v1()}; }
@@ -161,24 +157,24 @@ Suite parse_suite(std::string_view json_text, const std::string& file) {
   } catch (const json::exception& e) {
     throw Error(file, std::string("not valid JSON: ") + e.what());
   }
-  std::vector<std::string> problems;
+  Problems problems;
   Reader r(problems);
   Suite s;
   s.name = r.get<std::string>(j, "name", "suite", "");
   s.version = r.get<int>(j, "version", "suite", 0);
   s.description = r.get<std::string>(j, "description", "suite", "");
-  if (s.name.empty()) problems.push_back("suite: 'name' must not be empty");
-  if (s.version < 1) problems.push_back("suite: 'version' must be at least 1");
+  if (s.name.empty()) problems.add("suite: 'name' must not be empty");
+  if (s.version < 1) problems.add("suite: 'version' must be at least 1");
   const json sc = j.is_object() && j.contains("scoring") ? j["scoring"] : json::object();
   s.scoring.collision = r.get<double>(sc, "collision", "scoring", 0.6);
   s.scoring.intervention = r.get<double>(sc, "intervention", "scoring", 0.7);
   s.scoring.lane_departure = r.get<double>(sc, "lane_departure", "scoring", 0.95);
   for (double p : {s.scoring.collision, s.scoring.intervention, s.scoring.lane_departure}) {
-    if (!(p > 0 && p <= 1)) problems.push_back("scoring: penalty factors must be in (0, 1]");
+    if (!(p > 0 && p <= 1)) problems.add("scoring: penalty factors must be in (0, 1]");
   }
   const json conds = j.is_object() && j.contains("conditions") ? j["conditions"] : json();
   if (!conds.is_array() || conds.empty()) {
-    problems.push_back("suite: 'conditions' must be a non-empty array");
+    problems.add("suite: 'conditions' must be a non-empty array");
   }
   std::set<std::string> ids;
   std::vector<std::string> builtin_names;
@@ -188,46 +184,42 @@ Suite parse_suite(std::string_view json_text, const std::string& file) {
     const std::string where = "conditions[" + std::to_string(i) + "]";
     SuiteCondition c;
     c.id = r.get<std::string>(cj, "id", where, "");
-    if (c.id.empty()) problems.push_back(where + ": 'id' must not be empty");
-    if (!ids.insert(c.id).second) problems.push_back(where + ": duplicate id '" + c.id + "'");
+    if (c.id.empty()) problems.add(where + ": 'id' must not be empty");
+    if (!ids.insert(c.id).second) problems.add(where + ": duplicate id '" + c.id + "'");
     const std::string kind = r.get<std::string>(cj, "network", where, "builtin");
     if (kind == "builtin") {
       c.kind = NetworkKind::kBuiltin;
       c.scenario = r.get<std::string>(cj, "scenario", where, "");
       bool known = false;
       for (const auto& n : builtin_names) known = known || n == c.scenario;
-      if (!known) problems.push_back(where + ": unknown built-in scenario '" + c.scenario + "'");
+      if (!known) problems.add(where + ": unknown built-in scenario '" + c.scenario + "'");
     } else if (kind == "generated") {
       c.kind = NetworkKind::kGenerated;
       c.generator = r.get<std::string>(cj, "generator", where, "");
       c.net_seed = r.get<std::uint64_t>(cj, "net_seed", where, 1);
       if (c.generator != "rand" && c.generator != "grid") {
-        problems.push_back(where + ": 'generator' must be \"rand\" or \"grid\"");
+        problems.add(where + ": 'generator' must be \"rand\" or \"grid\"");
       }
     } else {
-      problems.push_back(where + ": 'network' must be \"builtin\" or \"generated\"");
+      problems.add(where + ": 'network' must be \"builtin\" or \"generated\"");
     }
     c.traffic_vehicles = r.get<int>(cj, "traffic_vehicles", where, 0);
     c.traffic_label = r.get<std::string>(cj, "traffic", where, "");
     const std::string look = r.get<std::string>(cj, "appearance", where, "clear");
     if (look != "clear" && look != "randomised") {
-      problems.push_back(where + ": 'appearance' must be \"clear\" or \"randomised\"");
+      problems.add(where + ": 'appearance' must be \"clear\" or \"randomised\"");
     }
     c.appearance_randomised = look == "randomised";
     c.length_m = r.get<double>(cj, "length_m", where, 0);
     c.seeds = r.get<std::vector<std::uint64_t>>(cj, "seeds", where, {});
-    if (c.traffic_vehicles < 0) problems.push_back(where + ": 'traffic_vehicles' must be >= 0");
+    if (c.traffic_vehicles < 0) problems.add(where + ": 'traffic_vehicles' must be >= 0");
     if (!(c.length_m > 0 && std::isfinite(c.length_m))) {
-      problems.push_back(where + ": 'length_m' must be positive");
+      problems.add(where + ": 'length_m' must be positive");
     }
-    if (c.seeds.empty()) problems.push_back(where + ": 'seeds' must not be empty");
+    if (c.seeds.empty()) problems.add(where + ": 'seeds' must not be empty");
     s.conditions.push_back(std::move(c));
   }
-  if (!problems.empty()) {
-    std::string msg = "invalid suite:";
-    for (const auto& p : problems) msg += "\n  " + p;
-    throw Error(file, msg);
-  }
+  problems.throw_if_any(file);
   return s;
 }
 
@@ -239,15 +231,12 @@ Suite resolve_suite(const std::string& name_or_file) {
     if (s.name == name_or_file && (!newest || s.version > newest->version)) newest = &s;
   }
   if (newest) return *newest;
-  std::ifstream in(name_or_file, std::ios::binary);
-  if (!in) {
+  if (!std::filesystem::is_regular_file(name_or_file)) {
     std::string known;
     for (const auto& s : suites) known += (known.empty() ? "" : ", ") + s.full_name();
     throw Error(name_or_file, "no such suite (built-in: " + known + ") and no such file");
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_suite(ss.str(), name_or_file);
+  return parse_suite(read_text_file(name_or_file), name_or_file);
 }
 
 }  // namespace alvinn::drive

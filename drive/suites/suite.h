@@ -67,11 +67,8 @@ std::vector<SuiteEpisode> suite_episodes(const Suite& suite);
 // Canonical JSON of the suite (sorted keys, compact): the text that is hashed.
 std::string suite_canonical_json(const Suite& suite);
 
-// FNV-1a 64 of the canonical JSON as 16 lower-case hex digits.
+// FNV-1a 64 (common/hash.h) of the canonical JSON as 16 lower-case hex digits.
 std::string suite_hash(const Suite& suite);
-
-// 16 lower-case hex digits of a 64-bit value.
-std::string hex64(std::uint64_t value);
 
 // The suites that ship with the program: "standard-v1" (the benchmark) and "test-tiny-v1"
 // (two short episodes, for tests of the tooling).

@@ -1,32 +1,26 @@
 #pragma once
 // Running a benchmark suite: builds every condition's network once (in the parent, before
-// any worker forks), then runs the suite's episodes in worker processes with the policy,
-// the condition's traffic, length and appearance, and the camera when the policy needs one.
+// any worker forks), then runs the suite's episodes in worker processes (episode_factory.h)
+// with the driver, the condition's traffic, length and appearance.
 
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "drive/drivers/policy.h"
+#include "drive/episodes/episode_factory.h"
 #include "drive/world/scenario.h"
 #include "drive/episodes/stats.h"
 #include "drive/suites/suite.h"
 #include "drive/episodes/workers.h"
-#include "render/camera.h"
 
 namespace alvinn::drive {
 
-// Makes a fresh policy inside a worker process (called once per episode).
-using PolicyFactory = std::function<std::unique_ptr<Policy>()>;
-
 // How to run a suite.
 struct SuiteRunOptions {
-  PolicyFactory make_policy;    // required
-  bool needs_camera = false;    // render frames (network policies); the expert needs none
-  render::CameraConfig camera;  // used when needs_camera
-  int workers = 1;              // worker processes
-  ProgressFn progress;          // optional, called in the parent after each episode
+  DriverChoice driver;  // the expert or a model file (beta 0: the network drives alone)
+  int workers = 1;      // worker processes
+  ProgressFn progress;  // optional, called in the parent after each episode
 };
 
 // The built scenario of every condition, in the suite's order. Built-ins are written and

@@ -7,83 +7,71 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/config_keys.h"
 #include "common/error.h"
+#include "common/problems.h"
+#include "common/text_file.h"
 #include "drive/world/embedded_scenarios.h"
-#include "drive/world/subprocess.h"
+#include "drive/world/network_build.h"
+#include "drive/world/toml_keys.h"
 
 namespace fs = std::filesystem;
 
 namespace alvinn::drive {
 namespace {
 
-// Collects every problem of one file so that they are reported together.
-struct Problems {
-  std::vector<std::string> list;
-  void add(std::string p) { list.push_back(std::move(p)); }
+// What a scenario file says, before paths are resolved and the network kind is checked.
+struct ScenarioText {
+  Scenario s;
+  std::string net, nodes, edges, sumocfg;
+  std::vector<std::string> routes;
 };
+
+#define ALVINN_MEMBER(type, expr) \
+  static_cast<type& (*)(ScenarioText&)>([](ScenarioText& t) -> type& { return expr; })
+
+// Every key of a scenario file, declared once.
+const ConfigKey<ScenarioText> kKeys[] = {
+    {"", "name", ALVINN_MEMBER(std::string, t.s.name), Range::any(),
+     "short name (default: the file's stem)"},
+    {"", "description", ALVINN_MEMBER(std::string, t.s.description), Range::any(), "one line"},
+    {"", "seed", ALVINN_MEMBER(std::uint64_t, t.s.seed), Range::closed(0, 9.0e15), "seed"},
+    {"network", "net", ALVINN_MEMBER(std::string, t.net), Range::any(), "a SUMO .net.xml"},
+    {"network", "nodes", ALVINN_MEMBER(std::string, t.nodes), Range::any(),
+     "plain node XML (with edges), built with netconvert"},
+    {"network", "edges", ALVINN_MEMBER(std::string, t.edges), Range::any(), "plain edge XML"},
+    {"network", "sumocfg", ALVINN_MEMBER(std::string, t.sumocfg), Range::any(),
+     "a SUMO configuration"},
+    {"traffic", "vehicles", ALVINN_MEMBER(int, t.s.traffic_vehicles), Range::integers(0, 2000),
+     "vehicles on random routes, kept constant"},
+    {"traffic", "routes", ALVINN_MEMBER(std::vector<std::string>, t.routes), Range::any(),
+     "extra SUMO route or flow files"},
+    {"ego", "route", ALVINN_MEMBER(std::vector<std::string>, t.s.ego_route), Range::any(),
+     "edge ids of the ego's route"},
+    {"ego", "loop", ALVINN_MEMBER(bool, t.s.ego_loop), Range::any(), "repeat the route"},
+    {"ego", "start_edge", ALVINN_MEMBER(std::string, t.s.ego_start_edge), Range::any(),
+     "or: start here and keep driving"},
+    {"ego", "lane", ALVINN_MEMBER(int, t.s.ego_lane), Range::integers(0, 16),
+     "lane index on each route edge, 0 = rightmost"},
+    {"ego", "target_speed_mps", ALVINN_MEMBER(double, t.s.target_speed_mps),
+     Range::closed(1, 40), "[m/s]"},
+    {"episode", "control_hz", ALVINN_MEMBER(double, t.s.control_hz), Range::closed(1, 100),
+     "[Hz] control and SUMO step rate"},
+    {"episode", "length_m", ALVINN_MEMBER(double, t.s.length_m), Range::closed(0, 1e6),
+     "[m] episode length (0 = no limit)"},
+    {"episode", "length_s", ALVINN_MEMBER(double, t.s.length_s), Range::closed(0, 1e6),
+     "[s] episode duration (0 = no limit)"},
+    {"intervention", "max_offset_m", ALVINN_MEMBER(double, t.s.max_offset_m),
+     Range::closed(0.1, 10), "[m] intervention beyond this lateral offset"},
+    {"intervention", "collision", ALVINN_MEMBER(bool, t.s.collision_intervention), Range::any(),
+     "a collision is an intervention too"},
+};
+#undef ALVINN_MEMBER
 
 std::string resolve_path(const std::string& base_dir, const std::string& p) {
   fs::path path(p);
   if (path.is_relative()) path = fs::path(base_dir) / path;
   return fs::absolute(path).lexically_normal().string();
-}
-
-// Reads an optional string; reports a wrong type.
-std::string get_string(const toml::table& t, const char* section, const char* key, Problems& pr) {
-  const toml::node* n = t.get(key);
-  if (!n) return "";
-  if (!n->is_string()) {
-    pr.add(std::string(section) + key + ": expected a string");
-    return "";
-  }
-  return n->value<std::string>().value_or("");
-}
-
-// Reads an optional number (integer or float); reports a wrong type or a value outside [lo, hi].
-double get_number(const toml::table& t, const char* section, const char* key, double def, double lo,
-                  double hi, Problems& pr) {
-  const toml::node* n = t.get(key);
-  if (!n) return def;
-  if (!n->is_number()) {
-    pr.add(std::string(section) + key + ": expected a number");
-    return def;
-  }
-  const double v = n->value<double>().value_or(def);
-  if (!(v >= lo && v <= hi)) {
-    std::ostringstream os;
-    os << section << key << ": " << v << " is outside [" << lo << ", " << hi << "]";
-    pr.add(os.str());
-  }
-  return v;
-}
-
-bool get_bool(const toml::table& t, const char* section, const char* key, bool def, Problems& pr) {
-  const toml::node* n = t.get(key);
-  if (!n) return def;
-  if (!n->is_boolean()) {
-    pr.add(std::string(section) + key + ": expected true or false");
-    return def;
-  }
-  return n->value<bool>().value_or(def);
-}
-
-void check_keys(const toml::table& t, const char* section, std::initializer_list<const char*> known,
-                Problems& pr) {
-  for (const auto& [k, v] : t) {
-    bool ok = false;
-    for (const char* n : known) ok = ok || k.str() == n;
-    if (!ok) pr.add(std::string("unknown key '") + section + std::string(k.str()) + "'");
-  }
-}
-
-const toml::table* get_table(const toml::table& t, const char* key, Problems& pr) {
-  const toml::node* n = t.get(key);
-  if (!n) return nullptr;
-  if (!n->is_table()) {
-    pr.add(std::string("[") + key + "]: expected a table");
-    return nullptr;
-  }
-  return n->as_table();
 }
 
 void require_file(const std::string& path, const char* what, Problems& pr) {
@@ -94,125 +82,57 @@ void require_file(const std::string& path, const char* what, Problems& pr) {
 
 Scenario parse_scenario(std::string_view text, const std::string& file,
                         const std::string& base_dir) {
-  toml::table root;
-  try {
-    root = toml::parse(text, file);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream os;
-    os << "malformed TOML at line " << e.source().begin.line << ", column "
-       << e.source().begin.column << ": " << e.description();
-    throw Error(file, os.str());
-  }
+  const toml::table root = parse_toml(text, file);
   Problems pr;
-  Scenario s;
+  ScenarioText t;
+  read_toml_keys<ScenarioText>(root, kKeys, t, pr);
+  check_ranges<ScenarioText>(kKeys, t, pr);
+  Scenario& s = t.s;
   s.source_file = file;
-  check_keys(
-      root, "",
-      {"name", "description", "seed", "network", "traffic", "ego", "episode", "intervention"}, pr);
-  s.name = get_string(root, "", "name", pr);
   if (s.name.empty()) s.name = fs::path(file).stem().string();
-  s.description = get_string(root, "", "description", pr);
-  s.seed = static_cast<std::uint64_t>(get_number(root, "", "seed", 1, 0, 9.0e15, pr));
 
-  if (const toml::table* net = get_table(root, "network", pr)) {
-    check_keys(*net, "network.", {"net", "nodes", "edges", "sumocfg"}, pr);
-    const std::string n = get_string(*net, "network.", "net", pr);
-    const std::string nod = get_string(*net, "network.", "nodes", pr);
-    const std::string edg = get_string(*net, "network.", "edges", pr);
-    const std::string cfg = get_string(*net, "network.", "sumocfg", pr);
-    const int kinds = !n.empty() + (!nod.empty() || !edg.empty()) + !cfg.empty();
+  if (root["network"].is_table()) {
+    const int kinds = !t.net.empty() + (!t.nodes.empty() || !t.edges.empty()) + !t.sumocfg.empty();
     if (kinds != 1) {
       pr.add("[network] needs exactly one of: net, nodes + edges, sumocfg");
-    } else if (!n.empty()) {
-      s.net_file = resolve_path(base_dir, n);
+    } else if (!t.net.empty()) {
+      s.net_file = resolve_path(base_dir, t.net);
       require_file(s.net_file, "network.net", pr);
-    } else if (!cfg.empty()) {
-      s.sumocfg_file = resolve_path(base_dir, cfg);
+    } else if (!t.sumocfg.empty()) {
+      s.sumocfg_file = resolve_path(base_dir, t.sumocfg);
       require_file(s.sumocfg_file, "network.sumocfg", pr);
-    } else if (nod.empty() || edg.empty()) {
+    } else if (t.nodes.empty() || t.edges.empty()) {
       pr.add("[network] nodes and edges go together");
     } else {
-      s.nodes_file = resolve_path(base_dir, nod);
-      s.edges_file = resolve_path(base_dir, edg);
+      s.nodes_file = resolve_path(base_dir, t.nodes);
+      s.edges_file = resolve_path(base_dir, t.edges);
       require_file(s.nodes_file, "network.nodes", pr);
       require_file(s.edges_file, "network.edges", pr);
     }
-  } else {
+  } else if (!root.contains("network")) {
     pr.add("missing [network] table");
   }
-
-  if (const toml::table* tr = get_table(root, "traffic", pr)) {
-    check_keys(*tr, "traffic.", {"vehicles", "routes"}, pr);
-    s.traffic_vehicles = static_cast<int>(get_number(*tr, "traffic.", "vehicles", 0, 0, 2000, pr));
-    if (const toml::node* r = tr->get("routes")) {
-      if (const toml::array* a = r->as_array()) {
-        for (const auto& e : *a) {
-          if (!e.is_string()) {
-            pr.add("traffic.routes: expected a list of file names");
-            continue;
-          }
-          s.route_files.push_back(resolve_path(base_dir, *e.value<std::string>()));
-          require_file(s.route_files.back(), "traffic.routes", pr);
-        }
-      } else {
-        pr.add("traffic.routes: expected a list of file names");
-      }
-    }
+  for (const auto& r : t.routes) {
+    s.route_files.push_back(resolve_path(base_dir, r));
+    require_file(s.route_files.back(), "traffic.routes", pr);
   }
-
-  if (const toml::table* ego = get_table(root, "ego", pr)) {
-    check_keys(*ego, "ego.", {"route", "loop", "start_edge", "lane", "target_speed_mps"}, pr);
-    if (const toml::node* r = ego->get("route")) {
-      const toml::array* a = r->as_array();
-      if (!a || a->empty()) pr.add("ego.route: expected a non-empty list of edge ids");
-      if (a) {
-        for (const auto& e : *a) {
-          if (e.is_string()) {
-            s.ego_route.push_back(*e.value<std::string>());
-          } else {
-            pr.add("ego.route: every entry must be an edge id string");
-          }
-        }
-      }
-    }
-    s.ego_loop = get_bool(*ego, "ego.", "loop", false, pr);
-    s.ego_start_edge = get_string(*ego, "ego.", "start_edge", pr);
-    if (!s.ego_route.empty() && !s.ego_start_edge.empty()) {
-      pr.add("ego: give either route or start_edge, not both");
-    }
-    s.ego_lane = static_cast<int>(get_number(*ego, "ego.", "lane", 0, 0, 16, pr));
-    s.target_speed_mps = get_number(*ego, "ego.", "target_speed_mps", 13.0, 1.0, 40.0, pr);
+  if (const toml::array* r = root["ego"]["route"].as_array(); r && r->empty()) {
+    pr.add("ego.route: expected a non-empty list of edge ids");
   }
-
-  if (const toml::table* ep = get_table(root, "episode", pr)) {
-    check_keys(*ep, "episode.", {"control_hz", "length_m", "length_s"}, pr);
-    s.control_hz = get_number(*ep, "episode.", "control_hz", 10, 1, 100, pr);
-    s.length_m = get_number(*ep, "episode.", "length_m", 2000, 0, 1e6, pr);
-    s.length_s = get_number(*ep, "episode.", "length_s", 0, 0, 1e6, pr);
-    if (s.length_m <= 0 && s.length_s <= 0) pr.add("[episode] needs length_m or length_s > 0");
+  if (!s.ego_route.empty() && !s.ego_start_edge.empty()) {
+    pr.add("ego: give either route or start_edge, not both");
   }
-
-  if (const toml::table* iv = get_table(root, "intervention", pr)) {
-    check_keys(*iv, "intervention.", {"max_offset_m", "collision"}, pr);
-    s.max_offset_m = get_number(*iv, "intervention.", "max_offset_m", 1.0, 0.1, 10, pr);
-    s.collision_intervention = get_bool(*iv, "intervention.", "collision", true, pr);
+  if (root["episode"].is_table() && s.length_m <= 0 && s.length_s <= 0) {
+    pr.add("[episode] needs length_m or length_s > 0");
   }
-
-  if (!pr.list.empty()) {
-    std::string msg = std::to_string(pr.list.size()) + " problem(s):";
-    for (const auto& p : pr.list) msg += "\n  - " + p;
-    throw Error(file, msg);
-  }
+  pr.throw_if_any(file);
   return s;
 }
 
 Scenario load_scenario(const std::string& toml_path) {
-  std::ifstream in(toml_path, std::ios::binary);
-  if (!in) throw Error(toml_path, "cannot open scenario file");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  if (!fs::is_regular_file(toml_path)) throw Error(toml_path, "cannot open scenario file");
   const std::string abs = fs::absolute(toml_path).lexically_normal().string();
-  return parse_scenario(ss.str(), abs, fs::path(abs).parent_path().string());
+  return parse_scenario(read_text_file(abs), abs, fs::path(abs).parent_path().string());
 }
 
 std::vector<BuiltinScenario> builtin_scenarios() {
@@ -274,31 +194,42 @@ Scenario scenario_for_net(const std::string& net_file, int vehicles, std::uint64
   return s;
 }
 
-Scenario build_network(const Scenario& in, const std::string& work_dir) {
-  Scenario s = in;
-  if (!in.sumocfg_file.empty()) return s;  // SUMO reads the configuration as it is
-  fs::create_directories(work_dir);
-  const std::string out = (fs::path(work_dir) / (s.name + ".net.xml")).string();
-  const std::string log = (fs::path(work_dir) / (s.name + ".netconvert.log")).string();
-  std::vector<std::string> argv = {"netconvert"};
-  std::string input;
-  if (!in.net_file.empty()) {
-    argv.insert(argv.end(), {"-s", in.net_file});
-    input = in.net_file;
-  } else {
-    argv.insert(argv.end(), {"-n", in.nodes_file, "-e", in.edges_file});
-    input = in.edges_file;
+ScenarioChoice parse_scenario_choice(const std::string& spec) {
+  ScenarioChoice c;
+  c.scenario = spec;
+  const std::string kSuffix = ":lane=";
+  const auto at = spec.rfind(kSuffix);
+  if (at == std::string::npos) return c;
+  c.scenario = spec.substr(0, at);
+  const std::string digits = spec.substr(at + kSuffix.size());
+  c.lane = -2;  // malformed until proven otherwise
+  if (!digits.empty() && digits.size() <= 2 &&
+      digits.find_first_not_of("0123456789") == std::string::npos) {
+    c.lane = std::stoi(digits);
   }
-  argv.insert(argv.end(), {"--no-internal-links", "true", "--no-warnings", "true", "-o", out});
-  fs::remove(log);
-  const int rc = run_command(argv, log);
-  if (rc != 0 || !fs::is_regular_file(out)) {
-    fs::remove(out);
-    throw Error(input, "netconvert refused the network (exit " + std::to_string(rc) +
-                           "): " + tail_of_file(log, 4));
+  return c;
+}
+
+Scenario prepare_scenario(const std::string& choice, const std::string& work_dir) {
+  const ScenarioChoice c = parse_scenario_choice(choice);
+  if (c.lane == -2 || c.scenario.empty()) {
+    throw Error(choice, "expected NAME or NAME:lane=N with N in 0..99");
   }
-  s.net_file = out;
-  return s;
+  const Scenario s = resolve_scenario(c.scenario, (fs::path(work_dir) / "src").string());
+  Scenario built = convert_network(s, (fs::path(work_dir) / ("net_" + s.name)).string());
+  if (c.lane >= 0) {
+    // Same network, another ego lane; the name (reports, episode attributes) says which,
+    // without characters that SUMO tools read as host:port in file names.
+    built.ego_lane = c.lane;
+    built.name += "-lane" + std::to_string(c.lane);
+  }
+  return built;
+}
+
+Scenario prepare_network_scenario(const std::string& net_file, int vehicles, std::uint64_t seed,
+                                  const std::string& work_dir) {
+  const Scenario s = scenario_for_net(net_file, vehicles, seed);
+  return convert_network(s, (fs::path(work_dir) / ("net_" + s.name)).string());
 }
 
 }  // namespace alvinn::drive

@@ -70,10 +70,26 @@ Scenario resolve_scenario(const std::string& name_or_file, const std::string& wo
 // traffic, default settings otherwise. Throws alvinn::Error if the file does not exist.
 Scenario scenario_for_net(const std::string& net_file, int vehicles, std::uint64_t seed);
 
-// Builds the scenario's network into `work_dir` with netconvert (plain XML, or a .net.xml
-// rebuilt without junction-internal lanes, which avoids SUMO's looped-route assertion), and
-// returns a copy whose net_file points at the result. Needs no libsumo (safe before fork).
-// Throws alvinn::Error naming the input when netconvert refuses it.
-Scenario build_network(const Scenario& scenario, const std::string& work_dir);
+// A scenario as configs and the command line name it: "NAME" (the scenario's own ego lane)
+// or "NAME:lane=N" (the ego drives lane N, 0 = the rightmost).
+struct ScenarioChoice {
+  std::string scenario;  // built-in name or TOML file
+  int lane = -1;         // -1 = the scenario's own; -2 = malformed suffix
+};
+
+// Splits "NAME[:lane=N]" (never throws; see lane = -2).
+ScenarioChoice parse_scenario_choice(const std::string& spec);
+
+// The scenario `choice` ("NAME[:lane=N]", a built-in or a TOML file) ready to drive: its
+// files under WORK/src, its network converted (convert_network) into WORK/net_NAME; with a
+// lane, the ego drives that lane and the name says so ("oval-lane1"). Needs no libsumo
+// (safe before fork). Throws alvinn::Error for an unknown scenario, a bad file, a malformed
+// lane or a network netconvert refuses.
+Scenario prepare_scenario(const std::string& choice, const std::string& work_dir);
+
+// A SUMO network ready to drive: scenario_for_net (an automatic route, `vehicles` of
+// traffic) with the network converted into WORK/net_NAME. Throws alvinn::Error like above.
+Scenario prepare_network_scenario(const std::string& net_file, int vehicles, std::uint64_t seed,
+                                  const std::string& work_dir);
 
 }  // namespace alvinn::drive

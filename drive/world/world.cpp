@@ -27,6 +27,19 @@ std::vector<Vec2> to_points(const libsumo::TraCIPositionVector& v) {
   return out;
 }
 
+// Runs one or more libsumo calls; whatever they throw (libsumo::TraCIException is a
+// std::runtime_error) comes out as alvinn::Error naming the scenario's file and `what`.
+template <class F>
+auto translated(const std::string& source, const char* what, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(source, std::string(what) + ": " + e.what());
+  }
+}
+
 std::string format_double(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.6g", v);
@@ -34,6 +47,8 @@ std::string format_double(double v) {
 }
 
 }  // namespace
+
+std::size_t World::cached_vehicle_count() const { return static_cache_.size(); }
 
 World::World(const Scenario& scenario, const WorldOptions& options)
     : options_(options), rng_(options.seed * 0x9E3779B97F4A7C15ull + 17) {
@@ -44,7 +59,7 @@ World::World(const Scenario& scenario, const WorldOptions& options)
     source_ = scenario.sumocfg_file;
     cmd.insert(cmd.end(), {"-c", scenario.sumocfg_file});
   } else {
-    ALVINN_CHECK_MSG(!scenario.net_file.empty(), "build_network() before World");
+    ALVINN_CHECK_MSG(!scenario.net_file.empty(), "convert_network() before World");
     source_ = scenario.net_file;
     cmd.insert(cmd.end(), {"-n", scenario.net_file});
   }
@@ -201,18 +216,24 @@ void World::set_ego(const EgoPose& pose) {
   ALVINN_CHECK(has_ego_);
   const double fx = pose.x + options_.ego_front_offset_m * std::cos(pose.heading_rad);
   const double fy = pose.y + options_.ego_front_offset_m * std::sin(pose.heading_rad);
-  libsumo::Vehicle::setSpeed(kEgoId, pose.speed_mps);
-  libsumo::Vehicle::moveToXY(kEgoId, "", 0, fx, fy, heading_to_sumo_angle(pose.heading_rad), 2);
+  translated(source_, "SUMO refused the ego's pose", [&] {
+    libsumo::Vehicle::setSpeed(kEgoId, pose.speed_mps);
+    libsumo::Vehicle::moveToXY(kEgoId, "", 0, fx, fy, heading_to_sumo_angle(pose.heading_rad), 2);
+  });
 }
 
 void World::step() {
-  libsumo::Simulation::step();
-  time_s_ = libsumo::Simulation::getTime();
+  const std::vector<std::string> arrived = translated(source_, "SUMO failed a step", [&] {
+    libsumo::Simulation::step();
+    time_s_ = libsumo::Simulation::getTime();
+    return libsumo::Simulation::getArrivedIDList();
+  });
+  // Vehicles that left the network never come back under their id: forget what was cached.
+  for (const auto& id : arrived) static_cache_.erase(id);
   if (traffic_target_ > 0) {
-    const int arrived = libsumo::Simulation::getArrivedNumber();
-    for (int i = 0; i < arrived; ++i) add_traffic_vehicle();
+    for (std::size_t i = 0; i < arrived.size(); ++i) add_traffic_vehicle();
   }
-  read_vehicles();
+  translated(source_, "cannot read the traffic from SUMO", [&] { read_vehicles(); });
 }
 
 void World::read_vehicles() {

@@ -28,10 +28,11 @@ struct WorldOptions {
 
 // One running SUMO simulation. Only one may exist per process (libsumo is global state) and
 // all calls must come from one thread; the destructor closes SUMO. Constructing a second one
-// while one exists fails an ALVINN_CHECK.
+// while one exists fails an ALVINN_CHECK. Every libsumo exception is translated here into
+// alvinn::Error naming the scenario's file (SUMO's own aborts cannot be caught: see workers).
 class World {
  public:
-  // Starts SUMO on the scenario's built network (build_network() first) or .sumocfg and
+  // Starts SUMO on the scenario's built network (convert_network() first) or .sumocfg and
   // reads the road network back. Throws alvinn::Error naming the file if SUMO refuses it.
   World(const Scenario& scenario, const WorldOptions& options);
   ~World();
@@ -51,9 +52,10 @@ class World {
   void set_traffic(int count);
 
   // Places the ego (rear-axle pose; converted to SUMO's front bumper and degrees) for the
-  // next step.
+  // next step. Throws alvinn::Error naming the scenario's file if SUMO refuses.
   void set_ego(const EgoPose& pose);
-  // Advances SUMO one step and refreshes vehicles().
+  // Advances SUMO one step and refreshes vehicles(). Throws alvinn::Error naming the
+  // scenario's file if SUMO fails.
   void step();
   // [s] SUMO's simulation time.
   double time_s() const { return time_s_; }
@@ -61,6 +63,9 @@ class World {
   double step_s() const { return step_s_; }
   // The traffic of the current step (ego excluded), centre poses in radians.
   const std::vector<VehicleState>& vehicles() const { return vehicles_; }
+  // Vehicles whose static data (type, size, colour) is cached: those in the network now,
+  // never the ones that left (for tests and diagnostics).
+  std::size_t cached_vehicle_count() const;
 
  private:
   // What does not change during a vehicle's life, read once per vehicle id.

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "common/error.h"
+#include "common/text_file.h"
 #include "tests/datasets/test_util.h"
 
 namespace alvinn::datasets {
@@ -63,7 +64,7 @@ void expect_equal(const Episode& a, const Episode& b) {
   EXPECT_EQ(a.dagger_iteration, b.dagger_iteration);
   EXPECT_EQ(a.beta, b.beta);
   EXPECT_EQ(a.camera_json, b.camera_json);
-  EXPECT_EQ(a.bins.n, b.bins.n);
+  EXPECT_EQ(a.bins.count, b.bins.count);
   EXPECT_EQ(a.bins.kappa_max_per_m, b.bins.kappa_max_per_m);
   EXPECT_EQ(a.bins.sigma_bins, b.bins.sigma_bins);
   EXPECT_EQ(a.control_rate_hz, b.control_rate_hz);

@@ -10,7 +10,7 @@
 #include <random>
 
 #include "common/error.h"
-#include "datasets/atomic_file.h"
+#include "common/text_file.h"
 #include "datasets/episode_file.h"
 #include "tests/datasets/test_util.h"
 

@@ -25,7 +25,7 @@ inline Episode make_episode(size_t steps, uint64_t seed = 3, bool extras = true)
   e.program_version = "test";
   e.control_rate_hz = 10.0;
   std::vector<uint8_t> frame(e.frame_bytes());
-  std::vector<float> output(size_t(e.bins.n));
+  std::vector<float> output(size_t(e.bins.count));
   for (size_t i = 0; i < steps; ++i) {
     for (int r = 0; r < e.rows; ++r)
       for (int c = 0; c < e.cols; ++c)
@@ -35,7 +35,7 @@ inline Episode make_episode(size_t steps, uint64_t seed = 3, bool extras = true)
     // Within the bin range whatever its default: 0.8 of kappa_max at the peaks.
     s.expert_curvature_per_m = 0.8 * e.bins.kappa_max_per_m * std::sin(0.05 * double(i + seed));
     s.expert_bin = int32_t(std::lround((s.expert_curvature_per_m / e.bins.kappa_max_per_m + 1) *
-                                       0.5 * (e.bins.n - 1)));
+                                       0.5 * (e.bins.count - 1)));
     s.driver_curvature_per_m = s.expert_curvature_per_m * 0.9;
     s.driver_is_expert = i % 3 == 0;
     s.x_m = 100.0 + double(i);
@@ -45,7 +45,7 @@ inline Episode make_episode(size_t steps, uint64_t seed = 3, bool extras = true)
     s.lateral_offset_m = 0.2 * std::cos(0.1 * double(i));
     s.heading_error_rad = 0.02;
     s.intervention = i == steps / 2;
-    for (int b = 0; b < e.bins.n; ++b)
+    for (int b = 0; b < e.bins.count; ++b)
       output[size_t(b)] = float(std::exp(-0.5 * std::pow(b - s.expert_bin, 2)));
     e.append(s, frame, extras ? std::span<const float>(output) : std::span<const float>());
   }

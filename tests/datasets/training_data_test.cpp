@@ -78,7 +78,7 @@ TEST(TrainingSet, FramesAndLabelsMatchTheEpisodes) {
   EXPECT_EQ(0, std::memcmp(d.train.frame(17), e.frame(17), 960));
   EXPECT_EQ(d.train.curvature_per_m[17], e.expert_curvature_per_m[17]);
   EXPECT_EQ(d.train.bin[17], e.expert_bin[17]);
-  EXPECT_EQ(d.bins.n, 30);
+  EXPECT_EQ(d.bins.count, 30);
 }
 
 TEST(TrainingSet, RecoveryViewsAndMirrorsAreAdded) {

@@ -44,7 +44,7 @@ nlohmann::json ffprobe_stream(const fs::path& p) {
 // make_episode with its labels clamped into the bins, whatever the default layout's range.
 Episode clamped_episode(size_t steps, uint64_t seed = 3) {
   Episode e = make_episode(steps, seed);
-  for (auto& b : e.expert_bin) b = std::clamp(b, 0, e.bins.n - 1);
+  for (auto& b : e.expert_bin) b = std::clamp(b, 0, e.bins.count - 1);
   return e;
 }
 

@@ -17,6 +17,8 @@
 #include <utility>
 #include <vector>
 
+#include "common/hash.h"
+#include "common/text_file.h"
 #include "datasets/episode_file.h"
 #include "datasets/manifest.h"
 
@@ -68,11 +70,10 @@ Result run(const std::string& args, const fs::path& log) {
 
 void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
 
-// FNV-1a over the bytes of a vector, folded into h.
+// The bytes of a vector, added to h.
 template <typename T>
-void hash_into(std::uint64_t& h, const std::vector<T>& v) {
-  const auto* p = reinterpret_cast<const unsigned char*>(v.data());
-  for (std::size_t i = 0; i < v.size() * sizeof(T); ++i) h = (h ^ p[i]) * 1099511628211ull;
+void hash_into(alvinn::Fnv1a64& h, const std::vector<T>& v) {
+  h.update(v.data(), v.size() * sizeof(T));
 }
 
 // Hash of an episode's recorded content. The manifest's file hashes cannot be compared
@@ -80,7 +81,7 @@ void hash_into(std::uint64_t& h, const std::vector<T>& v) {
 // identical recordings differ in a few header bytes.
 std::string content_hash(const fs::path& file) {
   const auto e = alvinn::datasets::read_episode_file(file);
-  std::uint64_t h = 1469598103934665603ull;
+  alvinn::Fnv1a64 h;
   hash_into(h, e.frames);
   hash_into(h, e.time_s);
   hash_into(h, e.expert_curvature_per_m);
@@ -95,7 +96,7 @@ std::string content_hash(const fs::path& file) {
   hash_into(h, e.recovery.frames);
   const std::vector<std::uint64_t> attrs = {e.seed, static_cast<std::uint64_t>(e.dagger_iteration)};
   hash_into(h, attrs);
-  return std::to_string(h);
+  return std::to_string(h.value());
 }
 
 // "iter_NN/file" -> steps and content hash of every episode counted in the run's
@@ -165,11 +166,15 @@ TEST_F(DaggerCommand, TinyRunWritesEveryStepAndAReport) {
 }
 
 // Starts `alvinn ARGS` in its own process group (so that a kill takes its workers too, as
-// a machine crash would), output appended to `log`.
-pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+// a machine crash would), output appended to `log`; `stop_before_rename` sets the writers'
+// test hook (common/text_file.h) for targets ending in it.
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log,
+            const std::string& stop_before_rename = "") {
   const pid_t pid = fork();
   if (pid == 0) {
     setpgid(0, 0);
+    if (!stop_before_rename.empty())
+      setenv("ALVINN_TEST_STOP_BEFORE_RENAME", stop_before_rename.c_str(), 1);
     if (!freopen(log.c_str(), "a", stdout) || !freopen(log.c_str(), "a", stderr)) _exit(126);
     std::vector<char*> argv = {const_cast<char*>(kAlvinn.c_str())};
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
@@ -228,7 +233,7 @@ TEST_F(DaggerCommand, KilledAtAnyMomentAndResumedGivesTheSameDataset) {
   // Leftovers of killed writers in the dataset folders were cleaned up.
   for (const char* it : {"iter_00", "iter_01"}) {
     for (const auto& e : fs::directory_iterator(run / it / "data")) {
-      EXPECT_FALSE(alvinn::datasets::is_temporary_name(e.path().filename().string())) << e.path();
+      EXPECT_FALSE(alvinn::is_temporary_name(e.path().filename().string())) << e.path();
     }
   }
   // The resumed run's final model equals the uninterrupted one's (deterministic training).
@@ -238,6 +243,48 @@ TEST_F(DaggerCommand, KilledAtAnyMomentAndResumedGivesTheSameDataset) {
       mb((std::istreambuf_iterator<char>(b)), {});
   EXPECT_FALSE(ma.empty());
   EXPECT_TRUE(ma == mb) << "the final model differs after resuming";
+}
+
+// Every file below `dir` that is a writer's temporary (common/text_file.h).
+std::vector<fs::path> temporaries_below(const fs::path& dir) {
+  std::vector<fs::path> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (alvinn::is_temporary_name(e.path().filename().string())) out.push_back(e.path());
+  }
+  return out;
+}
+
+TEST_F(DaggerCommand, ModelSaveKilledMidWriteIsCleanedUpByTheResumedRun) {
+  const fs::path run = root_ / "killed-save";
+  const fs::path log = root_ / "killed-save.log";
+  // The run stops itself once iteration 0's model is complete in its temporary, before the
+  // rename; it is killed right there, with the whole process group.
+  const pid_t pid = spawn({"dagger", "--config", (root_ / "tiny.toml").string(), "--out",
+                           run.string()},
+                          log, "/iter_00/model.alv");
+  ASSERT_GT(pid, 0);
+  int st = 0;
+  ASSERT_EQ(waitpid(pid, &st, WUNTRACED), pid);
+  ASSERT_TRUE(WIFSTOPPED(st)) << "the run ended before saving a model";
+  const fs::path tmp =
+      run / "iter_00" / ("model.tmp-" + std::to_string(pid) + ".alv");
+  EXPECT_TRUE(fs::exists(tmp));
+  EXPECT_FALSE(fs::exists(run / "iter_00" / "model.alv"));
+  kill(-pid, SIGKILL);
+  ASSERT_EQ(waitpid(pid, &st, 0), pid);
+  ASSERT_TRUE(WIFSIGNALED(st));
+  ASSERT_EQ(temporaries_below(run), std::vector<fs::path>{tmp});
+
+  const Result r = run_resume(run);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(temporaries_below(run).empty());
+  // The model the resumed run saved is the one the uninterrupted run saved.
+  std::ifstream a(run / "iter_00" / "model.alv", std::ios::binary),
+      b(root_ / "full" / "iter_00" / "model.alv", std::ios::binary);
+  const std::string ma((std::istreambuf_iterator<char>(a)), {}),
+      mb((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_FALSE(ma.empty());
+  EXPECT_TRUE(ma == mb) << "the resumed run's model differs";
 }
 
 TEST_F(DaggerCommand, FinishedRunIsNotOverwrittenAndResumeReprintsIt) {

@@ -71,7 +71,7 @@ class Scratch {
 void write_inputs(const Scratch& dir) {
   datasets::Episode e = datasets::testing::make_episode(12);
   // Labels within the bins whatever the default layout's range is.
-  for (auto& b : e.expert_bin) b = std::clamp(b, 0, e.bins.n - 1);
+  for (auto& b : e.expert_bin) b = std::clamp(b, 0, e.bins.count - 1);
   datasets::write_episode_file(dir.file("ep.h5"), e);
   nets::save_model(nets::make_model("mlp", nets::HeadKind::kBins, {}, {}, 3, "test"),
                    dir.file("mlp.alv"));

@@ -16,6 +16,7 @@
 
 #include "drive/episodes/run_episode.h"
 #include "drive/drivers/expert.h"
+#include "drive/world/network_build.h"
 #include "drive/world/scenario.h"
 #include "drive/episodes/workers.h"
 
@@ -39,7 +40,7 @@ int main(int argc, char** argv) {
           .string();
   try {
     drive::Scenario s = drive::materialize_builtin("boulevard", work + "/b");
-    s = drive::build_network(s, work + "/net");
+    s = drive::convert_network(s, work + "/net");
     auto episode = [&](std::uint64_t seed, double seconds) {
       drive::Expert expert;
       drive::EpisodeOptions opt;

@@ -24,6 +24,7 @@
 #include "drive/camera/camera_source.h"
 #include "drive/world/path.h"
 #include "drive/world/route_planner.h"
+#include "drive/world/network_build.h"
 #include "drive/world/scenario.h"
 #include "drive/world/world.h"
 
@@ -80,7 +81,7 @@ int main(int argc, char** argv) {
   std::filesystem::create_directories(dir);
   try {
     const drive::Scenario sc =
-        drive::build_network(drive::materialize_builtin("oval", dir.string()), dir.string());
+        drive::convert_network(drive::materialize_builtin("oval", dir.string()), dir.string());
     drive::World world(sc, drive::WorldOptions{});
     const auto route = drive::repeat_route(world.graph(), sc.ego_route, sc.ego_loop, 20000);
     const drive::Path path = drive::route_path(world.graph(), route, sc.ego_lane);

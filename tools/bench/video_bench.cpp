@@ -43,7 +43,7 @@ datasets::Episode ring_episode(size_t steps) {
   e.map.lane_offsets = {0, 73};
   e.map.lane_widths_m = {3.5};
   std::vector<uint8_t> frame(e.frame_bytes());
-  std::vector<float> out(size_t(e.bins.n));
+  std::vector<float> out(size_t(e.bins.count));
   e.traffic.offsets.push_back(0);
   for (size_t i = 0; i < steps; ++i) {
     const double a = 2 * M_PI * double(i) / double(steps);
@@ -61,7 +61,7 @@ datasets::Episode ring_episode(size_t steps) {
     s.heading_rad = a + M_PI / 2;
     s.speed_mps = 2 * M_PI * r / (0.1 * double(steps));
     s.intervention = i % 150 == 149;
-    for (int b = 0; b < e.bins.n; ++b) out[size_t(b)] = float(std::exp(-0.5 * (b - 22) * (b - 22)));
+    for (int b = 0; b < e.bins.count; ++b) out[size_t(b)] = float(std::exp(-0.5 * (b - 22) * (b - 22)));
     e.append(s, frame, out);
     for (int k = 0; k < 12; ++k) {
       const double ak = a + 0.4 + 0.45 * k;

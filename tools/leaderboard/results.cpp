@@ -8,22 +8,19 @@
 #include <sstream>
 
 #include "common/error.h"
-#include "nets/model_file.h"
+#include "common/hash.h"
+#include "common/text_file.h"
 
 namespace alvinn::tools::leaderboard {
 namespace {
 
 using nlohmann::json;
 
-std::uint64_t hash_text(const std::string& text) {
-  return nets::fnv1a64({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
-}
-
 // The hash covers the canonical (sorted, compact) dump of everything but the unhashed parts.
 std::string hash_of(json j) {
   j.erase("results_hash");
   j.erase("run");
-  return drive::hex64(hash_text(j.dump()));
+  return hex64(fnv1a64_text(j.dump()));
 }
 
 // Per-track and per-condition aggregates of scored episodes in suite order.
@@ -82,13 +79,7 @@ std::string condition_track(const drive::SuiteCondition& c) {
   return c.kind == drive::NetworkKind::kBuiltin ? c.scenario : "netgen-" + c.generator;
 }
 
-std::string file_hash(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path, "cannot read the file to hash it");
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                        std::istreambuf_iterator<char>());
-  return drive::hex64(nets::fnv1a64(bytes));
-}
+std::string file_hash(const std::string& path) { return hex64(file_fnv1a64(path)); }
 
 std::string utc_now() {
   const std::time_t t = std::time(nullptr);

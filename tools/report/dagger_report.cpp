@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/text_file.h"
 #include "drive/dagger/dagger_steps.h"
 #include "tools/report/line_chart.h"
 
@@ -195,7 +196,7 @@ void write_dagger_report(const fs::path& run_dir, const drive::DaggerConfig& c,
       }
     }
   }
-  drive::write_text_atomically(run_dir / "report.md", md.str());
+  write_file_atomically(run_dir / "report.md", md.str());
 }
 
 }  // namespace alvinn::tools

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
+#include "common/text_file.h"
 
 namespace alvinn::tools {
 namespace {
@@ -116,19 +117,15 @@ void write_line_chart(const std::string& path, const ChartSpec& spec,
     legend_y += 18;
   }
 
-  const std::string tmp = path + ".tmp.png";
-  bool ok = false;
-  try {
-    ok = cv::imwrite(tmp, img);
-  } catch (const cv::Exception&) {
-    ok = false;
-  }
-  if (!ok) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw Error(path, "cannot write the chart PNG");
-  }
-  std::filesystem::rename(tmp, path);
+  write_via_temporary(path, [&](const std::filesystem::path& tmp) {
+    bool ok = false;
+    try {
+      ok = cv::imwrite(tmp.string(), img);
+    } catch (const cv::Exception&) {
+      ok = false;
+    }
+    if (!ok) throw Error(path, "cannot write the chart PNG");
+  });
 }
 
 }  // namespace alvinn::tools

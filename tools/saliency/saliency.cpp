@@ -5,6 +5,7 @@
 #include <span>
 
 #include "common/error.h"
+#include "common/problems.h"
 #include "nets/bins.h"
 #include "nets/model_file.h"
 
@@ -52,17 +53,13 @@ struct Saliency::State {
     cols = in.width;
     channels = in.channels;
     plane = rows * cols;
-    std::vector<std::string> problems;
-    if (opt.patch < 1 || opt.patch > std::min(rows, cols))
-      problems.push_back("saliency patch must lie in 1.." + std::to_string(std::min(rows, cols)));
-    if (opt.stride < 1) problems.push_back("saliency stride must be at least 1");
-    if (opt.delta < 1 || opt.delta > 127) problems.push_back("saliency delta must lie in 1..127");
-    if (opt.batch < 2) problems.push_back("saliency batch must be at least 2");
-    if (!problems.empty()) {
-      std::string all = problems.front();
-      for (std::size_t i = 1; i < problems.size(); ++i) all += "; " + problems[i];
-      throw Error(source, all);
-    }
+    Problems problems;
+    problems.need(opt.patch >= 1 && opt.patch <= std::min(rows, cols),
+                  "saliency patch must lie in 1.." + std::to_string(std::min(rows, cols)));
+    problems.need(opt.stride >= 1, "saliency stride must be at least 1");
+    problems.need(opt.delta >= 1 && opt.delta <= 127, "saliency delta must lie in 1..127");
+    problems.need(opt.batch >= 2, "saliency batch must be at least 2");
+    problems.throw_if_any(source);
     batch = opt.batch & ~1;  // gradient pairs (+, -) never straddle two batches
     desc_size = model.head == nets::HeadKind::kBins ? model.net.output_shape().size() : 1;
     ws.prepare(model.net, batch);

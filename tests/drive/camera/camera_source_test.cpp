@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "drive/world/network_build.h"
 #include "drive/world/scenario.h"
 #include "drive/world/world.h"
 
@@ -77,7 +78,7 @@ TEST(CameraSource, RgbCameraGivesThreeChannels) {
 TEST(CameraSource, RendersABuiltinScenarioThroughRealSumo) {
   const auto dir = std::filesystem::path(ALVINN_BINARY_DIR) / "tests_tmp" / "camera_source";
   std::filesystem::create_directories(dir);
-  const Scenario sc = build_network(materialize_builtin("oval", dir.string()), dir.string());
+  const Scenario sc = convert_network(materialize_builtin("oval", dir.string()), dir.string());
   World world(sc, WorldOptions{});
   const RoadNetwork& net = world.road_network();
   const LaneGeometry* lane = nullptr;

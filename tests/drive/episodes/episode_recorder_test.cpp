@@ -10,6 +10,8 @@
 #include "drive/camera/camera_source.h"
 #include "drive/drivers/net_policy.h"
 #include "drive/drivers/policy.h"
+#include "drive/episodes/run_episode.h"
+#include "drive/world/network_build.h"
 #include "nets/model.h"
 #include "tests/drive/test_util.h"
 
@@ -32,7 +34,7 @@ datasets::Episode record(const Scenario& s, Policy& driver, const RecorderOption
 
 TEST(EpisodeRecorder, KeepsMapTrafficAndDriverOutputForVideos) {
   ScratchDir dir("recorder-video");
-  const Scenario s = build_network(materialize_builtin("oval", dir.file("b")), dir.file("net"));
+  const Scenario s = convert_network(materialize_builtin("oval", dir.file("b")), dir.file("net"));
   Expert expert;
   NetPolicy learner(nets::make_model("mlp", nets::HeadKind::kBins, {}, {}, 1, "t"), "mlp");
   BetaMixture mix(expert, learner, 0.5, 4);
@@ -65,7 +67,7 @@ TEST(EpisodeRecorder, KeepsMapTrafficAndDriverOutputForVideos) {
 
 TEST(EpisodeRecorder, KeepsNoneOfItByDefault) {
   ScratchDir dir("recorder-plain");
-  const Scenario s = build_network(materialize_builtin("oval", dir.file("b")), dir.file("net"));
+  const Scenario s = convert_network(materialize_builtin("oval", dir.file("b")), dir.file("net"));
   NetPolicy learner(nets::make_model("mlp", nets::HeadKind::kBins, {}, {}, 1, "t"), "mlp");
   const datasets::Episode e = record(s, learner, {});
   ASSERT_GT(e.steps(), 0u);

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "common/error.h"
+#include "drive/world/network_build.h"
 #include "drive/world/world.h"
 #include "tests/drive/test_util.h"
 
@@ -16,7 +17,7 @@ namespace {
 using testing::ScratchDir;
 
 Scenario built(const std::string& name, const ScratchDir& dir) {
-  return build_network(materialize_builtin(name, dir.file("b")), dir.file("net"));
+  return convert_network(materialize_builtin(name, dir.file("b")), dir.file("net"));
 }
 
 class BuiltinScenario : public ::testing::TestWithParam<std::string> {};
@@ -60,7 +61,7 @@ class ConstantPolicy : public Policy {
 TEST(Episode, PositiveCurvatureDriftsLeftOfCentreOnAStraightRoad) {
   ScratchDir dir("signs");
   const Scenario s =
-      build_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
+      convert_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
   for (const double k : {0.0004, -0.0004}) {  // ~0.7 m drift over 60 m: no intervention
     ConstantPolicy p(k);
     EpisodeOptions opt;
@@ -90,7 +91,8 @@ TEST(Episode, NoisyExpertIsInterruptedResetOnTheCentreAndScoredByTheFormula) {
   EpisodeOptions opt;
   opt.seed = 3;
   opt.length_m = 800;
-  opt.noise_std_per_m = 0.08;
+  SteeringNoise noise(0.08, 1.0, opt.seed);
+  opt.action_hook = &noise;
   opt.keep_trajectory = true;
   int interventions_seen = 0;
   bool reset_checked = false;
@@ -124,7 +126,8 @@ TEST(Episode, SameSeedSameTrajectoryOtherSeedOtherTraffic) {
     EpisodeOptions opt;
     opt.seed = seed;
     opt.length_m = 400;
-    opt.noise_std_per_m = 0.01;
+    SteeringNoise noise(0.01, 1.0, seed);
+    opt.action_hook = &noise;
     opt.keep_trajectory = true;
     return run_episode(s, expert, opt);
   };
@@ -147,7 +150,7 @@ TEST(Episode, SameSeedSameTrajectoryOtherSeedOtherTraffic) {
 TEST(Episode, NonexistentEgoRouteEdgeIsAnErrorNamingTheScenario) {
   ScratchDir dir("badroute");
   std::string toml = testing::write_straight_scenario(dir);
-  const Scenario ok = build_network(load_scenario(toml), dir.file("net"));
+  const Scenario ok = convert_network(load_scenario(toml), dir.file("net"));
   Scenario bad = ok;
   bad.ego_route = {"fwd", "nosuchedge"};
   Expert expert;

@@ -1,3 +1,4 @@
+#include "drive/world/network_build.h"
 #include "drive/world/scenario.h"
 
 #include <gtest/gtest.h>
@@ -67,7 +68,7 @@ TEST(Scenario, AllProblemsAreReportedAtOnce) {
              "target_speed_mps = -3\nlane = \"zero\"\n[episode]\ncontrol_hz = 1000\n");
   const std::string msg = error_of([&] { load_scenario(dir.file("p.toml")); });
   EXPECT_NE(msg.find("p.toml"), std::string::npos);
-  EXPECT_NE(msg.find("5 problem(s)"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("5 problems:"), std::string::npos) << msg;
   EXPECT_NE(msg.find("speling"), std::string::npos);
   EXPECT_NE(msg.find("missing.net.xml"), std::string::npos);
   EXPECT_NE(msg.find("target_speed_mps"), std::string::npos);
@@ -98,7 +99,7 @@ TEST(Scenario, NetworkNetconvertRefusesNamesTheInput) {
   write_text(dir.file("straight.edg.xml"),
              "<edges><edge id=\"e\" from=\"a\" to=\"nowhere\"/></edges>");
   const Scenario s = load_scenario(toml);
-  const std::string msg = error_of([&] { build_network(s, dir.file("net")); });
+  const std::string msg = error_of([&] { convert_network(s, dir.file("net")); });
   EXPECT_NE(msg.find("straight.edg.xml"), std::string::npos) << msg;
   EXPECT_NE(msg.find("netconvert refused"), std::string::npos) << msg;
 }
@@ -106,7 +107,7 @@ TEST(Scenario, NetworkNetconvertRefusesNamesTheInput) {
 TEST(Scenario, BuildNetworkWritesIntoTheWorkFolder) {
   ScratchDir dir("build");
   const Scenario s =
-      build_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
+      convert_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
   EXPECT_EQ(std::filesystem::path(s.net_file).parent_path(), dir.path() / "net");
   EXPECT_TRUE(std::filesystem::is_regular_file(s.net_file));
 }

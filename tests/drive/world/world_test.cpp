@@ -1,4 +1,5 @@
 // drive::World against real SUMO (libsumo). Each test runs in its own process under ctest.
+#include "drive/world/network_build.h"
 #include "drive/world/world.h"
 
 #include <gtest/gtest.h>
@@ -17,7 +18,7 @@ using testing::ScratchDir;
 TEST(World, ReadsTheRoadNetworkBackFromSumo) {
   ScratchDir dir("world-net");
   const Scenario s =
-      build_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
+      convert_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
   World w(s, {});
   const RoadNetwork& net = w.road_network();
   const RoadGraph& g = w.graph();
@@ -42,7 +43,7 @@ TEST(World, ReadsTheRoadNetworkBackFromSumo) {
 TEST(World, TrafficPosesAreCentresInRadians) {
   ScratchDir dir("world-traffic");
   const Scenario s =
-      build_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
+      convert_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
   World w(s, {});
   w.add_ego({"fwd"}, 0);
   w.set_traffic(4);
@@ -65,7 +66,7 @@ TEST(World, TrafficPosesAreCentresInRadians) {
 TEST(World, EgoPlacedByPoseIsSeenAtItsCentre) {
   ScratchDir dir("world-ego");
   const Scenario s =
-      build_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
+      convert_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
   World w(s, {});
   w.add_ego({"fwd"}, 0);
   w.step();

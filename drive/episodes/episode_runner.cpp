@@ -1,0 +1,275 @@
+#include "drive/episodes/episode_runner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "common/error.h"
+#include "common/problems.h"
+#include "drive/world/route_planner.h"
+#include "drive/world/world.h"
+
+namespace alvinn::drive {
+namespace {
+
+constexpr double kLeaderRangeM = 120.0;   // [m] how far ahead the speed controller looks
+constexpr double kProjectWindowM = 60.0;  // [m] search window for per-step projections
+
+// The ego route: the scenario's (checked, looped if asked), a drive-on from a start edge, or
+// an automatic one; long enough for the episode.
+std::vector<std::string> pick_route(const World& world, const Scenario& s, double want_m) {
+  const RoadGraph& g = world.graph();
+  std::vector<std::string> route;
+  if (!s.ego_route.empty()) {
+    Problems problems;
+    problems.add_all(check_route(g, s.ego_route, s.ego_loop));
+    problems.throw_if_any(s.source_file);
+    route = repeat_route(g, s.ego_route, s.ego_loop, want_m);
+  } else if (!s.ego_start_edge.empty()) {
+    if (!g.has_edge(s.ego_start_edge)) {
+      throw Error(s.source_file,
+                  "ego start edge '" + s.ego_start_edge + "' does not exist in the network");
+    }
+    route = drive_on_from(g, s.ego_start_edge, want_m);
+  } else {
+    route = auto_route(g, want_m);
+    if (route.empty()) throw Error(s.source_file, "the network has no drivable edge for the ego");
+  }
+  return route;
+}
+
+// Distance to the nearest vehicle ahead in the ego's lane (bumper to bumper) and its speed.
+void find_leader(const Path& path, const PathProjection& ego_centre, const VehicleParams& vp,
+                 const std::vector<VehicleState>& traffic, double& gap_m, double& speed_mps) {
+  gap_m = std::numeric_limits<double>::infinity();
+  speed_mps = 0;
+  const Vec2 c = ego_centre.point;
+  for (const VehicleState& v : traffic) {
+    const double dx = v.x - c.x, dy = v.y - c.y;
+    if (dx * dx + dy * dy > kLeaderRangeM * kLeaderRangeM) continue;
+    const PathProjection p = path.project_near({v.x, v.y}, ego_centre, kLeaderRangeM);
+    const double ds = p.s_m - ego_centre.s_m;
+    if (ds <= 0 || ds > kLeaderRangeM) continue;
+    // In our lane when its body overlaps the lane by more than 0.2 m.
+    const double half = 0.5 * path.width_at(p.s_m) + 0.5 * v.width_m - 0.2;
+    if (std::abs(p.lateral_m) > half) continue;
+    const double gap = ds - 0.5 * vp.length_m - 0.5 * v.length_m;
+    if (gap < gap_m) {
+      gap_m = gap;
+      speed_mps = v.speed_mps;
+    }
+  }
+}
+
+EgoPose pose_on_path(const Path& path, double s_rear, double speed) {
+  const Vec2 p = path.point_at(s_rear);
+  return {p.x, p.y, path.heading_at(s_rear), speed};
+}
+
+}  // namespace
+
+EpisodeRunner::EpisodeRunner(const Scenario& scenario, const EpisodeOptions& options)
+    : scenario_(scenario),
+      options_(options),
+      expert_(options.expert),
+      monitor_({scenario.max_offset_m, scenario.collision_intervention}) {}
+
+EpisodeRunner::~EpisodeRunner() = default;
+
+const World& EpisodeRunner::world() const {
+  ALVINN_CHECK(world_ != nullptr);
+  return *world_;
+}
+
+void EpisodeRunner::begin() {
+  ALVINN_CHECK(phase_ == Phase::kNew);
+  const VehicleParams& vp = options_.vehicle;
+  length_m_ = options_.length_m >= 0 ? options_.length_m : scenario_.length_m;
+  length_s_ = options_.length_s >= 0 ? options_.length_s : scenario_.length_s;
+  // Slow progress (a jam) must still end: at most this long [s].
+  time_limit_s_ = length_s_ > 0 ? length_s_ : length_m_ / 2.0 + 120.0;
+
+  WorldOptions wo;
+  wo.seed = options_.seed;
+  wo.ego_length_m = vp.length_m;
+  wo.ego_width_m = vp.width_m;
+  wo.ego_front_offset_m = vp.front_offset_m();
+  world_ = std::make_unique<World>(scenario_, wo);
+
+  const double want_m =
+      (length_m_ > 0 ? length_m_ : scenario_.target_speed_mps * length_s_) + 300.0;
+  const std::vector<std::string> route = pick_route(*world_, scenario_, want_m);
+  path_ = route_path(world_->graph(), route, scenario_.ego_lane);
+  world_->add_ego(route, scenario_.ego_lane);
+  world_->set_traffic(options_.traffic_vehicles >= 0 ? options_.traffic_vehicles
+                                                     : scenario_.traffic_vehicles);
+  world_->step();  // inserts the ego at the start of its route, and the traffic
+
+  result_ = EpisodeResult{};
+  result_.route_length_m = path_.length_m();
+  dt_s_ = world_->step_s();
+  car_ = VehicleState2D{};
+  car_.pose = pose_on_path(path_, vp.rear_overhang_m + 0.1, 0.5 * scenario_.target_speed_mps);
+  rear_proj_ = path_.project({car_.pose.x, car_.pose.y});
+  if (options_.keep_trajectory) {
+    result_.trajectory.reserve(static_cast<std::size_t>(time_limit_s_ / dt_s_) + 1);
+  }
+  t0_s_ = world_->time_s();
+  step_ = 0;
+  phase_ = Phase::kBetween;
+}
+
+bool EpisodeRunner::done() {
+  ALVINN_CHECK(phase_ != Phase::kNew);
+  if (phase_ == Phase::kEnded) return true;
+  if (phase_ != Phase::kBetween) return false;  // this step has been checked already
+  const EpisodeMetrics& m = result_.metrics;
+  const double t = world_->time_s() - t0_s_;
+  if (length_m_ > 0 && m.distance_m >= length_m_) {
+    end_reason_ = "distance";
+  } else if (length_s_ > 0 && t >= length_s_) {
+    end_reason_ = "time";
+  } else if (t >= time_limit_s_) {
+    end_reason_ = "time_limit";
+  } else {
+    rear_proj_ = path_.project_near({car_.pose.x, car_.pose.y}, rear_proj_, kProjectWindowM);
+    const double margin_m = 2.0 * lookahead_m(options_.expert, car_.pose.speed_mps);
+    if (rear_proj_.s_m >= path_.length_m() - margin_m) end_reason_ = "route_end";
+  }
+  if (!end_reason_.empty()) {
+    result_.end_reason = end_reason_;
+    phase_ = Phase::kEnded;
+    return true;
+  }
+  phase_ = Phase::kReady;
+  return false;
+}
+
+const Sensed& EpisodeRunner::sense() {
+  ALVINN_CHECK_MSG(!done(), "sense() after the episode ended");
+  ALVINN_CHECK(phase_ == Phase::kReady);
+  Sensed& s = sensed_;
+  s.step = step_;
+  s.ego = car_.pose;
+  s.observation.time_s = world_->time_s() - t0_s_;
+  s.observation.speed_mps = car_.pose.speed_mps;
+  if (options_.camera) options_.camera->render(*world_, car_.pose, s.observation.frame);
+  context_ = PolicyContext{world_.get(),   &car_.pose, &path_, &rear_proj_, dt_s_,
+                           static_cast<std::uint64_t>(step_)};
+  s.expert_curvature_per_m = expert_.act(s.observation, context_).curvature_per_m;
+  // The car's centre on the route, for the offset the frame was taken at and for the speed
+  // controller.
+  const Vec2 centre = vehicle_centre(options_.vehicle, car_.pose);
+  centre_proj_ = path_.project_near(centre, rear_proj_, kProjectWindowM);
+  s.lateral_offset_m = centre_proj_.lateral_m;
+  s.heading_error_rad = wrap_angle(car_.pose.heading_rad - centre_proj_.heading_rad);
+  phase_ = Phase::kSensed;
+  return s;
+}
+
+void EpisodeRunner::act(Action action) {
+  ALVINN_CHECK(phase_ == Phase::kSensed);
+  action_ = std::move(action);
+  phase_ = Phase::kActed;
+}
+
+void EpisodeRunner::act(double curvature_per_m) {
+  Action a;
+  a.curvature_per_m = curvature_per_m;
+  a.who = Driver::kLearner;
+  act(std::move(a));
+}
+
+void EpisodeRunner::advance() {
+  ALVINN_CHECK(phase_ == Phase::kActed);
+  const VehicleParams& vp = options_.vehicle;
+  EpisodeMetrics& m = result_.metrics;
+  const double cmd = options_.action_hook
+                         ? options_.action_hook->perturb(action_.curvature_per_m, dt_s_)
+                         : action_.curvature_per_m;
+
+  // Speed: the lower of the target and the curve limit ahead, then IDM to the leader.
+  const double v = car_.pose.speed_mps;
+  const double brake_dist = v * v / (2.0 * vp.comfort_decel_mps2) + 15.0;
+  const double kappa = path_.max_curvature(centre_proj_.s_m, centre_proj_.s_m + brake_dist);
+  double v_target = scenario_.target_speed_mps;
+  if (kappa > 1e-6) v_target = std::min(v_target, std::sqrt(vp.max_lateral_accel_mps2 / kappa));
+  double gap = 0, leader_v = 0;
+  find_leader(path_, centre_proj_, vp, world_->vehicles(), gap, leader_v);
+  const double accel = idm_accel(vp, v, v_target, gap, leader_v);
+  m.min_leader_gap_m = std::min(m.min_leader_gap_m, gap);
+  m.sum_traffic_vehicles += static_cast<double>(world_->vehicles().size());
+
+  step_bicycle(vp, cmd, accel, dt_s_, car_);
+  m.distance_m += 0.5 * (v + car_.pose.speed_mps) * dt_s_;
+  m.elapsed_s += dt_s_;
+  ++m.steps;
+  if (action_.who == Driver::kExpert) ++m.expert_steps;
+  world_->set_ego(car_.pose);
+  world_->step();
+  phase_ = Phase::kAdvanced;
+}
+
+const Assessment& EpisodeRunner::judge() {
+  ALVINN_CHECK(phase_ == Phase::kAdvanced);
+  const VehicleParams& vp = options_.vehicle;
+  // The new pose against the traffic of the same instant.
+  const Vec2 c1 = vehicle_centre(vp, car_.pose);
+  centre_proj_ = path_.project_near(c1, centre_proj_, kProjectWindowM);
+  const Box ego_box{c1, car_.pose.heading_rad, vp.length_m, vp.width_m};
+  assessment_ = monitor_.assess(ego_box, centre_proj_, 0.5 * path_.width_at(centre_proj_.s_m),
+                                world_->vehicles(), result_.metrics);
+
+  const Sensed& s = sensed_;
+  if (options_.keep_trajectory) {
+    result_.trajectory.push_back({s.observation.time_s, s.ego.x, s.ego.y, s.ego.heading_rad,
+                                  s.ego.speed_mps, car_.curvature_per_m,
+                                  s.expert_curvature_per_m, s.lateral_offset_m, action_.who,
+                                  assessment_.intervention});
+  }
+  if (options_.observer) {
+    StepRecord r;
+    r.step = s.step;
+    r.time_s = s.observation.time_s;
+    r.frame = &s.observation.frame;
+    r.expert_curvature_per_m = s.expert_curvature_per_m;
+    r.driver_curvature_per_m = action_.curvature_per_m;
+    r.applied_curvature_per_m = car_.curvature_per_m;
+    r.activations = &action_.activations;
+    r.who = action_.who;
+    r.ego = s.ego;
+    r.lateral_offset_m = s.lateral_offset_m;
+    r.heading_error_rad = s.heading_error_rad;
+    r.intervention = assessment_.intervention;
+    r.collision = assessment_.collision;
+    r.world = world_.get();
+    r.route = &path_;
+    options_.observer(r);
+  }
+
+  if (assessment_.intervention) {
+    // The safety driver puts the car back on the lane centre, heading along the lane: the
+    // centre goes exactly onto the centre line.
+    const Vec2 c = path_.point_at(centre_proj_.s_m);
+    const double h = path_.heading_at(centre_proj_.s_m);
+    car_.pose = {c.x - vp.centre_offset_m() * std::cos(h),
+                 c.y - vp.centre_offset_m() * std::sin(h), h, car_.pose.speed_mps};
+    car_.curvature_per_m = 0;
+    if (options_.action_hook) options_.action_hook->on_reset();
+    rear_proj_ = path_.project_near({car_.pose.x, car_.pose.y}, centre_proj_, kProjectWindowM);
+  }
+  ++step_;
+  phase_ = Phase::kBetween;
+  return assessment_;
+}
+
+SteeringNoise::SteeringNoise(double std_per_m, double tau_s, std::uint64_t seed)
+    : std_per_m_(std_per_m), tau_s_(tau_s), rng_(seed ^ 0xA5A5A5A5ull) {}
+
+double SteeringNoise::perturb(double curvature_per_m, double dt_s) {
+  const double a = dt_s / tau_s_;
+  noise_ += -a * noise_ + std_per_m_ * std::sqrt(2.0 * a) * gauss_(rng_);
+  return curvature_per_m + noise_;
+}
+
+}  // namespace alvinn::drive

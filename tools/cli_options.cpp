@@ -1,0 +1,61 @@
+#include "tools/cli_options.h"
+
+namespace alvinn::tools {
+
+void add_scenario_option(CLI::App* cmd, std::string& scenario) {
+  cmd->add_option("--scenario", scenario,
+                  "Built-in scenario name or scenario TOML file, optionally NAME:lane=N")
+      ->capture_default_str();
+}
+
+void add_policy_option(CLI::App* cmd, std::string& policy) {
+  cmd->add_option("--policy", policy, "'expert' or a model file (MODEL.alv)")
+      ->capture_default_str();
+}
+
+void add_episodes_option(CLI::App* cmd, int& episodes) {
+  cmd->add_option("--episodes", episodes, "Number of episodes")->capture_default_str();
+}
+
+void add_seed_option(CLI::App* cmd, std::uint64_t& seed, const std::string& help) {
+  cmd->add_option("--seed", seed, help)->capture_default_str();
+}
+
+void add_workers_option(CLI::App* cmd, int& workers) {
+  cmd->add_option("--workers", workers, "Worker processes running episodes in parallel")
+      ->capture_default_str();
+}
+
+void add_traffic_option(CLI::App* cmd, int& traffic) {
+  cmd->add_option("--traffic", traffic, "Override the number of traffic vehicles");
+}
+
+void add_length_option(CLI::App* cmd, double& length_m) {
+  cmd->add_option("--length-m", length_m, "Override the episode length [m]");
+}
+
+void add_out_option(CLI::App* cmd, std::string& out, const std::string& help, bool required,
+                    const std::string& names) {
+  CLI::Option* o = cmd->add_option(names, out, help);
+  if (required) o->required();
+}
+
+void add_quiet_flag(CLI::App* cmd, bool& quiet, const std::string& help) {
+  cmd->add_flag("--quiet", quiet, help);
+}
+
+void add_recovery_flag(CLI::App* cmd, bool& recovery, const std::string& help) {
+  cmd->add_flag("--recovery", recovery, help);
+}
+
+void add_suite_option(CLI::App* cmd, std::string& suite, const std::string& help) {
+  cmd->add_option("--suite", suite, help)->capture_default_str();
+}
+
+void add_scale_option(CLI::App* cmd, int& scale, int max) {
+  cmd->add_option("--scale", scale, "Enlargement of the 30x32 camera view (nearest neighbour)")
+      ->check(CLI::Range(1, max))
+      ->capture_default_str();
+}
+
+}  // namespace alvinn::tools

@@ -1,0 +1,41 @@
+#pragma once
+// The command-line options that several subcommands share, each declared once here: its
+// name, its help, its default shown, its check. A subcommand adds the ones it takes; where
+// the same name means something else per subcommand (--out is a folder, a file or a
+// prefix), the subcommand passes its own help.
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+
+namespace alvinn::tools {
+
+// --scenario NAME|FILE[:lane=N]: a built-in scenario or a scenario TOML file.
+void add_scenario_option(CLI::App* cmd, std::string& scenario);
+// --policy expert|MODEL.alv: who drives.
+void add_policy_option(CLI::App* cmd, std::string& policy);
+// --episodes N (the subcommand checks it is at least 1).
+void add_episodes_option(CLI::App* cmd, int& episodes);
+// --seed S: the seed of the (first) episode, or `help` for another meaning.
+void add_seed_option(CLI::App* cmd, std::uint64_t& seed,
+                     const std::string& help = "Seed of the first episode (episode i uses seed + i)");
+// --workers W: worker processes running episodes in parallel (checked by the subcommand).
+void add_workers_option(CLI::App* cmd, int& workers);
+// --traffic N: overrides the scenario's number of traffic vehicles (-1 = the scenario's).
+void add_traffic_option(CLI::App* cmd, int& traffic);
+// --length-m M: overrides the episode length [m] (-1 = the scenario's).
+void add_length_option(CLI::App* cmd, double& length_m);
+// --out PATH with this subcommand's meaning; `required` makes CLI11 insist on it; `names`
+// may add a short name ("-o,--out").
+void add_out_option(CLI::App* cmd, std::string& out, const std::string& help, bool required,
+                    const std::string& names = "--out");
+// --quiet with this subcommand's meaning.
+void add_quiet_flag(CLI::App* cmd, bool& quiet, const std::string& help);
+// --recovery: the recovery views (render them, or train on them: `help` says which).
+void add_recovery_flag(CLI::App* cmd, bool& recovery, const std::string& help);
+// --suite NAME|FILE: a built-in benchmark suite or a suite JSON file.
+void add_suite_option(CLI::App* cmd, std::string& suite, const std::string& help);
+// --scale K: an enlargement of the 30x32 camera view (nearest neighbour), in 1..max.
+void add_scale_option(CLI::App* cmd, int& scale, int max);
+
+}  // namespace alvinn::tools
