@@ -30,8 +30,8 @@ inline constexpr int kEpisodeFormatVersion = 1;
 // Value of the root attribute "format" that marks our episode files.
 inline constexpr const char* kEpisodeFormatName = "alvinn-episode";
 
-// Writes `episode` to `path` atomically: into "PATH.tmp-PID", flushed and fsynced, then
-// renamed over `path` and the directory fsynced, so `path` is either absent, the old file
+// Writes `episode` to `path` atomically (common/text_file.h: into its temporary, flushed and
+// fsynced, then renamed over `path` and the directory fsynced), so `path` is either absent, the old file
 // or the complete new file. Throws alvinn::Error(path, problem) for an invalid episode or
 // any I/O failure; the temporary is removed on failure.
 void write_episode_file(const std::filesystem::path& path, const Episode& episode);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/problems.h"
 #include "common/text_file.h"
 #include "drive/episodes/stats.h"
 #include "drive/suites/suite.h"
@@ -51,9 +52,9 @@ void run_leaderboard(const LeaderboardArgs& args) {
                 e.total.driving_score, e.total.interventions_per_km, e.total.collisions);
   }
   for (const auto& e : board.rejected) {
-    std::string why;
-    for (const auto& p : e.problems) why += (why.empty() ? "" : "; ") + p;
-    std::fprintf(stderr, "alvinn: REJECTED %s: %s\n", e.file.c_str(), why.c_str());
+    Problems why;
+    why.add_all(e.problems);
+    std::fprintf(stderr, "alvinn: REJECTED %s: %s\n", e.file.c_str(), why.message().c_str());
   }
   std::printf("wrote %s/leaderboard.md and %s/index.html\n", args.out.c_str(), args.out.c_str());
   if (!board.rejected.empty()) exit_code() = 1;

@@ -12,7 +12,8 @@ alvinn_add_test(drive_drivers_test
 # The recorder's test uses a real camera: OSMesa's and Xerces-C's own allocations are
 # suppressed under LSan.
 alvinn_add_test(drive_episodes_test
-  SOURCES episodes/episode_recorder_test.cpp episodes/monitor_test.cpp
+  SOURCES episodes/episode_recorder_test.cpp episodes/episode_runner_test.cpp
+    episodes/monitor_test.cpp
     episodes/run_episode_test.cpp episodes/vehicle_test.cpp
   LIBS alvinn::drive)
 alvinn_add_test(drive_workers_test

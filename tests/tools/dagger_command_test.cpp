@@ -237,12 +237,10 @@ TEST_F(DaggerCommand, KilledAtAnyMomentAndResumedGivesTheSameDataset) {
     }
   }
   // The resumed run's final model equals the uninterrupted one's (deterministic training).
-  std::ifstream a(run / "iter_01" / "model.alv", std::ios::binary),
-      b(root_ / "full" / "iter_01" / "model.alv", std::ios::binary);
-  const std::string ma((std::istreambuf_iterator<char>(a)), {}),
-      mb((std::istreambuf_iterator<char>(b)), {});
-  EXPECT_FALSE(ma.empty());
-  EXPECT_TRUE(ma == mb) << "the final model differs after resuming";
+  const std::string model = alvinn::read_text_file(run / "iter_01" / "model.alv");
+  EXPECT_FALSE(model.empty());
+  EXPECT_TRUE(model == alvinn::read_text_file(root_ / "full" / "iter_01" / "model.alv"))
+      << "the final model differs after resuming";
 }
 
 // Every file below `dir` that is a writer's temporary (common/text_file.h).
@@ -279,12 +277,10 @@ TEST_F(DaggerCommand, ModelSaveKilledMidWriteIsCleanedUpByTheResumedRun) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(temporaries_below(run).empty());
   // The model the resumed run saved is the one the uninterrupted run saved.
-  std::ifstream a(run / "iter_00" / "model.alv", std::ios::binary),
-      b(root_ / "full" / "iter_00" / "model.alv", std::ios::binary);
-  const std::string ma((std::istreambuf_iterator<char>(a)), {}),
-      mb((std::istreambuf_iterator<char>(b)), {});
-  EXPECT_FALSE(ma.empty());
-  EXPECT_TRUE(ma == mb) << "the resumed run's model differs";
+  const std::string model = alvinn::read_text_file(run / "iter_00" / "model.alv");
+  EXPECT_FALSE(model.empty());
+  EXPECT_TRUE(model == alvinn::read_text_file(root_ / "full" / "iter_00" / "model.alv"))
+      << "the resumed run's model differs";
 }
 
 TEST_F(DaggerCommand, FinishedRunIsNotOverwrittenAndResumeReprintsIt) {

@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <set>
+#include <string>
 
 #include "common/error.h"
 #include "drive/world/route_planner.h"
@@ -86,6 +89,50 @@ TEST(World, EgoPlacedByPoseIsSeenAtItsCentre) {
       }
     }
   }
+}
+
+TEST(World, SumoErrorsAfterStartNameTheScenarioFile) {
+  ScratchDir dir("world-gone");
+  const Scenario s =
+      convert_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
+  World w(s, {});
+  w.add_ego({"fwd"}, 0);
+  w.step();
+  // Left alone near the end of its one-edge route, SUMO drives the ego off the network.
+  const LaneGeometry& fwd = *w.graph().lanes("fwd")[0];
+  w.set_ego({fwd.shape.back().x - 20, fwd.shape.back().y, 0, 20});
+  for (int i = 0; i < 50; ++i) w.step();
+  try {
+    w.set_ego({fwd.shape[0].x + 10, fwd.shape[0].y, 0, 5});
+    FAIL() << "SUMO placed an ego that had left";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("straight.net.xml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ego"), std::string::npos) << e.what();
+  }
+}
+
+TEST(World, ForgetsVehiclesThatLeft) {
+  ScratchDir dir("world-cache");
+  testing::write_text(dir.file("flow.rou.xml"),
+                      "<routes><route id=\"r\" edges=\"fwd\"/>"
+                      "<flow id=\"f\" route=\"r\" begin=\"0\" end=\"60\" period=\"4\"/></routes>\n");
+  const Scenario s = convert_network(
+      load_scenario(testing::write_straight_scenario(dir, "", 0)), dir.file("net"));
+  Scenario with_flow = s;
+  with_flow.route_files = {dir.file("flow.rou.xml")};
+  World w(with_flow, {});
+  std::set<std::string> seen;
+  std::size_t most = 0;
+  for (int i = 0; i < 1800; ++i) {  // 180 s: every vehicle of the flow drives the 1 km and leaves
+    w.step();
+    for (const VehicleState& v : w.vehicles()) seen.insert(v.id);
+    most = std::max(most, w.vehicles().size());
+    ASSERT_EQ(w.cached_vehicle_count(), w.vehicles().size()) << "at step " << i;
+  }
+  EXPECT_GE(seen.size(), 10u);
+  EXPECT_LT(most, seen.size());
+  EXPECT_TRUE(w.vehicles().empty());
+  EXPECT_EQ(w.cached_vehicle_count(), 0u);
 }
 
 TEST(World, GarbageNetworkIsRefusedNamingTheFile) {
