@@ -51,9 +51,9 @@ struct ChoiceKey {
 
 // The member a key sets, by type.
 template <class Config>
-using KeyTarget = std::variant<int& (*)(Config&), std::uint64_t& (*)(Config&),
-                               double& (*)(Config&), bool& (*)(Config&),
-                               std::string& (*)(Config&), std::vector<std::string>& (*)(Config&),
+using KeyTarget = std::variant<int& (*)(Config&), std::uint64_t& (*)(Config&), double& (*)(Config&),
+                               bool& (*)(Config&), std::string& (*)(Config&),
+                               std::vector<std::string>& (*)(Config&),
                                std::vector<double>& (*)(Config&), ChoiceKey<Config>>;
 
 // One key of a config file.
@@ -123,11 +123,14 @@ std::string write_toml(std::span<const ConfigKey<Config>> keys, const Config& c,
           } else {
             auto& v = target(copy);
             using V = std::decay_t<decltype(v)>;
-            if constexpr (std::is_same_v<V, bool>) return v ? "true" : "false";
+            if constexpr (std::is_same_v<V, bool>)
+              return v ? "true" : "false";
             else if constexpr (std::is_same_v<V, int> || std::is_same_v<V, std::uint64_t>)
               return std::to_string(v);
-            else if constexpr (std::is_same_v<V, std::string>) return toml_quoted(v);
-            else return toml_value(v);
+            else if constexpr (std::is_same_v<V, std::string>)
+              return toml_quoted(v);
+            else
+              return toml_value(v);
           }
         },
         k.target);

@@ -46,8 +46,7 @@ void write_file_atomically(const std::filesystem::path& target,
                            std::span<const std::uint8_t> bytes);
 
 // Copies `source` to `target` atomically. Throws alvinn::Error naming the file that fails.
-void copy_file_atomically(const std::filesystem::path& source,
-                          const std::filesystem::path& target);
+void copy_file_atomically(const std::filesystem::path& source, const std::filesystem::path& target);
 
 // Deletes the temporaries (is_temporary_name) in `folder` whose writer process (the PID in
 // the name) no longer runs; returns how many were removed. Never throws for a missing

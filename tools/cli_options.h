@@ -17,8 +17,9 @@ void add_policy_option(CLI::App* cmd, std::string& policy);
 // --episodes N (the subcommand checks it is at least 1).
 void add_episodes_option(CLI::App* cmd, int& episodes);
 // --seed S: the seed of the (first) episode, or `help` for another meaning.
-void add_seed_option(CLI::App* cmd, std::uint64_t& seed,
-                     const std::string& help = "Seed of the first episode (episode i uses seed + i)");
+void add_seed_option(
+    CLI::App* cmd, std::uint64_t& seed,
+    const std::string& help = "Seed of the first episode (episode i uses seed + i)");
 // --workers W: worker processes running episodes in parallel (checked by the subcommand).
 void add_workers_option(CLI::App* cmd, int& workers);
 // --traffic N: overrides the scenario's number of traffic vehicles (-1 = the scenario's).

@@ -18,9 +18,9 @@
 #include "datasets/video_export.h"
 #include "drive/camera/model_camera.h"
 #include "drive/episodes/episode_factory.h"
-#include "drive/world/scenario.h"
 #include "drive/episodes/stats.h"
 #include "drive/episodes/workers.h"
+#include "drive/world/scenario.h"
 #include "nets/model_file.h"
 #include "tools/cli_options.h"
 #include "tools/commands.h"
@@ -103,10 +103,10 @@ void run_drive(const DriveArgs& args) {
 
   ScratchDir work("drive");
   const drive::Scenario scenario =
-      args.net.empty() ? drive::prepare_scenario(args.scenario, work.path())
-                       : drive::prepare_network_scenario(
-                             args.net, args.traffic >= 0 ? args.traffic : 30, args.seed,
-                             work.path());
+      args.net.empty()
+          ? drive::prepare_scenario(args.scenario, work.path())
+          : drive::prepare_network_scenario(args.net, args.traffic >= 0 ? args.traffic : 30,
+                                            args.seed, work.path());
 
   std::vector<std::uint64_t> seeds;
   for (int i = 0; i < args.episodes; ++i)

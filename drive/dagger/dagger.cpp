@@ -129,8 +129,8 @@ class Experiment {
                  "int/km, autonomy %.2f%%%s%s ===\n",
                  tag.c_str(), m.total_labels, m.validation.total.interventions_per_km(),
                  m.validation.total.autonomy_pct(), m.heldout.total.interventions_per_km(),
-                 m.heldout.total.autonomy_pct(), m.stop_reason.empty() ? "" : "; stop: ",
-                 m.stop_reason.c_str());
+                 m.heldout.total.autonomy_pct(),
+                 m.stop_reason.empty() ? "" : "; stop: ", m.stop_reason.c_str());
     return m;
   }
 
@@ -236,8 +236,8 @@ class Experiment {
       t.train = train_on_datasets(data, spec, files.model(), label);
       write_train_summary(files.train(), t.train);
     }
-    t.validation = evaluate(files.model(), validation_set_, files.validation(),
-                            label + " validation");
+    t.validation =
+        evaluate(files.model(), validation_set_, files.validation(), label + " validation");
     t.heldout = evaluate(files.model(), heldout_set_, files.heldout(), label + " held-out");
     return t;
   }

@@ -32,8 +32,9 @@ std::string RunFolder::iteration_name(int i) {
 void RunFolder::create(const DaggerConfig& config) const {
   if (fs::exists(this->config())) {
     throw Error(dir_.string(),
-                finished() ? "holds a finished run; choose another --out (or --resume it to reprint)"
-                           : "holds an unfinished run; continue it with --resume " + dir_.string());
+                finished()
+                    ? "holds a finished run; choose another --out (or --resume it to reprint)"
+                    : "holds an unfinished run; continue it with --resume " + dir_.string());
   }
   std::error_code ec;
   fs::create_directories(dir_, ec);

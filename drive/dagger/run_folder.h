@@ -64,14 +64,16 @@ struct PolicyFiles {
 // missing or malformed; writing throws alvinn::Error naming the file it cannot write.
 class RunFolder {
  public:
+  // The folder `dir` (nothing is read or created yet).
   explicit RunFolder(std::filesystem::path dir) : dir_(std::move(dir)) {}
   const std::filesystem::path& dir() const { return dir_; }
 
+  // The paths of the layout in the header comment.
   std::filesystem::path config() const { return dir_ / "config.toml"; }
   std::filesystem::path scenarios() const { return dir_ / "scenarios"; }
   // "iter_NN" (two digits at least).
   static std::string iteration_name(int i);
-  // iter_NN/, as the policy files of iteration i.
+  // iter_NN/, as the policy files of iteration i; its data/ and metrics.json.
   PolicyFiles iteration(int i) const { return {dir_ / iteration_name(i)}; }
   std::filesystem::path data(int i) const { return iteration(i).dir / "data"; }
   std::filesystem::path metrics(int i) const { return iteration(i).dir / "metrics.json"; }

@@ -37,8 +37,8 @@ EpisodeSetup::EpisodeSetup(EpisodeSpec spec) : spec_(std::move(spec)), parts_(ne
   }
   std::optional<render::CameraConfig> camera = spec_.camera;
   if (!camera && (p.learner || spec_.record)) {
-    camera = p.learner ? camera_for_model(p.learner->model(), d.model_file)
-                       : render::CameraConfig{};
+    camera =
+        p.learner ? camera_for_model(p.learner->model(), d.model_file) : render::CameraConfig{};
   }
   if (camera) camera_ = std::make_unique<CameraSource>(*camera, SceneOptions{}, spec_.appearance);
 
@@ -49,8 +49,7 @@ EpisodeSetup::EpisodeSetup(EpisodeSpec spec) : spec_(std::move(spec)), parts_(ne
   options_.traffic_vehicles = spec_.traffic;
   options_.keep_trajectory = spec_.keep_trajectory;
   if (spec_.noise_std_per_m > 0) {
-    p.noise = std::make_unique<SteeringNoise>(spec_.noise_std_per_m, spec_.noise_tau_s,
-                                              spec_.seed);
+    p.noise = std::make_unique<SteeringNoise>(spec_.noise_std_per_m, spec_.noise_tau_s, spec_.seed);
     options_.action_hook = p.noise.get();
   }
   if (spec_.record) {
@@ -68,8 +67,8 @@ EpisodeSetup::EpisodeSetup(EpisodeSpec spec) : spec_(std::move(spec)), parts_(ne
     p.recorder = std::make_unique<EpisodeRecorder>(ro);
   }
   if (p.recorder && spec_.observer) {
-    options_.observer = [record = p.recorder->observer(), extra = spec_.observer](
-                            const StepRecord& r) {
+    options_.observer = [record = p.recorder->observer(),
+                         extra = spec_.observer](const StepRecord& r) {
       record(r);
       extra(r);
     };

@@ -36,14 +36,14 @@ struct EpisodeSpec {
   // The camera: by default the model's (camera_for_model) when a network drives or the
   // episode is recorded, else none (the expert needs no frames). Set it to render anyway.
   std::optional<render::CameraConfig> camera;
-  render::Appearance appearance;    // the camera's look (suites randomise it per episode)
-  double length_m = -1;             // [m] overrides the scenario's episode length when >= 0
-  double length_s = -1;             // [s] likewise
-  int traffic = -1;                 // overrides the scenario's traffic when >= 0
-  double noise_std_per_m = 0;       // [1/m] Ornstein-Uhlenbeck steering noise (0 = none)
-  double noise_tau_s = 1.0;         // [s] its correlation time
-  bool keep_trajectory = false;     // EpisodeResult::trajectory
-  bool record = false;              // keep the episode (frames, labels, map, traffic, outputs)
+  render::Appearance appearance;  // the camera's look (suites randomise it per episode)
+  double length_m = -1;           // [m] overrides the scenario's episode length when >= 0
+  double length_s = -1;           // [s] likewise
+  int traffic = -1;               // overrides the scenario's traffic when >= 0
+  double noise_std_per_m = 0;     // [1/m] Ornstein-Uhlenbeck steering noise (0 = none)
+  double noise_tau_s = 1.0;       // [s] its correlation time
+  bool keep_trajectory = false;   // EpisodeResult::trajectory
+  bool record = false;            // keep the episode (frames, labels, map, traffic, outputs)
   const RecoveryConfig* recovery = nullptr;  // with record: render recovery views too
   int dagger_iteration = 0;                  // written into the recording
   StepObserver observer;  // optional, called after the recorder each step (fault injection)

@@ -154,8 +154,8 @@ const Sensed& EpisodeRunner::sense() {
   s.observation.time_s = world_->time_s() - t0_s_;
   s.observation.speed_mps = car_.pose.speed_mps;
   if (options_.camera) options_.camera->render(*world_, car_.pose, s.observation.frame);
-  context_ = PolicyContext{world_.get(),   &car_.pose, &path_, &rear_proj_, dt_s_,
-                           static_cast<std::uint64_t>(step_)};
+  context_ = PolicyContext{world_.get(), &car_.pose, &path_,
+                           &rear_proj_,  dt_s_,      static_cast<std::uint64_t>(step_)};
   s.expert_curvature_per_m = expert_.act(s.observation, context_).curvature_per_m;
   // The car's centre on the route, for the offset the frame was taken at and for the speed
   // controller.
@@ -223,9 +223,8 @@ const Assessment& EpisodeRunner::judge() {
   const Sensed& s = sensed_;
   if (options_.keep_trajectory) {
     result_.trajectory.push_back({s.observation.time_s, s.ego.x, s.ego.y, s.ego.heading_rad,
-                                  s.ego.speed_mps, car_.curvature_per_m,
-                                  s.expert_curvature_per_m, s.lateral_offset_m, action_.who,
-                                  assessment_.intervention});
+                                  s.ego.speed_mps, car_.curvature_per_m, s.expert_curvature_per_m,
+                                  s.lateral_offset_m, action_.who, assessment_.intervention});
   }
   if (options_.observer) {
     StepRecord r;
@@ -252,8 +251,8 @@ const Assessment& EpisodeRunner::judge() {
     // centre goes exactly onto the centre line.
     const Vec2 c = path_.point_at(centre_proj_.s_m);
     const double h = path_.heading_at(centre_proj_.s_m);
-    car_.pose = {c.x - vp.centre_offset_m() * std::cos(h),
-                 c.y - vp.centre_offset_m() * std::sin(h), h, car_.pose.speed_mps};
+    car_.pose = {c.x - vp.centre_offset_m() * std::cos(h), c.y - vp.centre_offset_m() * std::sin(h),
+                 h, car_.pose.speed_mps};
     car_.curvature_per_m = 0;
     if (options_.action_hook) options_.action_hook->on_reset();
     rear_proj_ = path_.project_near({car_.pose.x, car_.pose.y}, centre_proj_, kProjectWindowM);

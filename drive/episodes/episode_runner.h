@@ -77,14 +77,14 @@ struct TrajectoryPoint {
 
 // How to run one episode.
 struct EpisodeOptions {
-  std::uint64_t seed = 1;         // SUMO, traffic, hooks' noise and the policy's reset()
-  FrameSource* camera = nullptr;  // nullptr: observations carry an empty frame (not owned)
-  StepObserver observer;          // optional, called after each judged step
+  std::uint64_t seed = 1;             // SUMO, traffic, hooks' noise and the policy's reset()
+  FrameSource* camera = nullptr;      // nullptr: observations carry an empty frame (not owned)
+  StepObserver observer;              // optional, called after each judged step
   ActionHook* action_hook = nullptr;  // optional (not owned)
-  double length_m = -1;           // [m] overrides the scenario's episode length when >= 0
-  double length_s = -1;           // [s] likewise
-  int traffic_vehicles = -1;      // overrides the scenario's traffic count when >= 0
-  bool keep_trajectory = false;   // EpisodeResult::trajectory
+  double length_m = -1;               // [m] overrides the scenario's episode length when >= 0
+  double length_s = -1;               // [s] likewise
+  int traffic_vehicles = -1;          // overrides the scenario's traffic count when >= 0
+  bool keep_trajectory = false;       // EpisodeResult::trajectory
   VehicleParams vehicle;
   ExpertParams expert;
 };

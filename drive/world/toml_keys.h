@@ -33,8 +33,10 @@ void read_toml_keys(const toml::table& root, std::span<const ConfigKey<Config>> 
                     Problems& p) {
   std::vector<std::string_view> sections, top_level;
   for (const auto& k : keys) {
-    if (!*k.section) top_level.push_back(k.name);
-    else if (sections.empty() || sections.back() != k.section) sections.push_back(k.section);
+    if (!*k.section)
+      top_level.push_back(k.name);
+    else if (sections.empty() || sections.back() != k.section)
+      sections.push_back(k.section);
   }
   for (const auto& [name, node] : root) {
     bool section = false, key = false;

@@ -26,8 +26,7 @@ const ConfigKey<Settings> kKeys[] = {
     {"run", "workers",
      static_cast<int& (*)(Settings&)>([](Settings& s) -> int& { return s.workers; }),
      Range::integers(1, 64), "worker processes"},
-    {"run", "seed",
-     static_cast<std::uint64_t& (*)(Settings&)>([](Settings& s) -> std::uint64_t& {
+    {"run", "seed", static_cast<std::uint64_t& (*)(Settings&)>([](Settings& s) -> std::uint64_t& {
        return s.seed;
      }),
      Range::any(), ""},
@@ -35,8 +34,8 @@ const ConfigKey<Settings> kKeys[] = {
      static_cast<double& (*)(Settings&)>([](Settings& s) -> double& { return s.fraction; }),
      Range::half_open(0, 1), "share held out"},
     {"training", "mirror",
-     static_cast<bool& (*)(Settings&)>([](Settings& s) -> bool& { return s.mirror; }),
-     Range::any(), "mirrored copies"},
+     static_cast<bool& (*)(Settings&)>([](Settings& s) -> bool& { return s.mirror; }), Range::any(),
+     "mirrored copies"},
     {"training", "name",
      static_cast<std::string& (*)(Settings&)>([](Settings& s) -> std::string& { return s.name; }),
      Range::any(), "a name"},

@@ -21,8 +21,8 @@ namespace {
 class TextFile : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(ALVINN_BINARY_DIR) / "test-scratch" /
-           ("text_file-" + std::to_string(::getpid()));
+    dir_ =
+        fs::path(ALVINN_BINARY_DIR) / "test-scratch" / ("text_file-" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -65,8 +65,8 @@ TEST_F(TextFile, TemporariesKeepTheExtensionAndAreRecognised) {
   for (const char* yes : {"model.tmp-12.alv", "manifest.tmp-3.json", "README.tmp-77",
                           "episode_000009.h5.tmp-99999999", "e.tmp-5.mp4"})
     EXPECT_TRUE(is_temporary_name(yes)) << yes;
-  for (const char* no : {"model.alv", "tmp-12.alv", "model.tmp-.alv", "model.tmp-12x.alv",
-                         "a.tmp", "best.alv.tmp", ".tmp-12"})
+  for (const char* no : {"model.alv", "tmp-12.alv", "model.tmp-.alv", "model.tmp-12x.alv", "a.tmp",
+                         "best.alv.tmp", ".tmp-12"})
     EXPECT_FALSE(is_temporary_name(no)) << no;
 }
 
@@ -75,8 +75,7 @@ TEST_F(TextFile, StaleCleanupRemovesDeadWritersLeftoversOnly) {
   const std::string own = "live.tmp-" + std::to_string(::getpid()) + ".alv";
   const std::string names[] = {"model.tmp-99999999.alv", "x.tmp-99999998", "old.h5.tmp-99999997",
                                own, "keep.alv"};
-  for (const std::string& name : names)
-    std::ofstream(dir_ / name) << "partial";
+  for (const std::string& name : names) std::ofstream(dir_ / name) << "partial";
   fs::create_directories(dir_ / "iter_00" / "data");
   std::ofstream(dir_ / "iter_00" / "data" / "manifest.tmp-99999996.json") << "{";
   EXPECT_EQ(remove_stale_temporaries(dir_), 3);

@@ -7,20 +7,20 @@ alvinn_add_test(drive_camera_test
   SOURCES camera/camera_source_test.cpp camera/scene_builder_test.cpp
   LIBS alvinn::drive alvinn::render)
 alvinn_add_test(drive_drivers_test
-  SOURCES drivers/expert_test.cpp
+  SOURCES drivers/expert_test.cpp drivers/recovery_test.cpp
   LIBS alvinn::drive)
 # The recorder's test uses a real camera: OSMesa's and Xerces-C's own allocations are
 # suppressed under LSan.
 alvinn_add_test(drive_episodes_test
   SOURCES episodes/episode_recorder_test.cpp episodes/episode_runner_test.cpp
     episodes/monitor_test.cpp
-    episodes/run_episode_test.cpp episodes/vehicle_test.cpp
+    episodes/rollout_test.cpp episodes/run_episode_test.cpp episodes/vehicle_test.cpp
   LIBS alvinn::drive)
 alvinn_add_test(drive_workers_test
   SOURCES episodes/workers_test.cpp
   LIBS alvinn::drive nlohmann_json::nlohmann_json)
 alvinn_add_test(drive_dagger_test
-  SOURCES dagger/dagger_config_test.cpp dagger/dagger_recovery_test.cpp
+  SOURCES dagger/dagger_config_test.cpp dagger/training_input_test.cpp
   LIBS alvinn::drive)
 alvinn_add_test(drive_suites_test
   SOURCES suites/suite_score_test.cpp suites/suite_test.cpp

@@ -1,5 +1,5 @@
 #pragma once
-// Helpers shared by the bench and leaderboard tests: temporary folders, running the alvinn
+// Helpers shared by the suite, `alvinn bench` and leaderboard tests: temporary folders, running the alvinn
 // binary, reading files, and synthetic episode outcomes for a suite.
 
 #include <stdlib.h>

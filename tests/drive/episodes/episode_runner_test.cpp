@@ -58,8 +58,7 @@ TEST(EpisodeRunner, SteppedByHandWithTheExpertsLabelDrivesLikeTheExpert) {
   for (std::size_t i = 0; i < by_hand.trajectory.size(); ++i) {
     ASSERT_EQ(by_policy.trajectory[i].x_m, by_hand.trajectory[i].x_m) << i;
     ASSERT_EQ(by_policy.trajectory[i].y_m, by_hand.trajectory[i].y_m) << i;
-    ASSERT_EQ(by_policy.trajectory[i].curvature_per_m, by_hand.trajectory[i].curvature_per_m)
-        << i;
+    ASSERT_EQ(by_policy.trajectory[i].curvature_per_m, by_hand.trajectory[i].curvature_per_m) << i;
   }
   EXPECT_EQ(by_policy.metrics.distance_m, by_hand.metrics.distance_m);
   EXPECT_EQ(by_policy.metrics.expert_steps, by_policy.metrics.steps);
