@@ -27,10 +27,13 @@ struct Range {
   bool lo_open = false, hi_open = false;
   bool integer = false;
 
+  // Any value (strings, booleans, lists of names: no range).
   static Range any() { return {}; }
+  // Whole numbers lo..hi (no upper end by default).
   static Range integers(double lo, double hi = std::numeric_limits<double>::infinity()) {
     return {lo, hi, false, false, true};
   }
+  // [lo, hi], (lo, hi) and [lo, hi).
   static Range closed(double lo, double hi) { return {lo, hi, false, false, false}; }
   static Range open(double lo, double hi) { return {lo, hi, true, true, false}; }
   static Range half_open(double lo, double hi) { return {lo, hi, false, true, false}; }

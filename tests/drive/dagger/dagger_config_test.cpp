@@ -62,6 +62,23 @@ TEST(DaggerConfig, TomlRoundTripKeepsEveryValue) {
   EXPECT_FALSE(r.mlp_pixel_normalisation);
 }
 
+TEST(DaggerConfig, WrittenInTheShortestFormThatReadsBackTheSame) {
+  DaggerConfig c;
+  c.validation_fraction = 0.2;
+  c.mlp_learning_rate = 0.003;
+  c.recovery.shift_m = {-0.6, 0.6};
+  c.learning_rate = 1.0 / 3.0;  // needs all 17 digits
+  const std::string toml = dagger_config_to_toml(c);
+  EXPECT_NE(toml.find("validation_fraction = 0.2\n"), std::string::npos) << toml;
+  EXPECT_NE(toml.find("mlp_learning_rate = 0.003\n"), std::string::npos) << toml;
+  EXPECT_NE(toml.find("shift_m = [-0.6, 0.6]\n"), std::string::npos) << toml;
+  EXPECT_EQ(parse_dagger_config(toml, "short.toml").learning_rate, c.learning_rate);
+  // --print-config's text, every key with its help, reads back to the same config too.
+  const std::string help = dagger_config_to_toml(c, /*with_help=*/true);
+  EXPECT_NE(help.find("# episode worker processes\nworkers = 2\n"), std::string::npos) << help;
+  EXPECT_EQ(dagger_config_to_toml(parse_dagger_config(help, "help.toml")), toml);
+}
+
 TEST(DaggerConfig, BadConfigListsEveryProblemAtOnce) {
   const std::string msg = error_of(
       "[run]\nworkers = 0\ncolour = 'red'\n"

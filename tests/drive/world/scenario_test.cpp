@@ -104,12 +104,27 @@ TEST(Scenario, NetworkNetconvertRefusesNamesTheInput) {
   EXPECT_NE(msg.find("netconvert refused"), std::string::npos) << msg;
 }
 
-TEST(Scenario, BuildNetworkWritesIntoTheWorkFolder) {
+TEST(Scenario, ConvertNetworkWritesIntoTheWorkFolder) {
   ScratchDir dir("build");
   const Scenario s =
       convert_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
   EXPECT_EQ(std::filesystem::path(s.net_file).parent_path(), dir.path() / "net");
   EXPECT_TRUE(std::filesystem::is_regular_file(s.net_file));
+}
+
+TEST(Scenario, PreparedWithALaneChoiceDrivesThatLaneUnderItsOwnName) {
+  ScratchDir dir("prepare");
+  const Scenario own = prepare_scenario("oval", dir.file("a"));
+  const Scenario left = prepare_scenario("oval:lane=1", dir.file("b"));
+  EXPECT_EQ(own.name, "oval");
+  EXPECT_EQ(left.name, "oval-lane1");
+  EXPECT_EQ(left.ego_lane, 1);
+  EXPECT_NE(own.ego_lane, 1);
+  EXPECT_EQ(std::filesystem::path(left.net_file).parent_path(), dir.path() / "b" / "net_oval");
+  EXPECT_TRUE(std::filesystem::is_regular_file(left.net_file));
+  const std::string msg = error_of([&] { prepare_scenario("oval:lane=x", dir.file("c")); });
+  EXPECT_NE(msg.find("oval:lane=x"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("NAME:lane=N"), std::string::npos) << msg;
 }
 
 }  // namespace
