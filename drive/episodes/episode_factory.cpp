@@ -21,7 +21,8 @@ struct EpisodeSetup::Parts {
   std::unique_ptr<SteeringNoise> noise;
 };
 
-EpisodeSetup::EpisodeSetup(EpisodeSpec spec) : spec_(std::move(spec)), parts_(new Parts) {
+EpisodeSetup::EpisodeSetup(EpisodeSpec spec)
+    : spec_(std::move(spec)), parts_(std::make_unique<Parts>()) {
   ALVINN_CHECK(spec_.scenario != nullptr);
   Parts& p = *parts_;
   const DriverChoice& d = spec_.driver;

@@ -1,5 +1,4 @@
 // drive::World against real SUMO (libsumo). Each test runs in its own process under ctest.
-#include "drive/world/network_build.h"
 #include "drive/world/world.h"
 
 #include <gtest/gtest.h>
@@ -10,6 +9,7 @@
 #include <string>
 
 #include "common/error.h"
+#include "drive/world/network_build.h"
 #include "drive/world/route_planner.h"
 #include "tests/drive/test_util.h"
 
@@ -18,10 +18,14 @@ namespace {
 
 using testing::ScratchDir;
 
+// The 1 km straight road of testing::write_straight_scenario, converted into `dir`.
+Scenario straight(const ScratchDir& dir) {
+  return convert_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
+}
+
 TEST(World, ReadsTheRoadNetworkBackFromSumo) {
   ScratchDir dir("world-net");
-  const Scenario s =
-      convert_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
+  const Scenario s = straight(dir);
   World w(s, {});
   const RoadNetwork& net = w.road_network();
   const RoadGraph& g = w.graph();
@@ -45,8 +49,7 @@ TEST(World, ReadsTheRoadNetworkBackFromSumo) {
 
 TEST(World, TrafficPosesAreCentresInRadians) {
   ScratchDir dir("world-traffic");
-  const Scenario s =
-      convert_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
+  const Scenario s = straight(dir);
   World w(s, {});
   w.add_ego({"fwd"}, 0);
   w.set_traffic(4);
@@ -68,8 +71,7 @@ TEST(World, TrafficPosesAreCentresInRadians) {
 
 TEST(World, EgoPlacedByPoseIsSeenAtItsCentre) {
   ScratchDir dir("world-ego");
-  const Scenario s =
-      convert_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
+  const Scenario s = straight(dir);
   World w(s, {});
   w.add_ego({"fwd"}, 0);
   w.step();
@@ -93,8 +95,7 @@ TEST(World, EgoPlacedByPoseIsSeenAtItsCentre) {
 
 TEST(World, SumoErrorsAfterStartNameTheScenarioFile) {
   ScratchDir dir("world-gone");
-  const Scenario s =
-      convert_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
+  const Scenario s = straight(dir);
   World w(s, {});
   w.add_ego({"fwd"}, 0);
   w.step();
@@ -113,12 +114,11 @@ TEST(World, SumoErrorsAfterStartNameTheScenarioFile) {
 
 TEST(World, ForgetsVehiclesThatLeft) {
   ScratchDir dir("world-cache");
-  testing::write_text(dir.file("flow.rou.xml"),
-                      "<routes><route id=\"r\" edges=\"fwd\"/>"
-                      "<flow id=\"f\" route=\"r\" begin=\"0\" end=\"60\" period=\"4\"/></routes>\n");
-  const Scenario s = convert_network(
-      load_scenario(testing::write_straight_scenario(dir, "", 0)), dir.file("net"));
-  Scenario with_flow = s;
+  testing::write_text(
+      dir.file("flow.rou.xml"),
+      "<routes><route id=\"r\" edges=\"fwd\"/>"
+      "<flow id=\"f\" route=\"r\" begin=\"0\" end=\"60\" period=\"4\"/></routes>\n");
+  Scenario with_flow = straight(dir);
   with_flow.route_files = {dir.file("flow.rou.xml")};
   World w(with_flow, {});
   std::set<std::string> seen;
