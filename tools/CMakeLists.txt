@@ -1,7 +1,9 @@
 add_subdirectory(leaderboard)
+add_subdirectory(saliency)
 # The alvinn command line: one executable, one file per subcommand (cmd_<name>.cpp).
 add_executable(alvinn
   main.cpp
+  cli_options.cpp
   cmd_video.cpp
   cmd_drive.cpp
   cmd_render.cpp
@@ -16,7 +18,8 @@ add_executable(alvinn
 )
 alvinn_target_defaults(alvinn)
 target_link_libraries(alvinn PRIVATE
-  alvinn::common alvinn::nets alvinn::render alvinn::datasets alvinn::drive alvinn::leaderboard CLI11::CLI11)
+  alvinn::common alvinn::nets alvinn::render alvinn::datasets alvinn::drive alvinn::leaderboard alvinn::saliency
+  CLI11::CLI11)
 
 if(ALVINN_BENCH)
   add_subdirectory(bench)

@@ -1,6 +1,6 @@
 // `alvinn video EPISODE.h5`: what the car saw and what it decided, as an H.264 MP4, a PNG
 // sequence or a contact sheet (datasets/video_export.h); optionally with a model's saliency
-// (drive/saliency.h) blended over the camera view.
+// (tools/saliency/saliency.h) blended over the camera view.
 
 #include <cstdio>
 #include <filesystem>
@@ -10,7 +10,8 @@
 #include "common/error.h"
 #include "datasets/episode_file.h"
 #include "datasets/video_export.h"
-#include "drive/saliency.h"
+#include "tools/saliency/saliency.h"
+#include "tools/cli_options.h"
 #include "tools/commands.h"
 
 namespace alvinn::tools {
@@ -43,10 +44,10 @@ void run_video(const VideoArgs& a) {
   o.fourcc = a.codec;
   o.preset = a.preset;
   if (!a.saliency.empty()) {
-    drive::SaliencyOptions so;
-    so.method = drive::parse_saliency_method(a.saliency_method, "--saliency-method");
+    SaliencyOptions so;
+    so.method = parse_saliency_method(a.saliency_method, "--saliency-method");
     if (!std::filesystem::exists(a.saliency)) throw Error(a.saliency, "no such model file");
-    o.saliency = drive::saliency_function(std::make_shared<drive::Saliency>(a.saliency, so));
+    o.saliency = saliency_function(std::make_shared<Saliency>(a.saliency, so));
   }
   const bool images = !a.png_dir.empty() || !a.contact_sheet.empty();
   if (!a.out.empty() || !images) {
@@ -75,11 +76,10 @@ void register_video(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "video", "Render an episode file as an MP4 (camera view, ALVINN's output display, map, HUD)");
   cmd->add_option("episode", args->episode, "Episode file (.h5)")->required();
-  cmd->add_option("-o,--out", args->out, "Output MP4 (default: EPISODE with .mp4)");
+  add_out_option(cmd, args->out, "Output MP4 (default: EPISODE with .mp4)", false, "-o,--out");
   cmd->add_option("--speed", args->speed, "Playback speed-up: fps = control rate x SPEED")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--scale", args->scale, "Camera pixel enlargement (1..40)")
-      ->check(CLI::Range(1, 40));
+  add_scale_option(cmd, args->scale, 40);
   cmd->add_flag("--no-map", args->no_map, "Hide the bird's-eye map");
   cmd->add_flag("--no-bins", args->no_bins, "Hide ALVINN's output display");
   cmd->add_flag("--no-hud", args->no_hud, "Hide the text HUD");

@@ -1,0 +1,179 @@
+#include "drive/dagger/dagger_config.h"
+
+#include <cmath>
+
+#include "common/config_keys.h"
+#include "common/error.h"
+#include "common/problems.h"
+#include "common/text_file.h"
+#include "drive/world/toml_keys.h"
+
+namespace alvinn::drive {
+namespace {
+
+using Key = ConfigKey<DaggerConfig>;
+
+// Accessors of the table below; one line per key.
+#define ALVINN_MEMBER(type, expr) \
+  static_cast<type& (*)(DaggerConfig&)>([](DaggerConfig& c) -> type& { return expr; })
+
+bool set_beta_kind(DaggerConfig& c, const std::string& name) {
+  for (BetaKind k : {BetaKind::kIndicator, BetaKind::kExponential, BetaKind::kLinear}) {
+    if (name == beta_kind_name(k)) {
+      c.beta.kind = k;
+      return true;
+    }
+  }
+  return false;
+}
+
+// Every key of the experiment config, declared once: read, range-checked, printed and
+// written back from this table, in this order (the field comments of dagger_config.h say
+// more about each).
+const Key kKeys[] = {
+    {"run", "seed", ALVINN_MEMBER(std::uint64_t, c.seed), Range::any(),
+     "base of every episode seed, the split and the initialisation"},
+    {"run", "workers", ALVINN_MEMBER(int, c.workers), Range::integers(1, 64),
+     "episode worker processes"},
+    {"scenarios", "train", ALVINN_MEMBER(std::vector<std::string>, c.train_scenarios), Range::any(),
+     "built-in names or TOML files, each optionally with :lane=N"},
+    {"scenarios", "heldout", ALVINN_MEMBER(std::vector<std::string>, c.heldout_scenarios),
+     Range::any(), "never trained on"},
+    {"episodes", "per_iteration", ALVINN_MEMBER(int, c.episodes_per_iteration),
+     Range::integers(1, 1000), "recorded episodes per training scenario and iteration"},
+    {"episodes", "length_m", ALVINN_MEMBER(double, c.episode_length_m), Range::closed(50, 1e5),
+     "[m] of each training episode"},
+    {"episodes", "eval_episodes", ALVINN_MEMBER(int, c.eval_episodes), Range::integers(1, 1000),
+     "per scenario, for validation and for held-out evaluation"},
+    {"episodes", "eval_length_m", ALVINN_MEMBER(double, c.eval_length_m), Range::closed(50, 1e5),
+     "[m] of each evaluation episode"},
+    {"episodes", "traffic", ALVINN_MEMBER(int, c.traffic_vehicles), Range::integers(-1, 500),
+     "overrides the scenarios' traffic when >= 0"},
+    {"dagger", "iterations", ALVINN_MEMBER(int, c.iterations), Range::integers(1, 100),
+     "maximum number of DAgger iterations, iteration 0 included"},
+    {"dagger", "beta",
+     ChoiceKey<DaggerConfig>{
+         [](const DaggerConfig& c) -> std::string { return beta_kind_name(c.beta.kind); },
+         set_beta_kind, "indicator, exponential or linear"},
+     Range::any(), "beta schedule: indicator, exponential (beta_p^i) or linear"},
+    {"dagger", "beta_p", ALVINN_MEMBER(double, c.beta.p), Range::open(0, 1),
+     "base of the exponential schedule"},
+    {"dagger", "beta_iterations_to_zero", ALVINN_MEMBER(int, c.beta.iterations_to_zero),
+     Range::integers(1), "the linear schedule reaches 0 at this iteration"},
+    {"dagger", "warm_start", ALVINN_MEMBER(bool, c.warm_start), Range::any(),
+     "retrain from the previous model (else from scratch)"},
+    {"dagger", "stop_disagreement", ALVINN_MEMBER(double, c.stop_disagreement),
+     Range::half_open(0, 1), "stop when fewer new frames than this share disagree (0 = off)"},
+    {"dagger", "stop_param_change", ALVINN_MEMBER(double, c.stop_param_change),
+     Range::half_open(0, 1), "stop when the parameters change less than this (0 = off)"},
+    {"training", "learner", ALVINN_MEMBER(std::string, c.learner), Range::any(),
+     "architecture of the DAgger learner (nets/arch.h)"},
+    {"training", "mlp", ALVINN_MEMBER(std::string, c.mlp), Range::any(),
+     "ALVINN's MLP, trained on the final aggregate (\"\" = none)"},
+    {"training", "epochs", ALVINN_MEMBER(int, c.epochs), Range::integers(1, 1000),
+     "training epochs (the first training; warm starts too)"},
+    {"training", "mlp_epochs", ALVINN_MEMBER(int, c.mlp_epochs), Range::integers(1, 1000),
+     "training epochs of the MLP"},
+    {"training", "batch", ALVINN_MEMBER(int, c.batch), Range::integers(1, 4096),
+     "samples per step"},
+    {"training", "learning_rate", ALVINN_MEMBER(double, c.learning_rate), Range::open(0, 1),
+     "Adam's learning rate (cosine schedule)"},
+    {"training", "mlp_learning_rate", ALVINN_MEMBER(double, c.mlp_learning_rate), Range::open(0, 1),
+     "the MLP's learning rate"},
+    {"training", "validation_fraction", ALVINN_MEMBER(double, c.validation_fraction),
+     Range::half_open(0, 1), "share of episodes held out of training (by episode)"},
+    {"training", "balance", ALVINN_MEMBER(bool, c.balance), Range::any(),
+     "inverse bin-frequency sample weights"},
+    {"training", "mirror", ALVINN_MEMBER(bool, c.mirror), Range::any(),
+     "add left-right mirrored copies"},
+    {"training", "pixel_normalisation", ALVINN_MEMBER(bool, c.pixel_normalisation), Range::any(),
+     "per-pixel input standardisation of the learner and the baselines"},
+    {"training", "mlp_pixel_normalisation", ALVINN_MEMBER(bool, c.mlp_pixel_normalisation),
+     Range::any(), "per-pixel input standardisation of the MLP"},
+    {"recovery", "shift_m", ALVINN_MEMBER(std::vector<double>, c.recovery.shift_m),
+     Range::closed(-3, 3), "[m] sideways shift of each recovery view, positive = left"},
+    {"recovery", "yaw_deg", ALVINN_MEMBER(std::vector<double>, c.recovery.yaw_deg),
+     Range::closed(-45, 45), "[deg] rotation of each recovery view, counter-clockwise"},
+    {"recovery", "every_steps", ALVINN_MEMBER(int, c.recovery.every_steps), Range::integers(1),
+     "render the views at every n-th recorded step"},
+    {"baselines", "bc", ALVINN_MEMBER(bool, c.baseline_bc), Range::any(),
+     "BC on as many expert labels as DAgger's final aggregate"},
+    {"baselines", "bc_recovery", ALVINN_MEMBER(bool, c.baseline_bc_recovery), Range::any(),
+     "BC with recovery views, same label budget"},
+};
+#undef ALVINN_MEMBER
+
+}  // namespace
+
+double beta_at(const BetaSchedule& s, int i) {
+  if (i <= 0) return 1.0;
+  switch (s.kind) {
+    case BetaKind::kIndicator:
+      return 0.0;
+    case BetaKind::kExponential:
+      return std::pow(s.p, i);
+    case BetaKind::kLinear:
+      return std::max(0.0, 1.0 - static_cast<double>(i) / s.iterations_to_zero);
+  }
+  return 0.0;
+}
+
+const char* beta_kind_name(BetaKind k) {
+  switch (k) {
+    case BetaKind::kIndicator:
+      return "indicator";
+    case BetaKind::kExponential:
+      return "exponential";
+    case BetaKind::kLinear:
+      return "linear";
+  }
+  return "?";
+}
+
+std::vector<std::string> dagger_config_problems(const DaggerConfig& c) {
+  Problems p;
+  check_ranges<DaggerConfig>(kKeys, c, p);
+  p.need(!c.train_scenarios.empty(), "scenarios.train must name at least one scenario");
+  for (const auto* list : {&c.train_scenarios, &c.heldout_scenarios}) {
+    for (const auto& s : *list) {
+      const ScenarioChoice sc = parse_scenario_choice(s);
+      p.need(sc.lane != -2 && !sc.scenario.empty(),
+             "scenario '" + s + "': expected NAME or NAME:lane=N with N in 0..99");
+    }
+  }
+  for (const auto& s : c.train_scenarios) {
+    for (const auto& h : c.heldout_scenarios) {
+      // The same track in another lane is still the same track.
+      p.need(parse_scenario_choice(s).scenario != parse_scenario_choice(h).scenario,
+             "scenario '" + s + "' is both trained on and held out");
+    }
+  }
+  p.need(!c.learner.empty(), "training.learner must name an architecture");
+  p.need(c.recovery.shift_m.size() == c.recovery.yaw_deg.size(),
+         "recovery.shift_m and recovery.yaw_deg must have the same length (one view each)");
+  p.need(!c.baseline_bc_recovery || !c.recovery.shift_m.empty(),
+         "baselines.bc_recovery needs at least one recovery view");
+  return p.list();
+}
+
+DaggerConfig parse_dagger_config(std::string_view text, const std::string& file) {
+  const toml::table root = parse_toml(text, file);
+  DaggerConfig c;
+  Problems p;
+  read_toml_keys<DaggerConfig>(root, kKeys, c, p);
+  p.add_all(dagger_config_problems(c));
+  p.throw_if_any(file);
+  return c;
+}
+
+DaggerConfig load_dagger_config(const std::string& path) {
+  return parse_dagger_config(read_text_file(path), path);
+}
+
+std::string dagger_config_to_toml(const DaggerConfig& c, bool with_help) {
+  return write_toml<DaggerConfig>(
+      kKeys, c, "# alvinn dagger experiment (see drive/dagger/dagger_config.h for every key)\n",
+      with_help);
+}
+
+}  // namespace alvinn::drive

@@ -1,0 +1,235 @@
+#include "drive/world/scenario.h"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "common/config_keys.h"
+#include "common/error.h"
+#include "common/problems.h"
+#include "common/text_file.h"
+#include "drive/world/embedded_scenarios.h"
+#include "drive/world/network_build.h"
+#include "drive/world/toml_keys.h"
+
+namespace fs = std::filesystem;
+
+namespace alvinn::drive {
+namespace {
+
+// What a scenario file says, before paths are resolved and the network kind is checked.
+struct ScenarioText {
+  Scenario s;
+  std::string net, nodes, edges, sumocfg;
+  std::vector<std::string> routes;
+};
+
+#define ALVINN_MEMBER(type, expr) \
+  static_cast<type& (*)(ScenarioText&)>([](ScenarioText& t) -> type& { return expr; })
+
+// Every key of a scenario file, declared once.
+const ConfigKey<ScenarioText> kKeys[] = {
+    {"", "name", ALVINN_MEMBER(std::string, t.s.name), Range::any(),
+     "short name (default: the file's stem)"},
+    {"", "description", ALVINN_MEMBER(std::string, t.s.description), Range::any(), "one line"},
+    {"", "seed", ALVINN_MEMBER(std::uint64_t, t.s.seed), Range::closed(0, 9.0e15), "seed"},
+    {"network", "net", ALVINN_MEMBER(std::string, t.net), Range::any(), "a SUMO .net.xml"},
+    {"network", "nodes", ALVINN_MEMBER(std::string, t.nodes), Range::any(),
+     "plain node XML (with edges), built with netconvert"},
+    {"network", "edges", ALVINN_MEMBER(std::string, t.edges), Range::any(), "plain edge XML"},
+    {"network", "sumocfg", ALVINN_MEMBER(std::string, t.sumocfg), Range::any(),
+     "a SUMO configuration"},
+    {"traffic", "vehicles", ALVINN_MEMBER(int, t.s.traffic_vehicles), Range::integers(0, 2000),
+     "vehicles on random routes, kept constant"},
+    {"traffic", "routes", ALVINN_MEMBER(std::vector<std::string>, t.routes), Range::any(),
+     "extra SUMO route or flow files"},
+    {"ego", "route", ALVINN_MEMBER(std::vector<std::string>, t.s.ego_route), Range::any(),
+     "edge ids of the ego's route"},
+    {"ego", "loop", ALVINN_MEMBER(bool, t.s.ego_loop), Range::any(), "repeat the route"},
+    {"ego", "start_edge", ALVINN_MEMBER(std::string, t.s.ego_start_edge), Range::any(),
+     "or: start here and keep driving"},
+    {"ego", "lane", ALVINN_MEMBER(int, t.s.ego_lane), Range::integers(0, 16),
+     "lane index on each route edge, 0 = rightmost"},
+    {"ego", "target_speed_mps", ALVINN_MEMBER(double, t.s.target_speed_mps), Range::closed(1, 40),
+     "[m/s]"},
+    {"episode", "control_hz", ALVINN_MEMBER(double, t.s.control_hz), Range::closed(1, 100),
+     "[Hz] control and SUMO step rate"},
+    {"episode", "length_m", ALVINN_MEMBER(double, t.s.length_m), Range::closed(0, 1e6),
+     "[m] episode length (0 = no limit)"},
+    {"episode", "length_s", ALVINN_MEMBER(double, t.s.length_s), Range::closed(0, 1e6),
+     "[s] episode duration (0 = no limit)"},
+    {"intervention", "max_offset_m", ALVINN_MEMBER(double, t.s.max_offset_m),
+     Range::closed(0.1, 10), "[m] intervention beyond this lateral offset"},
+    {"intervention", "collision", ALVINN_MEMBER(bool, t.s.collision_intervention), Range::any(),
+     "a collision is an intervention too"},
+};
+#undef ALVINN_MEMBER
+
+std::string resolve_path(const std::string& base_dir, const std::string& p) {
+  fs::path path(p);
+  if (path.is_relative()) path = fs::path(base_dir) / path;
+  return fs::absolute(path).lexically_normal().string();
+}
+
+void require_file(const std::string& path, const char* what, Problems& pr) {
+  if (!fs::is_regular_file(path)) pr.add(std::string(what) + " '" + path + "' does not exist");
+}
+
+}  // namespace
+
+Scenario parse_scenario(std::string_view text, const std::string& file,
+                        const std::string& base_dir) {
+  const toml::table root = parse_toml(text, file);
+  Problems pr;
+  ScenarioText t;
+  read_toml_keys<ScenarioText>(root, kKeys, t, pr);
+  check_ranges<ScenarioText>(kKeys, t, pr);
+  Scenario& s = t.s;
+  s.source_file = file;
+  if (s.name.empty()) s.name = fs::path(file).stem().string();
+
+  if (root["network"].is_table()) {
+    const int kinds = !t.net.empty() + (!t.nodes.empty() || !t.edges.empty()) + !t.sumocfg.empty();
+    if (kinds != 1) {
+      pr.add("[network] needs exactly one of: net, nodes + edges, sumocfg");
+    } else if (!t.net.empty()) {
+      s.net_file = resolve_path(base_dir, t.net);
+      require_file(s.net_file, "network.net", pr);
+    } else if (!t.sumocfg.empty()) {
+      s.sumocfg_file = resolve_path(base_dir, t.sumocfg);
+      require_file(s.sumocfg_file, "network.sumocfg", pr);
+    } else if (t.nodes.empty() || t.edges.empty()) {
+      pr.add("[network] nodes and edges go together");
+    } else {
+      s.nodes_file = resolve_path(base_dir, t.nodes);
+      s.edges_file = resolve_path(base_dir, t.edges);
+      require_file(s.nodes_file, "network.nodes", pr);
+      require_file(s.edges_file, "network.edges", pr);
+    }
+  } else if (!root.contains("network")) {
+    pr.add("missing [network] table");
+  }
+  for (const auto& r : t.routes) {
+    s.route_files.push_back(resolve_path(base_dir, r));
+    require_file(s.route_files.back(), "traffic.routes", pr);
+  }
+  if (const toml::array* r = root["ego"]["route"].as_array(); r && r->empty()) {
+    pr.add("ego.route: expected a non-empty list of edge ids");
+  }
+  if (!s.ego_route.empty() && !s.ego_start_edge.empty()) {
+    pr.add("ego: give either route or start_edge, not both");
+  }
+  if (root["episode"].is_table() && s.length_m <= 0 && s.length_s <= 0) {
+    pr.add("[episode] needs length_m or length_s > 0");
+  }
+  pr.throw_if_any(file);
+  return s;
+}
+
+Scenario load_scenario(const std::string& toml_path) {
+  if (!fs::is_regular_file(toml_path)) throw Error(toml_path, "cannot open scenario file");
+  const std::string abs = fs::absolute(toml_path).lexically_normal().string();
+  return parse_scenario(read_text_file(abs), abs, fs::path(abs).parent_path().string());
+}
+
+std::vector<BuiltinScenario> builtin_scenarios() {
+  std::vector<BuiltinScenario> out;
+  for (std::size_t i = 0; i < kEmbeddedScenarioFileCount; ++i) {
+    const EmbeddedFile& f = kEmbeddedScenarioFiles[i];
+    const std::string path = f.path;
+    if (!path.ends_with(".toml")) continue;
+    // Name and description only: the referenced files exist once materialised.
+    const toml::table t = toml::parse(f.text, path);
+    out.push_back({t["name"].value_or(std::string()), t["description"].value_or(std::string())});
+  }
+  // The default first, the rest in name order.
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+    if ((a.name == "oval") != (b.name == "oval")) return a.name == "oval";
+    return a.name < b.name;
+  });
+  return out;
+}
+
+std::string default_scenario_name() { return "oval"; }
+
+Scenario materialize_builtin(const std::string& name, const std::string& dir) {
+  bool known = false;
+  for (const auto& b : builtin_scenarios()) known = known || b.name == name;
+  if (!known) {
+    std::string names;
+    for (const auto& b : builtin_scenarios()) names += (names.empty() ? "" : ", ") + b.name;
+    throw Error(name, "no such built-in scenario and no such file (built-ins: " + names + ")");
+  }
+  fs::create_directories(dir);
+  for (std::size_t i = 0; i < kEmbeddedScenarioFileCount; ++i) {
+    const EmbeddedFile& f = kEmbeddedScenarioFiles[i];
+    const fs::path out = fs::path(dir) / f.path;
+    std::ofstream o(out, std::ios::binary);
+    o << f.text;
+    if (!o) throw Error(out.string(), "cannot write built-in scenario file");
+  }
+  return load_scenario((fs::path(dir) / (name + ".toml")).string());
+}
+
+Scenario resolve_scenario(const std::string& name_or_file, const std::string& work_dir) {
+  if (name_or_file.ends_with(".toml") || name_or_file.find('/') != std::string::npos ||
+      fs::exists(name_or_file)) {
+    return load_scenario(name_or_file);
+  }
+  return materialize_builtin(name_or_file, (fs::path(work_dir) / "builtin").string());
+}
+
+Scenario scenario_for_net(const std::string& net_file, int vehicles, std::uint64_t seed) {
+  if (!fs::is_regular_file(net_file)) throw Error(net_file, "network file does not exist");
+  Scenario s;
+  s.net_file = fs::absolute(net_file).lexically_normal().string();
+  s.source_file = s.net_file;
+  s.name = fs::path(net_file).filename().string();
+  s.description = "user network with an automatic route";
+  s.traffic_vehicles = vehicles;
+  s.seed = seed;
+  return s;
+}
+
+ScenarioChoice parse_scenario_choice(const std::string& spec) {
+  ScenarioChoice c;
+  c.scenario = spec;
+  const std::string kSuffix = ":lane=";
+  const auto at = spec.rfind(kSuffix);
+  if (at == std::string::npos) return c;
+  c.scenario = spec.substr(0, at);
+  const std::string digits = spec.substr(at + kSuffix.size());
+  c.lane = -2;  // malformed until proven otherwise
+  if (!digits.empty() && digits.size() <= 2 &&
+      digits.find_first_not_of("0123456789") == std::string::npos) {
+    c.lane = std::stoi(digits);
+  }
+  return c;
+}
+
+Scenario prepare_scenario(const std::string& choice, const std::string& work_dir) {
+  const ScenarioChoice c = parse_scenario_choice(choice);
+  if (c.lane == -2 || c.scenario.empty()) {
+    throw Error(choice, "expected NAME or NAME:lane=N with N in 0..99");
+  }
+  const Scenario s = resolve_scenario(c.scenario, (fs::path(work_dir) / "src").string());
+  Scenario built = convert_network(s, (fs::path(work_dir) / ("net_" + s.name)).string());
+  if (c.lane >= 0) {
+    // Same network, another ego lane; the name (reports, episode attributes) says which,
+    // without characters that SUMO tools read as host:port in file names.
+    built.ego_lane = c.lane;
+    built.name += "-lane" + std::to_string(c.lane);
+  }
+  return built;
+}
+
+Scenario prepare_network_scenario(const std::string& net_file, int vehicles, std::uint64_t seed,
+                                  const std::string& work_dir) {
+  const Scenario s = scenario_for_net(net_file, vehicles, seed);
+  return convert_network(s, (fs::path(work_dir) / ("net_" + s.name)).string());
+}
+
+}  // namespace alvinn::drive
