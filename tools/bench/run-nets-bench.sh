@@ -27,7 +27,7 @@ for isa in ${ALVINN_BENCH_ISAS:-default}; do
   isa_env=()
   if [ "$isa" != default ]; then isa_env=(ALVINN_ISA="$isa"); fi
   echo "== kernels: $isa"
-  env "${isa_env[@]}" -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE \
+  env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE "${isa_env[@]}" \
     "$build/tools/bench/alvinn_gemm_bench" "${flags[@]}"
   env "${isa_env[@]}" "$build/tools/bench/alvinn_nets_bench" "${flags[@]}"
   if [ "$torch" = ON ]; then env "${isa_env[@]}" "$build/tools/bench/alvinn_torch_bench" "${flags[@]}"; fi
