@@ -29,6 +29,9 @@ for o in "${backend_objects[@]}"; do
   # nm: "ADDRESS TYPE NAME"; lower-case types are local, except weak ones (w, v) and unique (u).
   while read -r type name; do
     if [[ "$type" =~ ^[TDBR]$ && "$name" =~ $backend_ns ]]; then continue; fi
+    # The exception-handling personality pointer (data, libstdc++'s own routine) that an
+    # object with landing pads carries, e.g. under ASan: no code of the backend.
+    if [[ "$type" == V && "$name" == DW.ref.__gxx_personality_v0 ]]; then continue; fi
     echo "check-isa-leaks: $(basename "$o") exports '$name' (nm type $type):" \
       "backend objects may export only their own functions" >&2
     status=1
