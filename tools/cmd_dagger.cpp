@@ -1,4 +1,4 @@
-// `alvinn dagger`: the DAgger experiment end to end in a run folder (drive/dagger.h), with
+// `alvinn dagger`: the DAgger experiment end to end in a run folder (drive/dagger/dagger.h), with
 // progress throughout, the report (Markdown + PNG plots) and a final table. With no
 // arguments it runs the built-in default experiment into runs/dagger-YYYYMMDD-sSEED.
 

@@ -1,4 +1,4 @@
-// Saliency maps of driving networks (drive/saliency.h): a model that only sees a known
+// Saliency maps of driving networks (tools/saliency/saliency.h): a model that only sees a known
 // region of the frame must put its heat there, by both methods; deterministic; bad input.
 #include "tools/saliency/saliency.h"
 

@@ -1,4 +1,4 @@
-// What the episode recorder keeps for a video (drive/episode_recorder.h): road map, traffic
+// What the episode recorder keeps for a video (drive/episodes/episode_recorder.h): road map, traffic
 // boxes and the driver's output per step, on a real SUMO episode with a real camera; and
 // nothing of it when not asked (training data stays as it was).
 #include "drive/episodes/episode_recorder.h"
