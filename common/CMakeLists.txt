@@ -1,11 +1,14 @@
 # alvinn_common: what every module may use, on the standard library alone: errors and the
-# invariant check, the one problem collector, text files and atomic writes (one temporary
-# naming, one stale-file clean-up), the one hash, shortest round-trip numbers, config-key
-# tables, and the default steering-bin layout.
+# invariant check, the one rule for names that come from files, the one problem collector,
+# text files and atomic writes (one temporary naming, one stale-file clean-up), outputs
+# claimed before any work, the one hash, shortest round-trip numbers, config-key tables, and
+# the default steering-bin layout.
 add_library(alvinn_common STATIC
   config_keys.cpp
   hash.cpp
+  names.cpp
   number_text.cpp
+  output_files.cpp
   problems.cpp
   steering_bins.cpp
   text_file.cpp

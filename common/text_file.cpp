@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 #include <system_error>
 
 #include "common/error.h"
@@ -58,13 +57,29 @@ void remove_quietly(const fs::path& p) {
 
 }  // namespace
 
-std::string read_text_file(const fs::path& path) {
+std::string read_text_file(const fs::path& path, std::uintmax_t max_bytes) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path.string(), "cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size > max_bytes) {
+    throw Error(path.string(), "is " + std::to_string(size) + " bytes, more than the " +
+                                   std::to_string(max_bytes) + " this reader accepts");
+  }
+  // Read in blocks, so that a file whose size was unknown (a pipe, /dev/zero) stops too.
+  std::string text;
+  if (!ec) text.reserve(static_cast<std::size_t>(size));
+  char block[1 << 16];
+  while (in) {
+    in.read(block, sizeof block);
+    text.append(block, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > max_bytes) {
+      throw Error(path.string(), "is more than the " + std::to_string(max_bytes) +
+                                     " bytes this reader accepts");
+    }
+  }
   if (in.bad()) throw Error(path.string(), "cannot read");
-  return ss.str();
+  return text;
 }
 
 fs::path temporary_path(const fs::path& target) {
@@ -145,15 +160,17 @@ int remove_stale_temporaries(const fs::path& folder, bool recursive) {
   std::error_code ec;
   for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
     std::error_code kind;
-    if (recursive && it->is_directory(kind) && !it->is_symlink(kind)) {
-      removed += remove_stale_temporaries(it->path(), true);
+    const long pid = temporary_pid(it->path().filename().string());
+    if (pid < 0) {
+      if (recursive && it->is_directory(kind) && !it->is_symlink(kind))
+        removed += remove_stale_temporaries(it->path(), true);
       continue;
     }
-    const long pid = temporary_pid(it->path().filename().string());
-    if (pid < 0 || pid == ::getpid()) continue;
+    if (pid == ::getpid()) continue;
     if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM) continue;  // writer alive
+    // A file, or a folder a killed run was staging (common/output_files.h): all of it.
     std::error_code rm;
-    if (fs::remove(it->path(), rm)) ++removed;
+    if (fs::remove_all(it->path(), rm) > 0) ++removed;
   }
   return removed;
 }

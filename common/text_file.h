@@ -20,8 +20,15 @@
 
 namespace alvinn {
 
-// The whole file as bytes. Throws alvinn::Error(path, "cannot open"/"cannot read").
-std::string read_text_file(const std::filesystem::path& path);
+// Largest file read_text_file reads unless told otherwise [bytes].
+inline constexpr std::uintmax_t kMaxTextFileBytes = std::uintmax_t{256} << 20;
+// Largest config file (a scenario, an experiment, a suite: text a person writes) [bytes].
+inline constexpr std::uintmax_t kMaxConfigFileBytes = std::uintmax_t{16} << 20;
+
+// The whole file as bytes. Throws alvinn::Error(path, problem) when it cannot be opened or
+// read, or is larger than `max_bytes` (checked before anything is allocated for it).
+std::string read_text_file(const std::filesystem::path& path,
+                           std::uintmax_t max_bytes = kMaxTextFileBytes);
 
 // "FOLDER/STEM.tmp-PID.EXT": the temporary this process writes while replacing `target`.
 std::filesystem::path temporary_path(const std::filesystem::path& target);
@@ -48,9 +55,9 @@ void write_file_atomically(const std::filesystem::path& target,
 // Copies `source` to `target` atomically. Throws alvinn::Error naming the file that fails.
 void copy_file_atomically(const std::filesystem::path& source, const std::filesystem::path& target);
 
-// Deletes the temporaries (is_temporary_name) in `folder` whose writer process (the PID in
-// the name) no longer runs; returns how many were removed. Never throws for a missing
-// folder. With `recursive`, every folder below too.
+// Deletes the temporaries (is_temporary_name: files, and folders being staged) in `folder`
+// whose writer process (the PID in the name) no longer runs; returns how many were removed.
+// Never throws for a missing folder. With `recursive`, every folder below too.
 int remove_stale_temporaries(const std::filesystem::path& folder, bool recursive = false);
 
 }  // namespace alvinn
