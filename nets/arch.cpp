@@ -1,6 +1,7 @@
 #include "nets/arch.h"
 
 #include <charconv>
+#include <cstdint>
 #include <map>
 #include <vector>
 
@@ -94,6 +95,38 @@ std::map<std::string, int> parse_options(const std::string& text, std::size_t co
   return opts;
 }
 
+// Kernel, stride and padding words above this are rejected before any arithmetic on them.
+constexpr int kMaxConvWord = 4096;
+
+// The layers of a description and its input, before a Network owns them (layers hold only
+// their shapes: nothing large is allocated yet).
+struct Parsed {
+  SampleShape input;
+  std::vector<std::unique_ptr<Layer>> layers;
+  std::size_t params = 0;
+};
+
+// Throws unless a stage's activation (floats per sample) stays within kMaxSampleFloats.
+void check_sample_size(const std::string& source, const Word& w, std::int64_t floats,
+                       const char* what) {
+  if (floats > static_cast<std::int64_t>(kMaxSampleFloats)) {
+    fail(source, w,
+         std::string(what) + " of " + std::to_string(floats) + " floats per sample exceeds the " +
+             std::to_string(kMaxSampleFloats) + " a network may have");
+  }
+}
+
+// Adds a layer's parameters to the total, throwing beyond kMaxParameters.
+void add_params(const std::string& source, const Word& w, std::int64_t params, Parsed& p) {
+  if (params > static_cast<std::int64_t>(kMaxParameters - p.params)) {
+    fail(source, w,
+         "the network would have more than " + std::to_string(kMaxParameters) + " parameters");
+  }
+  p.params += static_cast<std::size_t>(params);
+}
+
+Parsed parse_description(const std::string& text, const std::string& source);
+
 }  // namespace
 
 bool is_builtin_architecture(const std::string& text) {
@@ -141,10 +174,22 @@ std::string expand_architecture(const std::string& text, const std::string& sour
 }
 
 Network build_network(const std::string& text, const std::string& source) {
+  Parsed p = parse_description(text, source);
+  return Network(p.input, std::move(p.layers));
+}
+
+std::size_t architecture_parameters(const std::string& text, const std::string& source) {
+  return parse_description(text, source).params;
+}
+
+namespace {
+
+Parsed parse_description(const std::string& text, const std::string& source) {
   const std::string desc = expand_architecture(text, source);
   const auto stages = tokenize(desc);
-  std::vector<std::unique_ptr<Layer>> layers;
-  SampleShape input{};
+  Parsed parsed;
+  std::vector<std::unique_ptr<Layer>>& layers = parsed.layers;
+  SampleShape& input = parsed.input;
   SampleShape shape{};
   for (std::size_t s = 0; s < stages.size(); ++s) {
     const auto& words = stages[s];
@@ -168,6 +213,7 @@ Network build_network(const std::string& text, const std::string& source) {
           c > 64 || hw_h > 4096 || hw_w > 4096) {
         fail(source, words[1], "input must be CxHxW with positive sizes");
       }
+      check_sample_size(source, words[1], std::int64_t{c} * hw_h * hw_w, "an input");
       input = shape = SampleShape{c, hw_h, hw_w};
       continue;
     }
@@ -190,6 +236,7 @@ Network build_network(const std::string& text, const std::string& source) {
         if (!parse_activation(words[2].text, act)) fail(source, words[2], "unknown activation");
         have_act = true;
       }
+      add_params(source, words[1], (std::int64_t{shape.size()} + 1) * out, parsed);
       // A ReLU after a GEMM layer is fused into its epilogue; tanh/sigmoid stay layers.
       const bool fuse = have_act && act == ActivationKind::kRelu;
       layers.push_back(std::make_unique<Dense>(shape, out, fuse));
@@ -203,8 +250,9 @@ Network build_network(const std::string& text, const std::string& source) {
       g.in_h = shape.h;
       g.in_w = shape.w;
       if (!parse_pair(words[1].text, g.kernel_h, g.kernel_w, false) || g.kernel_h < 1 ||
-          g.kernel_w < 1) {
-        fail(source, words[1], "conv kernel must be KHxKW");
+          g.kernel_w < 1 || g.kernel_h > kMaxConvWord || g.kernel_w > kMaxConvWord) {
+        fail(source, words[1], "conv kernel must be KHxKW with sizes in 1.." +
+                                   std::to_string(kMaxConvWord));
       }
       if (!parse_int(words[2].text, g.out_c) || g.out_c < 1 || g.out_c > 4096) {
         fail(source, words[2], "conv needs a positive channel count");
@@ -215,12 +263,13 @@ Network build_network(const std::string& text, const std::string& source) {
         if (have_act) fail(source, w, "nothing may follow the activation");
         if (w.text.size() > 1 && w.text[0] == 's') {
           if (!parse_pair(w.text.substr(1), g.stride_h, g.stride_w, true) || g.stride_h < 1 ||
-              g.stride_w < 1) {
-            fail(source, w, "stride must be sS or sSHxSW");
+              g.stride_w < 1 || g.stride_h > kMaxConvWord || g.stride_w > kMaxConvWord) {
+            fail(source, w, "stride must be sS or sSHxSW in 1.." + std::to_string(kMaxConvWord));
           }
         } else if (w.text.size() > 1 && w.text[0] == 'p') {
-          if (!parse_pair(w.text.substr(1), g.pad_h, g.pad_w, true) || g.pad_h < 0 || g.pad_w < 0) {
-            fail(source, w, "padding must be pP or pPHxPW");
+          if (!parse_pair(w.text.substr(1), g.pad_h, g.pad_w, true) || g.pad_h < 0 ||
+              g.pad_w < 0 || g.pad_h > kMaxConvWord || g.pad_w > kMaxConvWord) {
+            fail(source, w, "padding must be pP or pPHxPW in 0.." + std::to_string(kMaxConvWord));
           }
         } else if (parse_activation(w.text, act)) {
           have_act = true;
@@ -228,6 +277,21 @@ Network build_network(const std::string& text, const std::string& source) {
           fail(source, w, "expected sS, pP or an activation");
         }
       }
+      // Every size is bounded above, so these products fit in 64 bits; checked before the
+      // geometry computes anything in int.
+      const std::int64_t padded_h = std::int64_t{g.in_h} + 2 * g.pad_h;
+      const std::int64_t padded_w = std::int64_t{g.in_w} + 2 * g.pad_w;
+      if (g.pad_h >= g.kernel_h || g.pad_w >= g.kernel_w || padded_h < g.kernel_h ||
+          padded_w < g.kernel_w) {
+        fail(source, words[1],
+             "conv does not fit its input " + shape.str() + " (kernel, stride or padding)");
+      }
+      const std::int64_t out_h = (padded_h - g.kernel_h) / g.stride_h + 1;
+      const std::int64_t out_w = (padded_w - g.kernel_w) / g.stride_w + 1;
+      const std::int64_t col_rows = std::int64_t{g.in_c} * g.kernel_h * g.kernel_w;
+      add_params(source, words[1], (col_rows + 1) * g.out_c, parsed);
+      check_sample_size(source, words[1], col_rows * out_h * out_w, "a column matrix");
+      check_sample_size(source, words[1], std::int64_t{g.out_c} * out_h * out_w, "an output");
       if (!g.valid()) {
         fail(source, words[1],
              "conv does not fit its input " + shape.str() + " (kernel, stride or padding)");
@@ -245,7 +309,9 @@ Network build_network(const std::string& text, const std::string& source) {
   if (layers.empty()) {
     throw Error(source, "architecture '" + desc + "' has no layers after 'in'");
   }
-  return Network(input, std::move(layers));
+  return parsed;
 }
+
+}  // namespace
 
 }  // namespace alvinn::nets

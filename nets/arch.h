@@ -27,12 +27,21 @@
 // to 432 features without a pooling layer. ~84k parameters, ~0.5 M multiply-adds per
 // frame, so it trains at thousands of samples/s on one core.
 
+#include <cstddef>
 #include <memory>
 #include <string>
 
 #include "nets/network.h"
 
 namespace alvinn::nets {
+
+// Size limits of a description, checked while it is parsed and before anything is
+// allocated, so that a text (or a model file) cannot ask for more memory than any
+// ALVINN-sized network needs (the built-in CNN has ~84k parameters and 960 inputs):
+// parameters of the whole network, and floats per sample of every activation and of every
+// convolution's column matrix (what a workspace allocates per sample).
+inline constexpr std::size_t kMaxParameters = std::size_t{1} << 26;     // 256 MiB of floats
+inline constexpr std::size_t kMaxSampleFloats = std::size_t{1} << 24;  // 64 MiB per sample
 
 // Returns the full description for a built-in name with options ("mlp", "mlp:H=8",
 // "cnn:C=3"), or `text` unchanged when it is not a built-in. Bad options throw
@@ -43,8 +52,14 @@ std::string expand_architecture(const std::string& text, const std::string& sour
 bool is_builtin_architecture(const std::string& text);
 
 // Builds the network (weights all zero; call init) for a description or built-in.
-// Every syntax or shape problem throws alvinn::Error(source, problem) naming the
-// character position (1-based) and the offending word.
+// Every syntax or shape problem, and a network beyond the size limits above, throws
+// alvinn::Error(source, problem) naming the character position (1-based) and the
+// offending word.
 Network build_network(const std::string& text, const std::string& source);
+
+// The parameter count of the network build_network would make, without allocating its
+// parameters (for readers that compare it with what a file holds first). Throws like
+// build_network.
+std::size_t architecture_parameters(const std::string& text, const std::string& source);
 
 }  // namespace alvinn::nets

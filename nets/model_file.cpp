@@ -15,8 +15,11 @@ namespace alvinn::nets {
 namespace {
 
 constexpr char kMagic[8] = {'A', 'L', 'V', 'N', 'M', 'O', 'D', 'L'};
-// Largest file accepted [bytes]: far above any ALVINN-sized network, guards allocations.
-constexpr std::uintmax_t kMaxFileBytes = 1u << 30;
+// Largest file accepted [bytes]: the largest network the architecture grammar allows
+// (nets/arch.h) with per-pixel normalisation of its largest input, plus the header. Far above
+// any ALVINN-sized network; checked before the file is read into memory.
+constexpr std::uintmax_t kMaxFileBytes =
+    sizeof(float) * (kMaxParameters + 2 * kMaxSampleFloats) + (std::uintmax_t{1} << 20);
 constexpr std::uint32_t kMaxArchBytes = 1u << 16;
 
 class Writer {
@@ -65,6 +68,11 @@ class Reader {
 };
 
 }  // namespace
+
+const FileKind kModelFileKind = {"model file", [](const std::filesystem::path& p) {
+                                    return file_head(p, sizeof kMagic) ==
+                                           std::string_view(kMagic, sizeof kMagic);
+                                  }};
 
 std::vector<std::uint8_t> serialize_model(const Model& m) {
   static_assert(std::endian::native == std::endian::little, "model files are little-endian");
@@ -171,6 +179,18 @@ Model parse_model(std::span<const std::uint8_t> bytes, const std::string& source
   const auto arch_bytes = f.take(arch_len, "architecture");
   const std::string arch(arch_bytes.begin(), arch_bytes.end());
   const auto count = f.get<std::uint64_t>("parameter count");
+  // The sizes are compared before the network (and its parameters) is allocated: a short
+  // file must not make the reader allocate what its architecture text asks for.
+  if (count > f.remaining() / sizeof(float) || f.remaining() != count * sizeof(float)) {
+    throw Error(source, "weight block is " + std::to_string(f.remaining()) +
+                            " bytes, but the file says it holds " + std::to_string(count) +
+                            " weights");
+  }
+  const std::size_t wanted = architecture_parameters(arch, source);
+  if (count != wanted) {
+    throw Error(source, "architecture mismatch: the file holds " + std::to_string(count) +
+                            " weights but '" + arch + "' has " + std::to_string(wanted));
+  }
   Network net = build_network(arch, source);
   const auto problems = model_problems(static_cast<HeadKind>(head), bins, input, net);
   if (!problems.empty()) {
@@ -178,14 +198,7 @@ Model parse_model(std::span<const std::uint8_t> bytes, const std::string& source
     p.add_all(problems);
     p.throw_if_any(source);
   }
-  if (count != net.param_count()) {
-    throw Error(source, "architecture mismatch: the file holds " + std::to_string(count) +
-                            " weights but '" + arch + "' has " + std::to_string(net.param_count()));
-  }
-  if (f.remaining() != count * sizeof(float)) {
-    throw Error(source, "weight block is " + std::to_string(f.remaining()) + " bytes, expected " +
-                            std::to_string(count * sizeof(float)));
-  }
+  ALVINN_CHECK(net.param_count() == count);
   const auto w = f.take(count * sizeof(float), "weights");
   std::memcpy(net.params().data(), w.data(), w.size());
   for (float v : net.params()) {

@@ -26,12 +26,17 @@
 #include <vector>
 
 #include "common/hash.h"
+#include "common/output_files.h"
 #include "nets/model.h"
 
 namespace alvinn::nets {
 
 // Version written; 2 added the per-pixel input normalisation.
 inline constexpr std::uint32_t kModelFormatVersion = 2;
+
+// Model files as an output kind (common/output_files.h): recognised by their magic, so that
+// `train --out` replaces an older model but never, say, an episode of the dataset.
+extern const FileKind kModelFileKind;
 
 // The file image of a model (what save_model writes).
 std::vector<std::uint8_t> serialize_model(const Model& model);

@@ -60,6 +60,26 @@ TEST(Arch, ErrorsNameTheSourceAndThePosition) {
   EXPECT_NE(error_of("in 1x30x32 | conv 3x3 4 s0").find("stride"), std::string::npos);
 }
 
+// Issue 19, item 9: sizes are bounded while parsing, before anything is allocated or any
+// int arithmetic on them can overflow; each is an error naming the source.
+TEST(Arch, SizesBeyondTheLimitsAreErrorsNotAllocationsOrOverflows) {
+  for (const char* text : {
+           "in 64x4096x4096 | fc 100000",            // ~429 T parameters
+           "in 1x30x32 | fc 100000 | fc 100000",     // 10^10 parameters
+           "in 1x4096x4096 | conv 1x1 4096",         // 2^36 floats of output per sample
+           "in 1x2048x2048 | conv 64x64 8",          // a 2^12 x 2^22 column matrix
+           "in 1x30x32 | conv 5x5 4 p2147483647",    // 2 * pad overflowed int
+           "in 1x30x32 | conv 2147483647x5 4 p2147483646",
+           "in 1x30x32 | conv 5x5 4 s2147483647",
+       }) {
+    const std::string e = error_of(text);
+    EXPECT_EQ(e.rfind("ARCH: architecture: ", 0), 0u) << text << ": " << e;
+  }
+  // Counted without allocating: a large network within the limits, and the built-in CNN.
+  EXPECT_EQ(architecture_parameters("in 1x30x32 | fc 60000", "test"), 961u * 60000);
+  EXPECT_EQ(architecture_parameters("cnn", "test"), build_network("cnn", "test").param_count());
+}
+
 TEST(Arch, BuiltinOptionsAreAllValidated) {
   const std::string e = error_of("mlp:H=3,C=2,Q=1");
   EXPECT_NE(e.find("H=3 is outside 4..29"), std::string::npos) << e;

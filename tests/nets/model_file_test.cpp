@@ -203,6 +203,42 @@ TEST_F(ModelFile, InconsistentFieldsAreRejected) {
             std::string::npos);
 }
 
+// Issue 19, item 9: a 147-byte file with a valid checksum whose architecture asks for
+// ~429 TB made the loader allocate before it compared the parameter count with the file's
+// size ("unexpected error: std::bad_alloc", no file named). The sizes are compared first.
+TEST_F(ModelFile, ASmallFileAskingForAHugeNetworkIsRejectedBeforeAllocating) {
+  Model m = sample_model();
+  auto bytes = serialize_model(m);
+  // Header up to the architecture length at 52 (no per-pixel values), then a new text, a
+  // parameter count of 0 and the checksum: no weights at all.
+  bytes.resize(52);
+  const std::string arch = "in 64x4096x4096 | fc 100000";
+  const auto put = [&](const void* p, std::size_t n) {
+    const auto* b = static_cast<const std::uint8_t*>(p);
+    bytes.insert(bytes.end(), b, b + n);
+  };
+  const auto len = static_cast<std::uint32_t>(arch.size());
+  put(&len, 4);
+  put(arch.data(), arch.size());
+  const std::uint64_t count = 0, sum_placeholder = 0;
+  put(&count, 8);
+  put(&sum_placeholder, 8);
+  reseal(bytes);
+  ASSERT_LT(bytes.size(), 150u);
+  write(path("bomb.alv"), bytes);
+  const std::string e = load_error(path("bomb.alv"));
+  EXPECT_EQ(e.rfind(path("bomb.alv").string() + ": ", 0), 0u) << e;
+  // And with a parameter count that matches the text but not the file's size.
+  bytes.resize(52 + 4 + arch.size());
+  const std::uint64_t huge = std::uint64_t{64} * 4096 * 4096 * 100000 + 100000;
+  put(&huge, 8);
+  put(&sum_placeholder, 8);
+  reseal(bytes);
+  write(path("bomb2.alv"), bytes);
+  const std::string e2 = load_error(path("bomb2.alv"));
+  EXPECT_NE(e2.find("weight block"), std::string::npos) << e2;
+}
+
 TEST_F(ModelFile, MissingFileIsRejected) {
   EXPECT_EQ(load_error(path("none.alv")).rfind(path("none.alv").string() + ": cannot read", 0), 0u);
 }
