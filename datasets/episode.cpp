@@ -1,6 +1,7 @@
 #include "datasets/episode.h"
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "common/error.h"
@@ -49,17 +50,34 @@ void check_len(std::vector<std::string>& out, const char* name, size_t got, size
     out.push_back(std::string(name) + " has " + std::to_string(got) + " entries, expected " +
                   std::to_string(want));
 }
+
+// The first label of `v` that is not finite or beyond kMaxLabelCurvaturePerM, as a problem.
+void check_labels(std::vector<std::string>& out, const char* name, const std::vector<double>& v) {
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (std::isfinite(v[i]) && std::fabs(v[i]) <= kMaxLabelCurvaturePerM) continue;
+    char value[32];
+    std::snprintf(value, sizeof value, "%g", v[i]);
+    out.push_back(std::string(name) + "[" + std::to_string(i) + "] = " + value +
+                  " is not a curvature label (finite, |value| <= 1 1/m)");
+    return;
+  }
+}
 }  // namespace
 
 std::vector<std::string> Episode::problems() const {
   std::vector<std::string> p;
-  if (rows <= 0 || cols <= 0 || channels <= 0)
+  if (rows <= 0 || cols <= 0 || channels <= 0 || rows > kMaxFrameSide || cols > kMaxFrameSide ||
+      channels > kMaxFrameChannels)
     p.push_back("frame geometry " + std::to_string(rows) + "x" + std::to_string(cols) + "x" +
-                std::to_string(channels) + " is not positive");
-  if (bins.count < 2) p.push_back("bin layout needs at least 2 bins, has " + std::to_string(bins.count));
-  if (!(bins.kappa_max_per_m > 0)) p.push_back("bin layout kappa_max must be > 0");
-  if (!(bins.sigma_bins > 0)) p.push_back("bin layout sigma must be > 0");
-  if (!(control_rate_hz > 0)) p.push_back("control rate must be > 0 Hz");
+                std::to_string(channels) + " is not in 1.." + std::to_string(kMaxFrameSide) +
+                " x 1.." + std::to_string(kMaxFrameSide) + " x 1.." +
+                std::to_string(kMaxFrameChannels));
+  if (!bins.valid())
+    p.push_back("bin layout needs 2.." + std::to_string(kMaxBins) +
+                " bins, kappa_max > 0 and sigma > 0 (has " + std::to_string(bins.count) +
+                " bins)");
+  if (!(control_rate_hz > 0 && control_rate_hz <= 1000))
+    p.push_back("control rate must be in (0, 1000] Hz");
   if (!(beta >= 0 && beta <= 1)) p.push_back("beta must lie in [0, 1]");
   const size_t n = steps();
   if (!p.empty()) return p;
@@ -76,6 +94,8 @@ std::vector<std::string> Episode::problems() const {
   check_len(p, "lateral_offset_m", lateral_offset_m.size(), n);
   check_len(p, "heading_error_rad", heading_error_rad.size(), n);
   check_len(p, "intervention", intervention.size(), n);
+  check_labels(p, "expert_curvature_per_m", expert_curvature_per_m);
+  check_labels(p, "recovery expert_curvature_per_m", recovery.expert_curvature_per_m);
   for (size_t i = 0; i < expert_bin.size(); ++i)
     if (expert_bin[i] < 0 || expert_bin[i] >= bins.count) {
       p.push_back("expert_bin[" + std::to_string(i) + "] = " + std::to_string(expert_bin[i]) +

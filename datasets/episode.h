@@ -18,6 +18,14 @@
 
 namespace alvinn::datasets {
 
+// Largest |curvature| a label may have [1/m]: a 1 m radius, far tighter than any car turns
+// (the expert's corrections stay below ~0.1). A label beyond it, or not finite, is corrupt.
+inline constexpr double kMaxLabelCurvaturePerM = 1.0;
+// Largest frame side [pixels] and channels an episode may have (the camera's retina is
+// 30 x 32 x 1; models take at most 4096 x 4096 x 64).
+inline constexpr int kMaxFrameSide = 4096;
+inline constexpr int kMaxFrameChannels = 4;
+
 // The values of one control step other than the frame (see Episode for the meaning).
 struct Step {
   double time_s = 0;                  // simulation time [s]
@@ -93,6 +101,10 @@ struct Episode {
   BinLayout bins;  // the layout the labels were made with (common/steering_bins.h)
   double control_rate_hz = 10.0;  // steps per simulated second
   std::string program_version;    // alvinn version that wrote it
+  // What the episode was recorded for (drive/episodes/rollout.h: scenario, seed, length and
+  // settings as text), so that a rerun can tell its own leftover file from another run's; ""
+  // when not recorded for a plan (and in files written before it existed).
+  std::string plan;
 
   // Number of recorded steps.
   size_t steps() const { return time_s.size(); }
@@ -106,7 +118,8 @@ struct Episode {
               std::span<const float> driver_output = {});
   // The non-frame values of step i; i < steps().
   Step step(size_t i) const;
-  // Every inconsistency (lengths, shapes, ranges), empty when the episode is sound.
+  // Every inconsistency (lengths, shapes, ranges: frame geometry, bins, labels finite and
+  // within kMaxLabelCurvaturePerM, target bins), empty when the episode is sound.
   std::vector<std::string> problems() const;
 };
 

@@ -6,6 +6,7 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cstring>
 #include <mutex>
 #include <optional>
 #include <system_error>
@@ -193,13 +194,23 @@ void write_contents(Writer& w, const Episode& e) {
   w.attribute("bins_sigma_bins", H5T_NATIVE_DOUBLE, &sigma);
   w.attribute("control_rate_hz", H5T_NATIVE_DOUBLE, &e.control_rate_hz);
   w.attribute("program_version", e.program_version);
+  if (!e.plan.empty()) w.attribute("plan", e.plan);
 }
 
 // ---------------------------------------------------------------- reading
 
+// Limits of what a file may make the reader allocate: a dataset decodes to at most
+// kMaxDatasetBytes, and to at most kMaxInflation times the bytes it stores (deflate's best is
+// ~1032:1), so a small file never claims a large allocation; a string attribute is at most
+// kMaxStringBytes.
+constexpr hsize_t kMaxDatasetBytes = hsize_t{1} << 32;
+constexpr hsize_t kMaxInflation = 1100;
+constexpr size_t kMaxStringBytes = size_t{1} << 20;
+
 class Reader {
  public:
-  Reader(hid_t file, std::string path) : file_(file), path_(std::move(path)) {}
+  Reader(hid_t file, std::string path, std::uintmax_t file_bytes)
+      : file_(file), path_(std::move(path)), file_bytes_(file_bytes) {}
 
   std::vector<std::string> problems;
 
@@ -234,9 +245,23 @@ class Reader {
                            ", expected " + std::to_string(rank));
     std::vector<hsize_t> dims(static_cast<size_t>(rank));
     H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+    // Sizes checked before anything is allocated: no product that overflows, nothing beyond
+    // the limits, nothing that the bytes the file stores cannot hold.
     hsize_t total = 1;
-    for (hsize_t d : dims) total *= d;
-    if (total > (hsize_t(1) << 34)) return bad(name, "is implausibly large");
+    for (hsize_t d : dims) {
+      if (d != 0 && total > kMaxDatasetBytes / sizeof(T) / d)
+        return bad(name, "is implausibly large");
+      total *= d;
+    }
+    const hsize_t stored = H5Dget_storage_size(set);
+    if (total > 0 && (stored == 0 || stored > file_bytes_))
+      return bad(name, "claims " + std::to_string(total) + " values but stores " +
+                           std::to_string(stored) + " bytes of the file's " +
+                           std::to_string(file_bytes_));
+    if (total * sizeof(T) > stored * kMaxInflation)
+      return bad(name, "claims " + std::to_string(total * sizeof(T)) +
+                           " bytes, more than its " + std::to_string(stored) +
+                           " stored bytes can hold");
     out.resize(size_t(total));
     if (total > 0 && H5Dread(set, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
       return bad(name, "cannot be read (" + hdf5_detail() + ")");
@@ -281,7 +306,12 @@ class Reader {
     }
     Id attr(H5Aopen(file_, name, H5P_DEFAULT), H5Aclose);
     Id type(H5Aget_type(attr), H5Tclose);
-    if (!attr.ok() || H5Tget_class(type) != H5T_STRING) {
+    Id space(H5Aget_space(attr), H5Sclose);
+    // One string, of a sane length: H5Aread writes every element of the attribute into the
+    // one buffer given, so an array of strings would overrun it.
+    if (!attr.ok() || H5Tget_class(type) != H5T_STRING ||
+        H5Sget_simple_extent_npoints(space) != 1 ||
+        (H5Tis_variable_str(type) <= 0 && H5Tget_size(type) > kMaxStringBytes)) {
       H5Eclear2(H5E_DEFAULT);
       problems.push_back(std::string("attribute '") + name + "' is not a string");
       return {};
@@ -295,8 +325,9 @@ class Reader {
       char* p = nullptr;
       status = H5Aread(attr, mem, &p);
       if (status >= 0 && p) {
-        value = p;
+        value.assign(p, strnlen(p, kMaxStringBytes + 1));
         H5free_memory(p);
+        if (value.size() > kMaxStringBytes) status = -1;
       }
     } else {
       const size_t size = H5Tget_size(type);
@@ -328,6 +359,7 @@ class Reader {
 
   hid_t file_;
   std::string path_;
+  std::uintmax_t file_bytes_;
 };
 
 // Opens `path` read-only after checking that it is an HDF5 file of our format and
@@ -375,6 +407,7 @@ void read_attributes(Reader& r, EpisodeHeader& h, Episode* e) {
   h.bins.sigma_bins = static_cast<float>(
       r.attribute<double>("bins_sigma_bins", H5T_NATIVE_DOUBLE, H5T_FLOAT, defaults.sigma_bins));
   h.control_rate_hz = r.attribute<double>("control_rate_hz", H5T_NATIVE_DOUBLE, H5T_FLOAT, 10.0);
+  if (r.has_attribute("plan")) h.plan = r.string_attribute("plan");
   if (e) {
     e->camera_json = r.string_attribute("camera_json");
     e->program_version = r.string_attribute("program_version");
@@ -480,7 +513,8 @@ Episode read_episode_file(const fs::path& path) {
   std::lock_guard lock(hdf5_mutex());
   quiet_hdf5();
   Id file = open_episode(path);
-  Reader r(file, path.string());
+  std::error_code size_error;
+  Reader r(file, path.string(), fs::file_size(path, size_error));
   check_format(r, path);
   Episode e;
   EpisodeHeader h;
@@ -491,6 +525,7 @@ Episode read_episode_file(const fs::path& path) {
   e.beta = h.beta;
   e.bins = h.bins;
   e.control_rate_hz = h.control_rate_hz;
+  e.plan = h.plan;
   read_contents(r, e);
   r.throw_if_problems();
   r.problems = e.problems();
@@ -502,7 +537,8 @@ EpisodeHeader read_episode_header(const fs::path& path) {
   std::lock_guard lock(hdf5_mutex());
   quiet_hdf5();
   Id file = open_episode(path);
-  Reader r(file, path.string());
+  std::error_code size_error;
+  Reader r(file, path.string(), fs::file_size(path, size_error));
   check_format(r, path);
   EpisodeHeader h;
   read_attributes(r, h, nullptr);

@@ -16,7 +16,8 @@
 //   traffic/{offsets i32 [N+1], boxes f64 [T,5]}                  (optional)
 // Root attributes: format = "alvinn-episode", format_version (int32), scenario, seed
 // (uint64), dagger_iteration (int32), beta, camera_json, bins_n, bins_kappa_max_per_m,
-// bins_sigma_bins, control_rate_hz, program_version. Strings are variable-length UTF-8.
+// bins_sigma_bins, control_rate_hz, program_version, plan (optional: what the episode was
+// recorded for, Episode::plan). Strings are variable-length UTF-8.
 
 #include <filesystem>
 #include <string>
@@ -51,6 +52,7 @@ struct EpisodeHeader {
   double beta = 1.0;
   BinLayout bins;
   double control_rate_hz = 10.0;
+  std::string plan;  // "" when the file has none
 };
 EpisodeHeader read_episode_header(const std::filesystem::path& path);
 

@@ -1,14 +1,16 @@
 #include "datasets/manifest.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
-#include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <system_error>
 
 #include "common/error.h"
 #include "common/hash.h"
+#include "common/names.h"
+#include "common/problems.h"
 #include "common/text_file.h"
 #include "datasets/episode_file.h"
 
@@ -46,45 +48,105 @@ long Manifest::find(const std::string& file) const {
   return -1;
 }
 
+namespace {
+
+// Reads the fields of one entry, adding a problem for each one missing or unfit (`where`
+// is "episodes[3]").
+class EntryReader {
+ public:
+  EntryReader(const json& e, std::string where, Problems& p) : e_(e), where_(std::move(where)), p_(p) {}
+
+  const json* field(const char* key) {
+    if (!e_.is_object() || !e_.contains(key)) {
+      p_.add(where_ + ": missing '" + key + "'");
+      return nullptr;
+    }
+    return &e_.at(key);
+  }
+  std::string text(const char* key) {
+    const json* v = field(key);
+    if (v && !v->is_string()) p_.add(where_ + "." + key + ": expected a string");
+    return v && v->is_string() ? v->get<std::string>() : std::string();
+  }
+  // A whole number in [0, max]; JSON's negative numbers and fractions are refused (a plain
+  // get<size_t>() would wrap -5 into 18446744073709551611).
+  uint64_t count(const char* key, uint64_t max) {
+    const json* v = field(key);
+    if (!v) return 0;
+    if (!v->is_number_unsigned() || v->get<uint64_t>() > max) {
+      p_.add(where_ + "." + key + ": " + v->dump() + " is not a whole number in 0.." +
+             std::to_string(max));
+      return 0;
+    }
+    return v->get<uint64_t>();
+  }
+  double fraction(const char* key) {
+    const json* v = field(key);
+    if (!v) return 0;
+    const double d = v->is_number() ? v->get<double>() : -1;
+    if (!(d >= 0 && d <= 1)) p_.add(where_ + "." + key + ": " + v->dump() + " is not in [0, 1]");
+    return d >= 0 && d <= 1 ? d : 0;
+  }
+
+ private:
+  const json& e_;
+  std::string where_;
+  Problems& p_;
+};
+
+bool is_hash_text(const std::string& h) {
+  return h.size() == 16 && h.find_first_not_of("0123456789abcdef") == std::string::npos;
+}
+
+// Most steps an entry may count: 10^9 (a 30x32 episode of that length is ~1 TB).
+constexpr uint64_t kMaxSteps = 1000000000;
+}  // namespace
+
 Manifest read_manifest(const fs::path& dir) {
   const fs::path path = dir / kManifestName;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw Error(dir.string(), "no such dataset folder");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string(), "missing manifest (not a dataset folder?)");
+  if (!fs::exists(path, ec)) throw Error(path.string(), "missing manifest (not a dataset folder?)");
   json j;
   try {
-    j = json::parse(in);
+    j = json::parse(read_text_file(path, kMaxManifestBytes));
   } catch (const json::exception& e) {
     throw Error(path.string(), std::string("malformed JSON: ") + e.what());
   }
+  if (!j.is_object() || !j.contains("format") || j["format"] != kManifestFormat)
+    throw Error(path.string(), "not an alvinn dataset manifest");
+  if (!j.contains("format_version") || j["format_version"] != kManifestVersion)
+    throw Error(path.string(), "manifest format version " +
+                                   (j.contains("format_version") ? j["format_version"].dump()
+                                                                 : std::string("missing")) +
+                                   ", this program reads version " +
+                                   std::to_string(kManifestVersion));
+  if (!j.contains("episodes") || !j["episodes"].is_array())
+    throw Error(path.string(), "'episodes' must be an array");
   Manifest m;
-  try {
-    if (!j.is_object() || j.value("format", "") != kManifestFormat)
-      throw Error(path.string(), "not an alvinn dataset manifest");
-    const int version = j.at("format_version").get<int>();
-    if (version != kManifestVersion)
-      throw Error(path.string(), "manifest format version " + std::to_string(version) +
-                                     ", this program reads version " +
-                                     std::to_string(kManifestVersion));
-    for (const auto& e : j.at("episodes")) {
-      ManifestEntry entry;
-      entry.file = e.at("file").get<std::string>();
-      entry.steps = e.at("steps").get<size_t>();
-      entry.scenario = e.at("scenario").get<std::string>();
-      entry.seed = e.at("seed").get<uint64_t>();
-      entry.dagger_iteration = e.at("dagger_iteration").get<int32_t>();
-      entry.beta = e.at("beta").get<double>();
-      entry.bytes = e.at("bytes").get<uint64_t>();
-      entry.fnv1a64 = e.at("fnv1a64").get<std::string>();
-      if (entry.file.empty() || entry.file.find('/') != std::string::npos)
-        throw Error(path.string(), "episode file name '" + entry.file + "' is not a plain name");
-      m.episodes.push_back(std::move(entry));
-    }
-  } catch (const json::exception& e) {
-    throw Error(path.string(),
-                std::string("manifest lacks a field or has a wrong type: ") + e.what());
+  Problems p;
+  std::map<std::string, int> listed;
+  const json& episodes = j["episodes"];
+  for (size_t i = 0; i < episodes.size(); ++i) {
+    EntryReader r(episodes[i], "episodes[" + std::to_string(i) + "]", p);
+    ManifestEntry entry;
+    entry.file = r.text("file");
+    entry.steps = size_t(r.count("steps", kMaxSteps));
+    entry.scenario = r.text("scenario");
+    entry.seed = r.count("seed", UINT64_MAX);
+    entry.dagger_iteration = int32_t(r.count("dagger_iteration", INT32_MAX));
+    entry.beta = r.fraction("beta");
+    entry.bytes = r.count("bytes", UINT64_MAX);
+    entry.fnv1a64 = r.text("fnv1a64");
+    if (episodes[i].is_object() && episodes[i].contains("plan")) entry.plan = r.text("plan");
+    const std::string where = "episodes[" + std::to_string(i) + "]";
+    p.need(is_plain_name(entry.file), where + ": " + plain_name_message(entry.file, "file"));
+    p.need(is_hash_text(entry.fnv1a64), where + ".fnv1a64: expected 16 lower-case hex digits");
+    if (++listed[entry.file] == 2) p.add("episode file '" + entry.file + "' is listed more than once");
+    if (p.list().size() > 20) break;  // enough to say what is wrong
+    m.episodes.push_back(std::move(entry));
   }
+  p.throw_if_any(path.string());
   return m;
 }
 
@@ -98,7 +160,8 @@ void write_manifest(const fs::path& dir, const Manifest& m) {
                         {"dagger_iteration", e.dagger_iteration},
                         {"beta", e.beta},
                         {"bytes", e.bytes},
-                        {"fnv1a64", e.fnv1a64}});
+                        {"fnv1a64", e.fnv1a64},
+                        {"plan", e.plan}});
   const json j = {
       {"format", kManifestFormat}, {"format_version", kManifestVersion}, {"episodes", episodes}};
   write_file_atomically(dir / kManifestName, j.dump(1) + "\n");
@@ -116,6 +179,19 @@ std::vector<std::string> scan_episode_files(const fs::path& dir) {
   }
   std::sort(names.begin(), names.end());
   return names;
+}
+
+std::string entry_file_problem(const fs::path& file, const ManifestEntry& entry) {
+  std::error_code ec;
+  const auto size = fs::file_size(file, ec);
+  if (ec) return "listed in the manifest but missing (" + ec.message() + ")";
+  if (size != entry.bytes)
+    return "is " + std::to_string(size) + " bytes, the manifest counted " +
+           std::to_string(entry.bytes) + " bytes: it is not the file the manifest counted";
+  if (file_hash_text(file) != entry.fnv1a64)
+    return "contents differ from the manifest's hash " + entry.fnv1a64 +
+           ": it is not the file the manifest counted";
+  return "";
 }
 
 std::vector<std::string> verify_dataset(const fs::path& dir, bool hashes) {
@@ -145,10 +221,18 @@ DatasetWriter::DatasetWriter(fs::path dir) : dir_(std::move(dir)) {
   fs::create_directories(dir_, ec);
   if (!fs::is_directory(dir_))
     throw Error(dir_.string(), "cannot create the dataset folder: " + ec.message());
-  if (fs::exists(dir_ / kManifestName))
+  if (fs::exists(dir_ / kManifestName)) {
     manifest_ = read_manifest(dir_);
-  else
+  } else {
+    // A new dataset only in a new or empty folder: never one that holds other files.
+    for (fs::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string name = it->path().filename().string();
+      if (is_temporary_name(name)) continue;
+      throw Error(dir_.string(), "holds files (" + name + ") but no " + kManifestName +
+                                     ": it is not a dataset folder; choose a new or empty one");
+    }
     write_manifest(dir_, manifest_);
+  }
   remove_stale_temporaries(dir_);
   // Never reuse a name that exists on disk, counted or not.
   for (const auto& e : manifest_.episodes)
@@ -165,15 +249,17 @@ std::string DatasetWriter::next_name() const {
 
 ManifestEntry DatasetWriter::add(const Episode& episode, const std::string& file) {
   const std::string name = file.empty() ? next_name() : file;
-  if (name.find('/') != std::string::npos || is_temporary_name(name))
-    throw Error((dir_ / name).string(), "episode file name must be a plain name");
+  check_plain_name(name, "episode file", dir_.string());
+  if (is_temporary_name(name))
+    throw Error((dir_ / name).string(), "an episode file may not have a temporary's name");
   write_episode_file(dir_ / name, episode);
   return count(name);
 }
 
 ManifestEntry DatasetWriter::adopt(const std::string& file) {
-  if (file.find('/') != std::string::npos || is_temporary_name(file))
-    throw Error((dir_ / file).string(), "episode file name must be a plain name");
+  check_plain_name(file, "episode file", dir_.string());
+  if (is_temporary_name(file))
+    throw Error((dir_ / file).string(), "an episode file may not have a temporary's name");
   return count(file);
 }
 
@@ -187,6 +273,7 @@ ManifestEntry DatasetWriter::count(const std::string& name) {
   entry.seed = h.seed;
   entry.dagger_iteration = h.dagger_iteration;
   entry.beta = h.beta;
+  entry.plan = h.plan;
   entry.bytes = fs::file_size(path);
   entry.fnv1a64 = file_hash_text(path);
   Manifest updated = manifest_;

@@ -7,7 +7,15 @@
 //
 // manifest.json: {"format": "alvinn-dataset", "format_version": 1, "episodes": [
 //   {"file": "episode_000000.h5", "steps": 600, "scenario": "...", "seed": 7,
-//    "dagger_iteration": 0, "beta": 1.0, "bytes": 123456, "fnv1a64": "89ab..."}, ...]}
+//    "dagger_iteration": 0, "beta": 1.0, "bytes": 123456, "fnv1a64": "89ab...",
+//    "plan": "..."}, ...]}
+// "plan" (optional, "" when absent) is what the episode was recorded for
+// (drive/episodes/rollout.h): a rerun adopts a leftover file only when its plan matches.
+//
+// Reading checks every entry — a plain file name (common/names.h) listed once, non-negative
+// integer counts, beta in [0, 1], a 16-digit hex hash — and reports every problem at once;
+// loading for training (training_data.h) checks each file's size, hash and steps against
+// its entry before reading it.
 
 #include <cstdint>
 #include <filesystem>
@@ -31,7 +39,12 @@ struct ManifestEntry {
   double beta = 1.0;
   uint64_t bytes = 0;   // file size [bytes]
   std::string fnv1a64;  // FNV-1a 64-bit hash of the file's bytes, 16 hex digits
+  std::string plan;     // what it was recorded for ("" = not recorded; older datasets)
+  bool operator==(const ManifestEntry&) const = default;
 };
+
+// Largest manifest read [bytes] (millions of entries); a larger file is refused unread.
+inline constexpr std::uintmax_t kMaxManifestBytes = std::uintmax_t{64} << 20;
 
 // The episodes of one dataset folder, in the order they were added.
 struct Manifest {
@@ -43,8 +56,9 @@ struct Manifest {
   long find(const std::string& file) const;
 };
 
-// Reads DIR/manifest.json. Throws alvinn::Error(manifest path, problem) when the folder
-// or manifest is missing, or the JSON is malformed or of another format version.
+// Reads DIR/manifest.json. Throws alvinn::Error(manifest path, problems) when the folder
+// or manifest is missing, too large, the JSON is malformed or of another format version, or
+// any entry is unfit (see the header comment).
 Manifest read_manifest(const std::filesystem::path& dir);
 
 // Replaces DIR/manifest.json atomically. Throws alvinn::Error on I/O failure.
@@ -61,12 +75,16 @@ std::vector<std::string> scan_episode_files(const std::filesystem::path& dir);
 // `hashes` is set, hash). Returns the problems, empty when the dataset is intact.
 std::vector<std::string> verify_dataset(const std::filesystem::path& dir, bool hashes);
 
+// The problem of `file` against its manifest entry — size, then hash — or "" when it is
+// the file the entry counted. Reads the whole file (for the hash).
+std::string entry_file_problem(const std::filesystem::path& file, const ManifestEntry& entry);
+
 // Appends episodes to one dataset folder (created if missing; an existing manifest is
 // kept). Not thread-safe; one DatasetWriter per folder across all processes.
 class DatasetWriter {
  public:
-  // Opens or creates the folder. Throws alvinn::Error when it cannot be created or its
-  // manifest is unreadable.
+  // Opens or creates the folder. Throws alvinn::Error when it cannot be created, its
+  // manifest is unreadable, or it has no manifest but holds other files (not a dataset).
   explicit DatasetWriter(std::filesystem::path dir);
 
   // Writes `episode` as DIR/`file` (default: next "episode_NNNNNN.h5") atomically and then

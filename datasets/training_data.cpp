@@ -109,7 +109,7 @@ TrainingData load_training_data(const std::vector<fs::path>& dirs, const Trainin
   struct Item {
     fs::path path;
     std::string key;
-    std::string hash;
+    ManifestEntry entry;
     double draw;
   };
   std::vector<Item> items;
@@ -118,7 +118,7 @@ TrainingData load_training_data(const std::vector<fs::path>& dirs, const Trainin
     const std::string folder = folder_name(dir);
     for (const auto& e : m.episodes) {
       const std::string key = folder + "/" + e.file;
-      items.push_back({dir / e.file, key, e.fnv1a64, split_draw(key, o.split_seed)});
+      items.push_back({dir / e.file, key, e, split_draw(key, o.split_seed)});
     }
   }
   TrainingData data;
@@ -136,9 +136,19 @@ TrainingData load_training_data(const std::vector<fs::path>& dirs, const Trainin
   }
   bool first = true;
   for (size_t i = 0; i < items.size(); ++i) {
-    if (o.verify_hashes && file_hash_text(items[i].path) != items[i].hash)
-      throw Error(items[i].path.string(), "contents differ from the manifest's hash");
+    // The manifest is what counts: train only on the very files it counted (cheap next to
+    // reading them), and on what it says they hold.
+    const ManifestEntry& entry = items[i].entry;
+    const std::string wrong = entry_file_problem(items[i].path, entry);
+    if (!wrong.empty()) throw Error(items[i].path.string(), wrong);
     const Episode e = read_episode_file(items[i].path);
+    if (e.steps() != entry.steps || e.scenario != entry.scenario || e.seed != entry.seed) {
+      throw Error(items[i].path.string(),
+                  "holds " + std::to_string(e.steps()) + " steps of " + e.scenario + ", seed " +
+                      std::to_string(e.seed) + ", but the manifest lists " +
+                      std::to_string(entry.steps) + " steps of " + entry.scenario + ", seed " +
+                      std::to_string(entry.seed));
+    }
     if (first) {
       data.bins = e.bins;
       for (SampleSet* s : {&data.train, &data.validation}) {

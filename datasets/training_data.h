@@ -28,8 +28,7 @@ struct TrainingOptions {
   bool include_recovery = false;     // add the recovery views as samples
   bool mirror = false;               // add left-right mirrored copies (negated label)
   Balance balance = Balance::kNone;
-  double max_weight = 10.0;    // clip of the inverse-frequency weights
-  bool verify_hashes = false;  // check each file's hash against the manifest
+  double max_weight = 10.0;  // clip of the inverse-frequency weights
 };
 
 // Samples of one split. Frame i is `frame_bytes()` bytes at frames.data() + i *
@@ -60,9 +59,11 @@ struct TrainingData {
   BinLayout bins;                           // common to every episode
 };
 
-// Loads every counted episode of `dataset_dirs`. Throws alvinn::Error naming the file for
-// an unreadable manifest or episode, a hash mismatch (when verified), or episodes whose
-// frame geometry or bin layout differ from the first one.
+// Loads every counted episode of `dataset_dirs`, each checked against its manifest entry
+// first (size and hash: it is the file that was counted) and after reading (steps, scenario,
+// seed). Throws alvinn::Error naming the file for an unreadable or unfit manifest or
+// episode (labels not finite or out of range included, episode.h), a file that is not the
+// one counted, or episodes whose frame geometry or bin layout differ from the first one.
 TrainingData load_training_data(const std::vector<std::filesystem::path>& dataset_dirs,
                                 const TrainingOptions& options);
 

@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "common/error.h"
+#include "common/output_files.h"
 #include "common/text_file.h"
 #include "datasets/compose_ahead.h"
 #include "datasets/h264_writer.h"
@@ -148,7 +149,7 @@ size_t export_png_sequence(const Episode& episode, const fs::path& dir, const Vi
     char name[32];
     std::snprintf(name, sizeof name, "frame_%06zu.png", i);
     const fs::path out = dir / name;
-    require_writable_folder(out);
+    claim_output_file(out, kPngFileKind);  // a frame of ours, or nothing, is replaced
     write_via_temporary(out, [&](const fs::path& tmp) {
       if (!cv::imwrite(tmp.string(), frame)) throw Error(out.string(), "cannot write the PNG");
     });

@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <set>
 
 #include "common/error.h"
+#include "datasets/episode_file.h"
 #include "datasets/manifest.h"
 #include "tests/datasets/test_util.h"
 
@@ -147,6 +150,95 @@ TEST(TrainingSet, MismatchedGeometryOrCorruptEpisodeNamesTheFile) {
         << e.what();
   }
   EXPECT_THROW(load_training_data({dir.path() / "missing"}, {}), Error);
+}
+
+
+// The message of loading `dir` for training ("" when it loads).
+std::string load_error(const fs::path& dir) {
+  try {
+    load_training_data({dir}, TrainingOptions{});
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Replaces the manifest's text (as written) by `edit` of it.
+template <class F>
+void edit_manifest(const fs::path& dir, F&& edit) {
+  std::ifstream in(dir / "manifest.json", std::ios::binary);
+  std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  in.close();
+  edit(text);
+  std::ofstream(dir / "manifest.json", std::ios::binary | std::ios::trunc) << text;
+}
+
+// The 8 bytes of `v` replaced by those of `by` wherever they appear in `file`; how often.
+int replace_double(const fs::path& file, double v, double by) {
+  std::ifstream in(file, std::ios::binary);
+  std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  in.close();
+  const std::string from(reinterpret_cast<const char*>(&v), 8), to(reinterpret_cast<const char*>(&by), 8);
+  int n = 0;
+  for (auto at = bytes.find(from); at != std::string::npos; at = bytes.find(from, at + 8), ++n)
+    bytes.replace(at, 8, to);
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << bytes;
+  return n;
+}
+
+// Issue 19, item 5: a dataset's manifest was trusted as it stood (verify_hashes defaulted to
+// false and nothing set it): a flipped label, a wrong hash, wrong byte counts, negative step
+// counts and an entry listed four times were all trained on. Every one is an error naming
+// the file now.
+TEST(TrainingSet, ManifestHashesCountsAndLabelsAreCheckedOnLoad) {
+  TempDir tmp;
+  const fs::path dir = tmp.path() / "data";
+  {
+    DatasetWriter w(dir);
+    w.add(make_episode(30, 1));
+    w.add(make_episode(30, 2));
+  }
+  ASSERT_EQ(load_error(dir), "");
+  const Manifest good = read_manifest(dir);
+  const std::string file0 = good.episodes[0].file;
+  const auto with_manifest = [&](const Manifest& m, const char* what) {
+    write_manifest(dir, m);
+    const std::string e = load_error(dir);
+    EXPECT_NE(e.find(dir.string()), std::string::npos) << what << ": " << e;
+    write_manifest(dir, good);
+    return e;
+  };
+
+  Manifest m = good;
+  m.episodes[0].fnv1a64 = "0123456789abcdef";
+  EXPECT_NE(with_manifest(m, "hash").find("hash"), std::string::npos);
+  m = good;
+  m.episodes[1].bytes += 1;
+  EXPECT_NE(with_manifest(m, "bytes").find("bytes"), std::string::npos);
+  m = good;
+  m.episodes[0].steps = 29;
+  EXPECT_NE(with_manifest(m, "steps").find("steps"), std::string::npos);
+  m = good;
+  for (int i = 0; i < 3; ++i) m.episodes.push_back(good.episodes[0]);
+  EXPECT_NE(with_manifest(m, "duplicates").find(file0), std::string::npos);
+
+  edit_manifest(dir, [](std::string& t) { t.replace(t.find("\"steps\": 30"), 11, "\"steps\": -5"); });
+  const std::string negative = load_error(dir);
+  EXPECT_NE(negative.find("manifest.json"), std::string::npos) << negative;
+  EXPECT_NE(negative.find("steps"), std::string::npos) << negative;
+  write_manifest(dir, good);
+
+  // A label flipped in the file: first caught by the hash, and with the manifest rewritten to
+  // match the flipped file, by the label's range.
+  const Episode e = read_episode_file(dir / file0);
+  ASSERT_EQ(replace_double(dir / file0, e.expert_curvature_per_m[5], -1.7e303), 1);
+  EXPECT_NE(load_error(dir).find("hash"), std::string::npos);
+  m = good;
+  m.episodes[0].fnv1a64 = file_hash_text(dir / file0);
+  write_manifest(dir, m);
+  const std::string label = load_error(dir);
+  EXPECT_NE(label.find(file0), std::string::npos) << label;
+  EXPECT_NE(label.find("expert_curvature_per_m[5]"), std::string::npos) << label;
 }
 
 }  // namespace
