@@ -4,6 +4,8 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/names.h"
+#include "common/text_file.h"
 #include "drive/world/subprocess.h"
 
 namespace fs = std::filesystem;
@@ -13,6 +15,8 @@ namespace alvinn::drive {
 Scenario convert_network(const Scenario& in, const std::string& work_dir) {
   Scenario s = in;
   if (!in.sumocfg_file.empty()) return s;  // SUMO reads the configuration as it is
+  // The output's path is made from the name: only a plain one keeps it inside work_dir.
+  check_plain_name(s.name, "scenario name", in.source_file.empty() ? s.name : in.source_file);
   fs::create_directories(work_dir);
   const std::string out = (fs::path(work_dir) / (s.name + ".net.xml")).string();
   const std::string log = (fs::path(work_dir) / (s.name + ".netconvert.log")).string();
@@ -25,14 +29,20 @@ Scenario convert_network(const Scenario& in, const std::string& work_dir) {
     argv.insert(argv.end(), {"-n", in.nodes_file, "-e", in.edges_file});
     input = in.edges_file;
   }
-  argv.insert(argv.end(), {"--no-internal-links", "true", "--no-warnings", "true", "-o", out});
-  fs::remove(log);
+  // netconvert writes the temporary every writer uses (common/text_file.h); only a complete
+  // network is renamed into place, and a failure removes nothing but that temporary.
+  const fs::path tmp = temporary_path(out);
+  argv.insert(argv.end(),
+              {"--no-internal-links", "true", "--no-warnings", "true", "-o", tmp.string()});
+  std::error_code ec;
+  fs::remove(log, ec);
   const int rc = run_command(argv, log);
-  if (rc != 0 || !fs::is_regular_file(out)) {
-    fs::remove(out);
+  if (rc != 0 || !fs::is_regular_file(tmp)) {
+    fs::remove(tmp, ec);
     throw Error(input, "netconvert refused the network (exit " + std::to_string(rc) +
                            "): " + tail_of_file(log, 4));
   }
+  commit_temporary(tmp, out);
   s.net_file = out;
   return s;
 }
@@ -53,13 +63,17 @@ std::string generate_network(const std::string& generator, std::uint64_t seed,
                              "--rand.max-distance", "300", "--rand.min-angle", "60",
                              "--default.lanenumber", "1"});
   }
-  argv.insert(argv.end(), {"-o", out});
-  fs::remove(log);
+  const fs::path tmp = temporary_path(out);
+  argv.insert(argv.end(), {"-o", tmp.string()});
+  std::error_code ec;
+  fs::remove(log, ec);
   const int rc = run_command(argv, log);
-  if (rc != 0 || !fs::is_regular_file(out)) {
+  if (rc != 0 || !fs::is_regular_file(tmp)) {
+    fs::remove(tmp, ec);
     throw Error(source,
                 "netgenerate failed (exit " + std::to_string(rc) + "): " + tail_of_file(log, 4));
   }
+  commit_temporary(tmp, out);
   return out;
 }
 

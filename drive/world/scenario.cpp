@@ -4,11 +4,11 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "common/config_keys.h"
 #include "common/error.h"
+#include "common/hash.h"
+#include "common/names.h"
 #include "common/problems.h"
 #include "common/text_file.h"
 #include "drive/world/embedded_scenarios.h"
@@ -42,7 +42,8 @@ const ConfigKey<ScenarioText> kKeys[] = {
     {"network", "edges", ALVINN_MEMBER(std::string, t.edges), Range::any(), "plain edge XML"},
     {"network", "sumocfg", ALVINN_MEMBER(std::string, t.sumocfg), Range::any(),
      "a SUMO configuration"},
-    {"traffic", "vehicles", ALVINN_MEMBER(int, t.s.traffic_vehicles), Range::integers(0, 2000),
+    {"traffic", "vehicles", ALVINN_MEMBER(int, t.s.traffic_vehicles),
+     Range::integers(0, kMaxTrafficVehicles),
      "vehicles on random routes, kept constant"},
     {"traffic", "routes", ALVINN_MEMBER(std::vector<std::string>, t.routes), Range::any(),
      "extra SUMO route or flow files"},
@@ -80,6 +81,12 @@ void require_file(const std::string& path, const char* what, Problems& pr) {
 
 }  // namespace
 
+const Range& scenario_key_range(std::string_view key) {
+  for (const auto& k : kKeys)
+    if (k.full_name() == key) return k.range;
+  ALVINN_CHECK_MSG(false, "no such scenario key");
+}
+
 Scenario parse_scenario(std::string_view text, const std::string& file,
                         const std::string& base_dir) {
   const toml::table root = parse_toml(text, file);
@@ -89,7 +96,12 @@ Scenario parse_scenario(std::string_view text, const std::string& file,
   check_ranges<ScenarioText>(kKeys, t, pr);
   Scenario& s = t.s;
   s.source_file = file;
-  if (s.name.empty()) s.name = fs::path(file).stem().string();
+  const bool named = !s.name.empty();
+  if (!named) s.name = fs::path(file).stem().string();
+  // The name becomes paths (WORK/net_NAME/NAME.net.xml): it must stay one plain name.
+  pr.need(is_plain_name(s.name),
+          plain_name_message(s.name, named ? "name" : "the file's stem (the default name)") +
+              (named ? "" : "; set name = \"...\""));
 
   if (root["network"].is_table()) {
     const int kinds = !t.net.empty() + (!t.nodes.empty() || !t.edges.empty()) + !t.sumocfg.empty();
@@ -129,10 +141,26 @@ Scenario parse_scenario(std::string_view text, const std::string& file,
   return s;
 }
 
+std::string scenario_to_toml(const Scenario& s) {
+  ScenarioText t;
+  t.s = s;
+  t.net = s.net_file;
+  t.nodes = s.nodes_file;
+  t.edges = s.edges_file;
+  t.sumocfg = s.sumocfg_file;
+  t.routes = s.route_files;
+  std::string text = write_toml<ScenarioText>(kKeys, t, "", false);
+  // No route is written as no key: the parser refuses an explicit empty one (a typo there
+  // would otherwise mean "pick a route for me").
+  if (s.ego_route.empty()) text.erase(text.find("route = []\n"), 11);
+  return text;
+}
+
 Scenario load_scenario(const std::string& toml_path) {
   if (!fs::is_regular_file(toml_path)) throw Error(toml_path, "cannot open scenario file");
   const std::string abs = fs::absolute(toml_path).lexically_normal().string();
-  return parse_scenario(read_text_file(abs), abs, fs::path(abs).parent_path().string());
+  return parse_scenario(read_text_file(abs, kMaxConfigFileBytes), abs,
+                        fs::path(abs).parent_path().string());
 }
 
 std::vector<BuiltinScenario> builtin_scenarios() {
@@ -166,10 +194,7 @@ Scenario materialize_builtin(const std::string& name, const std::string& dir) {
   fs::create_directories(dir);
   for (std::size_t i = 0; i < kEmbeddedScenarioFileCount; ++i) {
     const EmbeddedFile& f = kEmbeddedScenarioFiles[i];
-    const fs::path out = fs::path(dir) / f.path;
-    std::ofstream o(out, std::ios::binary);
-    o << f.text;
-    if (!o) throw Error(out.string(), "cannot write built-in scenario file");
+    write_file_atomically(fs::path(dir) / f.path, f.text);
   }
   return load_scenario((fs::path(dir) / (name + ".toml")).string());
 }
@@ -187,11 +212,25 @@ Scenario scenario_for_net(const std::string& net_file, int vehicles, std::uint64
   Scenario s;
   s.net_file = fs::absolute(net_file).lexically_normal().string();
   s.source_file = s.net_file;
-  s.name = fs::path(net_file).filename().string();
+  // A name for the work folder's paths, made plain whatever the user's file is called.
+  s.name = plain_name_from(fs::path(net_file).filename().string());
   s.description = "user network with an automatic route";
   s.traffic_vehicles = vehicles;
   s.seed = seed;
   return s;
+}
+
+std::string scenario_fingerprint(const Scenario& s) {
+  Fnv1a64 h;
+  std::vector<std::string> files = {s.source_file, s.net_file, s.nodes_file, s.edges_file,
+                                    s.sumocfg_file};
+  files.insert(files.end(), s.route_files.begin(), s.route_files.end());
+  for (const auto& f : files) {
+    if (f.empty()) continue;
+    const std::uint64_t v = file_fnv1a64(f);
+    h.update(&v, sizeof v);
+  }
+  return hex64(h.value());
 }
 
 ScenarioChoice parse_scenario_choice(const std::string& spec) {
@@ -215,7 +254,8 @@ Scenario prepare_scenario(const std::string& choice, const std::string& work_dir
   if (c.lane == -2 || c.scenario.empty()) {
     throw Error(choice, "expected NAME or NAME:lane=N with N in 0..99");
   }
-  const Scenario s = resolve_scenario(c.scenario, (fs::path(work_dir) / "src").string());
+  Scenario s = resolve_scenario(c.scenario, (fs::path(work_dir) / "src").string());
+  s.fingerprint = scenario_fingerprint(s);
   Scenario built = convert_network(s, (fs::path(work_dir) / ("net_" + s.name)).string());
   if (c.lane >= 0) {
     // Same network, another ego lane; the name (reports, episode attributes) says which,
@@ -228,7 +268,8 @@ Scenario prepare_scenario(const std::string& choice, const std::string& work_dir
 
 Scenario prepare_network_scenario(const std::string& net_file, int vehicles, std::uint64_t seed,
                                   const std::string& work_dir) {
-  const Scenario s = scenario_for_net(net_file, vehicles, seed);
+  Scenario s = scenario_for_net(net_file, vehicles, seed);
+  s.fingerprint = scenario_fingerprint(s);
   return convert_network(s, (fs::path(work_dir) / ("net_" + s.name)).string());
 }
 

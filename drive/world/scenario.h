@@ -7,13 +7,22 @@
 #include <string_view>
 #include <vector>
 
+#include "common/config_keys.h"
+
 namespace alvinn::drive {
+
+// Most traffic vehicles a scenario (or an option overriding it) may ask for: beyond it SUMO
+// only fills memory (10^9 grew ~75 MB/s and never started).
+inline constexpr int kMaxTrafficVehicles = 2000;
 
 // One validated scenario. File paths are absolute (resolved against the TOML's folder).
 struct Scenario {
   std::string name;
   std::string description;
   std::string source_file;  // the TOML file it came from ("" when made in code)
+  // Hash of the files it was made from (its TOML and every input file it names), set by
+  // prepare_scenario: two scenarios of one name and fingerprint drive the same roads.
+  std::string fingerprint;
 
   // Network: exactly one of net_file, (nodes_file + edges_file), sumocfg_file.
   std::string net_file;
@@ -40,10 +49,19 @@ struct Scenario {
   std::uint64_t seed = 1;
 };
 
+// The range of a scenario key ("traffic.vehicles", "episode.length_m") as the key table
+// declares it, for the options that override that key (--traffic, --length-m). An unknown
+// key is a bug (ALVINN_CHECK).
+const Range& scenario_key_range(std::string_view key);
+
 // Parses and validates scenario TOML `text`; relative paths resolve against `base_dir`;
 // `file` names the source in errors. Throws alvinn::Error listing every problem at once.
 Scenario parse_scenario(std::string_view text, const std::string& file,
                         const std::string& base_dir);
+
+// The scenario as TOML that parse_scenario reads back to the same scenario: its files as the
+// absolute paths they resolved to, numbers in their shortest round-trip form.
+std::string scenario_to_toml(const Scenario& s);
 
 // Loads a scenario TOML file. Throws alvinn::Error (missing file, malformed TOML, bad
 // values, missing referenced files).
@@ -69,6 +87,11 @@ Scenario resolve_scenario(const std::string& name_or_file, const std::string& wo
 // A scenario that drives an existing SUMO network: an automatic long route, `vehicles` of
 // traffic, default settings otherwise. Throws alvinn::Error if the file does not exist.
 Scenario scenario_for_net(const std::string& net_file, int vehicles, std::uint64_t seed);
+
+// The fingerprint of a scenario as read (before its network is converted): FNV-1a 64 over
+// its TOML file's bytes and those of every input file it names, 16 hex digits. Throws
+// alvinn::Error naming a file that cannot be read.
+std::string scenario_fingerprint(const Scenario& s);
 
 // A scenario as configs and the command line name it: "NAME" (the scenario's own ego lane)
 // or "NAME:lane=N" (the ego drives lane N, 0 = the rightmost).

@@ -40,6 +40,26 @@ auto translated(const std::string& source, const char* what, F&& f) -> decltype(
   }
 }
 
+// When no lane of `edge` allows vehicle class `vclass`: the classes its lanes do allow
+// ("bus, bicycle"); "" when some lane allows it (or SUMO cannot say).
+std::string lane_classes_without(const std::string& edge, const std::string& vclass) {
+  std::vector<std::string> allowed;
+  try {
+    const int n = libsumo::Edge::getLaneNumber(edge);
+    for (int i = 0; i < n; ++i) {
+      const std::vector<std::string> a = libsumo::Lane::getAllowed(edge + "_" + std::to_string(i));
+      if (a.empty() || std::find(a.begin(), a.end(), vclass) != a.end()) return "";
+      for (const auto& c : a)
+        if (std::find(allowed.begin(), allowed.end(), c) == allowed.end()) allowed.push_back(c);
+    }
+  } catch (const std::exception&) {
+    return "";
+  }
+  std::string text;
+  for (const auto& c : allowed) text += (text.empty() ? "" : ", ") + c;
+  return text;
+}
+
 std::string format_double(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.6g", v);
@@ -63,6 +83,9 @@ World::World(const Scenario& scenario, const WorldOptions& options)
     source_ = scenario.net_file;
     cmd.insert(cmd.end(), {"-n", scenario.net_file});
   }
+  // Errors name the user's own file: the network SUMO loads may be a scratch copy that is
+  // gone by the time anyone reads the message.
+  if (!scenario.source_file.empty()) source_ = scenario.source_file;
   if (!scenario.route_files.empty()) {
     std::string r;
     for (const auto& f : scenario.route_files) r += (r.empty() ? "" : ",") + f;
@@ -182,7 +205,18 @@ void World::add_ego(const std::vector<std::string>& route, int lane) {
     libsumo::Vehicle::setSpeedMode(kEgoId, 0);
     libsumo::Vehicle::setLaneChangeMode(kEgoId, 0);
   } catch (const std::exception& e) {
-    throw Error(source_, std::string("SUMO rejected the ego route: ") + e.what());
+    // SUMO's words ("Invalid departlane definition") in the user's: the usual cause is an
+    // edge whose lanes are all for other vehicle classes (OSM: bus lanes, cycle tracks).
+    const std::string classes = lane_classes_without(route[0], "passenger");
+    if (!classes.empty()) {
+      throw Error(source_, "the ego (a passenger car) cannot start on edge '" + route[0] +
+                               "': its lanes allow only " + classes +
+                               "; start the ego on a road open to cars (ego.route or "
+                               "ego.start_edge)");
+    }
+    throw Error(source_, "SUMO could not put the ego on lane " + std::to_string(lane) +
+                             " of edge '" + route[0] + "' at the start of its route (SUMO: " +
+                             e.what() + ")");
   }
   has_ego_ = true;
 }

@@ -107,7 +107,8 @@ TEST(World, SumoErrorsAfterStartNameTheScenarioFile) {
     w.set_ego({fwd.shape[0].x + 10, fwd.shape[0].y, 0, 5});
     FAIL() << "SUMO placed an ego that had left";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("straight.net.xml"), std::string::npos) << e.what();
+    // The user's file, not the network SUMO loaded (a scratch copy when the command built it).
+    EXPECT_NE(std::string(e.what()).find("straight.toml"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("ego"), std::string::npos) << e.what();
   }
 }
