@@ -99,6 +99,16 @@ void EpisodeRunner::begin() {
   const double want_m =
       (length_m_ > 0 ? length_m_ : scenario_.target_speed_mps * length_s_) + 300.0;
   const std::vector<std::string> route = pick_route(*world_, scenario_, want_m);
+  // The ego departs on its lane of the first edge: a lane the road does not have is the
+  // scenario's mistake (further on, the path keeps to the nearest lane there is).
+  const int lanes = static_cast<int>(world_->graph().lanes(route.front()).size());
+  if (scenario_.ego_lane >= lanes) {
+    throw Error(scenario_.source_file.empty() ? scenario_.name : scenario_.source_file,
+                "the ego is to drive lane " + std::to_string(scenario_.ego_lane) +
+                    " (ego.lane, or NAME:lane=N), but the route's first edge '" + route.front() +
+                    "' has " + std::to_string(lanes) + (lanes == 1 ? " lane" : " lanes") +
+                    " (0 = the rightmost)");
+  }
   path_ = route_path(world_->graph(), route, scenario_.ego_lane);
   world_->add_ego(route, scenario_.ego_lane);
   world_->set_traffic(options_.traffic_vehicles >= 0 ? options_.traffic_vehicles

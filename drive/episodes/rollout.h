@@ -21,7 +21,16 @@ struct RolloutJob {
   EpisodeSpec episode;                // record is set from dataset_dir
   std::filesystem::path dataset_dir;  // record into DIR/file_name ("" = do not record)
   std::string file_name;
+  std::string plan;  // written into the episode file (episode_plan; record_episodes sets it)
 };
+
+// What a recorded episode is for, as one line of canonical JSON: the scenario (name and
+// fingerprint), the seed, who drives (the expert, or a model by its file's hash, with beta),
+// the episode's length and traffic, the recovery views and the DAgger iteration. Two
+// episodes with the same plan are the same episode (the program is deterministic), so a
+// dataset never needs both, and a leftover file is a run's own exactly when its plan is the
+// one the run would record. Throws alvinn::Error when the model file cannot be read.
+std::string episode_plan(const RolloutJob& job, std::uint64_t seed);
 
 // Runs the job's episode with `seed` in this process (call it inside a worker: it starts
 // SUMO and OSMesa). The episode file, when recorded, is written atomically, so it is either
@@ -36,17 +45,21 @@ std::uint64_t episode_seed(std::uint64_t run_seed, const std::string& purpose, i
 
 // One planned recorded episode of a dataset folder.
 struct PlannedEpisode {
-  std::string file;  // name inside the dataset folder
+  std::string file;  // name inside the dataset folder; "" = the next free episode_NNNNNN.h5
   int scenario = 0;  // index into the scenario list of the caller
   std::uint64_t seed = 0;
 };
 
-// Records the planned episodes into `dir` with run_in_workers: episodes already counted in
-// the manifest are skipped, complete files that a killed run wrote but had not counted are
-// adopted, the rest are run; finally the manifest is ordered by file name, so the folder's
-// contents do not depend on where a run was interrupted. `make_job` returns the job of a
-// plan entry. Progress lines go to stderr with `label`. Throws alvinn::Error when an
-// episode fails twice or reports bad input.
+// Records the planned episodes into `dir` with run_in_workers. An episode whose plan
+// (episode_plan) the manifest already counts is skipped, under whatever name; a complete
+// file that a killed run wrote under a planned name but had not counted is adopted when its
+// plan is the one wanted, and removed (said on stderr) when it is another run's; the rest are
+// run. Entries without a name are numbered after the highest counted episode_NNNNNN.h5.
+// Finally the manifest is ordered by file name, so the folder's contents do not depend on
+// where a run was interrupted. `make_job` returns the job of a plan entry (in the parent,
+// and again in the worker). Progress lines go to stderr with `label`. Throws alvinn::Error
+// when an episode fails twice or reports bad input, when a planned name is taken by a file
+// that is not an episode of ours, or when the manifest counts a planned name for another plan.
 void record_episodes(const std::filesystem::path& dir, const std::vector<PlannedEpisode>& plan,
                      int workers, const std::string& label,
                      const std::function<RolloutJob(const PlannedEpisode&)>& make_job);

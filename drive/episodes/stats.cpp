@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -17,6 +19,24 @@ namespace {
 using nlohmann::json;
 
 }  // namespace
+
+const FolderKind kDriveRunFolder = {
+    "an alvinn drive run", "stats.json",
+    // stats.json's keys are sorted: every one written starts with the aggregate's metrics.
+    [](const std::filesystem::path& p) {
+      return file_head(p, 64).starts_with("{\n  \"aggregate\": {\n    \"autonomy_pct\"");
+    },
+    [](std::string_view name) {
+      if (name == "stats.json" || name == "network.net.xml") return true;
+      for (std::string_view ext : {".csv", ".fcd.xml"}) {
+        if (!name.starts_with("episode_") || !name.ends_with(ext)) continue;
+        const std::string_view digits = name.substr(8, name.size() - 8 - ext.size());
+        if (name.size() > 8 + ext.size() &&
+            digits.find_first_not_of("0123456789") == std::string_view::npos)
+          return true;
+      }
+      return false;
+    }};
 
 json metrics_to_json(const EpisodeMetrics& m) {
   return json{{"km", m.km()},
@@ -52,6 +72,66 @@ EpisodeMetrics metrics_from_json(const json& j) {
     m.sum_traffic_vehicles = j.at("sum_traffic_vehicles").get<double>();
   if (j.contains("min_leader_gap_m")) m.min_leader_gap_m = j.at("min_leader_gap_m").get<double>();
   return m;
+}
+
+namespace {
+
+// One field of metrics_from_json_checked: a number in [0, max] (whole when `whole`).
+template <class T>
+void checked_field(const json& j, const char* key, T& out, double max, bool whole, bool required,
+                   const std::string& where, Problems& p) {
+  if (!j.is_object() || !j.contains(key)) {
+    if (required) p.add(where + "." + key + ": missing");
+    return;
+  }
+  const json& v = j.at(key);
+  const bool kind = whole ? v.is_number_integer() : v.is_number();
+  const double d = v.is_number() ? v.get<double>() : -1;
+  if (!kind || !(d >= 0 && d <= max)) {
+    p.add(where + "." + key + ": " + v.dump() + " is not " + (whole ? "a whole number" : "a number") +
+          " in [0, " + std::to_string(static_cast<long long>(max)) + "]");
+    return;
+  }
+  out = whole ? static_cast<T>(v.get<std::int64_t>()) : static_cast<T>(d);
+}
+
+}  // namespace
+
+EpisodeMetrics metrics_from_json_checked(const json& j, const std::string& where, Problems& p) {
+  EpisodeMetrics m;
+  constexpr double kBig = 1e12;  // beyond any honest sum of one episode
+  checked_field(j, "distance_m", m.distance_m, kBig, false, true, where, p);
+  checked_field(j, "elapsed_s", m.elapsed_s, kBig, false, true, where, p);
+  checked_field(j, "interventions", m.interventions, 1e9, true, true, where, p);
+  checked_field(j, "collisions", m.collisions, 1e9, true, true, where, p);
+  checked_field(j, "lane_departures", m.lane_departures, 1e9, true, true, where, p);
+  checked_field(j, "sum_abs_offset_m", m.sum_abs_offset_m, kBig, false, true, where, p);
+  checked_field(j, "max_abs_offset_m", m.max_abs_offset_m, kBig, false, true, where, p);
+  checked_field(j, "steps", m.steps, kBig, true, true, where, p);
+  checked_field(j, "expert_steps", m.expert_steps, kBig, true, true, where, p);
+  checked_field(j, "sum_traffic_vehicles", m.sum_traffic_vehicles, kBig, false, false, where, p);
+  checked_field(j, "min_leader_gap_m", m.min_leader_gap_m, kBig, false, false, where, p);
+  if (m.expert_steps > m.steps) {
+    p.add(where + ".expert_steps: " + std::to_string(m.expert_steps) + " is more than its " +
+          std::to_string(m.steps) + " steps");
+  }
+  return m;
+}
+
+bool same_metrics(const EpisodeMetrics& a, const EpisodeMetrics& b) {
+  const auto bits = [](double v) {
+    std::uint64_t u;
+    std::memcpy(&u, &v, sizeof u);
+    return u;
+  };
+  return bits(a.distance_m) == bits(b.distance_m) && bits(a.elapsed_s) == bits(b.elapsed_s) &&
+         a.interventions == b.interventions && a.collisions == b.collisions &&
+         a.lane_departures == b.lane_departures &&
+         bits(a.sum_abs_offset_m) == bits(b.sum_abs_offset_m) &&
+         bits(a.max_abs_offset_m) == bits(b.max_abs_offset_m) && a.steps == b.steps &&
+         a.expert_steps == b.expert_steps &&
+         bits(a.sum_traffic_vehicles) == bits(b.sum_traffic_vehicles) &&
+         bits(a.min_leader_gap_m) == bits(b.min_leader_gap_m);
 }
 
 json read_json_file(const std::filesystem::path& file) {

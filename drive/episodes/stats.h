@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "common/output_files.h"
+#include "common/problems.h"
 #include "drive/episodes/episode_runner.h"
 
 namespace alvinn::drive {
@@ -30,6 +32,16 @@ struct EpisodeOutcome {
 nlohmann::json metrics_to_json(const EpisodeMetrics& m);
 EpisodeMetrics metrics_from_json(const nlohmann::json& j);
 
+// EpisodeMetrics from JSON of unknown origin (a results file): every raw field present, a
+// number of its kind (counts whole), finite, in its range (nothing negative; expert_steps at
+// most steps), each problem added as "WHERE.FIELD: VALUE ..." to `problems`; fields with a
+// problem keep their defaults. Never throws.
+EpisodeMetrics metrics_from_json_checked(const nlohmann::json& j, const std::string& where,
+                                         Problems& problems);
+
+// True when two metrics are the same bit for bit (every raw field; doubles compared as bits).
+bool same_metrics(const EpisodeMetrics& a, const EpisodeMetrics& b);
+
 // Reads a JSON file. Throws alvinn::Error naming the file when it cannot be read or is not
 // JSON.
 nlohmann::json read_json_file(const std::filesystem::path& file);
@@ -44,6 +56,10 @@ EpisodeResult episode_result_from_json(const std::string& text);
 
 // Sums over the successful episodes (autonomy from the summed interventions and time).
 EpisodeMetrics aggregate(const std::vector<EpisodeOutcome>& outcomes);
+
+// An `alvinn drive` run folder (common/output_files.h): stats.json, network.net.xml and
+// episode_NNN.csv / episode_NNN.fcd.xml, nothing else.
+extern const FolderKind kDriveRunFolder;
 
 // DIR/stats.json contents: run description, per-episode entries and the aggregate.
 // Trajectories are not included (they go to their own files).

@@ -2,6 +2,7 @@
 
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -96,9 +97,14 @@ std::vector<EpisodeOutcome> run_in_workers(const std::vector<std::uint64_t>& see
         throw Error("workers", std::string("pipe failed: ") + std::strerror(errno));
       std::fflush(stdout);
       std::fflush(stderr);
+      const pid_t parent = getpid();
       const pid_t pid = fork();
       if (pid < 0) throw Error("workers", std::string("fork failed: ") + std::strerror(errno));
       if (pid == 0) {
+        // A worker dies with its parent (kill -9, SIGTERM, a crash): it must never go on
+        // writing into a run nobody runs any more. The check after prctl catches a parent
+        // that died before it.
+        if (prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || getppid() != parent) _exit(6);
         close(fds[0]);
         for (const auto& r : running) close(r.fd);
         child_main(fds[1], fn, index, seeds[index], attempt);

@@ -2,15 +2,20 @@
 // Episodes in worker processes: libsumo is one simulation per process and SUMO can abort its
 // process, so each episode runs in a forked child that sends its result back over a pipe as
 // JSON. The parent notices a dead worker, records why, retries the episode once, goes on.
+// A worker dies with its parent (PR_SET_PDEATHSIG: SIGKILL when the parent ends, however).
 
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "common/config_keys.h"
 #include "drive/episodes/stats.h"
 
 namespace alvinn::drive {
+
+// How many worker processes a run may use (every command's --workers, a config's workers).
+inline const Range kWorkerRange = Range::integers(1, 64);
 
 // Runs episode `index` with `seed` inside the child; `attempt` is 0, then 1 on the retry.
 // Throwing alvinn::Error means bad input: the whole run stops with that error.
