@@ -6,6 +6,7 @@
 #include "common/error.h"
 #include "common/problems.h"
 #include "common/text_file.h"
+#include "drive/episodes/workers.h"
 #include "drive/world/toml_keys.h"
 
 namespace alvinn::drive {
@@ -33,8 +34,7 @@ bool set_beta_kind(DaggerConfig& c, const std::string& name) {
 const Key kKeys[] = {
     {"run", "seed", ALVINN_MEMBER(std::uint64_t, c.seed), Range::any(),
      "base of every episode seed, the split and the initialisation"},
-    {"run", "workers", ALVINN_MEMBER(int, c.workers), Range::integers(1, 64),
-     "episode worker processes"},
+    {"run", "workers", ALVINN_MEMBER(int, c.workers), kWorkerRange, "episode worker processes"},
     {"scenarios", "train", ALVINN_MEMBER(std::vector<std::string>, c.train_scenarios), Range::any(),
      "built-in names or TOML files, each optionally with :lane=N"},
     {"scenarios", "heldout", ALVINN_MEMBER(std::vector<std::string>, c.heldout_scenarios),
@@ -47,7 +47,8 @@ const Key kKeys[] = {
      "per scenario, for validation and for held-out evaluation"},
     {"episodes", "eval_length_m", ALVINN_MEMBER(double, c.eval_length_m), Range::closed(50, 1e5),
      "[m] of each evaluation episode"},
-    {"episodes", "traffic", ALVINN_MEMBER(int, c.traffic_vehicles), Range::integers(-1, 500),
+    {"episodes", "traffic", ALVINN_MEMBER(int, c.traffic_vehicles),
+     Range::integers(-1, kMaxTrafficVehicles),
      "overrides the scenarios' traffic when >= 0"},
     {"dagger", "iterations", ALVINN_MEMBER(int, c.iterations), Range::integers(1, 100),
      "maximum number of DAgger iterations, iteration 0 included"},
@@ -130,6 +131,12 @@ const char* beta_kind_name(BetaKind k) {
   return "?";
 }
 
+const Range& dagger_config_key_range(std::string_view key) {
+  for (const auto& k : kKeys)
+    if (k.full_name() == key) return k.range;
+  ALVINN_CHECK_MSG(false, "no such DAgger config key");
+}
+
 std::vector<std::string> dagger_config_problems(const DaggerConfig& c) {
   Problems p;
   check_ranges<DaggerConfig>(kKeys, c, p);
@@ -167,7 +174,7 @@ DaggerConfig parse_dagger_config(std::string_view text, const std::string& file)
 }
 
 DaggerConfig load_dagger_config(const std::string& path) {
-  return parse_dagger_config(read_text_file(path), path);
+  return parse_dagger_config(read_text_file(path, kMaxConfigFileBytes), path);
 }
 
 std::string dagger_config_to_toml(const DaggerConfig& c, bool with_help) {

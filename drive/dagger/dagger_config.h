@@ -82,6 +82,10 @@ struct DaggerConfig {
   bool baseline_bc_recovery = true;  // BC with recovery views, same label budget
 };
 
+// The range of a config key ("training.epochs") as the key table declares it, for options
+// that mean the same (`alvinn train --epochs`). An unknown key is a bug (ALVINN_CHECK).
+const Range& dagger_config_key_range(std::string_view key);
+
 // Parses and validates TOML `text` (`file` names it in errors). Missing keys keep the
 // defaults above. Throws alvinn::Error(file, every problem; common/problems.h).
 DaggerConfig parse_dagger_config(std::string_view text, const std::string& file);

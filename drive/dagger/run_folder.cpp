@@ -23,20 +23,37 @@ json eval_brief(const EvalSummary& e) {
 
 }  // namespace
 
+const FolderKind kDaggerRunFolder = {
+    "an alvinn dagger run", "config.toml",
+    [](const fs::path& p) { return file_head(p, 27) == "# alvinn dagger experiment "; },
+    [](std::string_view n) {
+      const bool iteration = n.size() >= 7 && n.starts_with("iter_") &&
+                             n.substr(5).find_first_not_of("0123456789") == std::string_view::npos;
+      const bool plot = n.starts_with("dagger_") && n.ends_with(".png");
+      return iteration || plot || n == "config.toml" || n == "scenarios" || n == "bc" ||
+             n == "bc_recovery" || n == "mlp" || n == "best.alv" || n == "summary.json" ||
+             n == "report.md";
+    }};
+
 std::string RunFolder::iteration_name(int i) {
   char b[16];
   std::snprintf(b, sizeof b, "iter_%02d", i);
   return b;
 }
 
-void RunFolder::create(const DaggerConfig& config) const {
-  if (fs::exists(this->config())) {
+void RunFolder::create(const DaggerConfig& config, bool replace) const {
+  if (fs::exists(this->config()) && !replace) {
     throw Error(dir_.string(),
-                finished()
-                    ? "holds a finished run; choose another --out (or --resume it to reprint)"
-                    : "holds an unfinished run; continue it with --resume " + dir_.string());
+                finished() ? "holds a finished run; choose another --out (or --resume it to "
+                             "reprint, or give --force to replace it whole)"
+                           : "holds an unfinished run; continue it with --resume " +
+                                 dir_.string() + " (or give --force to replace it whole)");
   }
   std::error_code ec;
+  if (claim_output_folder(dir_, kDaggerRunFolder, replace, "--force") == FolderState::kOwnRun) {
+    fs::remove_all(dir_, ec);
+    if (ec) throw Error(dir_.string(), "cannot remove the earlier run: " + ec.message());
+  }
   fs::create_directories(dir_, ec);
   if (ec) throw Error(dir_.string(), "cannot create the run folder: " + ec.message());
   write_file_atomically(this->config(), dagger_config_to_toml(config));

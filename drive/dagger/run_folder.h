@@ -17,10 +17,15 @@
 #include <string>
 #include <vector>
 
+#include "common/output_files.h"
 #include "drive/dagger/dagger_config.h"
 #include "drive/dagger/dagger_steps.h"
 
 namespace alvinn::drive {
+
+// A DAgger run folder as an output (common/output_files.h): marked by its config.toml, and
+// holding only the entries of the layout above.
+extern const FolderKind kDaggerRunFolder;
 
 // The summary of one DAgger iteration (iter_NN/metrics.json).
 struct IterationMetrics {
@@ -83,8 +88,9 @@ class RunFolder {
   std::filesystem::path summary() const { return dir_ / "summary.json"; }
 
   // Creates the folder with config.toml for a new run. Throws alvinn::Error when the folder
-  // already holds a run (config.toml present) or cannot be created.
-  void create(const DaggerConfig& config) const;
+  // already holds a run (unless `replace`: then that run is removed whole first), holds
+  // anything else, or cannot be created.
+  void create(const DaggerConfig& config, bool replace = false) const;
   // True when the run is finished (summary.json exists).
   bool finished() const;
   // Removes what writers killed mid-write left anywhere in the folder.

@@ -177,6 +177,7 @@ Suite parse_suite(std::string_view json_text, const std::string& file) {
     problems.add("suite: 'conditions' must be a non-empty array");
   }
   std::set<std::string> ids;
+  std::size_t episodes = 0;
   std::vector<std::string> builtin_names;
   for (const auto& b : builtin_scenarios()) builtin_names.push_back(b.name);
   for (std::size_t i = 0; conds.is_array() && i < conds.size(); ++i) {
@@ -212,13 +213,20 @@ Suite parse_suite(std::string_view json_text, const std::string& file) {
     c.appearance_randomised = look == "randomised";
     c.length_m = r.get<double>(cj, "length_m", where, 0);
     c.seeds = r.get<std::vector<std::uint64_t>>(cj, "seeds", where, {});
-    if (c.traffic_vehicles < 0) problems.add(where + ": 'traffic_vehicles' must be >= 0");
-    if (!(c.length_m > 0 && std::isfinite(c.length_m))) {
-      problems.add(where + ": 'length_m' must be positive");
-    }
+    // The ranges of the scenario keys these override (drive/world/scenario.h).
+    const Range& traffic = scenario_key_range("traffic.vehicles");
+    const Range& length = scenario_key_range("episode.length_m");
+    if (!traffic.contains(c.traffic_vehicles))
+      problems.add(where + ": 'traffic_vehicles' must be " + traffic.describe());
+    if (!(c.length_m > 0 && length.contains(c.length_m)))
+      problems.add(where + ": 'length_m' must be positive and " + length.describe());
     if (c.seeds.empty()) problems.add(where + ": 'seeds' must not be empty");
+    episodes += c.seeds.size();
     s.conditions.push_back(std::move(c));
+    if (episodes > kMaxSuiteEpisodes || problems.list().size() > 50) break;
   }
+  if (episodes > kMaxSuiteEpisodes)
+    problems.add("suite: more than " + std::to_string(kMaxSuiteEpisodes) + " episodes");
   problems.throw_if_any(file);
   return s;
 }
@@ -236,7 +244,7 @@ Suite resolve_suite(const std::string& name_or_file) {
     for (const auto& s : suites) known += (known.empty() ? "" : ", ") + s.full_name();
     throw Error(name_or_file, "no such suite (built-in: " + known + ") and no such file");
   }
-  return parse_suite(read_text_file(name_or_file), name_or_file);
+  return parse_suite(read_text_file(name_or_file, kMaxConfigFileBytes), name_or_file);
 }
 
 }  // namespace alvinn::drive

@@ -25,6 +25,9 @@ enum class NetworkKind {
   kGenerated,  // a network made with netgenerate (a "bring your own network" stand-in)
 };
 
+// Most episodes a suite may have (its file is refused beyond).
+inline constexpr std::size_t kMaxSuiteEpisodes = 100000;
+
 // One evaluation condition: a network, traffic, an appearance and the seeds to run it with.
 // Every seed gives one episode.
 struct SuiteCondition {
