@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
+#include "common/text_file.h"
 
 namespace alvinn::render {
 
@@ -25,13 +26,17 @@ void write_png(const std::string& path, int rows, int cols, int channels,
     bgr = src;
   }
   cv::resize(bgr, big, cv::Size(cols * scale, rows * scale), 0, 0, cv::INTER_NEAREST);
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, big);
-  } catch (const cv::Exception& e) {
-    throw Error(path, std::string("cannot write PNG: ") + e.what());
-  }
-  if (!ok) throw Error(path, "cannot write PNG (does the folder exist?)");
+  // Through the one temporary naming (common/text_file.h; the extension stays .png, which
+  // is what OpenCV picks the format by): never half a PNG under the final name.
+  write_via_temporary(path, [&](const std::filesystem::path& tmp) {
+    bool ok = false;
+    try {
+      ok = cv::imwrite(tmp.string(), big);
+    } catch (const cv::Exception& e) {
+      throw Error(path, std::string("cannot write PNG: ") + e.what());
+    }
+    if (!ok) throw Error(path, "cannot write PNG (does the folder exist?)");
+  });
 }
 
 }  // namespace alvinn::render
