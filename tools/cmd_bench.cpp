@@ -11,6 +11,8 @@
 #include <string>
 
 #include "common/error.h"
+#include "common/names.h"
+#include "common/output_files.h"
 #include "common/text_file.h"
 #include "drive/camera/model_camera.h"
 #include "drive/suites/suite.h"
@@ -50,8 +52,9 @@ void run_bench(const BenchArgs& args) {
     return;
   }
   if (args.out.empty()) throw Error("--out", "a results file is required");
-  if (args.workers < 1) throw Error("--workers", "must be at least 1");
   const drive::Suite suite = drive::resolve_suite(args.suite);
+  // The results file before any work: writable, and a results file when it exists.
+  const bool replacing = claim_output_file(args.out, leaderboard::kResultsFileKind);
 
   leaderboard::EntryIdentity who;
   drive::SuiteRunOptions opt;
@@ -64,6 +67,8 @@ void run_bench(const BenchArgs& args) {
     drive::camera_for_model(nets::load_model(args.policy), args.policy);
     who.policy = "model";
     who.model_file = fs::path(args.policy).filename().string();
+    // `leaderboard --verify` looks the model up by this name: it must be a plain one.
+    check_plain_name(who.model_file, "the model file's name", args.policy);
     who.model_hash = leaderboard::file_hash(args.policy);
     who.name = args.name.empty() ? fs::path(args.policy).stem().string() : args.name;
     opt.driver = {args.policy, 0.0};
@@ -103,8 +108,6 @@ void run_bench(const BenchArgs& args) {
   const std::string text =
       leaderboard::results_json(suite, who, outcomes, args.workers, leaderboard::utc_now());
 
-  const fs::path out(args.out);
-  if (out.has_parent_path()) fs::create_directories(out.parent_path());
   write_file_atomically(args.out, text);
 
   std::vector<drive::ScoredEpisode> scored;
@@ -123,10 +126,11 @@ void run_bench(const BenchArgs& args) {
   std::printf(
       "%s on %s: Driving Score %.4f  route completion %.4f  penalty %.4f  %.2f km  "
       "%.2f interventions/km  autonomy %.2f%%  %d collisions  %d lane departures  mean |offset| "
-      "%.3f m  %d failed  (%.0f s wall, %d workers)\nwrote %s\n",
+      "%.3f m  %d failed  (%.0f s wall, %d workers)\nwrote %s%s\n",
       who.name.c_str(), suite.full_name().c_str(), a.driving_score, a.route_completion, a.penalty,
       a.km, a.interventions_per_km, a.autonomy_pct, a.collisions, a.lane_departures,
-      a.mean_abs_offset_m, a.failed_episodes, wall, args.workers, args.out.c_str());
+      a.mean_abs_offset_m, a.failed_episodes, wall, args.workers, args.out.c_str(),
+      replacing ? " (replaced the results file that was there)" : "");
   if (!all_ok) exit_code() = 1;
 }
 

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "drive/suites/suite.h"
@@ -91,6 +93,59 @@ TEST(Bench, BadModelFileFailsBeforeAnyEpisodeAndWritesNothing) {
   EXPECT_NE(run_shell(bench_cmd(dir / "junk.alv", dir / "x.json", 1)), 0);
   EXPECT_FALSE(std::filesystem::exists(dir / "x.json"));
   EXPECT_NE(read_text(dir / "x.json.log").find("junk.alv"), std::string::npos);
+}
+
+// `alvinn leaderboard --verify FILES` in `dir`; the exit status, the output in *log.
+int verify(const TempDir& dir, const std::string& args, std::string* log) {
+  const int rc = run_shell(alvinn_binary() + " leaderboard --suite test-tiny --verify --workers 2 " +
+                           args + " --out " + (dir / "board") + " > " + (dir / "verify.log") +
+                           " 2>&1");
+  *log = read_text(dir / "verify.log");
+  return rc;
+}
+
+// Issue 19, item 10: the results hash is an unkeyed FNV anyone can recompute, so it proves
+// nothing. `leaderboard --verify` re-runs an entry's suite (reproducible bit for bit) and
+// shows whether its metrics are the ones the file claims.
+TEST(LeaderboardVerify, ReRunsTheSuiteAndShowsWhetherTheMetricsMatchBitForBit) {
+  TempDir dir;
+  ASSERT_EQ(run_shell(bench_cmd("expert", dir / "e.json", 2)), 0) << read_text(dir / "e.json.log");
+  std::string log;
+  EXPECT_EQ(verify(dir, dir / "e.json", &log), 0) << log;
+  EXPECT_NE(log.find("2/2 episodes match bit for bit"), std::string::npos) << log;
+
+  // Forged: one episode drove 0.5 m further, and the results hash made right again.
+  std::string text = read_text(dir / "e.json");
+  auto j = nlohmann::json::parse(text);
+  j["episodes"][1]["metrics"]["distance_m"] = j["episodes"][1]["metrics"]["distance_m"].get<double>() + 0.5;
+  alvinn::testing::write_text(dir / "forged.json", alvinn::testing::rehashed_results(j.dump()));
+  ASSERT_TRUE(read_results(dir / "forged.json", drive::resolve_suite("test-tiny-v1")).accepted());
+  EXPECT_EQ(verify(dir, dir / "forged.json", &log), 1) << log;
+  EXPECT_NE(log.find("episode 1"), std::string::npos) << log;
+  EXPECT_NE(log.find("distance_m"), std::string::npos) << log;
+}
+
+// A model entry is verified with its model file, found by name and hash next to the results
+// file or in --models folders; without it, the command says which file it needs and where
+// it looked.
+TEST(LeaderboardVerify, FindsTheModelByItsHashAndSaysWhereItLooked) {
+  TempDir dir;
+  const std::string model_file = dir / "tiny-mlp.alv";
+  nets::save_model(nets::make_model(nets::expand_architecture("mlp", "test"), nets::HeadKind::kBins,
+                                    nets::BinLayout{}, nets::InputSpec{}, 5, "test"),
+                   model_file);
+  ASSERT_EQ(run_shell(bench_cmd(model_file, dir / "m.json", 2)), 0) << read_text(dir / "m.json.log");
+  std::string log;
+  EXPECT_EQ(verify(dir, dir / "m.json", &log), 0) << log;
+  EXPECT_NE(log.find("2/2 episodes match bit for bit"), std::string::npos) << log;
+
+  std::filesystem::create_directories(dir / "models");
+  std::filesystem::rename(model_file, dir / "models/tiny-mlp.alv");
+  EXPECT_EQ(verify(dir, dir / "m.json", &log), 1) << log;
+  EXPECT_NE(log.find("tiny-mlp.alv"), std::string::npos) << log;
+  EXPECT_NE(log.find(file_hash(dir / "models/tiny-mlp.alv")), std::string::npos) << log;
+  EXPECT_NE(log.find(dir.path().string()), std::string::npos) << "where it looked: " << log;
+  EXPECT_EQ(verify(dir, dir / "m.json --models " + (dir / "models"), &log), 0) << log;
 }
 
 TEST(Bench, UnknownSuiteIsAnError) {

@@ -132,6 +132,45 @@ TEST(Leaderboard, MarkdownListsRankedEntriesInOrderAndFlagsRejected) {
   EXPECT_NE(md.find(drive::suite_hash(tiny())), std::string::npos);
 }
 
+// Issue 19, item 10: metric ranges were not checked, so a results file with -3 collisions
+// (and a results hash made right, which anyone can do) ranked first with a Driving Score of
+// 2.81. It is rejected, naming the file and the field.
+TEST(LeaderboardCommand, ANegativeCountIsRejectedNamingTheFileAndTheField) {
+  TempDir dir;
+  const std::string good = write_results(dir, "good", tiny(), 1, 0);
+  const std::string bad = write_results(dir, "negative", tiny(), 0, -3);
+  const std::string cmd = alvinn::testing::alvinn_binary() + " leaderboard --suite test-tiny " +
+                          good + " " + bad + " --out " + (dir / "board") + " > " + (dir / "log") +
+                          " 2>&1";
+  EXPECT_EQ(alvinn::testing::run_shell(cmd), 1);
+  const std::string log = read_text(dir / "log");
+  EXPECT_NE(log.find("REJECTED " + bad), std::string::npos) << log;
+  EXPECT_NE(log.find("episodes[0].metrics.collisions: -3"), std::string::npos) << log;
+  const std::string md = read_text(dir / "board/leaderboard.md");
+  EXPECT_NE(md.find("| 1 | good |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("| 1 | negative |"), std::string::npos) << md;
+}
+
+// Issue 19, item 10: a `<script>` entry name was escaped in index.html but raw in
+// leaderboard.md.
+TEST(LeaderboardCommand, EntryNamesAreEscapedInTheMarkdownPageToo) {
+  TempDir dir;
+  const std::string name = "<script>alert(1)</script> *bold* [link](x) `code` | cell";
+  const std::string path = dir / "odd.json";
+  write_text(path, results_json(tiny(), {name, "expert", "", ""}, synthetic_outcomes(tiny(), 0, 0),
+                                1, "2026-01-01T00:00:00Z"));
+  const std::string cmd = alvinn::testing::alvinn_binary() + " leaderboard --suite test-tiny " +
+                          path + " --out " + (dir / "board") + " > " + (dir / "log") + " 2>&1";
+  ASSERT_EQ(alvinn::testing::run_shell(cmd), 0) << read_text(dir / "log");
+  const std::string md = read_text(dir / "board/leaderboard.md");
+  EXPECT_EQ(md.find("<script"), std::string::npos) << md;
+  EXPECT_NE(md.find("&lt;script&gt;"), std::string::npos) << md;
+  EXPECT_EQ(md.find("*bold*"), std::string::npos) << md;
+  EXPECT_EQ(md.find("[link]"), std::string::npos) << md;
+  EXPECT_EQ(md.find("`code`"), std::string::npos) << md;
+  EXPECT_NE(md.find("\\| cell"), std::string::npos) << md;
+}
+
 TEST(LeaderboardCommand, FlagsTamperedFileAndExitsNonZero) {
   TempDir dir;
   const std::string good = write_results(dir, "good", tiny(), 0, 0);

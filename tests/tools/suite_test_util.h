@@ -12,8 +12,12 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "common/hash.h"
 #include "drive/episodes/stats.h"
 #include "drive/suites/suite.h"
+#include "tests/alvinn_binary.h"
 
 namespace alvinn::testing {
 
@@ -36,6 +40,17 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+// A results file's text with its results hash made right again after an edit: anyone can
+// do this (the hash is no signature), which is why `leaderboard --verify` exists.
+inline std::string rehashed_results(const std::string& text) {
+  nlohmann::json j = nlohmann::json::parse(text);
+  nlohmann::json hashed = j;
+  hashed.erase("results_hash");
+  hashed.erase("run");
+  j["results_hash"] = hex64(fnv1a64_text(hashed.dump()));
+  return j.dump(1) + "\n";
+}
+
 inline std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream ss;
@@ -53,8 +68,6 @@ inline int run_shell(const std::string& command) {
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
-// The alvinn executable of this build.
-inline std::string alvinn_binary() { return std::string(ALVINN_BINARY_DIR) + "/tools/alvinn"; }
 
 // Outcomes for every episode of `suite`: each episode drives its full length at 10 m/s
 // with `interventions` interventions, one lane departure per intervention and `collisions`.

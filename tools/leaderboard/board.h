@@ -6,10 +6,16 @@
 #include <string>
 #include <vector>
 
+#include "common/output_files.h"
 #include "drive/suites/suite.h"
 #include "tools/leaderboard/results.h"
 
 namespace alvinn::tools::leaderboard {
+
+// The two pages as output kinds (common/output_files.h): a page is replaced only by a new
+// one, never a file of someone else's that happens to have the name.
+extern const FileKind kLeaderboardMarkdownKind;
+extern const FileKind kLeaderboardHtmlKind;
 
 struct Leaderboard {
   drive::Suite suite;

@@ -48,6 +48,7 @@ std::string leaderboard_json(const Leaderboard& b) {
                        {"file", e.file},
                        {"program_version", e.program_version},
                        {"created_utc", e.created_utc},
+                       {"verification", e.verification},
                        {"total", aggregate_json(e.total)},
                        {"scenarios", groups(e.scenarios)},
                        {"conditions", groups(e.conditions)}});

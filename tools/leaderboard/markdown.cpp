@@ -21,14 +21,23 @@ void put(std::string& out, const Parts&... parts) {
   (out.append(std::string_view(parts)), ...);
 }
 
-// Table cells must not contain a bare '|' or a line break.
+// Text from a results file as a table cell: no line breaks; HTML's '<', '>' and '&' as
+// entities (a `<script>` name stays text); every character Markdown gives a meaning to
+// (emphasis, links, code, headings, the cell's '|') escaped with a backslash.
 std::string cell(const std::string& s) {
   std::string out;
   for (char c : s) {
-    if (c == '|') {
-      out += "\\|";
-    } else if (c == '\n' || c == '\r') {
+    if (c == '\n' || c == '\r') {
       out += ' ';
+    } else if (c == '<') {
+      out += "&lt;";
+    } else if (c == '>') {
+      out += "&gt;";
+    } else if (c == '&') {
+      out += "&amp;";
+    } else if (std::string_view("\\`*_[]|~").find(c) != std::string_view::npos) {
+      out += '\\';
+      out += c;
     } else {
       out += c;
     }
@@ -62,9 +71,7 @@ std::string leaderboard_markdown(const Leaderboard& b) {
   for (std::size_t i = 0; i < b.ranked.size(); ++i) {
     const Entry& e = b.ranked[i];
     const auto& t = e.total;
-    const std::string hash = e.who.model_hash.empty()
-                                 ? std::string("—")
-                                 : std::string("`").append(e.who.model_hash).append("`");
+    const std::string hash = e.who.model_hash.empty() ? std::string("—") : cell(e.who.model_hash);
     put(md, "| ", num(i + 1), " | ", cell(e.who.name), " | ", fmt("%.4f", t.driving_score), " | ",
         fmt("%.4f", t.route_completion), " | ", fmt("%.4f", t.penalty), " | ",
         fmt("%.2f", t.interventions_per_km), " | ", fmt("%.2f", t.autonomy_pct), " | ",
@@ -72,6 +79,12 @@ std::string leaderboard_markdown(const Leaderboard& b) {
         " | ", fmt("%.2f", t.km), " | ", num(t.failed_episodes), " | ", hash, " |\n");
   }
   if (b.ranked.empty()) put(md, "\n(no accepted results)\n");
+  bool verified = false;
+  for (const Entry& e : b.ranked) verified = verified || !e.verification.empty();
+  if (verified) {
+    put(md, "\n`alvinn leaderboard --verify` ran every entry's suite again:\n\n");
+    for (const Entry& e : b.ranked) put(md, "- ", cell(e.who.name), ": ", cell(e.verification), "\n");
+  }
 
   if (!b.ranked.empty()) {
     put(md, "\n## Per scenario — Driving Score (interventions/km)\n\n| # | Entry |");
@@ -111,18 +124,16 @@ std::string leaderboard_markdown(const Leaderboard& b) {
         "\n## Entries\n\n| Entry | Policy | Model file | Results file | Program | Created (UTC) |\n"
         "|---|---|---|---|---|---|\n");
     for (const auto& e : b.ranked) {
-      const std::string model = e.who.model_file.empty()
-                                    ? std::string("—")
-                                    : std::string("`").append(cell(e.who.model_file)).append("`");
-      put(md, "| ", cell(e.who.name), " | ", cell(e.who.policy), " | ", model, " | `", cell(e.file),
-          "` | ", cell(e.program_version), " | ", cell(e.created_utc), " |\n");
+      const std::string model = e.who.model_file.empty() ? std::string("—") : cell(e.who.model_file);
+      put(md, "| ", cell(e.who.name), " | ", cell(e.who.policy), " | ", model, " | ", cell(e.file),
+          " | ", cell(e.program_version), " | ", cell(e.created_utc), " |\n");
     }
   }
 
   if (!b.rejected.empty()) {
     put(md, "\n## Rejected results files\n\n");
     for (const auto& e : b.rejected) {
-      put(md, "- **REJECTED** `", cell(e.file), "`");
+      put(md, "- **REJECTED** ", cell(e.file));
       if (!e.who.name.empty()) put(md, " (", cell(e.who.name), ")");
       put(md, ":");
       for (const auto& p : e.problems) put(md, " ", cell(p), ";");

@@ -2,13 +2,12 @@
 
 #include <cmath>
 #include <ctime>
-#include <fstream>
-#include <iterator>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "common/error.h"
 #include "common/hash.h"
+#include "common/names.h"
+#include "common/problems.h"
 #include "common/text_file.h"
 
 namespace alvinn::tools::leaderboard {
@@ -58,6 +57,16 @@ json groups_json(const std::vector<GroupScore>& groups) {
 }
 
 }  // namespace
+
+const FileKind kResultsFileKind = {"results file", [](const std::filesystem::path& p) {
+                                      try {
+                                        const json j = json::parse(read_text_file(p, kMaxResultsBytes));
+                                        return j.is_object() && j.value("format", "") ==
+                                                                    "alvinn-bench-results";
+                                      } catch (const std::exception&) {
+                                        return false;
+                                      }
+                                    }};
 
 json aggregate_json(const drive::AggregateScore& a) {
   return json{{"episodes", a.episodes},
@@ -152,16 +161,16 @@ std::string results_json(const drive::Suite& suite, const EntryIdentity& who,
 Entry read_results(const std::string& path, const drive::Suite& board) {
   Entry e;
   e.file = path;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    e.problems.push_back("cannot read the file");
+  std::string text;
+  try {
+    text = read_text_file(path, kMaxResultsBytes);
+  } catch (const Error& ex) {
+    e.problems.push_back(std::string("cannot read the file (") + ex.what() + ")");
     return e;
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
   json j;
   try {
-    j = json::parse(ss.str());
+    j = json::parse(text);
   } catch (const json::exception& ex) {
     e.problems.push_back(std::string("not valid JSON: ") + ex.what());
     return e;
@@ -181,6 +190,16 @@ Entry read_results(const std::string& path, const drive::Suite& board) {
     e.who.policy = j.at("entry").at("policy").get<std::string>();
     e.who.model_file = j.at("entry").at("model_file").get<std::string>();
     e.who.model_hash = j.at("entry").at("model_hash").get<std::string>();
+    if (e.who.policy == "model") {
+      // `leaderboard --verify` finds the model by this name and hash: a plain name only.
+      if (!is_plain_name(e.who.model_file))
+        e.problems.push_back("entry." + plain_name_message(e.who.model_file, "model_file"));
+      if (e.who.model_hash.size() != 16 ||
+          e.who.model_hash.find_first_not_of("0123456789abcdef") != std::string::npos)
+        e.problems.push_back("entry.model_hash: expected 16 lower-case hex digits");
+    } else if (e.who.policy != "expert") {
+      e.problems.push_back("entry.policy: '" + e.who.policy + "' is neither expert nor model");
+    }
     e.program_version = j.at("program").at("version").get<std::string>();
     e.suite_full_name = j.at("suite").at("full_name").get<std::string>();
     e.suite_hash = j.at("suite").at("hash").get<std::string>();
@@ -210,24 +229,31 @@ Entry read_results(const std::string& path, const drive::Suite& board) {
       return e;
     }
     std::vector<drive::ScoredEpisode> scored;
+    Problems ranges;
     for (std::size_t i = 0; i < eps.size(); ++i) {
       const drive::SuiteCondition& c = board.conditions[eps[i].condition];
-      if (ej[i].at("condition").get<std::string>() != c.id ||
-          ej[i].at("seed").get<std::uint64_t>() != eps[i].seed) {
+      if (!ej[i].is_object() || ej[i].value("condition", json()) != c.id ||
+          ej[i].value("seed", json()) != eps[i].seed) {
         e.problems.push_back("episode " + std::to_string(i) + " is not the suite's (" + c.id +
                              ", seed " + std::to_string(eps[i].seed) + ")");
         return e;
       }
       drive::ScoredEpisode s;
       s.ok = ej[i].at("ok").get<bool>();
-      s.metrics = drive::metrics_from_json(ej[i].at("metrics"));
+      s.metrics = drive::metrics_from_json_checked(
+          ej[i].at("metrics"), "episodes[" + std::to_string(i) + "].metrics", ranges);
       s.score = drive::score_episode(board.scoring, s.metrics, c.length_m, s.ok);
       scored.push_back(s);
     }
+    if (!ranges.empty()) {
+      e.problems.insert(e.problems.end(), ranges.list().begin(), ranges.list().end());
+      return e;
+    }
+    e.episodes = scored;
     e.total = drive::aggregate_scores(scored);
     group_scores(board, eps, scored, e.scenarios, e.conditions);
     const double stored_ds = j.at("aggregate").at("driving_score").get<double>();
-    if (std::abs(stored_ds - e.total.driving_score) > 1e-9) {
+    if (!(std::abs(stored_ds - e.total.driving_score) <= 1e-9)) {
       e.problems.push_back("stored Driving Score " + std::to_string(stored_ds) +
                            " differs from the one recomputed from its episodes " +
                            std::to_string(e.total.driving_score));

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/output_files.h"
 #include "drive/episodes/stats.h"
 #include "drive/suites/suite.h"
 #include "drive/suites/suite_score.h"
@@ -16,6 +17,13 @@
 namespace alvinn::tools::leaderboard {
 
 inline constexpr int kResultsFormatVersion = 1;
+
+// Largest results file read [bytes] (a suite of thousands of episodes); a larger one is
+// rejected unread.
+inline constexpr std::uintmax_t kMaxResultsBytes = std::uintmax_t{64} << 20;
+
+// Results files as an output kind (common/output_files.h): JSON whose "format" is ours.
+extern const FileKind kResultsFileKind;
 
 // Who was benchmarked.
 struct EntryIdentity {
@@ -56,13 +64,18 @@ struct Entry {
   drive::AggregateScore total;         // recomputed from the episodes
   std::vector<GroupScore> scenarios;   // per scenario, in suite order
   std::vector<GroupScore> conditions;  // per condition, in suite order
-  std::vector<std::string> problems;   // why the file is rejected (empty: accepted)
+  // Every episode as the file has it (suite_episodes order), for `leaderboard --verify`.
+  std::vector<drive::ScoredEpisode> episodes;
+  std::vector<std::string> problems;  // why the file is rejected (empty: accepted)
+  std::string verification;           // what `--verify` found ("" = not verified)
   bool accepted() const { return problems.empty(); }
 };
 
-// Reads and checks `path` against `board` (the suite of the leaderboard): format, suite
-// name/version/hash, results hash, episodes matching the suite's seeds, stored aggregate
-// equal to the recomputed one. Never throws for a bad file: the reasons go into problems.
+// Reads and checks `path` against `board` (the suite of the leaderboard): size, format, suite
+// name/version/hash, results hash, a model entry's plain model file name and hash, episodes
+// matching the suite's seeds with every metric in its range (a field named in each problem,
+// drive::metrics_from_json_checked), stored aggregate equal to the recomputed one. Never
+// throws: the reasons go into problems.
 Entry read_results(const std::string& path, const drive::Suite& board);
 
 // The scenario (track) a condition drives on: the built-in name, or "netgen-<generator>".
