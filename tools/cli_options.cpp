@@ -1,6 +1,23 @@
 #include "tools/cli_options.h"
 
+#include <cstdlib>
+
+#include "drive/episodes/workers.h"
+#include "drive/world/scenario.h"
+
 namespace alvinn::tools {
+
+CLI::Validator in_range(const Range& range) {
+  return CLI::Validator(
+      [range](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || end == nullptr || *end != '\0') return "'" + text + "' is not a number";
+        if (!range.contains(v)) return "'" + text + "' is out of range: it must be " + range.describe();
+        return "";
+      },
+      range.describe());
+}
 
 void add_scenario_option(CLI::App* cmd, std::string& scenario) {
   cmd->add_option("--scenario", scenario,
@@ -14,7 +31,9 @@ void add_policy_option(CLI::App* cmd, std::string& policy) {
 }
 
 void add_episodes_option(CLI::App* cmd, int& episodes) {
-  cmd->add_option("--episodes", episodes, "Number of episodes")->capture_default_str();
+  cmd->add_option("--episodes", episodes, "Number of episodes")
+      ->check(in_range(kEpisodeCountRange))
+      ->capture_default_str();
 }
 
 void add_seed_option(CLI::App* cmd, std::uint64_t& seed, const std::string& help) {
@@ -23,15 +42,18 @@ void add_seed_option(CLI::App* cmd, std::uint64_t& seed, const std::string& help
 
 void add_workers_option(CLI::App* cmd, int& workers) {
   cmd->add_option("--workers", workers, "Worker processes running episodes in parallel")
+      ->check(in_range(drive::kWorkerRange))
       ->capture_default_str();
 }
 
 void add_traffic_option(CLI::App* cmd, int& traffic) {
-  cmd->add_option("--traffic", traffic, "Override the number of traffic vehicles");
+  cmd->add_option("--traffic", traffic, "Override the number of traffic vehicles")
+      ->check(in_range(drive::scenario_key_range("traffic.vehicles")));
 }
 
 void add_length_option(CLI::App* cmd, double& length_m) {
-  cmd->add_option("--length-m", length_m, "Override the episode length [m]");
+  cmd->add_option("--length-m", length_m, "Override the episode length [m] (0 = no limit)")
+      ->check(in_range(drive::scenario_key_range("episode.length_m")));
 }
 
 void add_out_option(CLI::App* cmd, std::string& out, const std::string& help, bool required,
@@ -42,6 +64,10 @@ void add_out_option(CLI::App* cmd, std::string& out, const std::string& help, bo
 
 void add_quiet_flag(CLI::App* cmd, bool& quiet, const std::string& help) {
   cmd->add_flag("--quiet", quiet, help);
+}
+
+void add_force_flag(CLI::App* cmd, bool& force, const std::string& help) {
+  cmd->add_flag("--force", force, help);
 }
 
 void add_recovery_flag(CLI::App* cmd, bool& recovery, const std::string& help) {

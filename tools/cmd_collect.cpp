@@ -39,30 +39,20 @@ struct CollectArgs {
 
 void run_collect(const CollectArgs& a) {
   Problems problems;
-  problems.need(a.episodes >= 1, "--episodes must be at least 1");
-  problems.need(a.workers >= 1, "--workers must be at least 1");
   problems.need(!a.out.empty(), "--out DATA is required");
   const bool expert = a.policy == "expert";
   problems.need(expert || fs::exists(a.policy), "--policy: no such model file: " + a.policy);
   const double beta = a.beta >= 0 ? a.beta : (expert ? 1.0 : 0.0);
-  problems.need(beta <= 1, "--beta must be in [0, 1]");
   problems.need(!expert || a.beta < 0 || a.beta >= 1, "--beta < 1 needs a model as --policy");
   problems.throw_if_any("alvinn collect");
   ScratchDir work("collect");
   const drive::Scenario scenario = drive::prepare_scenario(a.scenario, work.path());
   const drive::RecoveryConfig recovery;
 
-  // Continue numbering after what the folder already counts.
-  std::size_t first = 0;
-  if (fs::exists(fs::path(a.out) / datasets::kManifestName)) {
-    first = datasets::read_manifest(a.out).episodes.size();
-  }
+  // Named after what the folder already counts (record_episodes); an episode it counts
+  // already (same plan: scenario, seed, settings) is not recorded twice.
   std::vector<drive::PlannedEpisode> plan;
-  for (int i = 0; i < a.episodes; ++i) {
-    char name[32];
-    std::snprintf(name, sizeof name, "episode_%06zu.h5", first + i);
-    plan.push_back({name, 0, a.seed + static_cast<std::uint64_t>(i)});
-  }
+  for (int i = 0; i < a.episodes; ++i) plan.push_back({"", 0, a.seed + static_cast<std::uint64_t>(i)});
   std::fprintf(stderr, "collecting %d episode(s) of %s (beta %.3g) on %s into %s\n", a.episodes,
                a.policy.c_str(), beta, scenario.name.c_str(), a.out.c_str());
   drive::record_episodes(a.out, plan, a.workers, "collect", [&](const drive::PlannedEpisode& p) {
@@ -90,7 +80,8 @@ void register_collect(CLI::App& app) {
   add_policy_option(cmd, a->policy);
   cmd->add_option(
       "--beta", a->beta,
-      "Probability that the expert drives a step (default 1 for expert, 0 for a model)");
+      "Probability that the expert drives a step (default 1 for expert, 0 for a model)")
+      ->check(in_range(Range::closed(0, 1)));
   add_episodes_option(cmd, a->episodes);
   add_out_option(cmd, a->out, "Dataset folder (created; new episodes are appended)", true);
   add_workers_option(cmd, a->workers);

@@ -13,6 +13,7 @@
 #include "common/error.h"
 #include "drive/dagger/dagger.h"
 #include "drive/dagger/dagger_config.h"
+#include "tools/cli_options.h"
 #include "tools/commands.h"
 #include "tools/report/dagger_report.h"
 
@@ -26,6 +27,7 @@ struct DaggerArgs {
   std::string out;
   std::string resume;
   bool print_config = false;
+  bool force = false;
 };
 
 std::string default_run_dir(std::uint64_t seed) {
@@ -62,7 +64,7 @@ void run(const DaggerArgs& a) {
   } else {
     if (!a.config.empty()) c = drive::load_dagger_config(a.config);
     dir = a.out.empty() ? fs::path(default_run_dir(c.seed)) : fs::path(a.out);
-    drive::RunFolder(dir).create(c);
+    drive::RunFolder(dir).create(c, a.force);
     std::fprintf(stderr, "DAgger run in %s (%s)\n", dir.string().c_str(),
                  a.config.empty() ? "the default experiment" : a.config.c_str());
   }
@@ -87,6 +89,7 @@ void register_dagger(CLI::App& app) {
   cmd->add_option("--out", a->out, "Run folder to create (default runs/dagger-YYYYMMDD-sSEED)");
   cmd->add_option("--resume", a->resume,
                   "Continue an interrupted run folder (or reprint a finished one)");
+  add_force_flag(cmd, a->force, "Replace an earlier run in --out (whole) instead of refusing");
   cmd->add_flag("--print-config", a->print_config,
                 "Print the (default or given) config as TOML, each key with its help, and exit");
   cmd->callback([a] { run(*a); });

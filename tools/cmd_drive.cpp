@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "common/error.h"
-#include "common/problems.h"
+#include "common/output_files.h"
 #include "common/text_file.h"
 #include "datasets/video_export.h"
 #include "drive/camera/model_camera.h"
@@ -44,6 +44,7 @@ struct DriveArgs {
   double noise_std = 0;
   int kill_episode = -1;
   bool quiet = false;
+  bool force = false;
   std::string video;
 };
 
@@ -79,26 +80,22 @@ void print_table(const std::vector<drive::EpisodeOutcome>& outcomes) {
 }
 
 void run_drive(const DriveArgs& args) {
-  Problems problems;
-  problems.need(args.episodes >= 1, "--episodes must be at least 1");
-  problems.need(args.workers >= 1, "--workers must be at least 1");
-  problems.need(!args.out.empty(), "--out: an output folder is required");
-  problems.throw_if_any("alvinn drive");
+  if (args.out.empty()) throw Error("alvinn drive", "--out: an output folder is required");
   // Fail early on a bad policy (or a model no camera can feed), before any work.
   const bool expert = args.policy == "expert";
   if (!expert) {
     if (!fs::exists(args.policy)) throw Error(args.policy, "no such model file (and not 'expert')");
     drive::camera_for_model(nets::load_model(args.policy), args.policy);
   }
-  if (!args.video.empty()) {
-    // The video's folder must be there (or be made) before any driving is done.
-    const fs::path dir = fs::path(args.video).parent_path();
-    std::error_code ec;
-    if (!dir.empty()) fs::create_directories(dir, ec);
-    if (!dir.empty() && !fs::is_directory(dir))
-      throw Error(args.video, "cannot create the video's folder: " + ec.message());
-    if (::access(dir.empty() ? "." : dir.c_str(), W_OK) != 0)
-      throw Error(args.video, "the video's folder is not writable");
+  // Every output before any driving: the run folder (new, empty, or with --force an earlier
+  // drive run, replaced whole when this one is done) and the videos.
+  StagedFolder out(args.out, drive::kDriveRunFolder, args.force, "--force");
+  for (int i = 0; !args.video.empty() && i < args.episodes; ++i) {
+    if (claim_output_file(video_path(args.video, i, args.episodes), kVideoFileKind) &&
+        !args.quiet) {
+      std::fprintf(stderr, "replacing the video %s\n",
+                   video_path(args.video, i, args.episodes).c_str());
+    }
   }
 
   ScratchDir work("drive");
@@ -152,23 +149,25 @@ void run_drive(const DriveArgs& args) {
   }
   const auto outcomes = drive::run_in_workers(seeds, args.workers, fn, progress);
 
-  fs::create_directories(args.out);
+  // The run's files go into the staging folder, which replaces the output folder whole: a
+  // reader sees this run or the one before, never a mix (and a full disk loses nothing).
   bool all_ok = true;
   for (const auto& o : outcomes) {
     all_ok = all_ok && o.ok;
     if (!o.ok) continue;
     char name[32];
     std::snprintf(name, sizeof name, "episode_%03d", o.index);
-    drive::write_trajectory_csv(o.result.trajectory, (fs::path(args.out) / name).string() + ".csv");
+    drive::write_trajectory_csv(o.result.trajectory, (out.path() / name).string() + ".csv");
     drive::write_trajectory_fcd(o.result.trajectory, drive::VehicleParams{}.front_offset_m(),
-                                (fs::path(args.out) / name).string() + ".fcd.xml");
+                                (out.path() / name).string() + ".fcd.xml");
   }
   // The network the run drove on, so that the FCD files open in sumo-gui next to it.
-  const fs::path net_copy = fs::path(args.out) / "network.net.xml";
-  if (!scenario.net_file.empty()) copy_file_atomically(scenario.net_file, net_copy);
+  if (!scenario.net_file.empty()) copy_file_atomically(scenario.net_file, out.path() / "network.net.xml");
   write_file_atomically(
-      fs::path(args.out) / "stats.json",
+      out.path() / "stats.json",
       drive::run_stats_json(scenario.name, args.policy, args.seed, args.workers, outcomes));
+  out.commit();
+  if (!args.quiet && out.replaces()) std::fprintf(stderr, "replaced the earlier run in %s\n", args.out.c_str());
   if (!args.quiet) print_table(outcomes);
   if (!args.quiet && !args.video.empty()) {
     for (const auto& o : outcomes)
@@ -194,11 +193,12 @@ void register_drive(CLI::App& app) {
   add_traffic_option(cmd, args->traffic);
   add_length_option(cmd, args->length_m);
   add_quiet_flag(cmd, args->quiet, "No progress or table");
+  add_force_flag(cmd, args->force, "Replace an earlier drive run in --out (whole)");
   cmd->add_option("--video", args->video,
                   "Also write each episode's video (H.264 MP4, `alvinn video` layout) to this "
                   "file (several episodes: FILE_NNN.mp4)");
   // Diagnostics, hidden from --help: steering noise and a worker that dies mid-episode.
-  cmd->add_option("--noise-std", args->noise_std, "")->group("");
+  cmd->add_option("--noise-std", args->noise_std, "")->check(in_range(Range::closed(0, 1)))->group("");
   cmd->add_option("--debug-kill-episode", args->kill_episode, "")->group("");
   cmd->callback([args]() { run_drive(*args); });
 }

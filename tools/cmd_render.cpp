@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/output_files.h"
 #include "common/problems.h"
 #include "drive/camera/camera_source.h"
 #include "drive/episodes/episode_factory.h"
@@ -58,10 +59,9 @@ void run_render(const RenderArgs& args) {
   problems.need(args.bev_px >= 16 && args.bev_px <= 4096, "--bev-px must be in [16, 4096]");
   problems.need(args.bev_m > 1, "--bev-m must exceed 1");
   problems.throw_if_any("alvinn render");
-  const fs::path out_dir = fs::path(args.out).parent_path();
-  if (!out_dir.empty() && !fs::is_directory(out_dir)) {
-    throw Error(out_dir.string(), "output folder does not exist");
-  }
+  // Both pictures before any driving: a writable folder, and PNGs replace only PNGs.
+  const std::string ego_png = args.out + "_ego.png", bev_png = args.out + "_bev.png";
+  for (const auto& png : {ego_png, bev_png}) claim_output_file(png, kPngFileKind);
 
   ScratchDir work("render");
   const drive::Scenario scenario = drive::prepare_scenario(args.scenario, work.path());
@@ -92,7 +92,6 @@ void run_render(const RenderArgs& args) {
   drive::CameraSource& cam = *setup.camera();
   if (!last.valid) throw Error(args.scenario, "the episode produced no camera frame");
 
-  const std::string ego_png = args.out + "_ego.png";
   render::write_png(ego_png, last.frame.rows, last.frame.cols, last.frame.channels,
                     last.frame.pixels, args.scale);
 
@@ -114,7 +113,6 @@ void run_render(const RenderArgs& args) {
                               ego.y + 0.25 * args.bev_m * std::sin(ego.heading_rad)};
   std::vector<std::uint8_t> rgb(static_cast<std::size_t>(args.bev_px) * args.bev_px * 3);
   bev.render(centre, args.bev_m, cars, rgb);
-  const std::string bev_png = args.out + "_bev.png";
   render::write_png(bev_png, args.bev_px, args.bev_px, 3, rgb, 1);
 
   std::printf("%s at t = %.1f s (%s, %zu vehicles, ego at %.1f, %.1f): wrote %s and %s\n",

@@ -14,8 +14,10 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/output_files.h"
 #include "common/problems.h"
 #include "common/steering_bins.h"
+#include "drive/dagger/dagger_config.h"
 #include "drive/dagger/training_input.h"
 #include "nets/arch.h"
 #include "nets/model_file.h"
@@ -101,8 +103,6 @@ std::vector<std::string> option_problems(const TrainOptions &o) {
   if (o.schedule != "constant" && o.schedule != "step" &&
       o.schedule != "cosine")
     p.push_back("--schedule must be constant, step or cosine");
-  if (o.synthetic < 0)
-    p.push_back("--synthetic must be ≥ 0");
   if (!o.demo && o.out.empty())
     p.push_back("--out MODEL.alv is required");
   return p;
@@ -191,6 +191,8 @@ void run_train(const TrainOptions &o) {
   Problems problems;
   problems.add_all(option_problems(o));
   problems.throw_if_any("alvinn train");
+  // Before any work: the output must be writable and, when it exists, a model file.
+  const bool replacing = claim_output_file(o.out, nets::kModelFileKind);
   DataSource data = make_data_source(o);
   nets::Model model = make_or_load_model(o);
   const nets::TrainConfig cfg = train_config(o, o.epochs);
@@ -206,9 +208,10 @@ void run_train(const TrainOptions &o) {
                                   });
   nets::save_model(model, o.out);
   std::printf(
-      "best epoch %d: val within 1 bin %.1f%%, mean |err| %.5f 1/m -> %s\n",
+      "best epoch %d: val within 1 bin %.1f%%, mean |err| %.5f 1/m -> %s%s\n",
       result.best_epoch, 100.0 * result.best.within_one_bin,
-      result.best.mean_abs_error_per_m, o.out.c_str());
+      result.best.mean_abs_error_per_m, o.out.c_str(),
+      replacing ? " (replaced the model file that was there)" : "");
 }
 
 // Trains both built-ins on the same synthetic road and prints what they
@@ -234,6 +237,10 @@ void run_demo(const TrainOptions &o) {
   };
   std::vector<Row> rows;
   const std::size_t shown = 17; // the validation frame drawn at the end
+  if (!o.out.empty()) {
+    for (const char *name : {"mlp", "cnn"})
+      claim_output_file(o.out + "/" + name + ".alv", nets::kModelFileKind);
+  }
   for (const char *name : {"mlp", "cnn"}) {
     TrainOptions mo = o;
     mo.model = name;
@@ -295,29 +302,40 @@ void register_train(CLI::App &app) {
   cmd->add_option("--head", o->head,
                   "Output head: bins | regression | gaussian");
   add_out_option(cmd, o->out, "Model file to write (MODEL.alv); with --demo a folder", false);
-  cmd->add_option("--epochs", o->epochs, "Passes over the training set");
-  cmd->add_option("--batch", o->batch, "Samples per step");
-  cmd->add_option("--lr", o->lr, "Learning rate");
+  // The ranges of the options an experiment config has too are its keys' (dagger_config.h).
+  const auto key = [](const char* k) { return in_range(drive::dagger_config_key_range(k)); };
+  cmd->add_option("--epochs", o->epochs, "Passes over the training set")
+      ->check(key("training.epochs"));
+  cmd->add_option("--batch", o->batch, "Samples per step")->check(key("training.batch"));
+  cmd->add_option("--lr", o->lr, "Learning rate")->check(key("training.learning_rate"));
   add_seed_option(cmd, o->seed, "Seed of initialisation, shuffling and split");
   cmd->add_option("--threads", o->threads,
-                  "GEMM threads (1 = bit-for-bit deterministic)");
+                  "GEMM threads (1 = bit-for-bit deterministic)")
+      ->check(in_range(Range::integers(1, 64)));
   cmd->add_option("--optimizer", o->optimizer, "sgd | adam");
   cmd->add_option("--schedule", o->schedule,
                   "Learning-rate schedule: constant | step | cosine");
-  cmd->add_option("--weight-decay", o->weight_decay, "Weight decay");
+  cmd->add_option("--weight-decay", o->weight_decay, "Weight decay")
+      ->check(in_range(Range::half_open(0, 1)));
   cmd->add_option("--patience", o->patience,
-                  "Early stopping after N epochs without gain (0 = off)");
+                  "Early stopping after N epochs without gain (0 = off)")
+      ->check(in_range(Range::integers(0, 1000)));
   cmd->add_option("--val-fraction", o->val_fraction,
-                  "Share held out for validation");
+                  "Share held out for validation")
+      ->check(key("training.validation_fraction"));
   cmd->add_option("--synthetic", o->synthetic,
-                  "Train on N generated road frames");
+                  "Train on N generated road frames")
+      ->check(in_range(Range::integers(0, 10000000)));
   cmd->add_option("--data", o->data,
                   "Train on the episodes of dataset folders (alvinn collect/dagger)");
   add_recovery_flag(cmd, o->recovery, "With --data: also train on the recovery views");
-  cmd->add_option("--bins", o->bins, "Number of steering bins");
+  cmd->add_option("--bins", o->bins, "Number of steering bins")
+      ->check(in_range(Range::integers(2, kMaxBins)));
   cmd->add_option("--kappa-max", o->kappa_max,
-                  "Curvature of the outer bins [1/m]");
-  cmd->add_option("--sigma", o->sigma, "Width of the target hump [bins]");
+                  "Curvature of the outer bins [1/m]")
+      ->check(in_range(Range{0, 1, true, false, false}));
+  cmd->add_option("--sigma", o->sigma, "Width of the target hump [bins]")
+      ->check(in_range(Range{0, kMaxBins, true, false, false}));
   cmd->add_flag("--demo", o->demo,
                 "Train mlp and cnn on the synthetic road and show the result");
   add_quiet_flag(cmd, o->quiet, "Only the final line");

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "common/error.h"
+#include "common/output_files.h"
 #include "datasets/episode_file.h"
 #include "datasets/video_export.h"
 #include "tools/saliency/saliency.h"
@@ -29,6 +30,14 @@ struct VideoArgs {
 
 void run_video(const VideoArgs& a) {
   namespace ds = alvinn::datasets;
+  // Every output before any work: writable folders, and files replaced only by their kind.
+  const bool images = !a.png_dir.empty() || !a.contact_sheet.empty();
+  const std::filesystem::path out =
+      a.out.empty() ? std::filesystem::path(a.episode).replace_extension(".mp4")
+                    : std::filesystem::path(a.out);
+  if (!a.out.empty() || !images) claim_output_file(out, kVideoFileKind);
+  if (!a.contact_sheet.empty()) claim_output_file(a.contact_sheet, kPngFileKind);
+  if (!a.png_dir.empty()) make_writable_folder(a.png_dir);
   const ds::Episode episode = ds::read_episode_file(a.episode);
   ds::Episode other;
   if (!a.compare.empty()) other = ds::read_episode_file(a.compare);
@@ -49,11 +58,7 @@ void run_video(const VideoArgs& a) {
     if (!std::filesystem::exists(a.saliency)) throw Error(a.saliency, "no such model file");
     o.saliency = saliency_function(std::make_shared<Saliency>(a.saliency, so));
   }
-  const bool images = !a.png_dir.empty() || !a.contact_sheet.empty();
   if (!a.out.empty() || !images) {
-    const std::filesystem::path out =
-        a.out.empty() ? std::filesystem::path(a.episode).replace_extension(".mp4")
-                      : std::filesystem::path(a.out);
     const ds::VideoStats st = ds::export_video(episode, out, o, compare);
     std::printf("wrote %s: %zu frames, %dx%d px, %.1f frames/s\n", out.c_str(), st.frames,
                 st.size.width, st.size.height, st.fps);

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 
 #include "common/error.h"
 #include "tools/commands.h"
@@ -32,6 +33,13 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const alvinn::Error& e) {
     std::fprintf(stderr, "alvinn: error: %s\n", e.what());
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // The environment's refusal (a folder that cannot be made, a full disk), not a bug:
+    // said like any other error about a file. Commands check their outputs first, so this is
+    // the safety net, not the way.
+    std::fprintf(stderr, "alvinn: error: %s: %s\n",
+                 e.path1().empty() ? "file system" : e.path1().c_str(), e.code().message().c_str());
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "alvinn: unexpected error: %s\n", e.what());

@@ -38,3 +38,11 @@ alvinn_add_test(video_command_tests
   SOURCES video_command_test.cpp
   LIBS alvinn::datasets alvinn::nets nlohmann_json::nlohmann_json)
 add_dependencies(video_command_tests alvinn)
+
+# Every writer's temporary naming and the one clean-up (each command stopped just before its
+# rename and killed there: real processes and signals), and every output refusing to replace
+# a file of another kind.
+alvinn_add_test(temporaries_tests
+  SOURCES temporaries_test.cpp outputs_test.cpp
+  LIBS alvinn::datasets)
+add_dependencies(temporaries_tests alvinn)

@@ -7,11 +7,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <utility>
@@ -21,12 +23,13 @@
 #include "common/text_file.h"
 #include "datasets/episode_file.h"
 #include "datasets/manifest.h"
+#include "tests/alvinn_binary.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kAlvinn = std::string(ALVINN_BINARY_DIR) + "/tools/alvinn";
+const std::string kAlvinn = alvinn::testing::alvinn_binary();
 
 // Two iterations of short episodes on the oval, few epochs, no baselines: seconds, not minutes.
 const char* kTinyConfig = R"(
@@ -340,6 +343,52 @@ TEST_F(DaggerCommand, TrainOnDataWorksAndRejectsCorruptAndForeignEpisodes) {
   EXPECT_FALSE(fs::exists(root_ / "y.alv"));
 }
 
+// Issue 19, item 3: `train --out` replaced any file, an episode of its own training data
+// included (the dataset then no longer loaded). It refuses what is not a model file, before
+// training, and says so when it replaces a model.
+TEST_F(DaggerCommand, TrainNeverReplacesAFileThatIsNotAModel) {
+  const fs::path data = root_ / "train-out";
+  fs::copy(root_ / "full" / "iter_00" / "data", data);
+  const auto m = alvinn::datasets::read_manifest(data);
+  ASSERT_FALSE(m.episodes.empty());
+  const fs::path episode = data / m.episodes[0].file;
+  const std::string before = alvinn::read_text_file(episode);
+  const std::string train = "train --data '" + data.string() + "' --model mlp --epochs 1 --out ";
+  Result r = run(train + "'" + episode.string() + "'", root_ / "train_over_episode.log");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find(episode.string()), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("not a model file"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("epoch"), std::string::npos) << "it trained first: " << r.output;
+  EXPECT_TRUE(alvinn::read_text_file(episode) == before) << "the episode was replaced";
+
+  // A model is replaced, and the command says so.
+  const fs::path model = root_ / "twice.alv";
+  r = run(train + "'" + model.string() + "'", root_ / "train_once.log");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("replac"), std::string::npos) << r.output;
+  r = run(train + "'" + model.string() + "'", root_ / "train_twice.log");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("replac"), std::string::npos) << r.output;
+}
+
+// Issue 19, item 4: `dagger --out` into a folder holding a foreign summary.json made that
+// folder look like a finished run (after writing config.toml into it). A folder that is not
+// empty and not a run is refused, and left as it was.
+TEST_F(DaggerCommand, OutIntoAFolderOfOtherFilesIsRefusedAndLeftAsItWas) {
+  const fs::path dir = root_ / "foreign-summary";
+  fs::create_directories(dir);
+  write(dir / "summary.json", "{\"mine\": true}\n");
+  const Result r = run("dagger --config '" + (root_ / "tiny.toml").string() + "' --out '" +
+                           dir.string() + "'",
+                       root_ / "foreign.log");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("summary.json"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("not empty"), std::string::npos) << r.output;
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"summary.json"});
+}
+
 TEST_F(DaggerCommand, CollectRecordsExpertWithRecoveryViewsAndAMixture) {
   const fs::path out = root_ / "collected";
   Result r =
@@ -372,5 +421,131 @@ TEST_F(DaggerCommand, CollectRecordsExpertWithRecoveryViewsAndAMixture) {
   EXPECT_GT(expert, 0u);
   EXPECT_LT(expert, e1.steps());
 }
+
+namespace collect {
+
+namespace ds = alvinn::datasets;
+
+// A fresh folder for one collect test, removed at the end.
+struct Folder {
+  Folder() {
+    char tmpl[] = "/tmp/alvinn-collect-test-XXXXXX";
+    path = mkdtemp(tmpl);
+  }
+  ~Folder() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  fs::path path;
+};
+
+std::vector<std::string> collect_args(const fs::path& data, const std::string& scenario,
+                                      int seed, int episodes) {
+  return {"collect", "--scenario", scenario, "--seed", std::to_string(seed), "--episodes",
+          std::to_string(episodes), "--length-m", "40", "--traffic", "2", "--workers", "1",
+          "--out", data.string()};
+}
+
+Result run_args(const std::vector<std::string>& args, const fs::path& log) {
+  std::string line;
+  for (const auto& a : args) line += "'" + a + "' ";
+  return run(line, log);
+}
+
+// (scenario, seed) of every counted episode, checking that each file holds what its entry says.
+std::vector<std::pair<std::string, std::uint64_t>> counted(const fs::path& data) {
+  std::vector<std::pair<std::string, std::uint64_t>> out;
+  for (const auto& e : ds::read_manifest(data).episodes) {
+    const auto h = ds::read_episode_header(data / e.file);
+    EXPECT_EQ(h.scenario, e.scenario) << e.file;
+    EXPECT_EQ(h.seed, e.seed) << e.file;
+    out.emplace_back(e.scenario, e.seed);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// True when a process of process group `pgid` is stopped (state T in /proc/PID/stat).
+bool group_has_stopped_process(pid_t pgid) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/proc", ec)) {
+    std::ifstream in(e.path() / "stat");
+    std::string line;
+    if (!std::getline(in, line)) continue;
+    const auto close = line.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(line.substr(close + 2));
+    char state = 0;
+    long ppid = 0, pgrp = 0;
+    rest >> state >> ppid >> pgrp;
+    if (pgrp == pgid && state == 'T') return true;
+  }
+  return false;
+}
+
+// Runs collect with `args` until its writer stops before renaming `stop_at` (the worker for
+// an episode file, the parent for the manifest), then kills it with its whole process group,
+// as a crash at that moment would.
+void kill_at(const std::vector<std::string>& args, const fs::path& log, const std::string& stop_at) {
+  const pid_t pid = spawn(args, log, stop_at);
+  ASSERT_GT(pid, 0);
+  int st = 0;
+  bool stopped = false;
+  for (int i = 0; i < 6000 && !stopped; ++i) {  // at most 2 minutes
+    if (waitpid(pid, &st, WNOHANG | WUNTRACED) == pid && !WIFSTOPPED(st)) break;
+    stopped = group_has_stopped_process(pid);
+    if (!stopped) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(-pid, SIGKILL);
+  waitpid(pid, &st, 0);
+  ASSERT_TRUE(stopped) << "collect ended before writing " << stop_at << ":\n"
+                       << alvinn::read_text_file(log);
+}
+
+// Issue 19, item 2: after kill -9 while a file was still a temporary, a rerun with another
+// scenario and seed adopted the killed run's complete but uncounted episode as its own
+// ("1 of 1 episodes already recorded", the manifest saying oval, seed 2), and rerunning the
+// original command recorded seed 2 a second time. A leftover is adopted only when it is what
+// the rerun would record; otherwise it is thrown away and recorded anew.
+TEST(Collect, KilledWhileTheManifestWasATemporaryTheRerunsKeepOnlyTheirOwnEpisodes) {
+  Folder f;
+  const fs::path data = f.path / "data";
+  fs::create_directories(data);
+  ds::write_manifest(data, ds::Manifest{});  // a dataset already: its next manifest write counts
+  kill_at(collect_args(data, "oval", 2, 1), f.path / "a.log", "/data/manifest.json");
+  ASSERT_TRUE(fs::exists(data / "episode_000000.h5")) << "the episode was not complete";
+  ASSERT_TRUE(ds::read_manifest(data).episodes.empty());
+
+  Result r = run_args(collect_args(data, "country", 7, 1), f.path / "b.log");
+  ASSERT_EQ(r.code, 0) << r.output;
+  using Counted = std::vector<std::pair<std::string, std::uint64_t>>;
+  EXPECT_EQ(counted(data), (Counted{{"country", 7}})) << r.output;
+
+  r = run_args(collect_args(data, "oval", 2, 1), f.path / "a2.log");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(counted(data), (Counted{{"country", 7}, {"oval", 2}})) << r.output;
+}
+
+// The same with the kill while an episode file was the temporary, after the first episode of
+// two was counted: the rerun of the original command finishes what it started (seed 3)
+// instead of recording seed 2 again.
+TEST(Collect, KilledWhileAnEpisodeWasATemporaryTheOriginalRerunRecordsNothingTwice) {
+  Folder f;
+  const fs::path data = f.path / "data";
+  kill_at(collect_args(data, "oval", 2, 2), f.path / "a.log", "/data/episode_000001.h5");
+  using Counted = std::vector<std::pair<std::string, std::uint64_t>>;
+  ASSERT_EQ(counted(data), (Counted{{"oval", 2}}));
+
+  Result r = run_args(collect_args(data, "country", 7, 1), f.path / "b.log");
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run_args(collect_args(data, "oval", 2, 2), f.path / "a2.log");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(counted(data), (Counted{{"country", 7}, {"oval", 2}, {"oval", 3}})) << r.output;
+  for (const auto& e : fs::directory_iterator(data)) {
+    EXPECT_FALSE(alvinn::is_temporary_name(e.path().filename().string())) << e.path();
+  }
+}
+
+}  // namespace collect
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include "datasets/episode_file.h"
 #include "nets/model.h"
 #include "nets/model_file.h"
+#include "tests/alvinn_binary.h"
 #include "tests/datasets/test_util.h"
 
 namespace fs = std::filesystem;
@@ -27,7 +28,7 @@ namespace fs = std::filesystem;
 namespace alvinn {
 namespace {
 
-const std::string kAlvinn = std::string(ALVINN_BINARY_DIR) + "/tools/alvinn";
+const std::string kAlvinn = alvinn::testing::alvinn_binary();
 
 struct Result {
   int code = -1;

@@ -1,0 +1,161 @@
+// One temporary naming and one clean-up for every writer of the program (common/text_file.h):
+// each kind of output — model, episode (HDF5), manifest, video (MP4), PNG, PNG sequence,
+// trajectories (CSV, FCD), results and leaderboard pages — is written as STEM.tmp-PID.EXT
+// beside its target and renamed at the end, so that a writer killed at the last moment
+// leaves exactly that temporary, which remove_stale_temporaries removes. Each writer is
+// stopped by the test hook just before its rename and killed there (real commands, real
+// processes and signals).
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/text_file.h"
+#include "datasets/episode_file.h"
+#include "tests/alvinn_binary.h"
+#include "tests/datasets/test_util.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// A writer: the command (run in `dir`), the target whose rename it is stopped before, and
+// what it must have written before (a fixture command, "" for none).
+struct Writer {
+  const char* name;
+  std::string setup;    // shell command run first in DIR
+  std::string command;  // alvinn arguments, DIR for the folder
+  std::string target;   // path below DIR of the file renamed last
+};
+
+std::string in_dir(std::string text, const fs::path& dir) {
+  for (auto at = text.find("DIR"); at != std::string::npos; at = text.find("DIR", at))
+    text.replace(at, 3, dir.string());
+  return text;
+}
+
+// The state and process group of process `pid` from /proc/PID/stat.
+bool stat_of(pid_t pid, char& state, long& pgrp) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  if (!std::getline(in, line)) return false;
+  const auto close = line.rfind(')');
+  if (close == std::string::npos) return false;
+  std::istringstream rest(line.substr(close + 2));
+  long ppid = 0;
+  rest >> state >> ppid >> pgrp;
+  return true;
+}
+
+// The stopped process of process group `pgid`, or -1.
+pid_t stopped_in_group(pid_t pgid) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/proc", ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.find_first_not_of("0123456789") != std::string::npos) continue;
+    char state = 0;
+    long pgrp = 0;
+    if (stat_of(std::stoi(n), state, pgrp) && pgrp == pgid && state == 'T') return std::stoi(n);
+  }
+  return -1;
+}
+
+// Every temporary (is_temporary_name) below `dir`, files and folders.
+std::vector<fs::path> temporaries(const fs::path& dir) {
+  std::vector<fs::path> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (alvinn::is_temporary_name(e.path().filename().string())) out.push_back(e.path());
+  return out;
+}
+
+class EveryWriter : public ::testing::TestWithParam<Writer> {};
+
+TEST_P(EveryWriter, LeavesOnlyItsNamedTemporaryWhenKilledBeforeTheRenameAndTheCleanUpRemovesIt) {
+  const Writer& w = GetParam();
+  char tmpl[] = "/tmp/alvinn-temporaries-XXXXXX";
+  const fs::path dir = mkdtemp(tmpl);
+  alvinn::datasets::write_episode_file(dir / "episode.h5",
+                                       alvinn::datasets::testing::make_episode(12));
+  if (!w.setup.empty()) {
+    ASSERT_EQ(std::system(in_dir("cd DIR && " + w.setup + " > DIR/setup.log 2>&1", dir).c_str()), 0)
+        << alvinn::read_text_file(dir / "setup.log");
+  }
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setpgid(0, 0);
+    setenv("ALVINN_TEST_STOP_BEFORE_RENAME", ("/" + w.target).c_str(), 1);
+    const std::string cmd =
+        in_dir("exec " + alvinn::testing::alvinn_binary() + " " + w.command + " > DIR/log 2>&1", dir);
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  setpgid(pid, pid);
+  pid_t stopped = -1;
+  int st = 0;
+  for (int i = 0; i < 6000 && stopped < 0; ++i) {  // two minutes
+    stopped = stopped_in_group(pid);
+    if (stopped < 0 && waitpid(pid, &st, WNOHANG) == pid) break;
+    if (stopped < 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const std::vector<fs::path> left = temporaries(dir);
+  kill(-pid, SIGKILL);
+  waitpid(pid, &st, 0);
+  ASSERT_GT(stopped, 0) << w.name << " never stopped before renaming " << w.target
+                        << " (it wrote no temporary):\n"
+                        << alvinn::read_text_file(dir / "log");
+  // Exactly one temporary for the file, named STEM.tmp-PID.EXT after the process that wrote it
+  // (possibly inside a folder being staged, itself named after the process that made it).
+  const fs::path target = dir / w.target;
+  const std::string stem = target.stem().string(), ext = target.extension().string();
+  const std::string want = stem + ".tmp-" + std::to_string(stopped) + ext;
+  bool named = false;
+  for (const auto& p : left) named = named || p.filename() == want;
+  EXPECT_TRUE(named) << w.name << ": no " << want << " among " << ::testing::PrintToString(left);
+  EXPECT_FALSE(fs::exists(target)) << w.name << ": the target exists before its rename";
+  // The one clean-up removes what the killed writer left.
+  EXPECT_GE(alvinn::remove_stale_temporaries(dir, /*recursive=*/true), 1) << w.name;
+  EXPECT_EQ(temporaries(dir), std::vector<fs::path>{}) << w.name;
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+}
+
+const std::string kCollect =
+    "collect --scenario oval --episodes 1 --length-m 30 --traffic 2 --out DIR/data";
+
+INSTANTIATE_TEST_SUITE_P(
+    Temporaries, EveryWriter,
+    ::testing::Values(
+        Writer{"model", "", "train --synthetic 300 --epochs 1 --out DIR/m.alv", "m.alv"},
+        Writer{"episode file (HDF5)", "", kCollect, "data/episode_000000.h5"},
+        Writer{"manifest (JSON)", "mkdir data && printf '{\"format\": \"alvinn-dataset\", "
+                                  "\"format_version\": 1, \"episodes\": []}' > data/manifest.json",
+               kCollect, "data/manifest.json"},
+        Writer{"video (MP4)", "", "video DIR/episode.h5 -o DIR/v.mp4", "v.mp4"},
+        Writer{"PNG sequence", "", "video DIR/episode.h5 --png-dir DIR/frames",
+               "frames/frame_000000.png"},
+        Writer{"contact sheet (PNG)", "", "video DIR/episode.h5 --contact-sheet DIR/sheet.png",
+               "sheet.png"},
+        Writer{"render (PNG)", "", "render --time 1 --out DIR/view", "view_ego.png"},
+        Writer{"trajectory (CSV)", "", "drive --length-m 30 --quiet --out DIR/run",
+               "episode_000.csv"},
+        Writer{"trajectory (FCD XML)", "", "drive --length-m 30 --quiet --out DIR/run",
+               "episode_000.fcd.xml"},
+        Writer{"run stats (JSON)", "", "drive --length-m 30 --quiet --out DIR/run", "stats.json"},
+        Writer{"results (JSON)", "", "bench --quiet --suite test-tiny --workers 1 --out DIR/r.json",
+               "r.json"}),
+    [](const ::testing::TestParamInfo<Writer>& info) {
+      std::string n;
+      for (char c : std::string(info.param.name)) n += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+      return n;
+    });
+
+}  // namespace
