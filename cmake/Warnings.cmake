@@ -2,7 +2,12 @@
 # Third-party headers are included as SYSTEM by their imported targets, so -Werror
 # applies to our code only.
 add_library(alvinn_options INTERFACE)
-target_compile_options(alvinn_options INTERFACE -Wall -Wextra -Werror)
+target_compile_options(alvinn_options INTERFACE -Wall -Wextra)
+# Warnings are errors in every build but the fuzzing one: that one is clang's, whose extra
+# warnings about code GCC builds cleanly must not stop the harnesses.
+if(NOT ALVINN_FUZZ)
+  target_compile_options(alvinn_options INTERFACE -Werror)
+endif()
 if(ALVINN_NATIVE)
   target_compile_options(alvinn_options INTERFACE -march=native)
 endif()
@@ -16,6 +21,14 @@ if(ALVINN_SANITIZE)
   target_compile_options(alvinn_options INTERFACE
     -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(alvinn_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+if(ALVINN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ALVINN_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage for libFuzzer in every library; the harnesses link -fsanitize=fuzzer.
+  target_compile_options(alvinn_options INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
 function(alvinn_target_defaults target)

@@ -16,6 +16,28 @@ function(alvinn_add_test name)
     PROPERTIES ENVIRONMENT "SUMO_HOME=/usr/share/sumo;LP_NUM_THREADS=0")
 endfunction()
 
+# Fuzzing (tests/fuzz/, tools/fuzz.sh), when clang and its libFuzzer runtime are installed: a
+# clang build of the harnesses in its own folder (fuzz/ here), then each harness for a few
+# seconds from its seed corpus — which replays every crash input of past findings too.
+find_program(ALVINN_CLANGXX clang++)
+if(ALVINN_CLANGXX)
+  execute_process(COMMAND ${ALVINN_CLANGXX} -print-resource-dir OUTPUT_VARIABLE clang_resources
+                  OUTPUT_STRIP_TRAILING_WHITESPACE)
+endif()
+if(ALVINN_CLANGXX AND EXISTS "${clang_resources}/lib/linux/libclang_rt.fuzzer-x86_64.a")
+  include(${PROJECT_SOURCE_DIR}/tests/fuzz/harnesses.cmake)
+  set(fuzz_env "ALVINN_FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz")
+  add_test(NAME Fuzz.Build COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz.sh build)
+  set_tests_properties(Fuzz.Build PROPERTIES
+    FIXTURES_SETUP alvinn_fuzz ENVIRONMENT "${fuzz_env}" TIMEOUT 3600)
+  foreach(h IN LISTS ALVINN_FUZZ_HARNESSES)
+    add_test(NAME Fuzz.${h} COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz.sh ${h} 5)
+    set_tests_properties(Fuzz.${h} PROPERTIES FIXTURES_REQUIRED alvinn_fuzz ENVIRONMENT "${fuzz_env}")
+  endforeach()
+else()
+  message(STATUS "clang++ with libFuzzer not found: the fuzz tests are skipped (tools/install-deps.sh)")
+endif()
+
 add_subdirectory(common)
 add_subdirectory(nets)
 add_subdirectory(render)

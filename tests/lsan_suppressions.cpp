@@ -2,10 +2,12 @@
 // (tests/CMakeLists.txt): what stays allocated at exit there belongs to third-party libraries,
 // not to us. Mesa's libOSMesa keeps per-process and per-framebuffer state it never frees
 // (allocated inside OSMesaMakeCurrent); SUMO's XML parser, Xerces-C, keeps its memory manager's
-// blocks and its transcoder (with ICU's converter) after a network is loaded in-process.
-// LeakSanitizer calls this hook of the executable.
+// blocks and its transcoder (with ICU's converter) after a network is loaded in-process;
+// HDF5 1.10.8 loses the object header it was loading (H5C_protect, ~56 bytes) when H5Fopen
+// fails on a corrupt file (found by the episode-file fuzzer, docs/RELIABILITY.md).
+// LeakSanitizer calls this hook of the executable; the fuzz harnesses link it too.
 
 extern "C" const char* __lsan_default_suppressions();
 extern "C" const char* __lsan_default_suppressions() {
-  return "leak:libOSMesa.so\nleak:libxerces-c\n";
+  return "leak:libOSMesa.so\nleak:libxerces-c\nleak:libhdf5\n";
 }
