@@ -200,10 +200,12 @@ void write_contents(Writer& w, const Episode& e) {
 // ---------------------------------------------------------------- reading
 
 // Limits of what a file may make the reader allocate: a dataset decodes to at most
-// kMaxDatasetBytes, and to at most kMaxInflation times the bytes it stores (deflate's best is
-// ~1032:1), so a small file never claims a large allocation; a string attribute is at most
-// kMaxStringBytes.
+// kMaxDatasetBytes, and beyond kSmallDatasetBytes to at most kMaxInflation times the bytes it
+// stores (deflate's best is ~1032:1; a dataset never written stores nothing and reads as its
+// fill value, harmless while small), so a small file never claims a large allocation; a
+// string attribute is at most kMaxStringBytes.
 constexpr hsize_t kMaxDatasetBytes = hsize_t{1} << 32;
+constexpr hsize_t kSmallDatasetBytes = hsize_t{1} << 20;
 constexpr hsize_t kMaxInflation = 1100;
 constexpr size_t kMaxStringBytes = size_t{1} << 20;
 
@@ -254,11 +256,10 @@ class Reader {
       total *= d;
     }
     const hsize_t stored = H5Dget_storage_size(set);
-    if (total > 0 && (stored == 0 || stored > file_bytes_))
-      return bad(name, "claims " + std::to_string(total) + " values but stores " +
-                           std::to_string(stored) + " bytes of the file's " +
+    if (stored > file_bytes_)
+      return bad(name, "stores " + std::to_string(stored) + " bytes, more than the file's " +
                            std::to_string(file_bytes_));
-    if (total * sizeof(T) > stored * kMaxInflation)
+    if (total * sizeof(T) > kSmallDatasetBytes && total * sizeof(T) > stored * kMaxInflation)
       return bad(name, "claims " + std::to_string(total * sizeof(T)) +
                            " bytes, more than its " + std::to_string(stored) +
                            " stored bytes can hold");

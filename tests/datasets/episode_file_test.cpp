@@ -260,28 +260,43 @@ TEST(EpisodeFile, OurFormatWithMissingDatasetsListsThemAll) {
     EXPECT_NE(msg.find(what), std::string::npos) << what << " in " << msg;
 }
 
+// Replaces dataset `name` of episode file `p` by a 1-D one of `n` elements of `type` that is
+// never written (HDF5 then stores nothing and reads the fill value).
+void replace_by_unwritten_dataset(const fs::path& p, const char* name, hid_t type, hsize_t n) {
+  hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  H5Ldelete(f, name, H5P_DEFAULT);
+  hid_t space = H5Screate_simple(1, &n, nullptr);
+  H5Dclose(H5Dcreate2(f, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+  H5Sclose(space);
+  H5Fclose(f);
+}
+
 TEST(EpisodeFile, WrongDtypeAndLengthAreRejected) {
   TempDir dir;
   const fs::path p = dir.path() / "e.h5";
   write_episode_file(p, make_episode(10));
-  hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  H5Ldelete(f, "expert_bin", H5P_DEFAULT);
-  H5Ldelete(f, "pose_x_m", H5P_DEFAULT);
-  hsize_t dims[1] = {10};
-  hid_t space = H5Screate_simple(1, dims, nullptr);
-  hid_t set =
-      H5Dcreate2(f, "expert_bin", H5T_NATIVE_FLOAT, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  H5Dclose(set);
-  H5Sclose(space);
-  dims[0] = 7;
-  space = H5Screate_simple(1, dims, nullptr);
-  set = H5Dcreate2(f, "pose_x_m", H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  H5Dclose(set);
-  H5Sclose(space);
-  H5Fclose(f);
+  replace_by_unwritten_dataset(p, "expert_bin", H5T_NATIVE_FLOAT, 10);
+  replace_by_unwritten_dataset(p, "pose_x_m", H5T_NATIVE_DOUBLE, 7);
   const std::string msg = error_of([&] { read_episode_file(p); });
   EXPECT_NE(msg.find("dataset 'expert_bin' has the wrong element type"), std::string::npos) << msg;
   EXPECT_NE(msg.find("dataset 'pose_x_m' has 7 entries, expected 10"), std::string::npos) << msg;
+}
+
+// Issue 19, item 9: a dataset's size is what the file says, so it is checked against what
+// the file stores before anything is allocated: a 30 KB file whose never-written 'pose_x_m'
+// claims 10^8 doubles made the reader allocate 800 MB (and read fill values) before it found
+// the length wrong.
+TEST(EpisodeFile, ADatasetClaimingMoreThanTheFileStoresIsRejectedBeforeAllocating) {
+  TempDir dir;
+  const fs::path p = dir.path() / "e.h5";
+  write_episode_file(p, make_episode(10));
+  replace_by_unwritten_dataset(p, "pose_x_m", H5T_NATIVE_DOUBLE, 100000000);
+  ASSERT_LT(fs::file_size(p), 100000u);
+  const std::string msg = error_of([&] { read_episode_file(p); });
+  EXPECT_EQ(msg.rfind(p.string() + ": ", 0), 0u) << msg;
+  EXPECT_NE(msg.find("dataset 'pose_x_m' claims 800000000 bytes, more than its 0 stored bytes"),
+            std::string::npos)
+      << msg;
 }
 
 }  // namespace
