@@ -94,7 +94,7 @@ TEST(Suite, ParseReportsEveryProblemAtOnce) {
     const std::string m = e.what();
     for (const char* want :
          {"bad.json", "'name' must not be empty", "'version' must be", "penalty factors",
-          "unknown built-in scenario 'nowhere'", "'traffic_vehicles' must be >= 0",
+          "unknown built-in scenario 'nowhere'", "'traffic_vehicles' must be in 0..2000",
           "'appearance' must be", "'length_m' must be positive", "'seeds' must not be empty",
           "duplicate id 'a'", "'network' must be"}) {
       EXPECT_NE(m.find(want), std::string::npos) << want << " missing in: " << m;
