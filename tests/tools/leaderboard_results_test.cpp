@@ -171,6 +171,23 @@ TEST(LeaderboardCommand, EntryNamesAreEscapedInTheMarkdownPageToo) {
   EXPECT_NE(md.find("\\| cell"), std::string::npos) << md;
 }
 
+// Issue 19, item 11: an output folder the leaderboard cannot make came out as "unexpected
+// error" (exit 2, a std::filesystem message). It is an error naming the folder, before any
+// results file is read.
+TEST(LeaderboardCommand, AnOutputFolderThatCannotBeMadeIsAnErrorNamingIt) {
+  TempDir dir;
+  const std::string good = write_results(dir, "good", tiny(), 1, 0);
+  write_text(dir / "file", "a file, not a folder\n");
+  for (const std::string& out : {dir / "file/board", std::string("/proc/alvinn-test/board")}) {
+    const std::string cmd = alvinn::testing::alvinn_binary() + " leaderboard --suite test-tiny " +
+                            good + " --out " + out + " > " + (dir / "log") + " 2>&1";
+    EXPECT_EQ(alvinn::testing::run_shell(cmd), 1) << out;
+    const std::string log = read_text(dir / "log");
+    EXPECT_NE(log.find(out), std::string::npos) << log;
+    EXPECT_EQ(log.find("unexpected"), std::string::npos) << log;
+  }
+}
+
 TEST(LeaderboardCommand, FlagsTamperedFileAndExitsNonZero) {
   TempDir dir;
   const std::string good = write_results(dir, "good", tiny(), 0, 0);
