@@ -1,9 +1,11 @@
 #pragma once
 // The alvinn executable that the command tests run: this build's tools/alvinn, or the one
 // named by $ALVINN_TEST_BINARY, so that the same tests can be run against another build (to
-// see a regression test fail on the program from before its fix).
+// see a regression test fail on the program from before its fix); and the command lines
+// they write with DIR for their folder.
 
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 namespace alvinn::testing {
@@ -11,6 +13,13 @@ namespace alvinn::testing {
 inline std::string alvinn_binary() {
   const char* other = std::getenv("ALVINN_TEST_BINARY");
   return other && *other ? std::string(other) : std::string(ALVINN_BINARY_DIR) + "/tools/alvinn";
+}
+
+// `text` with every "DIR" replaced by `dir`.
+inline std::string in_dir(std::string text, const std::filesystem::path& dir) {
+  for (auto at = text.find("DIR"); at != std::string::npos; at = text.find("DIR", at))
+    text.replace(at, 3, dir.string());
+  return text;
 }
 
 }  // namespace alvinn::testing

@@ -25,11 +25,7 @@ struct Output {
   std::string kind;     // what the error says it is not
 };
 
-std::string in_dir(std::string text, const fs::path& dir) {
-  for (auto at = text.find("DIR"); at != std::string::npos; at = text.find("DIR", at))
-    text.replace(at, 3, dir.string());
-  return text;
-}
+using alvinn::testing::in_dir;
 
 class EveryOutputFile : public ::testing::TestWithParam<Output> {};
 

@@ -37,11 +37,7 @@ struct Writer {
   std::string target;   // path below DIR of the file renamed last
 };
 
-std::string in_dir(std::string text, const fs::path& dir) {
-  for (auto at = text.find("DIR"); at != std::string::npos; at = text.find("DIR", at))
-    text.replace(at, 3, dir.string());
-  return text;
-}
+using alvinn::testing::in_dir;
 
 // The state and process group of process `pid` from /proc/PID/stat.
 bool stat_of(pid_t pid, char& state, long& pgrp) {
