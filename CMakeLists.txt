@@ -14,6 +14,7 @@ option(ALVINN_NATIVE "Compile for this machine's CPU (-march=native)" ON)
 option(ALVINN_TESTS "Build the GoogleTest suites" ON)
 option(ALVINN_BENCH "Build the benchmarks under tools/bench" OFF)
 option(ALVINN_FUZZ "Build the libFuzzer harnesses (clang only; tools/fuzz.sh makes this build)" OFF)
+option(ALVINN_FUZZ_TESTS "CTest also builds the libFuzzer harnesses with clang and runs each for 5 s" OFF)
 option(ALVINN_BENCH_TORCH "Build the libtorch side-by-side benchmark (needs libtorch-dev)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)

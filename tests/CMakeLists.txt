@@ -16,16 +16,35 @@ function(alvinn_add_test name)
     PROPERTIES ENVIRONMENT "SUMO_HOME=/usr/share/sumo;LP_NUM_THREADS=0")
 endfunction()
 
-# Fuzzing (tests/fuzz/, tools/fuzz.sh), when clang and its libFuzzer runtime are installed: a
-# clang build of the harnesses in its own folder (fuzz/ here), then each harness for a few
-# seconds from its seed corpus — which replays every crash input of past findings too.
-find_program(ALVINN_CLANGXX clang++)
-if(ALVINN_CLANGXX)
-  execute_process(COMMAND ${ALVINN_CLANGXX} -print-resource-dir OUTPUT_VARIABLE clang_resources
-                  OUTPUT_STRIP_TRAILING_WHITESPACE)
-endif()
-if(ALVINN_CLANGXX AND EXISTS "${clang_resources}/lib/linux/libclang_rt.fuzzer-x86_64.a")
-  include(${PROJECT_SOURCE_DIR}/tests/fuzz/harnesses.cmake)
+# Fuzzing (tests/fuzz/). Every build replays each harness's seed corpus, which holds the
+# crash input of every past finding, through the harness with this build's own compiler
+# (FuzzCorpus.*: a second or less each, sanitized in an ALVINN_SANITIZE build), so that no
+# finding comes back. Searching for new inputs needs clang's libFuzzer and a second build of
+# the libraries with clang, ASan and UBSan (~MINUTES min on 2 cores): tools/fuzz.sh does it, and
+# with ALVINN_FUZZ_TESTS=ON CTest does too (Fuzz.Build, then each harness for 5 s, Fuzz.*).
+include(${PROJECT_SOURCE_DIR}/tests/fuzz/harnesses.cmake)
+foreach(h IN LISTS ALVINN_FUZZ_HARNESSES)
+  add_executable(fuzz_replay_${h} ${PROJECT_SOURCE_DIR}/tests/fuzz/${h}_fuzz.cpp
+                 ${PROJECT_SOURCE_DIR}/tests/fuzz/replay_main.cpp)
+  if(ALVINN_SANITIZE)
+    target_sources(fuzz_replay_${h} PRIVATE ${PROJECT_SOURCE_DIR}/tests/lsan_suppressions.cpp)
+  endif()
+  alvinn_target_defaults(fuzz_replay_${h})
+  target_link_libraries(fuzz_replay_${h} PRIVATE ${ALVINN_FUZZ_LIBS_${h}})
+  add_test(NAME FuzzCorpus.${h}
+           COMMAND fuzz_replay_${h} ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/${h})
+  set_tests_properties(FuzzCorpus.${h} PROPERTIES ENVIRONMENT "SUMO_HOME=/usr/share/sumo")
+endforeach()
+
+if(ALVINN_FUZZ_TESTS)
+  find_program(ALVINN_CLANGXX clang++)
+  if(ALVINN_CLANGXX)
+    execute_process(COMMAND ${ALVINN_CLANGXX} -print-resource-dir OUTPUT_VARIABLE clang_resources
+                    OUTPUT_STRIP_TRAILING_WHITESPACE)
+  endif()
+  if(NOT ALVINN_CLANGXX OR NOT EXISTS "${clang_resources}/lib/linux/libclang_rt.fuzzer-x86_64.a")
+    message(FATAL_ERROR "ALVINN_FUZZ_TESTS needs clang++ and libFuzzer (tools/install-deps.sh)")
+  endif()
   set(fuzz_env "ALVINN_FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz")
   add_test(NAME Fuzz.Build COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz.sh build)
   set_tests_properties(Fuzz.Build PROPERTIES
@@ -34,8 +53,6 @@ if(ALVINN_CLANGXX AND EXISTS "${clang_resources}/lib/linux/libclang_rt.fuzzer-x8
     add_test(NAME Fuzz.${h} COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz.sh ${h} 5)
     set_tests_properties(Fuzz.${h} PROPERTIES FIXTURES_REQUIRED alvinn_fuzz ENVIRONMENT "${fuzz_env}")
   endforeach()
-else()
-  message(STATUS "clang++ with libFuzzer not found: the fuzz tests are skipped (tools/install-deps.sh)")
 endif()
 
 add_subdirectory(common)

@@ -9,8 +9,10 @@
 # A run starts from the seed corpus tests/fuzz/corpus/HARNESS/ (read, never written) and a
 # work corpus in the build folder (kept between runs, so long runs build on each other);
 # crash inputs go to BUILD/artifacts/HARNESS/. Each run appends "harness seconds runs status"
-# (the seconds it really ran) to BUILD/fuzz-runs.tsv. Exit status: 0 when the harness found nothing. Extra ARGS go to
-# libFuzzer (e.g. -jobs=2, -max_len=4096). CTest runs every harness for a few seconds.
+# (the seconds it really ran) to BUILD/fuzz-runs.tsv. Exit status: 0 when the harness found
+# nothing. Extra ARGS go to libFuzzer (e.g. -jobs=2, -max_len=4096). Every test run replays
+# the seed corpora (FuzzCorpus.*); with -DALVINN_FUZZ_TESTS=ON CTest also runs this script
+# (Fuzz.Build, then each harness for 5 s). Run it niced on a shared machine.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${ALVINN_FUZZ_BUILD_DIR:-$root/build-fuzz}"
@@ -38,7 +40,7 @@ case "${1:-}" in
     exit 0
     ;;
   "" | -h | --help)
-    sed -n '2,15p' "$0"
+    sed -n '2,17p' "$0"
     exit 2
     ;;
 esac

@@ -11,20 +11,12 @@
 #   fuzz_results        tools/leaderboard/results.h  benchmark results JSON
 # Seed corpora live in corpus/<harness>/ (without the fuzz_ prefix).
 include(${CMAKE_CURRENT_SOURCE_DIR}/harnesses.cmake)
-set(libs_model_file alvinn::nets)
-set(libs_arch alvinn::nets)
-set(libs_scenario alvinn::drive)
-set(libs_dagger_config alvinn::drive)
-set(libs_suite alvinn::drive)
-set(libs_manifest alvinn::datasets)
-set(libs_episode_file alvinn::datasets)
-set(libs_results alvinn::leaderboard alvinn::drive)
 add_custom_target(alvinn_fuzzers)
 foreach(h IN LISTS ALVINN_FUZZ_HARNESSES)
   # The LeakSanitizer suppressions of the tests: third-party leaks (libhdf5's on a failed open).
   add_executable(fuzz_${h} ${h}_fuzz.cpp ${PROJECT_SOURCE_DIR}/tests/lsan_suppressions.cpp)
   alvinn_target_defaults(fuzz_${h})
-  target_link_libraries(fuzz_${h} PRIVATE ${libs_${h}})
+  target_link_libraries(fuzz_${h} PRIVATE ${ALVINN_FUZZ_LIBS_${h}})
   target_link_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)
   add_dependencies(alvinn_fuzzers fuzz_${h})
 endforeach()
