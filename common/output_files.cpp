@@ -57,7 +57,12 @@ void make_writable_folder(const fs::path& dir) {
 }
 
 bool claim_output_file(const fs::path& file, const FileKind& kind) {
-  make_writable_folder(file.parent_path());
+  try {
+    make_writable_folder(file.parent_path());
+  } catch (const Error& e) {
+    // Named by the user's file first, then the folder that is the problem.
+    throw Error(file.string(), std::string("cannot be written: ") + e.what());
+  }
   std::error_code ec;
   const fs::file_status st = fs::symlink_status(file, ec);
   if (!fs::exists(st)) return false;
