@@ -82,9 +82,13 @@ TEST_P(EveryWriter, LeavesOnlyItsNamedTemporaryWhenKilledBeforeTheRenameAndTheCl
   alvinn::datasets::write_episode_file(dir / "episode.h5",
                                        alvinn::datasets::testing::make_episode(12));
   if (!w.setup.empty()) {
-    ASSERT_EQ(std::system(in_dir("cd DIR && " + w.setup + " > DIR/setup.log 2>&1", dir).c_str()), 0)
+    ASSERT_EQ(std::system(in_dir("cd DIR && (" + w.setup + ") > DIR/setup.log 2>&1", dir).c_str()), 0)
         << alvinn::read_text_file(dir / "setup.log");
   }
+  // A target already there (the manifest) must be untouched until the rename.
+  std::error_code exists_error;
+  const bool existed = fs::exists(dir / w.target, exists_error);
+  const std::string before = existed ? alvinn::read_text_file(dir / w.target) : "";
   const pid_t pid = fork();
   if (pid == 0) {
     setpgid(0, 0);
@@ -105,6 +109,12 @@ TEST_P(EveryWriter, LeavesOnlyItsNamedTemporaryWhenKilledBeforeTheRenameAndTheCl
   const std::vector<fs::path> left = temporaries(dir);
   kill(-pid, SIGKILL);
   waitpid(pid, &st, 0);
+  // The writer may be a worker, whose end its parent's does not wait for: until it is gone
+  // (reaped by init), the clean-up below rightly keeps the temporaries of a live process.
+  char state = 0;
+  long pgrp = 0;
+  for (int i = 0; i < 500 && stopped > 0 && stat_of(stopped, state, pgrp); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_GT(stopped, 0) << w.name << " never stopped before renaming " << w.target
                         << " (it wrote no temporary):\n"
                         << alvinn::read_text_file(dir / "log");
@@ -116,7 +126,11 @@ TEST_P(EveryWriter, LeavesOnlyItsNamedTemporaryWhenKilledBeforeTheRenameAndTheCl
   bool named = false;
   for (const auto& p : left) named = named || p.filename() == want;
   EXPECT_TRUE(named) << w.name << ": no " << want << " among " << ::testing::PrintToString(left);
-  EXPECT_FALSE(fs::exists(target)) << w.name << ": the target exists before its rename";
+  if (existed) {
+    EXPECT_EQ(alvinn::read_text_file(target), before) << w.name << ": replaced before its rename";
+  } else {
+    EXPECT_FALSE(fs::exists(target)) << w.name << ": the target exists before its rename";
+  }
   // The one clean-up removes what the killed writer left.
   EXPECT_GE(alvinn::remove_stale_temporaries(dir, /*recursive=*/true), 1) << w.name;
   EXPECT_EQ(temporaries(dir), std::vector<fs::path>{}) << w.name;
