@@ -106,6 +106,28 @@ TEST(Manifest, BadManifestsAreRejectedNamingTheFile) {
   }
 }
 
+// Issue 19, item 1: a manifest's file names become paths inside the dataset folder, so each
+// must stay one plain name; every entry's problems are reported at once.
+TEST(Manifest, EpisodeFileNamesMustStayNamesInTheFolder) {
+  TempDir dir;
+  const fs::path m = dir.path() / kManifestName;
+  const std::string entry = R"("steps": 1, "scenario": "s", "seed": 1, "dagger_iteration": 0,
+                               "beta": 1, "bytes": 1, "fnv1a64": "0123456789abcdef"})";
+  std::ofstream(m) << R"({"format": "alvinn-dataset", "format_version": 1, "episodes": [)"
+                   << R"({"file": "/etc/passwd", )" << entry << ", "
+                   << R"({"file": "../../x.h5", )" << entry << "]}";
+  try {
+    read_manifest(dir.path());
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("episodes[0]: file '/etc/passwd' is not a plain name"), std::string::npos)
+        << msg;
+    EXPECT_NE(msg.find("episodes[1]: file '../../x.h5' is not a plain name"), std::string::npos)
+        << msg;
+  }
+}
+
 // A writer process killed with SIGKILL at a random moment, many times over, never leaves
 // a counted episode that is incomplete, nor a manifest that does not parse.
 TEST(Manifest, KilledWriterLeavesNoCountedPartialEpisode) {

@@ -93,6 +93,22 @@ TEST(Results, BrokenFilesAreRejectedNotThrown) {
   EXPECT_TRUE(mentions(read_results(dir / "partial.json", tiny()), "malformed"));
 }
 
+// Issue 19, item 1: a results file's model file is looked up by name (leaderboard --verify),
+// so it must be a plain name; a model entry needs a hash, and a policy is expert or model.
+TEST(Results, AModelFileThatIsAPathOrAnUnknownPolicyIsRejected) {
+  TempDir dir;
+  const auto outcomes = synthetic_outcomes(tiny(), 0, 0);
+  const std::string path = dir / "m.json";
+  write_text(path, results_json(tiny(), {"m", "model", "../../etc/passwd", "0123456789abcdef"},
+                                outcomes, 1, "2026-01-01T00:00:00Z"));
+  EXPECT_TRUE(mentions(read_results(path, tiny()), "model_file '../../etc/passwd' is not a plain name"));
+  write_text(path, results_json(tiny(), {"m", "model", "m.alv", "not-a-hash"}, outcomes, 1,
+                                "2026-01-01T00:00:00Z"));
+  EXPECT_TRUE(mentions(read_results(path, tiny()), "model_hash"));
+  write_text(path, results_json(tiny(), {"m", "oracle", "", ""}, outcomes, 1, "2026-01-01T00:00:00Z"));
+  EXPECT_TRUE(mentions(read_results(path, tiny()), "neither expert nor model"));
+}
+
 TEST(Leaderboard, RanksByDrivingScoreThenInterventionsThenName) {
   auto entry = [](const std::string& name, double ds, double ipk) {
     Entry e;
