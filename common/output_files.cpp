@@ -28,15 +28,14 @@ std::string entry_text(const fs::directory_entry& e) {
 
 }  // namespace
 
-const FileKind kPngFileKind = {"PNG image", [](const fs::path& p) {
-                                  return file_head(p, 8) == "\x89PNG\r\n\x1a\n";
-                                }};
+const FileKind kPngFileKind = {
+    "PNG image", [](const fs::path& p) { return file_head(p, 8) == "\x89PNG\r\n\x1a\n"; }};
 
 const FileKind kVideoFileKind = {"video file", [](const fs::path& p) {
-                                    const std::string h = file_head(p, 12);
-                                    return (h.size() == 12 && h.substr(4, 4) == "ftyp") ||
-                                           h.starts_with("\x1a\x45\xdf\xa3");
-                                  }};
+                                   const std::string h = file_head(p, 12);
+                                   return (h.size() == 12 && h.substr(4, 4) == "ftyp") ||
+                                          h.starts_with("\x1a\x45\xdf\xa3");
+                                 }};
 
 std::string file_head(const fs::path& file, std::size_t n) {
   std::ifstream in(file, std::ios::binary);
@@ -51,7 +50,8 @@ void make_writable_folder(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(d, ec);
   if (!fs::is_directory(d, ec))
-    throw Error(d.string(), "cannot create the folder" + (ec ? ": " + ec.message() : std::string()));
+    throw Error(d.string(),
+                "cannot create the folder" + (ec ? ": " + ec.message() : std::string()));
   if (::access(d.c_str(), W_OK | X_OK) != 0)
     throw Error(d.string(), "the folder is not writable: " + errno_text());
 }
@@ -101,12 +101,12 @@ FolderState claim_output_folder(const fs::path& dir, const FolderKind& kind, boo
   if (ec) throw Error(dir.string(), "cannot list the folder: " + ec.message());
   if (first.empty()) return FolderState::kEmpty;
   if (!marked || !foreign.empty()) {
-    throw Error(dir.string(), "is not empty and is not " + std::string(kind.name) + " (it holds " +
-                                  (!foreign.empty() ? foreign
-                                   : marker_seen    ? "a " + std::string(kind.marker) +
-                                                       " that is not such a run's"
-                                                    : first + " but no " + kind.marker) +
-                                  "): choose a new or empty folder");
+    throw Error(dir.string(),
+                "is not empty and is not " + std::string(kind.name) + " (it holds " +
+                    (!foreign.empty() ? foreign
+                     : marker_seen ? "a " + std::string(kind.marker) + " that is not such a run's"
+                                   : first + " but no " + kind.marker) +
+                    "): choose a new or empty folder");
   }
   if (!replace) {
     throw Error(dir.string(), "holds an earlier " + std::string(kind.name) + "; give " + flag +
@@ -153,9 +153,10 @@ void StagedFolder::commit() {
       if (errno != EINVAL && errno != ENOSYS)
         throw Error(target_.string(), "cannot put the new run in place: " + errno_text());
       // A file system without the exchange: the old run aside, then the new one in.
-      const fs::path old = target_.parent_path() / (target_.filename().string() + ".old" +
-                                                    staging_.filename().string().substr(
-                                                        target_.filename().string().size()));
+      const fs::path old =
+          target_.parent_path() /
+          (target_.filename().string() + ".old" +
+           staging_.filename().string().substr(target_.filename().string().size()));
       if (::rename(target_.c_str(), old.c_str()) != 0 ||
           ::rename(staging_.c_str(), target_.c_str()) != 0)
         throw Error(target_.string(), "cannot put the new run in place: " + errno_text());

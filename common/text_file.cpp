@@ -74,8 +74,8 @@ std::string read_text_file(const fs::path& path, std::uintmax_t max_bytes) {
     in.read(block, sizeof block);
     text.append(block, static_cast<std::size_t>(in.gcount()));
     if (text.size() > max_bytes) {
-      throw Error(path.string(), "is more than the " + std::to_string(max_bytes) +
-                                     " bytes this reader accepts");
+      throw Error(path.string(),
+                  "is more than the " + std::to_string(max_bytes) + " bytes this reader accepts");
     }
   }
   if (in.bad()) throw Error(path.string(), "cannot read");

@@ -74,8 +74,7 @@ std::vector<std::string> Episode::problems() const {
                 std::to_string(kMaxFrameChannels));
   if (!bins.valid())
     p.push_back("bin layout needs 2.." + std::to_string(kMaxBins) +
-                " bins, kappa_max > 0 and sigma > 0 (has " + std::to_string(bins.count) +
-                " bins)");
+                " bins, kappa_max > 0 and sigma > 0 (has " + std::to_string(bins.count) + " bins)");
   if (!(control_rate_hz > 0 && control_rate_hz <= 1000))
     p.push_back("control rate must be in (0, 1000] Hz");
   if (!(beta >= 0 && beta <= 1)) p.push_back("beta must lie in [0, 1]");

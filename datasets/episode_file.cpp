@@ -260,9 +260,8 @@ class Reader {
       return bad(name, "stores " + std::to_string(stored) + " bytes, more than the file's " +
                            std::to_string(file_bytes_));
     if (total * sizeof(T) > kSmallDatasetBytes && total * sizeof(T) > stored * kMaxInflation)
-      return bad(name, "claims " + std::to_string(total * sizeof(T)) +
-                           " bytes, more than its " + std::to_string(stored) +
-                           " stored bytes can hold");
+      return bad(name, "claims " + std::to_string(total * sizeof(T)) + " bytes, more than its " +
+                           std::to_string(stored) + " stored bytes can hold");
     out.resize(size_t(total));
     if (total > 0 && H5Dread(set, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
       return bad(name, "cannot be read (" + hdf5_detail() + ")");

@@ -54,7 +54,8 @@ namespace {
 // is "episodes[3]").
 class EntryReader {
  public:
-  EntryReader(const json& e, std::string where, Problems& p) : e_(e), where_(std::move(where)), p_(p) {}
+  EntryReader(const json& e, std::string where, Problems& p)
+      : e_(e), where_(std::move(where)), p_(p) {}
 
   const json* field(const char* key) {
     if (!e_.is_object() || !e_.contains(key)) {
@@ -116,11 +117,11 @@ Manifest read_manifest(const fs::path& dir) {
   if (!j.is_object() || !j.contains("format") || j["format"] != kManifestFormat)
     throw Error(path.string(), "not an alvinn dataset manifest");
   if (!j.contains("format_version") || j["format_version"] != kManifestVersion)
-    throw Error(path.string(), "manifest format version " +
-                                   (j.contains("format_version") ? j["format_version"].dump()
-                                                                 : std::string("missing")) +
-                                   ", this program reads version " +
-                                   std::to_string(kManifestVersion));
+    throw Error(
+        path.string(),
+        "manifest format version " +
+            (j.contains("format_version") ? j["format_version"].dump() : std::string("missing")) +
+            ", this program reads version " + std::to_string(kManifestVersion));
   if (!j.contains("episodes") || !j["episodes"].is_array())
     throw Error(path.string(), "'episodes' must be an array");
   Manifest m;
@@ -142,7 +143,8 @@ Manifest read_manifest(const fs::path& dir) {
     const std::string where = "episodes[" + std::to_string(i) + "]";
     p.need(is_plain_name(entry.file), where + ": " + plain_name_message(entry.file, "file"));
     p.need(is_hash_text(entry.fnv1a64), where + ".fnv1a64: expected 16 lower-case hex digits");
-    if (++listed[entry.file] == 2) p.add("episode file '" + entry.file + "' is listed more than once");
+    if (++listed[entry.file] == 2)
+      p.add("episode file '" + entry.file + "' is listed more than once");
     if (p.list().size() > 20) break;  // enough to say what is wrong
     m.episodes.push_back(std::move(entry));
   }

@@ -251,8 +251,8 @@ Parsed parse_description(const std::string& text, const std::string& source) {
       g.in_w = shape.w;
       if (!parse_pair(words[1].text, g.kernel_h, g.kernel_w, false) || g.kernel_h < 1 ||
           g.kernel_w < 1 || g.kernel_h > kMaxConvWord || g.kernel_w > kMaxConvWord) {
-        fail(source, words[1], "conv kernel must be KHxKW with sizes in 1.." +
-                                   std::to_string(kMaxConvWord));
+        fail(source, words[1],
+             "conv kernel must be KHxKW with sizes in 1.." + std::to_string(kMaxConvWord));
       }
       if (!parse_int(words[2].text, g.out_c) || g.out_c < 1 || g.out_c > 4096) {
         fail(source, words[2], "conv needs a positive channel count");
@@ -267,8 +267,8 @@ Parsed parse_description(const std::string& text, const std::string& source) {
             fail(source, w, "stride must be sS or sSHxSW in 1.." + std::to_string(kMaxConvWord));
           }
         } else if (w.text.size() > 1 && w.text[0] == 'p') {
-          if (!parse_pair(w.text.substr(1), g.pad_h, g.pad_w, true) || g.pad_h < 0 ||
-              g.pad_w < 0 || g.pad_h > kMaxConvWord || g.pad_w > kMaxConvWord) {
+          if (!parse_pair(w.text.substr(1), g.pad_h, g.pad_w, true) || g.pad_h < 0 || g.pad_w < 0 ||
+              g.pad_h > kMaxConvWord || g.pad_w > kMaxConvWord) {
             fail(source, w, "padding must be pP or pPHxPW in 0.." + std::to_string(kMaxConvWord));
           }
         } else if (parse_activation(w.text, act)) {

@@ -40,7 +40,7 @@ namespace alvinn::nets {
 // ALVINN-sized network needs (the built-in CNN has ~84k parameters and 960 inputs):
 // parameters of the whole network, and floats per sample of every activation and of every
 // convolution's column matrix (what a workspace allocates per sample).
-inline constexpr std::size_t kMaxParameters = std::size_t{1} << 26;     // 256 MiB of floats
+inline constexpr std::size_t kMaxParameters = std::size_t{1} << 26;    // 256 MiB of floats
 inline constexpr std::size_t kMaxSampleFloats = std::size_t{1} << 24;  // 64 MiB per sample
 
 // Returns the full description for a built-in name with options ("mlp", "mlp:H=8",

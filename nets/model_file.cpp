@@ -70,9 +70,9 @@ class Reader {
 }  // namespace
 
 const FileKind kModelFileKind = {"model file", [](const std::filesystem::path& p) {
-                                    return file_head(p, sizeof kMagic) ==
-                                           std::string_view(kMagic, sizeof kMagic);
-                                  }};
+                                   return file_head(p, sizeof kMagic) ==
+                                          std::string_view(kMagic, sizeof kMagic);
+                                 }};
 
 std::vector<std::uint8_t> serialize_model(const Model& m) {
   static_assert(std::endian::native == std::endian::little, "model files are little-endian");

@@ -13,7 +13,8 @@ CLI::Validator in_range(const Range& range) {
         char* end = nullptr;
         const double v = std::strtod(text.c_str(), &end);
         if (text.empty() || end == nullptr || *end != '\0') return "'" + text + "' is not a number";
-        if (!range.contains(v)) return "'" + text + "' is out of range: it must be " + range.describe();
+        if (!range.contains(v))
+          return "'" + text + "' is out of range: it must be " + range.describe();
         return "";
       },
       range.describe());

@@ -52,7 +52,8 @@ void run_collect(const CollectArgs& a) {
   // Named after what the folder already counts (record_episodes); an episode it counts
   // already (same plan: scenario, seed, settings) is not recorded twice.
   std::vector<drive::PlannedEpisode> plan;
-  for (int i = 0; i < a.episodes; ++i) plan.push_back({"", 0, a.seed + static_cast<std::uint64_t>(i)});
+  for (int i = 0; i < a.episodes; ++i)
+    plan.push_back({"", 0, a.seed + static_cast<std::uint64_t>(i)});
   std::fprintf(stderr, "collecting %d episode(s) of %s (beta %.3g) on %s into %s\n", a.episodes,
                a.policy.c_str(), beta, scenario.name.c_str(), a.out.c_str());
   drive::record_episodes(a.out, plan, a.workers, "collect", [&](const drive::PlannedEpisode& p) {
@@ -78,9 +79,8 @@ void register_collect(CLI::App& app) {
       "collect", "Record labelled camera episodes (expert, model or beta-mixture) into a dataset");
   add_scenario_option(cmd, a->scenario);
   add_policy_option(cmd, a->policy);
-  cmd->add_option(
-      "--beta", a->beta,
-      "Probability that the expert drives a step (default 1 for expert, 0 for a model)")
+  cmd->add_option("--beta", a->beta,
+                  "Probability that the expert drives a step (default 1 for expert, 0 for a model)")
       ->check(in_range(Range::closed(0, 1)));
   add_episodes_option(cmd, a->episodes);
   add_out_option(cmd, a->out, "Dataset folder (created; new episodes are appended)", true);

@@ -162,12 +162,14 @@ void run_drive(const DriveArgs& args) {
                                 (out.path() / name).string() + ".fcd.xml");
   }
   // The network the run drove on, so that the FCD files open in sumo-gui next to it.
-  if (!scenario.net_file.empty()) copy_file_atomically(scenario.net_file, out.path() / "network.net.xml");
+  if (!scenario.net_file.empty())
+    copy_file_atomically(scenario.net_file, out.path() / "network.net.xml");
   write_file_atomically(
       out.path() / "stats.json",
       drive::run_stats_json(scenario.name, args.policy, args.seed, args.workers, outcomes));
   out.commit();
-  if (!args.quiet && out.replaces()) std::fprintf(stderr, "replaced the earlier run in %s\n", args.out.c_str());
+  if (!args.quiet && out.replaces())
+    std::fprintf(stderr, "replaced the earlier run in %s\n", args.out.c_str());
   if (!args.quiet) print_table(outcomes);
   if (!args.quiet && !args.video.empty()) {
     for (const auto& o : outcomes)
@@ -198,7 +200,9 @@ void register_drive(CLI::App& app) {
                   "Also write each episode's video (H.264 MP4, `alvinn video` layout) to this "
                   "file (several episodes: FILE_NNN.mp4)");
   // Diagnostics, hidden from --help: steering noise and a worker that dies mid-episode.
-  cmd->add_option("--noise-std", args->noise_std, "")->check(in_range(Range::closed(0, 1)))->group("");
+  cmd->add_option("--noise-std", args->noise_std, "")
+      ->check(in_range(Range::closed(0, 1)))
+      ->group("");
   cmd->add_option("--debug-kill-episode", args->kill_episode, "")->group("");
   cmd->callback([args]() { run_drive(*args); });
 }

@@ -35,7 +35,8 @@ struct LeaderboardArgs {
   std::string suite = "standard-v1";
   std::string out;
   bool verify = false;
-  std::vector<std::string> models;  // where --verify looks for model files, after the results' folder
+  std::vector<std::string>
+      models;  // where --verify looks for model files, after the results' folder
   int workers = 2;
 };
 
@@ -57,12 +58,14 @@ std::string find_model(const leaderboard::Entry& e, const std::vector<std::strin
 }
 
 // The first raw metrics that differ between `file` and `rerun`, as "distance_m 150.2 vs 150.7".
-std::string first_difference(const drive::EpisodeMetrics& file, const drive::EpisodeMetrics& rerun) {
+std::string first_difference(const drive::EpisodeMetrics& file,
+                             const drive::EpisodeMetrics& rerun) {
   const nlohmann::json a = drive::metrics_to_json(file), b = drive::metrics_to_json(rerun);
   std::string out;
   for (const auto& [key, value] : a.items()) {
     if (b.contains(key) && b[key] != value)
-      out += (out.empty() ? "" : ", ") + key + " " + value.dump() + " in the file vs " + b[key].dump();
+      out +=
+          (out.empty() ? "" : ", ") + key + " " + value.dump() + " in the file vs " + b[key].dump();
   }
   return out.empty() ? "the same rounded values, other bits" : out;
 }
@@ -101,22 +104,25 @@ bool verify_entries(std::vector<leaderboard::Entry>& entries, const drive::Suite
     std::string differs;
     for (std::size_t i = 0; i < outcomes.size(); ++i) {
       const auto& want = e.episodes[i];
-      const bool match = outcomes[i].ok == want.ok &&
-                         (!want.ok || drive::same_metrics(want.metrics, outcomes[i].result.metrics));
+      const bool match =
+          outcomes[i].ok == want.ok &&
+          (!want.ok || drive::same_metrics(want.metrics, outcomes[i].result.metrics));
       if (match) {
         ++same;
       } else if (differs.empty()) {
         const auto& c = suite.conditions[static_cast<std::size_t>(episodes[i].condition)];
-        differs = "episode " + std::to_string(i) + " (" + c.id + ", seed " +
-                  std::to_string(episodes[i].seed) + ") differs: " +
-                  (outcomes[i].ok && want.ok
-                       ? first_difference(want.metrics, outcomes[i].result.metrics)
-                       : std::string(want.ok ? "it failed when run again" : "it failed in the file"));
+        differs =
+            "episode " + std::to_string(i) + " (" + c.id + ", seed " +
+            std::to_string(episodes[i].seed) + ") differs: " +
+            (outcomes[i].ok && want.ok
+                 ? first_difference(want.metrics, outcomes[i].result.metrics)
+                 : std::string(want.ok ? "it failed when run again" : "it failed in the file"));
       }
     }
     const std::string count = std::to_string(same) + "/" + std::to_string(outcomes.size());
     if (same == outcomes.size()) {
-      e.verification = "verified: " + count + " episodes match bit for bit (re-run with " + how + ")";
+      e.verification =
+          "verified: " + count + " episodes match bit for bit (re-run with " + how + ")";
     } else {
       e.verification = "NOT verified: " + count + " episodes match bit for bit; " + differs;
       all = false;
@@ -172,7 +178,8 @@ void register_leaderboard(CLI::App& app) {
                 "Run every accepted entry's suite again with its policy (a model found by its "
                 "hash, next to its results file or in --models) and check that the metrics "
                 "match bit for bit");
-  cmd->add_option("--models", args->models, "With --verify: more folders to look for model files in");
+  cmd->add_option("--models", args->models,
+                  "With --verify: more folders to look for model files in");
   add_workers_option(cmd, args->workers);
   cmd->callback([args]() { run_leaderboard(*args); });
 }

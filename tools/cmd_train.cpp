@@ -4,7 +4,6 @@
 // trains both built-ins on the synthetic road and shows what they learned.
 
 #include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -207,11 +206,10 @@ void run_train(const TrainOptions &o) {
                                       print_epoch("", e);
                                   });
   nets::save_model(model, o.out);
-  std::printf(
-      "best epoch %d: val within 1 bin %.1f%%, mean |err| %.5f 1/m -> %s%s\n",
-      result.best_epoch, 100.0 * result.best.within_one_bin,
-      result.best.mean_abs_error_per_m, o.out.c_str(),
-      replacing ? " (replaced the model file that was there)" : "");
+  std::printf("best epoch %d: val within 1 bin %.1f%%, mean |err| %.5f 1/m -> %s%s\n",
+              result.best_epoch, 100.0 * result.best.within_one_bin,
+              result.best.mean_abs_error_per_m, o.out.c_str(),
+              replacing ? " (replaced the model file that was there)" : "");
 }
 
 // Trains both built-ins on the same synthetic road and prints what they
@@ -238,7 +236,7 @@ void run_demo(const TrainOptions &o) {
   std::vector<Row> rows;
   const std::size_t shown = 17; // the validation frame drawn at the end
   if (!o.out.empty()) {
-    for (const char *name : {"mlp", "cnn"})
+    for (const char* name : {"mlp", "cnn"})
       claim_output_file(o.out + "/" + name + ".alv", nets::kModelFileKind);
   }
   for (const char *name : {"mlp", "cnn"}) {
@@ -309,30 +307,25 @@ void register_train(CLI::App &app) {
   cmd->add_option("--batch", o->batch, "Samples per step")->check(key("training.batch"));
   cmd->add_option("--lr", o->lr, "Learning rate")->check(key("training.learning_rate"));
   add_seed_option(cmd, o->seed, "Seed of initialisation, shuffling and split");
-  cmd->add_option("--threads", o->threads,
-                  "GEMM threads (1 = bit-for-bit deterministic)")
+  cmd->add_option("--threads", o->threads, "GEMM threads (1 = bit-for-bit deterministic)")
       ->check(in_range(Range::integers(1, 64)));
   cmd->add_option("--optimizer", o->optimizer, "sgd | adam");
   cmd->add_option("--schedule", o->schedule,
                   "Learning-rate schedule: constant | step | cosine");
   cmd->add_option("--weight-decay", o->weight_decay, "Weight decay")
       ->check(in_range(Range::half_open(0, 1)));
-  cmd->add_option("--patience", o->patience,
-                  "Early stopping after N epochs without gain (0 = off)")
+  cmd->add_option("--patience", o->patience, "Early stopping after N epochs without gain (0 = off)")
       ->check(in_range(Range::integers(0, 1000)));
-  cmd->add_option("--val-fraction", o->val_fraction,
-                  "Share held out for validation")
+  cmd->add_option("--val-fraction", o->val_fraction, "Share held out for validation")
       ->check(key("training.validation_fraction"));
-  cmd->add_option("--synthetic", o->synthetic,
-                  "Train on N generated road frames")
+  cmd->add_option("--synthetic", o->synthetic, "Train on N generated road frames")
       ->check(in_range(Range::integers(0, 10000000)));
   cmd->add_option("--data", o->data,
                   "Train on the episodes of dataset folders (alvinn collect/dagger)");
   add_recovery_flag(cmd, o->recovery, "With --data: also train on the recovery views");
   cmd->add_option("--bins", o->bins, "Number of steering bins")
       ->check(in_range(Range::integers(2, kMaxBins)));
-  cmd->add_option("--kappa-max", o->kappa_max,
-                  "Curvature of the outer bins [1/m]")
+  cmd->add_option("--kappa-max", o->kappa_max, "Curvature of the outer bins [1/m]")
       ->check(in_range(Range{0, 1, true, false, false}));
   cmd->add_option("--sigma", o->sigma, "Width of the target hump [bins]")
       ->check(in_range(Range{0, kMaxBins, true, false, false}));

@@ -11,9 +11,9 @@
 #include "common/output_files.h"
 #include "datasets/episode_file.h"
 #include "datasets/video_export.h"
-#include "tools/saliency/saliency.h"
 #include "tools/cli_options.h"
 #include "tools/commands.h"
+#include "tools/saliency/saliency.h"
 
 namespace alvinn::tools {
 
@@ -32,9 +32,9 @@ void run_video(const VideoArgs& a) {
   namespace ds = alvinn::datasets;
   // Every output before any work: writable folders, and files replaced only by their kind.
   const bool images = !a.png_dir.empty() || !a.contact_sheet.empty();
-  const std::filesystem::path out =
-      a.out.empty() ? std::filesystem::path(a.episode).replace_extension(".mp4")
-                    : std::filesystem::path(a.out);
+  const std::filesystem::path out = a.out.empty()
+                                        ? std::filesystem::path(a.episode).replace_extension(".mp4")
+                                        : std::filesystem::path(a.out);
   if (!a.out.empty() || !images) claim_output_file(out, kVideoFileKind);
   if (!a.contact_sheet.empty()) claim_output_file(a.contact_sheet, kPngFileKind);
   if (!a.png_dir.empty()) make_writable_folder(a.png_dir);

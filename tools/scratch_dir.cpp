@@ -26,7 +26,8 @@ long owner_pid(const std::string& name) {
   const std::size_t dash = name.rfind('-', suffix - 1);
   if (dash == std::string::npos || dash < kPrefix.size()) return -1;
   const std::string digits = name.substr(dash + 1, suffix - dash - 1);
-  if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos)
+  if (digits.empty() || digits.size() > 9 ||
+      digits.find_first_not_of("0123456789") != std::string::npos)
     return -1;
   return std::stol(digits);
 }
@@ -69,7 +70,8 @@ ScratchDir::ScratchDir(const std::string& purpose) {
   if (ec) throw Error("TMPDIR", "no temporary folder: " + ec.message());
   remove_stale_scratch_dirs(temp);
   std::string tmpl =
-      (temp / (std::string(kPrefix) + purpose + "-" + std::to_string(getpid()) + "-XXXXXX")).string();
+      (temp / (std::string(kPrefix) + purpose + "-" + std::to_string(getpid()) + "-XXXXXX"))
+          .string();
   if (!mkdtemp(tmpl.data())) throw Error(tmpl, "cannot create a temporary folder");
   path_ = tmpl;
   int fds[2];

@@ -46,8 +46,8 @@ void RunFolder::create(const DaggerConfig& config, bool replace) const {
     throw Error(dir_.string(),
                 finished() ? "holds a finished run; choose another --out (or --resume it to "
                              "reprint, or give --force to replace it whole)"
-                           : "holds an unfinished run; continue it with --resume " +
-                                 dir_.string() + " (or give --force to replace it whole)");
+                           : "holds an unfinished run; continue it with --resume " + dir_.string() +
+                                 " (or give --force to replace it whole)");
   }
   std::error_code ec;
   if (claim_output_folder(dir_, kDaggerRunFolder, replace, "--force") == FolderState::kOwnRun) {

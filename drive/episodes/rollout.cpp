@@ -43,7 +43,8 @@ std::string episode_plan(const RolloutJob& job, std::uint64_t seed) {
       {"scenario", s.name},
       {"scenario_fingerprint", s.fingerprint},
       {"seed", seed},
-      {"driver", expert ? std::string("expert") : "model " + hex64(file_fnv1a64(e.driver.model_file))},
+      {"driver",
+       expert ? std::string("expert") : "model " + hex64(file_fnv1a64(e.driver.model_file))},
       {"beta", expert ? 1.0 : e.driver.beta},
       {"length_m", e.length_m >= 0 ? e.length_m : s.length_m},
       {"length_s", e.length_s >= 0 ? e.length_s : s.length_s},
@@ -119,8 +120,9 @@ void record_episodes(const fs::path& dir, const std::vector<PlannedEpisode>& pla
     if (const long at = writer.manifest().find(p.file); at >= 0) {
       // Counted before plans were recorded (older datasets): trust it as before.
       if (writer.manifest().episodes[static_cast<std::size_t>(at)].plan.empty()) continue;
-      throw Error(file.string(), "is counted in the manifest for another plan than this run's; "
-                                 "record into another folder");
+      throw Error(file.string(),
+                  "is counted in the manifest for another plan than this run's; "
+                  "record into another folder");
     }
     if (fs::exists(file)) {
       // A complete file (writes are atomic) of a run killed before it counted it: this run's

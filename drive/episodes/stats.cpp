@@ -88,8 +88,9 @@ void checked_field(const json& j, const char* key, T& out, double max, bool whol
   const bool kind = whole ? v.is_number_integer() : v.is_number();
   const double d = v.is_number() ? v.get<double>() : -1;
   if (!kind || !(d >= 0 && d <= max)) {
-    p.add(where + "." + key + ": " + v.dump() + " is not " + (whole ? "a whole number" : "a number") +
-          " in [0, " + std::to_string(static_cast<long long>(max)) + "]");
+    p.add(where + "." + key + ": " + v.dump() + " is not " +
+          (whole ? "a whole number" : "a number") + " in [0, " +
+          std::to_string(static_cast<long long>(max)) + "]");
     return;
   }
   out = whole ? static_cast<T>(v.get<std::int64_t>()) : static_cast<T>(d);

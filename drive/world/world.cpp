@@ -215,8 +215,8 @@ void World::add_ego(const std::vector<std::string>& route, int lane) {
                                "ego.start_edge)");
     }
     throw Error(source_, "SUMO could not put the ego on lane " + std::to_string(lane) +
-                             " of edge '" + route[0] + "' at the start of its route (SUMO: " +
-                             e.what() + ")");
+                             " of edge '" + route[0] +
+                             "' at the start of its route (SUMO: " + e.what() + ")");
   }
   has_ego_ = true;
 }

@@ -17,13 +17,14 @@ TEST(Names, PlainNamesPassAndPathsDoNot) {
   struct Case {
     std::string name, problem;
   };
-  for (const Case& c : {Case{"", "is empty"}, Case{"/some/dir/victim", "path separator '/'"},
-                        Case{"../../somewhere/f", "path separator '/'"},
-                        Case{"..", "starts with '.'"}, Case{".hidden", "starts with '.'"},
-                        Case{"-rf", "starts with '-'"}, Case{"a\\b", "path separator '\\'"},
-                        Case{"a,b", "contains ','"}, Case{"host:1", "contains ':'"},
-                        Case{"new\nline", "contains byte 0x0a"}, Case{"trailing ", "ends with a space"},
-                        Case{std::string(kMaxNameLength + 1, 'a'), "characters long"}}) {
+  for (const Case& c :
+       {Case{"", "is empty"}, Case{"/some/dir/victim", "path separator '/'"},
+        Case{"../../somewhere/f", "path separator '/'"}, Case{"..", "starts with '.'"},
+        Case{".hidden", "starts with '.'"}, Case{"-rf", "starts with '-'"},
+        Case{"a\\b", "path separator '\\'"}, Case{"a,b", "contains ','"},
+        Case{"host:1", "contains ':'"}, Case{"new\nline", "contains byte 0x0a"},
+        Case{"trailing ", "ends with a space"},
+        Case{std::string(kMaxNameLength + 1, 'a'), "characters long"}}) {
     EXPECT_NE(name_problem(c.name).find(c.problem), std::string::npos)
         << "'" << c.name << "': " << name_problem(c.name);
   }
@@ -47,10 +48,9 @@ TEST(Names, TheErrorNamesTheSourceTheNameAndTheRule) {
 }
 
 TEST(Names, NamesMadeFromFileNamesArePlain) {
-  for (const std::string& text : {std::string(), std::string("my net.net.xml"),
-                                  std::string("../x"), std::string(".hidden"),
-                                  std::string("a,b:c"), std::string("trailing  "),
-                                  std::string(300, 'z')}) {
+  for (const std::string& text :
+       {std::string(), std::string("my net.net.xml"), std::string("../x"), std::string(".hidden"),
+        std::string("a,b:c"), std::string("trailing  "), std::string(300, 'z')}) {
     const std::string n = plain_name_from(text);
     EXPECT_TRUE(is_plain_name(n)) << "'" << text << "' -> '" << n << "': " << name_problem(n);
   }

@@ -152,7 +152,6 @@ TEST(TrainingSet, MismatchedGeometryOrCorruptEpisodeNamesTheFile) {
   EXPECT_THROW(load_training_data({dir.path() / "missing"}, {}), Error);
 }
 
-
 // The message of loading `dir` for training ("" when it loads).
 std::string load_error(const fs::path& dir) {
   try {
@@ -178,7 +177,8 @@ int replace_double(const fs::path& file, double v, double by) {
   std::ifstream in(file, std::ios::binary);
   std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   in.close();
-  const std::string from(reinterpret_cast<const char*>(&v), 8), to(reinterpret_cast<const char*>(&by), 8);
+  const std::string from(reinterpret_cast<const char*>(&v), 8),
+      to(reinterpret_cast<const char*>(&by), 8);
   int n = 0;
   for (auto at = bytes.find(from); at != std::string::npos; at = bytes.find(from, at + 8), ++n)
     bytes.replace(at, 8, to);
@@ -222,7 +222,8 @@ TEST(TrainingSet, ManifestHashesCountsAndLabelsAreCheckedOnLoad) {
   for (int i = 0; i < 3; ++i) m.episodes.push_back(good.episodes[0]);
   EXPECT_NE(with_manifest(m, "duplicates").find(file0), std::string::npos);
 
-  edit_manifest(dir, [](std::string& t) { t.replace(t.find("\"steps\": 30"), 11, "\"steps\": -5"); });
+  edit_manifest(dir,
+                [](std::string& t) { t.replace(t.find("\"steps\": 30"), 11, "\"steps\": -5"); });
   const std::string negative = load_error(dir);
   EXPECT_NE(negative.find("manifest.json"), std::string::npos) << negative;
   EXPECT_NE(negative.find("steps"), std::string::npos) << negative;

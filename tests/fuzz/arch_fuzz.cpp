@@ -16,8 +16,8 @@ constexpr std::size_t kMaxBuiltParameters = std::size_t{1} << 20;
 // The network in the architecture grammar, from what its layers say they are.
 std::string describe(const alvinn::nets::Network& net) {
   const alvinn::nets::SampleShape in = net.input_shape();
-  std::string s = "in " + std::to_string(in.c) + "x" + std::to_string(in.h) + "x" +
-                  std::to_string(in.w);
+  std::string s =
+      "in " + std::to_string(in.c) + "x" + std::to_string(in.h) + "x" + std::to_string(in.w);
   for (std::size_t i = 0; i < net.layer_count(); ++i) s += " | " + net.layer(i).describe();
   return s;
 }

@@ -8,7 +8,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   alvinn::fuzz::one_input([&] {
-    const auto c = alvinn::drive::parse_dagger_config(alvinn::fuzz::as_text(data, size), "fuzz.toml");
+    const auto c =
+        alvinn::drive::parse_dagger_config(alvinn::fuzz::as_text(data, size), "fuzz.toml");
     alvinn::fuzz::round_trip([&] {
       const std::string text = alvinn::drive::dagger_config_to_toml(c);
       const auto again = alvinn::drive::parse_dagger_config(text, "round-trip.toml");

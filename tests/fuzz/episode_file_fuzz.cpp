@@ -15,7 +15,8 @@ using alvinn::datasets::Episode;
 // Same bytes (NaN equals NaN: the file stores bits).
 template <class T>
 bool same(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
 // The first field where two episodes differ, or "".
@@ -23,7 +24,8 @@ std::string difference(const Episode& a, const Episode& b) {
   if (a.rows != b.rows || a.cols != b.cols || a.channels != b.channels) return "geometry";
   if (!same(a.frames, b.frames)) return "frames";
   if (!same(a.time_s, b.time_s) || !same(a.expert_curvature_per_m, b.expert_curvature_per_m) ||
-      !same(a.expert_bin, b.expert_bin) || !same(a.driver_curvature_per_m, b.driver_curvature_per_m) ||
+      !same(a.expert_bin, b.expert_bin) ||
+      !same(a.driver_curvature_per_m, b.driver_curvature_per_m) ||
       !same(a.driver_is_expert, b.driver_is_expert) || !same(a.driver_output, b.driver_output))
     return "labels";
   if (!same(a.x_m, b.x_m) || !same(a.y_m, b.y_m) || !same(a.heading_rad, b.heading_rad) ||
@@ -36,7 +38,8 @@ std::string difference(const Episode& a, const Episode& b) {
       !same(r.expert_bin, s.expert_bin) || !same(r.shift_m, s.shift_m) ||
       !same(r.yaw_rad, s.yaw_rad) || !same(r.source_step, s.source_step))
     return "recovery views";
-  if (!same(a.map.points_xy_m, b.map.points_xy_m) || !same(a.map.lane_offsets, b.map.lane_offsets) ||
+  if (!same(a.map.points_xy_m, b.map.points_xy_m) ||
+      !same(a.map.lane_offsets, b.map.lane_offsets) ||
       !same(a.map.lane_widths_m, b.map.lane_widths_m))
     return "map";
   if (!same(a.traffic.offsets, b.traffic.offsets) || !same(a.traffic.boxes, b.traffic.boxes))

@@ -33,7 +33,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::ofstream(again_path, std::ios::binary | std::ios::trunc)
         << lb::results_json(suite(), e.who, outcomes, 1, e.created_utc);
     const lb::Entry again = lb::read_results(again_path.string(), suite());
-    if (!again.accepted()) alvinn::fuzz::round_trip_failed("rewritten entry rejected: " + again.problems.front());
+    if (!again.accepted())
+      alvinn::fuzz::round_trip_failed("rewritten entry rejected: " + again.problems.front());
     bool same = again.episodes.size() == e.episodes.size() && again.who.name == e.who.name &&
                 again.who.model_hash == e.who.model_hash;
     for (std::size_t i = 0; same && i < e.episodes.size(); ++i)

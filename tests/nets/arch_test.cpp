@@ -64,11 +64,11 @@ TEST(Arch, ErrorsNameTheSourceAndThePosition) {
 // int arithmetic on them can overflow; each is an error naming the source.
 TEST(Arch, SizesBeyondTheLimitsAreErrorsNotAllocationsOrOverflows) {
   for (const char* text : {
-           "in 64x4096x4096 | fc 100000",            // ~429 T parameters
-           "in 1x30x32 | fc 100000 | fc 100000",     // 10^10 parameters
-           "in 1x4096x4096 | conv 1x1 4096",         // 2^36 floats of output per sample
-           "in 1x2048x2048 | conv 64x64 8",          // a 2^12 x 2^22 column matrix
-           "in 1x30x32 | conv 5x5 4 p2147483647",    // 2 * pad overflowed int
+           "in 64x4096x4096 | fc 100000",          // ~429 T parameters
+           "in 1x30x32 | fc 100000 | fc 100000",   // 10^10 parameters
+           "in 1x4096x4096 | conv 1x1 4096",       // 2^36 floats of output per sample
+           "in 1x2048x2048 | conv 64x64 8",        // a 2^12 x 2^22 column matrix
+           "in 1x30x32 | conv 5x5 4 p2147483647",  // 2 * pad overflowed int
            "in 1x30x32 | conv 2147483647x5 4 p2147483646",
            "in 1x30x32 | conv 5x5 4 s2147483647",
        }) {

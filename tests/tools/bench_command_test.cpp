@@ -97,9 +97,9 @@ TEST(Bench, BadModelFileFailsBeforeAnyEpisodeAndWritesNothing) {
 
 // `alvinn leaderboard --verify FILES` in `dir`; the exit status, the output in *log.
 int verify(const TempDir& dir, const std::string& args, std::string* log) {
-  const int rc = run_shell(alvinn_binary() + " leaderboard --suite test-tiny --verify --workers 2 " +
-                           args + " --out " + (dir / "board") + " > " + (dir / "verify.log") +
-                           " 2>&1");
+  const int rc =
+      run_shell(alvinn_binary() + " leaderboard --suite test-tiny --verify --workers 2 " + args +
+                " --out " + (dir / "board") + " > " + (dir / "verify.log") + " 2>&1");
   *log = read_text(dir / "verify.log");
   return rc;
 }
@@ -117,7 +117,8 @@ TEST(LeaderboardVerify, ReRunsTheSuiteAndShowsWhetherTheMetricsMatchBitForBit) {
   // Forged: one episode drove 0.5 m further, and the results hash made right again.
   std::string text = read_text(dir / "e.json");
   auto j = nlohmann::json::parse(text);
-  j["episodes"][1]["metrics"]["distance_m"] = j["episodes"][1]["metrics"]["distance_m"].get<double>() + 0.5;
+  j["episodes"][1]["metrics"]["distance_m"] =
+      j["episodes"][1]["metrics"]["distance_m"].get<double>() + 0.5;
   alvinn::testing::write_text(dir / "forged.json", alvinn::testing::rehashed_results(j.dump()));
   ASSERT_TRUE(read_results(dir / "forged.json", drive::resolve_suite("test-tiny-v1")).accepted());
   EXPECT_EQ(verify(dir, dir / "forged.json", &log), 1) << log;
@@ -134,7 +135,8 @@ TEST(LeaderboardVerify, FindsTheModelByItsHashAndSaysWhereItLooked) {
   nets::save_model(nets::make_model(nets::expand_architecture("mlp", "test"), nets::HeadKind::kBins,
                                     nets::BinLayout{}, nets::InputSpec{}, 5, "test"),
                    model_file);
-  ASSERT_EQ(run_shell(bench_cmd(model_file, dir / "m.json", 2)), 0) << read_text(dir / "m.json.log");
+  ASSERT_EQ(run_shell(bench_cmd(model_file, dir / "m.json", 2)), 0)
+      << read_text(dir / "m.json.log");
   std::string log;
   EXPECT_EQ(verify(dir, dir / "m.json", &log), 0) << log;
   EXPECT_NE(log.find("2/2 episodes match bit for bit"), std::string::npos) << log;

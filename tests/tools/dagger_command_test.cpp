@@ -378,9 +378,9 @@ TEST_F(DaggerCommand, OutIntoAFolderOfOtherFilesIsRefusedAndLeftAsItWas) {
   const fs::path dir = root_ / "foreign-summary";
   fs::create_directories(dir);
   write(dir / "summary.json", "{\"mine\": true}\n");
-  const Result r = run("dagger --config '" + (root_ / "tiny.toml").string() + "' --out '" +
-                           dir.string() + "'",
-                       root_ / "foreign.log");
+  const Result r =
+      run("dagger --config '" + (root_ / "tiny.toml").string() + "' --out '" + dir.string() + "'",
+          root_ / "foreign.log");
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find("summary.json"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("not empty"), std::string::npos) << r.output;
@@ -439,11 +439,23 @@ struct Folder {
   fs::path path;
 };
 
-std::vector<std::string> collect_args(const fs::path& data, const std::string& scenario,
-                                      int seed, int episodes) {
-  return {"collect", "--scenario", scenario, "--seed", std::to_string(seed), "--episodes",
-          std::to_string(episodes), "--length-m", "40", "--traffic", "2", "--workers", "1",
-          "--out", data.string()};
+std::vector<std::string> collect_args(const fs::path& data, const std::string& scenario, int seed,
+                                      int episodes) {
+  return {"collect",
+          "--scenario",
+          scenario,
+          "--seed",
+          std::to_string(seed),
+          "--episodes",
+          std::to_string(episodes),
+          "--length-m",
+          "40",
+          "--traffic",
+          "2",
+          "--workers",
+          "1",
+          "--out",
+          data.string()};
 }
 
 Result run_args(const std::vector<std::string>& args, const fs::path& log) {
@@ -486,7 +498,8 @@ bool group_has_stopped_process(pid_t pgid) {
 // Runs collect with `args` until its writer stops before renaming `stop_at` (the worker for
 // an episode file, the parent for the manifest), then kills it with its whole process group,
 // as a crash at that moment would.
-void kill_at(const std::vector<std::string>& args, const fs::path& log, const std::string& stop_at) {
+void kill_at(const std::vector<std::string>& args, const fs::path& log,
+             const std::string& stop_at) {
   const pid_t pid = spawn(args, log, stop_at);
   ASSERT_GT(pid, 0);
   int st = 0;

@@ -44,7 +44,9 @@ CmdResult alvinn_in(const std::string& env, const std::string& args, const Scrat
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, ss.str()};
 }
 
-CmdResult alvinn(const std::string& args, const ScratchDir& dir) { return alvinn_in("", args, dir); }
+CmdResult alvinn(const std::string& args, const ScratchDir& dir) {
+  return alvinn_in("", args, dir);
+}
 
 nlohmann::json stats(const std::string& dir) {
   std::ifstream in(dir + "/stats.json");
@@ -155,8 +157,9 @@ TEST(DriveCommand, AScenarioNameThatIsAPathIsRefusedAndTouchesNothing) {
                                                 "edges = \"bad.edg.xml\"\n");
   const std::string tmp = dir.file("tmp");
   fs::create_directories(tmp);
-  CmdResult r = alvinn_in("TMPDIR=" + tmp, "drive --scenario " + dir.file("abs.toml") +
-                                               " --out " + dir.file("o1"), dir);
+  CmdResult r =
+      alvinn_in("TMPDIR=" + tmp,
+                "drive --scenario " + dir.file("abs.toml") + " --out " + dir.file("o1"), dir);
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("abs.toml"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("not a plain name"), std::string::npos) << r.output;
@@ -185,15 +188,15 @@ TEST(DriveCommand, ValuesOutsideTheirRangeAreErrorsThatSayTheRange) {
     std::string args, says;
   };
   for (const Case& c : std::vector<Case>{{"--traffic 1000000000", "0..2000"},
-                                          {"--traffic -3", "0..2000"},
-                                          {"--length-m -5", "[0, 1000000]"},
-                                          {"--length-m nan", "[0, 1000000]"},
-                                          {"--episodes 2000000000", "1..100000"},
-                                          {"--workers 0", "1..64"}}) {
+                                         {"--traffic -3", "0..2000"},
+                                         {"--length-m -5", "[0, 1000000]"},
+                                         {"--length-m nan", "[0, 1000000]"},
+                                         {"--episodes 2000000000", "1..100000"},
+                                         {"--workers 0", "1..64"}}) {
     // Killed after a minute: the unchecked --traffic never finished.
-    const CmdResult r = alvinn_in("timeout -s KILL 60", "drive --length-m 50 " + c.args +
-                                                           " --quiet --out " + dir.file("o"),
-                                  dir);
+    const CmdResult r =
+        alvinn_in("timeout -s KILL 60",
+                  "drive --length-m 50 " + c.args + " --quiet --out " + dir.file("o"), dir);
     EXPECT_NE(r.status, 0) << c.args;
     EXPECT_NE(r.status, 137) << c.args << ": did not finish";
     EXPECT_NE(r.output.find(c.says), std::string::npos) << c.args << ": " << r.output;
@@ -392,7 +395,8 @@ TEST(DriveCommand, TheNextRunRemovesScratchFoldersOfProcessesThatAreGone) {
   fs::create_directories(tmp + "/alvinn-drive-999999999-AbCdEf/net_oval");
   testing::write_text(tmp + "/alvinn-drive-999999999-AbCdEf/net_oval/oval.net.xml", "x");
   fs::create_directories(tmp + "/alvinn-drive-" + std::to_string(getpid()) + "-AbCdEf");
-  const CmdResult r = alvinn_in("TMPDIR=" + tmp, "drive --length-m 50 --quiet --out " + dir.file("o"), dir);
+  const CmdResult r =
+      alvinn_in("TMPDIR=" + tmp, "drive --length-m 50 --quiet --out " + dir.file("o"), dir);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_FALSE(fs::exists(tmp + "/alvinn-drive-999999999-AbCdEf"));
   EXPECT_TRUE(fs::exists(tmp + "/alvinn-drive-" + std::to_string(getpid()) + "-AbCdEf"))

@@ -101,11 +101,13 @@ TEST(Results, AModelFileThatIsAPathOrAnUnknownPolicyIsRejected) {
   const std::string path = dir / "m.json";
   write_text(path, results_json(tiny(), {"m", "model", "../../etc/passwd", "0123456789abcdef"},
                                 outcomes, 1, "2026-01-01T00:00:00Z"));
-  EXPECT_TRUE(mentions(read_results(path, tiny()), "model_file '../../etc/passwd' is not a plain name"));
+  EXPECT_TRUE(
+      mentions(read_results(path, tiny()), "model_file '../../etc/passwd' is not a plain name"));
   write_text(path, results_json(tiny(), {"m", "model", "m.alv", "not-a-hash"}, outcomes, 1,
                                 "2026-01-01T00:00:00Z"));
   EXPECT_TRUE(mentions(read_results(path, tiny()), "model_hash"));
-  write_text(path, results_json(tiny(), {"m", "oracle", "", ""}, outcomes, 1, "2026-01-01T00:00:00Z"));
+  write_text(path,
+             results_json(tiny(), {"m", "oracle", "", ""}, outcomes, 1, "2026-01-01T00:00:00Z"));
   EXPECT_TRUE(mentions(read_results(path, tiny()), "neither expert nor model"));
 }
 

@@ -34,7 +34,8 @@ TEST_P(EveryOutputFile, RefusesToReplaceAFileOfAnotherKindBeforeAnyWork) {
   const Output& o = GetParam();
   char tmpl[] = "/tmp/alvinn-outputs-XXXXXX";
   const fs::path dir = mkdtemp(tmpl);
-  alvinn::datasets::write_episode_file(dir / "episode.h5", alvinn::datasets::testing::make_episode(8));
+  alvinn::datasets::write_episode_file(dir / "episode.h5",
+                                       alvinn::datasets::testing::make_episode(8));
   const fs::path file = dir / o.file;
   fs::create_directories(file.parent_path());
   std::ofstream(file) << "the user's own notes\n";
@@ -54,11 +55,12 @@ INSTANTIATE_TEST_SUITE_P(
     Outputs, EveryOutputFile,
     ::testing::Values(
         Output{"train", "train --synthetic 200 --epochs 1 --out DIR/m.alv", "m.alv", "model file"},
-        Output{"train_demo", "train --demo --synthetic 200 --epochs 1 --out DIR/demo", "demo/cnn.alv",
-               "model file"},
+        Output{"train_demo", "train --demo --synthetic 200 --epochs 1 --out DIR/demo",
+               "demo/cnn.alv", "model file"},
         Output{"bench", "bench --suite test-tiny --out DIR/r.json", "r.json", "results file"},
         Output{"video", "video DIR/episode.h5 -o DIR/v.mp4", "v.mp4", "video file"},
-        Output{"contact_sheet", "video DIR/episode.h5 --contact-sheet DIR/s.png", "s.png", "PNG image"},
+        Output{"contact_sheet", "video DIR/episode.h5 --contact-sheet DIR/s.png", "s.png",
+               "PNG image"},
         Output{"png_sequence", "video DIR/episode.h5 --png-dir DIR/frames",
                "frames/frame_000000.png", "PNG image"},
         Output{"render", "render --time 1 --out DIR/view", "view_bev.png", "PNG image"},

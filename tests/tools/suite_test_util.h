@@ -8,11 +8,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "common/hash.h"
 #include "drive/episodes/stats.h"
@@ -67,7 +66,6 @@ inline int run_shell(const std::string& command) {
   const int rc = std::system(command.c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
-
 
 // Outcomes for every episode of `suite`: each episode drives its full length at 10 m/s
 // with `interventions` interventions, one lane departure per intervention and `collisions`.

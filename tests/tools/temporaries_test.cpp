@@ -82,7 +82,8 @@ TEST_P(EveryWriter, LeavesOnlyItsNamedTemporaryWhenKilledBeforeTheRenameAndTheCl
   alvinn::datasets::write_episode_file(dir / "episode.h5",
                                        alvinn::datasets::testing::make_episode(12));
   if (!w.setup.empty()) {
-    ASSERT_EQ(std::system(in_dir("cd DIR && (" + w.setup + ") > DIR/setup.log 2>&1", dir).c_str()), 0)
+    ASSERT_EQ(std::system(in_dir("cd DIR && (" + w.setup + ") > DIR/setup.log 2>&1", dir).c_str()),
+              0)
         << alvinn::read_text_file(dir / "setup.log");
   }
   // A target already there (the manifest) must be untouched until the rename.
@@ -93,8 +94,8 @@ TEST_P(EveryWriter, LeavesOnlyItsNamedTemporaryWhenKilledBeforeTheRenameAndTheCl
   if (pid == 0) {
     setpgid(0, 0);
     setenv("ALVINN_TEST_STOP_BEFORE_RENAME", ("/" + w.target).c_str(), 1);
-    const std::string cmd =
-        in_dir("exec " + alvinn::testing::alvinn_binary() + " " + w.command + " > DIR/log 2>&1", dir);
+    const std::string cmd = in_dir(
+        "exec " + alvinn::testing::alvinn_binary() + " " + w.command + " > DIR/log 2>&1", dir);
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -146,8 +147,9 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         Writer{"model", "", "train --synthetic 300 --epochs 1 --out DIR/m.alv", "m.alv"},
         Writer{"episode file (HDF5)", "", kCollect, "data/episode_000000.h5"},
-        Writer{"manifest (JSON)", "mkdir data && printf '{\"format\": \"alvinn-dataset\", "
-                                  "\"format_version\": 1, \"episodes\": []}' > data/manifest.json",
+        Writer{"manifest (JSON)",
+               "mkdir data && printf '{\"format\": \"alvinn-dataset\", "
+               "\"format_version\": 1, \"episodes\": []}' > data/manifest.json",
                kCollect, "data/manifest.json"},
         Writer{"video (MP4)", "", "video DIR/episode.h5 -o DIR/v.mp4", "v.mp4"},
         Writer{"PNG sequence", "", "video DIR/episode.h5 --png-dir DIR/frames",
@@ -164,7 +166,8 @@ INSTANTIATE_TEST_SUITE_P(
                "r.json"}),
     [](const ::testing::TestParamInfo<Writer>& info) {
       std::string n;
-      for (char c : std::string(info.param.name)) n += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+      for (char c : std::string(info.param.name))
+        n += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
       return n;
     });
 

@@ -10,10 +10,9 @@ long long ds_key(const Entry& e) { return std::llround(e.total.driving_score * 1
 
 }  // namespace
 
-const FileKind kLeaderboardMarkdownKind = {
-    "leaderboard page", [](const std::filesystem::path& p) {
-      return file_head(p, 16).starts_with("# Leaderboard ");
-    }};
+const FileKind kLeaderboardMarkdownKind = {"leaderboard page", [](const std::filesystem::path& p) {
+                                             return file_head(p, 16).starts_with("# Leaderboard ");
+                                           }};
 const FileKind kLeaderboardHtmlKind = {
     "leaderboard page", [](const std::filesystem::path& p) {
       return file_head(p, 1024).find("<title>alvinn leaderboard</title>") != std::string::npos;

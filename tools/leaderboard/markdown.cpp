@@ -83,7 +83,8 @@ std::string leaderboard_markdown(const Leaderboard& b) {
   for (const Entry& e : b.ranked) verified = verified || !e.verification.empty();
   if (verified) {
     put(md, "\n`alvinn leaderboard --verify` ran every entry's suite again:\n\n");
-    for (const Entry& e : b.ranked) put(md, "- ", cell(e.who.name), ": ", cell(e.verification), "\n");
+    for (const Entry& e : b.ranked)
+      put(md, "- ", cell(e.who.name), ": ", cell(e.verification), "\n");
   }
 
   if (!b.ranked.empty()) {
@@ -124,7 +125,8 @@ std::string leaderboard_markdown(const Leaderboard& b) {
         "\n## Entries\n\n| Entry | Policy | Model file | Results file | Program | Created (UTC) |\n"
         "|---|---|---|---|---|---|\n");
     for (const auto& e : b.ranked) {
-      const std::string model = e.who.model_file.empty() ? std::string("—") : cell(e.who.model_file);
+      const std::string model =
+          e.who.model_file.empty() ? std::string("—") : cell(e.who.model_file);
       put(md, "| ", cell(e.who.name), " | ", cell(e.who.policy), " | ", model, " | ", cell(e.file),
           " | ", cell(e.program_version), " | ", cell(e.created_utc), " |\n");
     }

@@ -58,15 +58,15 @@ json groups_json(const std::vector<GroupScore>& groups) {
 
 }  // namespace
 
-const FileKind kResultsFileKind = {"results file", [](const std::filesystem::path& p) {
-                                      try {
-                                        const json j = json::parse(read_text_file(p, kMaxResultsBytes));
-                                        return j.is_object() && j.value("format", "") ==
-                                                                    "alvinn-bench-results";
-                                      } catch (const std::exception&) {
-                                        return false;
-                                      }
-                                    }};
+const FileKind kResultsFileKind = {
+    "results file", [](const std::filesystem::path& p) {
+      try {
+        const json j = json::parse(read_text_file(p, kMaxResultsBytes));
+        return j.is_object() && j.value("format", "") == "alvinn-bench-results";
+      } catch (const std::exception&) {
+        return false;
+      }
+    }};
 
 json aggregate_json(const drive::AggregateScore& a) {
   return json{{"episodes", a.episodes},
