@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian package alvinn needs to build, test and run.
 # Idempotent: when everything is present it only checks (no apt-get update, a second or two).
-# Usage: tools/install-deps.sh [--bench]   (--bench adds the peers used by tools/bench only)
+# Usage: tools/install-deps.sh [--bench] [--fuzz]   (--bench adds the peers used by tools/bench
+# only; --fuzz clang and libFuzzer for tools/fuzz.sh and ALVINN_FUZZ_TESTS)
 set -euo pipefail
 
 packages=(
@@ -18,9 +19,13 @@ packages=(
   python3 python3-h5py python3-numpy python3-matplotlib
   chromium
 )
-if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(libopenblas-dev libdnnl-dev libtorch-dev)
-fi
+for option in "$@"; do
+  case "$option" in
+    --bench) packages+=(libopenblas-dev libdnnl-dev libtorch-dev) ;;
+    --fuzz) packages+=(clang libfuzzer-14-dev) ;;
+    *) echo "install-deps: unknown option '$option' (use --bench, --fuzz)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do

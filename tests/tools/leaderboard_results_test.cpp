@@ -93,6 +93,24 @@ TEST(Results, BrokenFilesAreRejectedNotThrown) {
   EXPECT_TRUE(mentions(read_results(dir / "partial.json", tiny()), "malformed"));
 }
 
+// Issue 19, item 1: a results file's model file is looked up by name (leaderboard --verify),
+// so it must be a plain name; a model entry needs a hash, and a policy is expert or model.
+TEST(Results, AModelFileThatIsAPathOrAnUnknownPolicyIsRejected) {
+  TempDir dir;
+  const auto outcomes = synthetic_outcomes(tiny(), 0, 0);
+  const std::string path = dir / "m.json";
+  write_text(path, results_json(tiny(), {"m", "model", "../../etc/passwd", "0123456789abcdef"},
+                                outcomes, 1, "2026-01-01T00:00:00Z"));
+  EXPECT_TRUE(
+      mentions(read_results(path, tiny()), "model_file '../../etc/passwd' is not a plain name"));
+  write_text(path, results_json(tiny(), {"m", "model", "m.alv", "not-a-hash"}, outcomes, 1,
+                                "2026-01-01T00:00:00Z"));
+  EXPECT_TRUE(mentions(read_results(path, tiny()), "model_hash"));
+  write_text(path,
+             results_json(tiny(), {"m", "oracle", "", ""}, outcomes, 1, "2026-01-01T00:00:00Z"));
+  EXPECT_TRUE(mentions(read_results(path, tiny()), "neither expert nor model"));
+}
+
 TEST(Leaderboard, RanksByDrivingScoreThenInterventionsThenName) {
   auto entry = [](const std::string& name, double ds, double ipk) {
     Entry e;
@@ -130,6 +148,62 @@ TEST(Leaderboard, MarkdownListsRankedEntriesInOrderAndFlagsRejected) {
   EXPECT_NE(md.find("REJECTED"), std::string::npos);
   EXPECT_NE(md.find("alien"), std::string::npos);
   EXPECT_NE(md.find(drive::suite_hash(tiny())), std::string::npos);
+}
+
+// Issue 19, item 10: metric ranges were not checked, so a results file with -3 collisions
+// (and a results hash made right, which anyone can do) ranked first with a Driving Score of
+// 2.81. It is rejected, naming the file and the field.
+TEST(LeaderboardCommand, ANegativeCountIsRejectedNamingTheFileAndTheField) {
+  TempDir dir;
+  const std::string good = write_results(dir, "good", tiny(), 1, 0);
+  const std::string bad = write_results(dir, "negative", tiny(), 0, -3);
+  const std::string cmd = alvinn::testing::alvinn_binary() + " leaderboard --suite test-tiny " +
+                          good + " " + bad + " --out " + (dir / "board") + " > " + (dir / "log") +
+                          " 2>&1";
+  EXPECT_EQ(alvinn::testing::run_shell(cmd), 1);
+  const std::string log = read_text(dir / "log");
+  EXPECT_NE(log.find("REJECTED " + bad), std::string::npos) << log;
+  EXPECT_NE(log.find("episodes[0].metrics.collisions: -3"), std::string::npos) << log;
+  const std::string md = read_text(dir / "board/leaderboard.md");
+  EXPECT_NE(md.find("| 1 | good |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("| 1 | negative |"), std::string::npos) << md;
+}
+
+// Issue 19, item 10: a `<script>` entry name was escaped in index.html but raw in
+// leaderboard.md.
+TEST(LeaderboardCommand, EntryNamesAreEscapedInTheMarkdownPageToo) {
+  TempDir dir;
+  const std::string name = "<script>alert(1)</script> *bold* [link](x) `code` | cell";
+  const std::string path = dir / "odd.json";
+  write_text(path, results_json(tiny(), {name, "expert", "", ""}, synthetic_outcomes(tiny(), 0, 0),
+                                1, "2026-01-01T00:00:00Z"));
+  const std::string cmd = alvinn::testing::alvinn_binary() + " leaderboard --suite test-tiny " +
+                          path + " --out " + (dir / "board") + " > " + (dir / "log") + " 2>&1";
+  ASSERT_EQ(alvinn::testing::run_shell(cmd), 0) << read_text(dir / "log");
+  const std::string md = read_text(dir / "board/leaderboard.md");
+  EXPECT_EQ(md.find("<script"), std::string::npos) << md;
+  EXPECT_NE(md.find("&lt;script&gt;"), std::string::npos) << md;
+  EXPECT_EQ(md.find("*bold*"), std::string::npos) << md;
+  EXPECT_EQ(md.find("[link]"), std::string::npos) << md;
+  EXPECT_EQ(md.find("`code`"), std::string::npos) << md;
+  EXPECT_NE(md.find("\\| cell"), std::string::npos) << md;
+}
+
+// Issue 19, item 11: an output folder the leaderboard cannot make came out as "unexpected
+// error" (exit 2, a std::filesystem message). It is an error naming the folder, before any
+// results file is read.
+TEST(LeaderboardCommand, AnOutputFolderThatCannotBeMadeIsAnErrorNamingIt) {
+  TempDir dir;
+  const std::string good = write_results(dir, "good", tiny(), 1, 0);
+  write_text(dir / "file", "a file, not a folder\n");
+  for (const std::string& out : {dir / "file/board", std::string("/proc/alvinn-test/board")}) {
+    const std::string cmd = alvinn::testing::alvinn_binary() + " leaderboard --suite test-tiny " +
+                            good + " --out " + out + " > " + (dir / "log") + " 2>&1";
+    EXPECT_EQ(alvinn::testing::run_shell(cmd), 1) << out;
+    const std::string log = read_text(dir / "log");
+    EXPECT_NE(log.find(out), std::string::npos) << log;
+    EXPECT_EQ(log.find("unexpected"), std::string::npos) << log;
+  }
 }
 
 TEST(LeaderboardCommand, FlagsTamperedFileAndExitsNonZero) {
