@@ -127,7 +127,7 @@ StagedFolder::StagedFolder(fs::path target, const FolderKind& kind, bool replace
     const std::string name = it->path().filename().string();
     if (!name.starts_with(prefix) || !is_temporary_name(name)) continue;
     const long pid = std::atol(name.c_str() + prefix.size());
-    if (pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM)) continue;
+    if (process_is_running(pid)) continue;
     std::error_code rm;
     fs::remove_all(it->path(), rm);
   }

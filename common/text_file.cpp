@@ -155,6 +155,17 @@ void copy_file_atomically(const fs::path& source, const fs::path& target) {
   });
 }
 
+bool process_is_running(long pid) {
+  if (pid <= 0) return false;
+  if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno != EPERM) return false;
+  // /proc/PID/stat: "PID (COMMAND) STATE ..."; COMMAND may hold spaces and parentheses.
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text;
+  if (!std::getline(stat, text)) return true;  // no /proc: trust kill()
+  const std::size_t close = text.rfind(')');
+  return close == std::string::npos || close + 2 >= text.size() || text[close + 2] != 'Z';
+}
+
 int remove_stale_temporaries(const fs::path& folder, bool recursive) {
   int removed = 0;
   std::error_code ec;
@@ -167,7 +178,7 @@ int remove_stale_temporaries(const fs::path& folder, bool recursive) {
       continue;
     }
     if (pid == ::getpid()) continue;
-    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM) continue;  // writer alive
+    if (process_is_running(pid)) continue;  // writer alive
     // A file, or a folder a killed run was staging (common/output_files.h): all of it.
     std::error_code rm;
     if (fs::remove_all(it->path(), rm) > 0) ++removed;

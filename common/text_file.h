@@ -60,4 +60,9 @@ void copy_file_atomically(const std::filesystem::path& source, const std::filesy
 // Never throws for a missing folder. With `recursive`, every folder below too.
 int remove_stale_temporaries(const std::filesystem::path& folder, bool recursive = false);
 
+// True while process `pid` runs (or exists as another user's). A zombie counts as gone: a
+// killed run's workers are orphans whose reaping is up to the init process, which in a
+// container may take seconds or never happen, and their temporaries must not outlive them.
+bool process_is_running(long pid);
+
 }  // namespace alvinn

@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "common/error.h"
+#include "common/text_file.h"
 
 namespace fs = std::filesystem;
 
@@ -57,7 +58,7 @@ int remove_stale_scratch_dirs(const fs::path& temp_dir) {
   for (fs::directory_iterator it(temp_dir, ec), end; !ec && it != end; it.increment(ec)) {
     const long pid = owner_pid(it->path().filename().string());
     if (pid <= 0 || pid == getpid()) continue;
-    if (kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM) continue;  // still running
+    if (process_is_running(pid)) continue;  // still running
     std::error_code rm;
     if (fs::remove_all(it->path(), rm) > 0) ++removed;
   }

@@ -86,6 +86,25 @@ TEST_F(TextFile, StaleCleanupRemovesDeadWritersLeftoversOnly) {
   EXPECT_EQ(remove_stale_temporaries(dir_ / "missing"), 0);
 }
 
+// A killed run's workers are orphans that stay zombies until the init process reaps them
+// (1-2 s in this project's containers): their temporaries are stale at once.
+TEST_F(TextFile, AZombieWriterCountsAsGoneAndItsTemporaryIsRemoved) {
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) ::_exit(0);
+  siginfo_t info{};  // wait until it is a zombie, without reaping it
+  ASSERT_EQ(::waitid(P_PID, static_cast<id_t>(child), &info, WEXITED | WNOWAIT), 0);
+  EXPECT_EQ(::kill(child, 0), 0) << "a zombie still answers kill(pid, 0)";
+  EXPECT_FALSE(process_is_running(child));
+  EXPECT_TRUE(process_is_running(::getpid()));
+  EXPECT_FALSE(process_is_running(99999999));
+  const std::string name = "episode_000001.tmp-" + std::to_string(child) + ".h5";
+  std::ofstream(dir_ / name) << "partial";
+  EXPECT_EQ(remove_stale_temporaries(dir_), 1);
+  EXPECT_FALSE(fs::exists(dir_ / name));
+  ::waitpid(child, nullptr, 0);
+}
+
 TEST_F(TextFile, WriterKilledWhileItsTemporaryExistsLeavesNothingAfterCleanup) {
   const fs::path target = dir_ / "model.alv";
   write_file_atomically(target, std::string_view("old model"));
