@@ -115,9 +115,23 @@ FolderState claim_output_folder(const fs::path& dir, const FolderKind& kind, boo
   return FolderState::kOwnRun;
 }
 
+namespace {
+
+// `runs/x/`, `runs/x/.` and `.` name a folder whose staging folder must sit beside it, not in
+// it: the folder's own name, made absolute where the text has none.
+fs::path folder_itself(const fs::path& target) {
+  fs::path t = target.lexically_normal();
+  if (!t.has_filename() || t.filename() == "." || t.filename() == "..")
+    t = fs::absolute(t).lexically_normal();
+  while (!t.empty() && !t.has_filename() && t != t.root_path()) t = t.parent_path();
+  return t;
+}
+
+}  // namespace
+
 StagedFolder::StagedFolder(fs::path target, const FolderKind& kind, bool replace,
                            const std::string& flag)
-    : target_(std::move(target)) {
+    : target_(folder_itself(target)), kind_(&kind), flag_(flag), replace_(replace) {
   replaces_ = claim_output_folder(target_, kind, replace, flag) == FolderState::kOwnRun;
   // Staging folders of earlier runs of this target whose process is gone (kill -9).
   const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
@@ -139,38 +153,59 @@ StagedFolder::StagedFolder(fs::path target, const FolderKind& kind, bool replace
 }
 
 StagedFolder::~StagedFolder() {
-  if (committed_) return;
+  if (committed_ || keep_staging_) return;
   std::error_code ec;
   fs::remove_all(staging_, ec);
 }
 
 void StagedFolder::commit() {
   ALVINN_CHECK(!committed_);
+  const auto fail = [&](const std::string& problem) {
+    keep_staging_ = true;
+    throw Error(target_.string(), problem + "; the new run is kept in " + staging_.string());
+  };
+  // Claimed again: the run may have taken an hour, and the folder is the user's meanwhile.
+  FolderState state = FolderState::kAbsent;
+  try {
+    state = claim_output_folder(target_, *kind_, replace_, flag_);
+  } catch (const Error& e) {
+    fail(std::string("changed during the run: ") + e.what());
+  }
   std::error_code ec;
-  if (fs::exists(fs::symlink_status(target_, ec))) {
-    // Swap the two folders in one step; the old run is then at the staging name.
-    if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) != 0) {
-      if (errno != EINVAL && errno != ENOSYS)
-        throw Error(target_.string(), "cannot put the new run in place: " + errno_text());
-      // A file system without the exchange: the old run aside, then the new one in.
-      const fs::path old =
-          target_.parent_path() /
-          (target_.filename().string() + ".old" +
-           staging_.filename().string().substr(target_.filename().string().size()));
-      if (::rename(target_.c_str(), old.c_str()) != 0 ||
+  if (state == FolderState::kEmpty && ::rmdir(target_.c_str()) != 0)
+    fail("cannot put the new run in place: " + errno_text());  // no longer empty
+  if (state != FolderState::kOwnRun) {
+    // Into an absent target, never over something that appeared there this instant.
+    if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_NOREPLACE) !=
+        0) {
+      if ((errno != EINVAL && errno != ENOSYS) || fs::exists(fs::symlink_status(target_, ec)) ||
           ::rename(staging_.c_str(), target_.c_str()) != 0)
-        throw Error(target_.string(), "cannot put the new run in place: " + errno_text());
-      fs::remove_all(old, ec);
-      committed_ = true;
-      return;
+        fail("cannot put the new run in place: " + errno_text());
     }
+    committed_ = true;
+    return;
+  }
+  // Swap the two folders in one step; the old run is then at the staging name.
+  if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) == 0) {
     committed_ = true;
     fs::remove_all(staging_, ec);  // the old run
     return;
   }
-  if (::rename(staging_.c_str(), target_.c_str()) != 0)
-    throw Error(target_.string(), "cannot put the new run in place: " + errno_text());
+  if (errno != EINVAL && errno != ENOSYS) fail("cannot put the new run in place: " + errno_text());
+  // A file system without the exchange: the old run aside, then the new one in (not one
+  // step; a failure puts the old run back).
+  const fs::path old = target_.parent_path() /
+                       (target_.filename().string() + ".old" +
+                        staging_.filename().string().substr(target_.filename().string().size()));
+  if (::rename(target_.c_str(), old.c_str()) != 0)
+    fail("cannot put the new run in place: " + errno_text());
+  if (::rename(staging_.c_str(), target_.c_str()) != 0) {
+    const std::string problem = errno_text();
+    ::rename(old.c_str(), target_.c_str());
+    fail("cannot put the new run in place: " + problem);
+  }
   committed_ = true;
+  fs::remove_all(old, ec);
 }
 
 }  // namespace alvinn

@@ -61,8 +61,9 @@ FolderState claim_output_folder(const std::filesystem::path& dir, const FolderKi
 // A run's output folder built beside its target and put in place whole by commit().
 class StagedFolder {
  public:
-  // Claims `target` (claim_output_folder), removes staging folders of its earlier runs whose
-  // process is gone, and makes this run's: TARGET.tmp-PID. Throws alvinn::Error.
+  // Claims `target` (claim_output_folder; a trailing '/' or '.' names the folder itself),
+  // removes staging folders of its earlier runs whose process is gone, and makes this run's:
+  // TARGET.tmp-PID. Throws alvinn::Error.
   StagedFolder(std::filesystem::path target, const FolderKind& kind, bool replace,
                const std::string& flag);
   // Removes the staging folder unless committed.
@@ -73,14 +74,22 @@ class StagedFolder {
   const std::filesystem::path& path() const { return staging_; }
   // True when commit() replaces an earlier run.
   bool replaces() const { return replaces_; }
-  // Puts the staging folder in place of the target (an atomic exchange with an old run,
-  // which is then removed). Throws alvinn::Error(target, problem).
+  // Puts the staging folder in place of the target: claims the target again first (whatever
+  // appeared there during the run is never replaced unless it is a run of this kind and
+  // replacing was allowed), then renames into an absent or empty target without replacing
+  // anything, or exchanges atomically with the old run, which is then removed. On failure the
+  // new run stays at path() (the error says so) and the target as it was. Throws
+  // alvinn::Error(target, problem).
   void commit();
 
  private:
   std::filesystem::path target_, staging_;
+  const FolderKind* kind_;
+  std::string flag_;
+  bool replace_ = false;
   bool replaces_ = false;
   bool committed_ = false;
+  bool keep_staging_ = false;  // a failed commit leaves the new run where it is
 };
 
 }  // namespace alvinn

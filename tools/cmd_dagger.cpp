@@ -3,6 +3,7 @@
 // arguments it runs the built-in default experiment into runs/dagger-YYYYMMDD-sSEED.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -64,6 +65,19 @@ void run(const DaggerArgs& a) {
   } else {
     if (!a.config.empty()) c = drive::load_dagger_config(a.config);
     dir = a.out.empty() ? fs::path(default_run_dir(c.seed)) : fs::path(a.out);
+    if (!a.config.empty()) {
+      // A new run replaces its folder whole (--force): never the one the user's own
+      // experiment file lives in.
+      const auto real = [](const fs::path& p) {
+        fs::path r = fs::weakly_canonical(p);
+        return r.has_filename() ? r : r.parent_path();  // "exp/" is exp
+      };
+      const fs::path cfg = real(a.config), out = real(dir);
+      const auto [o, c_it] = std::mismatch(out.begin(), out.end(), cfg.begin(), cfg.end());
+      if (o == out.end())
+        throw Error(a.config, "lies inside --out " + dir.string() +
+                                  ", which a new run would take over; choose another --out");
+    }
     drive::RunFolder(dir).create(c, a.force);
     std::fprintf(stderr, "DAgger run in %s (%s)\n", dir.string().c_str(),
                  a.config.empty() ? "the default experiment" : a.config.c_str());

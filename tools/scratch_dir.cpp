@@ -98,7 +98,10 @@ ScratchDir::ScratchDir(const std::string& purpose) {
 ScratchDir::~ScratchDir() {
   std::error_code ec;
   fs::remove_all(path_, ec);
-  close(guard_fd_);  // the guard wakes, finds nothing left, exits
+  close(guard_fd_);
+  // The folder is gone already; the guard would wait for every copy of its pipe, and a
+  // forked process that still holds one must not keep this command from ending.
+  kill(guard_, SIGKILL);
   int status = 0;
   while (waitpid(guard_, &status, 0) < 0 && errno == EINTR) {
   }

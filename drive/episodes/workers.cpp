@@ -87,6 +87,13 @@ std::vector<EpisodeOutcome> run_in_workers(const std::vector<std::uint64_t>& see
     }
     running.clear();
   };
+  // However this ends (a failed pipe, fork or poll, a progress callback that throws), no
+  // worker outlives the call: one blocked writing a result nobody reads would hold the
+  // scratch folder's guard, and with it the command, forever.
+  struct StopOnExit {
+    decltype(stop_all)& stop;
+    ~StopOnExit() { stop(); }
+  } stop_on_exit{stop_all};
 
   while ((!queue.empty() || !running.empty())) {
     while (bad_input.empty() && !queue.empty() && static_cast<int>(running.size()) < workers) {
@@ -99,7 +106,12 @@ std::vector<EpisodeOutcome> run_in_workers(const std::vector<std::uint64_t>& see
       std::fflush(stderr);
       const pid_t parent = getpid();
       const pid_t pid = fork();
-      if (pid < 0) throw Error("workers", std::string("fork failed: ") + std::strerror(errno));
+      if (pid < 0) {
+        const int err = errno;
+        close(fds[0]);
+        close(fds[1]);
+        throw Error("workers", std::string("fork failed: ") + std::strerror(err));
+      }
       if (pid == 0) {
         // A worker dies with its parent (kill -9, SIGTERM, a crash): it must never go on
         // writing into a run nobody runs any more. The check after prctl catches a parent

@@ -389,6 +389,22 @@ TEST_F(DaggerCommand, OutIntoAFolderOfOtherFilesIsRefusedAndLeftAsItWas) {
   EXPECT_EQ(names, std::vector<std::string>{"summary.json"});
 }
 
+// --force replaces a run folder whole: never the folder of the user's own experiment file
+// (a config from --print-config carries the run's marker line, so the folder looked like a run).
+TEST_F(DaggerCommand, ForceNeverTakesOverTheFolderOfTheConfigFile) {
+  const fs::path exp = root_ / "my-experiment";
+  fs::create_directories(exp / "scenarios");
+  fs::copy_file(root_ / "tiny.toml", exp / "config.toml");
+  write(exp / "scenarios" / "mine.toml", "# my scenario\n");
+  const Result r = run("dagger --config '" + (exp / "config.toml").string() + "' --out '" +
+                           exp.string() + "/' --force",
+                       root_ / "inside.log");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("lies inside --out"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(exp / "config.toml"));
+  EXPECT_TRUE(fs::exists(exp / "scenarios" / "mine.toml"));
+}
+
 TEST_F(DaggerCommand, CollectRecordsExpertWithRecoveryViewsAndAMixture) {
   const fs::path out = root_ / "collected";
   Result r =
