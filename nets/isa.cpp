@@ -54,8 +54,21 @@ CpuLevels cpu_levels() {
 #if defined(__x86_64__)
   // libgcc's checks include the operating system's support (XCR0) for the vector state.
   __builtin_cpu_init();
+#if defined(__clang__)
+  // Clang 14 knows no level names here (the fuzz build uses it): the features our kernels
+  // are compiled for (nets/CMakeLists.txt), one by one. F16C, LZCNT and MOVBE it cannot
+  // name; every CPU with AVX2 and BMI2 (Haswell, Excavator and later) has them.
+  cpu.x86_64_v3 = __builtin_cpu_supports("avx") && __builtin_cpu_supports("avx2") &&
+                  __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi") &&
+                  __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("popcnt") &&
+                  __builtin_cpu_supports("sse4.2");
+  cpu.x86_64_v4 = cpu.x86_64_v3 && __builtin_cpu_supports("avx512f") &&
+                  __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512cd") &&
+                  __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
+#else
   cpu.x86_64_v3 = __builtin_cpu_supports("x86-64-v3");
   cpu.x86_64_v4 = __builtin_cpu_supports("x86-64-v4");
+#endif
 #endif
   return cpu;
 }

@@ -3,9 +3,12 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <type_traits>
+#include <vector>
 
 #include "common/error.h"
 #include "common/hash.h"
@@ -99,8 +102,20 @@ class Reader {
       problems_.add(where + ": missing '" + key + "'");
       return fallback;
     }
+    const json& v = obj.at(key);
+    if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+      if (!whole_in_range<T>(v)) return wrong<T>(where, key, v, fallback);
+    } else if constexpr (is_vector_v<T>) {
+      using E = typename T::value_type;
+      if constexpr (std::is_integral_v<E>) {
+        if (!v.is_array()) return wrong<E>(where, key, v, fallback);
+        for (const json& e : v) {
+          if (!whole_in_range<E>(e)) return wrong<E>(where, key, e, fallback);
+        }
+      }
+    }
     try {
-      return obj.at(key).get<T>();
+      return v.get<T>();
     } catch (const json::exception&) {
       problems_.add(where + ": '" + key + "' has the wrong type");
       return fallback;
@@ -108,6 +123,40 @@ class Reader {
   }
 
  private:
+  template <typename T>
+  struct is_vector : std::false_type {};
+  template <typename E>
+  struct is_vector<std::vector<E>> : std::true_type {};
+  template <typename T>
+  static constexpr bool is_vector_v = is_vector<T>::value;
+
+  // A JSON integer that T holds: nlohmann's get<int>() truncates 3.7 to 3, and converting
+  // 1e22 or a negative number to an integer type is undefined or wraps.
+  template <typename T>
+  static bool whole_in_range(const json& v) {
+    if (v.is_number_unsigned()) {
+      return v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
+    }
+    if (v.is_number_integer()) {
+      const std::int64_t i = v.get<std::int64_t>();
+      if constexpr (std::is_unsigned_v<T>) return i >= 0;
+      return i >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+             i <= static_cast<std::int64_t>(std::numeric_limits<T>::max());
+    }
+    return false;
+  }
+
+  // "'seeds' must hold whole numbers in [0, 18446744073709551615]; 1.0011e+22 is not one".
+  template <typename E, typename T>
+  T wrong(const std::string& where, const std::string& key, const json& v, T fallback) {
+    const bool list = is_vector_v<T>;
+    problems_.add(where + ": '" + key + "' must " +
+                  (list ? "hold whole numbers" : "be a whole number") + " in [" +
+                  std::to_string(std::numeric_limits<E>::min()) + ", " +
+                  std::to_string(std::numeric_limits<E>::max()) + "]; " + v.dump() + " is not one");
+    return fallback;
+  }
+
   Problems& problems_;
 };
 

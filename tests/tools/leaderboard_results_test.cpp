@@ -91,6 +91,12 @@ TEST(Results, BrokenFilesAreRejectedNotThrown) {
   EXPECT_TRUE(mentions(read_results(dir / "notjson.json", tiny()), "not valid JSON"));
   EXPECT_TRUE(mentions(read_results(dir / "other.json", tiny()), "not an alvinn bench"));
   EXPECT_TRUE(mentions(read_results(dir / "partial.json", tiny()), "malformed"));
+  // A version no int holds, or with a fraction, is named as it is written (get<int>() of 1e22
+  // was undefined behaviour).
+  write_text(dir / "v.json", R"({"format": "alvinn-bench-results", "format_version": 1e22})");
+  EXPECT_TRUE(mentions(read_results(dir / "v.json", tiny()), "results format version 1e+22 is"));
+  write_text(dir / "v.json", R"({"format": "alvinn-bench-results", "format_version": 1.5})");
+  EXPECT_TRUE(mentions(read_results(dir / "v.json", tiny()), "results format version 1.5 is"));
 }
 
 // Issue 19, item 1: a results file's model file is looked up by name (leaderboard --verify),

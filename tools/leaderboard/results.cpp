@@ -180,9 +180,9 @@ Entry read_results(const std::string& path, const drive::Suite& board) {
       e.problems.push_back("not an alvinn bench results file (format field)");
       return e;
     }
-    if (j.at("format_version").get<int>() != kResultsFormatVersion) {
-      e.problems.push_back("results format version " +
-                           std::to_string(j.at("format_version").get<int>()) +
+    // Compared as JSON: get<int>() of 1e22 would be undefined behaviour, of 1.5 would be 1.
+    if (j.at("format_version") != json(kResultsFormatVersion)) {
+      e.problems.push_back("results format version " + j.at("format_version").dump() +
                            " is not the supported " + std::to_string(kResultsFormatVersion));
       return e;
     }

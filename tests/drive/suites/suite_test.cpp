@@ -102,6 +102,33 @@ TEST(Suite, ParseReportsEveryProblemAtOnce) {
   }
 }
 
+TEST(Suite, WholeNumbersOutsideTheirTypeOrWithFractionsAreRefused) {
+  // Found by the suite fuzzer: a seed of 1e22 reached nlohmann's double-to-integer
+  // conversion, which is undefined behaviour; 3.7 traffic vehicles were read as 3.
+  const std::string bad = R"({"name": "n", "version": 4294967297, "description": "x",
+    "scoring": {"collision": 0.5, "intervention": 0.7, "lane_departure": 0.9},
+    "conditions": [
+      {"id": "a", "network": "generated", "generator": "rand", "net_seed": -7,
+       "traffic_vehicles": 3.7, "traffic": "t", "appearance": "clear", "length_m": 10,
+       "seeds": [10011111111111111111111, 1002]},
+      {"id": "b", "network": "builtin", "scenario": "oval", "traffic_vehicles": 1,
+       "traffic": "t", "appearance": "clear", "length_m": 10, "seeds": [1, -2]}]})";
+  try {
+    parse_suite(bad, "bad.json");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    for (const char* want :
+         {"'version' must be a whole number in [-2147483648, 2147483647]; 4294967297",
+          "'net_seed' must be a whole number in [0, 18446744073709551615]; -7",
+          "'traffic_vehicles' must be a whole number", "; 3.7 is not one",
+          "conditions[0]: 'seeds' must hold whole numbers in [0, 18446744073709551615]; 1.0",
+          "conditions[1]: 'seeds' must hold whole numbers", "; -2 is not one"}) {
+      EXPECT_NE(m.find(want), std::string::npos) << want << " missing in: " << m;
+    }
+  }
+}
+
 TEST(Suite, MalformedJsonNamesTheFile) {
   try {
     parse_suite("{not json", "broken.json");
