@@ -1,6 +1,7 @@
 #include "common/config_keys.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include "common/number_text.h"
 
@@ -34,8 +35,23 @@ std::string Range::describe() const {
 }
 
 std::string toml_quoted(const std::string& text) {
+  // A TOML basic string: '"' and '\\' escaped, and every control character (U+0000 to
+  // U+001F and U+007F, which TOML forbids raw) as \uXXXX, so what a reader accepted (an
+  // escaped "\f" in a route) is written back readable.
   std::string s = "\"";
-  for (char c : text) s += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  for (char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      s += '\\';
+      s += c;
+    } else if (u < 0x20 || u == 0x7f) {
+      char esc[8];
+      std::snprintf(esc, sizeof esc, "\\u%04X", u);
+      s += esc;
+    } else {
+      s += c;
+    }
+  }
   return s + "\"";
 }
 

@@ -83,6 +83,14 @@ TEST(ConfigKeys, WritesShortestNumbersAndHelp) {
       << help;
 }
 
+TEST(ConfigKeys, QuotedStringsEscapeControlCharacters) {
+  // Found by the scenario and DAgger-config fuzzers: a route edge "$\f" (read from an
+  // escaped "\f") was written back raw, and TOML refuses raw control characters.
+  EXPECT_EQ(toml_quoted(std::string("a\fb\tc\x7f\x01\"\\\xc3\xa9", 11)),
+            "\"a\\u000Cb\\u0009c\\u007F\\u0001\\\"\\\\\xc3\xa9\"");
+  EXPECT_EQ(toml_quoted(std::string(1, '\0')), "\"\\u0000\"");
+}
+
 TEST(ShortestText, ReadsBackToTheSameDouble) {
   EXPECT_EQ(shortest_text(0.2), "0.2");
   EXPECT_EQ(shortest_text(0.003), "0.003");
