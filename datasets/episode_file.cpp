@@ -15,6 +15,7 @@
 #include "common/error.h"
 #include "common/problems.h"
 #include "common/text_file.h"
+#include "datasets/hdf5_global_heap.h"
 
 namespace alvinn::datasets {
 
@@ -373,6 +374,9 @@ Id open_episode(const fs::path& path) {
     H5Eclear2(H5E_DEFAULT);
     throw Error(path.string(), "not an HDF5 file (or its header is corrupt)");
   }
+  // Before libhdf5 sees it: a corrupt global heap makes libhdf5 1.10 loop forever.
+  if (auto problem = global_heap_problem_in_file(path.string()))
+    throw Error(path.string(), "corrupt HDF5 file (" + *problem + ")");
   Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.ok())
     throw Error(path.string(), "corrupt or truncated HDF5 file (" + hdf5_detail() + ")");

@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <fstream>
 #include <iterator>
@@ -201,6 +205,58 @@ TEST(EpisodeFile, CorruptedFrameChunksAreRejected) {
   }
   const std::string msg = error_of([&] { read_episode_file(p); });
   EXPECT_NE(msg.find(p.string() + ": "), std::string::npos) << msg;
+}
+
+// The episode-file fuzzer's finding: the free-space entry of the global heap (where the
+// string attributes live) set to size 0. libhdf5 1.10.8 then loops forever inside H5Aread, so
+// the read runs in a child process that is killed after 60 s.
+TEST(EpisodeFile, AGlobalHeapLibhdf5WouldLoopOnIsRefused) {
+  TempDir dir;
+  const fs::path p = dir.path() / "e.h5";
+  write_episode_file(p, make_episode(20));
+  std::string bytes = read_text_file(p, 1 << 24);
+  const std::size_t at = bytes.find("GCOL");
+  ASSERT_NE(at, std::string::npos);
+  auto field = [&](std::size_t i, std::size_t w) {
+    std::uint64_t v = 0;
+    for (std::size_t k = w; k-- > 0;) v = (v << 8) | static_cast<unsigned char>(bytes[i + k]);
+    return v;
+  };
+  std::size_t q = at + 16;
+  while (field(q, 2) != 0) q += 16 + (field(q + 8, 8) + 7) / 8 * 8;  // to the free space
+  for (int k = 0; k < 8; ++k) bytes[q + 8 + k] = 0;
+  write_file_atomically(p, bytes);
+
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    close(fds[0]);
+    const std::string msg = error_of([&] { read_episode_file(p); });
+    (void)!write(fds[1], msg.data(), msg.size());
+    _exit(0);
+  }
+  close(fds[1]);
+  std::string msg;
+  bool ended = false;
+  for (int i = 0; i < 600 && !ended; ++i) {
+    int status = 0;
+    ended = waitpid(child, &status, WNOHANG) == child;
+    if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (!ended) {
+    kill(child, SIGKILL);
+    waitpid(child, nullptr, 0);
+  }
+  char buf[4096];
+  for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) msg.append(buf, std::size_t(n));
+  close(fds[0]);
+  ASSERT_TRUE(ended) << "reading the file did not end in 60 s";
+  EXPECT_NE(msg.find(p.string() + ": corrupt HDF5 file (global heap collection at byte "),
+            std::string::npos)
+      << msg;
+  EXPECT_NE(msg.find("which never moves on to the next object"), std::string::npos) << msg;
 }
 
 // Writes an HDF5 file with one dataset and, optionally, our format attributes.
