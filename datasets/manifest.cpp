@@ -196,6 +196,13 @@ std::string entry_file_problem(const fs::path& file, const ManifestEntry& entry)
   return "";
 }
 
+Episode read_counted_episode(const fs::path& dir, const ManifestEntry& entry) {
+  const fs::path file = dir / entry.file;
+  const std::string wrong = entry_file_problem(file, entry);
+  if (!wrong.empty()) throw Error(file.string(), wrong);
+  return read_episode_file(file);
+}
+
 std::vector<std::string> verify_dataset(const fs::path& dir, bool hashes) {
   std::vector<std::string> problems;
   const Manifest m = read_manifest(dir);

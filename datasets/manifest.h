@@ -79,6 +79,11 @@ std::vector<std::string> verify_dataset(const std::filesystem::path& dir, bool h
 // the file the entry counted. Reads the whole file (for the hash).
 std::string entry_file_problem(const std::filesystem::path& file, const ManifestEntry& entry);
 
+// The episode `entry` of the dataset folder `dir` counted, read only after entry_file_problem
+// found nothing: damaged bytes never reach libhdf5, whose parser has memory-safety defects on
+// corrupt files (docs/RELIABILITY.md). Throws alvinn::Error naming the file otherwise.
+Episode read_counted_episode(const std::filesystem::path& dir, const ManifestEntry& entry);
+
 // Appends episodes to one dataset folder (created if missing; an existing manifest is
 // kept). Not thread-safe; one DatasetWriter per folder across all processes.
 class DatasetWriter {

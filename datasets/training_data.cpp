@@ -139,9 +139,7 @@ TrainingData load_training_data(const std::vector<fs::path>& dirs, const Trainin
     // The manifest is what counts: train only on the very files it counted (cheap next to
     // reading them), and on what it says they hold.
     const ManifestEntry& entry = items[i].entry;
-    const std::string wrong = entry_file_problem(items[i].path, entry);
-    if (!wrong.empty()) throw Error(items[i].path.string(), wrong);
-    const Episode e = read_episode_file(items[i].path);
+    const Episode e = read_counted_episode(items[i].path.parent_path(), entry);
     if (e.steps() != entry.steps || e.scenario != entry.scenario || e.seed != entry.seed) {
       throw Error(items[i].path.string(),
                   "holds " + std::to_string(e.steps()) + " steps of " + e.scenario + ", seed " +

@@ -27,7 +27,7 @@ std::size_t count_labels(const fs::path& dir, bool with_recovery) {
   std::size_t n = 0;
   for (const auto& e : datasets::read_manifest(dir).episodes) {
     n += e.steps;
-    if (with_recovery) n += datasets::read_episode_file(dir / e.file).recovery.count();
+    if (with_recovery) n += datasets::read_counted_episode(dir, e).recovery.count();
   }
   return n;
 }
@@ -37,7 +37,7 @@ double disagreement_of(const fs::path& dir) {
   const nets::BinLayout bins;
   std::size_t learner = 0, off = 0;
   for (const auto& me : datasets::read_manifest(dir).episodes) {
-    const datasets::Episode e = datasets::read_episode_file(dir / me.file);
+    const datasets::Episode e = datasets::read_counted_episode(dir, me);
     for (std::size_t i = 0; i < e.steps(); ++i) {
       if (e.driver_is_expert[i]) continue;
       ++learner;
