@@ -66,9 +66,17 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   # x86-64-v3: AVX, AVX2, BMI1, BMI2, F16C, FMA, LZCNT, MOVBE (and v2's SSE4.2, POPCNT); the
   # AVX2 backend never gets AVX-512 instructions, even when the project's flags allow them.
   set(x86_64_v3 -mavx2 -mfma -mbmi -mbmi2 -mf16c -mlzcnt -mmovbe -mpopcnt -msse4.2)
-  set_source_files_properties(${avx2_sources} PROPERTIES COMPILE_OPTIONS
-    "${x86_64_v3};-mno-avx512f")
   # x86-64-v4: v3 + AVX-512 F, BW, CD, DQ, VL.
-  set_source_files_properties(${avx512_sources} PROPERTIES COMPILE_OPTIONS
-    "${x86_64_v3};-mavx512f;-mavx512bw;-mavx512cd;-mavx512dq;-mavx512vl")
+  set(avx512_options "${x86_64_v3};-mavx512f;-mavx512bw;-mavx512cd;-mavx512dq;-mavx512vl")
+  set(avx2_options "${x86_64_v3};-mno-avx512f")
+  if(ALVINN_FUZZ)
+    # The fuzz build (clang) instruments the readers of outside input; the kernels read none,
+    # and ASan made clang take 150 s for each of two AVX-512 files (4 s without: 280 of the
+    # build's 700 CPU seconds). This also drops their coverage counters, so which backend the
+    # CPU runs does not steer the fuzzer. The GCC sanitizer build of the tests covers them.
+    list(APPEND avx2_options -fno-sanitize=all)
+    list(APPEND avx512_options -fno-sanitize=all)
+  endif()
+  set_source_files_properties(${avx2_sources} PROPERTIES COMPILE_OPTIONS "${avx2_options}")
+  set_source_files_properties(${avx512_sources} PROPERTIES COMPILE_OPTIONS "${avx512_options}")
 endif()

@@ -22,8 +22,8 @@ endfunction()
 # crash input of every past finding, through the harness with this build's own compiler
 # (FuzzCorpus.*: a second or less each, sanitized in an ALVINN_SANITIZE build), so that no
 # finding comes back. Searching for new inputs needs clang's libFuzzer and a second build of
-# the libraries with clang, ASan and UBSan (15 min on a loaded 2-core machine): tools/fuzz.sh does it, and
-# with ALVINN_FUZZ_TESTS=ON CTest does too (Fuzz.Build, then each harness for 5 s, Fuzz.*).
+# the libraries with clang, ASan and UBSan: tools/fuzz.sh does it, and with ALVINN_FUZZ_TESTS=ON
+# (tools/test.sh sets it) CTest does too: Fuzz.Build, then a short run of each harness, Fuzz.*.
 include(${PROJECT_SOURCE_DIR}/tests/fuzz/harnesses.cmake)
 foreach(h IN LISTS ALVINN_FUZZ_HARNESSES)
   add_executable(fuzz_replay_${h} ${PROJECT_SOURCE_DIR}/tests/fuzz/${h}_fuzz.cpp
@@ -45,15 +45,25 @@ if(ALVINN_FUZZ_TESTS)
                     OUTPUT_STRIP_TRAILING_WHITESPACE)
   endif()
   if(NOT ALVINN_CLANGXX OR NOT EXISTS "${clang_resources}/lib/linux/libclang_rt.fuzzer-x86_64.a")
-    message(FATAL_ERROR "ALVINN_FUZZ_TESTS needs clang++ and libFuzzer (tools/install-deps.sh --fuzz)")
+    message(FATAL_ERROR "ALVINN_FUZZ_TESTS needs clang++ and libFuzzer (tools/install-deps.sh)")
   endif()
   set(fuzz_env "ALVINN_FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz")
   add_test(NAME Fuzz.Build COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz.sh build)
   set_tests_properties(Fuzz.Build PROPERTIES
     FIXTURES_SETUP alvinn_fuzz ENVIRONMENT "${fuzz_env}" TIMEOUT 3600)
+  # Short and deterministic: a fixed seed, from the seed corpus alone, on the portable backend
+  # whatever the CPU, so at most `runs` inputs that are the same on every machine (all tried
+  # before they went in) or 20 s. The episode-file harness is slow (~130 inputs/s: an HDF5
+  # file per input) and gets fewer.
   foreach(h IN LISTS ALVINN_FUZZ_HARNESSES)
-    add_test(NAME Fuzz.${h} COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz.sh ${h} 5)
-    set_tests_properties(Fuzz.${h} PROPERTIES FIXTURES_REQUIRED alvinn_fuzz ENVIRONMENT "${fuzz_env}")
+    set(runs 20000)
+    if(h STREQUAL "episode_file")
+      set(runs 400)
+    endif()
+    add_test(NAME Fuzz.${h}
+             COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz.sh ${h} 20 -seed=1 -runs=${runs})
+    set_tests_properties(Fuzz.${h} PROPERTIES FIXTURES_REQUIRED alvinn_fuzz
+                         ENVIRONMENT "${fuzz_env};ALVINN_FUZZ_FRESH=1;ALVINN_ISA=eigen")
   endforeach()
 endif()
 

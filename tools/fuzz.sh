@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The libFuzzer harnesses of tests/fuzz/ (one per reader of outside input), built with clang,
 # ASan and UBSan into their own build folder, $ALVINN_FUZZ_BUILD_DIR (default build-fuzz/).
-# Needs clang and libFuzzer: tools/install-deps.sh --fuzz.
+# Needs clang and libFuzzer (tools/install-deps.sh installs them).
 #
 #   tools/fuzz.sh build                       configure and build every harness
 #   tools/fuzz.sh list                        the harnesses
@@ -10,7 +10,8 @@
 # A run starts from the seed corpus tests/fuzz/corpus/HARNESS/ (read, never written) and a
 # work corpus in the build folder (kept between runs, so long runs build on each other);
 # crash inputs go to BUILD/artifacts/HARNESS/. Each run appends "harness seconds runs status"
-# (the seconds it really ran) to BUILD/fuzz-runs.tsv. Exit status: 0 when the harness found
+# (the seconds it really ran) to BUILD/fuzz-runs.tsv. ALVINN_FUZZ_FRESH=1 empties the work
+# corpus first. Exit status: 0 when the harness found
 # nothing. Extra ARGS go to libFuzzer (e.g. -jobs=2, -max_len=4096). Every test run replays
 # the seed corpora (FuzzCorpus.*); with -DALVINN_FUZZ_TESTS=ON CTest also runs this script
 # (Fuzz.Build, then each harness for 5 s). Run it niced on a shared machine.
@@ -56,6 +57,9 @@ fi
 configure_and_build >/dev/null
 work="$build/corpus/$harness"
 artifacts="$build/artifacts/$harness"
+# ALVINN_FUZZ_FRESH=1 (the test suite's short runs) starts from the seed corpus alone, so a
+# run with a fixed -seed tries the same inputs on every machine and every repetition.
+if [[ "${ALVINN_FUZZ_FRESH:-0}" == 1 ]]; then rm -rf "$work"; fi
 mkdir -p "$work" "$artifacts"
 log="$build/logs/$harness-$(date -u +%Y%m%dT%H%M%S)-$$.log"
 mkdir -p "$(dirname "$log")"

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian package alvinn needs to build, test and run.
 # Idempotent: when everything is present it only checks (no apt-get update, a second or two).
-# Usage: tools/install-deps.sh [--bench] [--fuzz]   (--bench adds the peers used by tools/bench
-# only; --fuzz clang and libFuzzer for tools/fuzz.sh and ALVINN_FUZZ_TESTS)
+# Usage: tools/install-deps.sh [--bench]   (--bench adds the peers used by tools/bench only;
+# clang and libFuzzer are for the test suite's short fuzz runs and tools/fuzz.sh)
 set -euo pipefail
 
 packages=(
@@ -15,15 +15,14 @@ packages=(
   libhdf5-dev
   sumo sumo-tools
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libspdlog-dev libfmt-dev
-  libgtest-dev libgmock-dev libbenchmark-dev qemu-user
+  libgtest-dev libgmock-dev libbenchmark-dev qemu-user clang libfuzzer-14-dev
   python3 python3-h5py python3-numpy python3-matplotlib
   chromium
 )
 for option in "$@"; do
   case "$option" in
     --bench) packages+=(libopenblas-dev libdnnl-dev libtorch-dev) ;;
-    --fuzz) packages+=(clang libfuzzer-14-dev) ;;
-    *) echo "install-deps: unknown option '$option' (use --bench, --fuzz)" >&2; exit 2 ;;
+    *) echo "install-deps: unknown option '$option' (use --bench)" >&2; exit 2 ;;
   esac
 done
 
