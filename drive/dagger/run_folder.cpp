@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/json_whole.h"
 #include "common/text_file.h"
 #include "drive/episodes/stats.h"
 
@@ -71,13 +72,15 @@ IterationMetrics RunFolder::read_iteration(int i) const {
   const json j = read_json_file(metrics(i));
   IterationMetrics m;
   try {
-    m.iteration = j.at("iteration").get<int>();
+    m.iteration = json_whole<int>(j, "iteration");
     m.beta = j.at("beta").get<double>();
-    m.new_labels = j.at("new_labels").get<std::size_t>();
-    m.total_labels = j.at("total_labels").get<std::size_t>();
+    m.new_labels = json_whole<std::size_t>(j, "new_labels");
+    m.total_labels = json_whole<std::size_t>(j, "total_labels");
     m.disagreement = j.at("disagreement").get<double>();
     m.stop_reason = j.at("stop_reason").get<std::string>();
-  } catch (const json::exception& e) {
+  } catch (const Error&) {
+    throw;  // a file read inside names itself
+  } catch (const std::exception& e) {  // nlohmann's, and json_whole's range_error
     throw Error(metrics(i).string(), std::string("not iteration metrics: ") + e.what());
   }
   const PolicyFiles f = iteration(i);
@@ -120,21 +123,23 @@ DaggerSummary RunFolder::read_summary() const {
   const json j = read_json_file(summary());
   DaggerSummary s;
   try {
-    const int k = j.at("iterations").get<int>();
-    s.best_iteration = j.at("best_iteration").get<int>();
+    const int k = json_whole<int>(j, "iterations");
+    s.best_iteration = json_whole<int>(j, "best_iteration");
     s.seconds = j.at("seconds_last_invocation").get<double>();
     for (int i = 0; i < k; ++i) s.iterations.push_back(read_iteration(i));
     for (const auto& p : j.at("policies")) {
       PolicyResult r;
       r.name = p.at("name").get<std::string>();
       r.model = p.at("model").get<std::string>();
-      r.labels = p.at("labels").get<std::size_t>();
+      r.labels = json_whole<std::size_t>(p, "labels");
       const PolicyFiles f{dir_ / fs::path(r.model).parent_path()};
       r.validation = read_eval_summary(f.validation());
       r.heldout = read_eval_summary(f.heldout());
       s.policies.push_back(std::move(r));
     }
-  } catch (const json::exception& e) {
+  } catch (const Error&) {
+    throw;  // a file read inside names itself
+  } catch (const std::exception& e) {  // nlohmann's, and json_whole's range_error
     throw Error(summary().string(), std::string("not a run summary: ") + e.what());
   }
   return s;
@@ -157,17 +162,19 @@ TrainSummary read_train_summary(const fs::path& file) {
   const json j = read_json_file(file);
   try {
     TrainSummary s;
-    s.train_samples = j.at("train_samples").get<std::size_t>();
-    s.validation_samples = j.at("validation_samples").get<std::size_t>();
-    s.episodes = j.at("episodes").get<std::size_t>();
-    s.best_epoch = j.at("best_epoch").get<int>();
+    s.train_samples = json_whole<std::size_t>(j, "train_samples");
+    s.validation_samples = json_whole<std::size_t>(j, "validation_samples");
+    s.episodes = json_whole<std::size_t>(j, "episodes");
+    s.best_epoch = json_whole<int>(j, "best_epoch");
     s.val_loss = j.at("val_loss").get<double>();
     s.val_within_one_bin = j.at("val_within_one_bin").get<double>();
     s.val_mean_abs_error_per_m = j.at("val_mean_abs_error_per_m").get<double>();
     s.param_change = j.at("param_change").get<double>();
     s.seconds = j.at("seconds").get<double>();
     return s;
-  } catch (const json::exception& e) {
+  } catch (const Error&) {
+    throw;  // a file read inside names itself
+  } catch (const std::exception& e) {  // nlohmann's, and json_whole's range_error
     throw Error(file.string(), std::string("not a training summary: ") + e.what());
   }
 }
@@ -202,14 +209,16 @@ EvalSummary read_eval_summary(const fs::path& file) {
       se.total = metrics_from_json(sj.at("total"));
       for (const auto& e : sj.at("episodes")) {
         se.episodes.push_back(metrics_from_json(e));
-        se.seeds.push_back(e.at("seed").get<std::uint64_t>());
+        se.seeds.push_back(json_whole<std::uint64_t>(e, "seed"));
       }
       s.scenarios.push_back(std::move(se));
     }
     s.first_time_s = j.at("first_episode").at("time_s").get<std::vector<double>>();
     s.first_offset_m = j.at("first_episode").at("lateral_offset_m").get<std::vector<double>>();
     return s;
-  } catch (const json::exception& e) {
+  } catch (const Error&) {
+    throw;  // a file read inside names itself
+  } catch (const std::exception& e) {  // nlohmann's, and json_whole's range_error
     throw Error(file.string(), std::string("not an evaluation summary: ") + e.what());
   }
 }

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/json_whole.h"
 #include "common/text_file.h"
 
 namespace alvinn::drive {
@@ -61,13 +62,13 @@ EpisodeMetrics metrics_from_json(const json& j) {
   EpisodeMetrics m;
   m.distance_m = j.at("distance_m").get<double>();
   m.elapsed_s = j.at("elapsed_s").get<double>();
-  m.interventions = j.at("interventions").get<int>();
-  m.collisions = j.at("collisions").get<int>();
-  m.lane_departures = j.at("lane_departures").get<int>();
+  m.interventions = json_whole<int>(j, "interventions");
+  m.collisions = json_whole<int>(j, "collisions");
+  m.lane_departures = json_whole<int>(j, "lane_departures");
   m.sum_abs_offset_m = j.at("sum_abs_offset_m").get<double>();
   m.max_abs_offset_m = j.at("max_abs_offset_m").get<double>();
-  m.steps = j.at("steps").get<std::int64_t>();
-  m.expert_steps = j.at("expert_steps").get<std::int64_t>();
+  m.steps = json_whole<std::int64_t>(j, "steps");
+  m.expert_steps = json_whole<std::int64_t>(j, "expert_steps");
   if (j.contains("sum_traffic_vehicles"))
     m.sum_traffic_vehicles = j.at("sum_traffic_vehicles").get<double>();
   if (j.contains("min_leader_gap_m")) m.min_leader_gap_m = j.at("min_leader_gap_m").get<double>();
@@ -188,7 +189,7 @@ EpisodeResult episode_result_from_json(const std::string& text) {
                               static_cast<Driver>(p[8].get<int>()), p[9].get<int>() != 0});
     }
     return r;
-  } catch (const json::exception& e) {
+  } catch (const std::exception& e) {  // nlohmann's, and json_whole's range_error
     throw Error("worker", std::string("malformed episode result: ") + e.what());
   }
 }

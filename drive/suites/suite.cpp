@@ -12,6 +12,7 @@
 
 #include "common/error.h"
 #include "common/hash.h"
+#include "common/json_whole.h"
 #include "common/problems.h"
 #include "common/text_file.h"
 #include "drive/world/scenario.h"
@@ -104,13 +105,13 @@ class Reader {
     }
     const json& v = obj.at(key);
     if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
-      if (!whole_in_range<T>(v)) return wrong<T>(where, key, v, fallback);
+      if (!json_holds_whole<T>(v)) return wrong<T>(where, key, v, fallback);
     } else if constexpr (is_vector_v<T>) {
       using E = typename T::value_type;
       if constexpr (std::is_integral_v<E>) {
         if (!v.is_array()) return wrong<E>(where, key, v, fallback);
         for (const json& e : v) {
-          if (!whole_in_range<E>(e)) return wrong<E>(where, key, e, fallback);
+          if (!json_holds_whole<E>(e)) return wrong<E>(where, key, e, fallback);
         }
       }
     }
@@ -130,30 +131,13 @@ class Reader {
   template <typename T>
   static constexpr bool is_vector_v = is_vector<T>::value;
 
-  // A JSON integer that T holds: nlohmann's get<int>() truncates 3.7 to 3, and converting
-  // 1e22 or a negative number to an integer type is undefined or wraps.
-  template <typename T>
-  static bool whole_in_range(const json& v) {
-    if (v.is_number_unsigned()) {
-      return v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
-    }
-    if (v.is_number_integer()) {
-      const std::int64_t i = v.get<std::int64_t>();
-      if constexpr (std::is_unsigned_v<T>) return i >= 0;
-      return i >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
-             i <= static_cast<std::int64_t>(std::numeric_limits<T>::max());
-    }
-    return false;
-  }
-
   // "'seeds' must hold whole numbers in [0, 18446744073709551615]; 1.0011e+22 is not one".
   template <typename E, typename T>
   T wrong(const std::string& where, const std::string& key, const json& v, T fallback) {
     const bool list = is_vector_v<T>;
     problems_.add(where + ": '" + key + "' must " +
-                  (list ? "hold whole numbers" : "be a whole number") + " in [" +
-                  std::to_string(std::numeric_limits<E>::min()) + ", " +
-                  std::to_string(std::numeric_limits<E>::max()) + "]; " + v.dump() + " is not one");
+                  (list ? "hold whole numbers" : "be a whole number") +
+                  " in " + json_whole_bounds<E>() + "; " + v.dump() + " is not one");
     return fallback;
   }
 
