@@ -203,6 +203,17 @@ Episode read_counted_episode(const fs::path& dir, const ManifestEntry& entry) {
   return read_episode_file(file);
 }
 
+Episode read_episode_file_checked(const fs::path& file) {
+  const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (fs::is_regular_file(dir / kManifestName, ec)) {
+    for (const ManifestEntry& e : read_manifest(dir).episodes) {
+      if (e.file == file.filename().string()) return read_counted_episode(dir, e);
+    }
+  }
+  return read_episode_file(file);
+}
+
 std::vector<std::string> verify_dataset(const fs::path& dir, bool hashes) {
   std::vector<std::string> problems;
   const Manifest m = read_manifest(dir);

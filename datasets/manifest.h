@@ -84,6 +84,11 @@ std::string entry_file_problem(const std::filesystem::path& file, const Manifest
 // corrupt files (docs/RELIABILITY.md). Throws alvinn::Error naming the file otherwise.
 Episode read_counted_episode(const std::filesystem::path& dir, const ManifestEntry& entry);
 
+// The episode file at `file`, read as read_counted_episode does when its folder is a dataset
+// whose manifest counts it (so `alvinn video` of a dataset's episode is checked too), and
+// plainly otherwise. Throws alvinn::Error naming the file or the manifest.
+Episode read_episode_file_checked(const std::filesystem::path& file);
+
 // Appends episodes to one dataset folder (created if missing; an existing manifest is
 // kept). Not thread-safe; one DatasetWriter per folder across all processes.
 class DatasetWriter {

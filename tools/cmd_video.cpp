@@ -10,6 +10,7 @@
 #include "common/error.h"
 #include "common/output_files.h"
 #include "datasets/episode_file.h"
+#include "datasets/manifest.h"
 #include "datasets/video_export.h"
 #include "tools/cli_options.h"
 #include "tools/commands.h"
@@ -38,9 +39,9 @@ void run_video(const VideoArgs& a) {
   if (!a.out.empty() || !images) claim_output_file(out, kVideoFileKind);
   if (!a.contact_sheet.empty()) claim_output_file(a.contact_sheet, kPngFileKind);
   if (!a.png_dir.empty()) make_writable_folder(a.png_dir);
-  const ds::Episode episode = ds::read_episode_file(a.episode);
+  const ds::Episode episode = ds::read_episode_file_checked(a.episode);
   ds::Episode other;
-  if (!a.compare.empty()) other = ds::read_episode_file(a.compare);
+  if (!a.compare.empty()) other = ds::read_episode_file_checked(a.compare);
   const ds::Episode* compare = a.compare.empty() ? nullptr : &other;
   ds::VideoOptions o;
   o.layout.scale = a.scale;

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "datasets/episode_file.h"
+#include "datasets/manifest.h"
 #include "nets/model.h"
 #include "nets/model_file.h"
 #include "tests/alvinn_binary.h"
@@ -134,6 +135,31 @@ TEST(VideoCommand, SaliencyWithABadModelOrMethodFailsWithoutAVideo) {
   EXPECT_NE(r.output.find(dir.file("rgb.alv") + ": saliency"), std::string::npos) << r.output;
   for (const auto& f : fs::directory_iterator(dir.path()))
     EXPECT_NE(f.path().extension(), ".mp4") << f.path();  // no partial video either
+}
+
+// A dataset's episode is checked against its manifest before libhdf5 parses it (libhdf5
+// 1.10.8 over-reads on some corrupt files, docs/RELIABILITY.md): one changed byte is an error
+// naming the file, and no video is written.
+TEST(VideoCommand, ADamagedEpisodeOfADatasetIsRefusedByItsManifestHash) {
+  Scratch dir("dataset-damaged");
+  datasets::Episode e = datasets::testing::make_episode(12);
+  for (auto& b : e.expert_bin) b = std::clamp(b, 0, e.bins.count - 1);
+  const std::string file = datasets::DatasetWriter(dir.path()).add(e, "ep.h5").file;
+  const std::string ep = dir.file(file), out = dir.file("v.mp4");
+  EXPECT_EQ(alvinn("video " + ep + " -o " + out).code, 0);  // intact: the video is made
+  fs::remove(out);
+  {
+    std::fstream f(ep, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(std::streamoff(fs::file_size(ep) / 2));
+    const char c = static_cast<char>(f.peek());
+    f.seekp(std::streamoff(fs::file_size(ep) / 2));
+    f.put(static_cast<char>(c ^ 0x5a));
+  }
+  const Result r = alvinn("video " + ep + " -o " + out);
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find(ep + ": contents differ from the manifest's hash"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 TEST(VideoCommand, DriveWritesTheEpisodeVideoWithOneFramePerStep) {
