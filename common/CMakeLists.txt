@@ -1,6 +1,7 @@
 # alvinn_common: what every module may use, on the standard library alone: errors and the
 # invariant check, the one rule for names that come from files, the one problem collector,
-# text files and atomic writes (one temporary naming, one stale-file clean-up), outputs
+# text files and atomic writes (one temporary naming, one stale-file clean-up, lock files that
+# own temporaries and dataset folders), outputs
 # claimed before any work, the one hash, shortest round-trip numbers, config-key tables, and
 # the default steering-bin layout.
 add_library(alvinn_common STATIC
@@ -11,6 +12,7 @@ add_library(alvinn_common STATIC
   output_files.cpp
   problems.cpp
   steering_bins.cpp
+  file_lock.cpp
   text_file.cpp
 )
 add_library(alvinn::common ALIAS alvinn_common)

@@ -133,19 +133,17 @@ StagedFolder::StagedFolder(fs::path target, const FolderKind& kind, bool replace
                            const std::string& flag)
     : target_(folder_itself(target)), kind_(&kind), flag_(flag), replace_(replace) {
   replaces_ = claim_output_folder(target_, kind, replace, flag) == FolderState::kOwnRun;
-  // Staging folders of earlier runs of this target whose process is gone (kill -9).
+  // Staging folders of earlier runs of this target whose owner is gone (kill -9), by the one
+  // naming rule and the one ownership test of common/text_file.h; their lock files too.
   const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
-  const std::string prefix = target_.filename().string() + ".tmp-";
   std::error_code ec;
   for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    if (!name.starts_with(prefix) || !is_temporary_name(name)) continue;
-    const long pid = std::atol(name.c_str() + prefix.size());
-    if (process_is_running(pid)) continue;
-    std::error_code rm;
-    fs::remove_all(it->path(), rm);
+    std::string name = it->path().filename().string();
+    if (name.ends_with(".lock")) name.resize(name.size() - 5);
+    if (is_temporary_of(target_, name)) remove_if_abandoned(parent / name);
   }
   staging_ = temporary_path(target_);
+  owner_.emplace(own_temporary(staging_));
   fs::remove_all(staging_, ec);
   if (!fs::create_directory(staging_, ec))
     throw Error(target_.string(), "cannot create the staging folder " + staging_.string() +
@@ -153,6 +151,7 @@ StagedFolder::StagedFolder(fs::path target, const FolderKind& kind, bool replace
 }
 
 StagedFolder::~StagedFolder() {
+  // A kept run loses its lock file with the lock, so no clean-up ever takes it for a leftover.
   if (committed_ || keep_staging_) return;
   std::error_code ec;
   fs::remove_all(staging_, ec);
@@ -176,8 +175,7 @@ void StagedFolder::commit() {
     fail("cannot put the new run in place: " + errno_text());  // no longer empty
   if (state != FolderState::kOwnRun) {
     // Into an absent target, never over something that appeared there this instant.
-    if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_NOREPLACE) !=
-        0) {
+    if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_NOREPLACE) != 0) {
       if ((errno != EINVAL && errno != ENOSYS) || fs::exists(fs::symlink_status(target_, ec)) ||
           ::rename(staging_.c_str(), target_.c_str()) != 0)
         fail("cannot put the new run in place: " + errno_text());

@@ -13,8 +13,11 @@
 // sees the old run or the new one, never a mix, and a failed run leaves the old one as it was.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
+
+#include "common/file_lock.h"
 
 namespace alvinn {
 
@@ -62,8 +65,9 @@ FolderState claim_output_folder(const std::filesystem::path& dir, const FolderKi
 class StagedFolder {
  public:
   // Claims `target` (claim_output_folder; a trailing '/' or '.' names the folder itself),
-  // removes staging folders of its earlier runs whose process is gone, and makes this run's:
-  // TARGET.tmp-PID. Throws alvinn::Error.
+  // removes staging folders of its earlier runs whose owner is gone (remove_if_abandoned),
+  // and makes this run's, temporary_path(target) (TARGET.tmp-PID, out.v2 -> out.tmp-PID.v2),
+  // owned (own_temporary) for this object's life. Throws alvinn::Error.
   StagedFolder(std::filesystem::path target, const FolderKind& kind, bool replace,
                const std::string& flag);
   // Removes the staging folder unless committed.
@@ -89,7 +93,8 @@ class StagedFolder {
   bool replace_ = false;
   bool replaces_ = false;
   bool committed_ = false;
-  bool keep_staging_ = false;  // a failed commit leaves the new run where it is
+  bool keep_staging_ = false;      // a failed commit leaves the new run where it is
+  std::optional<FileLock> owner_;  // the staging folder's lock (released last)
 };
 
 }  // namespace alvinn

@@ -8,7 +8,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <system_error>
+#include <utility>
 
 #include "common/error.h"
 
@@ -18,6 +20,9 @@ namespace alvinn {
 namespace {
 
 constexpr std::string_view kMarker = ".tmp-";
+constexpr std::string_view kLockSuffix = ".lock";
+// The first words of every temporary's lock file.
+constexpr std::string_view kLockText = "alvinn temporary";
 
 std::string errno_text() { return std::strerror(errno); }
 
@@ -43,6 +48,18 @@ long temporary_pid(std::string_view name) {
   if (digits != std::string_view::npos && rest[digits] != '.') return -1;
   return std::stol(std::string(pid));
 }
+
+// The one naming rule: a temporary of `target` is PREFIX + PID + SUFFIX.
+std::pair<std::string, std::string> temporary_parts(const fs::path& target) {
+  const std::string name = target.filename().string();
+  const std::string stem = target.stem().string(), ext = target.extension().string();
+  return {(stem.empty() ? name : stem) + std::string(kMarker), stem.empty() ? "" : ext};
+}
+
+fs::path lock_path(const fs::path& tmp) { return tmp.string() + std::string(kLockSuffix); }
+
+// own_temporary for a writer of `target`, whose errors name the target (the user's file).
+FileLock own_temporary_of(const fs::path& target, const fs::path& tmp);
 
 // The test hook of the header comment.
 void stop_here_if_asked(const fs::path& target) {
@@ -83,14 +100,42 @@ std::string read_text_file(const fs::path& path, std::uintmax_t max_bytes) {
 }
 
 fs::path temporary_path(const fs::path& target) {
-  const std::string name = target.filename().string();
-  const std::string stem = target.stem().string(), ext = target.extension().string();
-  const std::string tmp = (stem.empty() ? name : stem) + std::string(kMarker) +
-                          std::to_string(::getpid()) + (stem.empty() ? "" : ext);
-  return target.parent_path() / tmp;
+  const auto [prefix, suffix] = temporary_parts(target);
+  return target.parent_path() / (prefix + std::to_string(::getpid()) + suffix);
 }
 
 bool is_temporary_name(std::string_view file_name) { return temporary_pid(file_name) >= 0; }
+
+bool is_temporary_of(const fs::path& target, std::string_view file_name) {
+  const auto [prefix, suffix] = temporary_parts(target);
+  if (!file_name.starts_with(prefix) || !file_name.ends_with(suffix)) return false;
+  const std::string_view pid =
+      file_name.substr(prefix.size(), file_name.size() - prefix.size() - suffix.size());
+  return !pid.empty() && pid.size() <= 9 && pid.find_first_not_of("0123456789") == pid.npos;
+}
+
+FileLock own_temporary(const fs::path& tmp) {
+  return FileLock::acquire(lock_path(tmp), std::string(kLockText) + ", " + this_process_text());
+}
+
+namespace {
+
+FileLock own_temporary_of(const fs::path& target, const fs::path& tmp) {
+  try {
+    return own_temporary(tmp);
+  } catch (const Error& e) {
+    throw Error(target.string(), std::string("cannot write: ") + e.what());
+  }
+}
+
+}  // namespace
+
+bool remove_if_abandoned(const fs::path& tmp) {
+  const std::optional<FileLock> lock = FileLock::take_abandoned(lock_path(tmp), kLockText);
+  if (!lock) return false;
+  std::error_code ec;
+  return fs::remove_all(tmp, ec) > 0;  // then the lock file, as the lock is released
+}
 
 void commit_temporary(const fs::path& tmp, const fs::path& target) {
   auto fail = [&](const std::string& what) {
@@ -109,6 +154,7 @@ void commit_temporary(const fs::path& tmp, const fs::path& target) {
 void write_via_temporary(const fs::path& target,
                          const std::function<void(const fs::path& tmp)>& write) {
   const fs::path tmp = temporary_path(target);
+  const FileLock owner = own_temporary_of(target, tmp);
   try {
     write(tmp);
   } catch (...) {
@@ -120,6 +166,7 @@ void write_via_temporary(const fs::path& target,
 
 void write_file_atomically(const fs::path& target, std::string_view bytes) {
   const fs::path tmp = temporary_path(target);
+  const FileLock owner = own_temporary_of(target, tmp);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw Error(target.string(), "cannot create " + tmp.string() + ": " + errno_text());
   std::size_t done = 0;
@@ -171,17 +218,20 @@ int remove_stale_temporaries(const fs::path& folder, bool recursive) {
   std::error_code ec;
   for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
     std::error_code kind;
-    const long pid = temporary_pid(it->path().filename().string());
-    if (pid < 0) {
+    const std::string name = it->path().filename().string();
+    if (!is_temporary_name(name)) {
       if (recursive && it->is_directory(kind) && !it->is_symlink(kind))
         removed += remove_stale_temporaries(it->path(), true);
       continue;
     }
-    if (pid == ::getpid()) continue;
-    if (process_is_running(pid)) continue;  // writer alive
-    // A file, or a folder a killed run was staging (common/output_files.h): all of it.
-    std::error_code rm;
-    if (fs::remove_all(it->path(), rm) > 0) ++removed;
+    if (name.ends_with(kLockSuffix)) {
+      // A lock file whose temporary was renamed or removed just before its writer was killed.
+      const fs::path tmp =
+          it->path().parent_path() / name.substr(0, name.size() - kLockSuffix.size());
+      if (!fs::exists(fs::symlink_status(tmp, kind))) remove_if_abandoned(tmp);
+      continue;
+    }
+    if (remove_if_abandoned(it->path())) ++removed;
   }
   return removed;
 }

@@ -5,6 +5,12 @@
 // (remove_stale_temporaries) finds what any killed writer left:
 //   FOLDER/STEM.tmp-PID.EXT   e.g. model.tmp-4711.alv, manifest.tmp-4711.json
 // (the extension is kept because encoders such as OpenCV's choose the format by it).
+// A temporary is owned by the process that holds the flock of its lock file beside it,
+// TEMPORARY.lock (common/file_lock.h), from before the temporary exists until after it is
+// renamed or removed; the clean-up removes a temporary only when it can take that lock at
+// once and the lock file says it is an alvinn temporary's. A PID in a name proves nothing
+// (another host or container sharing the folder, a reused PID, a user's file that looks like
+// a temporary), so nothing without such a lock file is ever removed.
 //
 // Test hook: when the environment variable ALVINN_TEST_STOP_BEFORE_RENAME is set and a
 // target's path ends with its value, the writing process stops itself (SIGSTOP) once the
@@ -17,6 +23,8 @@
 #include <span>
 #include <string>
 #include <string_view>
+
+#include "common/file_lock.h"
 
 namespace alvinn {
 
@@ -34,8 +42,23 @@ std::string read_text_file(const std::filesystem::path& path,
 std::filesystem::path temporary_path(const std::filesystem::path& target);
 
 // True for a name temporary_path makes (of any process): STEM.tmp-DIGITS or
-// STEM.tmp-DIGITS.EXT.
+// STEM.tmp-DIGITS.EXT (and so for its lock file, STEM.tmp-DIGITS.EXT.lock).
 bool is_temporary_name(std::string_view file_name);
+
+// True when `file_name` is a name temporary_path makes for `target` (of any process): the
+// same rule as temporary_path, so "out.v2" matches "out.tmp-12.v2".
+bool is_temporary_of(const std::filesystem::path& target, std::string_view file_name);
+
+// Makes this process the owner of the temporary `tmp` (before it is created) until the
+// returned lock is destroyed, which must be after `tmp` is renamed or removed. Waits while
+// another process owns a temporary of the same name (another host or container with the same
+// PID). Throws alvinn::Error(tmp, problem) when the lock file cannot be made.
+FileLock own_temporary(const std::filesystem::path& tmp);
+
+// Removes the temporary `tmp` (a file, or a folder being staged, with all it holds) and its
+// lock file when its owner is gone: the lock file is there, says it is an alvinn temporary's,
+// and its lock can be taken without waiting. Returns true when `tmp` was removed.
+bool remove_if_abandoned(const std::filesystem::path& tmp);
 
 // Fsyncs the complete temporary `tmp`, renames it to `target` (replacing it) and fsyncs
 // the folder. Throws alvinn::Error(target, problem) on failure and removes `tmp` then.
@@ -56,12 +79,14 @@ void write_file_atomically(const std::filesystem::path& target,
 void copy_file_atomically(const std::filesystem::path& source, const std::filesystem::path& target);
 
 // Deletes the temporaries (is_temporary_name: files, and folders being staged) in `folder`
-// whose writer process (the PID in the name) no longer runs; returns how many were removed.
-// Never throws for a missing folder. With `recursive`, every folder below too.
+// whose owner is gone (remove_if_abandoned), and lock files left without their temporary;
+// returns how many temporaries were removed. Never throws for a missing folder. With
+// `recursive`, every folder below too.
 int remove_stale_temporaries(const std::filesystem::path& folder, bool recursive = false);
 
-// True while process `pid` runs (or exists as another user's). A zombie counts as gone: a
-// killed run's workers are orphans whose reaping is up to the init process, which in a
+// True while process `pid` runs on this host (or exists as another user's); for scratch
+// folders in this host's TMPDIR (tools/scratch_dir.h), not for shared folders. A zombie counts as
+// gone: a killed run's workers are orphans whose reaping is up to the init process, which in a
 // container may take seconds or never happen, and their temporaries must not outlive them.
 bool process_is_running(long pid);
 

@@ -38,9 +38,15 @@ long owner_pid(const std::string& name) {
 // single-threaded process.
 [[noreturn]] void guard_main(int fd, const std::string& dir) {
   for (int s : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) signal(s, SIG_IGN);
-  // Hold nothing of the command's: no terminal, no pipes a caller waits on.
+  // Hold nothing of the command's: no terminal, no pipes a caller waits on, no lock files
+  // (common/file_lock.h: a staging folder's or a dataset's lock would outlive the command).
   const int null = open("/dev/null", O_RDWR);
   for (int std_fd : {0, 1, 2}) dup2(null, std_fd);
+  if (fd != 3) {
+    dup2(fd, 3);
+    fd = 3;
+  }
+  close_range(4, ~0U, 0);
   char c;
   while (read(fd, &c, 1) != 0) {
     if (errno != EINTR) break;

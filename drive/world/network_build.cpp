@@ -32,6 +32,7 @@ Scenario convert_network(const Scenario& in, const std::string& work_dir) {
   // netconvert writes the temporary every writer uses (common/text_file.h); only a complete
   // network is renamed into place, and a failure removes nothing but that temporary.
   const fs::path tmp = temporary_path(out);
+  const FileLock owner = own_temporary(tmp);
   argv.insert(argv.end(),
               {"--no-internal-links", "true", "--no-warnings", "true", "-o", tmp.string()});
   std::error_code ec;
@@ -64,6 +65,7 @@ std::string generate_network(const std::string& generator, std::uint64_t seed,
                              "--default.lanenumber", "1"});
   }
   const fs::path tmp = temporary_path(out);
+  const FileLock owner = own_temporary(tmp);
   argv.insert(argv.end(), {"-o", tmp.string()});
   std::error_code ec;
   fs::remove(log, ec);

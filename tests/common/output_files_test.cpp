@@ -3,6 +3,8 @@
 #include "common/output_files.h"
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <fstream>
@@ -10,6 +12,7 @@
 #include <string_view>
 
 #include "common/error.h"
+#include "common/text_file.h"
 
 namespace fs = std::filesystem;
 
@@ -90,6 +93,59 @@ TEST_F(Staged, ATrailingSeparatorNamesTheFolderItself) {
     s.commit();
   }
   EXPECT_EQ(read(dir_ / "out" / "run.txt"), "a test run");
+}
+
+// Starts a run into `target` in a child process and kills it (kill -9) while it runs: what a
+// crash leaves. Returns the staging folder it left.
+fs::path staging_of_a_killed_run(const fs::path& target) {
+  int ready[2];
+  EXPECT_EQ(::pipe(ready), 0);
+  const pid_t child = ::fork();
+  if (child == 0) {
+    ::close(ready[0]);
+    StagedFolder s(target, kTestRun, false, "--force");
+    std::ofstream(s.path() / "episode_000.csv") << "half";
+    const std::string where = s.path().string();
+    (void)!::write(ready[1], where.data(), where.size());
+    ::close(ready[1]);
+    ::pause();
+    ::_exit(0);
+  }
+  ::close(ready[1]);
+  std::string where;
+  char buf[512];
+  for (ssize_t n; (n = ::read(ready[0], buf, sizeof buf)) > 0;)
+    where.append(buf, static_cast<std::size_t>(n));
+  ::close(ready[0]);
+  ::kill(child, SIGKILL);
+  ::waitpid(child, nullptr, 0);
+  return where;
+}
+
+// Review of issue 19: for --out out.v2 the staging folder is out.tmp-PID.v2 (the one naming
+// rule keeps the extension last) but the clean-up looked for out.v2.tmp-*, so a killed run's
+// staging folder stayed forever. And a folder merely named like a staging folder (no lock
+// file saying so) is the user's, never deleted.
+TEST_F(Staged, ADottedTargetsStagingFolderLeftByAKilledRunIsRemovedByTheNextRun) {
+  const fs::path target = dir_ / "out.v2";
+  const fs::path left = staging_of_a_killed_run(target);
+  EXPECT_EQ(left.filename().string().rfind("out.tmp-", 0), 0u) << left;
+  ASSERT_TRUE(fs::exists(left / "episode_000.csv")) << left;
+  EXPECT_TRUE(is_temporary_of(target, left.filename().string()));
+  EXPECT_FALSE(is_temporary_of(target, "out.tmp-12"));
+  EXPECT_FALSE(is_temporary_of(target, "out.v2.tmp-12"));
+  const fs::path users = dir_ / "out.tmp-4242.v2";  // the user's own, no lock file beside it
+  fs::create_directories(users);
+  write(users / "photo.jpg", "mine");
+  {
+    StagedFolder s(target, kTestRun, false, "--force");
+    EXPECT_FALSE(fs::exists(left)) << "the killed run's staging folder was not removed";
+    EXPECT_FALSE(fs::exists(left.string() + ".lock"));
+    write(s.path() / "run.txt", "a test run");
+    s.commit();
+  }
+  EXPECT_EQ(read(users / "photo.jpg"), "mine");
+  EXPECT_EQ(read(target / "run.txt"), "a test run");
 }
 
 }  // namespace

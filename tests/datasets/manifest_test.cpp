@@ -8,6 +8,8 @@
 #include <chrono>
 #include <fstream>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "common/error.h"
 #include "common/text_file.h"
@@ -50,16 +52,27 @@ TEST(Manifest, ReopenedWriterContinuesNumberingAndSameNameReplaces) {
 
 TEST(Manifest, UnlistedFilesAndTemporariesDoNotCount) {
   TempDir dir;
-  DatasetWriter w(dir.path());
-  w.add(make_episode(5));
-  write_episode_file(dir.path() / "stray.h5", make_episode(3));
-  std::ofstream(dir.path() / "episode_000009.h5.tmp-99999999") << "partial";
-  EXPECT_EQ(read_manifest(dir.path()).episodes.size(), 1u);
-  EXPECT_EQ(scan_episode_files(dir.path()),
-            (std::vector<std::string>{"episode_000000.h5", "stray.h5"}));
+  const fs::path tmp = dir.path() / "episode_000009.tmp-99999999.h5";
+  {
+    DatasetWriter w(dir.path());
+    w.add(make_episode(5));
+    write_episode_file(dir.path() / "stray.h5", make_episode(3));
+    // A writer killed mid-write: its temporary and lock file stay, its lock goes with it.
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      FileLock owner = own_temporary(tmp);
+      std::ofstream(tmp) << "partial";
+      ::_exit(0);
+    }
+    ASSERT_EQ(::waitpid(child, nullptr, 0), child);
+    EXPECT_EQ(read_manifest(dir.path()).episodes.size(), 1u);
+    EXPECT_EQ(scan_episode_files(dir.path()),
+              (std::vector<std::string>{"episode_000000.h5", "stray.h5"}));
+  }
   // A reopened writer removes the dead writer's temporary and skips names on disk.
   DatasetWriter again(dir.path());
-  EXPECT_FALSE(fs::exists(dir.path() / "episode_000009.h5.tmp-99999999"));
+  EXPECT_FALSE(fs::exists(tmp));
   EXPECT_EQ(again.adopt("stray.h5").steps, 3u);
   EXPECT_EQ(read_manifest(dir.path()).episodes.size(), 2u);
 }

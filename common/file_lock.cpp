@@ -1,0 +1,132 @@
+#include "common/file_lock.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <utility>
+
+#include "common/error.h"
+
+namespace fs = std::filesystem;
+
+namespace alvinn {
+namespace {
+
+// The lock file's line (at most 4 KiB of it).
+std::string read_fd(int fd) {
+  char buf[4096];
+  const ssize_t n = ::pread(fd, buf, sizeof buf, 0);
+  std::string s = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\0')) s.pop_back();
+  return s;
+}
+
+// True while `fd` is still the file at `file`: a holder that released it unlinked it, and
+// whoever waited on that inode must start again on a new one.
+bool still_linked(int fd, const fs::path& file) {
+  struct stat a {
+  }, b{};
+  return ::fstat(fd, &a) == 0 && ::stat(file.c_str(), &b) == 0 && a.st_dev == b.st_dev &&
+         a.st_ino == b.st_ino;
+}
+
+// Locks `file` (creating it); -1 with `*busy` when `wait` is false and another holds it.
+int lock(const fs::path& file, bool wait, bool create, bool* busy, std::string* held_by) {
+  for (;;) {
+    const int fd = ::open(file.c_str(), O_RDWR | O_CLOEXEC | (create ? O_CREAT : 0), 0644);
+    if (fd < 0) {
+      if (!create) return -1;
+      throw Error(file.string(),
+                  std::string("cannot create the lock file: ") + std::strerror(errno));
+    }
+    int rc;
+    do rc = ::flock(fd, LOCK_EX | (wait ? 0 : LOCK_NB));
+    while (rc != 0 && errno == EINTR);
+    if (rc != 0) {
+      const int err = errno;
+      if (held_by) *held_by = read_fd(fd);
+      ::close(fd);
+      if (err == EWOULDBLOCK) {
+        *busy = true;
+        return -1;
+      }
+      throw Error(file.string(), std::string("cannot lock: ") + std::strerror(err));
+    }
+    if (still_linked(fd, file)) return fd;
+    ::close(fd);
+    if (!create) return -1;
+  }
+}
+
+// Writes `holder` as the lock file's one line.
+void write_holder(int fd, const fs::path& file, const std::string& holder) {
+  const std::string line = holder + "\n";
+  if (::ftruncate(fd, 0) != 0 ||
+      ::pwrite(fd, line.data(), line.size(), 0) != static_cast<ssize_t>(line.size()))
+    throw Error(file.string(), std::string("cannot write the lock file: ") + std::strerror(errno));
+}
+
+}  // namespace
+
+FileLock::FileLock(fs::path path, int fd, std::string text)
+    : path_(std::move(path)), fd_(fd), text_(std::move(text)), pid_(::getpid()) {}
+
+std::string this_process_text() {
+  char host[256] = {};
+  ::gethostname(host, sizeof host - 1);
+  return "PID " + std::to_string(::getpid()) + " on " + host;
+}
+
+FileLock FileLock::acquire(const fs::path& file, const std::string& holder) {
+  bool busy = false;
+  const int fd = lock(file, true, true, &busy, nullptr);
+  FileLock l(file, fd, holder);
+  write_holder(fd, file, holder);
+  return l;
+}
+
+std::optional<FileLock> FileLock::try_acquire(const fs::path& file, const std::string& holder,
+                                              std::string* held_by) {
+  bool busy = false;
+  const int fd = lock(file, false, true, &busy, held_by);
+  if (fd < 0) return std::nullopt;
+  FileLock l(file, fd, holder);
+  write_holder(fd, file, holder);
+  return l;
+}
+
+std::optional<FileLock> FileLock::take_abandoned(const fs::path& file,
+                                                 std::string_view text_prefix) {
+  bool busy = false;
+  try {
+    const int fd = lock(file, false, false, &busy, nullptr);
+    if (fd < 0) return std::nullopt;
+    std::string text = read_fd(fd);
+    if (!text.starts_with(text_prefix)) {
+      ::close(fd);
+      return std::nullopt;
+    }
+    return FileLock(file, fd, std::move(text));
+  } catch (const Error&) {
+    return std::nullopt;
+  }
+}
+
+FileLock::FileLock(FileLock&& other) noexcept
+    : path_(std::move(other.path_)),
+      fd_(std::exchange(other.fd_, -1)),
+      text_(std::move(other.text_)),
+      pid_(other.pid_) {}
+
+FileLock::~FileLock() {
+  if (fd_ < 0) return;
+  // Unlinked while still held, so that a waiter on this inode sees it gone and starts again.
+  if (pid_ == ::getpid()) ::unlink(path_.c_str());
+  ::close(fd_);
+}
+
+}  // namespace alvinn
