@@ -22,4 +22,13 @@ inline std::string in_dir(std::string text, const std::filesystem::path& dir) {
   return text;
 }
 
+// The staging folder `alvinn drive --out RUN` (process `pid`) writes into: the temporary
+// naming of common/text_file.h, RUN.tmp-PID or, for a dotted RUN (a.v2), a.tmp-PID.v2.
+inline std::filesystem::path staging_folder(const std::filesystem::path& run, long pid) {
+  const std::string stem = run.stem().string();
+  return run.parent_path() /
+         (stem.empty() ? run.filename().string() + ".tmp-" + std::to_string(pid)
+                       : stem + ".tmp-" + std::to_string(pid) + run.extension().string());
+}
+
 }  // namespace alvinn::testing

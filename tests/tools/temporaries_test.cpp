@@ -2,14 +2,17 @@
 // each kind of output — model, episode (HDF5), manifest, video (MP4), PNG, PNG sequence,
 // trajectories (CSV, FCD), results and leaderboard pages — is written as STEM.tmp-PID.EXT
 // beside its target and renamed at the end, so that a writer killed at the last moment
-// leaves exactly that temporary, which remove_stale_temporaries removes. Each writer is
-// stopped by the test hook just before its rename and killed there (real commands, real
-// processes and signals).
+// leaves exactly that temporary, which remove_stale_temporaries removes. A writer into a
+// staged run folder (drive's, common/output_files.h) writes its temporary inside the staging
+// folder OUT.tmp-PID[.EXT] (owned through OUT.tmp-PID[.EXT].lock), and it is the next run of
+// the command that must remove what the killed one left. Each writer is stopped by the test
+// hook just before its rename and killed there (real commands, real processes and signals).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -32,9 +35,10 @@ namespace fs = std::filesystem;
 // what it must have written before (a fixture command, "" for none).
 struct Writer {
   const char* name;
-  std::string setup;    // shell command run first in DIR
-  std::string command;  // alvinn arguments, DIR for the folder
-  std::string target;   // path below DIR of the file renamed last
+  std::string setup;        // shell command run first in DIR
+  std::string command;      // alvinn arguments, DIR for the folder
+  std::string target;       // path below DIR of the file renamed last
+  std::string staged = "";  // the run folder below DIR that is staged (target inside it)
 };
 
 using alvinn::testing::in_dir;
@@ -90,10 +94,13 @@ TEST_P(EveryWriter, LeavesOnlyItsNamedTemporaryWhenKilledBeforeTheRenameAndTheCl
   std::error_code exists_error;
   const bool existed = fs::exists(dir / w.target, exists_error);
   const std::string before = existed ? alvinn::read_text_file(dir / w.target) : "";
+  // A staged writer's file is written inside the staging folder, not at its final path.
+  const std::string hook =
+      w.staged.empty() ? "/" + w.target : "/" + fs::path(w.target).filename().string();
   const pid_t pid = fork();
   if (pid == 0) {
     setpgid(0, 0);
-    setenv("ALVINN_TEST_STOP_BEFORE_RENAME", ("/" + w.target).c_str(), 1);
+    setenv("ALVINN_TEST_STOP_BEFORE_RENAME", hook.c_str(), 1);
     const std::string cmd = in_dir(
         "exec " + alvinn::testing::alvinn_binary() + " " + w.command + " > DIR/log 2>&1", dir);
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
@@ -108,6 +115,11 @@ TEST_P(EveryWriter, LeavesOnlyItsNamedTemporaryWhenKilledBeforeTheRenameAndTheCl
     if (stopped < 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   const std::vector<fs::path> left = temporaries(dir);
+  // The command (sh exec'd it, so it has the forked PID) names its staging folder.
+  const fs::path staging =
+      w.staged.empty() ? fs::path() : alvinn::testing::staging_folder(dir / w.staged, pid);
+  const bool staging_was_there = !w.staged.empty() && fs::is_directory(staging);
+  const bool staging_was_owned = !w.staged.empty() && fs::exists(staging.string() + ".lock");
   kill(-pid, SIGKILL);
   waitpid(pid, &st, 0);
   // The writer may be a worker, whose end its parent's does not wait for: until it is gone
@@ -119,21 +131,34 @@ TEST_P(EveryWriter, LeavesOnlyItsNamedTemporaryWhenKilledBeforeTheRenameAndTheCl
   ASSERT_GT(stopped, 0) << w.name << " never stopped before renaming " << w.target
                         << " (it wrote no temporary):\n"
                         << alvinn::read_text_file(dir / "log");
+  if (!w.staged.empty()) {
+    EXPECT_TRUE(staging_was_there) << w.name << ": no staging folder " << staging << " among "
+                                   << ::testing::PrintToString(left);
+    EXPECT_TRUE(staging_was_owned) << w.name << ": the staging folder had no lock file";
+  }
   // Exactly one temporary for the file, named STEM.tmp-PID.EXT after the process that wrote it
-  // (possibly inside a folder being staged, itself named after the process that made it).
+  // (for a staged run, inside the staging folder named after the command's process).
   const fs::path target = dir / w.target;
   const std::string stem = target.stem().string(), ext = target.extension().string();
-  const std::string want = stem + ".tmp-" + std::to_string(stopped) + ext;
-  bool named = false;
-  for (const auto& p : left) named = named || p.filename() == want;
-  EXPECT_TRUE(named) << w.name << ": no " << want << " among " << ::testing::PrintToString(left);
+  const fs::path want = (w.staged.empty() ? target.parent_path() : staging) /
+                        (stem + ".tmp-" + std::to_string(stopped) + ext);
+  EXPECT_NE(std::find(left.begin(), left.end(), want), left.end())
+      << w.name << ": no " << want << " among " << ::testing::PrintToString(left);
   if (existed) {
     EXPECT_EQ(alvinn::read_text_file(target), before) << w.name << ": replaced before its rename";
   } else {
     EXPECT_FALSE(fs::exists(target)) << w.name << ": the target exists before its rename";
   }
-  // The one clean-up removes what the killed writer left.
-  EXPECT_GE(alvinn::remove_stale_temporaries(dir, /*recursive=*/true), 1) << w.name;
+  if (w.staged.empty()) {
+    // The one clean-up removes what the killed writer left.
+    EXPECT_GE(alvinn::remove_stale_temporaries(dir, /*recursive=*/true), 1) << w.name;
+  } else {
+    // The command's own clean-up, in its next run, removes the killed run's staging folder.
+    const std::string cmd =
+        in_dir(alvinn::testing::alvinn_binary() + " " + w.command + " > DIR/rerun.log 2>&1", dir);
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << alvinn::read_text_file(dir / "rerun.log");
+    EXPECT_TRUE(fs::exists(target)) << w.name << ": the rerun did not write " << target;
+  }
   EXPECT_EQ(temporaries(dir), std::vector<fs::path>{}) << w.name;
   std::error_code ec;
   fs::remove_all(dir, ec);
@@ -158,10 +183,14 @@ INSTANTIATE_TEST_SUITE_P(
                "sheet.png"},
         Writer{"render (PNG)", "", "render --time 1 --out DIR/view", "view_ego.png"},
         Writer{"trajectory (CSV)", "", "drive --length-m 30 --quiet --out DIR/run",
-               "episode_000.csv"},
+               "run/episode_000.csv", "run"},
         Writer{"trajectory (FCD XML)", "", "drive --length-m 30 --quiet --out DIR/run",
-               "episode_000.fcd.xml"},
-        Writer{"run stats (JSON)", "", "drive --length-m 30 --quiet --out DIR/run", "stats.json"},
+               "run/episode_000.fcd.xml", "run"},
+        Writer{"run stats (JSON)", "", "drive --length-m 30 --quiet --out DIR/run",
+               "run/stats.json", "run"},
+        // A dotted run folder: staged as run.tmp-PID.v2, the one naming rule.
+        Writer{"run stats into a dotted folder (JSON)", "",
+               "drive --length-m 30 --quiet --out DIR/run.v2", "run.v2/stats.json", "run.v2"},
         Writer{"results (JSON)", "", "bench --quiet --suite test-tiny --workers 1 --out DIR/r.json",
                "r.json"}),
     [](const ::testing::TestParamInfo<Writer>& info) {
