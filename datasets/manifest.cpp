@@ -6,6 +6,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <system_error>
+#include <utility>
 
 #include "common/error.h"
 #include "common/hash.h"
@@ -223,13 +224,23 @@ DatasetWriter::DatasetWriter(fs::path dir) : dir_(std::move(dir)) {
   fs::create_directories(dir_, ec);
   if (!fs::is_directory(dir_))
     throw Error(dir_.string(), "cannot create the dataset folder: " + ec.message());
+  std::string held_by;
+  auto lock = FileLock::try_acquire(dir_ / kWriterLockName,
+                                    "alvinn dataset writer, " + this_process_text(), &held_by);
+  if (!lock) {
+    throw Error(dir_.string(), "another process is writing this dataset (" +
+                                   (held_by.empty() ? std::string("unknown") : held_by) +
+                                   "): one writer per dataset folder; wait for it to end or "
+                                   "choose another folder");
+  }
+  lock_.emplace(std::move(*lock));
   if (fs::exists(dir_ / kManifestName)) {
     manifest_ = read_manifest(dir_);
   } else {
     // A new dataset only in a new or empty folder: never one that holds other files.
     for (fs::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
       const std::string name = it->path().filename().string();
-      if (is_temporary_name(name)) continue;
+      if (is_temporary_name(name) || name == kWriterLockName) continue;
       throw Error(dir_.string(), "holds files (" + name + ") but no " + kManifestName +
                                      ": it is not a dataset folder; choose a new or empty one");
     }

@@ -19,15 +19,19 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "common/file_lock.h"
 #include "datasets/episode.h"
 
 namespace alvinn::datasets {
 
 // File name of the manifest inside a dataset folder.
 inline constexpr const char* kManifestName = "manifest.json";
+// The lock file a DatasetWriter holds in its folder (common/file_lock.h).
+inline constexpr const char* kWriterLockName = ".alvinn-writer.lock";
 
 // One counted episode of a dataset folder.
 struct ManifestEntry {
@@ -80,11 +84,13 @@ std::vector<std::string> verify_dataset(const std::filesystem::path& dir, bool h
 std::string entry_file_problem(const std::filesystem::path& file, const ManifestEntry& entry);
 
 // Appends episodes to one dataset folder (created if missing; an existing manifest is
-// kept). Not thread-safe; one DatasetWriter per folder across all processes.
+// kept). Not thread-safe. One writer per folder across all processes (and hosts sharing it):
+// the writer holds the flock of DIR/.alvinn-writer.lock for its life.
 class DatasetWriter {
  public:
-  // Opens or creates the folder. Throws alvinn::Error when it cannot be created, its
-  // manifest is unreadable, or it has no manifest but holds other files (not a dataset).
+  // Opens or creates the folder and takes its writer lock. Throws alvinn::Error naming the
+  // folder when it cannot be created, another writer holds it (the message says who: PID and
+  // host), its manifest is unreadable, or it has no manifest but holds other files.
   explicit DatasetWriter(std::filesystem::path dir);
 
   // Writes `episode` as DIR/`file` (default: next "episode_NNNNNN.h5") atomically and then
@@ -108,6 +114,7 @@ class DatasetWriter {
   std::filesystem::path dir_;
   Manifest manifest_;
   long next_index_ = 0;
+  std::optional<FileLock> lock_;
 };
 
 }  // namespace alvinn::datasets

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "common/error.h"
 #include "common/hash.h"
@@ -80,16 +81,36 @@ long episode_index(const std::string& name) {
 }
 
 // Gives the unnamed entries of `plan` the names after the highest counted episode_NNNNNN.h5
-// (the names a killed run with the same start would have used).
-void name_entries(std::vector<PlannedEpisode>& plan, const datasets::Manifest& m) {
+// (the names a killed run with the same start would have used), passing over names taken on
+// disk: a file there that this run does not adopt is not its to replace.
+void name_entries(std::vector<PlannedEpisode>& plan, const datasets::Manifest& m,
+                  const fs::path& dir) {
   long next = 0;
   for (const auto& e : m.episodes) next = std::max(next, episode_index(e.file) + 1);
   for (auto& p : plan) {
     if (!p.file.empty()) continue;
-    char name[32];
-    std::snprintf(name, sizeof name, "episode_%06ld.h5", next++);
-    p.file = name;
+    std::error_code ec;
+    do {
+      char name[32];
+      std::snprintf(name, sizeof name, "episode_%06ld.h5", next++);
+      p.file = name;
+    } while (fs::exists(fs::symlink_status(dir / p.file, ec)));
   }
+}
+
+// The complete episode files in `dir` that the manifest does not count (a run killed before
+// counting them), by their plan; files that are not episodes of ours are left out.
+std::vector<std::pair<std::string, std::string>> uncounted_by_plan(const fs::path& dir,
+                                                                   const datasets::Manifest& m) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& name : datasets::scan_episode_files(dir)) {
+    if (m.find(name) >= 0) continue;
+    try {
+      out.emplace_back(datasets::read_episode_header(dir / name).plan, name);
+    } catch (const Error&) {
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -110,12 +131,28 @@ void record_episodes(const fs::path& dir, const std::vector<PlannedEpisode>& pla
     wanted.push_back(p);
     plans.push_back(key);
   }
-  name_entries(wanted, writer.manifest());
+  // A complete file a killed run wrote but had not counted is adopted, under whatever name,
+  // when its plan is one wanted; any other file is never deleted or replaced.
   std::vector<PlannedEpisode> todo;
   std::vector<std::string> todo_plans;
   int adopted = 0;
+  const auto leftovers = uncounted_by_plan(dir, writer.manifest());
+  std::vector<PlannedEpisode> fresh;
+  std::vector<std::string> fresh_plans;
   for (std::size_t i = 0; i < wanted.size(); ++i) {
-    const PlannedEpisode& p = wanted[i];
+    const auto left = std::find_if(leftovers.begin(), leftovers.end(),
+                                   [&](const auto& l) { return l.first == plans[i]; });
+    if (left != leftovers.end()) {
+      writer.adopt(left->second);
+      ++adopted;
+      continue;
+    }
+    fresh.push_back(wanted[i]);
+    fresh_plans.push_back(plans[i]);
+  }
+  name_entries(fresh, writer.manifest(), dir);
+  for (std::size_t i = 0; i < fresh.size(); ++i) {
+    const PlannedEpisode& p = fresh[i];
     const fs::path file = dir / p.file;
     if (const long at = writer.manifest().find(p.file); at >= 0) {
       // Counted before plans were recorded (older datasets): trust it as before.
@@ -124,31 +161,23 @@ void record_episodes(const fs::path& dir, const std::vector<PlannedEpisode>& pla
                   "is counted in the manifest for another plan than this run's; "
                   "record into another folder");
     }
-    if (fs::exists(file)) {
-      // A complete file (writes are atomic) of a run killed before it counted it: this run's
-      // own only when it was recorded for the same plan.
-      datasets::EpisodeHeader h;
+    std::error_code ec;
+    if (fs::exists(fs::symlink_status(file, ec))) {
+      // Only a name the caller chose can be taken here (name_entries passes over the rest).
+      std::string what = "is not an episode file this run can use";
       try {
-        h = datasets::read_episode_header(file);
+        const datasets::EpisodeHeader h = datasets::read_episode_header(file);
+        what = "is an episode of another plan (" + h.scenario + ", seed " + std::to_string(h.seed) +
+               ") that the manifest does not count";
       } catch (const Error& e) {
-        throw Error(file.string(), std::string("is in the way of a planned episode and is not an "
-                                               "episode file this run can use (") +
-                                       e.what() + "); move it away");
+        what += std::string(" (") + e.what() + ")";
       }
-      if (h.plan == plans[i]) {
-        writer.adopt(p.file);
-        ++adopted;
-        continue;
-      }
-      std::fprintf(stderr,
-                   "%s: discarding %s, left uncounted by an interrupted run of another plan "
-                   "(%s, seed %llu); recording it anew\n",
-                   label.c_str(), file.c_str(), h.scenario.c_str(),
-                   static_cast<unsigned long long>(h.seed));
-      fs::remove(file);
+      throw Error(file.string(), what +
+                                     "; it is in the way of a planned episode and is left "
+                                     "as it is: move it away");
     }
     todo.push_back(p);
-    todo_plans.push_back(plans[i]);
+    todo_plans.push_back(fresh_plans[i]);
   }
   const int done_before = static_cast<int>(plan.size() - todo.size());
   if (done_before > 0) {

@@ -5,10 +5,9 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
-
-#include <functional>
 
 #include "drive/episodes/episode_factory.h"
 #include "drive/world/scenario.h"
@@ -50,16 +49,18 @@ struct PlannedEpisode {
   std::uint64_t seed = 0;
 };
 
-// Records the planned episodes into `dir` with run_in_workers. An episode whose plan
-// (episode_plan) the manifest already counts is skipped, under whatever name; a complete
-// file that a killed run wrote under a planned name but had not counted is adopted when its
-// plan is the one wanted, and removed (said on stderr) when it is another run's; the rest are
-// run. Entries without a name are numbered after the highest counted episode_NNNNNN.h5.
-// Finally the manifest is ordered by file name, so the folder's contents do not depend on
-// where a run was interrupted. `make_job` returns the job of a plan entry (in the parent,
-// and again in the worker). Progress lines go to stderr with `label`. Throws alvinn::Error
-// when an episode fails twice or reports bad input, when a planned name is taken by a file
-// that is not an episode of ours, or when the manifest counts a planned name for another plan.
+// Records the planned episodes into `dir` with run_in_workers, holding the folder's one
+// writer lock (datasets::DatasetWriter) throughout. An episode whose plan (episode_plan) the
+// manifest already counts is skipped, under whatever name; a complete file that a killed run
+// wrote but had not counted is adopted, under whatever name, when its plan is one wanted; no
+// file in the folder is ever deleted or replaced: entries without a name are numbered after
+// the highest counted episode_NNNNNN.h5, passing over names taken on disk, and a name the
+// caller chose that is taken by another file is refused. The rest are run. Finally the
+// manifest is ordered by file name, so the folder's contents do not depend on where a run
+// was interrupted. `make_job` returns the job of a plan entry (in the parent, and again in
+// the worker). Progress lines go to stderr with `label`. Throws alvinn::Error when another
+// process writes the folder, an episode fails twice or reports bad input, a chosen name is
+// taken, or the manifest counts a planned name for another plan.
 void record_episodes(const std::filesystem::path& dir, const std::vector<PlannedEpisode>& plan,
                      int workers, const std::string& label,
                      const std::function<RolloutJob(const PlannedEpisode&)>& make_job);

@@ -77,6 +77,40 @@ TEST(Manifest, UnlistedFilesAndTemporariesDoNotCount) {
   EXPECT_EQ(read_manifest(dir.path()).episodes.size(), 2u);
 }
 
+// Review of issue 19: nothing kept two writers out of one dataset folder. The second fails
+// at once, naming the folder and the process that writes it; when the first ends, it may.
+TEST(Manifest, ASecondWriterOfAFolderIsRefusedNamingTheFolderAndTheOther) {
+  TempDir dir;
+  const fs::path data = dir.path() / "data";
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::close(ready[0]);
+    DatasetWriter w(data);
+    (void)!::write(ready[1], "x", 1);
+    ::pause();
+    ::_exit(0);
+  }
+  ::close(ready[1]);
+  char c = 0;
+  ASSERT_EQ(::read(ready[0], &c, 1), 1);
+  ::close(ready[0]);
+  try {
+    DatasetWriter second(data);
+    ADD_FAILURE() << "a second writer of " << data << " was let in";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(data.string()), std::string::npos) << m;
+    EXPECT_NE(m.find("PID " + std::to_string(child)), std::string::npos) << m;
+  }
+  ::kill(child, SIGKILL);  // a killed writer's lock goes with it
+  ::waitpid(child, nullptr, 0);
+  DatasetWriter after(data);
+  EXPECT_EQ(after.manifest().episodes.size(), 0u);
+}
+
 TEST(Manifest, VerifyFindsMissingAndChangedFiles) {
   TempDir dir;
   DatasetWriter w(dir.path());

@@ -260,15 +260,14 @@ TEST_F(DaggerCommand, ModelSaveKilledMidWriteIsCleanedUpByTheResumedRun) {
   const fs::path log = root_ / "killed-save.log";
   // The run stops itself once iteration 0's model is complete in its temporary, before the
   // rename; it is killed right there, with the whole process group.
-  const pid_t pid = spawn({"dagger", "--config", (root_ / "tiny.toml").string(), "--out",
-                           run.string()},
-                          log, "/iter_00/model.alv");
+  const pid_t pid =
+      spawn({"dagger", "--config", (root_ / "tiny.toml").string(), "--out", run.string()}, log,
+            "/iter_00/model.alv");
   ASSERT_GT(pid, 0);
   int st = 0;
   ASSERT_EQ(waitpid(pid, &st, WUNTRACED), pid);
   ASSERT_TRUE(WIFSTOPPED(st)) << "the run ended before saving a model";
-  const fs::path tmp =
-      run / "iter_00" / ("model.tmp-" + std::to_string(pid) + ".alv");
+  const fs::path tmp = run / "iter_00" / ("model.tmp-" + std::to_string(pid) + ".alv");
   EXPECT_TRUE(fs::exists(tmp));
   EXPECT_FALSE(fs::exists(run / "iter_00" / "model.alv"));
   kill(-pid, SIGKILL);
@@ -535,7 +534,9 @@ void kill_at(const std::vector<std::string>& args, const fs::path& log,
 // scenario and seed adopted the killed run's complete but uncounted episode as its own
 // ("1 of 1 episodes already recorded", the manifest saying oval, seed 2), and rerunning the
 // original command recorded seed 2 a second time. A leftover is adopted only when it is what
-// the rerun would record; otherwise it is thrown away and recorded anew.
+// the rerun would record. Review of issue 19: otherwise it was deleted ("discarding ...") and
+// its name reused; it is left as it is now (the other run's rerun adopts it), and the new
+// episode takes the next free name.
 TEST(Collect, KilledWhileTheManifestWasATemporaryTheRerunsKeepOnlyTheirOwnEpisodes) {
   Folder f;
   const fs::path data = f.path / "data";
@@ -544,15 +545,52 @@ TEST(Collect, KilledWhileTheManifestWasATemporaryTheRerunsKeepOnlyTheirOwnEpisod
   kill_at(collect_args(data, "oval", 2, 1), f.path / "a.log", "/data/manifest.json");
   ASSERT_TRUE(fs::exists(data / "episode_000000.h5")) << "the episode was not complete";
   ASSERT_TRUE(ds::read_manifest(data).episodes.empty());
+  const std::string left = alvinn::read_text_file(data / "episode_000000.h5");
 
   Result r = run_args(collect_args(data, "country", 7, 1), f.path / "b.log");
   ASSERT_EQ(r.code, 0) << r.output;
   using Counted = std::vector<std::pair<std::string, std::uint64_t>>;
   EXPECT_EQ(counted(data), (Counted{{"country", 7}})) << r.output;
+  ASSERT_TRUE(fs::exists(data / "episode_000000.h5")) << "the other plan's episode was deleted";
+  EXPECT_TRUE(alvinn::read_text_file(data / "episode_000000.h5") == left)
+      << "the other plan's episode was replaced\n"
+      << r.output;
 
   r = run_args(collect_args(data, "oval", 2, 1), f.path / "a2.log");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(counted(data), (Counted{{"country", 7}, {"oval", 2}})) << r.output;
+  EXPECT_NE(r.output.find("adopted"), std::string::npos) << r.output;
+  EXPECT_EQ(ds::scan_episode_files(data).size(), 2u) << "an episode was recorded twice";
+}
+
+// Review of issue 19: nothing kept two writers out of one dataset folder (each counted what it
+// wrote into the same manifest, and one could discard the other's episode). A second collect
+// into a folder that a collect is writing fails at once, naming the folder and the process.
+TEST(Collect, ASecondCollectIntoAFolderBeingWrittenFailsAtOnceNamingItAndTheOther) {
+  Folder f;
+  const fs::path data = f.path / "data";
+  // The first stops (its worker, before the rename of its episode) while holding the folder.
+  const pid_t first =
+      spawn(collect_args(data, "oval", 2, 1), f.path / "a.log", "/data/episode_000000.h5");
+  ASSERT_GT(first, 0);
+  bool stopped = false;
+  for (int i = 0; i < 6000 && !stopped; ++i) {  // at most 2 minutes
+    stopped = group_has_stopped_process(first);
+    if (!stopped) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(stopped) << alvinn::read_text_file(f.path / "a.log");
+  const auto t0 = std::chrono::steady_clock::now();
+  const Result r = run_args(collect_args(data, "country", 7, 1), f.path / "b.log");
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  kill(-first, SIGKILL);
+  int st = 0;
+  waitpid(first, &st, 0);
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find(data.string()), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("another process is writing"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("PID " + std::to_string(first)), std::string::npos) << r.output;
+  EXPECT_LT(s, 30.0) << "it did not fail at once";
+  EXPECT_TRUE(ds::read_manifest(data).episodes.empty()) << r.output;
 }
 
 // The same with the kill while an episode file was the temporary, after the first episode of
