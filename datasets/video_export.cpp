@@ -12,6 +12,7 @@
 
 #include "common/error.h"
 #include "common/output_files.h"
+#include "common/problems.h"
 #include "common/text_file.h"
 #include "datasets/compose_ahead.h"
 #include "datasets/h264_writer.h"
@@ -135,21 +136,39 @@ VideoStats export_video(const Episode& episode, const fs::path& out, const Video
   return stats;
 }
 
+namespace {
+
+fs::path frame_path(const fs::path& dir, size_t step) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%06zu.png", step);
+  return dir / name;
+}
+
+}  // namespace
+
+void claim_png_sequence(const FrameSource& source, const fs::path& dir) {
+  make_writable_folder(dir);
+  // A frame of ours, or nothing, is replaced; every refusal said at once.
+  Problems refused;
+  for (size_t i = source.first(); i < source.last(); ++i) {
+    try {
+      claim_output_file(frame_path(dir, i), kPngFileKind);
+    } catch (const Error& e) {
+      refused.add(e.what());
+    }
+  }
+  refused.throw_if_any(dir.string());
+}
+
 size_t export_png_sequence(const Episode& episode, const fs::path& dir, const VideoOptions& o,
                            const Episode* compare) {
   FrameSource source(episode, o, compare);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir))
-    throw Error(dir.string(), "cannot create the folder: " + ec.message());
+  claim_png_sequence(source, dir);  // all of them before the first is written
   cv::Mat frame;
   size_t n = 0;
   for (size_t i = source.first(); i < source.last(); ++i) {
     source.compose(i, frame);
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%06zu.png", i);
-    const fs::path out = dir / name;
-    claim_output_file(out, kPngFileKind);  // a frame of ours, or nothing, is replaced
+    const fs::path out = frame_path(dir, i);
     write_via_temporary(out, [&](const fs::path& tmp) {
       if (!cv::imwrite(tmp.string(), frame)) throw Error(out.string(), "cannot write the PNG");
     });

@@ -53,9 +53,18 @@ VideoStats export_video(const Episode& episode, const std::filesystem::path& out
                         const VideoOptions& options, const Episode* compare = nullptr);
 
 // Writes the composed steps [from, to) as DIR/frame_NNNNNN.png (NNNNNN = step index),
-// creating DIR. Returns the number of files. Throws alvinn::Error(dir, problem).
+// creating DIR. Every frame's file is claimed (claim_output_file) before anything is
+// written: one that is not a PNG is refused, and then nothing is written. Returns the
+// number of files. Throws alvinn::Error(dir, problem) listing every refused file.
 size_t export_png_sequence(const Episode& episode, const std::filesystem::path& dir,
                            const VideoOptions& options, const Episode* compare = nullptr);
+
+class FrameSource;
+
+// Claims every frame file export_png_sequence would write from `source` into `dir`
+// (claim_output_file; the folder is made), so that a caller with other outputs can refuse
+// before any of them is written. Throws alvinn::Error(dir, every refused file).
+void claim_png_sequence(const FrameSource& source, const std::filesystem::path& dir);
 
 // Writes every `every`-th composed step of [from, to) tiled `columns` wide into one PNG,
 // each tile scaled by `tile_scale` (INTER_AREA). Throws alvinn::Error(out, problem).

@@ -58,6 +58,8 @@ void run_video(const VideoArgs& a) {
     if (!std::filesystem::exists(a.saliency)) throw Error(a.saliency, "no such model file");
     o.saliency = saliency_function(std::make_shared<Saliency>(a.saliency, so));
   }
+  // Every frame file of the sequence too, now that the episode says which (before the video).
+  if (!a.png_dir.empty()) ds::claim_png_sequence(ds::FrameSource(episode, o, compare), a.png_dir);
   if (!a.out.empty() || !images) {
     const ds::VideoStats st = ds::export_video(episode, out, o, compare);
     std::printf("wrote %s: %zu frames, %dx%d px, %.1f frames/s\n", out.c_str(), st.frames,

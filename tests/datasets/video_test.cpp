@@ -219,6 +219,34 @@ std::string file_bytes(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+// Review of issue 19: each frame's file was claimed just before it was written, so a file in
+// the way of frame 12 stopped the export after frames 5..11 had replaced what was there. The
+// whole sequence is claimed first: a refusal names every file in the way and writes nothing.
+TEST(VideoExport, PngSequenceIsClaimedWholeBeforeAnyFrameIsWritten) {
+  TempDir dir;
+  const Episode e = clamped_episode(25);
+  VideoOptions o;
+  o.from = 5;
+  const fs::path png = dir.path() / "png";
+  ASSERT_EQ(export_png_sequence(e, png, o), 20u);
+  const std::string old_frame = file_bytes(png / "frame_000005.png");
+  fs::remove(png / "frame_000006.png");
+  std::ofstream(png / "frame_000012.png") << "my notes, not a frame";
+  std::ofstream(png / "frame_000020.png") << "more notes";
+  o.layout.show_hud = !o.layout.show_hud;  // frames that differ from the old ones
+  try {
+    export_png_sequence(e, png, o);
+    FAIL() << "replaced files that are not PNGs";
+  } catch (const Error& err) {
+    const std::string m = err.what();
+    EXPECT_NE(m.find("frame_000012.png"), std::string::npos) << m;
+    EXPECT_NE(m.find("frame_000020.png"), std::string::npos) << m;
+  }
+  EXPECT_TRUE(file_bytes(png / "frame_000005.png") == old_frame) << "a frame was replaced";
+  EXPECT_FALSE(fs::exists(png / "frame_000006.png")) << "a frame was written";
+  EXPECT_EQ(file_bytes(png / "frame_000012.png"), "my notes, not a frame");
+}
+
 TEST(VideoExport, ComposingAheadOnASecondThreadWritesTheSameFile) {
   TempDir dir;
   const Episode e = clamped_episode(45);
