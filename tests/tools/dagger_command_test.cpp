@@ -252,6 +252,7 @@ std::vector<fs::path> temporaries_below(const fs::path& dir) {
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     if (alvinn::is_temporary_name(e.path().filename().string())) out.push_back(e.path());
   }
+  std::sort(out.begin(), out.end());
   return out;
 }
 
@@ -273,7 +274,8 @@ TEST_F(DaggerCommand, ModelSaveKilledMidWriteIsCleanedUpByTheResumedRun) {
   kill(-pid, SIGKILL);
   ASSERT_EQ(waitpid(pid, &st, 0), pid);
   ASSERT_TRUE(WIFSIGNALED(st));
-  ASSERT_EQ(temporaries_below(run), std::vector<fs::path>{tmp});
+  // The temporary and the lock file through which its (now killed) writer owned it.
+  ASSERT_EQ(temporaries_below(run), (std::vector<fs::path>{tmp, tmp.string() + ".lock"}));
 
   const Result r = run_resume(run);
   ASSERT_EQ(r.code, 0) << r.output;
