@@ -8,6 +8,8 @@
 #include <chrono>
 #include <fstream>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "common/error.h"
 #include "common/text_file.h"
@@ -50,18 +52,63 @@ TEST(Manifest, ReopenedWriterContinuesNumberingAndSameNameReplaces) {
 
 TEST(Manifest, UnlistedFilesAndTemporariesDoNotCount) {
   TempDir dir;
-  DatasetWriter w(dir.path());
-  w.add(make_episode(5));
-  write_episode_file(dir.path() / "stray.h5", make_episode(3));
-  std::ofstream(dir.path() / "episode_000009.h5.tmp-99999999") << "partial";
-  EXPECT_EQ(read_manifest(dir.path()).episodes.size(), 1u);
-  EXPECT_EQ(scan_episode_files(dir.path()),
-            (std::vector<std::string>{"episode_000000.h5", "stray.h5"}));
+  const fs::path tmp = dir.path() / "episode_000009.tmp-99999999.h5";
+  {
+    DatasetWriter w(dir.path());
+    w.add(make_episode(5));
+    write_episode_file(dir.path() / "stray.h5", make_episode(3));
+    // A writer killed mid-write: its temporary and lock file stay, its lock goes with it.
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      FileLock owner = own_temporary(tmp);
+      std::ofstream(tmp) << "partial";
+      ::_exit(0);
+    }
+    ASSERT_EQ(::waitpid(child, nullptr, 0), child);
+    EXPECT_EQ(read_manifest(dir.path()).episodes.size(), 1u);
+    EXPECT_EQ(scan_episode_files(dir.path()),
+              (std::vector<std::string>{"episode_000000.h5", "stray.h5"}));
+  }
   // A reopened writer removes the dead writer's temporary and skips names on disk.
   DatasetWriter again(dir.path());
-  EXPECT_FALSE(fs::exists(dir.path() / "episode_000009.h5.tmp-99999999"));
+  EXPECT_FALSE(fs::exists(tmp));
   EXPECT_EQ(again.adopt("stray.h5").steps, 3u);
   EXPECT_EQ(read_manifest(dir.path()).episodes.size(), 2u);
+}
+
+// Review of issue 19: nothing kept two writers out of one dataset folder. The second fails
+// at once, naming the folder and the process that writes it; when the first ends, it may.
+TEST(Manifest, ASecondWriterOfAFolderIsRefusedNamingTheFolderAndTheOther) {
+  TempDir dir;
+  const fs::path data = dir.path() / "data";
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::close(ready[0]);
+    DatasetWriter w(data);
+    (void)!::write(ready[1], "x", 1);
+    ::pause();
+    ::_exit(0);
+  }
+  ::close(ready[1]);
+  char c = 0;
+  ASSERT_EQ(::read(ready[0], &c, 1), 1);
+  ::close(ready[0]);
+  try {
+    DatasetWriter second(data);
+    ADD_FAILURE() << "a second writer of " << data << " was let in";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(data.string()), std::string::npos) << m;
+    EXPECT_NE(m.find("PID " + std::to_string(child)), std::string::npos) << m;
+  }
+  ::kill(child, SIGKILL);  // a killed writer's lock goes with it
+  ::waitpid(child, nullptr, 0);
+  DatasetWriter after(data);
+  EXPECT_EQ(after.manifest().episodes.size(), 0u);
 }
 
 TEST(Manifest, VerifyFindsMissingAndChangedFiles) {
