@@ -5,9 +5,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <mutex>
 #include <utility>
+#include <vector>
 
 #include "common/error.h"
 
@@ -15,6 +18,25 @@ namespace fs = std::filesystem;
 
 namespace alvinn {
 namespace {
+
+// Every FileLock of this process that holds a descriptor, for close_inherited_file_locks().
+std::mutex& registry_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::vector<FileLock*>& registry() {
+  static std::vector<FileLock*> r;
+  return r;
+}
+void enrol(FileLock* l) {
+  std::lock_guard<std::mutex> g(registry_mutex());
+  registry().push_back(l);
+}
+void withdraw(FileLock* l) {
+  std::lock_guard<std::mutex> g(registry_mutex());
+  auto& r = registry();
+  r.erase(std::remove(r.begin(), r.end(), l), r.end());
+}
 
 // The lock file's line (at most 4 KiB of it).
 std::string read_fd(int fd) {
@@ -73,7 +95,18 @@ void write_holder(int fd, const fs::path& file, const std::string& holder) {
 }  // namespace
 
 FileLock::FileLock(fs::path path, int fd, std::string text)
-    : path_(std::move(path)), fd_(fd), text_(std::move(text)), pid_(::getpid()) {}
+    : path_(std::move(path)), fd_(fd), text_(std::move(text)), pid_(::getpid()) {
+  enrol(this);
+}
+
+void close_inherited_file_locks() {
+  // No mutex: the child has one thread, and the parent's other threads were not copied.
+  for (FileLock* l : registry()) l->close_in_child();
+}
+
+void FileLock::close_in_child() {
+  if (fd_ >= 0 && pid_ != ::getpid()) ::close(std::exchange(fd_, -1));
+}
 
 std::string this_process_text() {
   char host[256] = {};
@@ -120,9 +153,12 @@ FileLock::FileLock(FileLock&& other) noexcept
     : path_(std::move(other.path_)),
       fd_(std::exchange(other.fd_, -1)),
       text_(std::move(other.text_)),
-      pid_(other.pid_) {}
+      pid_(other.pid_) {
+  enrol(this);
+}
 
 FileLock::~FileLock() {
+  withdraw(this);
   if (fd_ < 0) return;
   // Unlinked while still held, so that a waiter on this inode sees it gone and starts again.
   if (pid_ == ::getpid()) ::unlink(path_.c_str());

@@ -39,6 +39,9 @@ class FileLock {
   // lives) it only closes the child's copy: the file stays its parent's.
   ~FileLock();
 
+  // In a forked child: closes the child's copy of the descriptor (close_inherited_file_locks).
+  void close_in_child();
+
   // What the file said when it was taken (take_abandoned) or what this holder wrote.
   const std::string& text() const { return text_; }
   const std::filesystem::path& path() const { return path_; }
@@ -53,5 +56,13 @@ class FileLock {
 
 // "PID N on HOST": who this process is, for a lock file's line.
 std::string this_process_text();
+
+// In a child just forked (without exec) that may outlive its parent — a rollout worker —
+// closes the child's copies of the parent's lock files. An flock is held while any copy of
+// its descriptor is open, so without this a killed command's workers, which die a moment
+// after it, kept its dataset locked and a rerun right after was refused (seen in CI). The
+// locks stay the parent's; the child's FileLock objects become empty. Call it while the child
+// has one thread (right after fork).
+void close_inherited_file_locks();
 
 }  // namespace alvinn

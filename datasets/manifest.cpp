@@ -1,11 +1,16 @@
 #include "datasets/manifest.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <system_error>
+#include <thread>
 #include <utility>
 
 #include "common/error.h"
@@ -237,14 +242,36 @@ std::vector<std::string> verify_dataset(const fs::path& dir, bool hashes) {
   return problems;
 }
 
+namespace {
+
+// Whether a lock file's "... PID N on HOST" names a process of this host that has ended.
+bool holder_is_gone(const std::string& held_by) {
+  const std::size_t at = held_by.rfind("PID ");
+  if (at == std::string::npos) return false;
+  char* end = nullptr;
+  const long pid = std::strtol(held_by.c_str() + at + 4, &end, 10);
+  char host[256] = {};
+  ::gethostname(host, sizeof host - 1);
+  return pid > 0 && std::string(end) == std::string(" on ") + host && !process_is_running(pid);
+}
+
+}  // namespace
+
 DatasetWriter::DatasetWriter(fs::path dir) : dir_(std::move(dir)) {
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (!fs::is_directory(dir_))
     throw Error(dir_.string(), "cannot create the dataset folder: " + ec.message());
   std::string held_by;
-  auto lock = FileLock::try_acquire(dir_ / kWriterLockName,
-                                    "alvinn dataset writer, " + this_process_text(), &held_by);
+  const std::string me = "alvinn dataset writer, " + this_process_text();
+  auto lock = FileLock::try_acquire(dir_ / kWriterLockName, me, &held_by);
+  // A writer of this host that is gone, whose lock is still held: its last children (a
+  // killed command's workers) are on their way out. Wait for them, a few seconds at most.
+  for (int i = 0; !lock && i < 100 && holder_is_gone(held_by); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (auto again = FileLock::try_acquire(dir_ / kWriterLockName, me, &held_by))
+      lock.emplace(std::move(*again));
+  }
   if (!lock) {
     throw Error(dir_.string(), "another process is writing this dataset (" +
                                    (held_by.empty() ? std::string("unknown") : held_by) +

@@ -29,7 +29,8 @@ foreach(h IN LISTS ALVINN_FUZZ_HARNESSES)
   add_executable(fuzz_replay_${h} ${PROJECT_SOURCE_DIR}/tests/fuzz/${h}_fuzz.cpp
                  ${PROJECT_SOURCE_DIR}/tests/fuzz/replay_main.cpp)
   if(ALVINN_SANITIZE)
-    target_sources(fuzz_replay_${h} PRIVATE ${PROJECT_SOURCE_DIR}/tests/lsan_suppressions.cpp)
+    target_sources(fuzz_replay_${h} PRIVATE ${PROJECT_SOURCE_DIR}/tests/lsan_suppressions.cpp
+                   ${PROJECT_SOURCE_DIR}/tests/fuzz/asan_options.cpp)
   endif()
   alvinn_target_defaults(fuzz_replay_${h})
   target_link_libraries(fuzz_replay_${h} PRIVATE ${ALVINN_FUZZ_LIBS_${h}})

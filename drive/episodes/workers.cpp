@@ -119,6 +119,7 @@ std::vector<EpisodeOutcome> run_in_workers(const std::vector<std::uint64_t>& see
         if (prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || getppid() != parent) _exit(6);
         close(fds[0]);
         for (const auto& r : running) close(r.fd);
+        close_inherited_file_locks();  // a dataset's lock goes when the command goes
         child_main(fds[1], fn, index, seeds[index], attempt);
       }
       close(fds[1]);

@@ -14,7 +14,8 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/harnesses.cmake)
 add_custom_target(alvinn_fuzzers)
 foreach(h IN LISTS ALVINN_FUZZ_HARNESSES)
   # The LeakSanitizer suppressions of the tests: third-party leaks (libhdf5's on a failed open).
-  add_executable(fuzz_${h} ${h}_fuzz.cpp ${PROJECT_SOURCE_DIR}/tests/lsan_suppressions.cpp)
+  add_executable(fuzz_${h} ${h}_fuzz.cpp ${PROJECT_SOURCE_DIR}/tests/lsan_suppressions.cpp
+                 asan_options.cpp)
   alvinn_target_defaults(fuzz_${h})
   target_link_libraries(fuzz_${h} PRIVATE ${ALVINN_FUZZ_LIBS_${h}})
   target_link_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)
