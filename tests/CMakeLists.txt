@@ -50,8 +50,9 @@ if(ALVINN_FUZZ_TESTS)
   endif()
   set(fuzz_env "ALVINN_FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz")
   add_test(NAME Fuzz.Build COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz.sh build)
+  # COST: CTest starts the long clang build first, beside the other tests, instead of last.
   set_tests_properties(Fuzz.Build PROPERTIES
-    FIXTURES_SETUP alvinn_fuzz ENVIRONMENT "${fuzz_env}" TIMEOUT 3600)
+    FIXTURES_SETUP alvinn_fuzz ENVIRONMENT "${fuzz_env}" TIMEOUT 3600 COST 10000)
   # Short and deterministic: a fixed seed, from the seed corpus alone, on the portable backend
   # whatever the CPU, so at most `runs` inputs that are the same on every machine (all tried
   # before they went in) or 20 s. The episode-file harness is slow (~130 inputs/s: an HDF5
