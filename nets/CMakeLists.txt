@@ -72,8 +72,9 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   if(ALVINN_FUZZ)
     # The fuzz build (clang) instruments the readers of outside input; the kernels read none,
     # and ASan made clang take 150 s for each of two AVX-512 files (4 s without: 280 of the
-    # build's 700 CPU seconds). This also drops their coverage counters, so which backend the
-    # CPU runs does not steer the fuzzer. The GCC sanitizer build of the tests covers them.
+    # build's 700 s of compile jobs). This also drops their coverage counters, so which
+    # backend the CPU runs does not steer the fuzzer. The GCC sanitizer build of the tests
+    # covers them.
     list(APPEND avx2_options -fno-sanitize=all)
     list(APPEND avx512_options -fno-sanitize=all)
   endif()
