@@ -7,12 +7,14 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 #include <utility>
 #include <vector>
 
 #include "common/error.h"
+#include "common/text_file.h"
 
 namespace fs = std::filesystem;
 
@@ -38,6 +40,12 @@ void withdraw(FileLock* l) {
   r.erase(std::remove(r.begin(), r.end(), l), r.end());
 }
 
+std::string host_name() {
+  char host[256] = {};
+  ::gethostname(host, sizeof host - 1);
+  return host;
+}
+
 // The lock file's line (at most 4 KiB of it).
 std::string read_fd(int fd) {
   char buf[4096];
@@ -56,8 +64,9 @@ bool still_linked(int fd, const fs::path& file) {
          a.st_ino == b.st_ino;
 }
 
-// Locks `file` (creating it); -1 with `*busy` when `wait` is false and another holds it.
-int lock(const fs::path& file, bool wait, bool create, bool* busy, std::string* held_by) {
+// Locks `file` (creating it when `create`); -1 when `wait` is false and another holds it, or
+// when `create` is false and the file is missing.
+int lock(const fs::path& file, bool wait, bool create, std::string* held_by) {
   for (;;) {
     const int fd = ::open(file.c_str(), O_RDWR | O_CLOEXEC | (create ? O_CREAT : 0), 0644);
     if (fd < 0) {
@@ -72,10 +81,7 @@ int lock(const fs::path& file, bool wait, bool create, bool* busy, std::string* 
       const int err = errno;
       if (held_by) *held_by = read_fd(fd);
       ::close(fd);
-      if (err == EWOULDBLOCK) {
-        *busy = true;
-        return -1;
-      }
+      if (err == EWOULDBLOCK) return -1;
       throw Error(file.string(), std::string("cannot lock: ") + std::strerror(err));
     }
     if (still_linked(fd, file)) return fd;
@@ -109,14 +115,19 @@ void FileLock::close_in_child() {
 }
 
 std::string this_process_text() {
-  char host[256] = {};
-  ::gethostname(host, sizeof host - 1);
-  return "PID " + std::to_string(::getpid()) + " on " + host;
+  return "PID " + std::to_string(::getpid()) + " on " + host_name();
+}
+
+bool holder_is_gone(const std::string& holder) {
+  const std::size_t at = holder.rfind("PID ");
+  if (at == std::string::npos) return false;
+  char* end = nullptr;
+  const long pid = std::strtol(holder.c_str() + at + 4, &end, 10);
+  return pid > 0 && std::string(end) == " on " + host_name() && !process_is_running(pid);
 }
 
 FileLock FileLock::acquire(const fs::path& file, const std::string& holder) {
-  bool busy = false;
-  const int fd = lock(file, true, true, &busy, nullptr);
+  const int fd = lock(file, true, true, nullptr);
   FileLock l(file, fd, holder);
   write_holder(fd, file, holder);
   return l;
@@ -124,8 +135,7 @@ FileLock FileLock::acquire(const fs::path& file, const std::string& holder) {
 
 std::optional<FileLock> FileLock::try_acquire(const fs::path& file, const std::string& holder,
                                               std::string* held_by) {
-  bool busy = false;
-  const int fd = lock(file, false, true, &busy, held_by);
+  const int fd = lock(file, false, true, held_by);
   if (fd < 0) return std::nullopt;
   FileLock l(file, fd, holder);
   write_holder(fd, file, holder);
@@ -134,9 +144,8 @@ std::optional<FileLock> FileLock::try_acquire(const fs::path& file, const std::s
 
 std::optional<FileLock> FileLock::take_abandoned(const fs::path& file,
                                                  std::string_view text_prefix) {
-  bool busy = false;
   try {
-    const int fd = lock(file, false, false, &busy, nullptr);
+    const int fd = lock(file, false, false, nullptr);
     if (fd < 0) return std::nullopt;
     std::string text = read_fd(fd);
     if (!text.starts_with(text_prefix)) {

@@ -57,6 +57,11 @@ class FileLock {
 // "PID N on HOST": who this process is, for a lock file's line.
 std::string this_process_text();
 
+// Whether a lock file's line ending in this_process_text() names a process of this host that
+// has ended (process_is_running): its lock, if still held, is held by its children on their
+// way out. False for another host's process or a line in another form.
+bool holder_is_gone(const std::string& holder);
+
 // In a child just forked (without exec) that may outlive its parent — a rollout worker —
 // closes the child's copies of the parent's lock files. An flock is held while any copy of
 // its descriptor is open, so without this a killed command's workers, which die a moment

@@ -37,6 +37,11 @@ bool fsync_path(const fs::path& p, bool folder) {
   return ok;
 }
 
+// The PID part of a temporary's name: 1 to 9 digits.
+bool is_pid_text(std::string_view pid) {
+  return !pid.empty() && pid.size() <= 9 && pid.find_first_not_of("0123456789") == pid.npos;
+}
+
 // The PID in a temporary's name, or -1 when the name is not a temporary's.
 long temporary_pid(std::string_view name) {
   const std::size_t at = name.rfind(kMarker);
@@ -44,7 +49,7 @@ long temporary_pid(std::string_view name) {
   const std::string_view rest = name.substr(at + kMarker.size());
   const std::size_t digits = rest.find_first_not_of("0123456789");
   const std::string_view pid = rest.substr(0, digits);
-  if (pid.empty() || pid.size() > 9) return -1;
+  if (!is_pid_text(pid)) return -1;
   if (digits != std::string_view::npos && rest[digits] != '.') return -1;
   return std::stol(std::string(pid));
 }
@@ -57,9 +62,6 @@ std::pair<std::string, std::string> temporary_parts(const fs::path& target) {
 }
 
 fs::path lock_path(const fs::path& tmp) { return tmp.string() + std::string(kLockSuffix); }
-
-// own_temporary for a writer of `target`, whose errors name the target (the user's file).
-FileLock own_temporary_of(const fs::path& target, const fs::path& tmp);
 
 // The test hook of the header comment.
 void stop_here_if_asked(const fs::path& target) {
@@ -111,24 +113,17 @@ bool is_temporary_of(const fs::path& target, std::string_view file_name) {
   if (!file_name.starts_with(prefix) || !file_name.ends_with(suffix)) return false;
   const std::string_view pid =
       file_name.substr(prefix.size(), file_name.size() - prefix.size() - suffix.size());
-  return !pid.empty() && pid.size() <= 9 && pid.find_first_not_of("0123456789") == pid.npos;
+  return is_pid_text(pid);
 }
 
-FileLock own_temporary(const fs::path& tmp) {
-  return FileLock::acquire(lock_path(tmp), std::string(kLockText) + ", " + this_process_text());
-}
-
-namespace {
-
-FileLock own_temporary_of(const fs::path& target, const fs::path& tmp) {
+FileLock own_temporary(const fs::path& tmp, const fs::path& target) {
   try {
-    return own_temporary(tmp);
+    return FileLock::acquire(lock_path(tmp), std::string(kLockText) + ", " + this_process_text());
   } catch (const Error& e) {
+    if (target.empty()) throw;
     throw Error(target.string(), std::string("cannot write: ") + e.what());
   }
 }
-
-}  // namespace
 
 bool remove_if_abandoned(const fs::path& tmp) {
   const std::optional<FileLock> lock = FileLock::take_abandoned(lock_path(tmp), kLockText);
@@ -154,7 +149,7 @@ void commit_temporary(const fs::path& tmp, const fs::path& target) {
 void write_via_temporary(const fs::path& target,
                          const std::function<void(const fs::path& tmp)>& write) {
   const fs::path tmp = temporary_path(target);
-  const FileLock owner = own_temporary_of(target, tmp);
+  const FileLock owner = own_temporary(tmp, target);
   try {
     write(tmp);
   } catch (...) {
@@ -166,7 +161,7 @@ void write_via_temporary(const fs::path& target,
 
 void write_file_atomically(const fs::path& target, std::string_view bytes) {
   const fs::path tmp = temporary_path(target);
-  const FileLock owner = own_temporary_of(target, tmp);
+  const FileLock owner = own_temporary(tmp, target);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw Error(target.string(), "cannot create " + tmp.string() + ": " + errno_text());
   std::size_t done = 0;

@@ -52,8 +52,9 @@ bool is_temporary_of(const std::filesystem::path& target, std::string_view file_
 // Makes this process the owner of the temporary `tmp` (before it is created) until the
 // returned lock is destroyed, which must be after `tmp` is renamed or removed. Waits while
 // another process owns a temporary of the same name (another host or container with the same
-// PID). Throws alvinn::Error(tmp, problem) when the lock file cannot be made.
-FileLock own_temporary(const std::filesystem::path& tmp);
+// PID). Throws alvinn::Error when the lock file cannot be made, naming `target` (the user's
+// file that `tmp` becomes) when given, else the lock file.
+FileLock own_temporary(const std::filesystem::path& tmp, const std::filesystem::path& target = {});
 
 // Removes the temporary `tmp` (a file, or a folder being staged, with all it holds) and its
 // lock file when its owner is gone: the lock file is there, says it is an alvinn temporary's,

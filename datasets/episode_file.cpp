@@ -491,13 +491,7 @@ void write_episode_file(const fs::path& path, const Episode& episode) {
     throw Error(path.string(), "refusing to write an inconsistent episode: " + p.message());
   }
   const fs::path tmp = temporary_path(path);
-  const FileLock owner = [&] {
-    try {
-      return own_temporary(tmp);
-    } catch (const Error& e) {
-      throw Error(path.string(), std::string("cannot be written: ") + e.what());
-    }
-  }();
+  const FileLock owner = own_temporary(tmp, path);
   {
     std::lock_guard lock(hdf5_mutex());
     quiet_hdf5();

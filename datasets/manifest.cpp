@@ -1,12 +1,9 @@
 #include "datasets/manifest.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <system_error>
@@ -241,21 +238,6 @@ std::vector<std::string> verify_dataset(const fs::path& dir, bool hashes) {
   }
   return problems;
 }
-
-namespace {
-
-// Whether a lock file's "... PID N on HOST" names a process of this host that has ended.
-bool holder_is_gone(const std::string& held_by) {
-  const std::size_t at = held_by.rfind("PID ");
-  if (at == std::string::npos) return false;
-  char* end = nullptr;
-  const long pid = std::strtol(held_by.c_str() + at + 4, &end, 10);
-  char host[256] = {};
-  ::gethostname(host, sizeof host - 1);
-  return pid > 0 && std::string(end) == std::string(" on ") + host && !process_is_running(pid);
-}
-
-}  // namespace
 
 DatasetWriter::DatasetWriter(fs::path dir) : dir_(std::move(dir)) {
   std::error_code ec;

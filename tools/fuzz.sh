@@ -64,9 +64,9 @@ mkdir -p "$work" "$artifacts"
 log="$build/logs/$harness-$(date -u +%Y%m%dT%H%M%S)-$$.log"
 mkdir -p "$(dirname "$log")"
 # Leaks and memory: LSan on, one input may use at most 2 GiB (allocation bombs are findings).
-# A malloc() that cannot succeed returns NULL, as glibc's does (tests/fuzz/asan_options.cpp
-# says why); the harnesses have it built in, and ASAN_OPTIONS overrides only the flags it names.
-export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1}"
+# A malloc() that cannot succeed returns NULL, as glibc's does: the harnesses have that built
+# in (tests/fuzz/asan_options.cpp says why), and ASAN_OPTIONS overrides only the flags it names.
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 status=0
 start=$(date +%s)
