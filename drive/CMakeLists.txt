@@ -37,6 +37,7 @@ add_library(alvinn_drive STATIC
   world/path.cpp
   world/route_planner.cpp
   world/network_build.cpp
+  world/network_summary.cpp
   world/scenario.cpp
   world/subprocess.cpp
   world/toml_keys.cpp

@@ -6,6 +6,7 @@ add_executable(alvinn
   cli_options.cpp
   cmd_video.cpp
   cmd_drive.cpp
+  cmd_net.cpp
   cmd_render.cpp
   cmd_scenarios.cpp
   cmd_train.cpp

@@ -3,6 +3,7 @@
 #include <cstdlib>
 
 #include "drive/episodes/workers.h"
+#include "drive/world/network_build.h"
 #include "drive/world/scenario.h"
 
 namespace alvinn::tools {
@@ -24,6 +25,39 @@ void add_scenario_option(CLI::App* cmd, std::string& scenario) {
   cmd->add_option("--scenario", scenario,
                   "Built-in scenario name or scenario TOML file, optionally NAME:lane=N")
       ->capture_default_str();
+}
+
+void add_network_options(CLI::App* cmd, NetworkChoice& choice) {
+  CLI::Option* net = cmd->add_option(
+      "--net", choice.net,
+      "Drive any SUMO network instead: a .net.xml or a .sumocfg (automatic long route, random "
+      "traffic)");
+  CLI::Option* osm = cmd->add_option(
+      "--osm", choice.osm,
+      "Drive an OpenStreetMap extract instead (imported with netconvert as `alvinn net --osm` "
+      "does)");
+  net->excludes(osm);
+}
+
+drive::Scenario prepare_chosen_scenario(const std::string& scenario, const NetworkChoice& choice,
+                                        int traffic, std::uint64_t seed,
+                                        const std::string& work_dir) {
+  const int vehicles = traffic >= 0 ? traffic : 30;
+  if (!choice.osm.empty()) {
+    // An OpenStreetMap file whatever its name ends in.
+    drive::Scenario s = drive::scenario_for_net(choice.osm, vehicles, seed);
+    if (s.osm_file.empty()) {
+      s.osm_file = s.net_file.empty() ? s.sumocfg_file : s.net_file;
+      s.net_file.clear();
+      s.sumocfg_file.clear();
+    }
+    s.fingerprint = drive::scenario_fingerprint(s);
+    return drive::convert_network(s, work_dir + "/net_" + s.name);
+  }
+  if (!choice.net.empty()) {
+    return drive::prepare_network_scenario(choice.net, vehicles, seed, work_dir);
+  }
+  return drive::prepare_scenario(scenario, work_dir);
 }
 
 void add_policy_option(CLI::App* cmd, std::string& policy) {

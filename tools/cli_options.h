@@ -12,6 +12,7 @@
 #include <string>
 
 #include "common/config_keys.h"
+#include "drive/world/scenario.h"
 
 namespace alvinn::tools {
 
@@ -23,6 +24,21 @@ inline const Range kEpisodeCountRange = Range::integers(1, 100000);
 
 // --scenario NAME|FILE[:lane=N]: a built-in scenario or a scenario TOML file.
 void add_scenario_option(CLI::App* cmd, std::string& scenario);
+// What to drive on: --scenario, or any network a user brings, --net (a .net.xml or a
+// .sumocfg) or --osm (an OpenStreetMap extract, imported as `alvinn net --osm` does).
+struct NetworkChoice {
+  std::string net;
+  std::string osm;
+};
+// --net FILE and --osm FILE.osm, each excluding the other.
+void add_network_options(CLI::App* cmd, NetworkChoice& choice);
+// The scenario to drive, converted into `work_dir`: --scenario's unless --net or --osm is
+// given, then that network with an automatic route, `traffic` vehicles (30 when -1) and
+// `seed`. Throws alvinn::Error naming the file for a bad scenario or network.
+drive::Scenario prepare_chosen_scenario(const std::string& scenario, const NetworkChoice& choice,
+                                        int traffic, std::uint64_t seed,
+                                        const std::string& work_dir);
+
 // --policy expert|MODEL.alv: who drives.
 void add_policy_option(CLI::App* cmd, std::string& policy);
 // --episodes N, in kEpisodeCountRange.

@@ -26,6 +26,7 @@ namespace {
 
 struct CollectArgs {
   std::string scenario = drive::default_scenario_name();
+  NetworkChoice network;
   std::string policy = "expert";
   double beta = -1;  // default: 1 for the expert, 0 for a model
   int episodes = 1;
@@ -46,7 +47,8 @@ void run_collect(const CollectArgs& a) {
   problems.need(!expert || a.beta < 0 || a.beta >= 1, "--beta < 1 needs a model as --policy");
   problems.throw_if_any("alvinn collect");
   ScratchDir work("collect");
-  const drive::Scenario scenario = drive::prepare_scenario(a.scenario, work.path());
+  const drive::Scenario scenario =
+      prepare_chosen_scenario(a.scenario, a.network, a.traffic, a.seed, work.path());
   const drive::RecoveryConfig recovery;
 
   // Named after what the folder already counts (record_episodes); an episode it counts
@@ -78,6 +80,7 @@ void register_collect(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "collect", "Record labelled camera episodes (expert, model or beta-mixture) into a dataset");
   add_scenario_option(cmd, a->scenario);
+  add_network_options(cmd, a->network);
   add_policy_option(cmd, a->policy);
   cmd->add_option("--beta", a->beta,
                   "Probability that the expert drives a step (default 1 for expert, 0 for a model)")

@@ -33,7 +33,7 @@ namespace {
 
 struct DriveArgs {
   std::string scenario = drive::default_scenario_name();
-  std::string net;
+  NetworkChoice network;
   std::string policy = "expert";
   int episodes = 1;
   std::uint64_t seed = 1;
@@ -100,10 +100,7 @@ void run_drive(const DriveArgs& args) {
 
   ScratchDir work("drive");
   const drive::Scenario scenario =
-      args.net.empty()
-          ? drive::prepare_scenario(args.scenario, work.path())
-          : drive::prepare_network_scenario(args.net, args.traffic >= 0 ? args.traffic : 30,
-                                            args.seed, work.path());
+      prepare_chosen_scenario(args.scenario, args.network, args.traffic, args.seed, work.path());
 
   std::vector<std::uint64_t> seeds;
   for (int i = 0; i < args.episodes; ++i)
@@ -185,8 +182,7 @@ void register_drive(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "drive", "Drive episodes of a policy in SUMO traffic (headless) and report PilotNet metrics");
   add_scenario_option(cmd, args->scenario);
-  cmd->add_option("--net", args->net,
-                  "Drive any SUMO .net.xml instead (automatic long route, random traffic)");
+  add_network_options(cmd, args->network);
   add_policy_option(cmd, args->policy);
   add_episodes_option(cmd, args->episodes);
   add_seed_option(cmd, args->seed);

@@ -32,6 +32,7 @@ namespace {
 
 struct RenderArgs {
   std::string scenario = drive::default_scenario_name();
+  NetworkChoice network;
   double time_s = 20;
   std::string out;
   int scale = 10;
@@ -64,7 +65,8 @@ void run_render(const RenderArgs& args) {
   for (const auto& png : {ego_png, bev_png}) claim_output_file(png, kPngFileKind);
 
   ScratchDir work("render");
-  const drive::Scenario scenario = drive::prepare_scenario(args.scenario, work.path());
+  const drive::Scenario scenario =
+      prepare_chosen_scenario(args.scenario, args.network, args.traffic, args.seed, work.path());
 
   Snapshot last;
   drive::EpisodeSpec spec;
@@ -129,6 +131,7 @@ void register_render(CLI::App& app) {
       "Drive a scenario with the expert until --time, then write the ego camera view "
       "(PREFIX_ego.png) and a bird's-eye view (PREFIX_bev.png)");
   add_scenario_option(cmd, args->scenario);
+  add_network_options(cmd, args->network);
   cmd->add_option("--time", args->time_s, "[s] simulated time to drive before the picture")
       ->capture_default_str();
   add_out_option(cmd, args->out, "output prefix, e.g. docs/img/oval", true);

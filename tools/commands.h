@@ -19,6 +19,8 @@ void register_drive(CLI::App& app);
 void register_scenarios(CLI::App& app);
 // `alvinn train` (tools/cmd_train.cpp).
 void register_train(CLI::App& app);
+// `alvinn net` (tools/cmd_net.cpp).
+void register_net(CLI::App& app);
 // `alvinn render` (tools/cmd_render.cpp).
 void register_render(CLI::App& app);
 // `alvinn video` (tools/cmd_video.cpp).

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   // In the order of the workflow: tracks, driving, camera, data, learning, outputs.
   alvinn::tools::register_scenarios(app);
   alvinn::tools::register_drive(app);
+  alvinn::tools::register_net(app);
   alvinn::tools::register_render(app);
   alvinn::tools::register_collect(app);
   alvinn::tools::register_train(app);

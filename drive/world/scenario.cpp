@@ -23,7 +23,7 @@ namespace {
 // What a scenario file says, before paths are resolved and the network kind is checked.
 struct ScenarioText {
   Scenario s;
-  std::string net, nodes, edges, sumocfg;
+  std::string net, nodes, edges, sumocfg, osm;
   std::vector<std::string> routes;
 };
 
@@ -42,6 +42,8 @@ const ConfigKey<ScenarioText> kKeys[] = {
     {"network", "edges", ALVINN_MEMBER(std::string, t.edges), Range::any(), "plain edge XML"},
     {"network", "sumocfg", ALVINN_MEMBER(std::string, t.sumocfg), Range::any(),
      "a SUMO configuration"},
+    {"network", "osm", ALVINN_MEMBER(std::string, t.osm), Range::any(),
+     "an OpenStreetMap extract (.osm), imported with netconvert"},
     {"traffic", "vehicles", ALVINN_MEMBER(int, t.s.traffic_vehicles),
      Range::integers(0, kMaxTrafficVehicles), "vehicles on random routes, kept constant"},
     {"traffic", "routes", ALVINN_MEMBER(std::vector<std::string>, t.routes), Range::any(),
@@ -53,6 +55,8 @@ const ConfigKey<ScenarioText> kKeys[] = {
      "or: start here and keep driving"},
     {"ego", "lane", ALVINN_MEMBER(int, t.s.ego_lane), Range::integers(0, 16),
      "lane index on each route edge, 0 = rightmost"},
+    {"ego", "vclass", ALVINN_MEMBER(std::string, t.s.ego_vclass), Range::any(),
+     "SUMO vehicle class (default: passenger, or the network's only class)"},
     {"ego", "target_speed_mps", ALVINN_MEMBER(double, t.s.target_speed_mps), Range::closed(1, 40),
      "[m/s]"},
     {"episode", "control_hz", ALVINN_MEMBER(double, t.s.control_hz), Range::closed(1, 100),
@@ -103,9 +107,13 @@ Scenario parse_scenario(std::string_view text, const std::string& file,
               (named ? "" : "; set name = \"...\""));
 
   if (root["network"].is_table()) {
-    const int kinds = !t.net.empty() + (!t.nodes.empty() || !t.edges.empty()) + !t.sumocfg.empty();
+    const int kinds = !t.net.empty() + (!t.nodes.empty() || !t.edges.empty()) +
+                      !t.sumocfg.empty() + !t.osm.empty();
     if (kinds != 1) {
-      pr.add("[network] needs exactly one of: net, nodes + edges, sumocfg");
+      pr.add("[network] needs exactly one of: net, nodes + edges, sumocfg, osm");
+    } else if (!t.osm.empty()) {
+      s.osm_file = resolve_path(base_dir, t.osm);
+      require_file(s.osm_file, "network.osm", pr);
     } else if (!t.net.empty()) {
       s.net_file = resolve_path(base_dir, t.net);
       require_file(s.net_file, "network.net", pr);
@@ -133,6 +141,15 @@ Scenario parse_scenario(std::string_view text, const std::string& file,
   if (!s.ego_route.empty() && !s.ego_start_edge.empty()) {
     pr.add("ego: give either route or start_edge, not both");
   }
+  if (!s.ego_vclass.empty()) {
+    const auto& known = sumo_vehicle_classes();
+    if (std::find(known.begin(), known.end(), s.ego_vclass) == known.end()) {
+      std::string list;
+      for (const auto& c : known) list += (list.empty() ? "" : ", ") + c;
+      pr.add("ego.vclass: '" + s.ego_vclass + "' is not a SUMO vehicle class (one of: " + list +
+             ")");
+    }
+  }
   if (root["episode"].is_table() && s.length_m <= 0 && s.length_s <= 0) {
     pr.add("[episode] needs length_m or length_s > 0");
   }
@@ -147,6 +164,7 @@ std::string scenario_to_toml(const Scenario& s) {
   t.nodes = s.nodes_file;
   t.edges = s.edges_file;
   t.sumocfg = s.sumocfg_file;
+  t.osm = s.osm_file;
   t.routes = s.route_files;
   std::string text = write_toml<ScenarioText>(kKeys, t, "", false);
   // No route is written as no key: the parser refuses an explicit empty one (a typo there
@@ -206,13 +224,39 @@ Scenario resolve_scenario(const std::string& name_or_file, const std::string& wo
   return materialize_builtin(name_or_file, (fs::path(work_dir) / "builtin").string());
 }
 
+const std::vector<std::string>& sumo_vehicle_classes() {
+  static const std::vector<std::string> kClasses = {
+      "private",    "emergency", "authority", "army",     "vip",          "pedestrian",
+      "passenger",  "hov",       "taxi",      "bus",      "coach",        "delivery",
+      "truck",      "trailer",   "motorcycle", "moped",   "bicycle",      "evehicle",
+      "tram",       "rail_urban", "rail",     "rail_electric", "rail_fast", "ship",
+      "custom1",    "custom2"};
+  return kClasses;
+}
+
 Scenario scenario_for_net(const std::string& net_file, int vehicles, std::uint64_t seed) {
   if (!fs::is_regular_file(net_file)) throw Error(net_file, "network file does not exist");
   Scenario s;
-  s.net_file = fs::absolute(net_file).lexically_normal().string();
-  s.source_file = s.net_file;
+  const std::string path = fs::absolute(net_file).lexically_normal().string();
+  std::string stem = fs::path(net_file).filename().string();
+  // The kind from the name; the name without its kind's suffix (osm.net.xml is "osm", so the
+  // converted network is net_osm/osm.net.xml, not osm.net.xml.net.xml).
+  const auto strip = [&stem](std::string_view suffix) {
+    if (stem.size() <= suffix.size() || !stem.ends_with(suffix)) return false;
+    stem.resize(stem.size() - suffix.size());
+    return true;
+  };
+  if (strip(".sumocfg")) {
+    s.sumocfg_file = path;
+  } else if (strip(".osm") || strip(".osm.xml")) {
+    s.osm_file = path;
+  } else {
+    s.net_file = path;
+    if (!strip(".net.xml")) strip(".xml");
+  }
+  s.source_file = path;
   // A name for the work folder's paths, made plain whatever the user's file is called.
-  s.name = plain_name_from(fs::path(net_file).filename().string());
+  s.name = plain_name_from(stem);
   s.description = "user network with an automatic route";
   s.traffic_vehicles = vehicles;
   s.seed = seed;
@@ -222,7 +266,7 @@ Scenario scenario_for_net(const std::string& net_file, int vehicles, std::uint64
 std::string scenario_fingerprint(const Scenario& s) {
   Fnv1a64 h;
   std::vector<std::string> files = {s.source_file, s.net_file, s.nodes_file, s.edges_file,
-                                    s.sumocfg_file};
+                                    s.sumocfg_file, s.osm_file};
   files.insert(files.end(), s.route_files.begin(), s.route_files.end());
   for (const auto& f : files) {
     if (f.empty()) continue;

@@ -24,10 +24,12 @@ struct Scenario {
   // prepare_scenario: two scenarios of one name and fingerprint drive the same roads.
   std::string fingerprint;
 
-  // Network: exactly one of net_file, (nodes_file + edges_file), sumocfg_file.
+  // Network: exactly one of net_file, (nodes_file + edges_file), sumocfg_file, osm_file
+  // (an OpenStreetMap extract, imported with netconvert: network_build.h).
   std::string net_file;
   std::string nodes_file, edges_file;
   std::string sumocfg_file;
+  std::string osm_file;
 
   std::vector<std::string> route_files;  // extra SUMO route/flow files (optional)
   int traffic_vehicles = 0;              // vehicles generated on random routes, kept constant
@@ -37,7 +39,11 @@ struct Scenario {
   std::vector<std::string> ego_route;
   bool ego_loop = false;
   std::string ego_start_edge;
-  int ego_lane = 0;                // lane index on each route edge, 0 = rightmost
+  int ego_lane = 0;  // lane index among the edge's lanes open to the ego, 0 = rightmost
+  // The ego's SUMO vehicle class ("passenger", "bus", "vip", ...); "" = automatic: a
+  // passenger car, or the network's only class when no lane allows passenger cars
+  // (World::ego_vclass() says which it became).
+  std::string ego_vclass;
   double target_speed_mps = 13.0;  // [m/s]
 
   double control_hz = 10;  // [Hz] control (and SUMO step) rate
@@ -84,8 +90,14 @@ Scenario materialize_builtin(const std::string& name, const std::string& dir);
 // A built-in name, or a path to a TOML file. Built-ins are written into `work_dir`.
 Scenario resolve_scenario(const std::string& name_or_file, const std::string& work_dir);
 
+// The SUMO vehicle classes a scenario may name (SUMO 1.15's list), for ego.vclass.
+const std::vector<std::string>& sumo_vehicle_classes();
+
 // A scenario that drives an existing SUMO network: an automatic long route, `vehicles` of
-// traffic, default settings otherwise. Throws alvinn::Error if the file does not exist.
+// traffic, default settings otherwise. The file's kind comes from its name: FILE.sumocfg is
+// a SUMO configuration, FILE.osm (or .osm.xml) an OpenStreetMap extract, anything else a
+// .net.xml; the scenario's name is the file's name without that suffix. Throws
+// alvinn::Error if the file does not exist.
 Scenario scenario_for_net(const std::string& net_file, int vehicles, std::uint64_t seed);
 
 // The fingerprint of a scenario as read (before its network is converted): FNV-1a 64 over

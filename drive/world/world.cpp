@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
+#include <set>
 #include <unordered_map>
 
 #include "common/error.h"
@@ -40,25 +42,38 @@ auto translated(const std::string& source, const char* what, F&& f) -> decltype(
   }
 }
 
-// When no lane of `edge` allows vehicle class `vclass`: the classes its lanes do allow
-// ("bus, bicycle"); "" when some lane allows it (or SUMO cannot say).
-std::string lane_classes_without(const std::string& edge, const std::string& vclass) {
-  std::vector<std::string> allowed;
-  try {
-    const int n = libsumo::Edge::getLaneNumber(edge);
-    for (int i = 0; i < n; ++i) {
-      const std::vector<std::string> a = libsumo::Lane::getAllowed(edge + "_" + std::to_string(i));
-      if (a.empty() || std::find(a.begin(), a.end(), vclass) != a.end()) return "";
-      for (const auto& c : a)
-        if (std::find(allowed.begin(), allowed.end(), c) == allowed.end()) allowed.push_back(c);
-    }
-  } catch (const std::exception&) {
-    return "";
-  }
-  std::string text;
-  for (const auto& c : allowed) text += (text.empty() ? "" : ", ") + c;
-  return text;
+bool lane_allows(const LaneGeometry& l, const std::string& vclass) {
+  return l.allowed.empty() || std::find(l.allowed.begin(), l.allowed.end(), vclass) != l.allowed.end();
 }
+
+// Squared distance from `p` to polyline `shape` [m^2].
+double distance2_to(const std::vector<Vec2>& shape, Vec2 p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < shape.size(); ++i) {
+    const Vec2 a = shape[i], b = shape[i + 1];
+    const double dx = b.x - a.x, dy = b.y - a.y;
+    const double len2 = dx * dx + dy * dy;
+    const double t =
+        len2 > 0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
+    const double ex = a.x + t * dx - p.x, ey = a.y + t * dy - p.y;
+    best = std::min(best, ex * ex + ey * ey);
+  }
+  return best;
+}
+
+// A traffic vehicle type: its own id, size [m], dynamics [m/s, m/s^2], driver imperfection
+// (SUMO's sigma) and colour. All share the ego's vehicle class.
+struct TrafficType {
+  const char* id;
+  double length_m, width_m, height_m, max_speed_mps, accel, decel, sigma, speed_dev;
+  unsigned char r, g, b;
+};
+constexpr TrafficType kTrafficTypes[] = {
+    {"alvinn_car", 4.5, 1.8, 1.5, 50, 2.6, 4.5, 0.5, 0.1, 230, 220, 40},
+    {"alvinn_compact", 3.8, 1.7, 1.5, 45, 3.0, 5.0, 0.5, 0.1, 60, 120, 220},
+    {"alvinn_sporty", 4.6, 1.85, 1.3, 60, 3.5, 6.0, 0.3, 0.15, 250, 250, 250},
+    {"alvinn_van", 5.5, 2.0, 2.2, 36, 2.0, 4.0, 0.6, 0.08, 90, 90, 90},
+};
 
 std::string format_double(double v) {
   char buf[64];
@@ -130,12 +145,77 @@ World::World(const Scenario& scenario, const WorldOptions& options)
     g_world_alive = false;
     throw Error(source_, "the network has no lanes");
   }
-  graph_ = std::make_unique<RoadGraph>(network_);
+  if (options.for_ego) {
+    try {
+      choose_ego_vclass(scenario.ego_vclass);
+    } catch (...) {
+      libsumo::Simulation::close();
+      g_world_alive = false;
+      throw;
+    }
+    drivable_.min = network_.min;
+    drivable_.max = network_.max;
+    for (const auto& l : network_.lanes)
+      if (l.internal || lane_allows(l, ego_vclass_)) drivable_.lanes.push_back(l);
+    graph_ = std::make_unique<RoadGraph>(drivable_);
+  } else {
+    graph_ = std::make_unique<RoadGraph>(network_);
+  }
   double cum = 0;
   for (const auto& e : graph_->edge_ids()) {
     cum += graph_->length_m(e);
     spawn_edges_.push_back(e);
     spawn_cumulative_m_.push_back(cum);
+  }
+}
+
+void World::choose_ego_vclass(const std::string& requested) {
+  // The classes the (normal) lanes allow; a lane open to all lets any class drive.
+  std::set<std::string> classes;
+  bool any_open_to_all = false;
+  for (const auto& l : network_.lanes) {
+    if (l.internal) continue;
+    if (l.allowed.empty()) any_open_to_all = true;
+    classes.insert(l.allowed.begin(), l.allowed.end());
+  }
+  const auto allowed_somewhere = [&](const std::string& c) {
+    return any_open_to_all || classes.count(c) > 0;
+  };
+  std::string list;
+  for (const auto& c : classes) list += (list.empty() ? "" : ", ") + c;
+  if (!requested.empty()) {
+    if (!allowed_somewhere(requested)) {
+      throw Error(source_, "no lane of the network is open to the ego's vehicle class '" +
+                               requested + "' (ego.vclass); its lanes allow only: " + list);
+    }
+    ego_vclass_ = requested;
+    return;
+  }
+  if (allowed_somewhere("passenger")) {
+    ego_vclass_ = "passenger";
+    return;
+  }
+  // No lane for cars: a network open to one class of motor vehicle (a circuit for "vip",
+  // a busway) is driven as that class; pedestrians and bicycles are never the ego's.
+  std::vector<std::string> motor;
+  for (const auto& c : classes)
+    if (c != "pedestrian" && c != "bicycle") motor.push_back(c);
+  if (motor.size() == 1) {
+    ego_vclass_ = motor.front();
+    return;
+  }
+  throw Error(source_, "no lane of the network is open to passenger cars (the ego's class "
+                       "unless the scenario names another in ego.vclass); its lanes allow "
+                       "only: " +
+                           (list.empty() ? std::string("nothing") : list));
+}
+
+std::string World::ego_lane_id() const {
+  if (!has_ego_) return "";
+  try {
+    return libsumo::Vehicle::getLaneID(kEgoId);
+  } catch (const std::exception&) {
+    return "";
   }
 }
 
@@ -165,6 +245,7 @@ void World::read_network() {
     for (const auto& c : libsumo::Lane::getLinks(id)) {
       l.links.push_back({c.approachedLane, c.direction == "t"});
     }
+    l.allowed = libsumo::Lane::getAllowed(id);
     network_.lanes.push_back(std::move(l));
   }
   std::sort(network_.lanes.begin(), network_.lanes.end(),
@@ -174,6 +255,7 @@ void World::read_network() {
   for (const auto& id : junction_ids) {
     network_.junctions.push_back({id, to_points(libsumo::Junction::getShape(id))});
   }
+  network_.traffic_lights = static_cast<int>(libsumo::TrafficLight::getIDList().size());
   bool first = true;
   auto grow = [&](const Vec2& p) {
     if (first) {
@@ -192,37 +274,60 @@ void World::read_network() {
 }
 
 void World::add_ego(const std::vector<std::string>& route, int lane) {
-  ALVINN_CHECK(!has_ego_ && !route.empty());
+  ALVINN_CHECK(!has_ego_ && !route.empty() && !ego_vclass_.empty());
+  const auto& lanes = graph_->lanes(route[0]);
+  if (lanes.empty()) {
+    throw Error(source_, "the ego's route starts on edge '" + route[0] +
+                             "', which has no lane open to the ego's vehicle class '" +
+                             ego_vclass_ + "'");
+  }
+  // SUMO's lane index of the ego's lane among those open to it.
+  const int sumo_lane = lanes[std::clamp<std::size_t>(lane < 0 ? 0 : lane, 0, lanes.size() - 1)]->index;
   try {
     libsumo::VehicleType::copy("DEFAULT_VEHTYPE", kEgoType);
+    libsumo::VehicleType::setVehicleClass(kEgoType, ego_vclass_);
     libsumo::VehicleType::setLength(kEgoType, options_.ego_length_m);
     libsumo::VehicleType::setWidth(kEgoType, options_.ego_width_m);
     libsumo::VehicleType::setColor(kEgoType, libsumo::TraCIColor(255, 40, 40, 255));
     libsumo::Route::add("ego_route", route);
-    const int lanes = static_cast<int>(graph_->lanes(route[0]).size());
-    libsumo::Vehicle::add(kEgoId, "ego_route", kEgoType, "now",
-                          std::to_string(std::clamp(lane, 0, std::max(0, lanes - 1))), "base", "0");
+    libsumo::Vehicle::add(kEgoId, "ego_route", kEgoType, "now", std::to_string(sumo_lane), "base",
+                          "0");
     libsumo::Vehicle::setSpeedMode(kEgoId, 0);
     libsumo::Vehicle::setLaneChangeMode(kEgoId, 0);
   } catch (const std::exception& e) {
-    // SUMO's words ("Invalid departlane definition") in the user's: the usual cause is an
-    // edge whose lanes are all for other vehicle classes (OSM: bus lanes, cycle tracks).
-    const std::string classes = lane_classes_without(route[0], "passenger");
-    if (!classes.empty()) {
-      throw Error(source_, "the ego (a passenger car) cannot start on edge '" + route[0] +
-                               "': its lanes allow only " + classes +
-                               "; start the ego on a road open to cars (ego.route or "
-                               "ego.start_edge)");
-    }
-    throw Error(source_, "SUMO could not put the ego on lane " + std::to_string(lane) +
-                             " of edge '" + route[0] +
+    throw Error(source_, "SUMO could not put the ego (vehicle class '" + ego_vclass_ +
+                             "') on lane " + std::to_string(sumo_lane) + " of edge '" + route[0] +
                              "' at the start of its route (SUMO: " + e.what() + ")");
   }
+  ego_route_ = route;
+  ego_route_index_ = 0;
   has_ego_ = true;
+}
+
+void World::add_traffic_types() {
+  if (!traffic_types_.empty()) return;
+  const std::string vclass = ego_vclass_.empty() ? "passenger" : ego_vclass_;
+  translated(source_, "SUMO refused a traffic vehicle type", [&] {
+    for (const TrafficType& t : kTrafficTypes) {
+      libsumo::VehicleType::copy("DEFAULT_VEHTYPE", t.id);
+      libsumo::VehicleType::setVehicleClass(t.id, vclass);
+      libsumo::VehicleType::setLength(t.id, t.length_m);
+      libsumo::VehicleType::setWidth(t.id, t.width_m);
+      libsumo::VehicleType::setHeight(t.id, t.height_m);
+      libsumo::VehicleType::setMaxSpeed(t.id, t.max_speed_mps);
+      libsumo::VehicleType::setAccel(t.id, t.accel);
+      libsumo::VehicleType::setDecel(t.id, t.decel);
+      libsumo::VehicleType::setImperfection(t.id, t.sigma);
+      libsumo::VehicleType::setSpeedDeviation(t.id, t.speed_dev);
+      libsumo::VehicleType::setColor(t.id, libsumo::TraCIColor(t.r, t.g, t.b, 255));
+      traffic_types_.push_back(t.id);
+    }
+  });
 }
 
 void World::set_traffic(int count) {
   traffic_target_ = count;
+  if (count > 0) add_traffic_types();
   for (int i = 0; i < count; ++i) add_traffic_vehicle();
 }
 
@@ -238,9 +343,12 @@ void World::add_traffic_vehicle() {
   id += std::to_string(traffic_counter_++);
   std::string route_id = "r_";
   route_id += id;
+  // Three in four are cars of some kind, one in four a van; each its own speed factor.
+  const std::size_t pick_type = std::uniform_int_distribution<std::size_t>(0, 7)(rng_);
+  const std::string& type = traffic_types_[pick_type < 6 ? pick_type % 3 : 3];
   try {
     libsumo::Route::add(route_id, route);
-    libsumo::Vehicle::add(id, route_id, "DEFAULT_VEHTYPE", "now", "random", "random_free", "max");
+    libsumo::Vehicle::add(id, route_id, type, "now", "random", "random_free", "random");
   } catch (const std::exception& e) {
     throw Error(source_, std::string("SUMO rejected a traffic vehicle: ") + e.what());
   }
@@ -250,9 +358,28 @@ void World::set_ego(const EgoPose& pose) {
   ALVINN_CHECK(has_ego_);
   const double fx = pose.x + options_.ego_front_offset_m * std::cos(pose.heading_rad);
   const double fy = pose.y + options_.ego_front_offset_m * std::sin(pose.heading_rad);
+  // The lane of the route the ego is on: the nearest lane of this route edge or the next two
+  // (a junction without internal lanes lies between two edges; the nearer one is where SUMO
+  // sees the ego). Without that SUMO, mapping by position alone (keepRoute 2), has the ego
+  // off the network in every junction, where traffic neither yields to it nor sees it.
+  double best = std::numeric_limits<double>::infinity();
+  std::size_t best_edge = ego_route_index_;
+  int best_lane = 0;
+  for (std::size_t i = ego_route_index_; i < ego_route_.size() && i <= ego_route_index_ + 2; ++i) {
+    for (const LaneGeometry* l : graph_->lanes(ego_route_[i])) {
+      const double d2 = distance2_to(l->shape, {fx, fy});
+      if (d2 < best - 1e-9) {
+        best = d2;
+        best_edge = i;
+        best_lane = l->index;
+      }
+    }
+  }
+  ego_route_index_ = best_edge;
   translated(source_, "SUMO refused the ego's pose", [&] {
     libsumo::Vehicle::setSpeed(kEgoId, pose.speed_mps);
-    libsumo::Vehicle::moveToXY(kEgoId, "", 0, fx, fy, heading_to_sumo_angle(pose.heading_rad), 2);
+    libsumo::Vehicle::moveToXY(kEgoId, ego_route_[best_edge], best_lane, fx, fy,
+                               heading_to_sumo_angle(pose.heading_rad), 1);
   });
 }
 

@@ -24,6 +24,10 @@ struct WorldOptions {
   double ego_length_m = 4.5;        // [m] the ego's box as SUMO sees it
   double ego_width_m = 1.8;         // [m]
   double ego_front_offset_m = 3.6;  // [m] rear axle to front bumper (SUMO's reference point)
+  // Choose the ego's vehicle class (scenario's ego.vclass, or automatic) and keep graph() to
+  // the lanes open to it, refusing a network without one; false: graph() has every lane
+  // and no class is chosen (a network's summary, which drives nothing).
+  bool for_ego = true;
 };
 
 // One running SUMO simulation. Only one may exist per process (libsumo is global state) and
@@ -32,8 +36,10 @@ struct WorldOptions {
 // alvinn::Error naming the scenario's file (SUMO's own aborts cannot be caught: see workers).
 class World {
  public:
-  // Starts SUMO on the scenario's built network (convert_network() first) or .sumocfg and
-  // reads the road network back. Throws alvinn::Error naming the file if SUMO refuses it.
+  // Starts SUMO on the scenario's built network (convert_network() first) or .sumocfg,
+  // reads the road network back and chooses the ego's vehicle class (see ego_vclass()).
+  // Throws alvinn::Error naming the file if SUMO refuses it, or if no lane is open to the
+  // ego's class (the message lists the classes its lanes do allow).
   World(const Scenario& scenario, const WorldOptions& options);
   ~World();
   World(const World&) = delete;
@@ -41,19 +47,33 @@ class World {
 
   // Lanes (internal ones included), widths, links and junction shapes, read once at start.
   const RoadNetwork& road_network() const { return network_; }
-  // The edge graph of road_network().
+  // The edge graph of the lanes of road_network() open to the ego's class (all lanes when
+  // !WorldOptions::for_ego): routes and paths use only these.
   const RoadGraph& graph() const { return *graph_; }
+  // The ego's SUMO vehicle class: the scenario's ego.vclass; else "passenger" when some lane
+  // allows passenger cars; else the network's only class, pedestrians and bicycles aside
+  // (a circuit open to one class). "" when !WorldOptions::for_ego. Traffic has this class.
+  const std::string& ego_vclass() const { return ego_vclass_; }
 
-  // Adds the ego vehicle on `route` (edges, must exist) at lane `lane`; call once before the
-  // first step(). Throws alvinn::Error if SUMO rejects the route.
+  // Adds the ego vehicle on `route` (edges of graph(), must exist) at lane `lane` (an index
+  // into graph().lanes(edge), 0 = the rightmost lane open to the ego); call once before
+  // the first step(). Throws alvinn::Error if SUMO rejects the route.
   void add_ego(const std::vector<std::string>& route, int lane);
-  // Keeps `count` traffic vehicles on random routes (re-adding one whenever one arrives),
-  // inserted where there is free space. Call before the first step().
+  // Keeps `count` traffic vehicles on random routes of graph() (re-adding one whenever one
+  // arrives), inserted where there is free space. The seed picks each vehicle's start,
+  // route, type (a few car and van types of the ego's class) and SUMO's speed factors and
+  // positions. Call before the first step().
   void set_traffic(int count);
 
   // Places the ego (rear-axle pose; converted to SUMO's front bumper and degrees) for the
-  // next step. Throws alvinn::Error naming the scenario's file if SUMO refuses.
+  // next step, on the lane of its route nearest to it (passed to SUMO as the edge and lane
+  // it is on, keepRoute 1): SUMO sees the ego on a real lane, in junctions too, so traffic
+  // brakes and yields for it. Throws alvinn::Error naming the scenario's file if SUMO
+  // refuses.
   void set_ego(const EgoPose& pose);
+  // The lane SUMO has the ego on ("" before it is inserted, or off the network): for tests
+  // and diagnostics.
+  std::string ego_lane_id() const;
   // Advances SUMO one step and refreshes vehicles(). Throws alvinn::Error naming the
   // scenario's file if SUMO fails.
   void step();
@@ -77,13 +97,20 @@ class World {
   void read_network();
   void read_vehicles();
   void add_traffic_vehicle();
+  void choose_ego_vclass(const std::string& requested);
+  void add_traffic_types();
 
   std::string source_;  // the file named in errors
   WorldOptions options_;
   double step_s_ = 0.1;
   double time_s_ = 0;
   RoadNetwork network_;
+  RoadNetwork drivable_;  // network_'s lanes open to ego_vclass_ (graph_ points into it)
   std::unique_ptr<RoadGraph> graph_;
+  std::string ego_vclass_;
+  std::vector<std::string> ego_route_;
+  std::size_t ego_route_index_ = 0;     // the route edge the ego was last placed on
+  std::vector<std::string> traffic_types_;
   std::vector<VehicleState> vehicles_;
   std::vector<std::string> ids_;
   std::unordered_map<std::string, StaticInfo> static_cache_;

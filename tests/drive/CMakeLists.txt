@@ -3,6 +3,10 @@
 alvinn_add_test(drive_world_test
   SOURCES world/path_test.cpp world/scenario_test.cpp world/world_test.cpp
   LIBS alvinn::drive)
+# Networks users bring (issue 15): OpenStreetMap extracts the tests write, real netconvert.
+alvinn_add_test(drive_world_osm_test
+  SOURCES world/osm_network_test.cpp
+  LIBS alvinn::drive)
 alvinn_add_test(drive_camera_test
   SOURCES camera/camera_source_test.cpp camera/scene_builder_test.cpp
   LIBS alvinn::drive alvinn::render)

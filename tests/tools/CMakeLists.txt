@@ -46,3 +46,9 @@ alvinn_add_test(temporaries_tests
   SOURCES temporaries_test.cpp outputs_test.cpp
   LIBS alvinn::datasets)
 add_dependencies(temporaries_tests alvinn)
+
+# `alvinn net` and --osm end to end: OpenStreetMap extracts the test writes, real netconvert.
+alvinn_add_test(net_command_tests
+  SOURCES net_command_test.cpp
+  LIBS alvinn::drive)
+add_dependencies(net_command_tests alvinn)

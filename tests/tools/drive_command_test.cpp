@@ -228,7 +228,7 @@ TEST(DriveCommand, ANetworkOnlyForOtherVehicleClassesIsSaidSoNamingTheUsersFile)
   std::string edges = testing::read_text(dir.file("straight.edg.xml"));
   for (std::size_t at = edges.find("speed="); at != std::string::npos;
        at = edges.find("speed=", at + 20))
-    edges.insert(at, "allow=\"bus\" ");
+    edges.insert(at, "allow=\"bus coach\" ");  // two classes: one would be the ego's
   testing::write_text(dir.file("straight.edg.xml"), edges);
   const std::string tmp = dir.file("tmp");
   fs::create_directories(tmp);
