@@ -91,7 +91,9 @@ TEST(OsmImport, MotorwayHasRampsAndFastLanes) {
   ASSERT_NE(class_lanes(s, "passenger"), nullptr);
   const ClassLanes* bikes = class_lanes(s, "bicycle");
   // The type map keeps bicycles off the motorway and its ramps.
-  if (bikes != nullptr) EXPECT_LT(bikes->lanes, class_lanes(s, "passenger")->lanes);
+  if (bikes != nullptr) {
+    EXPECT_LT(bikes->lanes, class_lanes(s, "passenger")->lanes);
+  }
 }
 
 TEST(OsmImport, CircuitIsOpenToOneClassOnly) {
