@@ -1,6 +1,7 @@
 #include "drive/world/network_build.h"
 
 #include <filesystem>
+#include <fstream>
 #include <vector>
 
 #include "common/error.h"
@@ -13,6 +14,15 @@ namespace fs = std::filesystem;
 namespace alvinn::drive {
 
 namespace {
+
+// True when the SUMO network `file` has a lane (read until the first one).
+bool has_a_lane(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  while (std::getline(in, line))
+    if (line.find("<lane ") != std::string::npos) return true;
+  return false;
+}
 
 // Runs netconvert with `argv` (input options included) writing `out`: through the
 // temporary every writer uses (common/text_file.h), so that only a complete network is
@@ -35,6 +45,15 @@ void run_netconvert(std::vector<std::string> argv, const std::string& input,
     fs::remove(tmp, ec);
     throw Error(input, "netconvert refused the " + what + " (exit " + std::to_string(rc) +
                            "): " + tail_of_file(log, 4));
+  }
+  // netconvert accepts an extract without a single road it can use (and writes an empty
+  // network, which SUMO then loads as nothing): that is the file's problem, said here.
+  if (!has_a_lane(tmp)) {
+    fs::remove(tmp, ec);
+    throw Error(input, "netconvert made no road of the " + what +
+                           (what == "network" ? " (it has no edges)"
+                                              : " (no way in it is a road SUMO's OSM type map "
+                                                "knows)"));
   }
   commit_temporary(tmp, out);
 }
@@ -64,8 +83,6 @@ std::vector<std::string> osm_import_options() {
           "--tls.join",
           "true",
           "--edges.join",
-          "true",
-          "--remove-edges.isolated",
           "true"};
 }
 

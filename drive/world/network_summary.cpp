@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <iterator>
 #include <map>
 #include <unordered_map>
 
@@ -55,11 +56,30 @@ std::string describe_network(const NetworkSummary& s) {
   out += line;
   std::snprintf(line, sizeof line, "lanes open to every class: %d\n", s.lanes_open_to_all);
   out += line;
+  // The common classes, and any other that has lanes where cars have none or fewer (a
+  // circuit's "vip", a bus lane's "bus" is among the common ones); the rest is counted.
+  static const char* const kCommon[] = {"passenger", "taxi",    "bus",       "truck",
+                                        "motorcycle", "bicycle", "pedestrian"};
+  int car_lanes = 0;
+  for (const ClassLanes& c : s.by_class)
+    if (c.vclass == "passenger") car_lanes = c.lanes;
   out += "lanes by vehicle class:";
-  for (std::size_t i = 0; i < s.by_class.size(); ++i) {
-    const ClassLanes& c = s.by_class[i];
-    std::snprintf(line, sizeof line, "%s %s %d (%.2f km)", i == 0 ? "" : ",", c.vclass.c_str(),
-                  c.lanes, c.km);
+  int shown = 0, others = 0;
+  for (const ClassLanes& c : s.by_class) {
+    const bool common = std::find_if(std::begin(kCommon), std::end(kCommon), [&](const char* k) {
+                          return c.vclass == k;
+                        }) != std::end(kCommon);
+    if (!common && c.lanes <= car_lanes) {
+      ++others;
+      continue;
+    }
+    std::snprintf(line, sizeof line, "%s %s %d (%.2f km)", shown++ == 0 ? "" : ",",
+                  c.vclass.c_str(), c.lanes, c.km);
+    out += line;
+  }
+  if (shown == 0) out += " none";
+  if (others > 0) {
+    std::snprintf(line, sizeof line, "; %d other classes as many as cars or fewer", others);
     out += line;
   }
   out += "\n";
