@@ -97,6 +97,11 @@ TEST(NetCommand, BadNetworksAreOneErrorNamingTheFileAndWriteNothing) {
   write_text(dir.file("c.osm"), testing::osm_circuit());
   write_text(dir.file("tram.toml"),
              "name = \"tram\"\n[network]\nosm = \"c.osm\"\n[ego]\nvclass = \"tram\"\n");
+  // No route between the given points: an edge that does not lead to the next.
+  testing::write_straight_scenario(dir);
+  write_text(dir.file("noroute.toml"),
+             "name = \"noroute\"\n[network]\nnodes = \"straight.nod.xml\"\nedges = "
+             "\"straight.edg.xml\"\n[ego]\nroute = [\"fwd\", \"fwd\"]\n");
   struct Case {
     std::string args, file, words;
   };
@@ -107,6 +112,8 @@ TEST(NetCommand, BadNetworksAreOneErrorNamingTheFileAndWriteNothing) {
        "netconvert refused the OpenStreetMap file"},
       {"drive --scenario " + dir.file("tram.toml"), dir.file("tram.toml"),
        "no lane of the network is open to the ego's vehicle class 'tram'"},
+      {"drive --scenario " + dir.file("noroute.toml"), dir.file("noroute.toml"),
+       "edge 'fwd' does not lead to 'fwd'"},
   };
   for (const Case& c : cases) {
     const CmdResult r = alvinn(c.args + " --out " + dir.file("out"), dir);
