@@ -55,7 +55,8 @@ void run_net(const NetArgs& a) {
     drive::WorldOptions o;
     o.for_ego = false;
     const drive::World world(s, o);
-    std::printf("%s", drive::describe_network(drive::summarize_network(world.road_network())).c_str());
+    std::printf("%s",
+                drive::describe_network(drive::summarize_network(world.road_network())).c_str());
   }
   // The class the ego would drive as (or why it could not drive here).
   try {

@@ -28,8 +28,8 @@ bool has_a_lane(const fs::path& file) {
 // temporary every writer uses (common/text_file.h), so that only a complete network is
 // renamed into place and a failure removes nothing but that temporary. Throws
 // alvinn::Error naming `input` with netconvert's last words.
-void run_netconvert(std::vector<std::string> argv, const std::string& input,
-                    const std::string& out, const std::string& log, const std::string& what) {
+void run_netconvert(std::vector<std::string> argv, const std::string& input, const std::string& out,
+                    const std::string& log, const std::string& what) {
   std::error_code ec;
   // An empty file is refused before netconvert, whose words for it ("No nodes loaded")
   // would not say that.
@@ -68,22 +68,14 @@ std::vector<std::string> osm_input(const std::string& osm_file) {
 }  // namespace
 
 std::vector<std::string> osm_import_options() {
-  return {"--type-files",
-          "/usr/share/sumo/data/typemap/osmNetconvert.typ.xml",
-          "--geometry.remove",
-          "true",
-          "--ramps.guess",
-          "true",
-          "--junctions.join",
-          "true",
-          "--tls.guess-signals",
-          "true",
-          "--tls.discard-simple",
-          "true",
-          "--tls.join",
-          "true",
-          "--edges.join",
-          "true"};
+  return {"--type-files",         "/usr/share/sumo/data/typemap/osmNetconvert.typ.xml",
+          "--geometry.remove",    "true",
+          "--ramps.guess",        "true",
+          "--junctions.join",     "true",
+          "--tls.guess-signals",  "true",
+          "--tls.discard-simple", "true",
+          "--tls.join",           "true",
+          "--edges.join",         "true"};
 }
 
 void import_osm(const std::string& osm_file, const std::string& out_file,

@@ -58,7 +58,7 @@ std::string describe_network(const NetworkSummary& s) {
   out += line;
   // The common classes, and any other that has lanes where cars have none or fewer (a
   // circuit's "vip", a bus lane's "bus" is among the common ones); the rest is counted.
-  static const char* const kCommon[] = {"passenger", "taxi",    "bus",       "truck",
+  static const char* const kCommon[] = {"passenger",  "taxi",    "bus",       "truck",
                                         "motorcycle", "bicycle", "pedestrian"};
   int car_lanes = 0;
   for (const ClassLanes& c : s.by_class)

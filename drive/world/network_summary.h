@@ -20,11 +20,11 @@ struct ClassLanes {
 struct NetworkSummary {
   int edges = 0;
   int lanes = 0;
-  double road_km = 0;   // [km] of edges (each edge once, whatever its lanes)
-  double lane_km = 0;   // [km] of lanes
+  double road_km = 0;  // [km] of edges (each edge once, whatever its lanes)
+  double lane_km = 0;  // [km] of lanes
   int junctions = 0;
   int traffic_lights = 0;
-  int lanes_open_to_all = 0;     // lanes without a class restriction
+  int lanes_open_to_all = 0;         // lanes without a class restriction
   std::vector<ClassLanes> by_class;  // every class some restricted lane names, by name
 };
 

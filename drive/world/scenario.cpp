@@ -107,8 +107,8 @@ Scenario parse_scenario(std::string_view text, const std::string& file,
               (named ? "" : "; set name = \"...\""));
 
   if (root["network"].is_table()) {
-    const int kinds = !t.net.empty() + (!t.nodes.empty() || !t.edges.empty()) +
-                      !t.sumocfg.empty() + !t.osm.empty();
+    const int kinds = !t.net.empty() + (!t.nodes.empty() || !t.edges.empty()) + !t.sumocfg.empty() +
+                      !t.osm.empty();
     if (kinds != 1) {
       pr.add("[network] needs exactly one of: net, nodes + edges, sumocfg, osm");
     } else if (!t.osm.empty()) {
@@ -226,11 +226,10 @@ Scenario resolve_scenario(const std::string& name_or_file, const std::string& wo
 
 const std::vector<std::string>& sumo_vehicle_classes() {
   static const std::vector<std::string> kClasses = {
-      "private",    "emergency", "authority", "army",     "vip",          "pedestrian",
-      "passenger",  "hov",       "taxi",      "bus",      "coach",        "delivery",
-      "truck",      "trailer",   "motorcycle", "moped",   "bicycle",      "evehicle",
-      "tram",       "rail_urban", "rail",     "rail_electric", "rail_fast", "ship",
-      "custom1",    "custom2"};
+      "private",       "emergency", "authority", "army",     "vip",      "pedestrian", "passenger",
+      "hov",           "taxi",      "bus",       "coach",    "delivery", "truck",      "trailer",
+      "motorcycle",    "moped",     "bicycle",   "evehicle", "tram",     "rail_urban", "rail",
+      "rail_electric", "rail_fast", "ship",      "custom1",  "custom2"};
   return kClasses;
 }
 
@@ -265,8 +264,8 @@ Scenario scenario_for_net(const std::string& net_file, int vehicles, std::uint64
 
 std::string scenario_fingerprint(const Scenario& s) {
   Fnv1a64 h;
-  std::vector<std::string> files = {s.source_file, s.net_file, s.nodes_file, s.edges_file,
-                                    s.sumocfg_file, s.osm_file};
+  std::vector<std::string> files = {s.source_file, s.net_file,     s.nodes_file,
+                                    s.edges_file,  s.sumocfg_file, s.osm_file};
   files.insert(files.end(), s.route_files.begin(), s.route_files.end());
   for (const auto& f : files) {
     if (f.empty()) continue;

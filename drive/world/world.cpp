@@ -43,7 +43,8 @@ auto translated(const std::string& source, const char* what, F&& f) -> decltype(
 }
 
 bool lane_allows(const LaneGeometry& l, const std::string& vclass) {
-  return l.allowed.empty() || std::find(l.allowed.begin(), l.allowed.end(), vclass) != l.allowed.end();
+  return l.allowed.empty() ||
+         std::find(l.allowed.begin(), l.allowed.end(), vclass) != l.allowed.end();
 }
 
 // Squared distance from `p` to polyline `shape` [m^2].
@@ -204,10 +205,11 @@ void World::choose_ego_vclass(const std::string& requested) {
     ego_vclass_ = motor.front();
     return;
   }
-  throw Error(source_, "no lane of the network is open to passenger cars (the ego's class "
-                       "unless the scenario names another in ego.vclass); its lanes allow "
-                       "only: " +
-                           (list.empty() ? std::string("nothing") : list));
+  throw Error(source_,
+              "no lane of the network is open to passenger cars (the ego's class "
+              "unless the scenario names another in ego.vclass); its lanes allow "
+              "only: " +
+                  (list.empty() ? std::string("nothing") : list));
 }
 
 std::string World::ego_lane_id() const {
@@ -282,7 +284,8 @@ void World::add_ego(const std::vector<std::string>& route, int lane) {
                              ego_vclass_ + "'");
   }
   // SUMO's lane index of the ego's lane among those open to it.
-  const int sumo_lane = lanes[std::clamp<std::size_t>(lane < 0 ? 0 : lane, 0, lanes.size() - 1)]->index;
+  const int sumo_lane =
+      lanes[std::clamp<std::size_t>(lane < 0 ? 0 : lane, 0, lanes.size() - 1)]->index;
   try {
     libsumo::VehicleType::copy("DEFAULT_VEHTYPE", kEgoType);
     libsumo::VehicleType::setVehicleClass(kEgoType, ego_vclass_);

@@ -109,7 +109,7 @@ class World {
   std::unique_ptr<RoadGraph> graph_;
   std::string ego_vclass_;
   std::vector<std::string> ego_route_;
-  std::size_t ego_route_index_ = 0;     // the route edge the ego was last placed on
+  std::size_t ego_route_index_ = 0;  // the route edge the ego was last placed on
   std::vector<std::string> traffic_types_;
   std::vector<VehicleState> vehicles_;
   std::vector<std::string> ids_;

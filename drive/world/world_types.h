@@ -30,7 +30,8 @@ struct LaneGeometry {
   bool internal = false;          // junction-internal lane
   double length_m = 0;            // [m] along the centre line
   std::vector<LaneLink> links;    // where a vehicle can go from the end of this lane
-  std::vector<std::string> allowed;  // SUMO vehicle classes allowed here (empty = all)
+  // SUMO vehicle classes allowed on this lane (empty = all).
+  std::vector<std::string> allowed;
 };
 
 // A junction's outline polygon (may be empty for dead ends).
@@ -43,8 +44,9 @@ struct JunctionGeometry {
 struct RoadNetwork {
   std::vector<LaneGeometry> lanes;
   std::vector<JunctionGeometry> junctions;
-  int traffic_lights = 0;  // signal programs (SUMO traffic-light ids)
   Vec2 min, max;  // bounding box of all shapes [m]
+  // Signal programs (SUMO traffic-light ids).
+  int traffic_lights = 0;
 };
 
 // Another road user at one instant. The pose is the vehicle's geometric centre (World

@@ -63,7 +63,8 @@ TEST(NetCommand, ImportsATownAndSaysWhatItMade) {
 TEST(NetCommand, ACircuitForOneClassIsDrivenAsThatClass) {
   ScratchDir dir("cmd-net-circuit");
   write_text(dir.file("c.osm"), testing::osm_circuit());
-  const CmdResult r = alvinn("net --osm " + dir.file("c.osm") + " --out " + dir.file("c.net.xml"), dir);
+  const CmdResult r =
+      alvinn("net --osm " + dir.file("c.osm") + " --out " + dir.file("c.net.xml"), dir);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(has(r, "lanes open to every class: 0")) << r.output;
   EXPECT_TRUE(has(r, "ego: vehicle class vip")) << r.output;
@@ -77,10 +78,10 @@ TEST(NetCommand, DriveTakesOsmAndTheSameSeedGivesTheSameBytes) {
   ScratchDir dir("cmd-net-drive");
   write_text(dir.file("town.osm"), testing::osm_town());
   for (const char* run : {"a", "b"}) {
-    const CmdResult r = alvinn("drive --osm " + dir.file("town.osm") +
-                                   " --length-m 200 --traffic 15 --seed 4 --quiet --out " +
-                                   dir.file(run),
-                               dir);
+    const CmdResult r =
+        alvinn("drive --osm " + dir.file("town.osm") +
+                   " --length-m 200 --traffic 15 --seed 4 --quiet --out " + dir.file(run),
+               dir);
     ASSERT_EQ(r.status, 0) << r.output;
   }
   const std::string a = testing::read_text(dir.file("a/episode_000.fcd.xml"));

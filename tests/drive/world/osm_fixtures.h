@@ -97,8 +97,7 @@ inline std::string osm_motorway() {
   }
   const std::map<std::string, std::string> motorway = {
       {"highway", "motorway"}, {"oneway", "yes"}, {"lanes", "2"}};
-  const std::map<std::string, std::string> ramp = {{"highway", "motorway_link"},
-                                                   {"oneway", "yes"}};
+  const std::map<std::string, std::string> ramp = {{"highway", "motorway_link"}, {"oneway", "yes"}};
   w.way(1, east, motorway);
   w.way(2, west, motorway);
   w.way(3, local, {{"highway", "secondary"}, {"name", "Local road"}});

@@ -283,7 +283,8 @@ TEST(BadNetwork, AnOsmFileNetconvertRejectsIsOneErrorNamingIt) {
              "lon=\"8\"/></osm>\n");
   write_text(dir.file("broken.osm"), "<osm version=\"0.6\"><node id=\"1\" lat=\"50\"");
   for (const char* f : {"noroads.osm", "broken.osm"}) {
-    const std::string msg = error_of([&] { import_osm(dir.file(f), dir.file("out.net.xml"), dir.file("log")); });
+    const std::string msg =
+        error_of([&] { import_osm(dir.file(f), dir.file("out.net.xml"), dir.file("log")); });
     EXPECT_TRUE(contains(msg, dir.file(f))) << msg;
     EXPECT_TRUE(contains(msg, "netconvert refused the OpenStreetMap file")) << msg;
     EXPECT_FALSE(fs::exists(dir.file("out.net.xml")));
