@@ -20,6 +20,7 @@ set(ALVINN_SCENARIO_FILES
   oval.toml oval.nod.xml oval.edg.xml
   country.toml country.nod.xml country.edg.xml
   boulevard.toml boulevard.nod.xml boulevard.edg.xml
+  town.toml town.nod.xml town.edg.xml
 )
 set(embedded_cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cpp)
 list(TRANSFORM ALVINN_SCENARIO_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/
@@ -36,6 +37,7 @@ add_library(alvinn_drive STATIC
   ${embedded_cpp}
   world/path.cpp
   world/route_planner.cpp
+  world/generated_networks.cpp
   world/network_build.cpp
   world/scenario.cpp
   world/subprocess.cpp

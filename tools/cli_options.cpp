@@ -22,8 +22,37 @@ CLI::Validator in_range(const Range& range) {
 
 void add_scenario_option(CLI::App* cmd, std::string& scenario) {
   cmd->add_option("--scenario", scenario,
-                  "Built-in scenario name or scenario TOML file, optionally NAME:lane=N")
+                  "Built-in scenario name (see `alvinn scenarios`), a generated one (grid:SEED, "
+                  "spider:SEED, random:SEED, e.g. grid:7:lanes=3:signals=0) or a scenario TOML "
+                  "file, optionally NAME:lane=N")
       ->capture_default_str();
+}
+
+void add_route_options(CLI::App* cmd, RouteArgs& args) {
+  CLI::Option* route =
+      cmd->add_option("--route", args.route,
+                      "The ego's route: edge ids in driving order, comma-separated (e1,e2,...)")
+          ->delimiter(',');
+  CLI::Option* from = cmd->add_option(
+      "--from", args.from, "The ego starts on this edge (and plans a long route from there)");
+  CLI::Option* to = cmd->add_option(
+      "--to", args.to, "With --from: drive the shortest route to this edge, and end there");
+  route->excludes(from)->excludes(to);
+  to->needs(from);
+}
+
+void apply_route_options(const RouteArgs& args, drive::Scenario& scenario) {
+  if (!args.route.empty()) {
+    scenario.ego_route = args.route;
+    scenario.ego_loop = false;
+    scenario.ego_start_edge.clear();
+    scenario.ego_destination.clear();
+  } else if (!args.from.empty()) {
+    scenario.ego_route.clear();
+    scenario.ego_loop = false;
+    scenario.ego_start_edge = args.from;
+    scenario.ego_destination = args.to;
+  }
 }
 
 void add_policy_option(CLI::App* cmd, std::string& policy) {

@@ -10,8 +10,13 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "common/config_keys.h"
+
+namespace alvinn::drive {
+struct Scenario;
+}
 
 namespace alvinn::tools {
 
@@ -21,8 +26,21 @@ CLI::Validator in_range(const Range& range);
 // How many episodes one command may run (drive, collect).
 inline const Range kEpisodeCountRange = Range::integers(1, 100000);
 
-// --scenario NAME|FILE[:lane=N]: a built-in scenario or a scenario TOML file.
+// --scenario NAME|FILE[:lane=N]: a built-in scenario, a generated one (grid:SEED, ...) or
+// a scenario TOML file.
 void add_scenario_option(CLI::App* cmd, std::string& scenario);
+
+// The ego's route from the command line, in place of the scenario's own.
+struct RouteArgs {
+  std::vector<std::string> route;  // --route E1,E2,...: these edges, in order
+  std::string from, to;            // --from EDGE [--to EDGE]: start there (and drive there)
+};
+// --route, --from and --to (--route excludes the other two; --to needs --from).
+void add_route_options(CLI::App* cmd, RouteArgs& args);
+// Puts the route options given into `scenario` (none given: unchanged). The edges are
+// checked against the network when the episode starts (drive::plan_ego_route), with one
+// error naming the scenario's file.
+void apply_route_options(const RouteArgs& args, drive::Scenario& scenario);
 // --policy expert|MODEL.alv: who drives.
 void add_policy_option(CLI::App* cmd, std::string& policy);
 // --episodes N, in kEpisodeCountRange.

@@ -46,6 +46,7 @@ struct DriveArgs {
   bool quiet = false;
   bool force = false;
   std::string video;
+  RouteArgs route;
 };
 
 // The video of episode `index`: PATH itself for a single episode, else PATH_NNN.ext.
@@ -99,11 +100,12 @@ void run_drive(const DriveArgs& args) {
   }
 
   ScratchDir work("drive");
-  const drive::Scenario scenario =
+  drive::Scenario scenario =
       args.net.empty()
           ? drive::prepare_scenario(args.scenario, work.path())
           : drive::prepare_network_scenario(args.net, args.traffic >= 0 ? args.traffic : 30,
                                             args.seed, work.path());
+  apply_route_options(args.route, scenario);
 
   std::vector<std::uint64_t> seeds;
   for (int i = 0; i < args.episodes; ++i)
@@ -187,6 +189,7 @@ void register_drive(CLI::App& app) {
   add_scenario_option(cmd, args->scenario);
   cmd->add_option("--net", args->net,
                   "Drive any SUMO .net.xml instead (automatic long route, random traffic)");
+  add_route_options(cmd, args->route);
   add_policy_option(cmd, args->policy);
   add_episodes_option(cmd, args->episodes);
   add_seed_option(cmd, args->seed);

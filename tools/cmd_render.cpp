@@ -41,6 +41,8 @@ struct RenderArgs {
   int traffic = -1;
   std::uint64_t seed = 1;
   long appearance_seed = -1;
+  std::string net;
+  RouteArgs route;
 };
 
 // What the last step of the run looked like.
@@ -64,7 +66,11 @@ void run_render(const RenderArgs& args) {
   for (const auto& png : {ego_png, bev_png}) claim_output_file(png, kPngFileKind);
 
   ScratchDir work("render");
-  const drive::Scenario scenario = drive::prepare_scenario(args.scenario, work.path());
+  drive::Scenario scenario =
+      args.net.empty() ? drive::prepare_scenario(args.scenario, work.path())
+                       : drive::prepare_network_scenario(
+                             args.net, args.traffic >= 0 ? args.traffic : 30, args.seed, work.path());
+  apply_route_options(args.route, scenario);
 
   Snapshot last;
   drive::EpisodeSpec spec;
@@ -129,6 +135,9 @@ void register_render(CLI::App& app) {
       "Drive a scenario with the expert until --time, then write the ego camera view "
       "(PREFIX_ego.png) and a bird's-eye view (PREFIX_bev.png)");
   add_scenario_option(cmd, args->scenario);
+  cmd->add_option("--net", args->net,
+                  "Render on any SUMO .net.xml instead (automatic long route, random traffic)");
+  add_route_options(cmd, args->route);
   cmd->add_option("--time", args->time_s, "[s] simulated time to drive before the picture")
       ->capture_default_str();
   add_out_option(cmd, args->out, "output prefix, e.g. docs/img/oval", true);

@@ -15,29 +15,6 @@ namespace {
 constexpr double kLeaderRangeM = 120.0;   // [m] how far ahead the speed controller looks
 constexpr double kProjectWindowM = 60.0;  // [m] search window for per-step projections
 
-// The ego route: the scenario's (checked, looped if asked), a drive-on from a start edge, or
-// an automatic one; long enough for the episode.
-std::vector<std::string> pick_route(const World& world, const Scenario& s, double want_m) {
-  const RoadGraph& g = world.graph();
-  std::vector<std::string> route;
-  if (!s.ego_route.empty()) {
-    Problems problems;
-    problems.add_all(check_route(g, s.ego_route, s.ego_loop));
-    problems.throw_if_any(s.source_file);
-    route = repeat_route(g, s.ego_route, s.ego_loop, want_m);
-  } else if (!s.ego_start_edge.empty()) {
-    if (!g.has_edge(s.ego_start_edge)) {
-      throw Error(s.source_file,
-                  "ego start edge '" + s.ego_start_edge + "' does not exist in the network");
-    }
-    route = drive_on_from(g, s.ego_start_edge, want_m);
-  } else {
-    route = auto_route(g, want_m);
-    if (route.empty()) throw Error(s.source_file, "the network has no drivable edge for the ego");
-  }
-  return route;
-}
-
 // Distance to the nearest vehicle ahead in the ego's lane (bumper to bumper) and its speed.
 void find_leader(const Path& path, const PathProjection& ego_centre, const VehicleParams& vp,
                  const std::vector<VehicleState>& traffic, double& gap_m, double& speed_mps) {
@@ -98,7 +75,9 @@ void EpisodeRunner::begin() {
 
   const double want_m =
       (length_m_ > 0 ? length_m_ : scenario_.target_speed_mps * length_s_) + 300.0;
-  const std::vector<std::string> route = pick_route(*world_, scenario_, want_m);
+  // The route: the scenario's, or planned (seeded: episodes differ in the turns they take).
+  const std::vector<std::string> route =
+      plan_ego_route(world_->graph(), scenario_, want_m, options_.seed);
   // The ego departs on its lane of the first edge: a lane the road does not have is the
   // scenario's mistake (further on, the path keeps to the nearest lane there is).
   const int lanes = static_cast<int>(world_->graph().lanes(route.front()).size());

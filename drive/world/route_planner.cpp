@@ -2,9 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <queue>
 #include <set>
+#include <unordered_set>
 
 #include "common/error.h"
+#include "common/problems.h"
+#include "drive/world/scenario.h"
 
 namespace alvinn::drive {
 namespace {
@@ -19,11 +24,80 @@ double lane_heading(const LaneGeometry& l, bool at_end) {
   return std::atan2(b.y - a.y, b.x - a.x);
 }
 
+// " (or closed to a CLASS)": the words an edge the graph lacks needs when the graph has
+// left lanes out for the vehicle class.
+std::string class_note(const RoadGraph& g) {
+  return " (or none of its lanes is open to vehicle class '" + g.vehicle_class() + "')";
+}
+
+// Heading change [rad] from the end of `from`'s lane to the start of `to`'s, + = left.
+double turn_between(const LaneGeometry& from, const LaneGeometry& to) {
+  return wrap_angle(lane_heading(to, false) - lane_heading(from, true));
+}
+
+// Of `lanes`, the one whose SUMO index is nearest `want`, ties broken towards `tie`.
+const LaneGeometry* nearest_lane(const std::vector<const LaneGeometry*>& lanes, int want,
+                                 int tie) {
+  const LaneGeometry* best = nullptr;
+  for (const LaneGeometry* l : lanes) {
+    if (best == nullptr) {
+      best = l;
+      continue;
+    }
+    const int d = std::abs(l->index - want), bd = std::abs(best->index - want);
+    if (d < bd || (d == bd && std::abs(l->index - tie) < std::abs(best->index - tie))) best = l;
+  }
+  return best;
+}
+
+// The lane of `next` that `exit` leads to, nearest lane index `want`; nullptr if none.
+const LaneGeometry* entry_lane_from(const RoadGraph& g, const LaneGeometry& exit,
+                                    const std::string& next, int want) {
+  std::vector<const LaneGeometry*> reached;
+  for (const LaneLink& k : exit.links) {
+    const LaneGeometry* t = g.lane(k.lane_id);
+    if (t != nullptr && t->edge_id == next) reached.push_back(t);
+  }
+  std::sort(reached.begin(), reached.end(),
+            [](const LaneGeometry* a, const LaneGeometry* b) { return a->index < b->index; });
+  return nearest_lane(reached, want, want);
+}
+
+// The lane to leave `edge` by towards `next`: one that leads there, nearest the driver's
+// lane `want`, ties towards the lane it entered on. `entry` itself when none leads there.
+const LaneGeometry* exit_lane_to(const RoadGraph& g, const std::string& edge,
+                                 const std::string& next, const LaneGeometry* entry, int want) {
+  const LaneGeometry* l = nearest_lane(g.lanes_to(edge, next), want, entry->index);
+  return l != nullptr ? l : entry;
+}
+
+const LaneGeometry* first_lane(const RoadGraph& g, const std::string& edge, int want) {
+  return nearest_lane(g.lanes(edge), want, want);
+}
+
+// Picks an index with probability proportional to `weights` (all >= 0, some > 0).
+std::size_t weighted_pick(const std::vector<double>& weights, std::mt19937_64& rng) {
+  double total = 0;
+  for (double w : weights) total += w;
+  double x = std::uniform_real_distribution<double>(0, total)(rng);
+  for (std::size_t i = 0; i < weights.size(); ++i) {
+    if (x < weights[i]) return i;
+    x -= weights[i];
+  }
+  return weights.size() - 1;
+}
+
 }  // namespace
 
-RoadGraph::RoadGraph(const RoadNetwork& net) {
+bool lane_allows(const LaneGeometry& lane, const std::string& vclass) {
+  return lane.allowed.empty() ||
+         std::find(lane.allowed.begin(), lane.allowed.end(), vclass) != lane.allowed.end();
+}
+
+RoadGraph::RoadGraph(const RoadNetwork& net, const std::string& vehicle_class)
+    : vclass_(vehicle_class) {
   for (const LaneGeometry& l : net.lanes) {
-    if (l.internal) continue;
+    if (l.internal || !lane_allows(l, vclass_)) continue;
     lane_by_id_[l.id] = &l;
     Edge& e = edges_[l.edge_id];
     if (static_cast<int>(e.lanes.size()) <= l.index) e.lanes.resize(l.index + 1, nullptr);
@@ -34,6 +108,26 @@ RoadGraph::RoadGraph(const RoadNetwork& net) {
     ids_.push_back(id);
   }
   std::sort(ids_.begin(), ids_.end());
+}
+
+const LaneGeometry* RoadGraph::lane(const std::string& lane_id) const {
+  const auto it = lane_by_id_.find(lane_id);
+  return it == lane_by_id_.end() ? nullptr : it->second;
+}
+
+std::vector<const LaneGeometry*> RoadGraph::lanes_to(const std::string& from,
+                                                     const std::string& to) const {
+  std::vector<const LaneGeometry*> out;
+  for (const LaneGeometry* l : lanes(from)) {
+    for (const LaneLink& k : l->links) {
+      const LaneGeometry* t = lane(k.lane_id);
+      if (t != nullptr && t->edge_id == to) {
+        out.push_back(l);
+        break;
+      }
+    }
+  }
+  return out;
 }
 
 const std::vector<const LaneGeometry*>& RoadGraph::lanes(const std::string& edge) const {
@@ -73,7 +167,8 @@ std::vector<std::string> check_route(const RoadGraph& g, const std::vector<std::
   std::vector<std::string> problems;
   for (const auto& e : route) {
     if (!g.has_edge(e))
-      problems.push_back("ego route edge '" + e + "' does not exist in the network");
+      problems.push_back("ego route edge '" + e + "' does not exist in the network" +
+                         class_note(g));
   }
   if (!problems.empty()) return problems;
   for (std::size_t i = 0; i + 1 < route.size(); ++i) {
@@ -168,35 +263,377 @@ std::vector<std::string> random_route(const RoadGraph& g, const std::string& sta
   return route;
 }
 
-Path route_path(const RoadGraph& g, const std::vector<std::string>& route, int lane) {
-  std::vector<Vec2> pts;
-  std::vector<double> widths;
-  for (std::size_t i = 0; i < route.size(); ++i) {
-    const auto& lanes = g.lanes(route[i]);
-    ALVINN_CHECK(!lanes.empty());
-    const int want = std::clamp(lane, 0, static_cast<int>(lanes.size()) - 1);
-    const LaneGeometry* chosen = lanes[want];
-    if (i + 1 < route.size()) {
-      // Prefer the wanted lane; otherwise the nearest lane that leads to the next edge.
-      int best_d = 1 << 30;
-      for (const LaneGeometry* l : lanes) {
-        bool leads = false;
-        for (const LaneLink& k : l->links) {
-          for (const LaneGeometry* nl : g.lanes(route[i + 1])) leads = leads || nl->id == k.lane_id;
+std::vector<std::string> endless_core(const RoadGraph& g) {
+  const std::vector<std::string>& ids = g.edge_ids();
+  const int n = static_cast<int>(ids.size());
+  std::unordered_map<std::string, int> index_of;
+  for (int i = 0; i < n; ++i) index_of[ids[i]] = i;
+  std::vector<std::vector<int>> succ(n);
+  for (int i = 0; i < n; ++i) {
+    for (const auto& s : g.successors(ids[i], false)) succ[i].push_back(index_of.at(s));
+  }
+  // Tarjan's strongly connected components, iteratively (a long road is a deep recursion).
+  std::vector<int> idx(n, -1), low(n, 0), comp(n, -1);
+  std::vector<char> on_stack(n, 0);
+  std::vector<int> stack;
+  int counter = 0, components = 0;
+  struct Frame {
+    int v;
+    std::size_t next;
+  };
+  for (int root = 0; root < n; ++root) {
+    if (idx[root] != -1) continue;
+    std::vector<Frame> calls = {{root, 0}};
+    idx[root] = low[root] = counter++;
+    stack.push_back(root);
+    on_stack[root] = 1;
+    while (!calls.empty()) {
+      const int v = calls.back().v;
+      if (calls.back().next < succ[v].size()) {
+        const int w = succ[v][calls.back().next++];
+        if (idx[w] == -1) {
+          idx[w] = low[w] = counter++;
+          stack.push_back(w);
+          on_stack[w] = 1;
+          calls.push_back({w, 0});
+        } else if (on_stack[w]) {
+          low[v] = std::min(low[v], idx[w]);
         }
-        const int d = std::abs(l->index - want);
-        if (leads && d < best_d) {
-          best_d = d;
-          chosen = l;
-        }
+        continue;
+      }
+      calls.pop_back();
+      if (!calls.empty()) low[calls.back().v] = std::min(low[calls.back().v], low[v]);
+      if (low[v] == idx[v]) {
+        int w;
+        do {
+          w = stack.back();
+          stack.pop_back();
+          on_stack[w] = 0;
+          comp[w] = components;
+        } while (w != v);
+        ++components;
       }
     }
-    for (const Vec2& p : chosen->shape) {
-      pts.push_back(p);
-      widths.push_back(chosen->width_m);
+  }
+  // The longest component that holds a cycle (more than one edge, or an edge onto itself).
+  std::vector<double> length(components, 0.0);
+  std::vector<int> size(components, 0);
+  std::vector<char> self_loop(components, 0);
+  for (int i = 0; i < n; ++i) {
+    length[comp[i]] += g.length_m(ids[i]);
+    ++size[comp[i]];
+    for (int w : succ[i]) self_loop[comp[i]] |= (w == i);
+  }
+  int best = -1;
+  for (int c = 0; c < components; ++c) {
+    if (size[c] < 2 && !self_loop[c]) continue;
+    if (best < 0 || length[c] > length[best] + 1e-9) best = c;
+  }
+  std::vector<std::string> out;
+  for (int i = 0; i < n && best >= 0; ++i)
+    if (comp[i] == best) out.push_back(ids[i]);
+  return out;
+}
+
+namespace {
+
+// The shortest route (by length, no U-turns) from `from` to the nearest edge for which
+// `is_goal` holds, both included; empty when none is reachable.
+template <class Goal>
+std::vector<std::string> shortest_to(const RoadGraph& g, const std::string& from,
+                                     const Goal& is_goal) {
+  if (!g.has_edge(from)) return {};
+  if (is_goal(from)) return {from};
+  std::unordered_map<std::string, double> dist = {{from, 0.0}};
+  std::unordered_map<std::string, std::string> prev;
+  using Item = std::pair<double, std::string>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  queue.push({0.0, from});
+  while (!queue.empty()) {
+    const auto [d, e] = queue.top();
+    queue.pop();
+    if (d > dist[e]) continue;
+    if (e != from && is_goal(e)) {
+      std::vector<std::string> route = {e};
+      for (std::string at = e; at != from;) {
+        at = prev.at(at);
+        route.push_back(at);
+      }
+      std::reverse(route.begin(), route.end());
+      return route;
+    }
+    for (const auto& n : g.successors(e, false)) {
+      const double nd = d + g.length_m(n);
+      const auto it = dist.find(n);
+      if (it == dist.end() || nd < it->second - 1e-9) {
+        dist[n] = nd;
+        prev[n] = e;
+        queue.push({nd, n});
+      }
     }
   }
-  return Path(std::move(pts), std::move(widths));
+  return {};
+}
+
+}  // namespace
+
+std::vector<std::string> shortest_route(const RoadGraph& g, const std::string& from,
+                                        const std::string& to) {
+  if (!g.has_edge(to)) return {};
+  return shortest_to(g, from, [&](const std::string& e) { return e == to; });
+}
+
+std::vector<std::string> turning_route(const RoadGraph& g, const std::string& start,
+                                       double min_length_m, std::uint64_t seed, int lane) {
+  const std::vector<std::string> core_list = endless_core(g);
+  const std::unordered_set<std::string> core(core_list.begin(), core_list.end());
+  std::vector<std::string> route =
+      shortest_to(g, start, [&](const std::string& e) { return core.count(e) > 0; });
+  if (route.empty()) return drive_on_from(g, start, min_length_m);
+
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + 0x5EEDull);
+  std::unordered_map<std::string, int> used;
+  double len = 0;
+  const LaneGeometry* entry = first_lane(g, route[0], lane);
+  for (std::size_t i = 0; i < route.size(); ++i) {
+    len += g.length_m(route[i]);
+    ++used[route[i]];
+    if (i + 1 < route.size()) {
+      const LaneGeometry* exit = exit_lane_to(g, route[i], route[i + 1], entry, lane);
+      const LaneGeometry* next = entry_lane_from(g, *exit, route[i + 1], lane);
+      entry = next != nullptr ? next : first_lane(g, route[i + 1], lane);
+    }
+  }
+  const LaneChangeOptions lc;
+  std::vector<std::string> next;
+  std::vector<double> weights;
+  while (len < min_length_m && route.size() < 100000) {
+    const std::string cur = route.back();
+    next.clear();
+    for (auto& n : g.successors(cur, false))
+      if (core.count(n)) next.push_back(std::move(n));
+    ALVINN_CHECK(!next.empty());  // every edge of the core leads on inside it
+    weights.clear();
+    for (const auto& n : next) {
+      // Roads not driven yet first; any turn, left, right or straight, alike.
+      double w = 1.0 / (1.0 + 4.0 * used[n]);
+      // A turn that needs more lane changes than the edge has room for, or a turn back
+      // almost onto the road it came from, only when nothing else is left.
+      const LaneGeometry* exit = exit_lane_to(g, cur, n, entry, lane);
+      const int changes = std::abs(exit->index - entry->index);
+      if (changes > 0 && g.length_m(cur) < changes * lc.min_length_m + 0.3 * lc.end_before_m)
+        w *= 0.02;
+      const LaneGeometry* in = entry_lane_from(g, *exit, n, lane);
+      if (in != nullptr && std::abs(turn_between(*exit, *in)) > 2.6) w *= 0.02;
+      weights.push_back(w);
+    }
+    const std::string& pick = next[weighted_pick(weights, rng)];
+    const LaneGeometry* exit = exit_lane_to(g, cur, pick, entry, lane);
+    const LaneGeometry* in = entry_lane_from(g, *exit, pick, lane);
+    entry = in != nullptr ? in : first_lane(g, pick, lane);
+    route.push_back(pick);
+    ++used[pick];
+    len += g.length_m(pick);
+  }
+  return route;
+}
+
+std::vector<std::string> auto_turning_route(const RoadGraph& g, double min_length_m,
+                                            std::uint64_t seed, int lane) {
+  const std::vector<std::string> core = endless_core(g);
+  if (core.empty()) return auto_route(g, min_length_m);
+  // Start on a longer edge with the driver's lane, so the first junction is not at once.
+  std::vector<std::string> starts;
+  std::vector<double> weights;
+  for (int pass = 0; pass < 3 && starts.empty(); ++pass) {
+    for (const auto& e : core) {
+      const bool long_enough = pass >= 1 || g.length_m(e) >= 50.0;
+      const bool has_lane = pass >= 2 || static_cast<int>(g.lanes(e).size()) > lane;
+      if (long_enough && has_lane) {
+        starts.push_back(e);
+        weights.push_back(g.length_m(e));
+      }
+    }
+  }
+  std::mt19937_64 rng(seed * 0xD1B54A32D192ED03ull + 0x57A27ull);
+  return turning_route(g, starts[weighted_pick(weights, rng)], min_length_m, seed, lane);
+}
+
+std::vector<std::string> plan_ego_route(const RoadGraph& g, const Scenario& s,
+                                        double min_length_m, std::uint64_t seed) {
+  const std::string& source = s.source_file.empty() ? s.name : s.source_file;
+  if (!s.ego_route.empty()) {
+    Problems problems;
+    problems.add_all(check_route(g, s.ego_route, s.ego_loop));
+    problems.throw_if_any(source);
+    return repeat_route(g, s.ego_route, s.ego_loop, min_length_m);
+  }
+  if (!s.ego_start_edge.empty()) {
+    Problems problems;
+    problems.need(g.has_edge(s.ego_start_edge), "ego start edge '" + s.ego_start_edge +
+                                                    "' does not exist in the network" +
+                                                    class_note(g));
+    problems.need(s.ego_destination.empty() || g.has_edge(s.ego_destination),
+                  "ego destination edge '" + s.ego_destination +
+                      "' does not exist in the network" + class_note(g));
+    problems.throw_if_any(source);
+    if (s.ego_destination.empty())
+      return turning_route(g, s.ego_start_edge, min_length_m, seed, s.ego_lane);
+    std::vector<std::string> route = shortest_route(g, s.ego_start_edge, s.ego_destination);
+    if (route.empty()) {
+      throw Error(source, "no route from edge '" + s.ego_start_edge + "' to edge '" +
+                              s.ego_destination + "' in the network for vehicle class '" +
+                              g.vehicle_class() + "' (without U-turns)");
+    }
+    return route;
+  }
+  std::vector<std::string> route = auto_turning_route(g, min_length_m, seed, s.ego_lane);
+  if (route.empty()) throw Error(source, "the network has no drivable edge for the ego");
+  return route;
+}
+
+std::vector<RouteLeg> plan_lanes(const RoadGraph& g, const std::vector<std::string>& route,
+                                 int lane) {
+  std::vector<RouteLeg> legs(route.size());
+  for (std::size_t i = 0; i < route.size(); ++i) {
+    RouteLeg& leg = legs[i];
+    leg.edge = route[i];
+    if (i == 0) leg.entry_lane = first_lane(g, route[0], lane);
+    ALVINN_CHECK(leg.entry_lane != nullptr);
+    if (i + 1 == route.size()) {
+      leg.exit_lane = leg.entry_lane;
+      break;
+    }
+    leg.exit_lane = exit_lane_to(g, route[i], route[i + 1], leg.entry_lane, lane);
+    const LaneGeometry* in = entry_lane_from(g, *leg.exit_lane, route[i + 1], lane);
+    legs[i + 1].entry_lane = in != nullptr ? in : first_lane(g, route[i + 1], lane);
+    leg.turn_rad = turn_between(*leg.exit_lane, *legs[i + 1].entry_lane);
+  }
+  return legs;
+}
+
+namespace {
+
+// Builds a polyline point by point, with the arc length Path will give each point (points
+// closer than Path's duplicate distance are dropped here already, so the two agree).
+struct PolylineBuilder {
+  std::vector<Vec2> points;
+  std::vector<double> widths;
+  double s_m = 0;
+
+  void add(Vec2 p, double width_m) {
+    if (!points.empty()) {
+      const double d = std::hypot(p.x - points.back().x, p.y - points.back().y);
+      if (d < 1e-3) return;
+      s_m += d;
+    }
+    points.push_back(p);
+    widths.push_back(width_m);
+  }
+};
+
+// Cumulative arc length of a lane shape's vertices.
+std::vector<double> arc_lengths(const std::vector<Vec2>& shape) {
+  std::vector<double> s(shape.size(), 0.0);
+  for (std::size_t i = 1; i < shape.size(); ++i)
+    s[i] = s[i - 1] + std::hypot(shape[i].x - shape[i - 1].x, shape[i].y - shape[i - 1].y);
+  return s;
+}
+
+Vec2 point_on(const std::vector<Vec2>& shape, const std::vector<double>& arc, double u) {
+  if (shape.size() == 1 || u <= 0) return shape.front();
+  if (u >= arc.back()) return shape.back();
+  const std::size_t i = static_cast<std::size_t>(
+      std::upper_bound(arc.begin(), arc.end(), u) - arc.begin() - 1);
+  const double len = arc[i + 1] - arc[i];
+  const double t = len > 0 ? (u - arc[i]) / len : 0.0;
+  return {shape[i].x + t * (shape[i + 1].x - shape[i].x),
+          shape[i].y + t * (shape[i + 1].y - shape[i].y)};
+}
+
+// The curve across a junction from `p0` (heading h0) to `p3` (heading h1): a cubic Bezier
+// whose handles make it a circular arc for a plain turn and a straight line straight on.
+// Adds the inner points only (about one per metre).
+void add_crossing(PolylineBuilder& b, Vec2 p0, double h0, Vec2 p3, double h1, double width_m) {
+  const double chord = std::hypot(p3.x - p0.x, p3.y - p0.y);
+  const double theta = std::abs(wrap_angle(h1 - h0));
+  const double handle = theta < 0.05 ? chord / 3.0
+                                     : (4.0 / 3.0) * std::tan(theta / 4.0) * chord /
+                                           (2.0 * std::sin(theta / 2.0));
+  const Vec2 p1 = {p0.x + handle * std::cos(h0), p0.y + handle * std::sin(h0)};
+  const Vec2 p2 = {p3.x - handle * std::cos(h1), p3.y - handle * std::sin(h1)};
+  const int n = std::max(2, static_cast<int>(std::ceil(chord / 1.0)));
+  for (int k = 1; k < n; ++k) {
+    const double t = static_cast<double>(k) / n, u = 1 - t;
+    const double a = u * u * u, bb = 3 * u * u * t, c = 3 * u * t * t, d = t * t * t;
+    b.add({a * p0.x + bb * p1.x + c * p2.x + d * p3.x, a * p0.y + bb * p1.y + c * p2.y + d * p3.y},
+          width_m);
+  }
+}
+
+// Gaps between consecutive lanes shorter than this are joined straight, as lanes that meet
+// end to end (the hand-built tracks) always were.
+constexpr double kJoinGapM = 1.0;
+
+}  // namespace
+
+RoutePath route_path_with_lanes(const RoadGraph& g, const std::vector<std::string>& route,
+                                int lane, const LaneChangeOptions& options) {
+  RoutePath out;
+  out.legs = plan_lanes(g, route, lane);
+  PolylineBuilder b;
+  for (std::size_t i = 0; i < out.legs.size(); ++i) {
+    RouteLeg& leg = out.legs[i];
+    const LaneGeometry& a = *leg.entry_lane;
+    const LaneGeometry& z = *leg.exit_lane;
+    ALVINN_CHECK(!a.shape.empty() && !z.shape.empty());
+    if (i > 0) {
+      const LaneGeometry& prev = *out.legs[i - 1].exit_lane;
+      const Vec2 p0 = b.points.back(), p3 = a.shape.front();
+      if (std::hypot(p3.x - p0.x, p3.y - p0.y) > kJoinGapM) {
+        add_crossing(b, p0, lane_heading(prev, true), p3, lane_heading(a, false),
+                     std::min(prev.width_m, a.width_m));
+      }
+    }
+    b.add(a.shape.front(), a.width_m);
+    leg.s_begin_m = b.s_m;
+    if (&a == &z) {
+      for (const Vec2& p : a.shape) b.add(p, a.width_m);
+    } else {
+      // A lane change: on the entry lane, then a smooth blend (smoothstep of the lateral
+      // shift) onto the exit lane, finished before the junction; lanes of one edge run side
+      // by side, so points at the same fraction of their lengths face each other.
+      const std::vector<double> arc_a = arc_lengths(a.shape), arc_z = arc_lengths(z.shape);
+      const double la = arc_a.back(), lz = arc_z.back();
+      const int lanes_crossed = std::max(1, std::abs(z.index - a.index));
+      double c1 = la - std::min(options.end_before_m, 0.3 * la);
+      double c0 = std::max(0.0, c1 - options.length_m * lanes_crossed);
+      if (c1 - c0 < options.min_length_m) c1 = std::min(la, c0 + options.min_length_m);
+      const double fz = la > 0 ? lz / la : 1.0;
+      for (std::size_t k = 0; k < a.shape.size() && arc_a[k] < c0; ++k)
+        b.add(a.shape[k], a.width_m);
+      const int steps = std::max(2, static_cast<int>(std::ceil((c1 - c0) / 1.0)));
+      const double w = std::min(a.width_m, z.width_m);
+      for (int k = 0; k <= steps; ++k) {
+        const double u = c0 + (c1 - c0) * k / steps;
+        const double t = static_cast<double>(k) / steps;
+        const double blend = t * t * (3 - 2 * t);
+        const Vec2 pa = point_on(a.shape, arc_a, u), pz = point_on(z.shape, arc_z, u * fz);
+        b.add({pa.x + blend * (pz.x - pa.x), pa.y + blend * (pz.y - pa.y)}, w);
+        if (k == 0) leg.change_begin_m = b.s_m;
+      }
+      leg.change_end_m = b.s_m;
+      for (std::size_t k = 0; k < z.shape.size(); ++k)
+        if (arc_z[k] > c1 * fz) b.add(z.shape[k], z.width_m);
+    }
+    leg.s_end_m = b.s_m;
+  }
+  out.path = Path(std::move(b.points), std::move(b.widths));
+  return out;
+}
+
+Path route_path(const RoadGraph& g, const std::vector<std::string>& route, int lane) {
+  return route_path_with_lanes(g, route, lane).path;
 }
 
 }  // namespace alvinn::drive

@@ -12,6 +12,7 @@
 #include "common/problems.h"
 #include "common/text_file.h"
 #include "drive/world/embedded_scenarios.h"
+#include "drive/world/generated_networks.h"
 #include "drive/world/network_build.h"
 #include "drive/world/toml_keys.h"
 
@@ -51,6 +52,8 @@ const ConfigKey<ScenarioText> kKeys[] = {
     {"ego", "loop", ALVINN_MEMBER(bool, t.s.ego_loop), Range::any(), "repeat the route"},
     {"ego", "start_edge", ALVINN_MEMBER(std::string, t.s.ego_start_edge), Range::any(),
      "or: start here and keep driving"},
+    {"ego", "destination", ALVINN_MEMBER(std::string, t.s.ego_destination), Range::any(),
+     "with start_edge: drive the shortest route to this edge"},
     {"ego", "lane", ALVINN_MEMBER(int, t.s.ego_lane), Range::integers(0, 16),
      "lane index on each route edge, 0 = rightmost"},
     {"ego", "target_speed_mps", ALVINN_MEMBER(double, t.s.target_speed_mps), Range::closed(1, 40),
@@ -133,6 +136,9 @@ Scenario parse_scenario(std::string_view text, const std::string& file,
   if (!s.ego_route.empty() && !s.ego_start_edge.empty()) {
     pr.add("ego: give either route or start_edge, not both");
   }
+  if (!s.ego_destination.empty() && s.ego_start_edge.empty()) {
+    pr.add("ego.destination needs ego.start_edge (where the route begins)");
+  }
   if (root["episode"].is_table() && s.length_m <= 0 && s.length_s <= 0) {
     pr.add("[episode] needs length_m or length_s > 0");
   }
@@ -188,7 +194,11 @@ Scenario materialize_builtin(const std::string& name, const std::string& dir) {
   if (!known) {
     std::string names;
     for (const auto& b : builtin_scenarios()) names += (names.empty() ? "" : ", ") + b.name;
-    throw Error(name, "no such built-in scenario and no such file (built-ins: " + names + ")");
+    std::string generated;
+    for (const auto& f : generated_families())
+      generated += (generated.empty() ? "" : ", ") + f.syntax;
+    throw Error(name, "no such built-in scenario and no such file (built-ins: " + names +
+                          "; generated: " + generated + ")");
   }
   fs::create_directories(dir);
   for (std::size_t i = 0; i < kEmbeddedScenarioFileCount; ++i) {
@@ -253,9 +263,14 @@ Scenario prepare_scenario(const std::string& choice, const std::string& work_dir
   if (c.lane == -2 || c.scenario.empty()) {
     throw Error(choice, "expected NAME or NAME:lane=N with N in 0..99");
   }
-  Scenario s = resolve_scenario(c.scenario, (fs::path(work_dir) / "src").string());
-  s.fingerprint = scenario_fingerprint(s);
-  Scenario built = convert_network(s, (fs::path(work_dir) / ("net_" + s.name)).string());
+  Scenario built;
+  if (GeneratedSpec spec; parse_generated_name(c.scenario, spec)) {
+    built = prepare_generated_scenario(spec, work_dir);
+  } else {
+    Scenario s = resolve_scenario(c.scenario, (fs::path(work_dir) / "src").string());
+    s.fingerprint = scenario_fingerprint(s);
+    built = convert_network(s, (fs::path(work_dir) / ("net_" + s.name)).string());
+  }
   if (c.lane >= 0) {
     // Same network, another ego lane; the name (reports, episode attributes) says which,
     // without characters that SUMO tools read as host:port in file names.

@@ -32,11 +32,13 @@ struct Scenario {
   std::vector<std::string> route_files;  // extra SUMO route/flow files (optional)
   int traffic_vehicles = 0;              // vehicles generated on random routes, kept constant
 
-  // Ego route: a list of edges (optionally looped), or a start edge and "keep driving",
-  // or neither: a long route is picked automatically.
+  // Ego route: a list of edges (optionally looped), or a start edge and "keep driving" (or
+  // a destination), or neither: a long route is planned (drive/world/route_planner.h).
   std::vector<std::string> ego_route;
   bool ego_loop = false;
   std::string ego_start_edge;
+  // With ego_start_edge: drive the shortest route from there to this edge, and end there.
+  std::string ego_destination;
   int ego_lane = 0;                // lane index on each route edge, 0 = rightmost
   double target_speed_mps = 13.0;  // [m/s]
 

@@ -163,8 +163,12 @@ void World::read_network() {
     l.speed_limit_mps = libsumo::Lane::getMaxSpeed(id);
     l.length_m = libsumo::Lane::getLength(id);
     for (const auto& c : libsumo::Lane::getLinks(id)) {
-      l.links.push_back({c.approachedLane, c.direction == "t"});
+      const std::string& st = c.state;
+      const bool signalled = st.find_first_of("Ggyruo") != std::string::npos;
+      const bool yields = st.find_first_of("swm=") != std::string::npos;
+      l.links.push_back({c.approachedLane, c.direction == "t", signalled, yields});
     }
+    l.allowed = libsumo::Lane::getAllowed(id);
     network_.lanes.push_back(std::move(l));
   }
   std::sort(network_.lanes.begin(), network_.lanes.end(),

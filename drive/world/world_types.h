@@ -17,6 +17,10 @@ struct Vec2 {
 struct LaneLink {
   std::string lane_id;      // the approached lane
   bool turnaround = false;  // a U-turn onto the opposite direction (SUMO direction "t")
+  // Controlled by a traffic light (SUMO link state G/g/y/r/u/o at the start), or one that
+  // must yield or stop (s, w, m, =): the lane ends at a stop line (or a give-way line).
+  bool signalled = false;
+  bool yields = false;
 };
 
 // One lane as SUMO describes it (junction-internal lanes included, flagged).
@@ -30,6 +34,7 @@ struct LaneGeometry {
   bool internal = false;          // junction-internal lane
   double length_m = 0;            // [m] along the centre line
   std::vector<LaneLink> links;    // where a vehicle can go from the end of this lane
+  std::vector<std::string> allowed;  // SUMO vehicle classes allowed here (empty = all)
 };
 
 // A junction's outline polygon (may be empty for dead ends).
