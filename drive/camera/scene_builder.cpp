@@ -62,6 +62,24 @@ struct EdgeLanes {
   std::vector<render::Point2> left_border;  // left border of the leftmost lane
 };
 
+// A line across the end of `lane`, just short of the junction: solid (a stop line) or
+// dashed (give way), between the lane's edge lines.
+render::Marking stop_line(const LaneGeometry& lane, bool solid, const SceneOptions& o) {
+  const Vec2 a = lane.shape[lane.shape.size() - 2], b = lane.shape.back();
+  const double len = std::hypot(b.x - a.x, b.y - a.y);
+  const double dx = len > 0 ? (b.x - a.x) / len : 1.0, dy = len > 0 ? (b.y - a.y) / len : 0.0;
+  const double back = std::min(0.5 * o.stop_line_width_m + 0.1, 0.5 * len);
+  const render::Point2 c{b.x - back * dx, b.y - back * dy};
+  const double half = 0.5 * lane.width_m - o.edge_inset_m;
+  render::Marking m;
+  m.line = {{c.x - dy * half, c.y + dx * half}, {c.x + dy * half, c.y - dx * half}};
+  m.kind = solid ? render::MarkingKind::kSolid : render::MarkingKind::kDashed;
+  m.width_m = o.stop_line_width_m;
+  m.dash_m = 0.5;
+  m.gap_m = 0.3;
+  return m;
+}
+
 }  // namespace
 
 render::Rgb decode_rgba(unsigned rgba) {
@@ -149,6 +167,19 @@ render::Scene SceneBuilder::build_static(const RoadNetwork& network) const {
     } else if (id < opp->second) {
       scene.markings.push_back({e.left_border, render::MarkingKind::kCentre, mw});
     }
+  }
+  // Stop lines where a lane ends at a traffic light, give-way lines (dashed) where it must
+  // yield; U-turn links do not count (SUMO makes them minor even on a plain road).
+  for (const auto& lane : network.lanes) {
+    if (lane.internal || lane.shape.size() < 2) continue;
+    bool stop = false, give_way = false;
+    for (const LaneLink& k : lane.links) {
+      if (k.turnaround) continue;
+      stop = stop || k.signalled;
+      give_way = give_way || k.yields;
+    }
+    if (!stop && !give_way) continue;
+    scene.markings.push_back(stop_line(lane, stop, options_));
   }
   scene.markings.erase(std::remove_if(scene.markings.begin(), scene.markings.end(),
                                       [](const render::Marking& m) { return m.line.size() < 2; }),

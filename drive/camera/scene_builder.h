@@ -1,7 +1,8 @@
 #pragma once
 // Converts the SUMO world (drive::RoadNetwork, drive::VehicleState) into the plain
 // render::Scene: road surfaces from lane shapes and widths, junction polygons, lane
-// markings (solid edges, dashed separators, centre lines on two-way roads) and vehicle
+// markings (solid edges, dashed separators, centre lines on two-way roads, stop lines at
+// traffic lights and give-way lines where a lane yields) and vehicle
 // instances with meshes. The static part is built once; vehicles are converted per step.
 
 #include <string>
@@ -20,6 +21,7 @@ struct SceneOptions {
   double edge_inset_m = 0.15;     // [m] edge lines sit this far inside the road border
   double dash_m = 3.0;            // [m] dash length of lane separators
   double gap_m = 6.0;             // [m] gap between dashes
+  double stop_line_width_m = 0.4;  // [m] stop and give-way lines across a lane's end
   // SUMO vehicle type id → mesh file (read with assimp, x forward / z up unless y_up).
   // Types not listed use the built-in car.
   std::unordered_map<std::string, std::string> type_meshes;

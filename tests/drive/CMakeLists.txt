@@ -3,7 +3,7 @@
 alvinn_add_test(drive_world_test
   SOURCES world/path_test.cpp world/scenario_test.cpp world/world_test.cpp
     world/route_planner_test.cpp world/generated_networks_test.cpp
-  LIBS alvinn::drive)
+  LIBS alvinn::drive alvinn::render)
 alvinn_add_test(drive_camera_test
   SOURCES camera/camera_source_test.cpp camera/scene_builder_test.cpp
   LIBS alvinn::drive alvinn::render)

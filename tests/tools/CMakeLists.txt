@@ -46,3 +46,10 @@ alvinn_add_test(temporaries_tests
   SOURCES temporaries_test.cpp outputs_test.cpp
   LIBS alvinn::datasets)
 add_dependencies(temporaries_tests alvinn)
+
+# The ego's route from the command line (--route, --from/--to), the town and the generated
+# scenarios in `alvinn scenarios`, `alvinn render --net` (real SUMO, netgenerate, OSMesa).
+alvinn_add_test(route_options_tests
+  SOURCES route_options_test.cpp
+  LIBS alvinn::drive nlohmann_json::nlohmann_json)
+add_dependencies(route_options_tests alvinn)

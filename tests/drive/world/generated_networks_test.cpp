@@ -4,10 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "common/error.h"
+#include "drive/camera/scene_builder.h"
 #include "drive/drivers/expert.h"
 #include "drive/episodes/run_episode.h"
 #include "drive/world/route_planner.h"
@@ -115,6 +118,36 @@ TEST(BuiltinTown, HasSignalsTwoLaneAvenuesAndIsListed) {
     for (const auto& k : l.links) signalled += k.signalled;
   EXPECT_GT(signalled, 0);
 }
+
+// Stop lines are painted where the town's lanes end at lights and give-way lines where they
+// yield; the hand-built tracks (whose pictures the published results depend on) get none.
+class StopLines : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(StopLines, OnlyWhereLanesMeetLightsOrYield) {
+  ScratchDir dir("gen-stoplines");
+  const Scenario s = prepare_scenario(GetParam(), dir.path().string());
+  World w(s, {});
+  const SceneOptions o;
+  const render::Scene scene = SceneBuilder(o).build_static(w.road_network());
+  int stop = 0, give_way = 0;
+  for (const auto& m : scene.markings) {
+    if (m.width_m != o.stop_line_width_m) continue;
+    (m.kind == render::MarkingKind::kSolid ? stop : give_way) += 1;
+    ASSERT_EQ(m.line.size(), 2u);
+    const double len = std::hypot(m.line[1].x - m.line[0].x, m.line[1].y - m.line[0].y);
+    EXPECT_GT(len, 2.0);  // across the lane
+    EXPECT_LT(len, 4.0);
+  }
+  if (GetParam() == "town") {
+    EXPECT_GE(stop, 8);
+    EXPECT_GE(give_way, 8);
+  } else {
+    EXPECT_EQ(stop + give_way, 0);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Scene, StopLines,
+                         ::testing::Values("town", "oval", "country", "boulevard"));
 
 // The expert on the town and on each family: the scenario loads, SUMO runs it, the planned
 // route takes the car some hundred metres through junctions.

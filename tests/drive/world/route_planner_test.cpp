@@ -118,7 +118,10 @@ TEST(LanePlan, LanesClosedToTheVehicleClassAreNotDriven) {
 class GeneratedRoute : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(GeneratedRoute, TurnsBothWaysAndNeverReachesADeadEnd) {
-  ScratchDir dir("route-" + std::string(GetParam()).replace(GetParam().find(':'), 1, "-"));
+  std::string name = GetParam();
+  for (char& c : name)
+    if (c == ':' || c == '=') c = '-';  // SUMO's tools read NAME:PORT in a path
+  ScratchDir dir("route-" + name);
   const Scenario s = generated(GetParam(), dir);
   World w(s, {});
   const RoadGraph& g = w.graph();
@@ -143,9 +146,21 @@ TEST_P(GeneratedRoute, TurnsBothWaysAndNeverReachesADeadEnd) {
     EXPECT_GE(right, 2) << GetParam() << " seed " << seed;
     const Path& p = rp.path;
     EXPECT_GE(p.length_m(), 2000);
-    for (std::size_t i = 1; i < p.points().size(); ++i) {
-      const Vec2 a = p.points()[i - 1], b = p.points()[i];
-      ASSERT_LT(std::hypot(b.x - a.x, b.y - a.y), 60.0) << "a jump in the path at " << i;
+    // No kink anywhere (a junction is crossed on a curve, not a corner), and each edge's
+    // part of the path starts where its lane starts.
+    for (std::size_t i = 2; i < p.points().size(); ++i) {
+      const Vec2 a = p.points()[i - 2], b = p.points()[i - 1], c = p.points()[i];
+      const double turn =
+          wrap_angle(std::atan2(c.y - b.y, c.x - b.x) - std::atan2(b.y - a.y, b.x - a.x));
+      ASSERT_LT(std::abs(turn), 0.8) << "a corner in the path at point " << i;
+    }
+    for (std::size_t i = 1; i < rp.legs.size(); ++i) {
+      const Vec2 at = p.point_at(rp.legs[i].s_begin_m), want = rp.legs[i].entry_lane->shape[0];
+      ASSERT_LT(std::hypot(at.x - want.x, at.y - want.y), 0.01) << route[i];
+      const Vec2 from = p.point_at(rp.legs[i - 1].s_end_m);
+      // The crossing is no detour: at most 1.6 times the straight line across.
+      EXPECT_LE(rp.legs[i].s_begin_m - rp.legs[i - 1].s_end_m,
+                1.6 * std::hypot(want.x - from.x, want.y - from.y) + 1e-6);
     }
     // The lane changes of the plan each end on a lane that leads to the next edge.
     for (std::size_t i = 0; i + 1 < rp.legs.size(); ++i) {
