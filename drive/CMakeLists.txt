@@ -37,6 +37,7 @@ add_library(alvinn_drive STATIC
   ${embedded_cpp}
   world/path.cpp
   world/route_planner.cpp
+  world/route_path.cpp
   world/generated_networks.cpp
   world/network_build.cpp
   world/scenario.cpp

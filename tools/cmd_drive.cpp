@@ -100,11 +100,10 @@ void run_drive(const DriveArgs& args) {
   }
 
   ScratchDir work("drive");
-  drive::Scenario scenario =
-      args.net.empty()
-          ? drive::prepare_scenario(args.scenario, work.path())
-          : drive::prepare_network_scenario(args.net, args.traffic >= 0 ? args.traffic : 30,
-                                            args.seed, work.path());
+  drive::Scenario scenario = args.net.empty() ? drive::prepare_scenario(args.scenario, work.path())
+                                              : drive::prepare_network_scenario(
+                                                    args.net, args.traffic >= 0 ? args.traffic : 30,
+                                                    args.seed, work.path());
   apply_route_options(args.route, scenario);
 
   std::vector<std::uint64_t> seeds;

@@ -66,10 +66,10 @@ void run_render(const RenderArgs& args) {
   for (const auto& png : {ego_png, bev_png}) claim_output_file(png, kPngFileKind);
 
   ScratchDir work("render");
-  drive::Scenario scenario =
-      args.net.empty() ? drive::prepare_scenario(args.scenario, work.path())
-                       : drive::prepare_network_scenario(
-                             args.net, args.traffic >= 0 ? args.traffic : 30, args.seed, work.path());
+  drive::Scenario scenario = args.net.empty() ? drive::prepare_scenario(args.scenario, work.path())
+                                              : drive::prepare_network_scenario(
+                                                    args.net, args.traffic >= 0 ? args.traffic : 30,
+                                                    args.seed, work.path());
   apply_route_options(args.route, scenario);
 
   Snapshot last;

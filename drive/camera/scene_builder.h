@@ -17,10 +17,10 @@ namespace alvinn::drive {
 
 // How the network is painted and which meshes draw which SUMO vehicle types.
 struct SceneOptions {
-  double marking_width_m = 0.15;  // [m] painted line width
-  double edge_inset_m = 0.15;     // [m] edge lines sit this far inside the road border
-  double dash_m = 3.0;            // [m] dash length of lane separators
-  double gap_m = 6.0;             // [m] gap between dashes
+  double marking_width_m = 0.15;   // [m] painted line width
+  double edge_inset_m = 0.15;      // [m] edge lines sit this far inside the road border
+  double dash_m = 3.0;             // [m] dash length of lane separators
+  double gap_m = 6.0;              // [m] gap between dashes
   double stop_line_width_m = 0.4;  // [m] stop and give-way lines across a lane's end
   // SUMO vehicle type id → mesh file (read with assimp, x forward / z up unless y_up).
   // Types not listed use the built-in car.

@@ -20,8 +20,7 @@ constexpr int kMaxLanes = 4;
 
 // Whole decimal digits only (no sign, no spaces), at most 15 of them.
 bool parse_digits(const std::string& text, std::uint64_t& out) {
-  if (text.empty() || text.size() > 15 ||
-      text.find_first_not_of("0123456789") != std::string::npos)
+  if (text.empty() || text.size() > 15 || text.find_first_not_of("0123456789") != std::string::npos)
     return false;
   out = std::stoull(text);
   return true;
@@ -42,29 +41,29 @@ std::vector<std::string> netgenerate_args(const GeneratedSpec& spec) {
                                 std::to_string(spec.lanes)};
   if (spec.family == "grid") {
     // 4-6 x 3-5 junctions, blocks of 120-220 m: every junction a crossing or a T.
-    a.insert(a.end(), {"--grid", "--grid.x-number", std::to_string(pick(4, 6)), "--grid.y-number",
-                       std::to_string(pick(3, 5)), "--grid.x-length",
-                       std::to_string(pick(12, 22) * 10), "--grid.y-length",
-                       std::to_string(pick(12, 22) * 10)});
+    a.insert(a.end(),
+             {"--grid", "--grid.x-number", std::to_string(pick(4, 6)), "--grid.y-number",
+              std::to_string(pick(3, 5)), "--grid.x-length", std::to_string(pick(12, 22) * 10),
+              "--grid.y-length", std::to_string(pick(12, 22) * 10)});
   } else if (spec.family == "spider") {
     // 5-8 arms, 3-5 rings 90-150 m apart; the hub (where all arms meet) left out.
-    a.insert(a.end(), {"--spider", "--spider.arm-number", std::to_string(pick(5, 8)),
-                       "--spider.circle-number", std::to_string(pick(3, 5)),
-                       "--spider.space-radius", std::to_string(pick(9, 15) * 10),
-                       "--spider.omit-center", "true"});
+    a.insert(a.end(),
+             {"--spider", "--spider.arm-number", std::to_string(pick(5, 8)),
+              "--spider.circle-number", std::to_string(pick(3, 5)), "--spider.space-radius",
+              std::to_string(pick(9, 15) * 10), "--spider.omit-center", "true"});
   } else {
     // Long edges and no sharp angles between them, big enough for long routes.
-    a.insert(a.end(), {"--rand", "--rand.iterations", std::to_string(pick(60, 120)),
-                       "--rand.min-distance", "120", "--rand.max-distance", "250",
-                       "--rand.min-angle", "60"});
+    a.insert(a.end(),
+             {"--rand", "--rand.iterations", std::to_string(pick(60, 120)), "--rand.min-distance",
+              "120", "--rand.max-distance", "250", "--rand.min-angle", "60"});
   }
   return a;
 }
 
 // Runs netgenerate with `argv` (output `out` added) into a temporary that replaces `out`
 // only when complete.
-void run_netgenerate(std::vector<std::string> argv, const std::string& out,
-                     const std::string& log, const std::string& source) {
+void run_netgenerate(std::vector<std::string> argv, const std::string& out, const std::string& log,
+                     const std::string& source) {
   const fs::path tmp = temporary_path(out);
   const FileLock owner = own_temporary(tmp);
   argv.insert(argv.end(), {"-o", tmp.string()});
@@ -127,8 +126,7 @@ bool parse_generated_name(const std::string& name, GeneratedSpec& out) {
   const std::string family = name.substr(0, colon);
   if (std::find(std::begin(kFamilies), std::end(kFamilies), family) == std::end(kFamilies))
     return false;
-  const std::string usage = "expected " + family +
-                            ":SEED[:lanes=1.." + std::to_string(kMaxLanes) +
+  const std::string usage = "expected " + family + ":SEED[:lanes=1.." + std::to_string(kMaxLanes) +
                             "][:signals=0|1] with SEED a whole number";
   GeneratedSpec spec;
   spec.family = family;

@@ -108,8 +108,8 @@ std::vector<std::string> auto_turning_route(const RoadGraph& g, double min_lengt
 // Throws alvinn::Error naming the scenario's file (its network for --net) for an edge that
 // does not exist or is closed to the ego's class, a broken route, or no route between the
 // two edges.
-std::vector<std::string> plan_ego_route(const RoadGraph& g, const Scenario& s,
-                                        double min_length_m, std::uint64_t seed);
+std::vector<std::string> plan_ego_route(const RoadGraph& g, const Scenario& s, double min_length_m,
+                                        std::uint64_t seed);
 
 // A random route for traffic from `start` (random successors, U-turns only at dead ends),
 // up to `max_length_m` or `max_edges`.
@@ -121,7 +121,7 @@ struct RouteLeg {
   std::string edge;
   const LaneGeometry* entry_lane = nullptr;  // the lane the ego is on where the edge begins
   const LaneGeometry* exit_lane = nullptr;   // the lane it leaves by (links to the next edge)
-  double s_begin_m = 0;        // [m] arc length on the Path where the edge begins
+  double s_begin_m = 0;                      // [m] arc length on the Path where the edge begins
   double s_end_m = 0;          // [m] where it ends (the stop line of the junction ahead)
   double change_begin_m = -1;  // [m] lane change from entry to exit lane between these two
   double change_end_m = -1;    //     (both -1 when the edge is driven on one lane)
@@ -136,9 +136,9 @@ struct RoutePath {
 
 // How far ahead of a junction a lane change is finished, and how long it takes.
 struct LaneChangeOptions {
-  double length_m = 40;        // [m] length of a change by one lane (about 3 s at 13 m/s)
-  double min_length_m = 12;    // [m] shortest change the path will make on a short edge
-  double end_before_m = 15;    // [m] finished this far before the end of the edge
+  double length_m = 40;      // [m] length of a change by one lane (about 3 s at 13 m/s)
+  double min_length_m = 12;  // [m] shortest change the path will make on a short edge
+  double end_before_m = 15;  // [m] finished this far before the end of the edge
 };
 
 // The lanes the ego drives on each edge of `route` (first edge entered on lane `lane`,
@@ -152,8 +152,8 @@ std::vector<RouteLeg> plan_lanes(const RoadGraph& g, const std::vector<std::stri
 // smoothly from the entry to the exit lane where they differ (a lane change finished
 // `end_before_m` before the junction), and the junction crossed on a curve tangent to both
 // lanes (lanes that already meet end to end are joined as they are).
-RoutePath route_path_with_lanes(const RoadGraph& g, const std::vector<std::string>& route,
-                                int lane, const LaneChangeOptions& options = {});
+RoutePath route_path_with_lanes(const RoadGraph& g, const std::vector<std::string>& route, int lane,
+                                const LaneChangeOptions& options = {});
 
 // route_path_with_lanes(...).path.
 Path route_path(const RoadGraph& g, const std::vector<std::string>& route, int lane);

@@ -34,7 +34,8 @@ struct LaneGeometry {
   bool internal = false;          // junction-internal lane
   double length_m = 0;            // [m] along the centre line
   std::vector<LaneLink> links;    // where a vehicle can go from the end of this lane
-  std::vector<std::string> allowed;  // SUMO vehicle classes allowed here (empty = all)
+  // SUMO vehicle classes allowed here (empty = all).
+  std::vector<std::string> allowed;
 };
 
 // A junction's outline polygon (may be empty for dead ends).

@@ -54,7 +54,9 @@ TEST(RouteOptions, FromToDrivesToTheDestinationAndEndsThere) {
   const std::string out = dir.file("out");
   const CmdResult r = alvinn(
       "drive --scenario town --from j00_j10 --to j20_j21 --traffic 0 --length-m 5000 --quiet "
-      "--out " + out, dir);
+      "--out " +
+          out,
+      dir);
   ASSERT_EQ(r.status, 0) << r.output;
   const auto j = stats(out);
   ASSERT_EQ(j["episodes"].size(), 1u);
@@ -127,9 +129,8 @@ TEST(RouteOptions, RenderTakesANetworkAndGeneratedScenarios) {
                          dir.file("n.net.xml") + " > /dev/null 2>&1")
                             .c_str()),
             0);
-  const CmdResult n = alvinn("render --net " + dir.file("n.net.xml") + " --time 4 --out " +
-                                 dir.file("n"),
-                             dir);
+  const CmdResult n =
+      alvinn("render --net " + dir.file("n.net.xml") + " --time 4 --out " + dir.file("n"), dir);
   ASSERT_EQ(n.status, 0) << n.output;
   EXPECT_TRUE(fs::is_regular_file(dir.file("n_ego.png")));
 }

@@ -71,7 +71,7 @@ TEST(GeneratedNetwork, SignalsOnSomeJunctionsLanesAsAskedAndReused) {
   const std::size_t lights = count("type=\"traffic_light\"");
   const std::size_t priority = count("type=\"priority\"");
   EXPECT_GE(lights, 1u);
-  EXPECT_GE(priority, 1u);  // some, not all
+  EXPECT_GE(priority, 1u);                   // some, not all
   EXPECT_GT(count("_2\" index=\"2\""), 0u);  // third lanes
   // Made once per folder: a second call reuses the file.
   const auto written = fs::last_write_time(net);

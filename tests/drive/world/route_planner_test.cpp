@@ -56,8 +56,8 @@ RoadNetwork fork_network() {
     l.index = index;
     l.shape = std::move(shape);
     l.width_m = 3.2;
-    l.length_m = std::hypot(l.shape.back().x - l.shape.front().x,
-                            l.shape.back().y - l.shape.front().y);
+    l.length_m =
+        std::hypot(l.shape.back().x - l.shape.front().x, l.shape.back().y - l.shape.front().y);
     return l;
   };
   LaneGeometry a0 = lane("a_0", "a", 0, {{0, -1.6}, {100, -1.6}});
@@ -83,7 +83,7 @@ TEST(LanePlan, ChangesToTheLaneThatLeadsOnBeforeTheJunction) {
   EXPECT_EQ(a.exit_lane->id, "a_1");
   ASSERT_GE(a.change_begin_m, 0.0);
   EXPECT_LT(a.change_begin_m, a.change_end_m);
-  EXPECT_LE(a.change_end_m, a.s_end_m - 10.0);  // done well before the junction
+  EXPECT_LE(a.change_end_m, a.s_end_m - 10.0);         // done well before the junction
   EXPECT_GE(a.change_end_m - a.change_begin_m, 30.0);  // not a swerve
   const Path& p = rp.path;
   EXPECT_NEAR(p.point_at(a.change_begin_m - 1).y, -1.6, 1e-9);  // still on the right lane
@@ -218,8 +218,8 @@ TEST(EgoRoute, FromToIsTheShortestRouteAndNoRouteFailsNamingTheFile) {
 TEST(EgoRoute, NoRouteBetweenTwoEdgesIsOneClearError) {
   ScratchDir dir("route-none");
   // The straight road has no U-turn the ego drives: "back" cannot be reached from "fwd".
-  Scenario s = convert_network(load_scenario(testing::write_straight_scenario(dir)),
-                               dir.file("net"));
+  Scenario s =
+      convert_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
   World w(s, {});
   s.ego_route.clear();
   s.ego_start_edge = "fwd";
