@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "common/config_keys.h"
 #include "drive/world/scenario.h"
@@ -22,7 +23,8 @@ CLI::Validator in_range(const Range& range);
 // How many episodes one command may run (drive, collect).
 inline const Range kEpisodeCountRange = Range::integers(1, 100000);
 
-// --scenario NAME|FILE[:lane=N]: a built-in scenario or a scenario TOML file.
+// --scenario NAME|FILE[:lane=N]: a built-in scenario, a generated one (grid:SEED, ...) or
+// a scenario TOML file.
 void add_scenario_option(CLI::App* cmd, std::string& scenario);
 // What to drive on: --scenario, or any network a user brings, --net (a .net.xml or a
 // .sumocfg) or --osm (an OpenStreetMap extract, imported as `alvinn net --osm` does).
@@ -39,6 +41,18 @@ drive::Scenario prepare_chosen_scenario(const std::string& scenario, const Netwo
                                         int traffic, std::uint64_t seed,
                                         const std::string& work_dir);
 
+
+// The ego's route from the command line, in place of the scenario's own.
+struct RouteArgs {
+  std::vector<std::string> route;  // --route E1,E2,...: these edges, in order
+  std::string from, to;            // --from EDGE [--to EDGE]: start there (and drive there)
+};
+// --route, --from and --to (--route excludes the other two; --to needs --from).
+void add_route_options(CLI::App* cmd, RouteArgs& args);
+// Puts the route options given into `scenario` (none given: unchanged). The edges are
+// checked against the network when the episode starts (drive::plan_ego_route), with one
+// error naming the scenario's file.
+void apply_route_options(const RouteArgs& args, drive::Scenario& scenario);
 // --policy expert|MODEL.alv: who drives.
 void add_policy_option(CLI::App* cmd, std::string& policy);
 // --episodes N, in kEpisodeCountRange.

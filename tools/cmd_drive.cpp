@@ -46,6 +46,7 @@ struct DriveArgs {
   bool quiet = false;
   bool force = false;
   std::string video;
+  RouteArgs route;
 };
 
 // The video of episode `index`: PATH itself for a single episode, else PATH_NNN.ext.
@@ -99,8 +100,9 @@ void run_drive(const DriveArgs& args) {
   }
 
   ScratchDir work("drive");
-  const drive::Scenario scenario =
+  drive::Scenario scenario =
       prepare_chosen_scenario(args.scenario, args.network, args.traffic, args.seed, work.path());
+  apply_route_options(args.route, scenario);
 
   std::vector<std::uint64_t> seeds;
   for (int i = 0; i < args.episodes; ++i)
@@ -183,6 +185,7 @@ void register_drive(CLI::App& app) {
       "drive", "Drive episodes of a policy in SUMO traffic (headless) and report PilotNet metrics");
   add_scenario_option(cmd, args->scenario);
   add_network_options(cmd, args->network);
+  add_route_options(cmd, args->route);
   add_policy_option(cmd, args->policy);
   add_episodes_option(cmd, args->episodes);
   add_seed_option(cmd, args->seed);

@@ -42,6 +42,7 @@ struct RenderArgs {
   int traffic = -1;
   std::uint64_t seed = 1;
   long appearance_seed = -1;
+  RouteArgs route;
 };
 
 // What the last step of the run looked like.
@@ -65,8 +66,9 @@ void run_render(const RenderArgs& args) {
   for (const auto& png : {ego_png, bev_png}) claim_output_file(png, kPngFileKind);
 
   ScratchDir work("render");
-  const drive::Scenario scenario =
+  drive::Scenario scenario =
       prepare_chosen_scenario(args.scenario, args.network, args.traffic, args.seed, work.path());
+  apply_route_options(args.route, scenario);
 
   Snapshot last;
   drive::EpisodeSpec spec;
@@ -132,6 +134,7 @@ void register_render(CLI::App& app) {
       "(PREFIX_ego.png) and a bird's-eye view (PREFIX_bev.png)");
   add_scenario_option(cmd, args->scenario);
   add_network_options(cmd, args->network);
+  add_route_options(cmd, args->route);
   cmd->add_option("--time", args->time_s, "[s] simulated time to drive before the picture")
       ->capture_default_str();
   add_out_option(cmd, args->out, "output prefix, e.g. docs/img/oval", true);

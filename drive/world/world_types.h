@@ -17,6 +17,10 @@ struct Vec2 {
 struct LaneLink {
   std::string lane_id;      // the approached lane
   bool turnaround = false;  // a U-turn onto the opposite direction (SUMO direction "t")
+  // Controlled by a traffic light (SUMO link state G/g/y/r/u/o at the start), or one that
+  // must yield or stop (s, w, m, =): the lane ends at a stop line (or a give-way line).
+  bool signalled = false;
+  bool yields = false;
 };
 
 // One lane as SUMO describes it (junction-internal lanes included, flagged).

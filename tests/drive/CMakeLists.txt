@@ -2,7 +2,8 @@
 # SUMO (libsumo), netconvert and OSMesa.
 alvinn_add_test(drive_world_test
   SOURCES world/path_test.cpp world/scenario_test.cpp world/world_test.cpp
-  LIBS alvinn::drive)
+    world/route_planner_test.cpp world/generated_networks_test.cpp
+  LIBS alvinn::drive alvinn::render)
 # Networks users bring (issue 15): OpenStreetMap extracts the tests write, real netconvert.
 alvinn_add_test(drive_world_osm_test
   SOURCES world/osm_network_test.cpp
