@@ -2,7 +2,7 @@
 # A subfolder may include itself and the folders listed before it, never one listed after
 # (tools/check_drive_includes.py checks it; a CTest test runs it):
 #
-#   world/     one SUMO simulation (world.cpp is the only libsumo user), road geometry and
+#   world/     one SUMO simulation (world.cpp and signals.cpp use libsumo), road geometry and
 #              its graph, routes and their centre lines, scenarios, building networks
 #              (netconvert, netgenerate). Includes nothing else of drive/.
 #   camera/    what the sensors give (Observation, Frame, FrameSource), the scene built from
@@ -36,6 +36,8 @@ add_library(alvinn_drive STATIC
   ${embedded_cpp}
   world/path.cpp
   world/route_planner.cpp
+  world/route_lanes.cpp
+  world/signals.cpp
   world/network_build.cpp
   world/scenario.cpp
   world/subprocess.cpp
@@ -44,10 +46,12 @@ add_library(alvinn_drive STATIC
   camera/camera_source.cpp
   camera/model_camera.cpp
   camera/scene_builder.cpp
+  drivers/curvature_profile.cpp
   drivers/expert.cpp
   drivers/net_policy.cpp
   drivers/policy.cpp
   drivers/recovery.cpp
+  drivers/speed_planner.cpp
   episodes/episode_factory.cpp
   episodes/episode_recorder.cpp
   episodes/episode_runner.cpp

@@ -2,7 +2,7 @@
 """Checks the include rule between drive/'s subfolders (see drive/CMakeLists.txt): a file
 in drive/<sub>/ may include drive/<sub>/ and the subfolders listed before <sub>, never one
 listed after it, so the dependencies between the subfolders stay one-way and acyclic.
-Also checks that only drive/world/world.cpp includes libsumo. Usage: check_drive_includes.py
+Also checks that only drive/world/world.cpp and signals.cpp include libsumo. Usage: check_drive_includes.py
 SOURCE_DIR; prints every violation and exits 1 when there is one."""
 import pathlib
 import re
@@ -11,6 +11,8 @@ import sys
 ORDER = ["world", "camera", "drivers", "episodes", "dagger", "suites"]
 # Subfolders that may not include each other although one is listed after the other.
 FORBIDDEN = {("suites", "dagger")}
+# The only files that call libsumo (the World, and its link and foe queries).
+LIBSUMO_USERS = {"world/world.cpp", "world/signals.cpp"}
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^">]+)[">]')
 
 
@@ -30,8 +32,8 @@ def main(root: pathlib.Path) -> int:
             if not m:
                 continue
             target = m.group(1)
-            if target.startswith("libsumo/") and rel.as_posix() != "world/world.cpp":
-                problems.append(f"{path}:{n}: only drive/world/world.cpp includes libsumo")
+            if target.startswith("libsumo/") and rel.as_posix() not in LIBSUMO_USERS:
+                problems.append(f"{path}:{n}: only {', '.join(sorted(LIBSUMO_USERS))} include libsumo")
             parts = target.split("/")
             if parts[0] != "drive" or len(parts) < 3 or parts[1] not in ORDER:
                 continue

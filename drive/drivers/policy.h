@@ -15,6 +15,7 @@
 namespace alvinn::drive {
 
 class World;
+class CurvatureProfile;
 
 // Who produced an action.
 enum class Driver : std::uint8_t { kExpert = 0, kLearner = 1 };
@@ -38,6 +39,7 @@ struct PolicyContext {
   const PathProjection* on_route = nullptr;  // the rear axle projected on the route
   double dt_s = 0.1;                         // [s] control period
   std::uint64_t step = 0;                    // step index in the episode
+  const CurvatureProfile* curvature = nullptr;  // the route's curvature (may be null)
 };
 
 // Maps an observation to an action. Implementations may keep state across steps; reset()

@@ -7,6 +7,7 @@
 #include "common/error.h"
 #include "common/problems.h"
 #include "drive/world/route_planner.h"
+#include "drive/world/signals.h"
 #include "drive/world/world.h"
 
 namespace alvinn::drive {
@@ -61,6 +62,19 @@ void find_leader(const Path& path, const PathProjection& ego_centre, const Vehic
   }
 }
 
+// The planner's view of SUMO's junctions: each link's state read through World this step.
+class SumoJunctions final : public JunctionOracle {
+ public:
+  explicit SumoJunctions(const World& world) : world_(world) {}
+  LinkStatus status(const RouteCrossing& c, bool with_foes) override {
+    return link_status(world_, c.from_lane, c.to_lane, with_foes, kFoeRangeM);
+  }
+
+ private:
+  static constexpr double kFoeRangeM = 150.0;  // [m] foes farther from the junction ignored
+  const World& world_;
+};
+
 EgoPose pose_on_path(const Path& path, double s_rear, double speed) {
   const Vec2 p = path.point_at(s_rear);
   return {p.x, p.y, path.heading_at(s_rear), speed};
@@ -72,6 +86,7 @@ EpisodeRunner::EpisodeRunner(const Scenario& scenario, const EpisodeOptions& opt
     : scenario_(scenario),
       options_(options),
       expert_(options.expert),
+      planner_(scenario.planner),
       monitor_({scenario.max_offset_m, scenario.collision_intervention}) {}
 
 EpisodeRunner::~EpisodeRunner() = default;
@@ -110,6 +125,10 @@ void EpisodeRunner::begin() {
                     " (0 = the rightmost)");
   }
   path_ = route_path(world_->graph(), route, scenario_.ego_lane);
+  route_lanes_ = RouteLanes(world_->graph(), route, path_);
+  curvature_ = CurvatureProfile(path_);
+  junctions_ = std::make_unique<SumoJunctions>(*world_);
+  planner_.reset();
   world_->add_ego(route, scenario_.ego_lane);
   world_->set_traffic(options_.traffic_vehicles >= 0 ? options_.traffic_vehicles
                                                      : scenario_.traffic_vehicles);
@@ -165,7 +184,8 @@ const Sensed& EpisodeRunner::sense() {
   s.observation.speed_mps = car_.pose.speed_mps;
   if (options_.camera) options_.camera->render(*world_, car_.pose, s.observation.frame);
   context_ = PolicyContext{world_.get(), &car_.pose, &path_,
-                           &rear_proj_,  dt_s_,      static_cast<std::uint64_t>(step_)};
+                           &rear_proj_,  dt_s_,      static_cast<std::uint64_t>(step_),
+                           &curvature_};
   s.expert_curvature_per_m = expert_.act(s.observation, context_).curvature_per_m;
   // The car's centre on the route, for the offset the frame was taken at and for the speed
   // controller.
@@ -198,15 +218,26 @@ void EpisodeRunner::advance() {
                          ? options_.action_hook->perturb(action_.curvature_per_m, dt_s_)
                          : action_.curvature_per_m;
 
-  // Speed: the lower of the target and the curve limit ahead, then IDM to the leader.
+  // Speed: the planner's limits ahead (curves, lane limits, lights, right of way) and IDM
+  // to the leader, whichever asks for less; the same controller whoever steers.
   const double v = car_.pose.speed_mps;
-  const double brake_dist = v * v / (2.0 * vp.comfort_decel_mps2) + 15.0;
-  const double kappa = path_.max_curvature(centre_proj_.s_m, centre_proj_.s_m + brake_dist);
-  double v_target = scenario_.target_speed_mps;
-  if (kappa > 1e-6) v_target = std::min(v_target, std::sqrt(vp.max_lateral_accel_mps2 / kappa));
+  PlanInput in;
+  in.curvature = &curvature_;
+  in.lanes = &route_lanes_;
+  in.junctions = junctions_.get();
+  in.s_centre_m = centre_proj_.s_m;
+  in.front_ahead_m = 0.5 * vp.length_m;
+  in.speed_mps = v;
+  in.target_speed_mps = scenario_.target_speed_mps;
+  in.max_decel_mps2 = vp.max_decel_mps2;
+  in.max_accel_mps2 = vp.max_accel_mps2;
+  in.length_m = vp.length_m;
+  in.dt_s = dt_s_;
+  plan_ = planner_.plan(in);
   double gap = 0, leader_v = 0;
   find_leader(path_, centre_proj_, vp, world_->vehicles(), gap, leader_v);
-  const double accel = idm_accel(vp, v, v_target, gap, leader_v);
+  const double accel =
+      std::min(idm_accel(vp, v, plan_.cruise_mps, gap, leader_v), plan_.accel_limit_mps2);
   m.min_leader_gap_m = std::min(m.min_leader_gap_m, gap);
   m.sum_traffic_vehicles += static_cast<double>(world_->vehicles().size());
 

@@ -3,8 +3,9 @@
 //   sense()  → the observation (camera frame, time, speed), the expert's label for this
 //              state, the lateral offset and heading error the frame was taken at;
 //   act()    ← the driver's choice: a policy's Action, or a bare curvature [1/m];
-//   advance()  the action hook perturbs the command, the scripted speed controller (curve
-//              limit, IDM to the leader) picks the acceleration, the kinematic bicycle
+//   advance()  the action hook perturbs the command, the scripted speed controller picks the
+//              acceleration (the SpeedPlanner: lane limits, curves ahead, lights, right of
+//              way; IDM to the leader; the same whoever steers), the kinematic bicycle
 //              integrates, the ego is placed in SUMO and SUMO steps;
 //   judge()  → the monitor's verdict on the new pose (departure, collision, intervention);
 //              an intervention puts the car back on the lane centre; observers see the step;
@@ -19,11 +20,14 @@
 #include <vector>
 
 #include "drive/camera/observation.h"
+#include "drive/drivers/curvature_profile.h"
 #include "drive/drivers/expert.h"
 #include "drive/drivers/policy.h"
+#include "drive/drivers/speed_planner.h"
 #include "drive/episodes/monitor.h"
 #include "drive/episodes/vehicle.h"
 #include "drive/world/path.h"
+#include "drive/world/route_lanes.h"
 #include "drive/world/scenario.h"
 
 namespace alvinn::drive {
@@ -150,6 +154,8 @@ class EpisodeRunner {
   double route_length_m() const { return result_.route_length_m; }
   // The world of this episode (valid after begin()).
   const World& world() const;
+  // The speed plan of the last advance() (why the car went as fast as it did).
+  const SpeedPlan& speed_plan() const { return plan_; }
   // The episode's result (metrics, end reason, trajectory); `policy` is left empty.
   EpisodeResult result() const { return result_; }
 
@@ -161,7 +167,12 @@ class EpisodeRunner {
   Phase phase_ = Phase::kNew;
   std::unique_ptr<World> world_;
   Path path_;
+  RouteLanes route_lanes_;      // the lanes path_ runs on (speed limits, junction links)
+  CurvatureProfile curvature_;  // of path_
   Expert expert_;
+  SpeedPlanner planner_;
+  std::unique_ptr<JunctionOracle> junctions_;  // SUMO's link states for the planner
+  SpeedPlan plan_;                             // the last step's speed plan
   Monitor monitor_;
   double length_m_ = 0, length_s_ = 0, time_limit_s_ = 0;  // [m], [s], [s]
   double dt_s_ = 0, t0_s_ = 0;                             // [s]

@@ -65,6 +65,19 @@ const ConfigKey<ScenarioText> kKeys[] = {
      Range::closed(0.1, 10), "[m] intervention beyond this lateral offset"},
     {"intervention", "collision", ALVINN_MEMBER(bool, t.s.collision_intervention), Range::any(),
      "a collision is an intervention too"},
+    {"planner", "lateral_accel_mps2", ALVINN_MEMBER(double, t.s.planner.lateral_accel_mps2),
+     Range::closed(0.5, 10), "[m/s^2] curve speed limit: speed^2 * curvature <= this"},
+    {"planner", "comfort_decel_mps2", ALVINN_MEMBER(double, t.s.planner.comfort_decel_mps2),
+     Range::closed(0.5, 8), "[m/s^2] planned braking before curves, lower limits, stop lines"},
+    {"planner", "stop_decel_mps2", ALVINN_MEMBER(double, t.s.planner.stop_decel_mps2),
+     Range::closed(0.5, 8), "[m/s^2] stop at an amber light only if this braking is enough"},
+    {"planner", "stop_margin_m", ALVINN_MEMBER(double, t.s.planner.stop_margin_m),
+     Range::closed(0, 10), "[m] the front bumper stops this far before a stop line"},
+    {"planner", "yield_gap_s", ALVINN_MEMBER(double, t.s.planner.yield_gap_s),
+     Range::closed(0, 30), "[s] at a junction without priority, cross only this long before a "
+     "foe with priority arrives"},
+    {"planner", "lane_speed_limits", ALVINN_MEMBER(bool, t.s.planner.lane_speed_limits),
+     Range::any(), "the lanes' speed limits cap ego.target_speed_mps"},
 };
 #undef ALVINN_MEMBER
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/config_keys.h"
+#include "drive/world/planner_params.h"
 
 namespace alvinn::drive {
 
@@ -46,6 +47,7 @@ struct Scenario {
 
   double max_offset_m = 1.0;           // [m] intervention when |lateral offset| exceeds this
   bool collision_intervention = true;  // a collision is an intervention too
+  PlannerParams planner;               // the scripted speed controller ([planner])
   std::uint64_t seed = 1;
 };
 

@@ -66,6 +66,8 @@ class World {
   // Vehicles whose static data (type, size, colour) is cached: those in the network now,
   // never the ones that left (for tests and diagnostics).
   std::size_t cached_vehicle_count() const;
+  // The file this world's errors name (the scenario's or the network's).
+  const std::string& source_file() const { return source_; }
 
  private:
   // What does not change during a vehicle's life, read once per vehicle id.

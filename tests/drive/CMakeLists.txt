@@ -7,7 +7,11 @@ alvinn_add_test(drive_camera_test
   SOURCES camera/camera_source_test.cpp camera/scene_builder_test.cpp
   LIBS alvinn::drive alvinn::render)
 alvinn_add_test(drive_drivers_test
-  SOURCES drivers/expert_test.cpp drivers/recovery_test.cpp
+  SOURCES drivers/expert_test.cpp drivers/recovery_test.cpp drivers/speed_planner_test.cpp
+  LIBS alvinn::drive)
+# The planner on real SUMO: a tight turn, braking before it, a red light, a priority foe.
+alvinn_add_test(drive_planner_sumo_test
+  SOURCES drivers/planner_sumo_test.cpp
   LIBS alvinn::drive)
 # The recorder's test uses a real camera: OSMesa's and Xerces-C's own allocations are
 # suppressed under LSan.

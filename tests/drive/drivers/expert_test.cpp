@@ -61,5 +61,52 @@ TEST(Expert, TracksCurvesInBothDirections) {
   EXPECT_LT(max_err, 0.5);   // the worst is where the curvature reverses
 }
 
+TEST(Expert, LookaheadShrinksBeforeATightCurve) {
+  ExpertParams p;
+  // A straight, then an 8 m radius arc from s = 100.
+  std::vector<Vec2> pts;
+  for (int i = 0; i <= 20; ++i) pts.push_back({i * 5.0, 0});
+  for (int i = 1; i <= 25; ++i) {
+    const double a = (M_PI / 2) * i / 25;
+    pts.push_back({100 + 8 * std::sin(a), 8 - 8 * std::cos(a)});
+  }
+  const Path path(pts, {});
+  const CurvatureProfile c(path);
+  EXPECT_NEAR(adaptive_lookahead_m(p, 5, c, 20), lookahead_m(p, 5), 1e-12);  // straight
+  EXPECT_NEAR(adaptive_lookahead_m(p, 5, c, 100), 0.5 * 8, 0.3);            // in the arc
+  EXPECT_GE(adaptive_lookahead_m(p, 5, c, 100), p.lookahead_floor_m);
+}
+
+// Closed loop without SUMO: an 8 m radius right angle at the curve speed for 2.5 m/s^2
+// (4.5 m/s) is tracked within 0.5 m by the centre of the car, entering from a straight.
+TEST(Expert, TracksAnEightMetreRadiusTurnWithinHalfAMetre) {
+  std::vector<Vec2> pts;
+  for (int i = 0; i <= 30; ++i) pts.push_back({i * 2.0, 0});
+  const double r = 8;
+  for (int i = 1; i <= 30; ++i) {
+    const double a = (M_PI / 2) * i / 30;
+    pts.push_back({60 + r * std::sin(a), r - r * std::cos(a)});
+  }
+  for (int i = 1; i <= 30; ++i) pts.push_back({60 + r, r + 2.0 * i});
+  const Path path(pts, {});
+  VehicleParams vp;
+  Expert expert;
+  VehicleState2D car;
+  car.pose = {0, 0, 0, std::sqrt(2.5 * r)};
+  PathProjection proj = path.project({car.pose.x, car.pose.y});
+  double max_err = 0;
+  Observation obs;
+  for (int i = 0; i < 400 && proj.s_m < path.length_m() - 20; ++i) {
+    proj = path.project_near({car.pose.x, car.pose.y}, proj, 30);
+    const Vec2 c = vehicle_centre(vp, car.pose);
+    const PathProjection cp = path.project_near(c, proj, 30);
+    max_err = std::max(max_err, std::abs(cp.lateral_m));
+    PolicyContext ctx{nullptr, &car.pose, &path, &proj, 0.1, static_cast<std::uint64_t>(i)};
+    step_bicycle(vp, expert.act(obs, ctx).curvature_per_m, 0, 0.1, car);
+  }
+  EXPECT_GT(proj.s_m, 60 + r * M_PI / 2 + 20);  // through the turn
+  EXPECT_LT(max_err, 0.5);
+}
+
 }  // namespace
 }  // namespace alvinn::drive

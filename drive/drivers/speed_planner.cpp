@@ -1,0 +1,140 @@
+#include "drive/drivers/speed_planner.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace alvinn::drive {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kInsideTauS = 0.5;    // [s] speed correction time for a limit already reached
+constexpr double kHorizonExtraM = 30;  // [m] looked ahead beyond the braking distance
+constexpr int kMaxCrossings = 4;       // junctions ahead considered per step
+
+// [s] time to drive `distance` from speed v accelerating at `accel` (v > 0 or accel > 0).
+double time_to_cover(double distance, double v, double accel) {
+  if (distance <= 0) return 0;
+  if (accel <= 0) return distance / std::max(v, 0.1);
+  return (std::sqrt(v * v + 2 * accel * distance) - v) / accel;
+}
+
+}  // namespace
+
+const char* plan_reason_name(PlanReason r) {
+  switch (r) {
+    case PlanReason::kCruise: return "cruise";
+    case PlanReason::kSpeedLimit: return "speed_limit";
+    case PlanReason::kCurve: return "curve";
+    case PlanReason::kRedLight: return "red_light";
+    case PlanReason::kYield: return "yield";
+  }
+  return "?";
+}
+
+double curve_speed_mps(double kappa, double a_lat) {
+  const double k = std::abs(kappa);
+  return k > 1e-9 ? std::sqrt(a_lat / k) : kInf;
+}
+
+double braking_envelope_mps(double limit, double distance, double decel) {
+  return std::sqrt(limit * limit + 2 * decel * std::max(0.0, distance));
+}
+
+double accel_for_limit(double v, double limit, double distance, double decel, double dt) {
+  if (limit == kInf) return kInf;
+  // Already there (the car is in the curve or on the slower lane): correct within a moment.
+  if (distance <= 0) return (limit - v) / kInsideTauS;
+  // Braking needed to meet the limit exactly at the distance; harder than comfortable only
+  // when the limit came into view too late (a light turning amber nearby).
+  const double need = (v * v - limit * limit) / (2 * distance);
+  if (need > decel) return -need;
+  // On or below the comfortable braking curve: the speed that is on it after this step.
+  const double next = braking_envelope_mps(limit, distance - v * dt, decel);
+  return (next - v) / dt;
+}
+
+SpeedPlan SpeedPlanner::plan(const PlanInput& in) {
+  SpeedPlan out;
+  const PlannerParams& p = params_;
+  const double v = in.speed_mps, s = in.s_centre_m, s_front = s + in.front_ahead_m;
+  const double b = p.comfort_decel_mps2;
+  out.cruise_mps = in.target_speed_mps;
+  if (in.lanes && p.lane_speed_limits) {
+    const double here = in.lanes->speed_limit_at(s);
+    if (here < out.cruise_mps) {
+      out.cruise_mps = here;
+      out.reason = PlanReason::kSpeedLimit;
+    }
+  }
+  const double v_top = std::max(v, out.cruise_mps);
+  const double horizon = v_top * v_top / (2 * b) + kHorizonExtraM;
+  auto consider = [&](double limit, double distance, PlanReason why) {
+    const double a = accel_for_limit(v, limit, distance, b, in.dt_s);
+    if (a < out.accel_limit_mps2) {
+      out.accel_limit_mps2 = a;
+      out.reason = why;
+    }
+  };
+
+  // Curves and junction turns: the car's centre must be at the curve speed at each point.
+  if (in.curvature && !in.curvature->empty()) {
+    for (double ds = -1.0; ds <= horizon; ds += 1.0) {
+      const double k = in.curvature->at(s + ds);
+      if (k > 1e-4) consider(curve_speed_mps(k, p.lateral_accel_mps2), ds, PlanReason::kCurve);
+    }
+  }
+  // Lower speed limits ahead hold from where the front bumper reaches them.
+  if (in.lanes && p.lane_speed_limits) {
+    in.lanes->limit_changes(s, s_front + horizon, changes_);
+    for (const auto& c : changes_) {
+      if (c.speed_mps < v_top) consider(c.speed_mps, c.s_m - s_front, PlanReason::kSpeedLimit);
+    }
+  }
+
+  // Junctions: stop lines of red and amber lights, and of links that must give way to a
+  // foe with priority that is near.
+  if (in.lanes && in.junctions) {
+    const auto& crossings = in.lanes->crossings();
+    const std::size_t first = in.lanes->next_crossing(s_front);
+    if (committed_ != kNone && committed_ < first) committed_ = kNone;  // passed it
+    for (std::size_t i = first; i < crossings.size() && i < first + kMaxCrossings; ++i) {
+      const RouteCrossing& c = crossings[i];
+      if (c.s_stop_m - s_front > horizon) break;
+      const double d = c.s_stop_m - p.stop_margin_m - s_front;  // [m] to where the front stops
+      const double need = v * v / (2 * std::max(d, 0.01));      // [m/s^2] to stop there
+      LinkStatus st = in.junctions->status(c, false);
+      bool stop = false;
+      PlanReason why = PlanReason::kRedLight;
+      if (committed_ == i) {
+        // Driving through on amber: nothing more to decide here.
+      } else if (is_stop_signal(st.state)) {
+        // Amber: stop when that is comfortable, else go on. Red: stop whenever the car can.
+        const double allowed = st.state == 'y' ? p.stop_decel_mps2 : in.max_decel_mps2;
+        if (need <= allowed) {
+          stop = true;
+        } else {
+          committed_ = i;
+        }
+      } else if (must_yield(st.state) && need <= in.max_decel_mps2) {
+        st = in.junctions->status(c, true);
+        // Give way unless the ego is across before the foe arrives, with a gap.
+        const double cross_m = std::max(0.0, d + p.stop_margin_m) + (c.s_exit_m - c.s_stop_m) +
+                               in.length_m;
+        const double t_clear = time_to_cover(cross_m, v, in.max_accel_mps2);
+        if (st.foe_in_junction || st.foe_arrival_s < t_clear + p.yield_gap_s) {
+          stop = true;
+          why = PlanReason::kYield;
+        }
+      }
+      if (stop) {
+        consider(0.0, d, why);
+        out.stopping = true;
+        break;  // nothing beyond a stop line matters this step
+      }
+    }
+  }
+  out.accel_limit_mps2 = std::max(out.accel_limit_mps2, -in.max_decel_mps2);
+  return out;
+}
+
+}  // namespace alvinn::drive

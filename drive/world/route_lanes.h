@@ -1,0 +1,68 @@
+#pragma once
+// Which SUMO lanes the ego's centre-line Path runs on: for each route edge the lane where the
+// path enters it and the lane it leaves it by, with their arc lengths on the path; the
+// junction crossings between edges (stop line, the link from lane to lane) and the lane speed
+// limits along the path. Pure geometry on the network read back from SUMO: the path is
+// matched to lane shapes, so it holds whatever lane choice made the path.
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "drive/world/path.h"
+#include "drive/world/world_types.h"
+
+namespace alvinn::drive {
+
+class RoadGraph;
+
+// One route edge as the path drives it.
+struct RouteEdgeSpan {
+  std::string edge_id;
+  const LaneGeometry* entry_lane = nullptr;  // the lane the path is on at the edge's start
+  const LaneGeometry* exit_lane = nullptr;   // ... and at its end (its link leads on)
+  double s_begin_m = 0;                      // [m] arc length of the edge's start on the path
+  double s_end_m = 0;                        // [m] of its end (the stop line before a junction)
+};
+
+// Leaving `from_lane` at its end (arc length s_stop_m, SUMO's stop line) for `to_lane`,
+// which begins at s_exit_m: one link of a junction, signalled or not.
+struct RouteCrossing {
+  std::string from_lane;
+  std::string to_lane;
+  double s_stop_m = 0;  // [m]
+  double s_exit_m = 0;  // [m]
+};
+
+// The lanes of one route along its path. Copies are independent; nothing allocates after
+// construction. Points into the RoadGraph's network, which must outlive it.
+class RouteLanes {
+ public:
+  RouteLanes() = default;
+  // Matches each edge of `route` (as driven along `path`, in order) to its lanes. An edge
+  // the path does not run along (no lane end within 1.5 m of the path) gets no lanes and
+  // breaks the chain of crossings there.
+  RouteLanes(const RoadGraph& graph, const std::vector<std::string>& route, const Path& path);
+
+  const std::vector<RouteEdgeSpan>& spans() const { return spans_; }
+  const std::vector<RouteCrossing>& crossings() const { return crossings_; }
+  // Index of the first crossing whose stop line is at or after arc length s [m]
+  // (crossings().size() when none).
+  std::size_t next_crossing(double s_m) const;
+  // [m/s] SUMO's speed limit at arc length s: the lane's, or inside a junction the lower of
+  // the lanes before and after it; +inf when the path has no matched lanes there.
+  double speed_limit_at(double s_m) const;
+  // Arc lengths [m] where the speed limit changes after s_m, with the new limit [m/s].
+  struct LimitChange {
+    double s_m;
+    double speed_mps;
+  };
+  // Appends the limit changes in (s0, s1] to `out` (cleared first).
+  void limit_changes(double s0_m, double s1_m, std::vector<LimitChange>& out) const;
+
+ private:
+  std::vector<RouteEdgeSpan> spans_;  // matched edges only, in path order
+  std::vector<RouteCrossing> crossings_;
+};
+
+}  // namespace alvinn::drive

@@ -1,0 +1,41 @@
+#pragma once
+// What the ego must obey at its next junction, read from SUMO for the current step: the
+// state of its link (traffic light colour, or major/minor road at an unsignalled junction)
+// and the vehicles that have priority over that link. Only this file and world.cpp use
+// libsumo; a World must be running.
+
+#include <limits>
+#include <string>
+
+namespace alvinn::drive {
+
+class World;
+
+// One link's state at this step, as SUMO's link state letters have it.
+struct LinkStatus {
+  // 'G' green (priority), 'g' green but yield (permissive turn), 'y' amber, 'r' red, 'u' red
+  // and amber (about to turn green), 'o' signal off (yield), 'O' signal off (priority),
+  // 'M' major road, 'm' minor road (yield), '=' all-way stop, 's' stop sign, 'w' zipper;
+  // '?' when SUMO has no link between the two lanes.
+  char state = '?';
+  // [s] earliest time a vehicle with priority over this link reaches the junction at its
+  // current speed (+inf when none is approaching within the range asked for).
+  double foe_arrival_s = std::numeric_limits<double>::infinity();
+  // [m] distance of that vehicle to the junction (+inf when none).
+  double foe_distance_m = std::numeric_limits<double>::infinity();
+  bool foe_in_junction = false;  // a vehicle is on a lane inside the junction that crosses ours
+};
+
+// True for a red or amber light ('r', 'u', 'y').
+bool is_stop_signal(char state);
+// True for links that must give way to foes ('m', 'g', 'o', '=', 's', 'w').
+bool must_yield(char state);
+
+// The link from the end of lane `from_lane` to lane `to_lane` now. With `with_foes`, also the
+// vehicles with priority over it (SUMO's foe lanes of the link, up to `range_m` before the
+// junction; the ego never counts) and those inside the junction on lanes that cross it.
+// Throws alvinn::Error naming the world's network if SUMO fails.
+LinkStatus link_status(const World& world, const std::string& from_lane,
+                       const std::string& to_lane, bool with_foes, double range_m);
+
+}  // namespace alvinn::drive

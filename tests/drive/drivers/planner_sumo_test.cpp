@@ -1,0 +1,172 @@
+// The scripted speed controller and the expert on real SUMO networks built by netconvert: a
+// tight turn tracked at its planned speed with braking ahead of it, a red light stopped at
+// and left on green, and a minor road that gives way to a stream of priority traffic.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "drive/drivers/expert.h"
+#include "drive/drivers/speed_planner.h"
+#include "drive/episodes/run_episode.h"
+#include "drive/world/network_build.h"
+#include "drive/world/subprocess.h"
+#include "tests/drive/test_util.h"
+
+namespace alvinn::drive {
+namespace {
+
+using testing::ScratchDir;
+using testing::write_text;
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f", v);
+  return b;
+}
+
+// A scenario file in `dir` on nodes/edges XML (or a prepared .net.xml), converted.
+Scenario scenario_on(const ScratchDir& dir, const std::string& network_lines,
+                     const std::string& extra) {
+  write_text(dir.file("s.toml"), "name = \"s\"\n[network]\n" + network_lines +
+                                     "\n[ego]\ntarget_speed_mps = 13\n" + extra);
+  return convert_network(load_scenario(dir.file("s.toml")), dir.file("net"));
+}
+
+EpisodeResult drive_expert(const Scenario& s, double length_m) {
+  EpisodeOptions opt;
+  opt.seed = 3;
+  opt.length_m = length_m;
+  opt.keep_trajectory = true;
+  Expert expert;
+  return run_episode(s, expert, opt);
+}
+
+// A 150 m straight, a 90 degree left turn of 8 m radius, 60 m straight on: one edge whose
+// shape netconvert keeps.
+TEST(PlannerOnSumo, TightTurnIsTrackedAtItsPlannedSpeedAfterBrakingAhead) {
+  ScratchDir dir("planner-turn");
+  const double r = 8, x0 = 150;
+  std::string shape = "0,0 ";
+  for (int i = 0; i <= 24; ++i) {
+    const double a = (M_PI / 2) * i / 24;
+    shape += num(x0 + r * std::sin(a)) + "," + num(r - r * std::cos(a)) + " ";
+  }
+  shape += num(x0 + r) + ",68";
+  write_text(dir.file("t.nod.xml"),
+             "<nodes><node id=\"a\" x=\"0\" y=\"0\"/><node id=\"c\" x=\"158\" y=\"68\"/></nodes>");
+  write_text(dir.file("t.edg.xml"),
+             "<edges><edge id=\"turn\" from=\"a\" to=\"c\" numLanes=\"1\" speed=\"13.9\" shape=\"" +
+                 shape + "\"/></edges>");
+  const Scenario s = scenario_on(dir, "nodes = \"t.nod.xml\"\nedges = \"t.edg.xml\"",
+                                 "route = [\"turn\"]\n[episode]\nlength_m = 200\n");
+  const EpisodeResult res = drive_expert(s, 200);
+  ASSERT_FALSE(res.trajectory.empty());
+  const double v_curve = curve_speed_mps(1 / r, s.planner.lateral_accel_mps2);
+  double max_offset = 0, max_v_before = 0, brake_x = -1, max_v_in_turn = 0, min_v_in_turn = 99;
+  double last_v = 0;
+  bool through = false;
+  for (const TrajectoryPoint& p : res.trajectory) {
+    max_offset = std::max(max_offset, std::abs(p.lateral_offset_m));
+    const double h = p.heading_rad;
+    if (p.x_m < x0 - 40) max_v_before = std::max(max_v_before, p.speed_mps);
+    if (brake_x < 0 && p.speed_mps < last_v - 0.05 && p.x_m < x0) brake_x = p.x_m;
+    // In the arc: heading between 10 and 80 degrees.
+    if (h > 0.17 && h < 1.4) {
+      max_v_in_turn = std::max(max_v_in_turn, p.speed_mps);
+      min_v_in_turn = std::min(min_v_in_turn, p.speed_mps);
+    }
+    if (p.y_m > r + 10) through = true;
+    last_v = p.speed_mps;
+  }
+  EXPECT_TRUE(through);
+  EXPECT_EQ(res.metrics.interventions, 0);
+  EXPECT_LT(max_offset, 0.5);
+  EXPECT_GT(max_v_before, 12.0);  // it was going fast ...
+  const double brake_m = (max_v_before * max_v_before - v_curve * v_curve) / (2 * 2.0);
+  EXPECT_GT(brake_x, x0 - 4 - brake_m - 15);  // ... braked ahead of the turn, in time
+  EXPECT_LT(brake_x, x0 - 4 - brake_m + 3);
+  EXPECT_LE(max_v_in_turn, v_curve + 0.2);  // at the planned speed in the turn
+  EXPECT_GE(min_v_in_turn, v_curve - 0.8);
+}
+
+// A straight road through a signal at x = 200 that is red for the first 25 s, then green.
+TEST(PlannerOnSumo, StopsAtARedLightAndGoesOnGreen) {
+  ScratchDir dir("planner-red");
+  write_text(dir.file("r.nod.xml"),
+             "<nodes><node id=\"a\" x=\"0\" y=\"0\"/><node id=\"b\" x=\"200\" y=\"0\" "
+             "type=\"traffic_light\"/><node id=\"c\" x=\"400\" y=\"0\"/></nodes>");
+  write_text(dir.file("r.edg.xml"),
+             "<edges><edge id=\"ab\" from=\"a\" to=\"b\" numLanes=\"1\" speed=\"13.9\"/>"
+             "<edge id=\"bc\" from=\"b\" to=\"c\" numLanes=\"1\" speed=\"13.9\"/></edges>");
+  write_text(dir.file("r.tll.xml"),
+             "<tlLogics><tlLogic id=\"b\" type=\"static\" programID=\"0\" offset=\"0\">"
+             "<phase duration=\"25\" state=\"r\"/><phase duration=\"100\" state=\"G\"/>"
+             "</tlLogic></tlLogics>");
+  ASSERT_EQ(run_command({"netconvert", "-n", dir.file("r.nod.xml"), "-e", dir.file("r.edg.xml"),
+                         "--tllogic-files", dir.file("r.tll.xml"), "-o", dir.file("r.net.xml")},
+                        dir.file("netconvert.log")),
+            0);
+  const Scenario s = scenario_on(dir, "net = \"r.net.xml\"", "route = [\"ab\", \"bc\"]\n");
+  const EpisodeResult res = drive_expert(s, 320);
+  ASSERT_FALSE(res.trajectory.empty());
+  // The stop line: where lane ab ends (the junction's edge, a few metres before x = 200).
+  const double front_m = VehicleParams{}.front_offset_m();
+  double max_front_red = 0, min_v_red = 99, t_cross = -1;
+  for (const TrajectoryPoint& p : res.trajectory) {
+    const double front = p.x_m + front_m * std::cos(p.heading_rad);
+    if (p.time_s < 24.5) {
+      max_front_red = std::max(max_front_red, front);
+      if (front > 150) min_v_red = std::min(min_v_red, p.speed_mps);
+    }
+    if (t_cross < 0 && front > 200) t_cross = p.time_s;
+  }
+  EXPECT_LT(max_front_red, 200 - 1.0);  // never past the stop line while red
+  EXPECT_GT(max_front_red, 180);        // ... but waiting near it
+  EXPECT_LT(min_v_red, 0.1);            // standing
+  EXPECT_GT(t_cross, 25.0);             // across after it turned green ...
+  EXPECT_LT(t_cross, 40.0);             // ... and soon after
+  EXPECT_EQ(res.metrics.interventions, 0);
+}
+
+// A priority road west-east with a stream of traffic for 30 s; the ego comes from the south
+// on a minor road and must wait at the junction until the stream has passed.
+TEST(PlannerOnSumo, YieldsToPriorityTrafficAtAnUnsignalledJunction) {
+  ScratchDir dir("planner-yield");
+  write_text(dir.file("y.nod.xml"),
+             "<nodes><node id=\"w\" x=\"-200\" y=\"0\"/><node id=\"j\" x=\"0\" y=\"0\" "
+             "type=\"priority\"/><node id=\"e\" x=\"200\" y=\"0\"/>"
+             "<node id=\"s\" x=\"0\" y=\"-200\"/><node id=\"n\" x=\"0\" y=\"200\"/></nodes>");
+  write_text(dir.file("y.edg.xml"),
+             "<edges>"
+             "<edge id=\"wj\" from=\"w\" to=\"j\" numLanes=\"1\" speed=\"13.9\" priority=\"3\"/>"
+             "<edge id=\"je\" from=\"j\" to=\"e\" numLanes=\"1\" speed=\"13.9\" priority=\"3\"/>"
+             "<edge id=\"sj\" from=\"s\" to=\"j\" numLanes=\"1\" speed=\"13.9\" priority=\"1\"/>"
+             "<edge id=\"jn\" from=\"j\" to=\"n\" numLanes=\"1\" speed=\"13.9\" priority=\"1\"/>"
+             "</edges>");
+  write_text(dir.file("flow.rou.xml"),
+             "<routes><flow id=\"f\" begin=\"0\" end=\"30\" period=\"2.5\" from=\"wj\" to=\"je\" "
+             "departSpeed=\"max\" departLane=\"best\"/></routes>");
+  const Scenario s = scenario_on(
+      dir, "nodes = \"y.nod.xml\"\nedges = \"y.edg.xml\"\n[traffic]\nroutes = [\"flow.rou.xml\"]",
+      "route = [\"sj\", \"jn\"]\n");
+  const EpisodeResult res = drive_expert(s, 300);
+  ASSERT_FALSE(res.trajectory.empty());
+  const double front_m = VehicleParams{}.front_offset_m();
+  double max_front_wait = -1e9, min_v = 99, t_cross = -1;
+  for (const TrajectoryPoint& p : res.trajectory) {
+    const double front = p.y_m + front_m * std::sin(p.heading_rad);
+    if (front > -40 && front < 0) min_v = std::min(min_v, p.speed_mps);
+    if (p.time_s < 38) max_front_wait = std::max(max_front_wait, front);
+    if (t_cross < 0 && front > 0) t_cross = p.time_s;
+  }
+  EXPECT_LT(min_v, 0.1);           // it stopped before the junction ...
+  EXPECT_LT(max_front_wait, 0.0);  // ... while the stream went by
+  EXPECT_GT(t_cross, 38.0);        // the last vehicle of the stream reaches it at ~42 s
+  EXPECT_GT(t_cross, 0.0);         // and then crossed
+  EXPECT_EQ(res.metrics.collisions, 0);
+  EXPECT_EQ(res.metrics.interventions, 0);
+}
+
+}  // namespace
+}  // namespace alvinn::drive
