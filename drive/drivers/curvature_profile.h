@@ -23,6 +23,8 @@ class CurvatureProfile {
   // [1/m] the largest at() over [s0, s1], sampled every `step_m`.
   double max_between(double s0_m, double s1_m, double step_m = 1.0) const;
   bool empty() const { return s_.empty(); }
+  // [m] the half window: at() sees a turn this far before it reaches it.
+  double half_window_m() const { return half_m_; }
 
  private:
   double half_m_ = 4.0;

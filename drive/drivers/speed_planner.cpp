@@ -77,10 +77,16 @@ SpeedPlan SpeedPlanner::plan(const PlanInput& in) {
   };
 
   // Curves and junction turns: the car's centre must be at the curve speed at each point.
+  // The samples sit on a fixed 1 m grid of arc length (not one that moves with the car, which
+  // would make the binding point jump), and each holds over its whole window, x +- h: the
+  // car is at the curve speed from where the turn begins to where it ends.
   if (in.curvature && !in.curvature->empty()) {
-    for (double ds = -1.0; ds <= horizon; ds += 1.0) {
-      const double k = in.curvature->at(s + ds);
-      if (k > 1e-4) consider(curve_speed_mps(k, p.lateral_accel_mps2), ds, PlanReason::kCurve);
+    const double h = in.curvature->half_window_m();
+    for (double x = std::floor(s - h); x <= s + horizon + h; x += 1.0) {
+      const double k = in.curvature->at(x);
+      if (k > 1e-4) {
+        consider(curve_speed_mps(k, p.lateral_accel_mps2), x - h - s, PlanReason::kCurve);
+      }
     }
   }
   // Lower speed limits ahead hold from where the front bumper reaches them.

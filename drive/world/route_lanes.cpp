@@ -87,16 +87,22 @@ double RouteLanes::speed_limit_at(double s) const {
 void RouteLanes::limit_changes(double s0, double s1, std::vector<LimitChange>& out) const {
   out.clear();
   double last = speed_limit_at(s0);
+  // The limit changes only where a junction begins (the previous span's end) or ends (a
+  // span's start); the spans are in path order, so these points come in order.
+  double prev_end = -std::numeric_limits<double>::infinity();
   for (const RouteEdgeSpan& e : spans_) {
-    if (e.s_end_m <= s0) continue;
-    if (e.s_begin_m > s1) break;
-    // Each span's limit holds from the junction before it (the lower of both) on.
-    for (const double s : {e.s_begin_m - 1e-6, e.s_begin_m + 1e-6, e.s_end_m + 1e-6}) {
+    if (e.s_end_m <= s0) {
+      prev_end = e.s_end_m;
+      continue;
+    }
+    if (prev_end > s1) break;
+    for (const double s : {prev_end + 1e-6, e.s_begin_m + 1e-6}) {
       if (s <= s0 || s > s1) continue;
       const double v = speed_limit_at(s);
       if (v != last) out.push_back({s, v});
       last = v;
     }
+    prev_end = e.s_end_m;
   }
 }
 

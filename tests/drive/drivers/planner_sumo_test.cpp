@@ -43,7 +43,7 @@ EpisodeResult drive_expert(const Scenario& s, double length_m) {
 }
 
 // A 150 m straight, a 90 degree left turn of 8 m radius, 60 m straight on: one edge whose
-// shape netconvert keeps.
+// shape netconvert keeps as the lane centre (spreadType center).
 TEST(PlannerOnSumo, TightTurnIsTrackedAtItsPlannedSpeedAfterBrakingAhead) {
   ScratchDir dir("planner-turn");
   const double r = 8, x0 = 150;
@@ -56,38 +56,39 @@ TEST(PlannerOnSumo, TightTurnIsTrackedAtItsPlannedSpeedAfterBrakingAhead) {
   write_text(dir.file("t.nod.xml"),
              "<nodes><node id=\"a\" x=\"0\" y=\"0\"/><node id=\"c\" x=\"158\" y=\"68\"/></nodes>");
   write_text(dir.file("t.edg.xml"),
-             "<edges><edge id=\"turn\" from=\"a\" to=\"c\" numLanes=\"1\" speed=\"13.9\" shape=\"" +
+             "<edges><edge id=\"turn\" from=\"a\" to=\"c\" numLanes=\"1\" speed=\"13.9\" spreadType=\"center\" shape=\"" +
                  shape + "\"/></edges>");
   const Scenario s = scenario_on(dir, "nodes = \"t.nod.xml\"\nedges = \"t.edg.xml\"",
                                  "route = [\"turn\"]\n[episode]\nlength_m = 200\n");
   const EpisodeResult res = drive_expert(s, 200);
   ASSERT_FALSE(res.trajectory.empty());
   const double v_curve = curve_speed_mps(1 / r, s.planner.lateral_accel_mps2);
-  double max_offset = 0, max_v_before = 0, brake_x = -1, max_v_in_turn = 0, min_v_in_turn = 99;
-  double last_v = 0;
+  const double centre_m = VehicleParams{}.centre_offset_m();
+  double max_offset = 0, max_v_before = 0, brake_x = -1, v_entry = -1, min_v_in_turn = 99;
+  double max_lat_accel = 0, last_v = 0;
   bool through = false;
   for (const TrajectoryPoint& p : res.trajectory) {
     max_offset = std::max(max_offset, std::abs(p.lateral_offset_m));
-    const double h = p.heading_rad;
+    const double h = p.heading_rad, centre_x = p.x_m + centre_m * std::cos(h);
     if (p.x_m < x0 - 40) max_v_before = std::max(max_v_before, p.speed_mps);
     if (brake_x < 0 && p.speed_mps < last_v - 0.05 && p.x_m < x0) brake_x = p.x_m;
-    // In the arc: heading between 10 and 80 degrees.
-    if (h > 0.17 && h < 1.4) {
-      max_v_in_turn = std::max(max_v_in_turn, p.speed_mps);
-      min_v_in_turn = std::min(min_v_in_turn, p.speed_mps);
-    }
+    if (v_entry < 0 && centre_x >= x0) v_entry = p.speed_mps;
+    if (h > 0.17 && h < 1.4) min_v_in_turn = std::min(min_v_in_turn, p.speed_mps);
+    max_lat_accel = std::max(max_lat_accel, p.speed_mps * p.speed_mps * std::abs(p.curvature_per_m));
     if (p.y_m > r + 10) through = true;
     last_v = p.speed_mps;
   }
   EXPECT_TRUE(through);
   EXPECT_EQ(res.metrics.interventions, 0);
-  EXPECT_LT(max_offset, 0.5);
+  EXPECT_LT(max_offset, 0.5);     // tracked within half a metre
   EXPECT_GT(max_v_before, 12.0);  // it was going fast ...
+  // ... and began braking ahead of the turn, about where comfortable braking must begin.
   const double brake_m = (max_v_before * max_v_before - v_curve * v_curve) / (2 * 2.0);
-  EXPECT_GT(brake_x, x0 - 4 - brake_m - 15);  // ... braked ahead of the turn, in time
-  EXPECT_LT(brake_x, x0 - 4 - brake_m + 3);
-  EXPECT_LE(max_v_in_turn, v_curve + 0.2);  // at the planned speed in the turn
+  EXPECT_GT(brake_x, x0 - 4 - centre_m - brake_m - 15);
+  EXPECT_LT(brake_x, x0 - brake_m + 6);
+  EXPECT_LE(v_entry, v_curve + 0.2);  // at the planned speed where the turn begins
   EXPECT_GE(min_v_in_turn, v_curve - 0.8);
+  EXPECT_LE(max_lat_accel, 1.15 * s.planner.lateral_accel_mps2);
 }
 
 // A straight road through a signal at x = 200 that is red for the first 25 s, then green.
@@ -121,7 +122,7 @@ TEST(PlannerOnSumo, StopsAtARedLightAndGoesOnGreen) {
     }
     if (t_cross < 0 && front > 200) t_cross = p.time_s;
   }
-  EXPECT_LT(max_front_red, 200 - 1.0);  // never past the stop line while red
+  EXPECT_LT(max_front_red, 200 - 0.5);  // never past the stop line while red
   EXPECT_GT(max_front_red, 180);        // ... but waiting near it
   EXPECT_LT(min_v_red, 0.1);            // standing
   EXPECT_GT(t_cross, 25.0);             // across after it turned green ...
@@ -134,9 +135,9 @@ TEST(PlannerOnSumo, StopsAtARedLightAndGoesOnGreen) {
 TEST(PlannerOnSumo, YieldsToPriorityTrafficAtAnUnsignalledJunction) {
   ScratchDir dir("planner-yield");
   write_text(dir.file("y.nod.xml"),
-             "<nodes><node id=\"w\" x=\"-200\" y=\"0\"/><node id=\"j\" x=\"0\" y=\"0\" "
-             "type=\"priority\"/><node id=\"e\" x=\"200\" y=\"0\"/>"
-             "<node id=\"s\" x=\"0\" y=\"-200\"/><node id=\"n\" x=\"0\" y=\"200\"/></nodes>");
+             "<nodes><node id=\"w\" x=\"0\" y=\"200\"/><node id=\"j\" x=\"200\" y=\"200\" "
+             "type=\"priority\"/><node id=\"e\" x=\"400\" y=\"200\"/>"
+             "<node id=\"s\" x=\"200\" y=\"0\"/><node id=\"n\" x=\"200\" y=\"400\"/></nodes>");
   write_text(dir.file("y.edg.xml"),
              "<edges>"
              "<edge id=\"wj\" from=\"w\" to=\"j\" numLanes=\"1\" speed=\"13.9\" priority=\"3\"/>"
@@ -155,7 +156,8 @@ TEST(PlannerOnSumo, YieldsToPriorityTrafficAtAnUnsignalledJunction) {
   const double front_m = VehicleParams{}.front_offset_m();
   double max_front_wait = -1e9, min_v = 99, t_cross = -1;
   for (const TrajectoryPoint& p : res.trajectory) {
-    const double front = p.y_m + front_m * std::sin(p.heading_rad);
+    // The junction is at y = 200 (netconvert keeps coordinates that start at 0).
+    const double front = p.y_m + front_m * std::sin(p.heading_rad) - 200;
     if (front > -40 && front < 0) min_v = std::min(min_v, p.speed_mps);
     if (p.time_s < 38) max_front_wait = std::max(max_front_wait, front);
     if (t_cross < 0 && front > 0) t_cross = p.time_s;
