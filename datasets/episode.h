@@ -105,6 +105,10 @@ struct Episode {
   // settings as text), so that a rerun can tell its own leftover file from another run's; ""
   // when not recorded for a plan (and in files written before it existed).
   std::string plan;
+  // Who drove, in words, for the video's HUD: "expert", "model NAME.alv", or "DAgger it N
+  // beta B model NAME.alv" (drive/episodes/episode_factory.h); "" in files written before it
+  // existed (the HUD then shows the DAgger iteration and beta).
+  std::string driver;
 
   // Number of recorded steps.
   size_t steps() const { return time_s.size(); }

@@ -196,6 +196,7 @@ void write_contents(Writer& w, const Episode& e) {
   w.attribute("control_rate_hz", H5T_NATIVE_DOUBLE, &e.control_rate_hz);
   w.attribute("program_version", e.program_version);
   if (!e.plan.empty()) w.attribute("plan", e.plan);
+  if (!e.driver.empty()) w.attribute("driver", e.driver);
 }
 
 // ---------------------------------------------------------------- reading
@@ -415,6 +416,7 @@ void read_attributes(Reader& r, EpisodeHeader& h, Episode* e) {
   if (e) {
     e->camera_json = r.string_attribute("camera_json");
     e->program_version = r.string_attribute("program_version");
+    if (r.has_attribute("driver")) e->driver = r.string_attribute("driver");
   }
 }
 

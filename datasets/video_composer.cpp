@@ -257,6 +257,13 @@ void VideoComposer::draw_map(size_t step, cv::Mat& roi) {
   cv::polylines(roi, outline, &three, 1, true, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
 }
 
+std::string hud_run_label(const Episode& e) {
+  if (!e.driver.empty()) return e.driver;
+  char text[64];
+  std::snprintf(text, sizeof text, "DAgger it %d  beta %.2f", e.dagger_iteration, e.beta);
+  return text;
+}
+
 void VideoComposer::draw_hud(size_t step, cv::Mat& roi) {
   const bool flash = e_.intervention[step] != 0;
   roi.setTo(flash ? kAlarm * 0.8 : cv::Scalar(0, 0, 0));
@@ -265,8 +272,8 @@ void VideoComposer::draw_hud(size_t step, cv::Mat& roi) {
                 e_.speed_mps[step], e_.lateral_offset_m[step],
                 e_.driver_is_expert[step] ? "EXPERT drives" : "NET drives");
   cv::putText(roi, line, {8, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.42, kText, 1, cv::LINE_AA);
-  std::snprintf(line, sizeof line, "DAgger it %d  beta %.2f  step %zu/%zu%s", e_.dagger_iteration,
-                e_.beta, step + 1, e_.steps(), flash ? "  INTERVENTION" : "");
+  std::snprintf(line, sizeof line, "%s  step %zu/%zu%s", hud_run_label(e_).c_str(), step + 1,
+                e_.steps(), flash ? "  INTERVENTION" : "");
   cv::putText(roi, line, {8, 31}, cv::FONT_HERSHEY_SIMPLEX, 0.42, kText, 1, cv::LINE_AA);
 }
 

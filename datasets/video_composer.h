@@ -18,6 +18,7 @@
 
 #include <cstddef>
 #include <opencv2/core.hpp>
+#include <string>
 
 #include "datasets/episode.h"
 
@@ -32,6 +33,11 @@ struct VideoLayout {
 };
 
 // Draws the frames of one episode. Holds a reference to `episode`, which must outlive it.
+// The HUD's second line names the run: Episode::driver when the file has it ("expert",
+// "model NAME.alv", "DAgger it N  beta B  model NAME.alv"), else (older files) the DAgger
+// iteration and beta.
+std::string hud_run_label(const Episode& e);
+
 class VideoComposer {
  public:
   // Precomputes the layout and the static map. Throws alvinn::Error for a scale outside

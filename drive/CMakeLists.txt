@@ -34,6 +34,7 @@ add_custom_command(OUTPUT ${embedded_cpp}
 
 add_library(alvinn_drive STATIC
   ${embedded_cpp}
+  world/link_query.cpp
   world/path.cpp
   world/route_planner.cpp
   world/network_build.cpp
@@ -53,6 +54,7 @@ add_library(alvinn_drive STATIC
   episodes/episode_runner.cpp
   episodes/monitor.cpp
   episodes/rollout.cpp
+  episodes/route_layout.cpp
   episodes/run_episode.cpp
   episodes/stats.cpp
   episodes/vehicle.cpp

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "common/error.h"
 #include "drive/camera/model_camera.h"
@@ -48,6 +49,7 @@ EpisodeSetup::EpisodeSetup(EpisodeSpec spec)
   options_.length_m = spec_.length_m;
   options_.length_s = spec_.length_s;
   options_.traffic_vehicles = spec_.traffic;
+  options_.stuck_s = spec_.stuck_s;
   options_.keep_trajectory = spec_.keep_trajectory;
   if (spec_.noise_std_per_m > 0) {
     p.noise = std::make_unique<SteeringNoise>(spec_.noise_std_per_m, spec_.noise_tau_s, spec_.seed);
@@ -80,6 +82,15 @@ EpisodeSetup::EpisodeSetup(EpisodeSpec spec)
   }
 }
 
+std::string driver_label(const DriverChoice& driver, int dagger_iteration) {
+  if (driver.model_file.empty()) return "expert";
+  const std::string model = "model " + std::filesystem::path(driver.model_file).filename().string();
+  if (dagger_iteration <= 0 && !(driver.beta > 0 && driver.beta < 1)) return model;
+  char head[64];
+  std::snprintf(head, sizeof head, "DAgger it %d  beta %.2f  ", dagger_iteration, driver.beta);
+  return head + model;
+}
+
 EpisodeSetup::~EpisodeSetup() = default;
 
 EpisodeResult EpisodeSetup::run() { return run_episode(*spec_.scenario, *driver_, options_); }
@@ -92,6 +103,7 @@ datasets::Episode& EpisodeSetup::recording() {
   e.seed = spec_.seed;
   e.dagger_iteration = spec_.dagger_iteration;
   e.beta = spec_.driver.model_file.empty() ? 1.0 : spec_.driver.beta;
+  e.driver = driver_label(spec_.driver, spec_.dagger_iteration);
   e.control_rate_hz = s.control_hz;
   e.program_version = ALVINN_VERSION;
   if (camera_) {

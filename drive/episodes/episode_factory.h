@@ -46,11 +46,17 @@ struct EpisodeSpec {
   bool record = false;            // keep the episode (frames, labels, map, traffic, outputs)
   const RecoveryConfig* recovery = nullptr;  // with record: render recovery views too
   int dagger_iteration = 0;                  // written into the recording
+  double stuck_s = -1;  // [s] overrides the scenario's episode.stuck_s when >= 0 (0 = never)
   StepObserver observer;  // optional, called after the recorder each step (fault injection)
 };
 
 // One episode built from a spec, ready to run (or to step with an EpisodeRunner over
 // options()). Owns the camera, the policies, the recorder and the hooks. Not copyable.
+// Who drives, in words (the video's HUD): "expert"; "model NAME.alv"; or, for DAgger's data
+// (an iteration above 0, or a beta strictly between 0 and 1), "DAgger it N  beta B  model
+// NAME.alv" (NAME: the model file's name without its folder).
+std::string driver_label(const DriverChoice& driver, int dagger_iteration);
+
 class EpisodeSetup {
  public:
   // Loads the model (alvinn::Error naming the file when it is missing or bad), makes the
@@ -69,7 +75,7 @@ class EpisodeSetup {
   // The camera, or null when the episode renders no frames.
   CameraSource* camera() { return camera_.get(); }
   // The recording (spec.record only) with its attributes filled: scenario, seed, DAgger
-  // iteration, beta, control rate, program version and camera.
+  // iteration, beta, who drove (driver_label), control rate, program version and camera.
   datasets::Episode& recording();
 
  private:

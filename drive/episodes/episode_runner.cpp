@@ -4,8 +4,11 @@
 #include <cmath>
 #include <limits>
 
+#include <cstdio>
+
 #include "common/error.h"
 #include "common/problems.h"
+#include "drive/world/link_query.h"
 #include "drive/world/route_planner.h"
 #include "drive/world/world.h"
 
@@ -14,6 +17,10 @@ namespace {
 
 constexpr double kLeaderRangeM = 120.0;   // [m] how far ahead the speed controller looks
 constexpr double kProjectWindowM = 60.0;  // [m] search window for per-step projections
+constexpr double kMovedM = 0.5;           // [m] moving less than this is standing still
+constexpr double kYieldHorizonS = 3.0;    // [s] a priority foe due this soon must go first
+constexpr double kMissedTurnTailM = 10.0;  // [m] after the junction, still part of the turn
+constexpr std::size_t kMaxInfractionLines = 200;  // per episode, in EpisodeResult::infractions
 
 // The ego route: the scenario's (checked, looped if asked), a drive-on from a start edge, or
 // an automatic one; long enough for the episode.
@@ -40,9 +47,11 @@ std::vector<std::string> pick_route(const World& world, const Scenario& s, doubl
 
 // Distance to the nearest vehicle ahead in the ego's lane (bumper to bumper) and its speed.
 void find_leader(const Path& path, const PathProjection& ego_centre, const VehicleParams& vp,
-                 const std::vector<VehicleState>& traffic, double& gap_m, double& speed_mps) {
+                 const std::vector<VehicleState>& traffic, double& gap_m, double& speed_mps,
+                 std::string& id) {
   gap_m = std::numeric_limits<double>::infinity();
   speed_mps = 0;
+  id.clear();
   const Vec2 c = ego_centre.point;
   for (const VehicleState& v : traffic) {
     const double dx = v.x - c.x, dy = v.y - c.y;
@@ -57,6 +66,7 @@ void find_leader(const Path& path, const PathProjection& ego_centre, const Vehic
     if (gap < gap_m) {
       gap_m = gap;
       speed_mps = v.speed_mps;
+      id = v.id;
     }
   }
 }
@@ -110,6 +120,8 @@ void EpisodeRunner::begin() {
                     " (0 = the rightmost)");
   }
   path_ = route_path(world_->graph(), route, scenario_.ego_lane);
+  layout_ = route_layout(world_->graph(), route, path_);
+  crossing_missed_.assign(layout_.crossings.size(), 0);
   world_->add_ego(route, scenario_.ego_lane);
   world_->set_traffic(options_.traffic_vehicles >= 0 ? options_.traffic_vehicles
                                                      : scenario_.traffic_vehicles);
@@ -126,6 +138,19 @@ void EpisodeRunner::begin() {
   }
   t0_s_ = world_->time_s();
   step_ = 0;
+  // Junctions whose stop line the car's front is already past are not judged.
+  const double front_s = rear_proj_.s_m + vp.front_offset_m();
+  next_crossing_ = 0;
+  while (next_crossing_ < layout_.crossings.size() &&
+         layout_.crossings[next_crossing_].s_stop_m <= front_s)
+    ++next_crossing_;
+  leg_ = 0;
+  off_road_now_ = false;
+  first_missed_m_ = first_missed_s_ = -1;
+  stuck_s_ = options_.stuck_s >= 0 ? options_.stuck_s : scenario_.stuck_s;
+  anchor_ = {car_.pose.x, car_.pose.y};
+  anchor_t_s_ = 0;
+  leader_id_.clear();
   phase_ = Phase::kBetween;
 }
 
@@ -141,6 +166,14 @@ bool EpisodeRunner::done() {
     end_reason_ = "time";
   } else if (t >= time_limit_s_) {
     end_reason_ = "time_limit";
+    char why[160];
+    std::snprintf(why, sizeof why,
+                  "the time limit of %.0f s ran out after %.0f of %.0f m (a jam or a slow car)",
+                  time_limit_s_, m.distance_m, length_m_);
+    result_.end_detail = why;
+  } else if (stuck_s_ > 0 && t - anchor_t_s_ >= stuck_s_) {
+    end_reason_ = "stuck";
+    result_.end_detail = stuck_detail(t);
   } else {
     rear_proj_ = path_.project_near({car_.pose.x, car_.pose.y}, rear_proj_, kProjectWindowM);
     const double margin_m = 2.0 * lookahead_m(options_.expert, car_.pose.speed_mps);
@@ -148,6 +181,7 @@ bool EpisodeRunner::done() {
   }
   if (!end_reason_.empty()) {
     result_.end_reason = end_reason_;
+    finish(t);
     phase_ = Phase::kEnded;
     return true;
   }
@@ -205,11 +239,14 @@ void EpisodeRunner::advance() {
   double v_target = scenario_.target_speed_mps;
   if (kappa > 1e-6) v_target = std::min(v_target, std::sqrt(vp.max_lateral_accel_mps2 / kappa));
   double gap = 0, leader_v = 0;
-  find_leader(path_, centre_proj_, vp, world_->vehicles(), gap, leader_v);
+  find_leader(path_, centre_proj_, vp, world_->vehicles(), gap, leader_v, leader_id_);
+  leader_gap_m_ = gap;
+  leader_speed_mps_ = leader_v;
   const double accel = idm_accel(vp, v, v_target, gap, leader_v);
   m.min_leader_gap_m = std::min(m.min_leader_gap_m, gap);
   m.sum_traffic_vehicles += static_cast<double>(world_->vehicles().size());
 
+  speed_before_mps_ = v;
   step_bicycle(vp, cmd, accel, dt_s_, car_);
   m.distance_m += 0.5 * (v + car_.pose.speed_mps) * dt_s_;
   m.elapsed_s += dt_s_;
@@ -229,6 +266,15 @@ const Assessment& EpisodeRunner::judge() {
   const Box ego_box{c1, car_.pose.heading_rad, vp.length_m, vp.width_m};
   assessment_ = monitor_.assess(ego_box, centre_proj_, 0.5 * path_.width_at(centre_proj_.s_m),
                                 world_->vehicles(), result_.metrics);
+  const double t_now = world_->time_s() - t0_s_;
+  judge_junctions(t_now);
+  judge_off_road(t_now, 0.5 * (speed_before_mps_ + car_.pose.speed_mps) * dt_s_);
+  if (assessment_.collision) note_infraction(t_now, "collision with a vehicle");
+  // Moving: the stuck clock starts again.
+  if (std::hypot(car_.pose.x - anchor_.x, car_.pose.y - anchor_.y) > kMovedM) {
+    anchor_ = {car_.pose.x, car_.pose.y};
+    anchor_t_s_ = t_now;
+  }
 
   const Sensed& s = sensed_;
   if (options_.keep_trajectory) {
@@ -270,6 +316,135 @@ const Assessment& EpisodeRunner::judge() {
   ++step_;
   phase_ = Phase::kBetween;
   return assessment_;
+}
+
+void EpisodeRunner::note_infraction(double t_s, const std::string& what) {
+  if (result_.infractions.size() >= kMaxInfractionLines) return;
+  char head[64];
+  std::snprintf(head, sizeof head, "t %.1f s, s %.0f m: ", t_s, centre_proj_.s_m);
+  result_.infractions.push_back(head + what);
+}
+
+void EpisodeRunner::judge_junctions(double t_s) {
+  EpisodeMetrics& m = result_.metrics;
+  const VehicleParams& vp = options_.vehicle;
+  // The front bumper crossing a stop line: what did the junction say at that instant?
+  const double front_s = centre_proj_.s_m + 0.5 * vp.length_m;
+  while (next_crossing_ < layout_.crossings.size() &&
+         layout_.crossings[next_crossing_].s_stop_m <= front_s) {
+    const JunctionCrossing& c = layout_.crossings[next_crossing_++];
+    if (c.to_lane.empty()) continue;
+    const LinkStatus link = query_link(*world_, c.from_lane, c.to_lane, kYieldHorizonS);
+    if (!link.found) continue;
+    const std::string where = "'" + c.from_lane + "' -> '" + c.to_lane + "'";
+    if (link.red) {
+      ++m.red_lights;
+      note_infraction(t_s, "red light (" + std::string(1, link.state) + ") at " + where);
+    } else if (link.must_yield && !link.foe_id.empty()) {
+      ++m.yield_failures;
+      char eta[48];
+      std::snprintf(eta, sizeof eta, "%.1f s", link.foe_eta_s);
+      note_infraction(t_s, "failure to yield to '" + link.foe_id + "' (" +
+                               (link.foe_eta_s > 0 ? "due in " + std::string(eta) : "in the junction") +
+                               ") at " + where);
+    }
+  }
+  // An intervention in a junction (or just after it) means the car did not take the route
+  // through it: a missed turn, once per junction.
+  if (!assessment_.intervention) return;
+  const double s = centre_proj_.s_m;
+  const std::size_t from = next_crossing_ >= 2 ? next_crossing_ - 2 : 0;
+  for (std::size_t k = from; k < layout_.crossings.size() && k <= next_crossing_; ++k) {
+    const JunctionCrossing& c = layout_.crossings[k];
+    if (crossing_missed_[k] || s < c.s_stop_m || s > c.s_exit_m + kMissedTurnTailM) continue;
+    crossing_missed_[k] = 1;
+    ++m.missed_turns;
+    if (first_missed_m_ < 0) {
+      first_missed_m_ = m.distance_m;
+      first_missed_s_ = t_s;
+    }
+    char what[160];
+    std::snprintf(what, sizeof what, "missed turn (left the route %.1f m off, turn %+.0f deg) after '",
+                  assessment_.lateral_offset_m, c.turn_rad * 180.0 / M_PI);
+    note_infraction(t_s, what + c.from_lane + "'");
+  }
+}
+
+void EpisodeRunner::judge_off_road(double t_s, double step_m) {
+  EpisodeMetrics& m = result_.metrics;
+  const double s = centre_proj_.s_m;
+  while (leg_ + 1 < layout_.legs.size() && layout_.legs[leg_].s_end_m < s) ++leg_;
+  bool off = false;
+  if (leg_ < layout_.legs.size()) {
+    const RouteLeg& l = layout_.legs[leg_];
+    // Inside a junction (between legs) the whole junction surface is road.
+    if (s >= l.s_begin_m && s <= l.s_end_m) {
+      const bool left = assessment_.lateral_offset_m > 0;
+      const int lanes_beside = left ? l.lane_count - 1 - l.lane_index : l.lane_index;
+      off = lanes_beside == 0 && assessment_.body_reach_m > 0.5 * path_.width_at(s);
+      if (off && !off_road_now_) {
+        ++m.off_road;
+        note_infraction(t_s, std::string("off road over the ") + (left ? "left" : "right") +
+                                 " edge of '" + l.lane + "'");
+      }
+    }
+  }
+  if (off) m.off_road_m += step_m;
+  // The safety driver's reset puts the car back on the lane.
+  off_road_now_ = off && !assessment_.intervention;
+}
+
+std::string EpisodeRunner::stuck_detail(double t_s) const {
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "the ego has not moved %.1f m for %.1f s (since t = %.1f s), %.0f m along its "
+                "%.0f m route",
+                kMovedM, t_s - anchor_t_s_, anchor_t_s_, centre_proj_.s_m, path_.length_m());
+  std::string out = text;
+  if (!leader_id_.empty()) {
+    std::snprintf(text, sizeof text, "; vehicle '%s' %.1f m ahead at %.1f m/s", leader_id_.c_str(),
+                  leader_gap_m_, leader_speed_mps_);
+    out += text;
+  } else {
+    out += "; no vehicle ahead in its lane";
+  }
+  if (next_crossing_ < layout_.crossings.size()) {
+    const JunctionCrossing& c = layout_.crossings[next_crossing_];
+    const double ahead = c.s_stop_m - (centre_proj_.s_m + 0.5 * options_.vehicle.length_m);
+    if (ahead < 50 && !c.to_lane.empty()) {
+      const LinkStatus link = query_link(*world_, c.from_lane, c.to_lane, kYieldHorizonS);
+      std::snprintf(text, sizeof text, "; the junction %.0f m ahead shows '%c' for '%s' -> '%s'",
+                    ahead, link.state, c.from_lane.c_str(), c.to_lane.c_str());
+      out += text;
+    }
+  }
+  return out;
+}
+
+void EpisodeRunner::finish(double t_s) {
+  EpisodeMetrics& m = result_.metrics;
+  m.episodes = 1;
+  const bool unfinished = end_reason_ == "stuck" || end_reason_ == "time_limit";
+  if (unfinished) {
+    m.unfinished_episodes = 1;
+    m.stuck_episodes = end_reason_ == "stuck" ? 1 : 0;
+    // The safety driver would have had to take over: the final stationary time, and at
+    // least one intervention's 6 s.
+    m.unfinished_charged_s = std::max(6.0, t_s - anchor_t_s_);
+  }
+  // Route completion: the share of the episode's length driven before the end, or before the
+  // first missed turn (CARLA ends a route that leaves its lanes; here the drive goes on, but
+  // the rest does not count).
+  const bool missed = first_missed_m_ >= 0;
+  double rc = 1.0;
+  if (end_reason_ == "route_end") {
+    rc = missed ? first_missed_m_ / std::max(1.0, path_.length_m()) : 1.0;
+  } else if (length_m_ > 0) {
+    rc = (missed ? first_missed_m_ : m.distance_m) / length_m_;
+  } else if (length_s_ > 0) {
+    rc = (missed ? first_missed_s_ : t_s) / length_s_;
+  }
+  m.sum_route_completion = std::clamp(rc, 0.0, 1.0);
 }
 
 SteeringNoise::SteeringNoise(double std_per_m, double tau_s, std::uint64_t seed)

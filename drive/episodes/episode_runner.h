@@ -22,6 +22,7 @@
 #include "drive/drivers/expert.h"
 #include "drive/drivers/policy.h"
 #include "drive/episodes/monitor.h"
+#include "drive/episodes/route_layout.h"
 #include "drive/episodes/vehicle.h"
 #include "drive/world/path.h"
 #include "drive/world/scenario.h"
@@ -84,6 +85,7 @@ struct EpisodeOptions {
   double length_m = -1;               // [m] overrides the scenario's episode length when >= 0
   double length_s = -1;               // [s] likewise
   int traffic_vehicles = -1;          // overrides the scenario's traffic count when >= 0
+  double stuck_s = -1;                // [s] overrides the scenario's episode.stuck_s when >= 0
   bool keep_trajectory = false;       // EpisodeResult::trajectory
   VehicleParams vehicle;
   ExpertParams expert;
@@ -92,7 +94,10 @@ struct EpisodeOptions {
 // What an episode produced.
 struct EpisodeResult {
   EpisodeMetrics metrics;
-  std::string end_reason;                   // "distance", "time", "route_end", "time_limit"
+  std::string end_reason;  // "distance", "time", "route_end", "time_limit", "stuck"
+  std::string end_detail;  // why, in words, when it did not finish ("" otherwise)
+  // Each infraction as one line: "t 12.3 s, s 250 m: red light at lane 'a_0' -> 'b_0'".
+  std::vector<std::string> infractions;
   std::string policy;                       // Policy::name() (set by whoever drove)
   std::vector<TrajectoryPoint> trajectory;  // when keep_trajectory
   double route_length_m = 0;                // [m] of the ego route's centre line
@@ -123,10 +128,11 @@ class EpisodeRunner {
   // SUMO step. Throws alvinn::Error on bad input (a route not in the network, a network
   // SUMO refuses).
   void begin();
-  // True when the episode has ended (distance, time, time limit or end of route); see
-  // end_reason(). Checked before each step; sense() checks it too.
+  // True when the episode has ended (distance, time, time limit, end of route, or stuck: the
+  // ego has not moved 0.5 m for episode.stuck_s); see end_reason(). Checked before each
+  // step; sense() checks it too.
   bool done();
-  // "distance", "time", "time_limit" or "route_end" once done(), else "".
+  // "distance", "time", "time_limit", "route_end" or "stuck" once done(), else "".
   const std::string& end_reason() const { return end_reason_; }
 
   // Renders the frame (when there is a camera) and labels the state with the expert.
@@ -140,7 +146,8 @@ class EpisodeRunner {
   // Integrates the vehicle with the (perturbed) command and the speed controller's
   // acceleration, places the ego in SUMO and steps SUMO.
   void advance();
-  // Judges the new pose against the traffic of the same instant, resets the car after an
+  // Judges the new pose against the traffic of the same instant (and the junction it enters:
+  // red lights, right of way, missed turns, off-road), resets the car after an
   // intervention, tells the observers, and returns the verdict.
   const Assessment& judge();
 
@@ -155,6 +162,12 @@ class EpisodeRunner {
 
  private:
   enum class Phase { kNew, kBetween, kReady, kSensed, kActed, kAdvanced, kEnded };
+
+  void judge_junctions(double t_s);
+  void judge_off_road(double t_s, double step_m);
+  void note_infraction(double t_s, const std::string& what);
+  void finish(double t_s);
+  std::string stuck_detail(double t_s) const;
 
   const Scenario& scenario_;
   const EpisodeOptions& options_;
@@ -175,6 +188,21 @@ class EpisodeRunner {
   Assessment assessment_;
   std::string end_reason_;
   EpisodeResult result_;
+
+  // Infraction checks along the route.
+  RouteLayout layout_;
+  std::size_t next_crossing_ = 0;     // the first junction whose stop line is still ahead
+  std::size_t leg_ = 0;               // the route leg the car is on (a search hint)
+  std::vector<char> crossing_missed_;  // per junction: the car already left the route there
+  bool off_road_now_ = false;
+  double first_missed_m_ = -1, first_missed_s_ = -1;  // [m], [s] at the first missed turn
+  // Stuck detection: where the car was when it last moved 0.5 m, and when.
+  double stuck_s_ = 0;  // [s] 0 = never
+  Vec2 anchor_;
+  double anchor_t_s_ = 0;
+  // The leader of the last speed decision (for the stuck message).
+  std::string leader_id_;
+  double leader_gap_m_ = 0, leader_speed_mps_ = 0;
 };
 
 // Ornstein-Uhlenbeck steering noise (a diagnostic for how a driver recovers): a correlated

@@ -36,6 +36,11 @@ double EpisodeMetrics::interventions_per_km() const {
 
 double EpisodeMetrics::autonomy_pct() const {
   if (elapsed_s <= 0) return 0.0;
+  return (1.0 - (interventions * 6.0 + unfinished_charged_s) / elapsed_s) * 100.0;
+}
+
+double EpisodeMetrics::pilotnet_autonomy_pct() const {
+  if (elapsed_s <= 0) return 0.0;
   return (1.0 - interventions * 6.0 / elapsed_s) * 100.0;
 }
 
@@ -51,6 +56,7 @@ Assessment Monitor::assess(const Box& ego, const PathProjection& proj, double ha
   // The body's outermost point to the side, with the heading error taken into account.
   const double reach = abs_off + 0.5 * ego.width_m * std::cos(a.heading_error_rad) +
                        0.5 * ego.length_m * std::abs(std::sin(a.heading_error_rad));
+  a.body_reach_m = reach;
   const bool departed = reach > half_lane_m;
   a.lane_departure = departed && !was_departed_;
   was_departed_ = departed;

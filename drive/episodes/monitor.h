@@ -35,6 +35,7 @@ struct Assessment {
   bool lane_departure = false;   // the car's body started to cross a lane edge this step
   bool collision = false;        // a new contact with some vehicle began this step
   bool intervention = false;     // the safety driver takes over (and resets the car)
+  double body_reach_m = 0;       // [m] the body's outermost point from the lane centre line
 };
 
 // Per-episode counters and the metrics derived from them.
@@ -51,12 +52,35 @@ struct EpisodeMetrics {
   double sum_traffic_vehicles = 0;  // traffic vehicles present, summed over steps
   double min_leader_gap_m = 1e9;    // [m] closest bumper-to-bumper gap to a leader in our lane
 
+  // Infractions in the CARLA leaderboard's sense (docs/SCORING.md), counted by the runner.
+  int red_lights = 0;       // the front crossed a stop line while its light was red
+  int yield_failures = 0;   // it entered a junction on a yielding connection in front of a foe
+                            // with priority (in the junction, or due there within 3 s)
+  int missed_turns = 0;     // junctions where the car left the route (an intervention there)
+  int off_road = 0;         // times the body started to cross the road's outer edge
+  double off_road_m = 0;    // [m] driven with the body across the road's outer edge
+  // How the episode ended, as sums so that they add up over episodes.
+  int episodes = 0;               // episodes summed here (1 for one episode's metrics)
+  int stuck_episodes = 0;         // of them ended `stuck`
+  int unfinished_episodes = 0;    // of them ended `stuck` or `time_limit`
+  double sum_route_completion = 0;  // [0, episodes] route completion summed over episodes
+  // [s] safety-driver time charged at the end of unfinished episodes: the time the car
+  // stood still before the end, at least 6 s (one intervention) each.
+  double unfinished_charged_s = 0;
+
   double mean_traffic_vehicles() const { return steps ? sum_traffic_vehicles / steps : 0.0; }
 
   double km() const { return distance_m / 1000.0; }
   double interventions_per_km() const;  // 0 when nothing was driven
-  // PilotNet: (1 - interventions * 6 s / elapsed s) * 100; not clamped (can go below 0).
+  // (1 - (interventions * 6 s + unfinished_charged_s) / elapsed s) * 100, not clamped (can go
+  // below 0): PilotNet's formula for episodes that finished; one that got stuck or ran out of
+  // time is charged its final stationary time (at least 6 s), so it never reports 100 %.
   double autonomy_pct() const;
+  // PilotNet's formula alone, (1 - interventions * 6 s / elapsed s) * 100.
+  double pilotnet_autonomy_pct() const;
+  // Mean route completion [0, 1] over the episodes summed here (0 when none): the share of
+  // the episode's length driven before the end or before the first missed turn.
+  double route_completion() const { return episodes ? sum_route_completion / episodes : 0.0; }
   double mean_abs_offset_m() const { return steps ? sum_abs_offset_m / steps : 0.0; }
 };
 

@@ -55,7 +55,20 @@ json metrics_to_json(const EpisodeMetrics& m) {
               {"expert_steps", m.expert_steps},
               {"mean_traffic_vehicles", m.mean_traffic_vehicles()},
               {"sum_traffic_vehicles", m.sum_traffic_vehicles},
-              {"min_leader_gap_m", m.min_leader_gap_m}};
+              {"min_leader_gap_m", m.min_leader_gap_m},
+              {"pilotnet_autonomy_pct", m.pilotnet_autonomy_pct()},
+              {"collisions_vehicle", m.collisions},
+              {"red_lights", m.red_lights},
+              {"yield_failures", m.yield_failures},
+              {"missed_turns", m.missed_turns},
+              {"off_road", m.off_road},
+              {"off_road_m", m.off_road_m},
+              {"episodes", m.episodes},
+              {"stuck_episodes", m.stuck_episodes},
+              {"unfinished_episodes", m.unfinished_episodes},
+              {"route_completion", m.route_completion()},
+              {"sum_route_completion", m.sum_route_completion},
+              {"unfinished_charged_s", m.unfinished_charged_s}};
 }
 
 EpisodeMetrics metrics_from_json(const json& j) {
@@ -72,6 +85,23 @@ EpisodeMetrics metrics_from_json(const json& j) {
   if (j.contains("sum_traffic_vehicles"))
     m.sum_traffic_vehicles = j.at("sum_traffic_vehicles").get<double>();
   if (j.contains("min_leader_gap_m")) m.min_leader_gap_m = j.at("min_leader_gap_m").get<double>();
+  // The infraction and ending fields are optional too (files written before them).
+  const auto count = [&](const char* key, int& out) {
+    if (j.contains(key)) out = json_whole<int>(j, key);
+  };
+  const auto real = [&](const char* key, double& out) {
+    if (j.contains(key)) out = j.at(key).get<double>();
+  };
+  count("red_lights", m.red_lights);
+  count("yield_failures", m.yield_failures);
+  count("missed_turns", m.missed_turns);
+  count("off_road", m.off_road);
+  real("off_road_m", m.off_road_m);
+  count("episodes", m.episodes);
+  count("stuck_episodes", m.stuck_episodes);
+  count("unfinished_episodes", m.unfinished_episodes);
+  real("sum_route_completion", m.sum_route_completion);
+  real("unfinished_charged_s", m.unfinished_charged_s);
   return m;
 }
 
@@ -113,6 +143,24 @@ EpisodeMetrics metrics_from_json_checked(const json& j, const std::string& where
   checked_field(j, "expert_steps", m.expert_steps, kBig, true, true, where, p);
   checked_field(j, "sum_traffic_vehicles", m.sum_traffic_vehicles, kBig, false, false, where, p);
   checked_field(j, "min_leader_gap_m", m.min_leader_gap_m, kBig, false, false, where, p);
+  // Optional (results files written before they existed): absent means none.
+  checked_field(j, "red_lights", m.red_lights, 1e9, true, false, where, p);
+  checked_field(j, "yield_failures", m.yield_failures, 1e9, true, false, where, p);
+  checked_field(j, "missed_turns", m.missed_turns, 1e9, true, false, where, p);
+  checked_field(j, "off_road", m.off_road, 1e9, true, false, where, p);
+  checked_field(j, "off_road_m", m.off_road_m, kBig, false, false, where, p);
+  checked_field(j, "episodes", m.episodes, 1e9, true, false, where, p);
+  checked_field(j, "stuck_episodes", m.stuck_episodes, 1e9, true, false, where, p);
+  checked_field(j, "unfinished_episodes", m.unfinished_episodes, 1e9, true, false, where, p);
+  checked_field(j, "sum_route_completion", m.sum_route_completion, 1e9, false, false, where, p);
+  checked_field(j, "unfinished_charged_s", m.unfinished_charged_s, kBig, false, false, where, p);
+  if (m.sum_route_completion > m.episodes) {
+    p.add(where + ".sum_route_completion: " + std::to_string(m.sum_route_completion) +
+          " is more than its " + std::to_string(m.episodes) + " episodes");
+  }
+  if (m.stuck_episodes > m.unfinished_episodes || m.unfinished_episodes > m.episodes) {
+    p.add(where + ": stuck_episodes <= unfinished_episodes <= episodes does not hold");
+  }
   if (m.expert_steps > m.steps) {
     p.add(where + ".expert_steps: " + std::to_string(m.expert_steps) + " is more than its " +
           std::to_string(m.steps) + " steps");
@@ -133,7 +181,13 @@ bool same_metrics(const EpisodeMetrics& a, const EpisodeMetrics& b) {
          bits(a.max_abs_offset_m) == bits(b.max_abs_offset_m) && a.steps == b.steps &&
          a.expert_steps == b.expert_steps &&
          bits(a.sum_traffic_vehicles) == bits(b.sum_traffic_vehicles) &&
-         bits(a.min_leader_gap_m) == bits(b.min_leader_gap_m);
+         bits(a.min_leader_gap_m) == bits(b.min_leader_gap_m) && a.red_lights == b.red_lights &&
+         a.yield_failures == b.yield_failures && a.missed_turns == b.missed_turns &&
+         a.off_road == b.off_road && bits(a.off_road_m) == bits(b.off_road_m) &&
+         a.episodes == b.episodes && a.stuck_episodes == b.stuck_episodes &&
+         a.unfinished_episodes == b.unfinished_episodes &&
+         bits(a.sum_route_completion) == bits(b.sum_route_completion) &&
+         bits(a.unfinished_charged_s) == bits(b.unfinished_charged_s);
 }
 
 json read_json_file(const std::filesystem::path& file) {
@@ -157,6 +211,16 @@ void accumulate(EpisodeMetrics& total, const EpisodeMetrics& m) {
   total.expert_steps += m.expert_steps;
   total.sum_traffic_vehicles += m.sum_traffic_vehicles;
   total.min_leader_gap_m = std::min(total.min_leader_gap_m, m.min_leader_gap_m);
+  total.red_lights += m.red_lights;
+  total.yield_failures += m.yield_failures;
+  total.missed_turns += m.missed_turns;
+  total.off_road += m.off_road;
+  total.off_road_m += m.off_road_m;
+  total.episodes += m.episodes;
+  total.stuck_episodes += m.stuck_episodes;
+  total.unfinished_episodes += m.unfinished_episodes;
+  total.sum_route_completion += m.sum_route_completion;
+  total.unfinished_charged_s += m.unfinished_charged_s;
 }
 
 std::string episode_result_to_json(const EpisodeResult& r) {
@@ -168,6 +232,8 @@ std::string episode_result_to_json(const EpisodeResult& r) {
   }
   json j{{"metrics", metrics_to_json(r.metrics)},
          {"end_reason", r.end_reason},
+         {"end_detail", r.end_detail},
+         {"infractions", r.infractions},
          {"policy", r.policy},
          {"route_length_m", r.route_length_m},
          {"trajectory", std::move(traj)}};
@@ -180,6 +246,8 @@ EpisodeResult episode_result_from_json(const std::string& text) {
     EpisodeResult r;
     r.metrics = metrics_from_json(j.at("metrics"));
     r.end_reason = j.at("end_reason").get<std::string>();
+    r.end_detail = j.at("end_detail").get<std::string>();
+    r.infractions = j.at("infractions").get<std::vector<std::string>>();
     r.policy = j.at("policy").get<std::string>();
     r.route_length_m = j.at("route_length_m").get<double>();
     for (const auto& p : j.at("trajectory")) {
@@ -215,6 +283,8 @@ std::string run_stats_json(const std::string& scenario, const std::string& polic
     if (o.ok) {
       e["metrics"] = metrics_to_json(o.result.metrics);
       e["end_reason"] = o.result.end_reason;
+      e["end_detail"] = o.result.end_detail;
+      e["infractions"] = o.result.infractions;
       e["route_length_m"] = o.result.route_length_m;
     } else {
       ++failed;

@@ -61,6 +61,8 @@ const ConfigKey<ScenarioText> kKeys[] = {
      "[m] episode length (0 = no limit)"},
     {"episode", "length_s", ALVINN_MEMBER(double, t.s.length_s), Range::closed(0, 1e6),
      "[s] episode duration (0 = no limit)"},
+    {"episode", "stuck_s", ALVINN_MEMBER(double, t.s.stuck_s), Range::closed(0, 1e6),
+     "[s] end the episode as `stuck` when the ego has not moved for this long (0 = never)"},
     {"intervention", "max_offset_m", ALVINN_MEMBER(double, t.s.max_offset_m),
      Range::closed(0.1, 10), "[m] intervention beyond this lateral offset"},
     {"intervention", "collision", ALVINN_MEMBER(bool, t.s.collision_intervention), Range::any(),

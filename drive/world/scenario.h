@@ -43,6 +43,7 @@ struct Scenario {
   double control_hz = 10;  // [Hz] control (and SUMO step) rate
   double length_m = 2000;  // [m] episode ends after this distance (0 = no limit)
   double length_s = 0;     // [s] or after this time (0 = no limit)
+  double stuck_s = 60;     // [s] an ego that has not moved this long ends `stuck` (0 = never)
 
   double max_offset_m = 1.0;           // [m] intervention when |lateral offset| exceeds this
   bool collision_intervention = true;  // a collision is an intervention too
