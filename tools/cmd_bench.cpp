@@ -1,5 +1,5 @@
 // `alvinn bench`: runs a policy (a model file or the expert) through a benchmark suite
-// (standard-v1 by default) headless in worker processes, shows progress, and writes the
+// (standard-v2 by default) headless in worker processes, shows progress, and writes the
 // results file that `alvinn leaderboard` ranks (tools/leaderboard/results.h).
 
 #include <stdlib.h>
@@ -31,7 +31,7 @@ namespace {
 
 struct BenchArgs {
   std::string policy = "expert";
-  std::string suite = "standard-v1";
+  std::string suite = "standard-v2";
   std::string name;
   std::string out;
   int workers = 2;
@@ -84,11 +84,14 @@ void run_bench(const BenchArgs& args) {
     if (o.ok) {
       const auto s = drive::score_episode(suite.scoring, o.result.metrics, c.length_m, true);
       std::fprintf(stderr,
-                   "[%2d/%d %5.0fs, ~%4.0fs left] %-28s seed %-5llu DS %.3f  %.2f km  %d int  "
-                   "%d coll  %d dep%s\n",
+                   "[%2d/%d %5.0fs, ~%4.0fs left] %-28s seed %-5llu DS %.3f  RC %.3f  %.2f km  "
+                   "%d int  %d coll  %d dep  %d red  %d yield  %d miss  %.0f m off-road  %s%s\n",
                    done, total, el, eta, c.id.c_str(), static_cast<unsigned long long>(o.seed),
-                   s.driving_score, o.result.metrics.km(), o.result.metrics.interventions,
-                   o.result.metrics.collisions, o.result.metrics.lane_departures,
+                   s.driving_score, s.route_completion, o.result.metrics.km(),
+                   o.result.metrics.interventions, o.result.metrics.collisions,
+                   o.result.metrics.lane_departures, o.result.metrics.red_lights,
+                   o.result.metrics.yield_failures, o.result.metrics.missed_turns,
+                   o.result.metrics.off_road_m, o.result.end_reason.c_str(),
                    o.attempts > 1 ? " (retried)" : "");
     } else {
       std::fprintf(stderr, "[%2d/%d %5.0fs] %-28s seed %-5llu FAILED: %s\n", done, total, el,
@@ -125,10 +128,12 @@ void run_bench(const BenchArgs& args) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf(
       "%s on %s: Driving Score %.4f  route completion %.4f  penalty %.4f  %.2f km  "
-      "%.2f interventions/km  autonomy %.2f%%  %d collisions  %d lane departures  mean |offset| "
+      "%.2f interventions/km  autonomy %.2f%%  %d collisions  %d lane departures  %d red lights  "
+      "%d failures to yield  %d missed turns  %d off-road (%.0f m)  %d stuck  mean |offset| "
       "%.3f m  %d failed  (%.0f s wall, %d workers)\nwrote %s%s\n",
       who.name.c_str(), suite.full_name().c_str(), a.driving_score, a.route_completion, a.penalty,
-      a.km, a.interventions_per_km, a.autonomy_pct, a.collisions, a.lane_departures,
+      a.km, a.interventions_per_km, a.autonomy_pct, a.collisions, a.lane_departures, a.red_lights,
+      a.yield_failures, a.missed_turns, a.off_road, a.off_road_m, a.stuck_episodes,
       a.mean_abs_offset_m, a.failed_episodes, wall, args.workers, args.out.c_str(),
       replacing ? " (replaced the results file that was there)" : "");
   if (!all_ok) exit_code() = 1;

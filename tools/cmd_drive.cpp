@@ -41,6 +41,7 @@ struct DriveArgs {
   int workers = 1;
   int traffic = -1;
   double length_m = -1;
+  double stuck_s = -1;
   double noise_std = 0;
   int kill_episode = -1;
   bool quiet = false;
@@ -58,25 +59,42 @@ fs::path video_path(const std::string& video, int index, int episodes) {
 }
 
 void print_table(const std::vector<drive::EpisodeOutcome>& outcomes) {
-  std::printf("\n%4s %8s %8s %6s %8s %9s %5s %5s %8s %8s %-10s\n", "ep", "seed", "km", "int",
-              "int/km", "auton%", "coll", "dep", "mean|o|", "max|o|", "end");
+  // Autonomy beside route completion: a stuck or time-limited episode is charged its final
+  // stationary time (docs/SCORING.md), so it never shows 100 %.
+  std::printf("\n%4s %8s %8s %6s %8s %9s %7s %5s %5s %5s %5s %5s %5s %8s %8s %-10s\n", "ep",
+              "seed", "km", "int", "int/km", "auton%", "route%", "coll", "dep", "red", "yield",
+              "miss", "offrd", "mean|o|", "max|o|", "end");
+  const auto row = [](const char* ep, const std::string& seed, const drive::EpisodeMetrics& m) {
+    std::printf("%4s %8s %8.3f %6d %8.2f %9.2f %7.1f %5d %5d %5d %5d %5d %5d %8.3f %8.3f", ep,
+                seed.c_str(), m.km(), m.interventions, m.interventions_per_km(), m.autonomy_pct(),
+                100.0 * m.route_completion(), m.collisions, m.lane_departures, m.red_lights,
+                m.yield_failures, m.missed_turns, m.off_road, m.mean_abs_offset_m(),
+                m.max_abs_offset_m);
+  };
   for (const auto& o : outcomes) {
     if (!o.ok) {
       std::printf("%4d %8llu  FAILED (%s)\n", o.index, static_cast<unsigned long long>(o.seed),
                   o.failures.empty() ? "" : o.failures.back().c_str());
       continue;
     }
-    const auto& m = o.result.metrics;
-    std::printf("%4d %8llu %8.3f %6d %8.2f %9.2f %5d %5d %8.3f %8.3f %-10s%s\n", o.index,
-                static_cast<unsigned long long>(o.seed), m.km(), m.interventions,
-                m.interventions_per_km(), m.autonomy_pct(), m.collisions, m.lane_departures,
-                m.mean_abs_offset_m(), m.max_abs_offset_m, o.result.end_reason.c_str(),
-                o.attempts > 1 ? " (retried)" : "");
+    row(std::to_string(o.index).c_str(), std::to_string(o.seed), o.result.metrics);
+    std::printf(" %-10s%s\n", o.result.end_reason.c_str(), o.attempts > 1 ? " (retried)" : "");
   }
   const auto a = drive::aggregate(outcomes);
-  std::printf("%4s %8s %8.3f %6d %8.2f %9.2f %5d %5d %8.3f %8.3f\n", "all", "", a.km(),
-              a.interventions, a.interventions_per_km(), a.autonomy_pct(), a.collisions,
-              a.lane_departures, a.mean_abs_offset_m(), a.max_abs_offset_m);
+  row("all", "", a);
+  std::printf("\n");
+  // Why the episodes that did not finish ended, and what they did wrong, in words.
+  for (const auto& o : outcomes) {
+    if (!o.ok) continue;
+    if (!o.result.end_detail.empty())
+      std::printf("episode %d ended %s: %s\n", o.index, o.result.end_reason.c_str(),
+                  o.result.end_detail.c_str());
+    const auto& inf = o.result.infractions;
+    for (std::size_t i = 0; i < inf.size() && i < 5; ++i)
+      std::printf("episode %d: %s\n", o.index, inf[i].c_str());
+    if (inf.size() > 5)
+      std::printf("episode %d: ... %zu more in stats.json\n", o.index, inf.size() - 5);
+  }
 }
 
 void run_drive(const DriveArgs& args) {
@@ -118,6 +136,7 @@ void run_drive(const DriveArgs& args) {
     spec.noise_std_per_m = args.noise_std;
     spec.length_m = args.length_m;
     spec.traffic = args.traffic;
+    spec.stuck_s = args.stuck_s;
     spec.record = !args.video.empty();  // a video shows what the camera saw, the expert's too
     if (index == args.kill_episode && attempt == 0) {
       // Fault injection for tests: this worker dies mid-episode as if SUMO had aborted it.
@@ -194,6 +213,10 @@ void register_drive(CLI::App& app) {
   add_workers_option(cmd, args->workers);
   add_traffic_option(cmd, args->traffic);
   add_length_option(cmd, args->length_m);
+  cmd->add_option("--stuck-s", args->stuck_s,
+                  "End an episode as 'stuck' when the ego has not moved for this many seconds "
+                  "(default: the scenario's episode.stuck_s, 60; 0 = never)")
+      ->check(in_range(Range::closed(0, 1e6)));
   add_quiet_flag(cmd, args->quiet, "No progress or table");
   add_force_flag(cmd, args->force, "Replace an earlier drive run in --out (whole)");
   cmd->add_option("--video", args->video,

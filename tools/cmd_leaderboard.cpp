@@ -32,7 +32,7 @@ namespace {
 
 struct LeaderboardArgs {
   std::vector<std::string> files;
-  std::string suite = "standard-v1";
+  std::string suite = "standard-v2";
   std::string out;
   bool verify = false;
   std::vector<std::string>

@@ -181,7 +181,17 @@ bool same_metrics(const EpisodeMetrics& a, const EpisodeMetrics& b) {
          bits(a.max_abs_offset_m) == bits(b.max_abs_offset_m) && a.steps == b.steps &&
          a.expert_steps == b.expert_steps &&
          bits(a.sum_traffic_vehicles) == bits(b.sum_traffic_vehicles) &&
-         bits(a.min_leader_gap_m) == bits(b.min_leader_gap_m) && a.red_lights == b.red_lights &&
+         bits(a.min_leader_gap_m) == bits(b.min_leader_gap_m) &&
+         (a.episodes == 0 || same_infractions(a, b));
+}
+
+bool same_infractions(const EpisodeMetrics& a, const EpisodeMetrics& b) {
+  const auto bits = [](double v) {
+    std::uint64_t u;
+    std::memcpy(&u, &v, sizeof u);
+    return u;
+  };
+  return a.red_lights == b.red_lights &&
          a.yield_failures == b.yield_failures && a.missed_turns == b.missed_turns &&
          a.off_road == b.off_road && bits(a.off_road_m) == bits(b.off_road_m) &&
          a.episodes == b.episodes && a.stuck_episodes == b.stuck_episodes &&

@@ -40,7 +40,11 @@ EpisodeMetrics metrics_from_json_checked(const nlohmann::json& j, const std::str
                                          Problems& problems);
 
 // True when two metrics are the same bit for bit (every raw field; doubles compared as bits).
+// The infraction and ending fields are compared only when `a` has them (a.episodes > 0):
+// results files written before them, read back, have none.
 bool same_metrics(const EpisodeMetrics& a, const EpisodeMetrics& b);
+// The infraction and ending fields alone, bit for bit.
+bool same_infractions(const EpisodeMetrics& a, const EpisodeMetrics& b);
 
 // Reads a JSON file. Throws alvinn::Error naming the file when it cannot be read or is not
 // JSON.

@@ -82,6 +82,28 @@ Suite standard_v1() {
   return s;
 }
 
+// standard-v2: v1's conditions, a grid of junctions (turns), CARLA's infractions in the
+// score and stuck episodes ended after 60 s.
+Suite standard_v2() {
+  Suite s = standard_v1();
+  s.version = 2;
+  s.description =
+      "standard-v1's conditions (every built-in track, a netgenerate random network, nominal "
+      "and dense traffic, nominal and randomised looks) plus a netgenerate 4x4 grid with "
+      "junction turns; CARLA leaderboard infractions (red lights, failures to yield, off-road, "
+      "missed turns) in the score; an ego that stands still 60 s ends stuck; 1 km per "
+      "episode, 2 seeds per condition.";
+  s.scoring.rules = 2;
+  s.stuck_s = 60;
+  SuiteCondition g = condition("grid-net", 25, "nominal", false, 1000, {1001, 1002});
+  g.kind = NetworkKind::kGenerated;
+  g.scenario.clear();
+  g.generator = "grid";
+  g.net_seed = 3;
+  s.conditions.push_back(g);
+  return s;
+}
+
 Suite test_tiny_v1() {
   Suite s;
   s.name = "test-tiny";
@@ -165,14 +187,22 @@ std::vector<SuiteEpisode> suite_episodes(const Suite& suite) {
 std::string suite_canonical_json(const Suite& suite) {
   json conds = json::array();
   for (const auto& c : suite.conditions) conds.push_back(condition_json(c));
-  const json j{{"name", suite.name},
-               {"version", suite.version},
-               {"description", suite.description},
-               {"scoring",
-                {{"collision", suite.scoring.collision},
-                 {"intervention", suite.scoring.intervention},
-                 {"lane_departure", suite.scoring.lane_departure}}},
-               {"conditions", std::move(conds)}};
+  json scoring{{"collision", suite.scoring.collision},
+               {"intervention", suite.scoring.intervention},
+               {"lane_departure", suite.scoring.lane_departure}};
+  // Keys that v1 did not have appear only when used, so that v1's text (and hash) stay.
+  if (suite.scoring.rules >= 2) {
+    scoring["rules"] = suite.scoring.rules;
+    scoring["red_light"] = suite.scoring.red_light;
+    scoring["yield_failure"] = suite.scoring.yield_failure;
+    scoring["off_road"] = "1 - off_road_m / length_m";
+  }
+  json j{{"name", suite.name},
+         {"version", suite.version},
+         {"description", suite.description},
+         {"scoring", std::move(scoring)},
+         {"conditions", std::move(conds)}};
+  if (suite.stuck_s > 0) j["stuck_s"] = suite.stuck_s;
   return j.dump();
 }
 
@@ -181,7 +211,18 @@ std::string suite_hash(const Suite& suite) {
   return hex64(fnv1a64_text(text));
 }
 
-std::vector<Suite> builtin_suites() { return {standard_v1(), test_tiny_v1()}; }
+Suite test_tiny_v2() {
+  Suite s = test_tiny_v1();
+  s.version = 2;
+  s.description = "test-tiny-v1 scored with standard-v2's rules, for tests.";
+  s.scoring.rules = 2;
+  s.stuck_s = 60;
+  return s;
+}
+
+std::vector<Suite> builtin_suites() {
+  return {standard_v2(), standard_v1(), test_tiny_v1(), test_tiny_v2()};
+}
 
 Suite parse_suite(std::string_view json_text, const std::string& file) {
   json j;
@@ -202,8 +243,21 @@ Suite parse_suite(std::string_view json_text, const std::string& file) {
   s.scoring.collision = r.get<double>(sc, "collision", "scoring", 0.6);
   s.scoring.intervention = r.get<double>(sc, "intervention", "scoring", 0.7);
   s.scoring.lane_departure = r.get<double>(sc, "lane_departure", "scoring", 0.95);
-  for (double p : {s.scoring.collision, s.scoring.intervention, s.scoring.lane_departure}) {
+  s.scoring.rules = sc.is_object() && sc.contains("rules") ? r.get<int>(sc, "rules", "scoring", 1) : 1;
+  if (s.scoring.rules != 1 && s.scoring.rules != 2) problems.add("scoring: 'rules' must be 1 or 2");
+  if (s.scoring.rules >= 2) {
+    s.scoring.red_light = r.get<double>(sc, "red_light", "scoring", 0.7);
+    s.scoring.yield_failure = r.get<double>(sc, "yield_failure", "scoring", 0.7);
+    if (r.get<std::string>(sc, "off_road", "scoring", "") != "1 - off_road_m / length_m")
+      problems.add("scoring: 'off_road' must be \"1 - off_road_m / length_m\"");
+  }
+  for (double p : {s.scoring.collision, s.scoring.intervention, s.scoring.lane_departure,
+                   s.scoring.red_light, s.scoring.yield_failure}) {
     if (!(p > 0 && p <= 1)) problems.add("scoring: penalty factors must be in (0, 1]");
+  }
+  if (j.is_object() && j.contains("stuck_s")) {
+    s.stuck_s = r.get<double>(j, "stuck_s", "suite", 0);
+    if (!(s.stuck_s >= 0 && s.stuck_s <= 1e6)) problems.add("suite: 'stuck_s' must be in [0, 1e6]");
   }
   const json conds = j.is_object() && j.contains("conditions") ? j["conditions"] : json();
   if (!conds.is_array() || conds.empty()) {

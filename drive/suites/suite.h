@@ -14,9 +14,18 @@ namespace alvinn::drive {
 // Penalty factors of the Driving Score (CARLA leaderboard form, see docs/SCORING.md): each
 // infraction multiplies the episode's route completion by its factor, once per instance.
 struct ScoringCoefficients {
+  // Which scoring rules: 1 = standard-v1's (route completion from the distance; collisions,
+  // interventions, lane departures); 2 = CARLA's infractions too (route completion stops at
+  // the first missed turn; red lights, failures to yield, off-road share).
+  int rules = 1;
   double collision = 0.60;       // per collision with a vehicle (CARLA: vehicle collision)
   double intervention = 0.70;    // per safety-driver intervention (CARLA: red light)
   double lane_departure = 0.95;  // per lane departure (body across a lane edge)
+  // rules 2 only:
+  double red_light = 0.70;      // per red light run (CARLA: red light infraction)
+  double yield_failure = 0.70;  // per failure to yield (CARLA 2.0: yield to emergency vehicle)
+  // and off-road multiplies by (1 - off-road distance / episode length), CARLA's
+  // outside-route-lanes rule (no coefficient).
 };
 
 // How the network an episode drives on is obtained.
@@ -49,6 +58,8 @@ struct Suite {
   int version = 1;
   std::string description;
   ScoringCoefficients scoring;
+  // [s] an episode whose ego has not moved for this long ends `stuck` (0 = never, v1).
+  double stuck_s = 0;
   std::vector<SuiteCondition> conditions;
 
   // "standard-v1".
@@ -73,8 +84,9 @@ std::string suite_canonical_json(const Suite& suite);
 // FNV-1a 64 (common/hash.h) of the canonical JSON as 16 lower-case hex digits.
 std::string suite_hash(const Suite& suite);
 
-// The suites that ship with the program: "standard-v1" (the benchmark) and "test-tiny-v1"
-// (two short episodes, for tests of the tooling).
+// The suites that ship with the program: "standard-v2" (the benchmark: v1's conditions plus a
+// netgenerate grid, scored with CARLA's infractions), "standard-v1" (kept, and scored as it
+// always was), "test-tiny-v1" and "test-tiny-v2" (two short episodes, for tests).
 std::vector<Suite> builtin_suites();
 
 // Parses and validates a suite from JSON text (the canonical form or any equivalent JSON);

@@ -55,6 +55,7 @@ std::vector<EpisodeOutcome> run_suite(const Suite& suite, const std::vector<Scen
     spec.length_m = c.length_m;
     spec.length_s = 0;
     spec.traffic = c.traffic_vehicles;
+    spec.stuck_s = suite.stuck_s;  // v1: 0, never (as v1 always ran)
     return EpisodeSetup(std::move(spec)).run();
   };
   return run_in_workers(seeds, options.workers, fn, options.progress);

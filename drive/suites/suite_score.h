@@ -3,6 +3,7 @@
 // Score in the CARLA leaderboard's form (route completion × product of penalties), plus the
 // aggregate numbers of a set of episodes. docs/SCORING.md explains every number.
 
+#include <string>
 #include <vector>
 
 #include "drive/episodes/monitor.h"
@@ -18,6 +19,11 @@ struct EpisodeScore {
 };
 
 // Scores one episode of `length_m` [m]; `ok` false (the worker died twice) scores zero.
+// Rules 1: route completion = min(1, distance / length); penalty = collision^collisions ×
+// intervention^interventions × lane_departure^departures. Rules 2 also multiply
+// red_light^red lights × yield_failure^failures to yield × (1 - min(1, off_road_m / length)),
+// and take the episode's route completion (which stops at its first missed turn), or the
+// distance's share for metrics written before it existed.
 EpisodeScore score_episode(const ScoringCoefficients& c, const EpisodeMetrics& m, double length_m,
                            bool ok);
 
@@ -38,6 +44,9 @@ struct AggregateScore {
   double penalty = 0;           // mean over episodes
   double km = 0;                // [km] driven in total
   int interventions = 0, collisions = 0, lane_departures = 0;
+  int red_lights = 0, yield_failures = 0, missed_turns = 0, off_road = 0;
+  double off_road_m = 0;  // [m] summed
+  int stuck_episodes = 0, unfinished_episodes = 0;
   double interventions_per_km = 0;
   double autonomy_pct = 0;       // PilotNet's formula on the summed interventions and time
   double mean_abs_offset_m = 0;  // [m] over all steps
@@ -46,5 +55,8 @@ struct AggregateScore {
 
 // Aggregates `episodes` (empty gives all zeros).
 AggregateScore aggregate_scores(const std::vector<ScoredEpisode>& episodes);
+
+// The Driving Score's formula with the coefficients, in one line of text (for the pages).
+std::string scoring_formula(const ScoringCoefficients& c);
 
 }  // namespace alvinn::drive

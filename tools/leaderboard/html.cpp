@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "drive/suites/suite_score.h"
 #include "tools/leaderboard/board.h"
 #include "tools/leaderboard/page_template.h"
 #include "tools/leaderboard/results.h"
@@ -66,7 +67,8 @@ std::string leaderboard_json(const Leaderboard& b) {
                  {"scoring",
                   {{"collision", sc.collision},
                    {"intervention", sc.intervention},
-                   {"lane_departure", sc.lane_departure}}},
+                   {"lane_departure", sc.lane_departure},
+                   {"formula", drive::scoring_formula(sc)}}},
                  {"conditions", std::move(conds)}}},
                {"tracks", std::move(tracks)},
                {"entries", std::move(entries)},

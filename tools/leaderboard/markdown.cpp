@@ -4,6 +4,7 @@
 #include <string>
 #include <string_view>
 
+#include "drive/suites/suite_score.h"
 #include "tools/leaderboard/board.h"
 
 namespace alvinn::tools::leaderboard {
@@ -57,9 +58,8 @@ std::string leaderboard_markdown(const Leaderboard& b) {
   put(md, "# Leaderboard — ", suite, "\n\n");
   put(md, "Suite `", suite, "` (hash `", b.suite_hash, "`): ", cell(b.suite.description), " ",
       num(b.suite.episode_count()), " episodes per entry.\n\n");
-  put(md, "Driving Score = route completion × ", fmt("%.2f", sc.collision), "^collisions × ",
-      fmt("%.2f", sc.intervention), "^interventions × ", fmt("%.2f", sc.lane_departure),
-      "^lane departures per episode, averaged over the episodes (docs/SCORING.md). Ties "
+  put(md, "Driving Score = ", drive::scoring_formula(sc),
+      " per episode, averaged over the episodes (docs/SCORING.md). Ties "
       "(equal at 4 decimals) go to fewer interventions/km, then fewer collisions, then "
       "the name.\n\n");
 

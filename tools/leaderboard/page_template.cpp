@@ -78,10 +78,8 @@ window.addEventListener("error", function (ev) {
   var meta = document.getElementById("suite-meta");
   meta.appendChild(el("div", data.suite.description));
   meta.appendChild(el("div", "Suite hash " + data.suite.hash + "; " + data.suite.episodes +
-    " episodes per entry. Driving Score = route completion \u00d7 " +
-    data.suite.scoring.collision + "^collisions \u00d7 " + data.suite.scoring.intervention +
-    "^interventions \u00d7 " + data.suite.scoring.lane_departure +
-    "^lane departures, averaged over episodes. Ties: 4 decimals, then interventions/km, " +
+    " episodes per entry. Driving Score = " + data.suite.scoring.formula +
+    ", averaged over episodes. Ties: 4 decimals, then interventions/km, " +
     "collisions, name."));
 
   if (data.rejected.length > 0) {
