@@ -93,6 +93,7 @@ std::vector<std::string> Episode::problems() const {
   check_len(p, "lateral_offset_m", lateral_offset_m.size(), n);
   check_len(p, "heading_error_rad", heading_error_rad.size(), n);
   check_len(p, "intervention", intervention.size(), n);
+  if (!infractions.empty()) check_len(p, "infractions", infractions.size(), n);
   check_labels(p, "expert_curvature_per_m", expert_curvature_per_m);
   check_labels(p, "recovery expert_curvature_per_m", recovery.expert_curvature_per_m);
   for (size_t i = 0; i < expert_bin.size(); ++i)

@@ -18,6 +18,13 @@
 
 namespace alvinn::datasets {
 
+// Bits of Episode::infractions.
+inline constexpr uint8_t kInfractionCollision = 1;  // with a vehicle
+inline constexpr uint8_t kInfractionRedLight = 2;
+inline constexpr uint8_t kInfractionYield = 4;       // failure to yield
+inline constexpr uint8_t kInfractionMissedTurn = 8;
+inline constexpr uint8_t kInfractionOffRoad = 16;
+
 // Largest |curvature| a label may have [1/m]: a 1 m radius, far tighter than any car turns
 // (the expert's corrections stay below ~0.1). A label beyond it, or not finite, is corrupt.
 inline constexpr double kMaxLabelCurvaturePerM = 1.0;
@@ -87,6 +94,9 @@ struct Episode {
   std::vector<double> x_m, y_m, heading_rad, speed_mps;
   std::vector<double> lateral_offset_m, heading_error_rad;
   std::vector<uint8_t> intervention;  // 1 = intervention at this step
+  // Optional (empty = not recorded): per step, the infractions that began at it, as bits
+  // kInfraction* (drive/episodes/episode_runner.h counts them).
+  std::vector<uint8_t> infractions;
 
   RecoveryViews recovery;  // optional (count 0 = none)
   RoadMap map;             // optional (0 lanes = none)

@@ -58,7 +58,9 @@ VideoComposer::VideoComposer(const Episode& episode, const VideoLayout& layout)
   const int bins_h = layout.show_bins ? even(std::max(64, cam_h / 2)) : 0;
   const int left_h = cam_h + bins_h;
   const int map_w = layout.show_map ? even(left_h) : 0;
-  const int hud_h = layout.show_hud ? kHudHeight : 0;
+  // A third line (the infractions) when the episode recorded them.
+  const bool third = e_.infractions.size() == e_.steps() && !e_.infractions.empty();
+  const int hud_h = layout.show_hud ? kHudHeight + (third ? 16 : 0) : 0;
   size_ = cv::Size(even(cam_w + map_w), even(hud_h + left_h));
   hud_rect_ = cv::Rect(0, 0, size_.width, hud_h);
   camera_rect_ = cv::Rect(0, hud_h, cam_w, cam_h);
@@ -275,6 +277,30 @@ void VideoComposer::draw_hud(size_t step, cv::Mat& roi) {
   std::snprintf(line, sizeof line, "%s  step %zu/%zu%s", hud_run_label(e_).c_str(), step + 1,
                 e_.steps(), flash ? "  INTERVENTION" : "");
   cv::putText(roi, line, {8, 31}, cv::FONT_HERSHEY_SIMPLEX, 0.42, kText, 1, cv::LINE_AA);
+  if (e_.infractions.size() == e_.steps()) {
+    std::snprintf(line, sizeof line, "%s", hud_infractions(e_, step).c_str());
+    cv::putText(roi, line, {8, 46}, cv::FONT_HERSHEY_SIMPLEX, 0.42, kText, 1, cv::LINE_AA);
+  }
+}
+
+std::string hud_infractions(const Episode& e, size_t step) {
+  if (e.infractions.size() != e.steps() || step >= e.steps()) return "";
+  int counts[5] = {0, 0, 0, 0, 0};
+  for (size_t i = 0; i <= step; ++i)
+    for (int b = 0; b < 5; ++b) counts[b] += (e.infractions[i] >> b) & 1;
+  // Name what happened in the last half second.
+  const size_t recent = static_cast<size_t>(std::max(1.0, 0.5 * e.control_rate_hz));
+  uint8_t now = 0;
+  for (size_t i = step + 1 > recent ? step + 1 - recent : 0; i <= step; ++i) now |= e.infractions[i];
+  static const char* const kNames[5] = {"COLLISION", "RED LIGHT", "FAILED TO YIELD", "MISSED TURN",
+                                        "OFF ROAD"};
+  char text[160];
+  std::snprintf(text, sizeof text, "coll %d  red %d  yield %d  missed %d  off-road %d", counts[0],
+                counts[1], counts[2], counts[3], counts[4]);
+  std::string out = text;
+  for (int b = 0; b < 5; ++b)
+    if ((now >> b) & 1) out += std::string("  ") + kNames[b];
+  return out;
 }
 
 }  // namespace alvinn::datasets

@@ -37,6 +37,9 @@ struct VideoLayout {
 // "model NAME.alv", "DAgger it N  beta B  model NAME.alv"), else (older files) the DAgger
 // iteration and beta.
 std::string hud_run_label(const Episode& e);
+// The HUD's third line when the episode recorded its infractions: the counts up to `step`
+// and the names of those of the last half second ("" when it recorded none).
+std::string hud_infractions(const Episode& e, size_t step);
 
 class VideoComposer {
  public:

@@ -65,6 +65,8 @@ void EpisodeRecorder::record(const StepRecord& r) {
   }
   if (opt_.keep_map && episode_.steps() == 0 && r.world != nullptr) record_map(*r.world);
   episode_.append(s, f.pixels, output);
+  // The infractions of each step, for the video's HUD (not for training data).
+  if (opt_.keep_map) episode_.infractions.push_back(r.infractions);
   if (opt_.keep_traffic && r.world != nullptr) record_traffic(*r.world);
 
   if (r.who == Driver::kLearner) {

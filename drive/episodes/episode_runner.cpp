@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "common/problems.h"
+#include "datasets/episode.h"
 #include "drive/world/link_query.h"
 #include "drive/world/route_planner.h"
 #include "drive/world/world.h"
@@ -267,6 +268,7 @@ const Assessment& EpisodeRunner::judge() {
   assessment_ = monitor_.assess(ego_box, centre_proj_, 0.5 * path_.width_at(centre_proj_.s_m),
                                 world_->vehicles(), result_.metrics);
   const double t_now = world_->time_s() - t0_s_;
+  step_infractions_ = assessment_.collision ? datasets::kInfractionCollision : 0;
   judge_junctions(t_now);
   judge_off_road(t_now, 0.5 * (speed_before_mps_ + car_.pose.speed_mps) * dt_s_);
   if (assessment_.collision) note_infraction(t_now, "collision with a vehicle");
@@ -297,6 +299,7 @@ const Assessment& EpisodeRunner::judge() {
     r.heading_error_rad = s.heading_error_rad;
     r.intervention = assessment_.intervention;
     r.collision = assessment_.collision;
+    r.infractions = step_infractions_;
     r.world = world_.get();
     r.route = &path_;
     options_.observer(r);
@@ -339,9 +342,11 @@ void EpisodeRunner::judge_junctions(double t_s) {
     const std::string where = "'" + c.from_lane + "' -> '" + c.to_lane + "'";
     if (link.red) {
       ++m.red_lights;
+      step_infractions_ |= datasets::kInfractionRedLight;
       note_infraction(t_s, "red light (" + std::string(1, link.state) + ") at " + where);
     } else if (link.must_yield && !link.foe_id.empty()) {
       ++m.yield_failures;
+      step_infractions_ |= datasets::kInfractionYield;
       char eta[48];
       std::snprintf(eta, sizeof eta, "%.1f s", link.foe_eta_s);
       note_infraction(t_s, "failure to yield to '" + link.foe_id + "' (" +
@@ -359,6 +364,7 @@ void EpisodeRunner::judge_junctions(double t_s) {
     if (crossing_missed_[k] || s < c.s_stop_m || s > c.s_exit_m + kMissedTurnTailM) continue;
     crossing_missed_[k] = 1;
     ++m.missed_turns;
+    step_infractions_ |= datasets::kInfractionMissedTurn;
     if (first_missed_m_ < 0) {
       first_missed_m_ = m.distance_m;
       first_missed_s_ = t_s;
@@ -384,6 +390,7 @@ void EpisodeRunner::judge_off_road(double t_s, double step_m) {
       off = lanes_beside == 0 && assessment_.body_reach_m > 0.5 * path_.width_at(s);
       if (off && !off_road_now_) {
         ++m.off_road;
+        step_infractions_ |= datasets::kInfractionOffRoad;
         note_infraction(t_s, std::string("off road over the ") + (left ? "left" : "right") +
                                  " edge of '" + l.lane + "'");
       }

@@ -47,6 +47,7 @@ struct StepRecord {
   double heading_error_rad = 0;  // [rad]
   bool intervention = false;     // this step ended in an intervention (car was reset)
   bool collision = false;
+  std::uint8_t infractions = 0;  // bits datasets::kInfraction* that began at this step
   const World* world = nullptr;  // for recovery views (shifted/rotated cameras)
   const Path* route = nullptr;
 };
@@ -195,6 +196,7 @@ class EpisodeRunner {
   std::size_t leg_ = 0;               // the route leg the car is on (a search hint)
   std::vector<char> crossing_missed_;  // per junction: the car already left the route there
   bool off_road_now_ = false;
+  std::uint8_t step_infractions_ = 0;  // bits datasets::kInfraction* of this step
   double first_missed_m_ = -1, first_missed_s_ = -1;  // [m], [s] at the first missed turn
   // Stuck detection: where the car was when it last moved 0.5 m, and when.
   double stuck_s_ = 0;  // [s] 0 = never

@@ -37,7 +37,7 @@ std::string without_timestamp(const std::string& text) {
 }
 
 std::string bench_cmd(const std::string& policy, const std::string& out, int workers) {
-  return alvinn_binary() + " bench --quiet --suite test-tiny --policy " + policy + " --workers " +
+  return alvinn_binary() + " bench --quiet --suite test-tiny-v1 --policy " + policy + " --workers " +
          std::to_string(workers) + " --out " + out + " > " + out + ".log 2>&1";
 }
 
@@ -60,6 +60,32 @@ TEST(Bench, SamePolicyTwiceGivesIdenticalFilesApartFromTimestamps) {
   EXPECT_EQ(e.total.collisions, 0);
   EXPECT_NEAR(e.total.driving_score, 1.0, 1e-9);
   EXPECT_EQ(e.suite_hash, drive::suite_hash(drive::resolve_suite("test-tiny-v1")));
+}
+
+// Issue 15: the v2 suite scores with CARLA's infractions; its results carry them, and the
+// leaderboard reads v2 files against v2 (and v1 files against v1, above).
+TEST(Bench, V2SuiteRunsAndItsResultsCarryTheInfractions) {
+  TempDir dir;
+  const std::string out = dir / "v2.json";
+  ASSERT_EQ(run_shell(alvinn_binary() + " bench --quiet --suite test-tiny-v2 --policy expert " +
+                      "--workers 2 --out " + out + " > " + out + ".log 2>&1"),
+            0)
+      << read_text(out + ".log");
+  const drive::Suite v2 = drive::resolve_suite("test-tiny-v2");
+  const Entry e = read_results(out, v2);
+  ASSERT_TRUE(e.accepted()) << e.problems.front();
+  EXPECT_EQ(e.suite_full_name, "test-tiny-v2");
+  EXPECT_EQ(e.total.red_lights, 0);
+  EXPECT_EQ(e.total.stuck_episodes, 0);
+  EXPECT_NEAR(e.total.route_completion, 1.0, 1e-9);
+  EXPECT_NEAR(e.total.driving_score, 1.0, 1e-9);
+  const auto j = nlohmann::json::parse(read_text(out));
+  for (const char* key : {"red_lights", "yield_failures", "missed_turns", "off_road", "off_road_m",
+                          "stuck_episodes", "unfinished_episodes"})
+    EXPECT_TRUE(j.at("aggregate").contains(key)) << key;
+  EXPECT_TRUE(j.at("episodes").at(0).at("metrics").contains("route_completion"));
+  // A v2 file is not a v1 entry.
+  EXPECT_FALSE(read_results(out, drive::resolve_suite("test-tiny-v1")).accepted());
 }
 
 TEST(Bench, NetworkPolicyDrivesFromTheCameraAndRecordsItsModelHash) {
@@ -98,7 +124,7 @@ TEST(Bench, BadModelFileFailsBeforeAnyEpisodeAndWritesNothing) {
 // `alvinn leaderboard --verify FILES` in `dir`; the exit status, the output in *log.
 int verify(const TempDir& dir, const std::string& args, std::string* log) {
   const int rc =
-      run_shell(alvinn_binary() + " leaderboard --suite test-tiny --verify --workers 2 " + args +
+      run_shell(alvinn_binary() + " leaderboard --suite test-tiny-v1 --verify --workers 2 " + args +
                 " --out " + (dir / "board") + " > " + (dir / "verify.log") + " 2>&1");
   *log = read_text(dir / "verify.log");
   return rc;

@@ -163,7 +163,7 @@ TEST(LeaderboardCommand, ANegativeCountIsRejectedNamingTheFileAndTheField) {
   TempDir dir;
   const std::string good = write_results(dir, "good", tiny(), 1, 0);
   const std::string bad = write_results(dir, "negative", tiny(), 0, -3);
-  const std::string cmd = alvinn::testing::alvinn_binary() + " leaderboard --suite test-tiny " +
+  const std::string cmd = alvinn::testing::alvinn_binary() + " leaderboard --suite test-tiny-v1 " +
                           good + " " + bad + " --out " + (dir / "board") + " > " + (dir / "log") +
                           " 2>&1";
   EXPECT_EQ(alvinn::testing::run_shell(cmd), 1);
@@ -183,7 +183,7 @@ TEST(LeaderboardCommand, EntryNamesAreEscapedInTheMarkdownPageToo) {
   const std::string path = dir / "odd.json";
   write_text(path, results_json(tiny(), {name, "expert", "", ""}, synthetic_outcomes(tiny(), 0, 0),
                                 1, "2026-01-01T00:00:00Z"));
-  const std::string cmd = alvinn::testing::alvinn_binary() + " leaderboard --suite test-tiny " +
+  const std::string cmd = alvinn::testing::alvinn_binary() + " leaderboard --suite test-tiny-v1 " +
                           path + " --out " + (dir / "board") + " > " + (dir / "log") + " 2>&1";
   ASSERT_EQ(alvinn::testing::run_shell(cmd), 0) << read_text(dir / "log");
   const std::string md = read_text(dir / "board/leaderboard.md");
@@ -203,7 +203,7 @@ TEST(LeaderboardCommand, AnOutputFolderThatCannotBeMadeIsAnErrorNamingIt) {
   const std::string good = write_results(dir, "good", tiny(), 1, 0);
   write_text(dir / "file", "a file, not a folder\n");
   for (const std::string& out : {dir / "file/board", std::string("/proc/alvinn-test/board")}) {
-    const std::string cmd = alvinn::testing::alvinn_binary() + " leaderboard --suite test-tiny " +
+    const std::string cmd = alvinn::testing::alvinn_binary() + " leaderboard --suite test-tiny-v1 " +
                             good + " --out " + out + " > " + (dir / "log") + " 2>&1";
     EXPECT_EQ(alvinn::testing::run_shell(cmd), 1) << out;
     const std::string log = read_text(dir / "log");
@@ -221,7 +221,7 @@ TEST(LeaderboardCommand, FlagsTamperedFileAndExitsNonZero) {
   ASSERT_NE(pos, std::string::npos);
   text.replace(pos, 15, "\"collisions\": 1");
   write_text(bad, text);
-  const std::string cmd = alvinn::testing::alvinn_binary() + " leaderboard --suite test-tiny " +
+  const std::string cmd = alvinn::testing::alvinn_binary() + " leaderboard --suite test-tiny-v1 " +
                           good + " " + bad + " --out " + (dir / "board") + " > " + (dir / "log") +
                           " 2>&1";
   EXPECT_EQ(alvinn::testing::run_shell(cmd), 1);

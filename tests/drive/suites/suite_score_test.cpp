@@ -41,6 +41,30 @@ TEST(Score, PenaltiesMultiplyOncePerInfraction) {
   EXPECT_NEAR(s.driving_score, want, 1e-15);
 }
 
+TEST(Score, V2MultipliesCarlaInfractionsAndTakesTheEpisodesRouteCompletion) {
+  ScoringCoefficients v1, v2;
+  v2.rules = 2;
+  EpisodeMetrics m = driven(1000, 1, 0, 0);
+  m.red_lights = 2;
+  m.yield_failures = 1;
+  m.off_road_m = 100;  // a tenth of the length
+  m.missed_turns = 1;
+  m.episodes = 1;
+  m.sum_route_completion = 0.4;  // the first missed turn came after 400 m
+  const auto s1 = score_episode(v1, m, 1000, true);
+  EXPECT_DOUBLE_EQ(s1.route_completion, 1.0);  // v1: the distance, as it always was
+  EXPECT_NEAR(s1.penalty, 0.70, 1e-15);        // v1: red lights and the rest do not count
+  const auto s2 = score_episode(v2, m, 1000, true);
+  EXPECT_DOUBLE_EQ(s2.route_completion, 0.4);
+  EXPECT_NEAR(s2.penalty, 0.70 * 0.70 * 0.70 * 0.70 * 0.9, 1e-15);
+  EXPECT_NEAR(s2.driving_score, 0.4 * 0.70 * 0.70 * 0.70 * 0.70 * 0.9, 1e-15);
+  // Metrics written before route completion existed: the distance's share.
+  EpisodeMetrics old = driven(500, 0, 0, 0);
+  EXPECT_DOUBLE_EQ(score_episode(v2, old, 1000, true).route_completion, 0.5);
+  EXPECT_NE(scoring_formula(v2).find("0.70^red lights"), std::string::npos);
+  EXPECT_EQ(scoring_formula(v1).find("red"), std::string::npos);
+}
+
 TEST(Score, FailedEpisodeScoresZero) {
   const auto s = score_episode(ScoringCoefficients{}, driven(1000, 0, 0, 0), 1000, false);
   EXPECT_EQ(s.driving_score, 0.0);

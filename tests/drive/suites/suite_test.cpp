@@ -18,6 +18,29 @@ TEST(Suite, StandardV1HashIsPinned) {
   EXPECT_EQ(suite_hash(standard()), "b83980b9b6fb5a5d") << suite_canonical_json(standard());
 }
 
+TEST(Suite, StandardV2IsV1PlusAGridWithCarlaInfractionsAndStuckEpisodes) {
+  const Suite v1 = standard(), v2 = resolve_suite("standard-v2");
+  EXPECT_EQ(v2.version, 2);
+  EXPECT_EQ(v1.scoring.rules, 1);
+  EXPECT_EQ(v1.stuck_s, 0);  // v1 ran without stuck detection, and still does
+  EXPECT_EQ(v2.scoring.rules, 2);
+  EXPECT_EQ(v2.stuck_s, 60);
+  // CARLA leaderboard's coefficients (docs/SCORING.md, "standard-v2").
+  EXPECT_EQ(v2.scoring.collision, 0.60);
+  EXPECT_EQ(v2.scoring.red_light, 0.70);
+  EXPECT_EQ(v2.scoring.yield_failure, 0.70);
+  EXPECT_EQ(v2.scoring.intervention, 0.70);
+  EXPECT_EQ(v2.scoring.lane_departure, 0.95);
+  ASSERT_EQ(v2.conditions.size(), v1.conditions.size() + 1);
+  for (std::size_t i = 0; i < v1.conditions.size(); ++i)
+    EXPECT_EQ(v2.conditions[i].id, v1.conditions[i].id);
+  EXPECT_EQ(v2.conditions.back().generator, "grid");
+  EXPECT_NE(suite_hash(v2), suite_hash(v1));
+  // v1's canonical text has none of v2's keys (its hash is pinned above).
+  EXPECT_EQ(suite_canonical_json(v1).find("red_light"), std::string::npos);
+  EXPECT_NE(suite_canonical_json(v2).find("\"red_light\":0.7"), std::string::npos);
+}
+
 TEST(Suite, CanonicalJsonParsesBackToTheSameHash) {
   for (const Suite& s : builtin_suites()) {
     const Suite back = parse_suite(suite_canonical_json(s), "canonical");
@@ -74,7 +97,8 @@ TEST(Suite, EpisodesFollowConditionsThenSeeds) {
 }
 
 TEST(Suite, ResolvesFullNameAndPlainName) {
-  EXPECT_EQ(resolve_suite("standard").full_name(), "standard-v1");
+  EXPECT_EQ(resolve_suite("standard").full_name(), "standard-v2");  // the newest
+  EXPECT_EQ(resolve_suite("standard-v1").full_name(), "standard-v1");  // still there
   EXPECT_EQ(resolve_suite("test-tiny-v1").full_name(), "test-tiny-v1");
   EXPECT_THROW(resolve_suite("standard-v9"), Error);
 }
