@@ -79,6 +79,20 @@ std::string leaderboard_markdown(const Leaderboard& b) {
         " | ", fmt("%.2f", t.km), " | ", num(t.failed_episodes), " | ", hash, " |\n");
   }
   if (b.ranked.empty()) put(md, "\n(no accepted results)\n");
+  // Scoring rules 2 (standard-v2): CARLA's infractions, counted over all episodes.
+  if (sc.rules >= 2 && !b.ranked.empty()) {
+    put(md, "\nInfractions (", suite, ", all episodes):\n\n",
+        "| # | Entry | Red lights | Failures to yield | Missed turns | Off-road (events) | "
+        "Off-road [m] | Stuck episodes | Unfinished episodes |\n",
+        "|---:|---|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (std::size_t i = 0; i < b.ranked.size(); ++i) {
+      const auto& t = b.ranked[i].total;
+      put(md, "| ", num(i + 1), " | ", cell(b.ranked[i].who.name), " | ", num(t.red_lights), " | ",
+          num(t.yield_failures), " | ", num(t.missed_turns), " | ", num(t.off_road), " | ",
+          fmt("%.1f", t.off_road_m), " | ", num(t.stuck_episodes), " | ",
+          num(t.unfinished_episodes), " |\n");
+    }
+  }
   bool verified = false;
   for (const Entry& e : b.ranked) verified = verified || !e.verification.empty();
   if (verified) {
