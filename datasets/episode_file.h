@@ -10,6 +10,7 @@
 //   driver_output          float32 [N, B]  (optional)
 //   pose_x_m, pose_y_m, pose_heading_rad, pose_speed_mps          float64 [N]
 //   lateral_offset_m, heading_error_rad float64 [N]   intervention uint8 [N]
+//   infractions uint8 [N]  (optional: bits kInfraction* of datasets/episode.h)
 //   recovery/{frames [M,rows,cols,C] u8, expert_curvature_per_m f64, expert_bin i32,
 //             shift_m f64, yaw_rad f64, source_step i32}          (optional group)
 //   map/{points_xy_m f64 [P,2], lane_offsets i32 [L+1], lane_widths_m f64 [L]} (optional)
@@ -17,7 +18,7 @@
 // Root attributes: format = "alvinn-episode", format_version (int32), scenario, seed
 // (uint64), dagger_iteration (int32), beta, camera_json, bins_n, bins_kappa_max_per_m,
 // bins_sigma_bins, control_rate_hz, program_version, plan (optional: what the episode was
-// recorded for, Episode::plan). Strings are variable-length UTF-8.
+// recorded for, Episode::plan), driver (optional: who drove, in words, Episode::driver). Strings are variable-length UTF-8.
 
 #include <filesystem>
 #include <string>
