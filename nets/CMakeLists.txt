@@ -16,6 +16,7 @@ add_library(alvinn_nets STATIC
   compute.cpp
   conv2d.cpp
   conv_direct.cpp
+  data_parallel.cpp
   dense.cpp
   eigen/product.cpp
   gemm.cpp

@@ -9,8 +9,10 @@
 namespace alvinn::nets {
 
 double softmax_cross_entropy(const Tensor& logits, const float* targets, Tensor* grad,
-                             const float* weights) {
+                             const float* weights, int divide_by) {
   const int n = logits.n();
+  ALVINN_CHECK(divide_by >= 0);
+  const double denom = divide_by > 0 ? divide_by : n;  // of the mean
   const int k = logits.sample_size();
   ALVINN_CHECK(n >= 1);
   double total = 0.0;
@@ -31,16 +33,18 @@ double softmax_cross_entropy(const Tensor& logits, const float* targets, Tensor*
     if (grad != nullptr) {
       float* g = grad->sample(s);
       for (int i = 0; i < k; ++i) {
-        g[i] = static_cast<float>(w * (std::exp(z[i] - lse) - t[i]) / n);
+        g[i] = static_cast<float>(w * (std::exp(z[i] - lse) - t[i]) / denom);
       }
     }
   }
-  return total / n;
+  return total / denom;
 }
 
 double mean_squared_error(const Tensor& outputs, const float* targets, Tensor* grad,
-                          const float* weights) {
+                          const float* weights, int divide_by) {
   const int n = outputs.n();
+  ALVINN_CHECK(divide_by >= 0);
+  const double denom = divide_by > 0 ? divide_by : n;  // of the mean
   const int k = outputs.sample_size();
   ALVINN_CHECK(n >= 1);
   double total = 0.0;
@@ -51,15 +55,17 @@ double mean_squared_error(const Tensor& outputs, const float* targets, Tensor* g
     for (int i = 0; i < k; ++i) {
       const double d = static_cast<double>(y[i]) - t[i];
       total += w * d * d;
-      if (grad != nullptr) grad->sample(s)[i] = static_cast<float>(w * 2.0 * d / n);
+      if (grad != nullptr) grad->sample(s)[i] = static_cast<float>(w * 2.0 * d / denom);
     }
   }
-  return total / n;
+  return total / denom;
 }
 
 double gaussian_nll(const Tensor& outputs, const float* targets, Tensor* grad,
-                    const float* weights) {
+                    const float* weights, int divide_by) {
   const int n = outputs.n();
+  ALVINN_CHECK(divide_by >= 0);
+  const double denom = divide_by > 0 ? divide_by : n;  // of the mean
   ALVINN_CHECK(n >= 1 && outputs.sample_size() == 2);
   const double half_log_2pi = 0.5 * std::log(2.0 * std::numbers::pi);
   double total = 0.0;
@@ -74,11 +80,11 @@ double gaussian_nll(const Tensor& outputs, const float* targets, Tensor* grad,
     total += w * (0.5 * (logvar + d * d * inv_var) + half_log_2pi);
     if (grad != nullptr) {
       float* g = grad->sample(s);
-      g[0] = static_cast<float>(-w * d * inv_var / n);
-      g[1] = clamped ? 0.0f : static_cast<float>(w * 0.5 * (1.0 - d * d * inv_var) / n);
+      g[0] = static_cast<float>(-w * d * inv_var / denom);
+      g[1] = clamped ? 0.0f : static_cast<float>(w * 0.5 * (1.0 - d * d * inv_var) / denom);
     }
   }
-  return total / n;
+  return total / denom;
 }
 
 }  // namespace alvinn::nets

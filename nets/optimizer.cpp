@@ -44,22 +44,35 @@ Optimizer::Optimizer(const OptimizerConfig& config, std::size_t param_count)
 }
 
 void Optimizer::step(std::span<float> params, std::span<const float> grads, float lr) {
+  begin_step();
+  update(params, grads, lr, 0, m_.size());
+}
+
+void Optimizer::begin_step() {
+  if (config_.kind != OptimizerKind::kAdam) return;
+  ++steps_;
+  const float b1 = config_.beta1, b2 = config_.beta2;
+  c1_ = 1.0f / (1.0f - static_cast<float>(std::pow(b1, static_cast<double>(steps_))));
+  c2_ = 1.0f / (1.0f - static_cast<float>(std::pow(b2, static_cast<double>(steps_))));
+}
+
+void Optimizer::update(std::span<float> params, std::span<const float> grads, float lr,
+                       std::size_t first, std::size_t count) {
   ALVINN_CHECK(params.size() == m_.size() && grads.size() == m_.size());
-  const std::size_t n = m_.size();
+  ALVINN_CHECK(first <= m_.size() && count <= m_.size() - first);
+  const std::size_t end = first + count;
   const float wd = config_.weight_decay;
   if (config_.kind == OptimizerKind::kSgd) {
     const float mu = config_.momentum;
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = first; i < end; ++i) {
       m_[i] = mu * m_[i] + grads[i] + wd * params[i];
       params[i] -= lr * m_[i];
     }
     return;
   }
-  ++steps_;
   const float b1 = config_.beta1, b2 = config_.beta2, eps = config_.epsilon;
-  const float c1 = 1.0f / (1.0f - static_cast<float>(std::pow(b1, static_cast<double>(steps_))));
-  const float c2 = 1.0f / (1.0f - static_cast<float>(std::pow(b2, static_cast<double>(steps_))));
-  for (std::size_t i = 0; i < n; ++i) {
+  const float c1 = c1_, c2 = c2_;
+  for (std::size_t i = first; i < end; ++i) {
     const float g = grads[i];
     m_[i] = b1 * m_[i] + (1.0f - b1) * g;
     v_[i] = b2 * v_[i] + (1.0f - b2) * g * g;

@@ -39,6 +39,13 @@ class Optimizer {
   Optimizer(const OptimizerConfig& config, std::size_t param_count);
   // One update with learning rate lr. params and grads have param_count floats.
   void step(std::span<float> params, std::span<const float> grads, float lr);
+  // The same update in pieces, for threads that each own a slice of the parameters: one
+  // begin_step(), then update(params, grads, lr, first, count) for disjoint ranges that
+  // together cover every parameter, in any order and on any threads. Every parameter gets
+  // the bits step() gives it (the update is element by element).
+  void begin_step();
+  void update(std::span<float> params, std::span<const float> grads, float lr, std::size_t first,
+              std::size_t count);
   const OptimizerConfig& config() const { return config_; }
 
  private:
@@ -46,6 +53,7 @@ class Optimizer {
   std::vector<float> m_;
   std::vector<float> v_;
   long long steps_ = 0;
+  float c1_ = 1.0f, c2_ = 1.0f;  // Adam's bias corrections of the current step
 };
 
 }  // namespace alvinn::nets

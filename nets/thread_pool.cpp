@@ -3,6 +3,21 @@
 #include "common/error.h"
 
 namespace alvinn::nets {
+namespace {
+
+// True once done() holds, watched for up to ThreadPool::kSpin (false if it did not happen).
+template <class Done>
+bool spin_until(Done done) {
+  const auto until = std::chrono::steady_clock::now() + ThreadPool::kSpin;
+  for (;;) {
+    for (int i = 0; i < 64; ++i) {
+      if (done()) return true;
+    }
+    if (std::chrono::steady_clock::now() >= until) return false;
+  }
+}
+
+}  // namespace
 
 ThreadPool::ThreadPool(int threads) {
   ALVINN_CHECK(threads >= 1);
@@ -13,7 +28,7 @@ ThreadPool::ThreadPool(int threads) {
 ThreadPool::~ThreadPool() {
   {
     std::lock_guard lock(mutex_);
-    stop_ = true;
+    stop_.store(true);
   }
   wake_.notify_all();
   for (auto& w : workers_) w.join();
@@ -28,14 +43,17 @@ bool ThreadPool::try_run(int tasks, void (*fn)(void*, int), void* ctx) {
     fn_ = fn;
     ctx_ = ctx;
     tasks_ = tasks;
-    pending_ = tasks - 1;
-    ++generation_;
+    pending_.store(tasks - 1);
+    generation_.fetch_add(1);
   }
   if (tasks > 1) wake_.notify_all();
   fn(ctx, 0);
   if (tasks > 1) {
-    std::unique_lock lock(mutex_);
-    done_.wait(lock, [this] { return pending_ == 0; });
+    const auto finished = [this] { return pending_.load(std::memory_order_acquire) == 0; };
+    if (!spin_until(finished)) {
+      std::unique_lock lock(mutex_);
+      done_.wait(lock, finished);
+    }
   }
   return true;
 }
@@ -45,22 +63,26 @@ void ThreadPool::worker_loop(int index) {
   for (;;) {
     void (*fn)(void*, int) = nullptr;
     void* ctx = nullptr;
+    const auto woken = [&] {
+      return stop_.load(std::memory_order_acquire) ||
+             generation_.load(std::memory_order_acquire) != seen;
+    };
+    spin_until(woken);
     {
       std::unique_lock lock(mutex_);
-      wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      wake_.wait(lock, woken);
       if (stop_) return;
-      seen = generation_;
+      seen = generation_.load();
       if (index >= tasks_) continue;
       fn = fn_;
       ctx = ctx_;
     }
     fn(ctx, index);
-    bool last = false;
-    {
+    if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+      // Under the mutex, so a caller between its last check and its sleep cannot miss it.
       std::lock_guard lock(mutex_);
-      last = --pending_ == 0;
+      done_.notify_one();
     }
-    if (last) done_.notify_one();
   }
 }
 

@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "common/error.h"
+#include "nets/data_parallel.h"
 #include "nets/losses.h"
 #include "nets/thread_pool.h"
 
@@ -18,20 +19,44 @@ std::uint64_t splitmix(std::uint64_t& s) {
   return z ^ (z >> 31);
 }
 
-// Buffers of one batch, sized once.
+// Buffers of one shard of a batch, sized once.
 struct BatchBuffers {
   BatchBuffers(const Model& m, int batch)
       : frames(static_cast<std::size_t>(batch) * m.input.shape().size()),
         curvature(batch),
         weights(batch),
-        targets(static_cast<std::size_t>(batch) * head_outputs(m.head, m.bins)) {}
+        targets(static_cast<std::size_t>(batch) * head_outputs(m.head, m.bins)),
+        indices(batch) {}
   std::vector<std::uint8_t> frames;
   std::vector<float> curvature, weights, targets;
+  std::vector<std::size_t> indices;  // of an evaluation's samples
+  double loss = 0;                   // the shard's share of its batch's mean loss
 };
 
-// Loss of the model's head for the batch in ws (targets from the curvatures); writes the
-// output gradient when `with_grad`.
-double head_loss(Model& m, Workspace& ws, BatchBuffers& b, int n, bool with_grad) {
+// One BatchBuffers per shard of dp.
+std::vector<BatchBuffers> shard_buffers(const Model& m, DataParallel& dp) {
+  std::vector<BatchBuffers> b;
+  b.reserve(static_cast<std::size_t>(dp.shards()));
+  for (int s = 0; s < dp.shards(); ++s) b.emplace_back(m, dp.workspace(s).capacity());
+  return b;
+}
+
+// The shards' losses of a batch of n summed in shard order: the batch's mean loss.
+double batch_loss(DataParallel& dp, const std::vector<BatchBuffers>& b, int n) {
+  double loss = 0;
+  bool started = false;
+  for (int s = 0; s < dp.shards(); ++s) {
+    if (dp.range(n, s).count == 0) continue;
+    loss = started ? loss + b[static_cast<std::size_t>(s)].loss : b[static_cast<std::size_t>(s)].loss;
+    started = true;
+  }
+  return loss;
+}
+
+// Loss of the model's head for the n samples in ws (targets from the curvatures), as a share
+// of the mean over a batch of `batch_n` samples (ws holds some of them); writes the output
+// gradient when `with_grad`.
+double head_loss(Model& m, Workspace& ws, BatchBuffers& b, int n, bool with_grad, int batch_n) {
   const int k = head_outputs(m.head, m.bins);
   Tensor* grad = with_grad ? &ws.output_grad() : nullptr;
   if (m.head == HeadKind::kBins) {
@@ -39,14 +64,14 @@ double head_loss(Model& m, Workspace& ws, BatchBuffers& b, int n, bool with_grad
       encode_bins(m.bins, b.curvature[s],
                   std::span<float>(b.targets.data() + static_cast<std::size_t>(s) * k, k));
     }
-    return softmax_cross_entropy(ws.output(), b.targets.data(), grad, b.weights.data());
+    return softmax_cross_entropy(ws.output(), b.targets.data(), grad, b.weights.data(), batch_n);
   }
   // Regression and Gaussian heads predict curvature in units of κmax.
   for (int s = 0; s < n; ++s) b.targets[s] = b.curvature[s] / m.bins.kappa_max_per_m;
   if (m.head == HeadKind::kRegression) {
-    return mean_squared_error(ws.output(), b.targets.data(), grad, b.weights.data());
+    return mean_squared_error(ws.output(), b.targets.data(), grad, b.weights.data(), batch_n);
   }
-  return gaussian_nll(ws.output(), b.targets.data(), grad, b.weights.data());
+  return gaussian_nll(ws.output(), b.targets.data(), grad, b.weights.data(), batch_n);
 }
 
 void check_shapes(const Model& m, const TrainingSet& set, const char* what) {
@@ -60,10 +85,10 @@ void check_shapes(const Model& m, const TrainingSet& set, const char* what) {
 struct MetricSum {
   double loss = 0, within = 0, abs_err = 0, weight = 0;
   std::size_t n = 0;
-  void add_batch(Model& m, const Workspace& ws, const BatchBuffers& b, int count, double loss_mean,
+  // The per-sample metrics of one shard of a batch (its loss is added by the caller).
+  void add_shard(Model& m, const Workspace& ws, const BatchBuffers& b, int count,
                  BinDecode decode) {
     const int k = head_outputs(m.head, m.bins);
-    loss += loss_mean * count;
     for (int s = 0; s < count; ++s) {
       const float pred = decode_curvature(m.head, m.bins,
                                           std::span<const float>(ws.output().sample(s), k), decode);
@@ -84,19 +109,34 @@ struct MetricSum {
   }
 };
 
-Metrics evaluate_with(Model& m, const TrainingSet& set, Workspace& ws, BatchBuffers& b, int batch,
-                      BinDecode decode) {
+// Metrics of m on set in batches of dp.capacity(), each cut into dp's shards; the sums run
+// in sample order, so the result depends on the shard count only through the loss's rounding.
+Metrics evaluate_with(Model& m, const TrainingSet& set, DataParallel& dp,
+                      std::vector<BatchBuffers>& bufs, BinDecode decode) {
   MetricSum sum;
-  std::vector<std::size_t> idx(static_cast<std::size_t>(batch));
-  for (std::size_t start = 0; start < set.size(); start += batch) {
-    const int n = static_cast<int>(std::min<std::size_t>(batch, set.size() - start));
-    std::iota(idx.begin(), idx.begin() + n, start);
-    set.fill(std::span<const std::size_t>(idx.data(), n), b.frames.data(), b.curvature.data(),
-             b.weights.data());
-    normalise_frames(m.input, b.frames.data(), n, ws.input());
+  const int batch = dp.capacity();
+  std::size_t start = 0;
+  int n = 0;
+  auto pass = [&](int s) {
+    const DataParallel::Range r = dp.range(n, s);
+    if (r.count == 0) return;
+    BatchBuffers& b = bufs[static_cast<std::size_t>(s)];
+    Workspace& ws = dp.workspace(s);
+    std::iota(b.indices.begin(), b.indices.begin() + r.count, start + r.first);
+    set.fill(std::span<const std::size_t>(b.indices.data(), r.count), b.frames.data(),
+             b.curvature.data(), b.weights.data());
+    normalise_frames(m.input, b.frames.data(), r.count, ws.input());
     m.net.forward(ws);
-    const double loss = head_loss(m, ws, b, n, false);
-    sum.add_batch(m, ws, b, n, loss, decode);
+    b.loss = head_loss(m, ws, b, r.count, false, n);
+  };
+  for (; start < set.size(); start += batch) {
+    n = static_cast<int>(std::min<std::size_t>(batch, set.size() - start));
+    dp.for_each_shard(pass);
+    sum.loss += batch_loss(dp, bufs, n) * n;
+    for (int s = 0; s < dp.shards(); ++s) {
+      const int count = dp.range(n, s).count;
+      if (count > 0) sum.add_shard(m, dp.workspace(s), bufs[static_cast<std::size_t>(s)], count, decode);
+    }
   }
   return sum.result();
 }
@@ -126,10 +166,9 @@ std::vector<std::string> validate_train_config(const TrainConfig& c) {
 Metrics evaluate(Model& model, const TrainingSet& set, int batch, BinDecode decode) {
   ALVINN_CHECK(batch >= 1);
   check_shapes(model, set, "evaluation set");
-  Workspace ws;
-  ws.prepare(model.net, batch);
-  BatchBuffers b(model, batch);
-  return evaluate_with(model, set, ws, b, batch, decode);
+  DataParallel dp(model.net, batch, active_isa(), nullptr);
+  std::vector<BatchBuffers> bufs = shard_buffers(model, dp);
+  return evaluate_with(model, set, dp, bufs, decode);
 }
 
 TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet* validation,
@@ -145,7 +184,6 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
   if (validation != nullptr) check_shapes(model, *validation, "validation set");
   // This run's own threads: nothing it does changes another run's (nets/thread_pool.h).
   ThreadPool pool(config.threads);
-  const Compute cx(active_isa(), &pool);
 
   // Split off a validation set when none was given (seeded, disjoint).
   std::uint64_t rng = config.seed;
@@ -166,9 +204,9 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
   const bool have_val = validation != nullptr && validation->size() > 0;
 
   const int batch = config.batch;
-  Workspace ws;
-  ws.prepare(model.net, batch, cx);
-  BatchBuffers b(model, batch);
+  // Each thread a fixed shard of every batch (nets/data_parallel.h).
+  DataParallel dp(model.net, batch, active_isa(), &pool);
+  std::vector<BatchBuffers> bufs = shard_buffers(model, dp);
   Optimizer opt(config.optimizer, model.net.param_count());
   std::vector<float> best_params(model.net.params().begin(), model.net.params().end());
 
@@ -181,16 +219,28 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
     shuffle_indices(train_idx, rng);
     double loss_sum = 0;
     std::size_t seen = 0;
-    for (std::size_t start = 0; start < train_idx.size(); start += batch) {
-      const int n = static_cast<int>(std::min<std::size_t>(batch, train_idx.size() - start));
-      train_set.fill(std::span<const std::size_t>(train_idx.data() + start, n), b.frames.data(),
-                     b.curvature.data(), b.weights.data());
-      normalise_frames(model.input, b.frames.data(), n, ws.input());
+    std::size_t start = 0;
+    int n = 0;
+    // One shard's forward and backward; the head's gradient is divided by the whole batch
+    // so that the shards' gradients add up to the batch's.
+    auto pass = [&](int s) {
+      const DataParallel::Range r = dp.range(n, s);
+      if (r.count == 0) return;
+      BatchBuffers& b = bufs[static_cast<std::size_t>(s)];
+      Workspace& ws = dp.workspace(s);
+      train_set.fill(std::span<const std::size_t>(train_idx.data() + start + r.first, r.count),
+                     b.frames.data(), b.curvature.data(), b.weights.data());
+      normalise_frames(model.input, b.frames.data(), r.count, ws.input());
       model.net.forward(ws);
-      loss_sum += head_loss(model, ws, b, n, true) * n;
-      seen += n;
+      b.loss = head_loss(model, ws, b, r.count, true, n);
       model.net.backward(ws);
-      opt.step(model.net.params(), ws.param_grads(), lr);
+    };
+    for (; start < train_idx.size(); start += batch) {
+      n = static_cast<int>(std::min<std::size_t>(batch, train_idx.size() - start));
+      dp.for_each_shard(pass);
+      loss_sum += batch_loss(dp, bufs, n) * n;
+      seen += n;
+      dp.step(n, opt, model.net.params(), lr);
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -199,7 +249,7 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
     rep.learning_rate = lr;
     rep.train_loss = loss_sum / seen;
     rep.samples_per_s = seconds > 0 ? seen / seconds : 0;
-    if (have_val) rep.validation = evaluate_with(model, *validation, ws, b, batch, config.decode);
+    if (have_val) rep.validation = evaluate_with(model, *validation, dp, bufs, config.decode);
     // Without validation the last epoch counts as the best.
     const double score = have_val ? rep.validation.loss : -epoch;
     if (score < best_loss) {

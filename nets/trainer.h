@@ -22,7 +22,7 @@ struct TrainConfig {
   // Share of the training set held out when no explicit validation set is given, [0, 1).
   double validation_fraction = 0.2;
   int patience = 0;                      // stop after this many epochs without improvement; 0 = off
-  int threads = 1;                       // threads of this run's own pool (nets/thread_pool.h)
+  int threads = 1;                       // threads of this run's own pool: shards of each batch
   BinDecode decode = kDefaultBinDecode;  // how bin outputs become curvatures in metrics
 };
 
@@ -55,8 +55,10 @@ struct TrainResult {
 };
 
 // Trains model in place, on the process's backend (nets/isa.h) and a pool of config.threads
-// threads of its own, so runs on several threads of one process do not interfere; results
-// are bit-for-bit reproducible for one backend and thread count. validation may be null:
+// threads of its own, so runs on several threads of one process do not interfere. Each
+// thread takes a fixed shard of every batch (nets/data_parallel.h), so results are
+// bit-for-bit reproducible for one backend and thread count (never dependent on timing);
+// other thread counts give the same gradients up to float rounding. validation may be null:
 // then validation_fraction of `train` is held out (seeded); pass the datasets module's
 // by-episode split explicitly instead. progress is called after each epoch. Throws
 // alvinn::Error for a bad config, a bad ALVINN_ISA or when the set's frame shape is not the

@@ -22,6 +22,8 @@ class TrainingSet {
   virtual SampleShape frame_shape() const = 0;
   // Copies samples indices[i] (each < size()) to frames + i·frame_shape().size(),
   // curvature_per_m[i] and weights[i] (1 when the set has no weights). Must not allocate.
+  // The trainer calls it from several threads at once (each thread its shard of a batch,
+  // into buffers of its own): it must only read the set's shared state.
   virtual void fill(std::span<const std::size_t> indices, std::uint8_t* frames,
                     float* curvature_per_m, float* weights) const = 0;
 };

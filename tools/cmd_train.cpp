@@ -308,7 +308,7 @@ void register_train(CLI::App &app) {
   cmd->add_option("--lr", o->lr, "Learning rate")->check(key("training.learning_rate"));
   add_seed_option(cmd, o->seed, "Seed of initialisation, shuffling and split");
   cmd->add_option("--threads", o->threads,
-                  "Threads of the kernels (the results do not depend on it)")
+                  "Training threads, each a fixed shard of every batch (one count, one model)")
       ->check(in_range(Range::integers(1, 64)));
   cmd->add_option("--optimizer", o->optimizer, "sgd | adam");
   cmd->add_option("--schedule", o->schedule,

@@ -7,6 +7,7 @@ alvinn_add_test(nets_test
     bins_test.cpp
     conv2d_test.cpp
     conv_direct_test.cpp
+    data_parallel_test.cpp
     dense_test.cpp
     im2col_pack_test.cpp
     im2col_test.cpp

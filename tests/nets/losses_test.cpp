@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <numbers>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "tests/nets/tolerances.h"
@@ -13,21 +15,21 @@
 namespace alvinn::nets {
 namespace {
 
-using LossFn = std::function<double(const Tensor&, const float*, Tensor*, const float*)>;
+using LossFn = std::function<double(const Tensor&, const float*, Tensor*, const float*, int)>;
 
 // Central differences of the loss w.r.t. every output vs. the analytic gradient.
 void check_loss_gradient(const LossFn& loss, Tensor out, const std::vector<float>& targets,
                          const std::vector<float>* weights, const char* name) {
   Tensor grad(out.n(), out.shape());
   const float* w = weights != nullptr ? weights->data() : nullptr;
-  loss(out, targets.data(), &grad, w);
+  loss(out, targets.data(), &grad, w, 0);
   const float h = testing::kFdStep;
   for (std::size_t i = 0; i < out.size(); ++i) {
     const float keep = out.data()[i];
     out.data()[i] = keep + h;
-    const double plus = loss(out, targets.data(), nullptr, w);
+    const double plus = loss(out, targets.data(), nullptr, w, 0);
     out.data()[i] = keep - h;
-    const double minus = loss(out, targets.data(), nullptr, w);
+    const double minus = loss(out, targets.data(), nullptr, w, 0);
     out.data()[i] = keep;
     const double numeric = (plus - minus) / (2.0 * h);
     const double analytic = grad.data()[i];
@@ -118,6 +120,32 @@ TEST(GaussianNll, ClampsAWildLogVariance) {
   EXPECT_TRUE(std::isfinite(gaussian_nll(y, t, &g)));
   EXPECT_EQ(g.data()[1], 0.0f);
   EXPECT_TRUE(std::isfinite(g.data()[0]));
+}
+
+// divide_by: the pieces of a batch, each divided by the whole batch's n, give the whole
+// batch's gradient rows bit for bit and its loss as the sum of their shares (what the
+// trainer's shards rely on).
+TEST(Losses, PiecesDividedByTheBatchAddUpToTheBatch) {
+  const int n = 7, k = 5;
+  const Tensor z = random_outputs(n, k, 9);
+  std::vector<float> t(n * k, 0.0f), w(n);
+  for (int s = 0; s < n; ++s) {
+    t[s * k + s % k] = 0.75f;
+    t[s * k + (s + 1) % k] = 0.25f;
+    w[s] = 0.5f + 0.25f * s;
+  }
+  Tensor whole_grad(n, z.shape());
+  const double whole = softmax_cross_entropy(z, t.data(), &whole_grad, w.data());
+  double pieces = 0;
+  for (auto [first, count] : {std::pair{0, 3}, std::pair{3, 4}}) {
+    Tensor part(count, z.shape()), grad(count, z.shape());
+    std::copy(z.sample(first), z.sample(first) + count * k, part.data());
+    pieces += softmax_cross_entropy(part, t.data() + first * k, &grad, w.data() + first, n);
+    for (int i = 0; i < count * k; ++i) {
+      ASSERT_EQ(grad.data()[i], whole_grad.sample(first)[i]) << first << " " << i;
+    }
+  }
+  EXPECT_NEAR(pieces, whole, 1e-12 * whole);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <thread>
@@ -80,6 +81,65 @@ TEST(Trainer, SameSeedOneThreadGivesIdenticalWeights) {
   ASSERT_EQ(a.size(), b.size());
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0);
   EXPECT_NE(std::memcmp(a.data(), c.data(), a.size() * sizeof(float)), 0);
+}
+
+// On T threads each thread takes a fixed shard of every batch: two runs with the same seed
+// and thread count give the same bits, also when the batch (63) does not divide evenly by
+// T and the epoch's last batch (51 samples) is short.
+TEST(Trainer, SameSeedAndThreadCountGiveIdenticalWeights) {
+  SyntheticRoadConfig road;
+  const auto set = make_synthetic_road(road, 300, 5);
+  auto run = [&](int threads) {
+    Model m = make_model("cnn", HeadKind::kBins, BinLayout{}, InputSpec{}, 3, "test");
+    TrainConfig cfg;
+    cfg.epochs = 2;
+    cfg.batch = 63;
+    cfg.seed = 11;
+    cfg.threads = threads;
+    train(m, set, nullptr, cfg);
+    return std::vector<float>(m.net.params().begin(), m.net.params().end());
+  };
+  for (int threads : {2, 3}) {
+    const auto a = run(threads), b = run(threads);
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << threads;
+  }
+}
+
+// Thread counts differ only in the gradients' rounding: one epoch of plain SGD (whose step
+// is proportional to the gradient, so a shard's gradient scaled wrongly would show) on 1, 2
+// and 3 threads ends at the same weights to float tolerance, with the same loss.
+TEST(Trainer, ThreadCountsAgreeToRounding) {
+  SyntheticRoadConfig road;
+  const auto set = make_synthetic_road(road, 250, 6);
+  auto run = [&](int threads, double* loss) {
+    Model m = make_model("cnn", HeadKind::kBins, BinLayout{}, InputSpec{}, 4, "test");
+    TrainConfig cfg;
+    cfg.epochs = 1;
+    cfg.batch = 7;
+    cfg.seed = 12;
+    cfg.threads = threads;
+    cfg.optimizer.kind = OptimizerKind::kSgd;
+    cfg.optimizer.momentum = 0.0f;
+    cfg.optimizer.learning_rate = 0.01f;
+    const TrainResult r = train(m, set, nullptr, cfg);
+    *loss = r.epochs.back().train_loss;
+    return std::vector<float>(m.net.params().begin(), m.net.params().end());
+  };
+  double loss1 = 0;
+  const auto one = run(1, &loss1);
+  for (int threads : {2, 3}) {
+    double loss = 0;
+    const auto many = run(threads, &loss);
+    ASSERT_EQ(many.size(), one.size());
+    EXPECT_NEAR(loss, loss1, 1e-5 * loss1) << threads;
+    double moved = 0;
+    for (std::size_t i = 0; i < one.size(); ++i) {
+      ASSERT_NEAR(many[i], one[i], 1e-4 + 1e-4 * std::abs(one[i])) << threads << " " << i;
+      moved = std::max(moved, static_cast<double>(std::abs(many[i] - one[i])));
+    }
+    std::printf("%d threads: largest weight difference to 1 thread %.3g\n", threads, moved);
+  }
 }
 
 TEST(Trainer, EarlyStoppingKeepsTheBestWeights) {

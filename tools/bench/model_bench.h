@@ -6,12 +6,14 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "nets/compute.h"
+#include "nets/data_parallel.h"
 #include "nets/losses.h"
 #include "nets/model.h"
 #include "nets/optimizer.h"
@@ -63,8 +65,48 @@ inline void set_samples_counter(benchmark::State& state, int batch) {
 }
 
 // One full training step per iteration at `batch`, on `threads` threads (a pool of its own)
-// and the process's kernel backend (ALVINN_ISA chooses).
+// and the process's kernel backend (ALVINN_ISA chooses), as nets::train runs it: each thread
+// a fixed shard of the batch (nets/data_parallel.h), the gradients summed and the Adam step
+// taken by parameter slices.
 inline void alvinn_train_step(benchmark::State& state, ModelCase mc, int batch, int threads) {
+  nets::ThreadPool pool(threads);
+  nets::Model model = make_bench_model(mc);
+  nets::DataParallel dp(model.net, batch, nets::active_isa(), &pool);
+  std::vector<float> x(static_cast<std::size_t>(batch) * model.net.input_shape().size());
+  fill_uniform(x.data(), x.size(), 2);
+  const std::vector<float> targets = soft_targets(batch, model.bins.count, 3);
+  const int per = model.net.input_shape().size();
+  for (int s = 0; s < dp.shards(); ++s) {
+    const nets::DataParallel::Range r = dp.range(batch, s);
+    nets::Tensor& in = dp.workspace(s).input();
+    in.set_batch(r.count);
+    std::copy(x.begin() + static_cast<std::ptrdiff_t>(r.first) * per,
+              x.begin() + static_cast<std::ptrdiff_t>(r.first + r.count) * per, in.data());
+  }
+  std::vector<double> losses(static_cast<std::size_t>(dp.shards()));
+  auto pass = [&](int s) {
+    const nets::DataParallel::Range r = dp.range(batch, s);
+    nets::Workspace& ws = dp.workspace(s);
+    model.net.forward(ws);
+    losses[static_cast<std::size_t>(s)] = nets::softmax_cross_entropy(
+        ws.output(), targets.data() + static_cast<std::size_t>(r.first) * model.bins.count,
+        &ws.output_grad(), nullptr, batch);
+    model.net.backward(ws);
+  };
+  nets::Optimizer opt(nets::OptimizerConfig{}, model.net.param_count());
+  for (auto _ : state) {
+    dp.for_each_shard(pass);
+    dp.step(batch, opt, model.net.params(), 1e-4f);
+    benchmark::DoNotOptimize(losses.data());
+  }
+  set_samples_counter(state, batch);
+}
+
+// The training step as it ran before data parallelism: the whole batch in one workspace,
+// threads only inside the large kernels (the GEMMs' column blocks, the direct convolutions'
+// samples), the Adam step on the caller. For comparison.
+inline void alvinn_train_step_kernel_threads(benchmark::State& state, ModelCase mc, int batch,
+                                             int threads) {
   nets::ThreadPool pool(threads);
   nets::Model model = make_bench_model(mc);
   nets::Workspace ws;

@@ -63,6 +63,16 @@ void register_all() {
       auto* train = benchmark::RegisterBenchmark(
           ("train_step/" + mc.name + "/b" + std::to_string(kTrainBatch) + t).c_str(),
           alvinn_train_step, mc, kTrainBatch, threads);
+      train->Unit(benchmark::kMicrosecond);
+      if (threads > 1) {
+        train->UseRealTime();
+        // The step as it was before each thread took a shard of the batch.
+        auto* kernels = benchmark::RegisterBenchmark(
+            ("train_step_kernel_threads/" + mc.name + "/b" + std::to_string(kTrainBatch) + t)
+                .c_str(),
+            alvinn_train_step_kernel_threads, mc, kTrainBatch, threads);
+        kernels->Unit(benchmark::kMicrosecond)->UseRealTime();
+      }
       for (int batch : {1, 64}) {
         auto* infer = benchmark::RegisterBenchmark(
             ("infer/" + mc.name + "/b" + std::to_string(batch) + t).c_str(), alvinn_infer, mc,
@@ -70,8 +80,6 @@ void register_all() {
         infer->Unit(benchmark::kMicrosecond);
         if (threads > 1) infer->UseRealTime();
       }
-      train->Unit(benchmark::kMicrosecond);
-      if (threads > 1) train->UseRealTime();
       const nets::Model model = make_bench_model(mc);
       for (std::size_t i = 0; i < model.net.layer_count(); ++i) {
         for (int pass : {0, 1}) {
