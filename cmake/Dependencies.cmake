@@ -5,7 +5,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)                 # Eigen3::Eigen
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)   # PkgConfig::OSMESA (never libGL)
 find_package(assimp REQUIRED)                               # assimp::assimp
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio dnn)  # dnn: ONNX policies (drive/drivers/onnx_policy.cpp)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)  # PkgConfig::FFMPEG (datasets/h264_writer.cpp only)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(SUMO CONFIG REQUIRED)                          # no version: Debian ships no version file

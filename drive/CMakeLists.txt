@@ -45,7 +45,9 @@ add_library(alvinn_drive STATIC
   camera/model_camera.cpp
   camera/scene_builder.cpp
   drivers/expert.cpp
+  drivers/model_policy.cpp
   drivers/net_policy.cpp
+  drivers/onnx_policy.cpp
   drivers/policy.cpp
   drivers/recovery.cpp
   episodes/episode_factory.cpp
@@ -70,4 +72,4 @@ add_library(alvinn::drive ALIAS alvinn_drive)
 alvinn_target_defaults(alvinn_drive)
 target_link_libraries(alvinn_drive
   PUBLIC alvinn::common alvinn::nets alvinn::render alvinn::datasets
-  PRIVATE SUMO::libsumocpp PkgConfig::TOMLPP nlohmann_json::nlohmann_json)
+  PRIVATE SUMO::libsumocpp PkgConfig::TOMLPP nlohmann_json::nlohmann_json opencv_dnn opencv_core)

@@ -27,6 +27,9 @@ add_library(alvinn_nets STATIC
   model.cpp
   model_file.cpp
   network.cpp
+  onnx/onnx_export.cpp
+  onnx/onnx_info.cpp
+  onnx/protobuf.cpp
   optimizer.cpp
   synthetic_road.cpp
   tensor.cpp

@@ -13,6 +13,7 @@ add_executable(alvinn
   cmd_leaderboard.cpp
   cmd_collect.cpp
   cmd_dagger.cpp
+  cmd_export.cpp
   scratch_dir.cpp
   report/dagger_report.cpp
   report/line_chart.cpp

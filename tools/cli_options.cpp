@@ -27,7 +27,7 @@ void add_scenario_option(CLI::App* cmd, std::string& scenario) {
 }
 
 void add_policy_option(CLI::App* cmd, std::string& policy) {
-  cmd->add_option("--policy", policy, "'expert' or a model file (MODEL.alv)")
+  cmd->add_option("--policy", policy, "'expert', a model file (MODEL.alv) or an ONNX policy (MODEL.onnx, docs/ONNX.md)")
       ->capture_default_str();
 }
 

@@ -23,7 +23,7 @@ inline const Range kEpisodeCountRange = Range::integers(1, 100000);
 
 // --scenario NAME|FILE[:lane=N]: a built-in scenario or a scenario TOML file.
 void add_scenario_option(CLI::App* cmd, std::string& scenario);
-// --policy expert|MODEL.alv: who drives.
+// --policy expert|MODEL.alv|MODEL.onnx: who drives.
 void add_policy_option(CLI::App* cmd, std::string& policy);
 // --episodes N, in kEpisodeCountRange.
 void add_episodes_option(CLI::App* cmd, int& episodes);

@@ -14,11 +14,10 @@
 #include "common/names.h"
 #include "common/output_files.h"
 #include "common/text_file.h"
-#include "drive/camera/model_camera.h"
+#include "drive/drivers/model_policy.h"
 #include "drive/suites/suite.h"
 #include "drive/suites/suite_run.h"
 #include "drive/suites/suite_score.h"
-#include "nets/model_file.h"
 #include "tools/cli_options.h"
 #include "tools/commands.h"
 #include "tools/leaderboard/results.h"
@@ -64,7 +63,7 @@ void run_bench(const BenchArgs& args) {
     who.name = args.name.empty() ? "expert" : args.name;
   } else {
     // Load once here so that a bad file fails before any episode (and its camera with it).
-    drive::camera_for_model(nets::load_model(args.policy), args.policy);
+    drive::load_model_policy(args.policy);
     who.policy = "model";
     who.model_file = fs::path(args.policy).filename().string();
     // `leaderboard --verify` looks the model up by this name: it must be a plain one.

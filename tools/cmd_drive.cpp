@@ -16,12 +16,11 @@
 #include "common/output_files.h"
 #include "common/text_file.h"
 #include "datasets/video_export.h"
-#include "drive/camera/model_camera.h"
+#include "drive/drivers/model_policy.h"
 #include "drive/episodes/episode_factory.h"
 #include "drive/episodes/stats.h"
 #include "drive/episodes/workers.h"
 #include "drive/world/scenario.h"
-#include "nets/model_file.h"
 #include "tools/cli_options.h"
 #include "tools/commands.h"
 #include "tools/scratch_dir.h"
@@ -85,7 +84,7 @@ void run_drive(const DriveArgs& args) {
   const bool expert = args.policy == "expert";
   if (!expert) {
     if (!fs::exists(args.policy)) throw Error(args.policy, "no such model file (and not 'expert')");
-    drive::camera_for_model(nets::load_model(args.policy), args.policy);
+    drive::load_model_policy(args.policy);
   }
   // Every output before any driving: the run folder (new, empty, or with --force an earlier
   // drive run, replaced whole when this one is done) and the videos.

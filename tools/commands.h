@@ -30,5 +30,7 @@ void register_leaderboard(CLI::App& app);
 // `alvinn collect` and `alvinn dagger` (tools/cmd_collect.cpp, tools/cmd_dagger.cpp).
 void register_collect(CLI::App& app);
 void register_dagger(CLI::App& app);
+// `alvinn export` (tools/cmd_export.cpp).
+void register_export(CLI::App& app);
 
 }  // namespace alvinn::tools

@@ -17,4 +17,8 @@ namespace alvinn::drive {
 // produces (only 1 = gray and 3 = rgb exist).
 render::CameraConfig camera_for_model(const nets::Model& model, const std::string& source);
 
+// The default CameraConfig for frames of rows × cols × channels (any policy's input, e.g. an
+// ONNX graph's); the same errors, naming `source`.
+render::CameraConfig camera_for_input(int channels, int rows, int cols, const std::string& source);
+
 }  // namespace alvinn::drive

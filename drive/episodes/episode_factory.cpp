@@ -6,7 +6,7 @@
 #include "common/error.h"
 #include "drive/camera/model_camera.h"
 #include "drive/drivers/expert.h"
-#include "drive/drivers/net_policy.h"
+#include "drive/drivers/model_policy.h"
 #include "drive/episodes/episode_recorder.h"
 #include "drive/episodes/run_episode.h"
 #include "nets/model.h"
@@ -15,7 +15,7 @@ namespace alvinn::drive {
 
 struct EpisodeSetup::Parts {
   Expert expert;
-  std::unique_ptr<NetPolicy> learner;
+  ModelPolicy learner;  // empty without a model file
   std::unique_ptr<BetaMixture> mixture;
   std::unique_ptr<EpisodeRecorder> recorder;
   std::unique_ptr<SteeringNoise> noise;
@@ -28,18 +28,17 @@ EpisodeSetup::EpisodeSetup(EpisodeSpec spec)
   const DriverChoice& d = spec_.driver;
   driver_ = &p.expert;
   if (!d.model_file.empty()) {
-    p.learner = std::make_unique<NetPolicy>(d.model_file);
+    p.learner = load_model_policy(d.model_file);
     if (d.beta <= 0.0) {
-      driver_ = p.learner.get();
+      driver_ = p.learner.policy.get();
     } else if (d.beta < 1.0) {
-      p.mixture = std::make_unique<BetaMixture>(p.expert, *p.learner, d.beta, spec_.seed);
+      p.mixture = std::make_unique<BetaMixture>(p.expert, *p.learner.policy, d.beta, spec_.seed);
       driver_ = p.mixture.get();
     }
   }
   std::optional<render::CameraConfig> camera = spec_.camera;
-  if (!camera && (p.learner || spec_.record)) {
-    camera =
-        p.learner ? camera_for_model(p.learner->model(), d.model_file) : render::CameraConfig{};
+  if (!camera && (p.learner.policy || spec_.record)) {
+    camera = p.learner.policy ? p.learner.camera : render::CameraConfig{};
   }
   if (camera) camera_ = std::make_unique<CameraSource>(*camera, SceneOptions{}, spec_.appearance);
 
@@ -55,7 +54,7 @@ EpisodeSetup::EpisodeSetup(EpisodeSpec spec)
   }
   if (spec_.record) {
     RecorderOptions ro;
-    if (p.learner) ro.bins = p.learner->model().bins;
+    if (p.learner.bins) ro.bins = *p.learner.bins;
     // What `alvinn video` shows besides the frames: the road map, the traffic, the network's
     // output units (a few hundred kB per episode; training reads none of it).
     ro.keep_map = ro.keep_traffic = ro.keep_driver_output = true;

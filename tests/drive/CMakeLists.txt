@@ -9,6 +9,10 @@ alvinn_add_test(drive_camera_test
 alvinn_add_test(drive_drivers_test
   SOURCES drivers/expert_test.cpp drivers/recovery_test.cpp
   LIBS alvinn::drive)
+# ONNX policies through OpenCV's DNN module: the contract's errors, foreign graphs, exports.
+alvinn_add_test(drive_onnx_policy_test
+  SOURCES drivers/onnx_policy_test.cpp
+  LIBS alvinn::drive)
 # The recorder's test uses a real camera: OSMesa's and Xerces-C's own allocations are
 # suppressed under LSan.
 alvinn_add_test(drive_episodes_test

@@ -39,3 +39,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   endif()
   add_test(NAME nets_isa_leaks COMMAND ${leak_check})
 endif()
+
+# ONNX out (nets/onnx/): the exported graphs run by OpenCV's DNN module against alvinn's
+# forward, and checked by Debian's python3-onnx (skipped with a message when it is missing).
+alvinn_add_test(nets_onnx_test SOURCES onnx_export_test.cpp LIBS alvinn::nets opencv_dnn opencv_core)

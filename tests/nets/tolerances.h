@@ -22,5 +22,8 @@ inline constexpr double kBatchVsSingleTol = 1e-4;
 // relative error |analytic − numeric| / max(1e-2, |analytic| + |numeric|).
 inline constexpr float kFdStep = 1e-2f;
 inline constexpr double kFdRelTol = 2e-2;
+// An exported ONNX graph run by OpenCV's DNN module vs. alvinn's forward, per output
+// (issue 17's bound; both in float32, different summation orders).
+inline constexpr double kOnnxForwardTol = 1e-5;
 
 }  // namespace alvinn::nets::testing

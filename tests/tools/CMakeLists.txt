@@ -46,3 +46,10 @@ alvinn_add_test(temporaries_tests
   SOURCES temporaries_test.cpp outputs_test.cpp
   LIBS alvinn::datasets)
 add_dependencies(temporaries_tests alvinn)
+
+# ONNX: `alvinn export --onnx`, and `drive`/`bench --policy MODEL.onnx` driving exactly like the
+# model's .alv (real SUMO, OSMesa, OpenCV's DNN module).
+alvinn_add_test(export_command_tests
+  SOURCES export_command_test.cpp
+  LIBS alvinn::drive alvinn::nets nlohmann_json::nlohmann_json)
+add_dependencies(export_command_tests alvinn)

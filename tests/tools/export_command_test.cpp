@@ -1,0 +1,145 @@
+// `alvinn export --onnx` end to end, and ONNX policies driving through the real binary: an
+// exported model drives exactly like its .alv (`drive` and `bench`: the same stats bit for
+// bit), and a graph that breaks the contract stops the command before any episode.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "nets/arch.h"
+#include "nets/model.h"
+#include "nets/model_file.h"
+#include "nets/onnx/onnx_model.h"
+#include "tests/tools/suite_test_util.h"
+
+namespace alvinn::tools {
+namespace {
+
+using alvinn::testing::alvinn_binary;
+using alvinn::testing::read_text;
+using alvinn::testing::run_shell;
+using alvinn::testing::TempDir;
+namespace fs = std::filesystem;
+
+// `alvinn ARGS > LOG 2>&1`; the exit status.
+int alvinn(const std::string& args, const std::string& log) {
+  return run_shell(alvinn_binary() + " " + args + " > " + log + " 2>&1");
+}
+
+// An untrained model whose steering depends strongly on what the camera sees (weights drawn
+// three times wider than the initialisation), so that a frame fed differently shows.
+std::string save_test_model(const TempDir& dir, const std::string& arch, bool per_pixel) {
+  nets::InputSpec in;
+  if (per_pixel) {
+    in.pixel_mean.assign(960, 0.0f);
+    in.pixel_scale.assign(960, 0.0f);
+    for (int i = 0; i < 960; ++i) {
+      in.pixel_mean[i] = 60.0f + static_cast<float>(i % 97);
+      in.pixel_scale[i] = 0.01f + 0.0001f * static_cast<float>(i % 13);
+    }
+  }
+  nets::Model m = nets::make_model(nets::expand_architecture(arch, "test"),
+                                   nets::HeadKind::kBins, {}, in, 21, "test");
+  for (float& p : m.net.params()) p *= 3.0f;
+  const std::string file = dir / (arch + ".alv");
+  nets::save_model(m, file);
+  return file;
+}
+
+// stats.json without the one field that names the policy file.
+nlohmann::json stats_without_policy(const std::string& run) {
+  nlohmann::json j = nlohmann::json::parse(read_text(run + "/stats.json"));
+  j.erase("policy");
+  return j;
+}
+
+TEST(ExportCommand, WritesAnOnnxFileAndReplacesOnlyOnnxFiles) {
+  TempDir dir;
+  const std::string alv = save_test_model(dir, "mlp", true);
+  const std::string onnx = dir / "mlp.onnx";
+  ASSERT_EQ(alvinn("export --onnx " + alv + " -o " + onnx, dir / "log"), 0) << read_text(dir / "log");
+  EXPECT_NE(read_text(dir / "log").find("wrote " + onnx), std::string::npos) << read_text(dir / "log");
+  const auto info = nets::onnx::read_graph_info_file(onnx);
+  EXPECT_EQ(*info.find(nets::onnx::kKeyHead), "bins");
+  ASSERT_EQ(alvinn("export --onnx " + alv + " -o " + onnx, dir / "log"), 0);
+  EXPECT_NE(read_text(dir / "log").find("replaced the ONNX file"), std::string::npos);
+
+  // Never over a model file (or any other kind), which stays as it was.
+  const std::string before = read_text(alv);
+  EXPECT_NE(alvinn("export --onnx " + alv + " -o " + alv, dir / "log"), 0);
+  EXPECT_NE(read_text(dir / "log").find(alv), std::string::npos) << read_text(dir / "log");
+  EXPECT_EQ(read_text(alv), before);
+  // A missing or broken model file: one error naming it, nothing written.
+  EXPECT_NE(alvinn("export --onnx " + (dir / "none.alv") + " -o " + (dir / "x.onnx"), dir / "log"), 0);
+  EXPECT_NE(read_text(dir / "log").find("none.alv"), std::string::npos) << read_text(dir / "log");
+  EXPECT_FALSE(fs::exists(dir / "x.onnx"));
+}
+
+TEST(OnnxPolicyCommand, AnExportedMlpAndCnnDriveExactlyLikeTheirAlv) {
+  TempDir dir;
+  for (const auto& [arch, per_pixel] : {std::pair{"mlp", true}, std::pair{"cnn", false}}) {
+    const std::string alv = save_test_model(dir, arch, per_pixel);
+    const std::string onnx = dir / (std::string(arch) + ".onnx");
+    ASSERT_EQ(alvinn("export --quiet --onnx " + alv + " -o " + onnx, dir / "log"), 0)
+        << read_text(dir / "log");
+    const std::string common = " --scenario oval --episodes 2 --workers 2 --length-m 250 --out ";
+    const std::string a = dir / (std::string(arch) + "-alv"), b = dir / (std::string(arch) + "-onnx");
+    ASSERT_EQ(alvinn("drive --quiet --policy " + alv + common + a, dir / "a.log"), 0)
+        << read_text(dir / "a.log");
+    ASSERT_EQ(alvinn("drive --quiet --policy " + onnx + common + b, dir / "b.log"), 0)
+        << read_text(dir / "b.log");
+    const auto sa = stats_without_policy(a), sb = stats_without_policy(b);
+    EXPECT_EQ(sa.dump(2), sb.dump(2)) << arch;
+    // The untrained network steers by what it sees, wrongly: the same interventions both ways
+    // are a real comparison, not two cars that never left the lane.
+    EXPECT_GT(sa["aggregate"]["interventions"].get<int>(), 0) << arch;
+    EXPECT_EQ(read_text(a + "/episode_000.csv"), read_text(b + "/episode_000.csv")) << arch;
+  }
+}
+
+TEST(OnnxPolicyCommand, BenchScoresAnExportedModelExactlyLikeItsAlv) {
+  TempDir dir;
+  const std::string alv = save_test_model(dir, "cnn", false);
+  const std::string onnx = dir / "cnn.onnx";
+  ASSERT_EQ(alvinn("export --quiet --onnx " + alv + " -o " + onnx, dir / "log"), 0);
+  const std::string bench = " bench --quiet --suite test-tiny --workers 2 --out ";
+  ASSERT_EQ(alvinn(bench + (dir / "a.json") + " --policy " + alv, dir / "a.log"), 0)
+      << read_text(dir / "a.log");
+  ASSERT_EQ(alvinn(bench + (dir / "b.json") + " --policy " + onnx, dir / "b.log"), 0)
+      << read_text(dir / "b.log");
+  auto a = nlohmann::json::parse(read_text(dir / "a.json"));
+  auto b = nlohmann::json::parse(read_text(dir / "b.json"));
+  ASSERT_TRUE(a.contains("episodes")) << a.dump(2);
+  EXPECT_EQ(a["episodes"].dump(2), b["episodes"].dump(2));
+}
+
+TEST(OnnxPolicyCommand, AGraphThatBreaksTheContractStopsDriveAndBenchBeforeAnyEpisode) {
+  TempDir dir;
+  // A text file named .onnx, and an exported model of 2-channel frames, which no camera gives
+  // and the contract does not allow.
+  run_shell("echo 'not a graph' > " + (dir / "text.onnx"));
+  nets::InputSpec in;
+  in.channels = 2;
+  nets::Model two = nets::make_model("in 2x30x32 | fc 30", nets::HeadKind::kBins, {}, in, 1, "t");
+  nets::onnx::save_onnx(two, dir / "two.onnx");
+  for (const auto& [file, problem] :
+       {std::pair{dir / "text.onnx", std::string("not an ONNX file")},
+        std::pair{dir / "two.onnx", std::string("the input 'frames' has shape [?, 2, 30, 32]")}}) {
+    EXPECT_NE(alvinn("drive --quiet --policy " + file + " --out " + (dir / "run"), dir / "log"), 0);
+    const std::string log = read_text(dir / "log");
+    EXPECT_NE(log.find("alvinn: error: " + file + ": " + problem), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(dir / "run"));
+    EXPECT_NE(alvinn("bench --quiet --suite test-tiny --policy " + file + " --out " +
+                         (dir / "r.json"),
+                     dir / "log"),
+              0);
+    EXPECT_NE(read_text(dir / "log").find(file + ": " + problem), std::string::npos)
+        << read_text(dir / "log");
+    EXPECT_FALSE(fs::exists(dir / "r.json"));
+  }
+}
+
+}  // namespace
+}  // namespace alvinn::tools
