@@ -17,6 +17,7 @@
 #include "common/error.h"
 #include "drive/drivers/model_policy.h"
 #include "drive/drivers/net_policy.h"
+#include "nets/arch.h"
 #include "nets/model.h"
 #include "nets/onnx/onnx_ir.h"
 #include "nets/onnx/onnx_model.h"
@@ -165,9 +166,12 @@ TEST(OnnxPolicy, AForeignRgbGraphOfAnotherFrameSizeGetsItsCamera) {
   EXPECT_EQ(m.camera.colour, render::ColourMode::kRgb);
   ASSERT_TRUE(m.bins.has_value());
   EXPECT_EQ(m.bins->count, 30);
-  // Equal logits: the centre of mass is straight ahead.
+  // Every output is the same (the sum of the pixels / 1000): decoded as alvinn decodes equal
+  // logits, with the layout of the metadata.
   const Action a = m.policy->act(frame_observation(24, 40, 3, 2), {});
-  EXPECT_NEAR(a.curvature_per_m, 0.0, 1e-6);
+  const std::vector<float> equal(30, 1.0f);
+  EXPECT_FLOAT_EQ(a.curvature_per_m,
+                  nets::decode_curvature(nets::HeadKind::kBins, *m.bins, equal));
   EXPECT_EQ(a.activations.size(), 30u);
   // The wrong frame is refused, naming the policy.
   try {
