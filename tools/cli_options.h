@@ -53,7 +53,7 @@ void add_route_options(CLI::App* cmd, RouteArgs& args);
 // checked against the network when the episode starts (drive::plan_ego_route), with one
 // error naming the scenario's file.
 void apply_route_options(const RouteArgs& args, drive::Scenario& scenario);
-// --policy expert|MODEL.alv: who drives.
+// --policy expert|MODEL.alv|MODEL.onnx: who drives.
 void add_policy_option(CLI::App* cmd, std::string& policy);
 // --episodes N, in kEpisodeCountRange.
 void add_episodes_option(CLI::App* cmd, int& episodes);

@@ -59,3 +59,10 @@ alvinn_add_test(route_options_tests
   SOURCES route_options_test.cpp
   LIBS alvinn::drive nlohmann_json::nlohmann_json)
 add_dependencies(route_options_tests alvinn)
+
+# ONNX: `alvinn export --onnx`, and `drive`/`bench --policy MODEL.onnx` driving exactly like the
+# model's .alv (real SUMO, OSMesa, OpenCV's DNN module).
+alvinn_add_test(export_command_tests
+  SOURCES export_command_test.cpp
+  LIBS alvinn::drive alvinn::nets nlohmann_json::nlohmann_json)
+add_dependencies(export_command_tests alvinn)
