@@ -22,6 +22,10 @@ target_link_libraries(alvinn PRIVATE
   alvinn::common alvinn::nets alvinn::render alvinn::datasets alvinn::drive alvinn::leaderboard alvinn::saliency
   CLI11::CLI11)
 
+if(ALVINN_PYTHON_FOUND)
+  add_subdirectory(python)
+endif()
+
 if(ALVINN_BENCH)
   add_subdirectory(bench)
 endif()

@@ -1,0 +1,289 @@
+"""alvinn.Env and alvinn.VectorEnv: the Gymnasium API over episodes stepped in worker
+processes (drive/episodes/episode_runner.h: begin, then sense -> act -> advance -> judge)."""
+
+import json
+
+import numpy as np
+
+from . import spaces
+from ._protocol import Error, Worker
+
+
+class Env:
+    """One driving episode at a time on a scenario, in its own worker process.
+
+    scenario: a built-in name ("oval", the default; "NAME:lane=N") or a scenario TOML file;
+    net: a SUMO .net.xml to drive instead (automatic route, `traffic` vehicles, 30 default);
+    seed: the first episode's seed (each reset() without a seed takes the next one);
+    camera: None (the default camera), a model file whose camera to use, or a dict of
+      camera settings (height_m, pitch_down_deg, hfov_deg, forward_m, left_m, rows, cols,
+      supersample, colour = "gray" | "rgb" | "blue");
+    action: "curvature" (a Box of one float, [1/m], positive left) or "bins" (a Discrete
+      over the default 30 steering bins, bin i at -kmax + i*2kmax/(N-1));
+    length_m / length_s / traffic: override the scenario's episode length and traffic;
+    render_mode: "rgb_array" to make render() return the video layout's frame;
+    intervention_penalty: subtracted from the step's reward at an intervention;
+    terminate_on_intervention: end the episode at the first intervention (the command line
+      puts the car back on the lane and goes on, which is the default here too).
+
+    Observation: the camera frame, uint8, (rows, cols) for one channel else (rows, cols, C).
+    Reward: the metres driven in the step, minus intervention_penalty at an intervention.
+    info: expert_curvature_per_m (the expert's label for the observed state), expert_action
+    (the same in the action space), lateral_offset_m, heading_error_rad, step, time_s,
+    speed_mps, pose; after a step also intervention, collision, lane_departure; at the end
+    "episode" (the episode's metrics as in stats.json, with end_reason).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(self, scenario=None, net=None, seed=1, camera=None, *, action="curvature",
+                 length_m=None, length_s=None, traffic=None, render_mode=None,
+                 intervention_penalty=10.0, terminate_on_intervention=False):
+        if action not in ("curvature", "bins"):
+            raise Error(f"alvinn.Env: action must be 'curvature' or 'bins', not {action!r}")
+        if render_mode not in (None, "rgb_array"):
+            raise Error(f"alvinn.Env: render_mode must be None or 'rgb_array', not {render_mode!r}")
+        self.render_mode = render_mode
+        self._action_kind = action
+        self._penalty = float(intervention_penalty)
+        self._terminate_on_intervention = bool(terminate_on_intervention)
+        self._next_seed = int(seed)
+        config = {"seed": int(seed), "render": render_mode == "rgb_array"}
+        if scenario is not None:
+            config["scenario"] = str(scenario)
+        if net is not None:
+            config["net"] = str(net)
+        if camera is not None:
+            config["camera"] = camera if isinstance(camera, dict) else str(camera)
+        if length_m is not None:
+            config["length_m"] = float(length_m)
+        if length_s is not None:
+            config["length_s"] = float(length_s)
+        if traffic is not None:
+            config["traffic"] = int(traffic)
+        self._worker = Worker()
+        try:
+            d, _ = self._worker.request("env_open", config=config)
+        except Exception:
+            self._worker.close()
+            self._worker = None
+            raise
+        self.scenario = d["scenario"]
+        self.control_hz = d["control_hz"]
+        rows, cols, channels = d["frame_shape"]
+        self._frame_shape = (rows, cols) if channels == 1 else (rows, cols, channels)
+        self.observation_space = spaces.box(0, 255, self._frame_shape, np.uint8)
+        kmax = float(d["max_curvature_per_m"])
+        self.bin_count = int(d["bins"]["count"])
+        self.bin_kappa_max_per_m = float(d["bins"]["kappa_max_per_m"])
+        if action == "bins":
+            self.action_space = spaces.discrete(self.bin_count)
+        else:
+            self.action_space = spaces.box(-kmax, kmax, (1,), np.float32)
+        self._obs = None
+        self._running = False
+
+    # -- the Gymnasium API -------------------------------------------------------------
+    def reset(self, seed=None, options=None):
+        """Starts an episode: (observation, info)."""
+        self.send_reset(seed, options)
+        return self.receive_reset()
+
+    def step(self, action):
+        """One control step: (observation, reward, terminated, truncated, info)."""
+        self.send_step(action)
+        return self.receive_step()
+
+    def render(self):
+        """The video layout (camera, ALVINN's output display, map, HUD) as RGB uint8."""
+        self._check_open()
+        self._worker.send("render")
+        h, payload = self._receive_raw(keep_running=True)
+        return self._observation(h, payload)
+
+    def close(self):
+        """Ends the worker process (idempotent)."""
+        if self._worker is not None:
+            self._worker.close()
+            self._worker = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    # -- conversions -------------------------------------------------------------------
+    def bin_curvature(self, index):
+        """[1/m] of steering bin `index` (0 = hardest right)."""
+        n, k = self.bin_count, self.bin_kappa_max_per_m
+        return -k + int(index) * 2.0 * k / (n - 1)
+
+    def curvature_bin(self, curvature_per_m):
+        """The steering bin nearest to `curvature_per_m` (clamped to the bins)."""
+        n, k = self.bin_count, self.bin_kappa_max_per_m
+        return int(np.clip(np.rint((curvature_per_m + k) * (n - 1) / (2.0 * k)), 0, n - 1))
+
+    def _curvature(self, action):
+        if self._action_kind == "bins":
+            i = int(np.asarray(action).reshape(-1)[0])
+            if not 0 <= i < self.bin_count:
+                raise Error(f"alvinn.Env: bin action {i} outside 0..{self.bin_count - 1}")
+            return self.bin_curvature(i)
+        k = float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
+        if not np.isfinite(k):
+            raise Error(f"alvinn.Env: the curvature action is not finite ({k})")
+        return k
+
+    # -- split calls, so that a VectorEnv steps its workers at the same time ------------
+    def _check_open(self):
+        if self._worker is None:
+            raise Error("alvinn.Env: the environment is closed")
+
+    def send_reset(self, seed=None, options=None):
+        del options  # no options yet (Gymnasium passes them through)
+        self._check_open()
+        if seed is None:
+            seed = self._next_seed
+        self._next_seed = int(seed) + 1
+        self._worker.send("reset", seed=int(seed))
+
+    def receive_reset(self):
+        h, payload = self._receive_raw()
+        self._obs = self._observation(h, payload)
+        self._running = True
+        return self._obs.copy(), self._info(h)
+
+    def send_step(self, action):
+        self._check_open()
+        if not self._running:
+            raise Error("alvinn.Env: step() without a running episode: call reset() first")
+        self._worker.send("step", curvature_per_m=self._curvature(action))
+
+    def receive_step(self):
+        h, payload = self._receive_raw()
+        info = self._info(h)
+        done = bool(h["done"])
+        if not done:
+            self._obs = self._observation(h, payload)
+        intervention = bool(info.get("intervention", False))
+        reward = float(h["distance_m"]) - (self._penalty if intervention else 0.0)
+        terminated = done and h.get("end_reason") == "route_end"
+        truncated = done and not terminated
+        if self._terminate_on_intervention and intervention and not done:
+            terminated = True
+        if terminated or truncated:
+            self._running = False
+        return self._obs.copy(), reward, terminated, truncated, info
+
+    def _receive_raw(self, keep_running=False):
+        self._check_open()
+        # The worker's frame comes as the raw payload (no array descriptor).
+        try:
+            text, payload = self._worker._w.receive()
+        except RuntimeError as e:
+            raise Error(f"alvinn.Env worker: {e}") from None
+        h = json.loads(text)
+        if "error" in h:
+            if not keep_running:
+                self._running = False
+            raise Error(h["error"])
+        return h, payload
+
+    def _observation(self, h, payload):
+        rows, cols, channels = h["frame_shape"]
+        shape = (rows, cols) if channels == 1 else (rows, cols, channels)
+        return np.frombuffer(payload, dtype=np.uint8).reshape(shape).copy()
+
+    def _info(self, h):
+        info = dict(h.get("info", {}))
+        if "expert_curvature_per_m" in info:
+            k = info["expert_curvature_per_m"]
+            info["expert_action"] = (self.curvature_bin(k) if self._action_kind == "bins"
+                                     else np.array([k], dtype=np.float32))
+        return info
+
+
+class VectorEnv:
+    """n Envs, each in its own worker process, stepped at the same time.
+
+    reset(seed=None) -> (observations [n, ...], infos); step(actions [n] or [n, 1]) ->
+    (observations, rewards [n], terminated [n], truncated [n], infos). Environment i's
+    seed is seed + i. An environment whose episode ended is reset at once with its next
+    seed (Gymnasium 0.29's autoreset): its observation is the new episode's first one and
+    infos["final_observation"][i] / infos["final_info"][i] hold the last. infos holds an
+    array per numeric key of the Envs' info dicts.
+    """
+
+    def __init__(self, n, seed=1, **env_kwargs):
+        if int(n) < 1:
+            raise Error(f"alvinn.VectorEnv: n must be at least 1, not {n}")
+        self.num_envs = int(n)
+        self.envs = []
+        try:
+            for i in range(self.num_envs):
+                self.envs.append(Env(seed=int(seed) + i, **env_kwargs))
+        except Exception:
+            self.close()
+            raise
+        self._stride = self.num_envs
+        self.single_observation_space = self.envs[0].observation_space
+        self.single_action_space = self.envs[0].action_space
+
+    def reset(self, seed=None, options=None):
+        for i, e in enumerate(self.envs):
+            e.send_reset(None if seed is None else int(seed) + i, options)
+        results = [e.receive_reset() for e in self.envs]
+        return np.stack([r[0] for r in results]), self._stack_infos([r[1] for r in results])
+
+    def step(self, actions):
+        actions = np.asarray(actions)
+        if len(actions) != self.num_envs:
+            raise Error(f"alvinn.VectorEnv: {len(actions)} actions for {self.num_envs} envs")
+        for e, a in zip(self.envs, actions):
+            e.send_step(a)
+        results = [e.receive_step() for e in self.envs]
+        obs = [r[0] for r in results]
+        infos = [r[4] for r in results]
+        done = [r[2] or r[3] for r in results]
+        final_obs = [None] * self.num_envs
+        final_info = [None] * self.num_envs
+        # Each environment's next seed skips the others', so that no two share a seed.
+        for i, e in enumerate(self.envs):
+            if done[i]:
+                final_obs[i], final_info[i] = obs[i], infos[i]
+                e._next_seed += self._stride - 1
+                e.send_reset()
+        for i, e in enumerate(self.envs):
+            if done[i]:
+                obs[i], infos[i] = e.receive_reset()
+        out = self._stack_infos(infos)
+        if any(done):
+            out["final_observation"] = np.array(final_obs, dtype=object)
+            out["final_info"] = np.array(final_info, dtype=object)
+        return (np.stack(obs), np.array([r[1] for r in results]),
+                np.array([r[2] for r in results]), np.array([r[3] for r in results]), out)
+
+    @staticmethod
+    def _stack_infos(infos):
+        out = {}
+        for k in infos[0]:
+            if all(k in i and isinstance(i[k], (bool, int, float)) for i in infos):
+                out[k] = np.array([i[k] for i in infos])
+        return out
+
+    def close(self):
+        for e in self.envs:
+            e.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
