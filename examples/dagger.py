@@ -10,7 +10,13 @@ evaluation seeds the training never saw.
 
     PYTHONPATH=build/python /usr/bin/python3 examples/dagger.py --out /tmp/dagger-py
 
-prints a table of interventions per km per iteration and writes OUT/results.json.
+prints interventions per km per iteration and writes OUT/results.json. With the defaults
+(oval, 3 DAgger iterations after BC, 500 m training rollouts, a CNN trained 6 epochs, one
+600 m evaluation episode, seed 1001) it printed, 2026-12-22, 2-core AMD EPYC, avx512 kernels:
+BC (iteration 0, 428 labels) 22 interventions (36.6 per km); DAgger iterations 1, 2 and 3
+(838, 1259, 1674 labels) 0 interventions. tests/python/test_examples.py holds it to "BC has
+at least 5 interventions and the last iteration at most a third of BC's" (other kernel
+backends sum in other orders and may differ in the last bits).
 """
 
 import argparse
@@ -21,6 +27,8 @@ import sys
 import numpy as np
 
 import alvinn
+
+CHUNK_STEPS = 100  # steps per episode file of the aggregate (10 s at 10 Hz)
 
 
 def rollout(env, seed, model=None, beta=1.0, rng=None):
@@ -58,9 +66,9 @@ def main(argv=None):
     p.add_argument("--out", required=True, help="folder for datasets, models, results.json")
     p.add_argument("--scenario", default="oval")
     p.add_argument("--iterations", type=int, default=3, help="after the BC iteration 0")
-    p.add_argument("--length-m", type=float, default=300, help="[m] per training episode")
-    p.add_argument("--eval-length-m", type=float, default=300, help="[m] per evaluation episode")
-    p.add_argument("--eval-episodes", type=int, default=2)
+    p.add_argument("--length-m", type=float, default=500, help="[m] per training episode")
+    p.add_argument("--eval-length-m", type=float, default=600, help="[m] per evaluation episode")
+    p.add_argument("--eval-episodes", type=int, default=1)
     p.add_argument("--arch", default="cnn")
     p.add_argument("--epochs", type=int, default=6)
     p.add_argument("--seed", type=int, default=1)
@@ -80,10 +88,14 @@ def main(argv=None):
             frames, labels, m = rollout(train_env, a.seed + it, model, beta, rng)
             all_frames.append(frames)
             all_labels.append(labels)
-            # The aggregate, in numpy, written as one dataset for the trainer.
+            # The aggregate, in numpy, written as one dataset for the trainer, in pieces of
+            # 10 s: the trainer holds whole episodes out for validation, so it needs several.
             data_dir = os.path.join(a.out, f"data_{it}")
-            alvinn.write_episode(data_dir, np.concatenate(all_frames), np.concatenate(all_labels),
-                                 scenario=a.scenario, dagger_iteration=it, beta=beta)
+            frames, labels = np.concatenate(all_frames), np.concatenate(all_labels)
+            for start in range(0, len(frames), CHUNK_STEPS):
+                alvinn.write_episode(data_dir, frames[start:start + CHUNK_STEPS],
+                                     labels[start:start + CHUNK_STEPS], scenario=a.scenario,
+                                     seed=start, dagger_iteration=it, beta=beta)
             path = alvinn.train([data_dir], arch=a.arch, epochs=a.epochs, seed=a.seed,
                                 out=os.path.join(a.out, f"model_{it}.alv"))
             model = alvinn.Model.load(path)

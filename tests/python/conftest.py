@@ -36,17 +36,19 @@ def cli_error(*args):
 
 @pytest.fixture(scope="session")
 def expert_dataset(tmp_path_factory):
-    """`alvinn collect` of one short expert episode (seed 3) on the default scenario."""
+    """`alvinn collect` of three short expert episodes (seeds 3, 4, 5) on the default scenario
+    (the trainer splits validation off by episode, so one would leave no training data)."""
     d = tmp_path_factory.mktemp("expert") / "data"
-    run_cli("collect", "--policy", "expert", "--episodes", 1, "--seed", 3, "--length-m",
+    run_cli("collect", "--policy", "expert", "--episodes", 3, "--seed", 3, "--length-m",
             LENGTH_M, "--out", d)
     return d
 
 
 @pytest.fixture(scope="session")
 def expert_episode_file(expert_dataset):
+    """The episode of seed 3."""
     files = sorted(expert_dataset.glob("*.h5"))
-    assert len(files) == 1
+    assert len(files) == 3
     return files[0]
 
 

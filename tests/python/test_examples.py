@@ -15,9 +15,12 @@ def test_numpy_policy_drives():
 
 
 def test_dagger_example_reaches_its_stated_result(tmp_path):
-    rows = dagger.main(["--out", str(tmp_path), "--iterations", "2", "--length-m", "300",
-                        "--eval-length-m", "300", "--eval-episodes", "1", "--epochs", "4"])
-    assert [r["iteration"] for r in rows] == [0, 1, 2]
+    # The example's defaults (examples/dagger.py states what they gave: BC 22 interventions
+    # in 0.6 km, DAgger iterations 1-3 none).
+    rows = dagger.main(["--out", str(tmp_path)])
+    assert [r["iteration"] for r in rows] == [0, 1, 2, 3]
     assert rows[1]["labels"] > rows[0]["labels"]
-    # The stated result (examples/README.md): STATED
+    bc, last = rows[0]["interventions"], rows[-1]["interventions"]
+    assert bc >= 5, f"behaviour cloning should need interventions here, had {bc}"
+    assert last <= bc / 3, f"DAgger's last iteration: {last} interventions vs BC's {bc}"
     assert (tmp_path / "results.json").exists()
