@@ -7,6 +7,6 @@ foreach(t env data examples)
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py)
   set_tests_properties(Python.${t} PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;ALVINN_BINARY=$<TARGET_FILE:alvinn>;SUMO_HOME=/usr/share/sumo"
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;ALVINN_BINARY=$<TARGET_FILE:alvinn>;SUMO_HOME=/usr/share/sumo;LP_NUM_THREADS=0"
     TIMEOUT 600 COST 200)
 endforeach()

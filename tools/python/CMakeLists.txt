@@ -13,6 +13,10 @@ add_executable(alvinn-py-worker
   ../scratch_dir.cpp
 )
 alvinn_target_defaults(alvinn-py-worker)
+if(ALVINN_SANITIZE)
+  # Sanitized like the tests (the Python tests run it), with their third-party suppressions.
+  target_sources(alvinn-py-worker PRIVATE ${PROJECT_SOURCE_DIR}/tests/lsan_suppressions.cpp)
+endif()
 target_include_directories(alvinn-py-worker PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(alvinn-py-worker PRIVATE
   alvinn::common alvinn::nets alvinn::render alvinn::datasets alvinn::drive CLI11::CLI11
@@ -20,7 +24,9 @@ target_link_libraries(alvinn-py-worker PRIVATE
 set_target_properties(alvinn-py-worker PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${ALVINN_PYTHON_PACKAGE_DIR})
 
 pybind11_add_module(_alvinn MODULE module.cpp)
-alvinn_target_defaults(_alvinn)
+# Not alvinn_target_defaults: in an ALVINN_SANITIZE build the module must still load into an
+# unsanitized /usr/bin/python3 (the workers it starts are the sanitized part).
+target_compile_options(_alvinn PRIVATE -Wall -Wextra -Werror)
 target_include_directories(_alvinn PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(_alvinn PRIVATE ALVINN_VERSION="${PROJECT_VERSION}")
 set_target_properties(_alvinn PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${ALVINN_PYTHON_PACKAGE_DIR})
