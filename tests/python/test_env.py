@@ -141,3 +141,14 @@ def test_bad_input_raises_with_the_command_lines_message():
         alvinn.Env(camera={"zoom": 2})
     with pytest.raises(alvinn.Error, match="action"):
         alvinn.Env(action="throttle")
+
+
+def test_a_dead_worker_is_an_error_that_says_why():
+    import os
+    import signal
+    env = alvinn.Env(length_m=LENGTH_M)
+    env.reset(seed=1)
+    os.kill(env._worker.pid, signal.SIGKILL)
+    with pytest.raises(alvinn.Error, match="killed by signal 9"):
+        env.step(0.0)
+    env.close()

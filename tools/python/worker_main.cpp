@@ -266,6 +266,12 @@ Reply handle(const std::string& cmd, const json& req, const std::string& payload
   throw Error("alvinn worker", "unknown request '" + cmd + "'");
 }
 
+// Set when the process cannot work at all (a bad ALVINN_ISA): every request gets it.
+std::string& startup_error() {
+  static std::string e;
+  return e;
+}
+
 int serve() {
   std::unique_ptr<EnvSession> env;
   std::string header, payload;
@@ -273,6 +279,7 @@ int serve() {
     Reply reply;
     bool quit = false;
     try {
+      if (!startup_error().empty()) throw Error(startup_error());
       const json req = json::parse(header);
       const std::string cmd = req.at("cmd").get<std::string>();
       if (cmd == "close") {
@@ -310,8 +317,9 @@ int main(int argc, char** argv) {
   }
   if (prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || getppid() != std::atol(argv[1])) return 6;
   try {
-    alvinn::nets::active_isa();  // a bad ALVINN_ISA: the first request's reply says so
-  } catch (const std::exception&) {
+    alvinn::nets::active_isa();  // a bad ALVINN_ISA: every reply says so, as the command does
+  } catch (const std::exception& e) {
+    alvinn::python::startup_error() = e.what();
   }
   return alvinn::python::serve();
 }
