@@ -65,17 +65,19 @@ class Worker:
         payload = b""
         if arrays:
             fields["arrays"], payload = encode_arrays(arrays)
+        pid = self._w.pid
         try:
             self._w.send(json.dumps(fields), payload)
         except RuntimeError as e:
-            raise Error(f"alvinn worker (PID {self._w.pid}): {e}") from None
+            raise Error(f"alvinn worker (PID {pid}): {e}") from None
 
     def receive(self):
         """(header, arrays) of the reply; raises Error with the worker's message."""
+        pid = self._w.pid
         try:
             text, payload = self._w.receive()
         except RuntimeError as e:
-            raise Error(f"alvinn worker: {e}") from None
+            raise Error(f"alvinn worker (PID {pid}): {e}") from None
         header = json.loads(text)
         if "error" in header:
             raise Error(header["error"])
