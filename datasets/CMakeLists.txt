@@ -6,7 +6,9 @@ add_library(alvinn_datasets STATIC
   episode_file.cpp
   h264_writer.cpp
   hdf5_global_heap.cpp
+  hdf5_writer.cpp
   manifest.cpp
+  minari_export.cpp
   training_data.cpp
   video_composer.cpp
   video_export.cpp
@@ -18,7 +20,8 @@ target_link_libraries(alvinn_datasets PUBLIC alvinn::common ${OpenCV_LIBS}
   PRIVATE nlohmann_json::nlohmann_json)
 # FFmpeg (libx264 with a preset) only in h264_writer.cpp; linked PRIVATE.
 target_link_libraries(alvinn_datasets PRIVATE PkgConfig::FFMPEG Threads::Threads)
-# HDF5 only in episode_file.cpp (hdf5_global_heap.cpp reads the bytes itself); linked PRIVATE.
+# HDF5 only in hdf5_writer.cpp, episode_file.cpp and minari_export.cpp (hdf5_global_heap.cpp
+# reads the bytes itself); linked PRIVATE.
 if(TARGET HDF5::HDF5)
   target_link_libraries(alvinn_datasets PRIVATE HDF5::HDF5)
 else()

@@ -1,5 +1,6 @@
-// The only file that touches HDF5 (C API). HDF5's automatic error printing is turned off
-// and its error stack is translated into alvinn::Error messages naming the file.
+// Episode files through HDF5's C API (the shared handle, writer and error text are in
+// datasets/hdf5_writer.h). HDF5's automatic error printing is turned off and its error stack
+// is translated into alvinn::Error messages naming the file.
 
 #include "datasets/episode_file.h"
 
@@ -16,6 +17,7 @@
 #include "common/problems.h"
 #include "common/text_file.h"
 #include "datasets/hdf5_global_heap.h"
+#include "datasets/hdf5_writer.h"
 
 namespace alvinn::datasets {
 
@@ -23,120 +25,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The Debian HDF5 build is not thread-safe: serialise every call made from here.
-std::mutex& hdf5_mutex() {
-  static std::mutex m;
-  return m;
-}
-
-// One HDF5 handle with its close function (move-only).
-class Id {
- public:
-  Id(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  Id(Id&& o) noexcept : id_(std::exchange(o.id_, -1)), close_(o.close_) {}
-  Id(const Id&) = delete;
-  Id& operator=(const Id&) = delete;
-  ~Id() {
-    if (id_ >= 0) close_(id_);
-  }
-  bool ok() const { return id_ >= 0; }
-  operator hid_t() const { return id_; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-herr_t collect_error(unsigned n, const H5E_error2_t* e, void* data) {
-  auto* text = static_cast<std::string*>(data);
-  if (n < 2 && e->desc && e->desc[0]) {
-    if (!text->empty()) *text += " / ";
-    *text += e->desc;
-  }
-  return 0;
-}
-
-// The innermost messages of HDF5's error stack (then cleared).
-std::string hdf5_detail() {
-  std::string text;
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collect_error, &text);
-  H5Eclear2(H5E_DEFAULT);
-  return text.empty() ? std::string("HDF5 error") : "HDF5: " + text;
-}
-
-void quiet_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
-
 // ---------------------------------------------------------------- writing
 
-class Writer {
- public:
-  Writer(hid_t file, std::string path) : file_(file), path_(std::move(path)) {}
-
-  void group(const char* name) {
-    Id props(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
-    if (!props.ok() || H5Pset_obj_track_times(props, false) < 0)
-      fail(std::string("cannot set properties for group ") + name);
-    Id g(H5Gcreate2(file_, name, H5P_DEFAULT, props, H5P_DEFAULT), H5Gclose);
-    if (!g.ok()) fail(std::string("cannot create group ") + name);
-  }
-
-  // Writes a dataset of `dims` from `data` (memory type = file type). `chunk_rows` > 0
-  // chunks along the first axis and compresses with shuffle + gzip.
-  void dataset(const char* name, hid_t type, std::vector<hsize_t> dims, const void* data,
-               hsize_t chunk_rows = 0) {
-    Id space(H5Screate_simple(int(dims.size()), dims.data(), nullptr), H5Sclose);
-    if (!space.ok()) fail(std::string("cannot create dataspace for ") + name);
-    // No object modification times: the same episode always gives the same bytes (hashes,
-    // reproducible datasets).
-    Id props(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-    if (!props.ok() || H5Pset_obj_track_times(props, false) < 0)
-      fail(std::string("cannot set properties for ") + name);
-    hsize_t total = 1;
-    for (hsize_t d : dims) total *= d;
-    if (chunk_rows > 0 && total > 0) {
-      std::vector<hsize_t> chunk = dims;
-      chunk[0] = std::min<hsize_t>(chunk_rows, dims[0]);
-      if (H5Pset_chunk(props, int(chunk.size()), chunk.data()) < 0 || H5Pset_shuffle(props) < 0)
-        fail(std::string("cannot set chunking for ") + name);
-      if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0 && H5Pset_deflate(props, 4) < 0)
-        fail(std::string("cannot set compression for ") + name);
-    }
-    Id set(H5Dcreate2(file_, name, type, space, H5P_DEFAULT, props, H5P_DEFAULT), H5Dclose);
-    if (!set.ok()) fail(std::string("cannot create dataset ") + name);
-    if (total > 0 && H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-      fail(std::string("cannot write dataset ") + name);
-  }
-
-  template <class T>
-  void vector1(const char* name, hid_t type, const std::vector<T>& v) {
-    dataset(name, type, {hsize_t(v.size())}, v.data());
-  }
-
-  void attribute(const char* name, hid_t type, const void* value) {
-    Id space(H5Screate(H5S_SCALAR), H5Sclose);
-    Id attr(H5Acreate2(file_, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-    if (!attr.ok() || H5Awrite(attr, type, value) < 0)
-      fail(std::string("cannot write attribute ") + name);
-  }
-
-  void attribute(const char* name, const std::string& value) {
-    Id type(H5Tcopy(H5T_C_S1), H5Tclose);
-    H5Tset_size(type, H5T_VARIABLE);
-    H5Tset_cset(type, H5T_CSET_UTF8);
-    const char* p = value.c_str();
-    attribute(name, type, &p);
-  }
-
-  [[noreturn]] void fail(const std::string& what) {
-    throw Error(path_, what + " (" + hdf5_detail() + ")");
-  }
-
- private:
-  hid_t file_;
-  std::string path_;
-};
-
-void write_contents(Writer& w, const Episode& e) {
+void write_contents(H5Writer& w, const Episode& e) {
   const hsize_t n = e.steps(), r = hsize_t(e.rows), c = hsize_t(e.cols), ch = hsize_t(e.channels);
   w.dataset("frames", H5T_NATIVE_UINT8, {n, r, c, ch}, e.frames.data(), 64);
   w.vector1("time_s", H5T_NATIVE_DOUBLE, e.time_s);
@@ -236,13 +127,13 @@ class Reader {
       problems.push_back("missing dataset '" + name + "'");
       return std::nullopt;
     }
-    Id set(H5Dopen2(file_, name.c_str(), H5P_DEFAULT), H5Dclose);
+    H5Handle set(H5Dopen2(file_, name.c_str(), H5P_DEFAULT), H5Dclose);
     if (!set.ok()) return bad(name, "cannot be opened (" + hdf5_detail() + ")");
-    Id type(H5Dget_type(set), H5Tclose);
+    H5Handle type(H5Dget_type(set), H5Tclose);
     const bool same_sign = cls != H5T_INTEGER || H5Tget_sign(type) == H5Tget_sign(mem_type);
     if (H5Tget_class(type) != cls || H5Tget_size(type) != sizeof(T) || !same_sign)
       return bad(name, "has the wrong element type");
-    Id space(H5Dget_space(set), H5Sclose);
+    H5Handle space(H5Dget_space(set), H5Sclose);
     if (H5Sget_simple_extent_ndims(space) != rank)
       return bad(name, "has rank " + std::to_string(H5Sget_simple_extent_ndims(space)) +
                            ", expected " + std::to_string(rank));
@@ -287,9 +178,9 @@ class Reader {
       problems.push_back(std::string("missing attribute '") + name + "'");
       return fallback;
     }
-    Id attr(H5Aopen(file_, name, H5P_DEFAULT), H5Aclose);
-    Id type(H5Aget_type(attr), H5Tclose);
-    Id space(H5Aget_space(attr), H5Sclose);
+    H5Handle attr(H5Aopen(file_, name, H5P_DEFAULT), H5Aclose);
+    H5Handle type(H5Aget_type(attr), H5Tclose);
+    H5Handle space(H5Aget_space(attr), H5Sclose);
     T value = fallback;
     if (!attr.ok() || H5Tget_class(type) != cls || H5Sget_simple_extent_npoints(space) != 1 ||
         H5Aread(attr, mem_type, &value) < 0) {
@@ -305,9 +196,9 @@ class Reader {
       problems.push_back(std::string("missing attribute '") + name + "'");
       return {};
     }
-    Id attr(H5Aopen(file_, name, H5P_DEFAULT), H5Aclose);
-    Id type(H5Aget_type(attr), H5Tclose);
-    Id space(H5Aget_space(attr), H5Sclose);
+    H5Handle attr(H5Aopen(file_, name, H5P_DEFAULT), H5Aclose);
+    H5Handle type(H5Aget_type(attr), H5Tclose);
+    H5Handle space(H5Aget_space(attr), H5Sclose);
     // One string, of a sane length: H5Aread writes every element of the attribute into the
     // one buffer given, so an array of strings would overrun it.
     if (!attr.ok() || H5Tget_class(type) != H5T_STRING ||
@@ -317,7 +208,7 @@ class Reader {
       problems.push_back(std::string("attribute '") + name + "' is not a string");
       return {};
     }
-    Id mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_cset(mem, H5Tget_cset(type));  // HDF5 does not convert between ASCII and UTF-8
     std::string value;
     herr_t status = -1;
@@ -365,7 +256,7 @@ class Reader {
 
 // Opens `path` read-only after checking that it is an HDF5 file of our format and
 // version. Throws for anything else (these are not collected: nothing else makes sense).
-Id open_episode(const fs::path& path) {
+H5Handle open_episode(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error(path.string(), "no such file");
   if (!fs::is_regular_file(path, ec)) throw Error(path.string(), "not a regular file");
@@ -377,7 +268,7 @@ Id open_episode(const fs::path& path) {
   // Before libhdf5 sees it: a corrupt global heap makes libhdf5 1.10 loop forever.
   if (auto problem = global_heap_problem_in_file(path.string()))
     throw Error(path.string(), "corrupt HDF5 file (" + *problem + ")");
-  Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  H5Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.ok())
     throw Error(path.string(), "corrupt or truncated HDF5 file (" + hdf5_detail() + ")");
   return file;
@@ -490,34 +381,13 @@ void write_episode_file(const fs::path& path, const Episode& episode) {
     p.add_all(problems);
     throw Error(path.string(), "refusing to write an inconsistent episode: " + p.message());
   }
-  const fs::path tmp = temporary_path(path);
-  const FileLock owner = own_temporary(tmp, path);
-  {
-    std::lock_guard lock(hdf5_mutex());
-    quiet_hdf5();
-    try {
-      Id create(H5Pcreate(H5P_FILE_CREATE), H5Pclose);  // root group: no object times
-      if (!create.ok() || H5Pset_obj_track_times(create, false) < 0)
-        throw Error(path.string(), "cannot set file properties (" + hdf5_detail() + ")");
-      Id file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, create, H5P_DEFAULT), H5Fclose);
-      if (!file.ok())
-        throw Error(path.string(), "cannot create " + tmp.string() + " (" + hdf5_detail() + ")");
-      Writer w(file, path.string());
-      write_contents(w, episode);
-      if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) w.fail("cannot flush");
-    } catch (...) {
-      std::error_code ignored;
-      fs::remove(tmp, ignored);
-      throw;
-    }
-  }
-  commit_temporary(tmp, path);
+  write_hdf5_file_atomically(path, [&](H5Writer& w) { write_contents(w, episode); });
 }
 
 Episode read_episode_file(const fs::path& path) {
   std::lock_guard lock(hdf5_mutex());
   quiet_hdf5();
-  Id file = open_episode(path);
+  H5Handle file = open_episode(path);
   std::error_code size_error;
   Reader r(file, path.string(), fs::file_size(path, size_error));
   check_format(r, path);
@@ -541,7 +411,7 @@ Episode read_episode_file(const fs::path& path) {
 EpisodeHeader read_episode_header(const fs::path& path) {
   std::lock_guard lock(hdf5_mutex());
   quiet_hdf5();
-  Id file = open_episode(path);
+  H5Handle file = open_episode(path);
   std::error_code size_error;
   Reader r(file, path.string(), fs::file_size(path, size_error));
   check_format(r, path);

@@ -4,6 +4,9 @@
 // see a regression test fail on the program from before its fix); and the command lines
 // they write with DIR for their folder.
 
+#include <sys/wait.h>
+
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -13,6 +16,21 @@ namespace alvinn::testing {
 inline std::string alvinn_binary() {
   const char* other = std::getenv("ALVINN_TEST_BINARY");
   return other && *other ? std::string(other) : std::string(ALVINN_BINARY_DIR) + "/tools/alvinn";
+}
+
+// What a shell command printed (stdout and stderr) and its exit code (-1 when it did not exit).
+struct CommandResult {
+  int code = -1;
+  std::string output;
+};
+inline CommandResult run_command(const std::string& cmd_line) {
+  FILE* pipe = ::popen((cmd_line + " 2>&1").c_str(), "r");
+  CommandResult r;
+  char buf[4096];
+  while (pipe && std::fgets(buf, sizeof buf, pipe)) r.output += buf;
+  const int st = pipe ? ::pclose(pipe) : -1;
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
 }
 
 // `text` with every "DIR" replaced by `dir`.

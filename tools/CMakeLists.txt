@@ -5,6 +5,7 @@ add_executable(alvinn
   main.cpp
   cli_options.cpp
   cmd_video.cpp
+  cmd_dataset.cpp
   cmd_drive.cpp
   cmd_render.cpp
   cmd_scenarios.cpp

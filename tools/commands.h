@@ -23,6 +23,8 @@ void register_train(CLI::App& app);
 void register_render(CLI::App& app);
 // `alvinn video` (tools/cmd_video.cpp).
 void register_video(CLI::App& app);
+// `alvinn dataset export` (tools/cmd_dataset.cpp).
+void register_dataset(CLI::App& app);
 
 // `alvinn bench` and `alvinn leaderboard` (tools/cmd_bench.cpp, tools/cmd_leaderboard.cpp).
 void register_bench(CLI::App& app);

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   alvinn::tools::register_train(app);
   alvinn::tools::register_dagger(app);
   alvinn::tools::register_video(app);
+  alvinn::tools::register_dataset(app);
   alvinn::tools::register_bench(app);
   alvinn::tools::register_leaderboard(app);
 

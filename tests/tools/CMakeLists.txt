@@ -46,3 +46,10 @@ alvinn_add_test(temporaries_tests
   SOURCES temporaries_test.cpp outputs_test.cpp
   LIBS alvinn::datasets)
 add_dependencies(temporaries_tests alvinn)
+
+# `alvinn dataset export`: a collected dataset (real SUMO, OSMesa) in the Minari layout, read
+# back with h5py; bad sources and foreign output folders.
+alvinn_add_test(dataset_command_tests
+  SOURCES dataset_command_test.cpp
+  LIBS alvinn::datasets)
+add_dependencies(dataset_command_tests alvinn)
