@@ -1,5 +1,6 @@
 add_subdirectory(leaderboard)
 add_subdirectory(saliency)
+add_subdirectory(report)
 # The alvinn command line: one executable, one file per subcommand (cmd_<name>.cpp).
 add_executable(alvinn
   main.cpp
@@ -15,12 +16,10 @@ add_executable(alvinn
   cmd_collect.cpp
   cmd_dagger.cpp
   scratch_dir.cpp
-  report/dagger_report.cpp
-  report/line_chart.cpp
 )
 alvinn_target_defaults(alvinn)
 target_link_libraries(alvinn PRIVATE
-  alvinn::common alvinn::nets alvinn::render alvinn::datasets alvinn::drive alvinn::leaderboard alvinn::saliency
+  alvinn::common alvinn::nets alvinn::render alvinn::datasets alvinn::drive alvinn::leaderboard alvinn::saliency alvinn::report
   CLI11::CLI11)
 
 if(ALVINN_BENCH)

@@ -16,7 +16,7 @@ packages=(
   sumo sumo-tools
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev qemu-user clang libfuzzer-14-dev
-  python3 python3-h5py python3-numpy python3-matplotlib
+  python3 python3-h5py python3-numpy python3-matplotlib gnuplot-nox
   chromium
 )
 for option in "$@"; do

@@ -30,10 +30,10 @@ const FolderKind kDaggerRunFolder = {
     [](std::string_view n) {
       const bool iteration = n.size() >= 7 && n.starts_with("iter_") &&
                              n.substr(5).find_first_not_of("0123456789") == std::string_view::npos;
-      const bool plot = n.starts_with("dagger_") && n.ends_with(".png");
+      const bool plot = n.starts_with("dagger_") && (n.ends_with(".png") || n.ends_with(".svg"));
       return iteration || plot || n == "config.toml" || n == "scenarios" || n == "bc" ||
              n == "bc_recovery" || n == "mlp" || n == "best.alv" || n == "summary.json" ||
-             n == "report.md";
+             n == "report.md" || n == "report.html";
     }};
 
 std::string RunFolder::iteration_name(int i) {

@@ -11,6 +11,7 @@
 //   iter_NN/metrics.json             the iteration's summary (written last)
 //   bc/, bc_recovery/, mlp/          baselines: data/, model.alv, train.json, *.json
 //   best.alv                         the learner of the iteration best on validation
+//   report.md, report.html, dagger_*.png/.svg   the report (tools/report/dagger_report.h)
 //   summary.json                     the final table (the run is finished when it exists)
 
 #include <filesystem>

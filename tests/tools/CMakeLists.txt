@@ -53,3 +53,8 @@ alvinn_add_test(dataset_command_tests
   SOURCES dataset_command_test.cpp
   LIBS alvinn::datasets)
 add_dependencies(dataset_command_tests alvinn)
+
+# A DAgger run's report: gnuplot's charts (PNG and SVG), report.html in headless Chromium.
+alvinn_add_test(report_tests
+  SOURCES report_test.cpp
+  LIBS alvinn::report alvinn::leaderboard alvinn::drive ${OpenCV_LIBS})

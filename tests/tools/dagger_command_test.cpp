@@ -152,7 +152,8 @@ TEST_F(DaggerCommand, TinyRunWritesEveryStepAndAReport) {
   for (const char* f :
        {"config.toml", "iter_00/model.alv", "iter_00/metrics.json", "iter_01/model.alv",
         "iter_01/validation.json", "iter_01/heldout.json", "best.alv", "summary.json", "report.md",
-        "dagger_iterations.png", "dagger_lateral_offset.png"}) {
+        "report.html", "dagger_iterations.png", "dagger_iterations.svg", "dagger_lateral_offset.png",
+        "dagger_lateral_offset.svg"}) {
     EXPECT_TRUE(fs::exists(run / f)) << f;
   }
   const auto h = dataset_hashes(run);

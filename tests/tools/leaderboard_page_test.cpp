@@ -33,16 +33,10 @@ std::string unescape(std::string s) {
 // Loads `html` in headless Chromium; returns the DOM after the page's scripts ran and puts
 // Chromium's log (console messages included) into `log`.
 std::string dump_dom(const TempDir& dir, const std::string& html, std::string& log) {
-  const std::string cmd =
-      "timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --no-first-run "
-      "--disable-background-networking --disable-component-update --disable-sync "
-      "--disable-quic --disable-extensions --user-data-dir=" +
-      (dir / "profile") + " --enable-logging=stderr --v=0 --dump-dom file://" + html + " > " +
-      (dir / "dom.html") + " 2> " + (dir / "chromium.log");
-  const int rc = run_shell(cmd);
-  log = read_text(dir / "chromium.log");
-  EXPECT_EQ(rc, 0) << log;
-  return read_text(dir / "dom.html");
+  int code = -1;
+  const std::string dom = alvinn::testing::chromium_dump_dom(dir.path(), html, log, code);
+  EXPECT_EQ(code, 0) << log;
+  return dom;
 }
 
 TEST(LeaderboardPage, LoadsInHeadlessChromiumWithoutErrorsAndShowsEntriesInRankOrder) {

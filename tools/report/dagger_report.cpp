@@ -8,6 +8,7 @@
 #include "common/text_file.h"
 #include "drive/dagger/dagger_steps.h"
 #include "tools/report/line_chart.h"
+#include "tools/report/report_doc.h"
 
 namespace fs = std::filesystem;
 
@@ -101,9 +102,10 @@ void write_dagger_report(const fs::path& run_dir, const drive::DaggerConfig& c,
     spec.x_label = "iteration";
     spec.y_label = autonomy ? "autonomy [%]" : "interventions / km";
     spec.y_from_zero = !autonomy;
-    write_line_chart(
-        (run_dir / (autonomy ? "dagger_autonomy.png" : "dagger_iterations.png")).string(), spec,
-        series);
+    spec.integer_x = true;
+    const std::string name = autonomy ? "dagger_autonomy" : "dagger_iterations";
+    write_line_chart((run_dir / (name + ".png")).string(), spec, series,
+                     (run_dir / (name + ".svg")).string());
   }
   // The same first episode of each set for every policy (same seed, same traffic).
   for (bool heldout : {true, false}) {
@@ -122,81 +124,92 @@ void write_dagger_report(const fs::path& run_dir, const drive::DaggerConfig& c,
                  " episode (" + where + ")";
     spec.x_label = "time [s]";
     spec.y_label = "|offset| [m]";
-    write_line_chart(
-        (run_dir / (heldout ? "dagger_lateral_offset.png" : "dagger_lateral_offset_validation.png"))
-            .string(),
-        spec, series);
+    const std::string name = heldout ? "dagger_lateral_offset" : "dagger_lateral_offset_validation";
+    write_line_chart((run_dir / (name + ".png")).string(), spec, series,
+                     (run_dir / (name + ".svg")).string());
   }
 
-  std::ostringstream md;
-  md << "# DAgger run report\n\n"
-     << "Training scenarios:";
-  for (const auto& n : c.train_scenarios) md << " " << n;
-  md << "; held-out scenarios:";
-  for (const auto& n : c.heldout_scenarios) md << " " << n;
-  md << ". Learner `" << c.learner << "`, beta schedule " << drive::beta_kind_name(c.beta.kind)
-     << ", " << s.iterations.size() << " iteration(s), best on validation: iteration "
-     << s.best_iteration << ". Evaluation drives with beta = 0; validation = training scenarios "
-     << "on other seeds (" << c.eval_episodes << " episodes each, " << c.eval_length_m
-     << " m), held-out = the held-out scenarios. Baselines are trained on the same number of "
-     << "expert labels as DAgger's final aggregate (recovery views count as labels).\n\n"
-     << "## Results\n\n```\n"
-     << dagger_results_table(s) << "```\n\n";
+  ReportDoc doc;
+  doc.heading("DAgger run report", 1);
+  std::ostringstream intro;
+  intro << "Training scenarios:";
+  for (const auto& n : c.train_scenarios) intro << " " << n;
+  intro << "; held-out scenarios:";
+  for (const auto& n : c.heldout_scenarios) intro << " " << n;
+  intro << ". Learner `" << c.learner << "`, beta schedule " << drive::beta_kind_name(c.beta.kind)
+        << ", " << s.iterations.size() << " iteration(s), best on validation: iteration "
+        << s.best_iteration << ". Evaluation drives with beta = 0; validation = training scenarios "
+        << "on other seeds (" << c.eval_episodes << " episodes each, " << c.eval_length_m
+        << " m), held-out = the held-out scenarios. Baselines are trained on the same number of "
+        << "expert labels as DAgger's final aggregate (recovery views count as labels).";
+  doc.paragraph(intro.str());
+  doc.heading("Results");
+  doc.pre(dagger_results_table(s));
   if (bc && dg) {
     const double b = bc->heldout.total.interventions_per_km();
     const double d = dg->heldout.total.interventions_per_km();
     const bool ratio_ok = b > 0 ? d <= b / 3.0 : d == 0;
-    md << "Targets (measured, held-out):\n\n"
-       << "- BC has interventions on the held-out evaluation: "
-       << (bc->heldout.total.interventions > 0 ? "yes" : "**no**") << " ("
-       << bc->heldout.total.interventions << ").\n"
-       << "- DAgger interventions/km <= 1/3 of BC's: " << (ratio_ok ? "met" : "**missed**") << " ("
-       << fmt("%.2f", d) << " vs " << fmt("%.2f", b) << ").\n"
-       << "- DAgger autonomy >= 99%: "
-       << (dg->heldout.total.autonomy_pct() >= 99 ? "met" : "**missed**") << " ("
-       << fmt("%.2f", dg->heldout.total.autonomy_pct()) << "%).\n";
+    doc.paragraph("Targets (measured, held-out):");
+    std::vector<std::string> targets = {
+        "BC has interventions on the held-out evaluation: " +
+            std::string(bc->heldout.total.interventions > 0 ? "yes" : "**no**") + " (" +
+            std::to_string(bc->heldout.total.interventions) + ").",
+        "DAgger interventions/km <= 1/3 of BC's: " + std::string(ratio_ok ? "met" : "**missed**") +
+            " (" + fmt("%.2f", d) + " vs " + fmt("%.2f", b) + ").",
+        "DAgger autonomy >= 99%: " +
+            std::string(dg->heldout.total.autonomy_pct() >= 99 ? "met" : "**missed**") + " (" +
+            fmt("%.2f", dg->heldout.total.autonomy_pct()) + "%)."};
     if (mlp && !mlp->validation.scenarios.empty()) {
       const auto& d0 = mlp->validation.scenarios.front();
-      md << "- ALVINN MLP autonomy >= 95% on the default track (" << d0.scenario
-         << ", validation seeds): " << (d0.total.autonomy_pct() >= 95 ? "met" : "**missed**")
-         << " (" << fmt("%.2f", d0.total.autonomy_pct()) << "%).\n";
+      targets.push_back(
+          "ALVINN MLP autonomy >= 95% on the default track (" + d0.scenario +
+          ", validation seeds): " + (d0.total.autonomy_pct() >= 95 ? "met" : "**missed**") + " (" +
+          fmt("%.2f", d0.total.autonomy_pct()) + "%).");
     }
-    md << "\n";
+    doc.list(targets);
   }
-  md << "![interventions per km](dagger_iterations.png)\n\n![autonomy](dagger_autonomy.png)\n\n"
-     << "![lateral offset, held-out](dagger_lateral_offset.png)\n\n"
-     << "![lateral offset, validation](dagger_lateral_offset_validation.png)\n\n"
-     << "An intervention resets the car on the lane centre (offset back to 0), so a sawtooth "
-        "that reaches 1 m is a run of interventions.\n\n## Iterations\n\n"
-     << "| iter | beta | new labels | aggregate | disagreement | param change | train s | val "
-        "int/km | "
-        "val autonomy % | held-out int/km | held-out autonomy % |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  doc.chart("interventions per km", "dagger_iterations.png", "dagger_iterations.svg");
+  doc.chart("autonomy", "dagger_autonomy.png", "dagger_autonomy.svg");
+  doc.chart("lateral offset, held-out", "dagger_lateral_offset.png", "dagger_lateral_offset.svg");
+  doc.chart("lateral offset, validation", "dagger_lateral_offset_validation.png",
+            "dagger_lateral_offset_validation.svg");
+  doc.paragraph(
+      "An intervention resets the car on the lane centre (offset back to 0), so a sawtooth "
+      "that reaches 1 m is a run of interventions.");
+  doc.heading("Iterations");
+  ReportTable iterations{
+      {"iter", "beta", "new labels", "aggregate", "disagreement", "param change", "train s",
+       "val int/km", "val autonomy %", "held-out int/km", "held-out autonomy %"},
+      {}};
   for (const auto& m : s.iterations) {
-    md << "| " << m.iteration << " | " << fmt("%.3f", m.beta) << " | " << m.new_labels << " | "
-       << m.total_labels << " | " << fmt("%.3f", m.disagreement) << " | "
-       << fmt("%.4f", m.train.param_change) << " | " << fmt("%.1f", m.train.seconds) << " | "
-       << fmt("%.2f", m.validation.total.interventions_per_km()) << " | "
-       << fmt("%.2f", m.validation.total.autonomy_pct()) << " | "
-       << fmt("%.2f", m.heldout.total.interventions_per_km()) << " | "
-       << fmt("%.2f", m.heldout.total.autonomy_pct()) << " |\n";
+    iterations.rows.push_back({std::to_string(m.iteration), fmt("%.3f", m.beta),
+                               std::to_string(m.new_labels), std::to_string(m.total_labels),
+                               fmt("%.3f", m.disagreement), fmt("%.4f", m.train.param_change),
+                               fmt("%.1f", m.train.seconds),
+                               fmt("%.2f", m.validation.total.interventions_per_km()),
+                               fmt("%.2f", m.validation.total.autonomy_pct()),
+                               fmt("%.2f", m.heldout.total.interventions_per_km()),
+                               fmt("%.2f", m.heldout.total.autonomy_pct())});
   }
-  md << "\nStop: " << s.iterations.back().stop_reason << ".\n\n## Per scenario\n\n"
-     << "| policy | set | scenario | km | interventions | int/km | autonomy % | mean abs offset m "
-        "|\n"
-     << "|---|---|---|---|---|---|---|---|\n";
+  doc.table(iterations);
+  doc.paragraph("Stop: " + s.iterations.back().stop_reason + ".");
+  doc.heading("Per scenario");
+  ReportTable scenarios{{"policy", "set", "scenario", "km", "interventions", "int/km", "autonomy %",
+                         "mean abs offset m"},
+                        {}};
   for (const auto& p : s.policies) {
     for (int h = 0; h < 2; ++h) {
       for (const auto& sc : (h ? p.heldout : p.validation).scenarios) {
-        md << "| " << p.name << " | " << (h ? "held-out" : "validation") << " | " << sc.scenario
-           << " | " << fmt("%.2f", sc.total.km()) << " | " << sc.total.interventions << " | "
-           << fmt("%.2f", sc.total.interventions_per_km()) << " | "
-           << fmt("%.2f", sc.total.autonomy_pct()) << " | "
-           << fmt("%.3f", sc.total.mean_abs_offset_m()) << " |\n";
+        scenarios.rows.push_back(
+            {p.name, h ? "held-out" : "validation", sc.scenario, fmt("%.2f", sc.total.km()),
+             std::to_string(sc.total.interventions), fmt("%.2f", sc.total.interventions_per_km()),
+             fmt("%.2f", sc.total.autonomy_pct()), fmt("%.3f", sc.total.mean_abs_offset_m())});
       }
     }
   }
-  write_file_atomically(run_dir / "report.md", md.str());
+  doc.table(scenarios);
+  write_file_atomically(run_dir / "report.md", doc.markdown());
+  write_file_atomically(run_dir / "report.html", doc.html("DAgger run report", run_dir));
 }
 
 }  // namespace alvinn::tools

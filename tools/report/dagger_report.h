@@ -1,7 +1,8 @@
 #pragma once
 // The report of a DAgger run: report.md with the results table and per-iteration metrics,
-// and PNG plots (interventions/km and autonomy against iteration with the behaviour-cloning
-// baselines; |lateral offset| over time for BC and DAgger on the same held-out episode).
+// the same as a self-contained report.html (charts inlined as SVG), and plots as PNG and SVG
+// (interventions/km and autonomy against iteration with the behaviour-cloning baselines; |lateral
+// offset| over time for BC and DAgger on the same held-out episode).
 
 #include <filesystem>
 #include <string>
@@ -14,9 +15,9 @@ namespace alvinn::tools {
 // The final results as a fixed-width text table (also embedded in report.md).
 std::string dagger_results_table(const drive::DaggerSummary& s);
 
-// Writes RUN/report.md, RUN/dagger_iterations.png, RUN/dagger_autonomy.png,
-// RUN/dagger_lateral_offset.png (first held-out episode) and
-// RUN/dagger_lateral_offset_validation.png (first validation episode). Throws
+// Writes RUN/report.md, RUN/report.html, and as .png and .svg RUN/dagger_iterations,
+// RUN/dagger_autonomy, RUN/dagger_lateral_offset (first held-out episode) and
+// RUN/dagger_lateral_offset_validation (first validation episode). Throws
 // alvinn::Error naming a file it cannot write.
 void write_dagger_report(const std::filesystem::path& run_dir, const drive::DaggerConfig& config,
                          const drive::DaggerSummary& s);

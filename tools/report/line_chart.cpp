@@ -5,126 +5,166 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <system_error>
 
 #include "common/error.h"
+#include "common/file_lock.h"
+#include "common/number_text.h"
 #include "common/text_file.h"
+#include "drive/world/subprocess.h"
 
 namespace alvinn::tools {
 namespace {
 
-cv::Scalar bgr(unsigned rgb) {
-  return cv::Scalar(rgb & 0xff, (rgb >> 8) & 0xff, (rgb >> 16) & 0xff);
-}
+namespace fs = std::filesystem;
 
-// A "nice" tick step (1, 2 or 5 × 10^k) giving about `target` ticks over `span`.
-double tick_step(double span, int target) {
-  const double raw = span / std::max(target, 1);
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double f : {1.0, 2.0, 5.0, 10.0}) {
-    if (raw <= f * mag) return f * mag;
+// A gnuplot string literal: double quotes, with backslash and quote escaped (enhanced text
+// is off, so no other character is special).
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n' || c == '\r') c = ' ';
+    out += c;
   }
-  return 10.0 * mag;
+  return out + "\"";
 }
 
-std::string format_tick(double v, double step) {
-  char buf[32];
-  const int decimals = step >= 1.0 ? 0 : static_cast<int>(std::ceil(-std::log10(step)));
-  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
+std::string colour(unsigned rgb) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "#%06x", rgb & 0xffffff);
   return buf;
 }
 
-void dashed_line(cv::Mat& img, cv::Point2d a, cv::Point2d b, const cv::Scalar& colour) {
-  const double len = std::hypot(b.x - a.x, b.y - a.y);
-  const double dash = 8.0;
-  for (double s = 0; s < len; s += 2 * dash) {
-    const double e = std::min(s + dash, len);
-    cv::line(img, a + (b - a) * (s / len), a + (b - a) * (e / len), colour, 2, cv::LINE_AA);
-  }
+// The smallest and largest x and y over the finite points of all series ({0, 1, 0, 1} when
+// there are none).
+struct Bounds {
+  double x0, x1, y0, y1;
+};
+Bounds data_bounds(const std::vector<ChartSeries>& series) {
+  const double inf = std::numeric_limits<double>::infinity();
+  Bounds b{inf, -inf, inf, -inf};
+  for (const auto& s : series)
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
+      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) {
+        b.x0 = std::min(b.x0, s.x[i]);
+        b.x1 = std::max(b.x1, s.x[i]);
+        b.y0 = std::min(b.y0, s.y[i]);
+        b.y1 = std::max(b.y1, s.y[i]);
+      }
+  return std::isfinite(b.x0) ? b : Bounds{0, 1, 0, 1};
 }
 
 }  // namespace
 
-void write_line_chart(const std::string& path, const ChartSpec& spec,
-                      const std::vector<ChartSeries>& series) {
-  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
-  for (const auto& s : series) {
-    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
-      x0 = std::min(x0, s.x[i]);
-      x1 = std::max(x1, s.x[i]);
-      y0 = std::min(y0, s.y[i]);
-      y1 = std::max(y1, s.y[i]);
-    }
-  }
-  if (!std::isfinite(x0)) { x0 = 0; x1 = 1; y0 = 0; y1 = 1; }
-  if (spec.y_from_zero) { y0 = std::min(y0, 0.0); y1 = std::max(y1, 0.0); }
-  if (x1 - x0 < 1e-12) { x0 -= 0.5; x1 += 0.5; }
-  if (y1 - y0 < 1e-12) { y0 -= 0.5; y1 += 0.5; }
-  const double ystep = tick_step(y1 - y0, 5);
-  y0 = std::floor(y0 / ystep) * ystep;
-  y1 = std::ceil(y1 / ystep) * ystep;
-  const double xstep = tick_step(x1 - x0, 8);
+std::pair<double, double> chart_y_range(const ChartSpec& spec,
+                                        const std::vector<ChartSeries>& series) {
+  const Bounds b = data_bounds(series);
+  double y0 = b.y0, y1 = b.y1;
+  if (spec.y_from_zero) y0 = std::min(y0, 0.0), y1 = std::max(y1, 0.0);
+  if (y1 - y0 < 1e-9) y0 -= 0.5, y1 += 0.5;
+  const double pad = 0.08 * (y1 - y0);
+  return {spec.y_from_zero && y0 == 0 ? 0.0 : y0 - pad, y1 + pad};
+}
 
-  cv::Mat img(spec.height_px, spec.width_px, CV_8UC3, cv::Scalar(255, 255, 255));
-  const int left = 70, right = 20, top = 58, bottom = 60;
-  const cv::Rect plot(left, top, spec.width_px - left - right, spec.height_px - top - bottom);
-  auto px = [&](double x, double y) {
-    return cv::Point2d(plot.x + (x - x0) / (x1 - x0) * plot.width,
-                       plot.y + plot.height - (y - y0) / (y1 - y0) * plot.height);
+namespace {
+
+// The series as gnuplot data blocks, one per series (index i), non-finite points left out.
+std::string data_text(const std::vector<ChartSeries>& series) {
+  std::string text;
+  for (const auto& s : series) {
+    bool any = false;
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
+      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) {
+        text += shortest_text(s.x[i]) + " " + shortest_text(s.y[i]) + "\n";
+        any = true;
+      }
+    if (!any) text += "NaN NaN\n";  // an empty block would shift the indices of the rest
+    text += "\n\n";
+  }
+  return text;
+}
+
+std::string script_text(const ChartSpec& spec, const std::vector<ChartSeries>& series,
+                        const fs::path& data, const fs::path& png, const fs::path& svg) {
+  const auto [y0, y1] = chart_y_range(spec, series);
+  // x: the data's range exactly (time axes), or a quarter step beyond the first and last
+  // iteration so that their markers are not on the frame.
+  const Bounds b = data_bounds(series);
+  double x_lo = b.x0, x_hi = b.x1;
+  if (spec.integer_x) x_lo -= 0.25, x_hi += 0.25;
+  if (x_hi - x_lo < 1e-9) x_lo -= 0.5, x_hi += 0.5;
+  std::ostringstream g;
+  g << "set encoding utf8\n"
+    << "set title " << quoted(spec.title) << "\n"
+    << "set xlabel " << quoted(spec.x_label) << "\n"
+    << "set ylabel " << quoted(spec.y_label) << "\n"
+    << "set grid ytics lc rgb '#dddddd' lw 1 dt 1\n"
+    << "set border 3\nset tics nomirror\n"
+    << "set key outside below center horizontal noautotitle\n"
+    << "set yrange [" << shortest_text(y0) << ":" << shortest_text(y1) << "]\n"
+    << "set xrange [" << shortest_text(x_lo) << ":" << shortest_text(x_hi) << "]\n";
+  if (spec.integer_x) g << "set xtics 1 format '%.0f'\nset mxtics 1\n";
+  g << "plot ";
+  for (size_t i = 0; i < series.size(); ++i) {
+    const ChartSeries& s = series[i];
+    g << (i ? ", \\\n  " : "") << quoted(data.string()) << " index " << i << " using 1:2 with "
+      << (s.markers ? "linespoints pt 7 ps 0.8" : "lines") << " lw 2 dt " << (s.dashed ? 2 : 1)
+      << " lc rgb '" << colour(s.rgb) << "' title " << quoted(s.label);
+  }
+  if (series.empty()) g << "NaN notitle";
+  g << "\n";
+  const std::string plot = g.str();
+  std::ostringstream out;
+  out << "set terminal pngcairo size " << spec.width_px << "," << spec.height_px
+      << " noenhanced font 'DejaVu Sans,10' background '#ffffff'\n"
+      << "set output " << quoted(png.string()) << "\n"
+      << plot;
+  if (!svg.empty())
+    out << "set terminal svg size " << spec.width_px << "," << spec.height_px
+        << " noenhanced font 'DejaVu Sans,11' background '#ffffff'\n"
+        << "set output " << quoted(svg.string()) << "\nreplot\n";
+  out << "unset output\n";
+  return out.str();
+}
+
+}  // namespace
+
+void write_line_chart(const std::string& png_path, const ChartSpec& spec,
+                      const std::vector<ChartSeries>& series, const std::string& svg_path) {
+  // Script, data and log as temporaries beside the chart: a killed run leaves only names the
+  // next writer of the folder removes (common/text_file.h).
+  const fs::path base = fs::path(png_path).replace_extension(".gnuplot");
+  const fs::path script = temporary_path(base), data = temporary_path(fs::path(base) += ".dat");
+  const fs::path log = temporary_path(fs::path(base) += ".log");
+  const FileLock own_script = own_temporary(script, png_path);
+  const FileLock own_data = own_temporary(data, png_path);
+  const FileLock own_log = own_temporary(log, png_path);
+  struct Cleanup {
+    std::vector<fs::path> files;
+    ~Cleanup() {
+      std::error_code ignored;
+      for (const auto& f : files) fs::remove(f, ignored);
+    }
+  } cleanup{{script, data, log}};
+  write_file_atomically(data, data_text(series));
+  auto draw = [&](const fs::path& png_tmp, const fs::path& svg_tmp) {
+    write_file_atomically(script, script_text(spec, series, data, png_tmp, svg_tmp));
+    const int status = drive::run_command({"gnuplot", script.string()}, log.string());
+    if (status == 127)
+      throw Error(png_path,
+                  "cannot run gnuplot (install Debian's gnuplot-nox: tools/install-deps.sh)");
+    if (status != 0)
+      throw Error(png_path, "gnuplot failed (exit status " + std::to_string(status) +
+                                "): " + drive::tail_of_file(log.string(), 5));
+    std::error_code ec;
+    if (!fs::exists(png_tmp, ec) || fs::file_size(png_tmp, ec) == 0)
+      throw Error(png_path, "gnuplot wrote no PNG: " + drive::tail_of_file(log.string(), 5));
   };
-  const auto font = cv::FONT_HERSHEY_SIMPLEX;
-  const cv::Scalar grey(200, 200, 200), black(0, 0, 0);
-  for (double y = y0; y <= y1 + 1e-9; y += ystep) {
-    cv::line(img, px(x0, y), px(x1, y), grey, 1);
-    cv::putText(img, format_tick(y, ystep), px(x0, y) + cv::Point2d(-60, 5), font, 0.4, black);
-  }
-  for (double x = std::ceil(x0 / xstep) * xstep; x <= x1 + 1e-9; x += xstep) {
-    cv::line(img, px(x, y0), px(x, y0) + cv::Point2d(0, 5), black, 1);
-    cv::putText(img, format_tick(x, xstep), px(x, y0) + cv::Point2d(-8, 20), font, 0.4, black);
-  }
-  cv::rectangle(img, plot, black, 1);
-  cv::putText(img, spec.title, {left, 24}, font, 0.6, black, 1, cv::LINE_AA);
-  cv::putText(img, spec.x_label, {left + plot.width / 2 - 40, spec.height_px - 15}, font, 0.45,
-              black, 1, cv::LINE_AA);
-  cv::putText(img, spec.y_label, {5, top - 8}, font, 0.45, black, 1, cv::LINE_AA);
-
-  for (const auto& s : series) {
-    const cv::Scalar c = bgr(s.rgb);
-    for (size_t i = 1; i < s.x.size() && i < s.y.size(); ++i) {
-      if (s.dashed) dashed_line(img, px(s.x[i - 1], s.y[i - 1]), px(s.x[i], s.y[i]), c);
-      else cv::line(img, px(s.x[i - 1], s.y[i - 1]), px(s.x[i], s.y[i]), c, 2, cv::LINE_AA);
-    }
-    if (s.markers) {
-      for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
-        cv::circle(img, px(s.x[i], s.y[i]), 4, c, cv::FILLED, cv::LINE_AA);
-    }
-  }
-
-  // Legend last, in a white box at the top right, so no data line crosses its text.
-  const int legend_w = 250, legend_h = 18 * static_cast<int>(series.size()) + 8;
-  const cv::Rect legend_box(plot.x + plot.width - legend_w - 6, plot.y + 6, legend_w, legend_h);
-  cv::rectangle(img, legend_box, cv::Scalar(255, 255, 255), cv::FILLED);
-  cv::rectangle(img, legend_box, grey, 1);
-  int legend_y = legend_box.y + 14;
-  for (const auto& s : series) {
-    const cv::Scalar c = bgr(s.rgb);
-    const cv::Point2d l(legend_box.x + 8, legend_y);
-    if (s.dashed) dashed_line(img, l, l + cv::Point2d(30, 0), c);
-    else cv::line(img, l, l + cv::Point2d(30, 0), c, 2, cv::LINE_AA);
-    cv::putText(img, s.label, l + cv::Point2d(38, 5), font, 0.42, black, 1, cv::LINE_AA);
-    legend_y += 18;
-  }
-
-  write_via_temporary(path, [&](const std::filesystem::path& tmp) {
-    bool ok = false;
-    try {
-      ok = cv::imwrite(tmp.string(), img);
-    } catch (const cv::Exception&) {
-      ok = false;
-    }
-    if (!ok) throw Error(path, "cannot write the chart PNG");
+  write_via_temporary(png_path, [&](const fs::path& png_tmp) {
+    if (svg_path.empty()) return draw(png_tmp, {});
+    write_via_temporary(svg_path, [&](const fs::path& svg_tmp) { draw(png_tmp, svg_tmp); });
   });
 }
 
