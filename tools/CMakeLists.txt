@@ -1,10 +1,12 @@
 add_subdirectory(leaderboard)
 add_subdirectory(saliency)
+add_subdirectory(report)
 # The alvinn command line: one executable, one file per subcommand (cmd_<name>.cpp).
 add_executable(alvinn
   main.cpp
   cli_options.cpp
   cmd_video.cpp
+  cmd_dataset.cpp
   cmd_drive.cpp
   cmd_net.cpp
   cmd_render.cpp
@@ -16,12 +18,10 @@ add_executable(alvinn
   cmd_dagger.cpp
   cmd_export.cpp
   scratch_dir.cpp
-  report/dagger_report.cpp
-  report/line_chart.cpp
 )
 alvinn_target_defaults(alvinn)
 target_link_libraries(alvinn PRIVATE
-  alvinn::common alvinn::nets alvinn::render alvinn::datasets alvinn::drive alvinn::leaderboard alvinn::saliency
+  alvinn::common alvinn::nets alvinn::render alvinn::datasets alvinn::drive alvinn::leaderboard alvinn::saliency alvinn::report
   CLI11::CLI11)
 
 if(ALVINN_PYTHON_FOUND)

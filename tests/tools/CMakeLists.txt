@@ -66,3 +66,15 @@ alvinn_add_test(export_command_tests
   SOURCES export_command_test.cpp
   LIBS alvinn::drive alvinn::nets nlohmann_json::nlohmann_json)
 add_dependencies(export_command_tests alvinn)
+
+# `alvinn dataset export`: a collected dataset (real SUMO, OSMesa) in the Minari layout, read
+# back with h5py; bad sources and foreign output folders.
+alvinn_add_test(dataset_command_tests
+  SOURCES dataset_command_test.cpp
+  LIBS alvinn::datasets)
+add_dependencies(dataset_command_tests alvinn)
+
+# A DAgger run's report: gnuplot's charts (PNG and SVG), report.html in headless Chromium.
+alvinn_add_test(report_tests
+  SOURCES report_test.cpp
+  LIBS alvinn::report alvinn::leaderboard alvinn::drive ${OpenCV_LIBS})
