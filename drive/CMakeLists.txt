@@ -35,7 +35,6 @@ add_custom_command(OUTPUT ${embedded_cpp}
 
 add_library(alvinn_drive STATIC
   ${embedded_cpp}
-  world/link_query.cpp
   world/path.cpp
   world/route_planner.cpp
   world/route_path.cpp
@@ -64,7 +63,6 @@ add_library(alvinn_drive STATIC
   episodes/episode_runner.cpp
   episodes/monitor.cpp
   episodes/rollout.cpp
-  episodes/route_layout.cpp
   episodes/run_episode.cpp
   episodes/stats.cpp
   episodes/vehicle.cpp

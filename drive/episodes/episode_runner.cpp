@@ -9,7 +9,6 @@
 #include "common/error.h"
 #include "common/problems.h"
 #include "datasets/episode.h"
-#include "drive/world/link_query.h"
 #include "drive/world/route_planner.h"
 #include "drive/world/signals.h"
 #include "drive/world/world.h"
@@ -21,6 +20,7 @@ constexpr double kLeaderRangeM = 120.0;   // [m] how far ahead the speed control
 constexpr double kProjectWindowM = 60.0;  // [m] search window for per-step projections
 constexpr double kMovedM = 0.5;           // [m] moving less than this is standing still
 constexpr double kYieldHorizonS = 3.0;    // [s] a priority foe due this soon must go first
+constexpr double kFoeRangeM = 150.0;      // [m] foes farther from the junction are ignored
 constexpr double kMissedTurnTailM = 10.0;  // [m] after the junction, still part of the turn
 constexpr std::size_t kMaxInfractionLines = 200;  // per episode, in EpisodeResult::infractions
 
@@ -59,7 +59,6 @@ class SumoJunctions final : public JunctionOracle {
   }
 
  private:
-  static constexpr double kFoeRangeM = 150.0;  // [m] foes farther from the junction ignored
   const World& world_;
 };
 
@@ -119,8 +118,7 @@ void EpisodeRunner::begin() {
   curvature_ = CurvatureProfile(path_);
   junctions_ = std::make_unique<SumoJunctions>(*world_);
   planner_.reset();
-  layout_ = route_layout(world_->graph(), route, path_);
-  crossing_missed_.assign(layout_.crossings.size(), 0);
+  crossing_missed_.assign(route_lanes_.crossings().size(), 0);
   world_->add_ego(route, scenario_.ego_lane);
   world_->set_traffic(options_.traffic_vehicles >= 0 ? options_.traffic_vehicles
                                                      : scenario_.traffic_vehicles);
@@ -140,9 +138,7 @@ void EpisodeRunner::begin() {
   // Junctions whose stop line the car's front is already past are not judged.
   const double front_s = rear_proj_.s_m + vp.front_offset_m();
   next_crossing_ = 0;
-  while (next_crossing_ < layout_.crossings.size() &&
-         layout_.crossings[next_crossing_].s_stop_m <= front_s)
-    ++next_crossing_;
+  next_crossing_ = route_lanes_.next_crossing(std::nextafter(front_s, HUGE_VAL));
   leg_ = 0;
   off_road_now_ = false;
   first_missed_m_ = first_missed_s_ = -1;
@@ -343,24 +339,27 @@ void EpisodeRunner::judge_junctions(double t_s) {
   const VehicleParams& vp = options_.vehicle;
   // The front bumper crossing a stop line: what did the junction say at that instant?
   const double front_s = centre_proj_.s_m + 0.5 * vp.length_m;
-  while (next_crossing_ < layout_.crossings.size() &&
-         layout_.crossings[next_crossing_].s_stop_m <= front_s) {
-    const JunctionCrossing& c = layout_.crossings[next_crossing_++];
+  const auto& crossings = route_lanes_.crossings();
+  while (next_crossing_ < crossings.size() && crossings[next_crossing_].s_stop_m <= front_s) {
+    const RouteCrossing& c = crossings[next_crossing_++];
     if (c.to_lane.empty()) continue;
-    const LinkStatus link = query_link(*world_, c.from_lane, c.to_lane, kYieldHorizonS);
-    if (!link.found) continue;
+    const LinkStatus link = link_status(*world_, c.from_lane, c.to_lane, true, kFoeRangeM);
+    if (link.state == '?') continue;
     const std::string where = "'" + c.from_lane + "' -> '" + c.to_lane + "'";
-    if (link.red) {
+    // A priority foe inside the junction, or due within kYieldHorizonS.
+    const bool foe = link.foe_in_junction || link.foe_arrival_s <= kYieldHorizonS;
+    const double foe_eta_s = link.foe_in_junction ? 0.0 : link.foe_arrival_s;
+    if (is_red(link.state)) {
       ++m.red_lights;
       step_infractions_ |= datasets::kInfractionRedLight;
       note_infraction(t_s, "red light (" + std::string(1, link.state) + ") at " + where);
-    } else if (link.must_yield && !link.foe_id.empty()) {
+    } else if (must_yield(link.state) && foe) {
       ++m.yield_failures;
       step_infractions_ |= datasets::kInfractionYield;
       char eta[48];
-      std::snprintf(eta, sizeof eta, "%.1f s", link.foe_eta_s);
+      std::snprintf(eta, sizeof eta, "%.1f s", foe_eta_s);
       note_infraction(t_s, "failure to yield to '" + link.foe_id + "' (" +
-                               (link.foe_eta_s > 0 ? "due in " + std::string(eta) : "in the junction") +
+                               (foe_eta_s > 0 ? "due in " + std::string(eta) : "in the junction") +
                                ") at " + where);
     }
   }
@@ -369,8 +368,9 @@ void EpisodeRunner::judge_junctions(double t_s) {
   if (!assessment_.intervention) return;
   const double s = centre_proj_.s_m;
   const std::size_t from = next_crossing_ >= 2 ? next_crossing_ - 2 : 0;
-  for (std::size_t k = from; k < layout_.crossings.size() && k <= next_crossing_; ++k) {
-    const JunctionCrossing& c = layout_.crossings[k];
+  const auto& crossings = route_lanes_.crossings();
+  for (std::size_t k = from; k < crossings.size() && k <= next_crossing_; ++k) {
+    const RouteCrossing& c = crossings[k];
     if (crossing_missed_[k] || s < c.s_stop_m || s > c.s_exit_m + kMissedTurnTailM) continue;
     crossing_missed_[k] = 1;
     ++m.missed_turns;
@@ -389,20 +389,27 @@ void EpisodeRunner::judge_junctions(double t_s) {
 void EpisodeRunner::judge_off_road(double t_s, double step_m) {
   EpisodeMetrics& m = result_.metrics;
   const double s = centre_proj_.s_m;
-  while (leg_ + 1 < layout_.legs.size() && layout_.legs[leg_].s_end_m < s) ++leg_;
+  const auto& spans = route_lanes_.spans();
+  while (leg_ + 1 < spans.size() && spans[leg_].s_end_m < s) ++leg_;
   bool off = false;
-  if (leg_ < layout_.legs.size()) {
-    const RouteLeg& l = layout_.legs[leg_];
-    // Inside a junction (between legs) the whole junction surface is road.
+  if (leg_ < spans.size()) {
+    const RouteEdgeSpan& l = spans[leg_];
+    // Inside a junction (between edges) the whole junction surface is road.
     if (s >= l.s_begin_m && s <= l.s_end_m) {
       const bool left = assessment_.lateral_offset_m > 0;
-      const int lanes_beside = left ? l.lane_count - 1 - l.lane_index : l.lane_index;
+      // Lanes beside the path on that side: of the lane it enters the edge on and the one it
+      // leaves by (they differ when it changes lanes), the fewer.
+      const int lane_count = static_cast<int>(world_->graph().lanes(l.edge_id).size());
+      auto beside = [&](const LaneGeometry* lane) {
+        return left ? lane_count - 1 - lane->index : lane->index;
+      };
+      const int lanes_beside = std::min(beside(l.entry_lane), beside(l.exit_lane));
       off = lanes_beside == 0 && assessment_.body_reach_m > 0.5 * path_.width_at(s);
       if (off && !off_road_now_) {
         ++m.off_road;
         step_infractions_ |= datasets::kInfractionOffRoad;
         note_infraction(t_s, std::string("off road over the ") + (left ? "left" : "right") +
-                                 " edge of '" + l.lane + "'");
+                                 " edge of '" + l.exit_lane->id + "'");
       }
     }
   }
@@ -425,11 +432,11 @@ std::string EpisodeRunner::stuck_detail(double t_s) const {
   } else {
     out += "; no vehicle ahead in its lane";
   }
-  if (next_crossing_ < layout_.crossings.size()) {
-    const JunctionCrossing& c = layout_.crossings[next_crossing_];
+  if (next_crossing_ < route_lanes_.crossings().size()) {
+    const RouteCrossing& c = route_lanes_.crossings()[next_crossing_];
     const double ahead = c.s_stop_m - (centre_proj_.s_m + 0.5 * options_.vehicle.length_m);
     if (ahead < 50 && !c.to_lane.empty()) {
-      const LinkStatus link = query_link(*world_, c.from_lane, c.to_lane, kYieldHorizonS);
+      const LinkStatus link = link_status(*world_, c.from_lane, c.to_lane, false, 0);
       std::snprintf(text, sizeof text, "; the junction %.0f m ahead shows '%c' for '%s' -> '%s'",
                     ahead, link.state, c.from_lane.c_str(), c.to_lane.c_str());
       out += text;

@@ -25,7 +25,6 @@
 #include "drive/drivers/policy.h"
 #include "drive/drivers/speed_planner.h"
 #include "drive/episodes/monitor.h"
-#include "drive/episodes/route_layout.h"
 #include "drive/episodes/vehicle.h"
 #include "drive/world/path.h"
 #include "drive/world/route_lanes.h"
@@ -202,7 +201,6 @@ class EpisodeRunner {
   EpisodeResult result_;
 
   // Infraction checks along the route.
-  RouteLayout layout_;
   std::size_t next_crossing_ = 0;     // the first junction whose stop line is still ahead
   std::size_t leg_ = 0;               // the route leg the car is on (a search hint)
   std::vector<char> crossing_missed_;  // per junction: the car already left the route there

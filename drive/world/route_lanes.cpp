@@ -56,7 +56,10 @@ RouteLanes::RouteLanes(const RoadGraph& graph, const std::vector<std::string>& r
     }
     if (chained) {
       const RouteEdgeSpan& prev = spans_.back();
-      crossings_.push_back({prev.exit_lane->id, entry->id, prev.s_end_m, p_begin.s_m});
+      const double s_exit = std::max(p_begin.s_m, prev.s_end_m);
+      const double turn =
+          wrap_angle(path.heading_at(s_exit + 1.0) - path.heading_at(prev.s_end_m - 1.0));
+      crossings_.push_back({prev.exit_lane->id, entry->id, prev.s_end_m, s_exit, turn});
     }
     spans_.push_back({edge, entry, exit, p_begin.s_m, p_end.s_m});
     chained = true;

@@ -32,6 +32,7 @@ struct RouteCrossing {
   std::string to_lane;
   double s_stop_m = 0;  // [m]
   double s_exit_m = 0;  // [m]
+  double turn_rad = 0;  // [rad] heading change across the junction, positive = left
 };
 
 // The lanes of one route along its path. Copies are independent; nothing allocates after

@@ -18,6 +18,8 @@ constexpr double kMovingMps = 0.3;     // [m/s] slower than this a foe is not ap
 
 bool is_stop_signal(char s) { return s == 'r' || s == 'u' || s == 'y'; }
 
+bool is_red(char s) { return s == 'r' || s == 'u'; }
+
 bool must_yield(char s) {
   return s == 'm' || s == 'g' || s == 'o' || s == '=' || s == 's' || s == 'w';
 }
@@ -49,13 +51,16 @@ LinkStatus link_status(const World& world, const std::string& from_lane,
         if (t < out.foe_arrival_s) {
           out.foe_arrival_s = t;
           out.foe_distance_m = d;
+          out.foe_id = id;
         }
       }
     }
     if (!via.empty()) {
       for (const std::string& lane : libsumo::Lane::getInternalFoes(via)) {
         for (const std::string& id : libsumo::Lane::getLastStepVehicleIDs(lane)) {
-          if (id != kEgoId) out.foe_in_junction = true;
+          if (id == kEgoId || out.foe_in_junction) continue;
+          out.foe_in_junction = true;
+          out.foe_id = id;
         }
       }
     }

@@ -24,10 +24,14 @@ struct LinkStatus {
   // [m] distance of that vehicle to the junction (+inf when none).
   double foe_distance_m = std::numeric_limits<double>::infinity();
   bool foe_in_junction = false;  // a vehicle is on a lane inside the junction that crosses ours
+  // The vehicle of the two above (the one inside the junction first), "" when none.
+  std::string foe_id;
 };
 
 // True for a red or amber light ('r', 'u', 'y').
 bool is_stop_signal(char state);
+// True for a light that forbids entering: red or red-amber ('r', 'u'); amber does not.
+bool is_red(char state);
 // True for links that must give way to foes ('m', 'g', 'o', '=', 's', 'w').
 bool must_yield(char state);
 

@@ -98,6 +98,12 @@ TEST(LeaderboardPage, LoadsInHeadlessChromiumWithoutErrorsAndShowsEntriesInRankO
     EXPECT_EQ(shown[i].second, want[i]);
     EXPECT_EQ(board.ranked[i].who.name, want[i]);
   }
+  // The ranking table fits the page in a 1280-px window (its last columns used to scroll off).
+  std::smatch right, body;
+  ASSERT_TRUE(std::regex_search(dom, right, std::regex("data-ranking-right=\"([0-9]+)\"")));
+  ASSERT_TRUE(std::regex_search(dom, body, std::regex("data-body-right=\"([0-9]+)\"")));
+  EXPECT_LE(std::stoi(right[1]), std::stoi(body[1]));
+  EXPECT_LE(std::stoi(body[1]), 1280);
   // The rejected file is flagged on the page, and the charts and breakdown were drawn.
   EXPECT_NE(dom.find("id=\"rejected\""), std::string::npos);
   EXPECT_NE(dom.find("REJECTED"), std::string::npos);

@@ -69,7 +69,8 @@ inline int run_shell(const std::string& command) {
 
 // Outcomes for every episode of `suite`: each episode drives its full length at 10 m/s
 // with `interventions` interventions, one lane departure per intervention and `collisions`.
-// Loads the page `html` in real headless Chromium (no network, a fresh profile in `dir`);
+// Loads the page `html` in real headless Chromium (no network, a fresh profile in `dir`, a
+// 1280 x 900 window);
 // returns the DOM after its scripts ran and puts Chromium's log (console messages included)
 // into `log`, and its exit code into `code`.
 inline std::string chromium_dump_dom(const std::filesystem::path& dir, const std::string& html,
@@ -77,7 +78,7 @@ inline std::string chromium_dump_dom(const std::filesystem::path& dir, const std
   const std::string cmd =
       "timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --no-first-run "
       "--disable-background-networking --disable-component-update --disable-sync "
-      "--disable-quic --disable-extensions --user-data-dir=" +
+      "--disable-quic --disable-extensions --window-size=1280,900 --user-data-dir=" +
       (dir / "profile").string() + " --enable-logging=stderr --v=0 --dump-dom file://" + html +
       " > " + (dir / "dom.html").string() + " 2> " + (dir / "chromium.log").string();
   code = run_shell(cmd);
