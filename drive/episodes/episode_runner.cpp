@@ -113,8 +113,9 @@ void EpisodeRunner::begin() {
                     "' has " + std::to_string(lanes) + (lanes == 1 ? " lane" : " lanes") +
                     " (0 = the rightmost)");
   }
-  path_ = route_path(world_->graph(), route, scenario_.ego_lane);
-  route_lanes_ = RouteLanes(world_->graph(), route, path_);
+  RoutePath planned = route_path_with_lanes(world_->graph(), route, scenario_.ego_lane);
+  path_ = std::move(planned.path);
+  route_lanes_ = RouteLanes(planned);
   curvature_ = CurvatureProfile(path_);
   junctions_ = std::make_unique<SumoJunctions>(*world_);
   planner_.reset();

@@ -4,66 +4,21 @@
 #include <cmath>
 #include <limits>
 
-#include "drive/world/route_planner.h"
-
 namespace alvinn::drive {
-namespace {
 
-constexpr double kMatchTolM = 1.5;  // [m] a lane end this close to the path is on it
-
-// The lane of `lanes` whose point (first or last of its shape) lies closest to the path near
-// `hint`; nullptr when none is within kMatchTolM. `proj` gets that point's projection.
-const LaneGeometry* match_lane(const std::vector<const LaneGeometry*>& lanes, bool at_end,
-                               const Path& path, const PathProjection& hint, double window_m,
-                               PathProjection& proj) {
-  const LaneGeometry* best = nullptr;
-  double best_d = kMatchTolM;
-  for (const LaneGeometry* l : lanes) {
-    if (l->shape.empty()) continue;
-    const Vec2 p = at_end ? l->shape.back() : l->shape.front();
-    const PathProjection r = path.project_near(p, hint, window_m);
-    const double d = std::hypot(p.x - r.point.x, p.y - r.point.y);
-    if (d < best_d) {
-      best_d = d;
-      best = l;
-      proj = r;
-    }
-  }
-  return best;
-}
-
-}  // namespace
-
-RouteLanes::RouteLanes(const RoadGraph& graph, const std::vector<std::string>& route,
-                       const Path& path) {
-  if (path.empty()) return;
-  PathProjection hint = path.project(path.points().front());
-  bool chained = false;  // the last span matched is the edge before this one
-  for (const std::string& edge : route) {
-    const auto& lanes = graph.lanes(edge);
-    if (lanes.empty()) {
-      chained = false;
+RouteLanes::RouteLanes(const RoutePath& route) {
+  const RouteLeg* prev = nullptr;  // the leg before, when it had lanes
+  for (const RouteLeg& leg : route.legs) {
+    if (!leg.entry_lane || !leg.exit_lane || leg.s_end_m < leg.s_begin_m) {
+      prev = nullptr;
       continue;
     }
-    const double window = graph.length_m(edge) + 60.0;
-    PathProjection p_begin, p_end;
-    const LaneGeometry* entry = match_lane(lanes, false, path, hint, window, p_begin);
-    const LaneGeometry* exit = entry ? match_lane(lanes, true, path, p_begin, window, p_end)
-                                     : nullptr;
-    if (!entry || !exit || p_end.s_m < p_begin.s_m) {
-      chained = false;
-      continue;
+    if (prev) {
+      crossings_.push_back({prev->exit_lane->id, leg.entry_lane->id, prev->s_end_m,
+                            std::max(leg.s_begin_m, prev->s_end_m), prev->turn_rad});
     }
-    if (chained) {
-      const RouteEdgeSpan& prev = spans_.back();
-      const double s_exit = std::max(p_begin.s_m, prev.s_end_m);
-      const double turn =
-          wrap_angle(path.heading_at(s_exit + 1.0) - path.heading_at(prev.s_end_m - 1.0));
-      crossings_.push_back({prev.exit_lane->id, entry->id, prev.s_end_m, s_exit, turn});
-    }
-    spans_.push_back({edge, entry, exit, p_begin.s_m, p_end.s_m});
-    chained = true;
-    hint = p_end;
+    spans_.push_back({leg.edge, leg.entry_lane, leg.exit_lane, leg.s_begin_m, leg.s_end_m});
+    prev = &leg;
   }
 }
 

@@ -2,14 +2,15 @@
 // Which SUMO lanes the ego's centre-line Path runs on: for each route edge the lane where the
 // path enters it and the lane it leaves it by, with their arc lengths on the path; the
 // junction crossings between edges (stop line, the link from lane to lane) and the lane speed
-// limits along the path. Pure geometry on the network read back from SUMO: the path is
-// matched to lane shapes, so it holds whatever lane choice made the path.
+// limits along the path. Pure geometry on the network read back from SUMO, taken from the
+// lanes the route planner chose for the path.
 
 #include <cstddef>
 #include <string>
 #include <vector>
 
 #include "drive/world/path.h"
+#include "drive/world/route_planner.h"
 #include "drive/world/world_types.h"
 
 namespace alvinn::drive {
@@ -40,10 +41,10 @@ struct RouteCrossing {
 class RouteLanes {
  public:
   RouteLanes() = default;
-  // Matches each edge of `route` (as driven along `path`, in order) to its lanes. An edge
-  // the path does not run along (no lane end within 1.5 m of the path) gets no lanes and
-  // breaks the chain of crossings there.
-  RouteLanes(const RoadGraph& graph, const std::vector<std::string>& route, const Path& path);
+  // The lanes route_path_with_lanes() planned (drive/world/route_planner.h): each leg an
+  // edge span, each pair of consecutive legs a crossing (from the first's exit lane to the
+  // second's entry lane, with the first's turn).
+  explicit RouteLanes(const RoutePath& route);
 
   const std::vector<RouteEdgeSpan>& spans() const { return spans_; }
   const std::vector<RouteCrossing>& crossings() const { return crossings_; }
@@ -62,7 +63,7 @@ class RouteLanes {
   void limit_changes(double s0_m, double s1_m, std::vector<LimitChange>& out) const;
 
  private:
-  std::vector<RouteEdgeSpan> spans_;  // matched edges only, in path order
+  std::vector<RouteEdgeSpan> spans_;  // edges with lanes, in path order
   std::vector<RouteCrossing> crossings_;
 };
 

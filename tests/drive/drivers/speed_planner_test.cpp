@@ -178,8 +178,7 @@ TEST(RouteLanes, FindsTheCrossingAndTheSpeedLimits) {
   StraightJunction j;
   j.net.lanes[1].speed_limit_mps = 8;
   const RoadGraph g(j.net);
-  const Path path({{0, 0}, {100, 0}, {200, 0}}, {});
-  const RouteLanes lanes(g, {"a", "b"}, path);
+  const RouteLanes lanes(route_path_with_lanes(g, {"a", "b"}, 0));
   ASSERT_EQ(lanes.crossings().size(), 1u);
   EXPECT_EQ(lanes.crossings()[0].from_lane, "a_0");
   EXPECT_EQ(lanes.crossings()[0].to_lane, "b_0");
@@ -199,8 +198,7 @@ TEST(SpeedPlanner, SlowsToALowerSpeedLimitBeforeReachingIt) {
   StraightJunction j;
   j.net.lanes[1].speed_limit_mps = 6;
   const RoadGraph g(j.net);
-  const Path path({{0, 0}, {100, 0}, {200, 0}}, {});
-  const RouteLanes lanes(g, {"a", "b"}, path);
+  const RouteLanes lanes(route_path_with_lanes(g, {"a", "b"}, 0));
   ScriptedJunction junction;
   junction.next.state = 'M';
   SpeedPlanner planner;
@@ -216,8 +214,7 @@ TEST(SpeedPlanner, SlowsToALowerSpeedLimitBeforeReachingIt) {
 TEST(SpeedPlanner, StopsAtARedLightAndGoesOnGreen) {
   StraightJunction j;
   const RoadGraph g(j.net);
-  const Path path({{0, 0}, {100, 0}, {200, 0}}, {});
-  const RouteLanes lanes(g, {"a", "b"}, path);
+  const RouteLanes lanes(route_path_with_lanes(g, {"a", "b"}, 0));
   ScriptedJunction junction;
   junction.next.state = 'r';
   SpeedPlanner planner;
@@ -239,8 +236,7 @@ TEST(SpeedPlanner, StopsAtARedLightAndGoesOnGreen) {
 TEST(SpeedPlanner, AmberTooCloseToStopComfortablyIsDrivenThrough) {
   StraightJunction j;
   const RoadGraph g(j.net);
-  const Path path({{0, 0}, {100, 0}, {200, 0}}, {});
-  const RouteLanes lanes(g, {"a", "b"}, path);
+  const RouteLanes lanes(route_path_with_lanes(g, {"a", "b"}, 0));
   ScriptedJunction junction;
   junction.next.state = 'y';
   SpeedPlanner planner;
@@ -268,8 +264,7 @@ TEST(SpeedPlanner, AmberTooCloseToStopComfortablyIsDrivenThrough) {
 TEST(SpeedPlanner, YieldsToAPriorityFoeAndGoesWhenItHasPassed) {
   StraightJunction j;
   const RoadGraph g(j.net);
-  const Path path({{0, 0}, {100, 0}, {200, 0}}, {});
-  const RouteLanes lanes(g, {"a", "b"}, path);
+  const RouteLanes lanes(route_path_with_lanes(g, {"a", "b"}, 0));
   ScriptedJunction junction;
   junction.next.state = 'm';
   junction.next.foe_arrival_s = 3.0;  // a foe keeps arriving (a stream of traffic)
