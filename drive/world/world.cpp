@@ -42,11 +42,6 @@ auto translated(const std::string& source, const char* what, F&& f) -> decltype(
   }
 }
 
-bool lane_allows(const LaneGeometry& l, const std::string& vclass) {
-  return l.allowed.empty() ||
-         std::find(l.allowed.begin(), l.allowed.end(), vclass) != l.allowed.end();
-}
-
 // Squared distance from `p` to polyline `shape` [m^2].
 double distance2_to(const std::vector<Vec2>& shape, Vec2 p) {
   double best = std::numeric_limits<double>::infinity();
@@ -154,11 +149,8 @@ World::World(const Scenario& scenario, const WorldOptions& options)
       g_world_alive = false;
       throw;
     }
-    drivable_.min = network_.min;
-    drivable_.max = network_.max;
-    for (const auto& l : network_.lanes)
-      if (l.internal || lane_allows(l, ego_vclass_)) drivable_.lanes.push_back(l);
-    graph_ = std::make_unique<RoadGraph>(drivable_);
+    // Only the lanes open to the ego's class (RoadGraph leaves the others out).
+    graph_ = std::make_unique<RoadGraph>(network_, ego_vclass_);
   } else {
     graph_ = std::make_unique<RoadGraph>(network_);
   }

@@ -107,7 +107,6 @@ class World {
   double step_s_ = 0.1;
   double time_s_ = 0;
   RoadNetwork network_;
-  RoadNetwork drivable_;  // network_'s lanes open to ego_vclass_ (graph_ points into it)
   std::unique_ptr<RoadGraph> graph_;
   std::string ego_vclass_;
   std::vector<std::string> ego_route_;
