@@ -369,7 +369,6 @@ void EpisodeRunner::judge_junctions(double t_s) {
   if (!assessment_.intervention) return;
   const double s = centre_proj_.s_m;
   const std::size_t from = next_crossing_ >= 2 ? next_crossing_ - 2 : 0;
-  const auto& crossings = route_lanes_.crossings();
   for (std::size_t k = from; k < crossings.size() && k <= next_crossing_; ++k) {
     const RouteCrossing& c = crossings[k];
     if (crossing_missed_[k] || s < c.s_stop_m || s > c.s_exit_m + kMissedTurnTailM) continue;
