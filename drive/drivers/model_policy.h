@@ -20,7 +20,7 @@ bool is_onnx_file(const std::filesystem::path& file);
 // A loaded model policy.
 struct ModelPolicy {
   std::unique_ptr<Policy> policy;
-  render::CameraConfig camera;       // the frames it takes (camera_for_input)
+  render::CameraConfig camera;          // the frames it takes (camera_for_input)
   std::optional<nets::BinLayout> bins;  // its output bins, when it has a bins head
 };
 

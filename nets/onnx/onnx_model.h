@@ -30,13 +30,13 @@ inline constexpr const char* kKeyContract = "alvinn.contract";  // "1": docs/ONN
 inline constexpr const char* kKeyHead = "alvinn.head";
 inline constexpr const char* kKeyBinCount = "alvinn.bins.count";
 inline constexpr const char* kKeyKappaMax = "alvinn.bins.kappa_max_per_m";  // [1/m]
-inline constexpr const char* kKeySigma = "alvinn.bins.sigma_bins";         // [bins]
-inline constexpr const char* kKeyCentres = "alvinn.bins.centres_per_m";    // comma list [1/m]
-inline constexpr const char* kKeyDecode = "alvinn.bins.decode";            // "gaussian_fit"
-inline constexpr const char* kKeyInputScaling = "alvinn.input.scaling";    // "raw_0_255"
-inline constexpr const char* kKeyInputColour = "alvinn.input.colour";      // "gray" | "rgb"
-inline constexpr const char* kKeyCommand = "alvinn.command_input";         // "none"
-inline constexpr const char* kKeyArchitecture = "alvinn.architecture";     // nets/arch.h text
+inline constexpr const char* kKeySigma = "alvinn.bins.sigma_bins";          // [bins]
+inline constexpr const char* kKeyCentres = "alvinn.bins.centres_per_m";     // comma list [1/m]
+inline constexpr const char* kKeyDecode = "alvinn.bins.decode";             // "gaussian_fit"
+inline constexpr const char* kKeyInputScaling = "alvinn.input.scaling";     // "raw_0_255"
+inline constexpr const char* kKeyInputColour = "alvinn.input.colour";       // "gray" | "rgb"
+inline constexpr const char* kKeyCommand = "alvinn.command_input";          // "none"
+inline constexpr const char* kKeyArchitecture = "alvinn.architecture";      // nets/arch.h text
 
 // ONNX files as an output kind (common/output_files.h): a ModelProto that begins with its
 // ir_version, as every ONNX writer's files do, so `export -o` replaces an ONNX file but never,

@@ -120,8 +120,9 @@ double max_forward_difference(const Model& m, const fs::path& file, int n,
     worst = std::max(worst, std::abs(a - b));
     largest = std::max(largest, std::abs(a));
   }
-  std::printf("[ measured ] %s: max |alvinn - OpenCV| %.3g over %zu outputs, largest |output| %.3g\n",
-              file.filename().c_str(), worst, out.total(), largest);
+  std::printf(
+      "[ measured ] %s: max |alvinn - OpenCV| %.3g over %zu outputs, largest |output| %.3g\n",
+      file.filename().c_str(), worst, out.total(), largest);
   // Outputs that are all ~0 would make any comparison pass.
   EXPECT_GT(largest, 0.05) << "the test model's outputs are too small to compare";
   return worst;
@@ -257,9 +258,8 @@ TEST_F(OnnxExport, DebiansOnnxCheckerAcceptsEveryExport) {
     v.emplace_back("mlp", test_model("mlp", HeadKind::kBins, true, 1));
     v.emplace_back("cnn", test_model("cnn", HeadKind::kBins, false, 2));
     v.emplace_back("cnn3", test_model("cnn:C=3", HeadKind::kBins, true, 3));
-    v.emplace_back("gauss",
-                   test_model("in 1x30x32 | conv 3x3 4 p1 | flatten | fc 2", HeadKind::kGaussian,
-                              false, 4));
+    v.emplace_back("gauss", test_model("in 1x30x32 | conv 3x3 4 p1 | flatten | fc 2",
+                                       HeadKind::kGaussian, false, 4));
     return v;
   }();
   for (const auto& [name, model] : models) {
@@ -268,7 +268,8 @@ TEST_F(OnnxExport, DebiansOnnxCheckerAcceptsEveryExport) {
     // full_check also runs the shape inference, which checks every node's shapes.
     const std::string cmd =
         "/usr/bin/python3 -c \"import onnx, sys; m = onnx.load(sys.argv[1]); "
-        "onnx.checker.check_model(m, full_check=True); print('OK')\" " + file.string() + " 2>&1";
+        "onnx.checker.check_model(m, full_check=True); print('OK')\" " +
+        file.string() + " 2>&1";
     FILE* pipe = ::popen(cmd.c_str(), "r");
     ASSERT_NE(pipe, nullptr);
     std::string out;

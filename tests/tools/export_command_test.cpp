@@ -44,8 +44,8 @@ std::string save_test_model(const TempDir& dir, const std::string& arch, bool pe
       in.pixel_scale[i] = 0.01f + 0.0001f * static_cast<float>(i % 13);
     }
   }
-  nets::Model m = nets::make_model(nets::expand_architecture(arch, "test"),
-                                   nets::HeadKind::kBins, {}, in, 21, "test");
+  nets::Model m = nets::make_model(nets::expand_architecture(arch, "test"), nets::HeadKind::kBins,
+                                   {}, in, 21, "test");
   for (float& p : m.net.params()) p *= 3.0f;
   const std::string file = dir / (arch + ".alv");
   nets::save_model(m, file);
@@ -99,8 +99,10 @@ TEST(ExportCommand, WritesAnOnnxFileAndReplacesOnlyOnnxFiles) {
   TempDir dir;
   const std::string alv = save_test_model(dir, "mlp", true);
   const std::string onnx = dir / "mlp.onnx";
-  ASSERT_EQ(alvinn("export --onnx " + alv + " -o " + onnx, dir / "log"), 0) << read_text(dir / "log");
-  EXPECT_NE(read_text(dir / "log").find("wrote " + onnx), std::string::npos) << read_text(dir / "log");
+  ASSERT_EQ(alvinn("export --onnx " + alv + " -o " + onnx, dir / "log"), 0)
+      << read_text(dir / "log");
+  EXPECT_NE(read_text(dir / "log").find("wrote " + onnx), std::string::npos)
+      << read_text(dir / "log");
   const auto info = nets::onnx::read_graph_info_file(onnx);
   EXPECT_EQ(*info.find(nets::onnx::kKeyHead), "bins");
   ASSERT_EQ(alvinn("export --onnx " + alv + " -o " + onnx, dir / "log"), 0);
@@ -112,7 +114,8 @@ TEST(ExportCommand, WritesAnOnnxFileAndReplacesOnlyOnnxFiles) {
   EXPECT_NE(read_text(dir / "log").find(alv), std::string::npos) << read_text(dir / "log");
   EXPECT_EQ(read_text(alv), before);
   // A missing or broken model file: one error naming it, nothing written.
-  EXPECT_NE(alvinn("export --onnx " + (dir / "none.alv") + " -o " + (dir / "x.onnx"), dir / "log"), 0);
+  EXPECT_NE(alvinn("export --onnx " + (dir / "none.alv") + " -o " + (dir / "x.onnx"), dir / "log"),
+            0);
   EXPECT_NE(read_text(dir / "log").find("none.alv"), std::string::npos) << read_text(dir / "log");
   EXPECT_FALSE(fs::exists(dir / "x.onnx"));
 }
@@ -125,7 +128,8 @@ TEST(OnnxPolicyCommand, AnExportedMlpAndCnnDriveLikeTheirAlv) {
     ASSERT_EQ(alvinn("export --quiet --onnx " + alv + " -o " + onnx, dir / "log"), 0)
         << read_text(dir / "log");
     const std::string common = " --scenario oval --episodes 2 --workers 2 --length-m 250 --out ";
-    const std::string a = dir / (std::string(arch) + "-alv"), b = dir / (std::string(arch) + "-onnx");
+    const std::string a = dir / (std::string(arch) + "-alv"),
+                      b = dir / (std::string(arch) + "-onnx");
     ASSERT_EQ(alvinn("drive --quiet --policy " + alv + common + a, dir / "a.log"), 0)
         << read_text(dir / "a.log");
     ASSERT_EQ(alvinn("drive --quiet --policy " + onnx + common + b, dir / "b.log"), 0)
@@ -133,8 +137,9 @@ TEST(OnnxPolicyCommand, AnExportedMlpAndCnnDriveLikeTheirAlv) {
     const auto sa = stats_without_policy(a), sb = stats_without_policy(b);
     double worst = 0;
     expect_same_json(sa, sb, kSameDrivingRelTol, arch, &worst);
-    std::printf("[ measured ] %s: drive stats.json .alv vs .onnx, largest relative difference %.3g\n",
-                arch, worst);
+    std::printf(
+        "[ measured ] %s: drive stats.json .alv vs .onnx, largest relative difference %.3g\n", arch,
+        worst);
     // The untrained network steers by what it sees, wrongly: the same interventions both ways
     // are a real comparison, not two cars that never left the lane.
     EXPECT_GT(sa["aggregate"]["interventions"].get<int>(), 0) << arch;
@@ -156,7 +161,8 @@ TEST(OnnxPolicyCommand, BenchScoresAnExportedModelLikeItsAlv) {
   ASSERT_TRUE(a.contains("episodes")) << a.dump(2);
   double worst = 0;
   expect_same_json(a["episodes"], b["episodes"], kSameDrivingRelTol, "episodes", &worst);
-  std::printf("[ measured ] bench results .alv vs .onnx, largest relative difference %.3g\n", worst);
+  std::printf("[ measured ] bench results .alv vs .onnx, largest relative difference %.3g\n",
+              worst);
 }
 
 TEST(OnnxPolicyCommand, AGraphThatBreaksTheContractStopsDriveAndBenchBeforeAnyEpisode) {
@@ -175,10 +181,10 @@ TEST(OnnxPolicyCommand, AGraphThatBreaksTheContractStopsDriveAndBenchBeforeAnyEp
     const std::string log = read_text(dir / "log");
     EXPECT_NE(log.find("alvinn: error: " + file + ": " + problem), std::string::npos) << log;
     EXPECT_FALSE(fs::exists(dir / "run"));
-    EXPECT_NE(alvinn("bench --quiet --suite test-tiny --policy " + file + " --out " +
-                         (dir / "r.json"),
-                     dir / "log"),
-              0);
+    EXPECT_NE(
+        alvinn("bench --quiet --suite test-tiny --policy " + file + " --out " + (dir / "r.json"),
+               dir / "log"),
+        0);
     EXPECT_NE(read_text(dir / "log").find(file + ": " + problem), std::string::npos)
         << read_text(dir / "log");
     EXPECT_FALSE(fs::exists(dir / "r.json"));

@@ -35,11 +35,10 @@ using testing::ScratchDir;
 // A graph of another producer: `input_dims` floats in (0 = a symbolic dimension), Flatten,
 // then a Gemm to `outputs` values (weights `w`, bias `b`), declared as `output_dims`, with
 // the given metadata.
-std::vector<std::uint8_t> foreign_graph(const std::vector<std::int64_t>& input_dims, int outputs,
-                                        float w, float b,
-                                        const std::vector<std::int64_t>& output_dims,
-                                        const std::vector<std::pair<std::string, std::string>>&
-                                            metadata) {
+std::vector<std::uint8_t> foreign_graph(
+    const std::vector<std::int64_t>& input_dims, int outputs, float w, float b,
+    const std::vector<std::int64_t>& output_dims,
+    const std::vector<std::pair<std::string, std::string>>& metadata) {
   std::int64_t per_frame = 1;
   for (std::size_t i = 1; i < input_dims.size(); ++i) per_frame *= input_dims[i];
   auto tensor = [](const std::string& name, std::vector<std::int64_t> dims, std::size_t n,
@@ -116,7 +115,8 @@ std::vector<std::uint8_t> foreign_graph(const std::vector<std::int64_t>& input_d
 
 void write_bytes(const fs::path& p, const std::vector<std::uint8_t>& bytes) {
   std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
 }
 
 // The message of loading `file` as a policy ("" when it loads).
@@ -170,8 +170,7 @@ TEST(OnnxPolicy, AForeignRgbGraphOfAnotherFrameSizeGetsItsCamera) {
   // logits, with the layout of the metadata.
   const Action a = m.policy->act(frame_observation(24, 40, 3, 2), {});
   const std::vector<float> equal(30, 1.0f);
-  EXPECT_FLOAT_EQ(a.curvature_per_m,
-                  nets::decode_curvature(nets::HeadKind::kBins, *m.bins, equal));
+  EXPECT_FLOAT_EQ(a.curvature_per_m, nets::decode_curvature(nets::HeadKind::kBins, *m.bins, equal));
   EXPECT_EQ(a.activations.size(), 30u);
   // The wrong frame is refused, naming the policy.
   try {
@@ -201,16 +200,15 @@ TEST(OnnxPolicy, EachBrokenContractIsOneErrorNamingTheFileAndTheProblem) {
        "the bins head needs 30"},
       {"nometa.onnx", foreign_graph({1, 1, 30, 32}, 30, 0, 0, {1, 30}, {}),
        "no alvinn.head metadata"},
-      {"nokappa.onnx",
-       foreign_graph({1, 1, 30, 32}, 30, 0, 0, {1, 30}, {{"alvinn.head", "bins"}}),
+      {"nokappa.onnx", foreign_graph({1, 1, 30, 32}, 30, 0, 0, {1, 30}, {{"alvinn.head", "bins"}}),
        "missing metadata 'alvinn.bins.kappa_max_per_m'"},
       {"badcount.onnx",
        foreign_graph({1, 1, 30, 32}, 30, 0, 0, {1, 30},
-                     {{"alvinn.head", "bins"}, {"alvinn.bins.count", "thirty"},
+                     {{"alvinn.head", "bins"},
+                      {"alvinn.bins.count", "thirty"},
                       {"alvinn.bins.kappa_max_per_m", "0.03"}}),
        "'alvinn.bins.count' is 'thirty', not a number"},
-      {"head.onnx",
-       foreign_graph({1, 1, 30, 32}, 1, 0, 0, {1, 1}, {{"alvinn.head", "steering"}}),
+      {"head.onnx", foreign_graph({1, 1, 30, 32}, 1, 0, 0, {1, 1}, {{"alvinn.head", "steering"}}),
        "'alvinn.head' is 'steering'"},
       {"scaling.onnx",
        foreign_graph({1, 1, 30, 32}, 1, 0, 0, {1, 1}, {{"alvinn.input.scaling", "minus_one_one"}}),
@@ -234,8 +232,8 @@ TEST(OnnxPolicy, AnExportedModelDecidesAsItsAlvDoes) {
   ScratchDir dir("onnx-same");
   for (const char* arch : {"mlp", "cnn"}) {
     nets::InputSpec in;
-    nets::Model m =
-        nets::make_model(nets::expand_architecture(arch, "t"), nets::HeadKind::kBins, {}, in, 7, "t");
+    nets::Model m = nets::make_model(nets::expand_architecture(arch, "t"), nets::HeadKind::kBins,
+                                     {}, in, 7, "t");
     for (float& p : m.net.params()) p *= 2.0f;
     const fs::path file = dir.file(std::string(arch) + ".onnx");
     nets::onnx::save_onnx(m, file);
