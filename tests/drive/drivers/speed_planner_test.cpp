@@ -10,6 +10,9 @@
 #include "drive/episodes/vehicle.h"
 #include "drive/world/route_lanes.h"
 #include "drive/world/route_planner.h"
+#include "drive/world/scenario.h"
+#include "common/error.h"
+#include "tests/drive/test_util.h"
 
 namespace alvinn::drive {
 namespace {
@@ -296,6 +299,37 @@ TEST(SpeedPlanner, YieldsToAPriorityFoeAndGoesWhenItHasPassed) {
   });
   EXPECT_GT(min_v, 9.0);
   EXPECT_GT(s, 110);
+}
+
+TEST(PlannerParams, ComeFromTheScenariosPlannerTable) {
+  testing::ScratchDir dir("planner-keys");
+  testing::write_text(dir.file("x.net.xml"), "<net/>");
+  const std::string base = "[network]\nnet = \"x.net.xml\"\n";
+  const Scenario d = parse_scenario(base, dir.file("s.toml"), dir.path().string());
+  EXPECT_DOUBLE_EQ(d.planner.lateral_accel_mps2, 2.5);
+  EXPECT_DOUBLE_EQ(d.planner.comfort_decel_mps2, 2.0);
+  EXPECT_TRUE(d.planner.lane_speed_limits);
+  const Scenario s = parse_scenario(base +
+                                        "[planner]\nlateral_accel_mps2 = 3.5\n"
+                                        "comfort_decel_mps2 = 1.5\nstop_decel_mps2 = 4\n"
+                                        "stop_margin_m = 2\nyield_gap_s = 3\n"
+                                        "lane_speed_limits = false\n",
+                                    dir.file("s.toml"), dir.path().string());
+  EXPECT_DOUBLE_EQ(s.planner.lateral_accel_mps2, 3.5);
+  EXPECT_DOUBLE_EQ(s.planner.comfort_decel_mps2, 1.5);
+  EXPECT_DOUBLE_EQ(s.planner.stop_decel_mps2, 4);
+  EXPECT_DOUBLE_EQ(s.planner.stop_margin_m, 2);
+  EXPECT_DOUBLE_EQ(s.planner.yield_gap_s, 3);
+  EXPECT_FALSE(s.planner.lane_speed_limits);
+  // Out of range: one error naming the file and the key.
+  try {
+    parse_scenario(base + "[planner]\nlateral_accel_mps2 = 0\n", dir.file("s.toml"),
+                   dir.path().string());
+    ADD_FAILURE() << "accepted a lateral acceleration of 0";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("s.toml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("lateral_accel_mps2"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
