@@ -42,7 +42,7 @@ RouteLayout route_layout(const RoadGraph& g, const std::vector<std::string>& rou
     c.from_lane = a.lane;
     c.s_stop_m = a.s_end_m;
     c.s_exit_m = std::max(b.s_begin_m, a.s_end_m);
-    c.turn_rad = wrap_angle(path.heading_at(c.s_exit_m + 1.0) - path.heading_at(c.s_stop_m - 1.0));
+    c.turn_rad = wrap_angle(path.heading_at(c.s_exit_m + 5.0) - path.heading_at(c.s_stop_m - 5.0));
     // The connection into the next edge: to the lane the path takes when there is one, else
     // to any lane of that edge (the path changes lane across the junction).
     const auto& next = g.lanes(b.edge);

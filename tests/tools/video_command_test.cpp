@@ -180,7 +180,8 @@ TEST(VideoCommand, DriveWritesTheEpisodeVideoWithOneFramePerStep) {
   EXPECT_EQ(s.at("nb_read_frames"), std::to_string(steps));
   EXPECT_EQ(s.at("r_frame_rate"), "10/1");  // the oval's control rate
   EXPECT_EQ(s.at("width").get<int>(), 616);
-  EXPECT_EQ(s.at("height").get<int>(), 396);
+  // 396 + the HUD's third line (the infractions, 16 px) that a drive's recording now has.
+  EXPECT_EQ(s.at("height").get<int>(), 412);
   cv::VideoCapture cap(video, cv::CAP_FFMPEG);
   ASSERT_TRUE(cap.isOpened());
   cv::Mat f, first;
