@@ -61,8 +61,8 @@ double mean_squared_error(const Tensor& outputs, const float* targets, Tensor* g
   return total / denom;
 }
 
-double gaussian_nll(const Tensor& outputs, const float* targets, Tensor* grad,
-                    const float* weights, int divide_by) {
+double gaussian_nll(const Tensor& outputs, const float* targets, Tensor* grad, const float* weights,
+                    int divide_by) {
   const int n = outputs.n();
   ALVINN_CHECK(divide_by >= 0);
   const double denom = divide_by > 0 ? divide_by : n;  // of the mean

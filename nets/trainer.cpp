@@ -47,7 +47,8 @@ double batch_loss(DataParallel& dp, const std::vector<BatchBuffers>& b, int n) {
   bool started = false;
   for (int s = 0; s < dp.shards(); ++s) {
     if (dp.range(n, s).count == 0) continue;
-    loss = started ? loss + b[static_cast<std::size_t>(s)].loss : b[static_cast<std::size_t>(s)].loss;
+    const double share = b[static_cast<std::size_t>(s)].loss;
+    loss = started ? loss + share : share;
     started = true;
   }
   return loss;
@@ -135,7 +136,8 @@ Metrics evaluate_with(Model& m, const TrainingSet& set, DataParallel& dp,
     sum.loss += batch_loss(dp, bufs, n) * n;
     for (int s = 0; s < dp.shards(); ++s) {
       const int count = dp.range(n, s).count;
-      if (count > 0) sum.add_shard(m, dp.workspace(s), bufs[static_cast<std::size_t>(s)], count, decode);
+      if (count > 0)
+        sum.add_shard(m, dp.workspace(s), bufs[static_cast<std::size_t>(s)], count, decode);
     }
   }
   return sum.result();
