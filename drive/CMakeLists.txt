@@ -34,7 +34,6 @@ add_custom_command(OUTPUT ${embedded_cpp}
 
 add_library(alvinn_drive STATIC
   ${embedded_cpp}
-  world/link_query.cpp
   world/path.cpp
   world/route_planner.cpp
   world/network_build.cpp

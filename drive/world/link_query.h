@@ -3,7 +3,7 @@
 // this instant: SUMO's link state (traffic light colour or right-of-way class) and, when the
 // connection must yield, the first priority vehicle approaching a foe lane. The episode's
 // infraction checks ask this when the ego's front crosses a stop line. Behind drive::World
-// (only world/ touches libsumo); valid while the World lives.
+// (implemented in world.cpp, the one libsumo user); valid while the World lives.
 
 #include <string>
 
