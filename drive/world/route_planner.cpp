@@ -25,7 +25,11 @@ const std::vector<const LaneGeometry*> kNoLanes;
 
 // " (or closed to a CLASS)": the words an edge the graph lacks needs when the graph has
 // left lanes out for the vehicle class.
-std::string class_note(const RoadGraph& g) {
+std::string class_note(const RoadGraph& g, const std::string& edge) {
+  const std::string allowed = g.classes_of_closed_edge(edge);
+  if (!allowed.empty()) {
+    return " for vehicle class '" + g.vehicle_class() + "': its lanes allow only " + allowed;
+  }
   return " (or none of its lanes is open to vehicle class '" + g.vehicle_class() + "')";
 }
 
@@ -51,7 +55,13 @@ bool lane_allows(const LaneGeometry& lane, const std::string& vclass) {
 RoadGraph::RoadGraph(const RoadNetwork& net, const std::string& vehicle_class)
     : vclass_(vehicle_class) {
   for (const LaneGeometry& l : net.lanes) {
-    if (l.internal || !lane_allows(l, vclass_)) continue;
+    if (l.internal) continue;
+    if (!lane_allows(l, vclass_)) {
+      auto& classes = closed_[l.edge_id];
+      for (const auto& c : l.allowed)
+        if (std::find(classes.begin(), classes.end(), c) == classes.end()) classes.push_back(c);
+      continue;
+    }
     lane_by_id_[l.id] = &l;
     Edge& e = edges_[l.edge_id];
     if (static_cast<int>(e.lanes.size()) <= l.index) e.lanes.resize(l.index + 1, nullptr);
@@ -62,6 +72,14 @@ RoadGraph::RoadGraph(const RoadNetwork& net, const std::string& vehicle_class)
     ids_.push_back(id);
   }
   std::sort(ids_.begin(), ids_.end());
+}
+
+std::string RoadGraph::classes_of_closed_edge(const std::string& edge) const {
+  const auto it = closed_.find(edge);
+  if (it == closed_.end() || has_edge(edge)) return "";
+  std::string text;
+  for (const auto& c : it->second) text += (text.empty() ? "" : ", ") + c;
+  return text;
 }
 
 const LaneGeometry* RoadGraph::lane(const std::string& lane_id) const {
@@ -122,7 +140,7 @@ std::vector<std::string> check_route(const RoadGraph& g, const std::vector<std::
   for (const auto& e : route) {
     if (!g.has_edge(e))
       problems.push_back("ego route edge '" + e + "' does not exist in the network" +
-                         class_note(g));
+                         class_note(g, e));
   }
   if (!problems.empty()) return problems;
   for (std::size_t i = 0; i + 1 < route.size(); ++i) {
@@ -424,12 +442,12 @@ std::vector<std::string> plan_ego_route(const RoadGraph& g, const Scenario& s, d
   }
   if (!s.ego_start_edge.empty()) {
     Problems problems;
-    problems.need(
-        g.has_edge(s.ego_start_edge),
-        "ego start edge '" + s.ego_start_edge + "' does not exist in the network" + class_note(g));
+    problems.need(g.has_edge(s.ego_start_edge), "ego start edge '" + s.ego_start_edge +
+                                                    "' does not exist in the network" +
+                                                    class_note(g, s.ego_start_edge));
     problems.need(s.ego_destination.empty() || g.has_edge(s.ego_destination),
                   "ego destination edge '" + s.ego_destination + "' does not exist in the network" +
-                      class_note(g));
+                      class_note(g, s.ego_destination));
     problems.throw_if_any(source);
     if (s.ego_destination.empty())
       return turning_route(g, s.ego_start_edge, min_length_m, seed, s.ego_lane);

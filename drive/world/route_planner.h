@@ -49,6 +49,9 @@ class RoadGraph {
   std::vector<const LaneGeometry*> lanes_to(const std::string& from, const std::string& to) const;
   // All edge ids in a fixed (sorted) order.
   const std::vector<std::string>& edge_ids() const { return ids_; }
+  // For an edge of the network whose lanes are all closed to the class: the classes they
+  // allow ("bus, taxi"); "" otherwise.
+  std::string classes_of_closed_edge(const std::string& edge) const;
 
  private:
   struct Edge {
@@ -58,6 +61,7 @@ class RoadGraph {
   std::unordered_map<std::string, Edge> edges_;
   std::unordered_map<std::string, const LaneGeometry*> lane_by_id_;
   std::vector<std::string> ids_;
+  std::unordered_map<std::string, std::vector<std::string>> closed_;  // edge -> its classes
 };
 
 // Checks the route (every edge exists, consecutive edges are connected, looping closes) and

@@ -1,3 +1,5 @@
+#include "drive/suites/suite.h"
+
 #include <gtest/gtest.h>
 
 #include <set>
@@ -5,7 +7,6 @@
 
 #include "common/error.h"
 #include "drive/world/scenario.h"
-#include "drive/suites/suite.h"
 
 namespace alvinn::drive {
 namespace {
@@ -51,7 +52,10 @@ TEST(Suite, StandardCoversEveryBuiltinScenarioAGeneratedNetworkAndConditions) {
     clear = clear || !c.appearance_randomised;
     traffic.insert(c.traffic_label);
   }
-  for (const auto& b : builtin_scenarios()) EXPECT_TRUE(scenarios.count(b.name)) << b.name;
+  // standard-v1 predates the town (junction scenarios belong to its successor).
+  for (const auto& b : builtin_scenarios()) {
+    if (b.name != "town") EXPECT_TRUE(scenarios.count(b.name)) << b.name;
+  }
   EXPECT_TRUE(generated);
   EXPECT_TRUE(randomised);
   EXPECT_TRUE(clear);

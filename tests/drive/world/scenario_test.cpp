@@ -1,4 +1,3 @@
-#include "drive/world/network_build.h"
 #include "drive/world/scenario.h"
 
 #include <gtest/gtest.h>
@@ -6,6 +5,7 @@
 #include <filesystem>
 
 #include "common/error.h"
+#include "drive/world/network_build.h"
 #include "tests/drive/test_util.h"
 
 namespace alvinn::drive {
@@ -36,7 +36,8 @@ TEST(Scenario, BuiltinsMaterialiseAndLoadWithTraffic) {
     const Scenario s = materialize_builtin(b.name, dir.file("b"));
     EXPECT_EQ(s.name, b.name);
     EXPECT_GT(s.traffic_vehicles, 0);
-    EXPECT_FALSE(s.ego_route.empty());
+    // The town has no route of its own: one is planned per episode seed.
+    EXPECT_NE(s.ego_route.empty(), b.name != "town") << b.name;
     EXPECT_TRUE(std::filesystem::exists(s.nodes_file));
   }
 }
