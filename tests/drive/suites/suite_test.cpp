@@ -54,7 +54,8 @@ TEST(Suite, StandardCoversEveryBuiltinScenarioAGeneratedNetworkAndConditions) {
   }
   // standard-v1 predates the town (junction scenarios belong to its successor).
   for (const auto& b : builtin_scenarios()) {
-    if (b.name != "town") EXPECT_TRUE(scenarios.count(b.name)) << b.name;
+    if (b.name == "town") continue;
+    EXPECT_TRUE(scenarios.count(b.name)) << b.name;
   }
   EXPECT_TRUE(generated);
   EXPECT_TRUE(randomised);
