@@ -82,19 +82,22 @@ Suite standard_v1() {
   return s;
 }
 
-// standard-v2: v1's conditions, a grid of junctions (turns), CARLA's infractions in the
-// score and stuck episodes ended after 60 s.
+// standard-v2: v1's conditions, the built-in town (traffic lights, turns both ways) and a
+// generated grid of junctions, CARLA's infractions in the score and stuck episodes ended
+// after 60 s.
 Suite standard_v2() {
   Suite s = standard_v1();
   s.version = 2;
   s.description =
       "standard-v1's conditions (every built-in track, a netgenerate random network, nominal "
-      "and dense traffic, nominal and randomised looks) plus a netgenerate 4x4 grid with "
+      "and dense traffic, nominal and randomised looks) plus the built-in town (traffic "
+      "lights, give-way junctions, turns both ways) and a netgenerate 4x4 grid with "
       "junction turns; CARLA leaderboard infractions (red lights, failures to yield, off-road, "
       "missed turns) in the score; an ego that stands still 60 s ends stuck; 1 km per "
       "episode, 2 seeds per condition.";
   s.scoring.rules = 2;
   s.stuck_s = 60;
+  s.conditions.push_back(condition("town", 40, "nominal", false, 1000, {1001, 1002}));
   SuiteCondition g = condition("grid-net", 25, "nominal", false, 1000, {1001, 1002});
   g.kind = NetworkKind::kGenerated;
   g.scenario.clear();

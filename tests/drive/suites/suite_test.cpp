@@ -19,7 +19,7 @@ TEST(Suite, StandardV1HashIsPinned) {
   EXPECT_EQ(suite_hash(standard()), "b83980b9b6fb5a5d") << suite_canonical_json(standard());
 }
 
-TEST(Suite, StandardV2IsV1PlusAGridWithCarlaInfractionsAndStuckEpisodes) {
+TEST(Suite, StandardV2IsV1PlusTheTownAndAGridWithCarlaInfractionsAndStuckEpisodes) {
   const Suite v1 = standard(), v2 = resolve_suite("standard-v2");
   EXPECT_EQ(v2.version, 2);
   EXPECT_EQ(v1.scoring.rules, 1);
@@ -32,10 +32,17 @@ TEST(Suite, StandardV2IsV1PlusAGridWithCarlaInfractionsAndStuckEpisodes) {
   EXPECT_EQ(v2.scoring.yield_failure, 0.70);
   EXPECT_EQ(v2.scoring.intervention, 0.70);
   EXPECT_EQ(v2.scoring.lane_departure, 0.95);
-  ASSERT_EQ(v2.conditions.size(), v1.conditions.size() + 1);
+  ASSERT_EQ(v2.conditions.size(), v1.conditions.size() + 2);
   for (std::size_t i = 0; i < v1.conditions.size(); ++i)
     EXPECT_EQ(v2.conditions[i].id, v1.conditions[i].id);
+  // The junction scenarios: the built-in town (lights, turns both ways) and a generated grid;
+  // with them v2 drives every built-in scenario.
+  EXPECT_EQ(v2.conditions[v1.conditions.size()].scenario, "town");
   EXPECT_EQ(v2.conditions.back().generator, "grid");
+  std::set<std::string> v2_scenarios;
+  for (const auto& c : v2.conditions)
+    if (c.kind == NetworkKind::kBuiltin) v2_scenarios.insert(c.scenario);
+  for (const auto& b : builtin_scenarios()) EXPECT_TRUE(v2_scenarios.count(b.name)) << b.name;
   EXPECT_NE(suite_hash(v2), suite_hash(v1));
   // v1's canonical text has none of v2's keys (its hash is pinned above).
   EXPECT_EQ(suite_canonical_json(v1).find("red_light"), std::string::npos);
