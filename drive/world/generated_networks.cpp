@@ -60,24 +60,6 @@ std::vector<std::string> netgenerate_args(const GeneratedSpec& spec) {
   return a;
 }
 
-// Runs netgenerate with `argv` (output `out` added) into a temporary that replaces `out`
-// only when complete.
-void run_netgenerate(std::vector<std::string> argv, const std::string& out, const std::string& log,
-                     const std::string& source) {
-  const fs::path tmp = temporary_path(out);
-  const FileLock owner = own_temporary(tmp);
-  argv.insert(argv.end(), {"-o", tmp.string()});
-  std::error_code ec;
-  fs::remove(log, ec);
-  const int rc = run_command(argv, log);
-  if (rc != 0 || !fs::is_regular_file(tmp)) {
-    fs::remove(tmp, ec);
-    throw Error(source,
-                "netgenerate failed (exit " + std::to_string(rc) + "): " + tail_of_file(log, 4));
-  }
-  commit_temporary(tmp, out);
-}
-
 // The value of attribute `name` in the XML tag `tag` ("" when absent).
 std::string attribute(const std::string& tag, const std::string& name) {
   const std::string key = " " + name + "=\"";

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <utility>
 #include <vector>
 
 #include "common/error.h"
@@ -129,6 +130,12 @@ std::string generate_network(const std::string& generator, std::uint64_t seed,
                              "--rand.max-distance", "300", "--rand.min-angle", "60",
                              "--default.lanenumber", "1"});
   }
+  run_netgenerate(std::move(argv), out, log, source);
+  return out;
+}
+
+void run_netgenerate(std::vector<std::string> argv, const std::string& out,
+                     const std::string& log, const std::string& source) {
   const fs::path tmp = temporary_path(out);
   const FileLock owner = own_temporary(tmp);
   argv.insert(argv.end(), {"-o", tmp.string()});
@@ -141,7 +148,6 @@ std::string generate_network(const std::string& generator, std::uint64_t seed,
                 "netgenerate failed (exit " + std::to_string(rc) + "): " + tail_of_file(log, 4));
   }
   commit_temporary(tmp, out);
-  return out;
 }
 
 }  // namespace alvinn::drive

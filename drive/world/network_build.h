@@ -31,6 +31,12 @@ std::vector<std::string> osm_import_options();
 void import_osm(const std::string& osm_file, const std::string& out_file,
                 const std::string& log_file);
 
+// Runs netgenerate with `argv` (starting with "netgenerate"; "-o OUT" is added) into a
+// temporary that replaces `out` only when complete, its output in `log`. Throws
+// alvinn::Error naming `source` with netgenerate's last words when it fails.
+void run_netgenerate(std::vector<std::string> argv, const std::string& out,
+                     const std::string& log, const std::string& source);
+
 // Generates a network with netgenerate into DIR/generated.net.xml and returns that path:
 // `generator` "grid" (4 x 4 junctions, 200 m blocks) or "rand" (long edges, gentle angles,
 // one lane), with netgenerate's --seed. Throws alvinn::Error naming `source` (what asked for
