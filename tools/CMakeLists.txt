@@ -20,6 +20,11 @@ add_executable(alvinn
   scratch_dir.cpp
 )
 alvinn_target_defaults(alvinn)
+# A sanitized alvinn loads SUMO networks in-process too (`alvinn net`, `render`): what Xerces-C
+# and Mesa keep at exit is theirs (tests/lsan_suppressions.cpp), as in the tests.
+if(ALVINN_SANITIZE)
+  target_sources(alvinn PRIVATE ${PROJECT_SOURCE_DIR}/tests/lsan_suppressions.cpp)
+endif()
 target_link_libraries(alvinn PRIVATE
   alvinn::common alvinn::nets alvinn::render alvinn::datasets alvinn::drive alvinn::leaderboard alvinn::saliency alvinn::report
   CLI11::CLI11)

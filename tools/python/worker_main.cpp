@@ -41,11 +41,12 @@ using nlohmann::json;
 
 // Appends `n` elements of `data` as array `name` to a reply.
 template <typename T>
-void add_array(Reply& r, const std::string& name, const char* dtype, std::vector<std::int64_t> shape,
-               const T* data, std::size_t n) {
+void add_array(Reply& r, const std::string& name, const char* dtype,
+               std::vector<std::int64_t> shape, const T* data, std::size_t n) {
   json& arrays = r.header["arrays"];
   if (arrays.is_null()) arrays = json::array();
-  arrays.push_back({{"name", name}, {"dtype", dtype}, {"shape", shape}, {"offset", r.payload.size()}});
+  arrays.push_back(
+      {{"name", name}, {"dtype", dtype}, {"shape", shape}, {"offset", r.payload.size()}});
   r.payload.append(reinterpret_cast<const char*>(data), n * sizeof(T));
 }
 
@@ -59,7 +60,8 @@ Reply read_episode(const json& req) {
   const datasets::Episode e = datasets::read_episode_file_checked(path);
   Reply r;
   const auto n = static_cast<std::int64_t>(e.steps());
-  add_array(r, "frames", "uint8", {n, e.rows, e.cols, e.channels}, e.frames.data(), e.frames.size());
+  add_array(r, "frames", "uint8", {n, e.rows, e.cols, e.channels}, e.frames.data(),
+            e.frames.size());
   add_vector(r, "time_s", "float64", e.time_s);
   add_vector(r, "expert_curvature_per_m", "float64", e.expert_curvature_per_m);
   add_vector(r, "expert_bin", "int32", e.expert_bin);
@@ -92,13 +94,16 @@ Reply read_episode(const json& req) {
 
 // A typed view of array `name` of a request's payload, checked against `count` elements.
 template <typename T>
-const T* request_array(const json& req, const std::string& payload, const std::string& name,
-                       std::size_t count) {
+std::vector<T> request_array(const json& req, const std::string& payload, const std::string& name,
+                             std::size_t count) {
   const json& a = req.at("arrays").at(name);
   const std::size_t offset = a.at("offset").get<std::size_t>();
   if (offset + count * sizeof(T) > payload.size())
     throw Error("alvinn", "internal: array '" + name + "' runs past the request's payload");
-  return reinterpret_cast<const T*>(payload.data() + offset);
+  // Copied out: an array's offset in the payload need not be aligned for T.
+  std::vector<T> out(count);
+  if (count > 0) std::memcpy(out.data(), payload.data() + offset, count * sizeof(T));
+  return out;
 }
 
 Reply write_episode(const json& req, const std::string& payload) {
@@ -113,12 +118,17 @@ Reply write_episode(const json& req, const std::string& payload) {
   e.beta = req.value("beta", 1.0);
   e.control_rate_hz = req.value("control_rate_hz", 10.0);
   e.program_version = ALVINN_VERSION;
-  const std::uint8_t* frames = request_array<std::uint8_t>(req, payload, "frames", n * e.frame_bytes());
-  const double* expert = request_array<double>(req, payload, "expert_curvature_per_m", n);
-  const double* driver = request_array<double>(req, payload, "driver_curvature_per_m", n);
-  const std::uint8_t* who = request_array<std::uint8_t>(req, payload, "driver_is_expert", n);
-  const double* offset = request_array<double>(req, payload, "lateral_offset_m", n);
-  const std::uint8_t* intervention = request_array<std::uint8_t>(req, payload, "intervention", n);
+  const std::vector<std::uint8_t> frames =
+      request_array<std::uint8_t>(req, payload, "frames", n * e.frame_bytes());
+  const std::vector<double> expert =
+      request_array<double>(req, payload, "expert_curvature_per_m", n);
+  const std::vector<double> driver =
+      request_array<double>(req, payload, "driver_curvature_per_m", n);
+  const std::vector<std::uint8_t> who =
+      request_array<std::uint8_t>(req, payload, "driver_is_expert", n);
+  const std::vector<double> offset = request_array<double>(req, payload, "lateral_offset_m", n);
+  const std::vector<std::uint8_t> intervention =
+      request_array<std::uint8_t>(req, payload, "intervention", n);
   const double dt = 1.0 / e.control_rate_hz;
   for (std::size_t i = 0; i < n; ++i) {
     datasets::Step s;
@@ -129,7 +139,8 @@ Reply write_episode(const json& req, const std::string& payload) {
     s.driver_is_expert = who[i] != 0;
     s.lateral_offset_m = offset[i];
     s.intervention = intervention[i] != 0;
-    e.append(s, std::span<const std::uint8_t>(frames + i * e.frame_bytes(), e.frame_bytes()));
+    e.append(s,
+             std::span<const std::uint8_t>(frames.data() + i * e.frame_bytes(), e.frame_bytes()));
   }
   const auto problems = e.problems();
   if (!problems.empty()) {
@@ -179,7 +190,8 @@ Reply predict(const json& req, const std::string& payload) {
   const nets::InputSpec& in = m.input;
   const std::size_t n = req.at("n").get<std::size_t>();
   const std::size_t frame = static_cast<std::size_t>(in.height) * in.width * in.channels;
-  const std::uint8_t* frames = request_array<std::uint8_t>(req, payload, "frames", n * frame);
+  const std::vector<std::uint8_t> frames =
+      request_array<std::uint8_t>(req, payload, "frames", n * frame);
   const std::size_t units = m.net.output_shape().size();
   std::vector<float> outputs(n * units), probs(n * units);
   std::vector<double> curvature(n);
@@ -191,7 +203,7 @@ Reply predict(const json& req, const std::string& payload) {
   std::vector<std::uint8_t> chw(frame * kChunk);
   for (std::size_t at = 0; at < n; at += kChunk) {
     const int b = static_cast<int>(std::min<std::size_t>(kChunk, n - at));
-    const std::uint8_t* src = frames + at * frame;
+    const std::uint8_t* src = frames.data() + at * frame;
     if (in.channels > 1) {
       const int hw = in.height * in.width;
       for (int k = 0; k < b; ++k)
@@ -207,8 +219,10 @@ Reply predict(const json& req, const std::string& payload) {
       std::copy(out.begin(), out.end(), outputs.begin() + (at + k) * units);
       curvature[at + k] = nets::decode_curvature(m.head, m.bins, out);
       const std::span<float> p(probs.data() + (at + k) * units, units);
-      if (m.head == nets::HeadKind::kBins) nets::softmax(out, p);
-      else std::copy(out.begin(), out.end(), p.begin());
+      if (m.head == nets::HeadKind::kBins)
+        nets::softmax(out, p);
+      else
+        std::copy(out.begin(), out.end(), p.begin());
     }
   }
   Reply r;
