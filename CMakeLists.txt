@@ -19,6 +19,7 @@ option(ALVINN_BENCH "Build the benchmarks under tools/bench" OFF)
 option(ALVINN_FUZZ "Build the libFuzzer harnesses (clang only; tools/fuzz.sh makes this build)" OFF)
 option(ALVINN_FUZZ_TESTS "CTest also builds the libFuzzer harnesses with clang and runs each for 5 s" OFF)
 # The Python package (tools/python/): built when pybind11 and Debian's python3 headers are found.
+option(ALVINN_MPI "Run dagger, collect and bench across MPI ranks (Open MPI: libopenmpi-dev); off or not found: one process" ON)
 option(ALVINN_PYTHON "Build the Python package alvinn (pybind11, Debian's /usr/bin/python3)" ON)
 option(ALVINN_BENCH_TORCH "Build the libtorch side-by-side benchmark (needs libtorch-dev)" OFF)
 

@@ -20,6 +20,18 @@ if(ALVINN_BENCH)
   find_package(benchmark REQUIRED)
 endif()
 
+# MPI (issue 18): only tools/mpi/mpi_session.cpp includes mpi.h. Missing: one process only, and
+# a launch by mpirun is refused with a clear message (tools/mpi/mpi_session_none.cpp).
+set(ALVINN_MPI_FOUND OFF)
+if(ALVINN_MPI)
+  find_package(MPI COMPONENTS C)
+  if(MPI_C_FOUND)
+    set(ALVINN_MPI_FOUND ON)
+  else()
+    message(STATUS "alvinn: no MPI (needs libopenmpi-dev and openmpi-bin: tools/install-deps.sh)")
+  endif()
+endif()
+
 # The Python package: Debian's interpreter (the python3 first on PATH may be another build
 # that sees none of Debian's modules) and its pybind11-dev. Missing: the package is skipped.
 set(ALVINN_PYTHON_FOUND OFF)

@@ -11,6 +11,7 @@ add_library(alvinn_common STATIC
   number_text.cpp
   output_files.cpp
   problems.cpp
+  ranks.cpp
   steering_bins.cpp
   file_lock.cpp
   text_file.cpp

@@ -62,6 +62,7 @@ add_library(alvinn_drive STATIC
   episodes/episode_recorder.cpp
   episodes/episode_runner.cpp
   episodes/monitor.cpp
+  episodes/ranked_workers.cpp
   episodes/rollout.cpp
   episodes/run_episode.cpp
   episodes/stats.cpp

@@ -75,6 +75,24 @@ void DataParallel::step(int n, Optimizer& opt, std::span<float> params, float lr
       &job);
 }
 
+std::span<const float> DataParallel::summed_grads(int n) {
+  ALVINN_CHECK(n >= 0 && n <= capacity_);
+  summed_.resize(params_);
+  bool started = false;
+  for (int s = 0; s < shards(); ++s) {
+    if (range(n, s).count == 0) continue;
+    const std::span<const float> g = workspaces_[static_cast<std::size_t>(s)].param_grads();
+    if (!started) {
+      std::copy(g.begin(), g.end(), summed_.begin());
+      started = true;
+    } else {
+      for (std::size_t i = 0; i < params_; ++i) summed_[i] += g[i];
+    }
+  }
+  if (!started) std::fill(summed_.begin(), summed_.end(), 0.0f);
+  return summed_;
+}
+
 std::span<const float> DataParallel::param_grads() const {
   if (shards() == 1) return workspaces_[0].param_grads();
   return summed_;

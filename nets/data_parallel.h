@@ -62,6 +62,12 @@ class DataParallel {
   // network's) with learning rate lr, both split over the threads in fixed slices.
   void step(int n, Optimizer& opt, std::span<float> params, float lr);
 
+  // After every shard with samples in a batch of n (0 allowed) ran Network::backward: their
+  // parameter gradients summed in shard order (step()'s sum, without the update), on the
+  // calling thread; zeros when no shard has samples. For a sum across processes (the trainer's
+  // ranks), which then takes the step itself.
+  std::span<const float> summed_grads(int n);
+
   // The batch gradient of the last step (dLoss/dParams, summed over the shards).
   std::span<const float> param_grads() const;
 

@@ -2,9 +2,13 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <memory>
 #include <numeric>
+#include <string>
 
 #include "common/error.h"
+#include "common/ranks.h"
 #include "nets/data_parallel.h"
 #include "nets/losses.h"
 #include "nets/thread_pool.h"
@@ -206,9 +210,27 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
   const bool have_val = validation != nullptr && validation->size() > 0;
 
   const int batch = config.batch;
+  // Across ranks each rank a fixed part of every batch (TrainConfig::ranks), its part cut
+  // into the threads' shards; alone the part is the whole batch.
+  Ranks* ranks = config.ranks != nullptr && config.ranks->size() > 1 ? config.ranks : nullptr;
+  const int n_ranks = ranks ? ranks->size() : 1, my_rank = ranks ? ranks->rank() : 0;
+  const auto rank_part = [&](int n) {
+    const int first = static_cast<int>(static_cast<long long>(n) * my_rank / n_ranks);
+    const int end = static_cast<int>(static_cast<long long>(n) * (my_rank + 1) / n_ranks);
+    return DataParallel::Range{first, end - first};
+  };
   // Each thread a fixed shard of every batch (nets/data_parallel.h).
-  DataParallel dp(model.net, batch, active_isa(), &pool);
+  DataParallel dp(model.net, ranks ? (batch + n_ranks - 1) / n_ranks : batch, active_isa(), &pool);
   std::vector<BatchBuffers> bufs = shard_buffers(model, dp);
+  // Validation on every rank whole, in the single process's batches (its metrics' bits).
+  std::unique_ptr<DataParallel> val_dp;
+  std::vector<BatchBuffers> val_bufs;
+  if (ranks) {
+    val_dp = std::make_unique<DataParallel>(model.net, batch, active_isa(), &pool);
+    val_bufs = shard_buffers(model, *val_dp);
+  }
+  std::vector<float> total_grad(ranks ? model.net.param_count() : 0), rank_grad(total_grad.size());
+  std::string msg;
   Optimizer opt(config.optimizer, model.net.param_count());
   std::vector<float> best_params(model.net.params().begin(), model.net.params().end());
 
@@ -223,14 +245,16 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
     std::size_t seen = 0;
     std::size_t start = 0;
     int n = 0;
+    DataParallel::Range part;  // this rank's part of the batch
     // One shard's forward and backward; the head's gradient is divided by the whole batch
-    // so that the shards' gradients add up to the batch's.
+    // so that the shards' (and the ranks') gradients add up to the batch's.
     auto pass = [&](int s) {
-      const DataParallel::Range r = dp.range(n, s);
+      const DataParallel::Range r = dp.range(part.count, s);
       if (r.count == 0) return;
       BatchBuffers& b = bufs[static_cast<std::size_t>(s)];
       Workspace& ws = dp.workspace(s);
-      train_set.fill(std::span<const std::size_t>(train_idx.data() + start + r.first, r.count),
+      train_set.fill(std::span<const std::size_t>(
+                         train_idx.data() + start + part.first + r.first, r.count),
                      b.frames.data(), b.curvature.data(), b.weights.data());
       normalise_frames(model.input, b.frames.data(), r.count, ws.input());
       model.net.forward(ws);
@@ -239,10 +263,44 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
     };
     for (; start < train_idx.size(); start += batch) {
       n = static_cast<int>(std::min<std::size_t>(batch, train_idx.size() - start));
+      part = rank_part(n);
       dp.for_each_shard(pass);
-      loss_sum += batch_loss(dp, bufs, n) * n;
       seen += n;
-      dp.step(n, opt, model.net.params(), lr);
+      if (!ranks) {
+        loss_sum += batch_loss(dp, bufs, n) * n;
+        dp.step(n, opt, model.net.params(), lr);
+        continue;
+      }
+      // Each rank's loss share and gradient, gathered; summed in rank order (a fixed order,
+      // unlike MPI_Allreduce's), skipping ranks without samples, as the shards do.
+      const double my_loss = part.count > 0 ? batch_loss(dp, bufs, part.count) : 0.0;
+      const std::span<const float> g = dp.summed_grads(part.count);
+      msg.assign(reinterpret_cast<const char*>(&my_loss), sizeof my_loss);
+      msg.append(reinterpret_cast<const char*>(g.data()), g.size_bytes());
+      const std::vector<std::string> all = ranks->all_gather(msg);
+      double loss = 0;
+      bool started = false;
+      for (int r = 0; r < n_ranks; ++r) {
+        const std::string& m = all[static_cast<std::size_t>(r)];
+        ALVINN_CHECK(m.size() == msg.size());
+        const long long first = static_cast<long long>(n) * r / n_ranks;
+        if (static_cast<long long>(n) * (r + 1) / n_ranks == first) continue;
+        double l = 0;
+        std::memcpy(&l, m.data(), sizeof l);
+        if (!started) {
+          loss = l;
+          std::memcpy(total_grad.data(), m.data() + sizeof l, g.size_bytes());
+          started = true;
+        } else {
+          loss += l;
+          std::memcpy(rank_grad.data(), m.data() + sizeof l, g.size_bytes());
+          for (std::size_t i = 0; i < total_grad.size(); ++i) total_grad[i] += rank_grad[i];
+        }
+      }
+      rank_traffic().gradient_bytes += msg.size() * 2 * static_cast<std::size_t>(n_ranks - 1);
+      ++rank_traffic().gradient_steps;
+      loss_sum += loss * n;
+      opt.step(model.net.params(), total_grad, lr);
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -251,7 +309,10 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
     rep.learning_rate = lr;
     rep.train_loss = loss_sum / seen;
     rep.samples_per_s = seconds > 0 ? seen / seconds : 0;
-    if (have_val) rep.validation = evaluate_with(model, *validation, dp, bufs, config.decode);
+    if (have_val) {
+      rep.validation = ranks ? evaluate_with(model, *validation, *val_dp, val_bufs, config.decode)
+                             : evaluate_with(model, *validation, dp, bufs, config.decode);
+    }
     // Without validation the last epoch counts as the best.
     const double score = have_val ? rep.validation.loss : -epoch;
     if (score < best_loss) {

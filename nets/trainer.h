@@ -11,6 +11,10 @@
 #include "nets/optimizer.h"
 #include "nets/training_set.h"
 
+namespace alvinn {
+class Ranks;
+}
+
 namespace alvinn::nets {
 
 // Settings of one training run (validated by validate_train_config).
@@ -23,6 +27,13 @@ struct TrainConfig {
   double validation_fraction = 0.2;
   int patience = 0;                      // stop after this many epochs without improvement; 0 = off
   int threads = 1;                       // threads of this run's own pool: shards of each batch
+  // Processes that train this model together (common/ranks.h; null or one rank = alone):
+  // every rank calls train with the same model, sets and config; rank r takes the fixed part
+  // [r·n/R, (r+1)·n/R) of every batch of n (cut again into the threads' shards), the ranks'
+  // gradients are gathered and summed in rank order, and every rank takes the same step, so
+  // all ranks hold the same model, bit for bit, for a given number of ranks and threads.
+  // Validation runs whole on every rank (no exchange).
+  Ranks* ranks = nullptr;
   BinDecode decode = kDefaultBinDecode;  // how bin outputs become curvatures in metrics
 };
 

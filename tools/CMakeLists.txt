@@ -18,8 +18,17 @@ add_executable(alvinn
   cmd_dagger.cpp
   cmd_export.cpp
   scratch_dir.cpp
+  mpi/rank_folders.cpp
 )
 alvinn_target_defaults(alvinn)
+# The MPI layer: Open MPI when found (ALVINN_MPI), else the one-process stand-in that refuses
+# a launch by mpirun with a clear message.
+if(ALVINN_MPI_FOUND)
+  target_sources(alvinn PRIVATE mpi/mpi_session.cpp)
+  target_link_libraries(alvinn PRIVATE MPI::MPI_C)
+else()
+  target_sources(alvinn PRIVATE mpi/mpi_session_none.cpp)
+endif()
 # A sanitized alvinn loads SUMO networks in-process too (`alvinn net`, `render`): what Xerces-C
 # and Mesa keep at exit is theirs (tests/lsan_suppressions.cpp), as in the tests.
 if(ALVINN_SANITIZE)

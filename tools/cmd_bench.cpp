@@ -13,6 +13,7 @@
 #include "common/error.h"
 #include "common/names.h"
 #include "common/output_files.h"
+#include "common/ranks.h"
 #include "common/text_file.h"
 #include "drive/drivers/model_policy.h"
 #include "drive/suites/suite.h"
@@ -53,7 +54,9 @@ void run_bench(const BenchArgs& args) {
   if (args.out.empty()) throw Error("--out", "a results file is required");
   const drive::Suite suite = drive::resolve_suite(args.suite);
   // The results file before any work: writable, and a results file when it exists.
-  const bool replacing = claim_output_file(args.out, leaderboard::kResultsFileKind);
+  // Under MPI ranks only rank 0 writes it; the others run their share of the episodes.
+  const bool writer = process_rank() == 0;
+  const bool replacing = writer && claim_output_file(args.out, leaderboard::kResultsFileKind);
 
   leaderboard::EntryIdentity who;
   drive::SuiteRunOptions opt;
@@ -110,7 +113,7 @@ void run_bench(const BenchArgs& args) {
   const std::string text =
       leaderboard::results_json(suite, who, outcomes, args.workers, leaderboard::utc_now());
 
-  write_file_atomically(args.out, text);
+  if (writer) write_file_atomically(args.out, text);
 
   std::vector<drive::ScoredEpisode> scored;
   bool all_ok = true;

@@ -17,6 +17,7 @@
 #include "drive/world/scenario.h"
 #include "tools/cli_options.h"
 #include "tools/commands.h"
+#include "tools/mpi/rank_folders.h"
 #include "tools/scratch_dir.h"
 
 namespace fs = std::filesystem;
@@ -46,6 +47,9 @@ void run_collect(const CollectArgs& a) {
   const double beta = a.beta >= 0 ? a.beta : (expert ? 1.0 : 0.0);
   problems.need(!expert || a.beta < 0 || a.beta >= 1, "--beta < 1 needs a model as --policy");
   problems.throw_if_any("alvinn collect");
+  // Under MPI ranks: rank 0 writes a.out, the others a replica of it (tools/mpi/rank_folders.h).
+  const std::string out = rank_local_path(a.out);
+  sync_folder_from_rank0(a.out, out);
   ScratchDir work("collect");
   const drive::Scenario scenario =
       prepare_chosen_scenario(a.scenario, a.network, a.traffic, a.seed, work.path());
@@ -58,18 +62,18 @@ void run_collect(const CollectArgs& a) {
     plan.push_back({"", 0, a.seed + static_cast<std::uint64_t>(i)});
   std::fprintf(stderr, "collecting %d episode(s) of %s (beta %.3g) on %s into %s\n", a.episodes,
                a.policy.c_str(), beta, scenario.name.c_str(), a.out.c_str());
-  drive::record_episodes(a.out, plan, a.workers, "collect", [&](const drive::PlannedEpisode& p) {
+  drive::record_episodes(out, plan, a.workers, "collect", [&](const drive::PlannedEpisode& p) {
     drive::RolloutJob job;
     job.episode.scenario = &scenario;
     job.episode.driver = {expert ? "" : a.policy, beta};
     job.episode.length_m = a.length_m;
     job.episode.traffic = a.traffic;
     job.episode.recovery = a.recovery ? &recovery : nullptr;
-    job.dataset_dir = a.out;
+    job.dataset_dir = out;
     job.file_name = p.file;
     return job;
   });
-  const auto m = datasets::read_manifest(a.out);
+  const auto m = datasets::read_manifest(out);
   std::printf("%s: %zu episodes, %zu frames\n", a.out.c_str(), m.episodes.size(), m.total_steps());
 }
 

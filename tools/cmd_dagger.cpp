@@ -12,10 +12,12 @@
 #include <string>
 
 #include "common/error.h"
+#include "common/ranks.h"
 #include "drive/dagger/dagger.h"
 #include "drive/dagger/dagger_config.h"
 #include "tools/cli_options.h"
 #include "tools/commands.h"
+#include "tools/mpi/rank_folders.h"
 #include "tools/report/dagger_report.h"
 
 namespace fs = std::filesystem;
@@ -56,15 +58,20 @@ void run(const DaggerArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   fs::path dir;
   drive::DaggerConfig c;
+  // Under MPI ranks rank 0 writes the run folder, the others a replica of it
+  // (tools/mpi/rank_folders.h); `dir` is this rank's.
   if (!a.resume.empty()) {
     dir = a.resume;
-    const drive::RunFolder run(dir);
+    sync_folder_from_rank0(a.resume, rank_local_path(a.resume));
+    const drive::RunFolder run(rank_local_path(a.resume));
     if (!fs::exists(run.config())) throw Error(a.resume, "not a run folder (no config.toml)");
     c = drive::load_dagger_config(run.config().string());
     std::fprintf(stderr, "resuming %s\n", dir.string().c_str());
   } else {
     if (!a.config.empty()) c = drive::load_dagger_config(a.config);
     dir = a.out.empty() ? fs::path(default_run_dir(c.seed)) : fs::path(a.out);
+    // One name on every rank (the default one has the date in it).
+    if (Ranks* r = process_ranks()) dir = r->broadcast(dir.string());
     if (!a.config.empty()) {
       // A new run replaces its folder whole (--force): never the one the user's own
       // experiment file lives in.
@@ -78,18 +85,20 @@ void run(const DaggerArgs& a) {
         throw Error(a.config, "lies inside --out " + dir.string() +
                                   ", which a new run would take over; choose another --out");
     }
-    drive::RunFolder(dir).create(c, a.force);
+    drive::RunFolder(rank_local_path(dir.string())).create(c, a.force);
     std::fprintf(stderr, "DAgger run in %s (%s)\n", dir.string().c_str(),
                  a.config.empty() ? "the default experiment" : a.config.c_str());
   }
+  const fs::path shown = dir;  // rank 0's folder, in messages
+  dir = rank_local_path(dir.string());
   drive::DaggerSummary s = drive::run_dagger(c, dir);
-  write_dagger_report(dir, c, s);
+  if (process_rank() == 0) write_dagger_report(dir, c, s);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("\nDAgger: %zu iteration(s), best on validation: iteration %d (%s)\n",
               s.iterations.size(), s.best_iteration, s.iterations.back().stop_reason.c_str());
   std::printf("%s", dagger_results_table(s).c_str());
   std::printf("run folder: %s (report.md, dagger_*.png); this invocation took %.0f s\n",
-              dir.string().c_str(), secs);
+              shown.string().c_str(), secs);
 }
 
 }  // namespace

@@ -19,6 +19,7 @@ packages=(
   python3 python3-h5py python3-numpy python3-matplotlib python3-onnx gnuplot-nox
   python3-dev pybind11-dev python3-pytest
   chromium
+  libopenmpi-dev openmpi-bin
 )
 for option in "$@"; do
   case "$option" in

@@ -259,6 +259,7 @@ class Experiment {
 
   TrainSpec spec(const std::string& arch, int epochs, double lr, bool pixel_norm) const {
     TrainSpec s;
+    s.over_ranks = c_.train_over_ranks;
     s.architecture = arch;
     s.pixel_normalisation = pixel_norm;
     s.epochs = epochs;

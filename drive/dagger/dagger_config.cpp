@@ -90,6 +90,9 @@ const Key kKeys[] = {
      "per-pixel input standardisation of the learner and the baselines"},
     {"training", "mlp_pixel_normalisation", ALVINN_MEMBER(bool, c.mlp_pixel_normalisation),
      Range::any(), "per-pixel input standardisation of the MLP"},
+    {"training", "over_ranks", ALVINN_MEMBER(bool, c.train_over_ranks), Range::any(),
+     "under mpirun: each rank trains a fixed part of every batch (else every rank the whole); "
+     "the models then depend on the number of ranks (docs/SCALING.md)"},
     {"recovery", "shift_m", ALVINN_MEMBER(std::vector<double>, c.recovery.shift_m),
      Range::closed(-3, 3), "[m] sideways shift of each recovery view, positive = left"},
     {"recovery", "yaw_deg", ALVINN_MEMBER(std::vector<double>, c.recovery.yaw_deg),

@@ -76,6 +76,10 @@ struct DaggerConfig {
   // for the learner and the baselines, and for ALVINN's MLP.
   bool pixel_normalisation = false;
   bool mlp_pixel_normalisation = true;
+  // Under mpirun -np N > 1: train data-parallel over the ranks (nets::TrainConfig::ranks),
+  // each a fixed part of every batch; off: every rank trains the whole batch, and the models
+  // are the single process's bit for bit.
+  bool train_over_ranks = false;
 
   RecoveryConfig recovery;
   bool baseline_bc = true;           // BC on as many expert labels as DAgger's final aggregate

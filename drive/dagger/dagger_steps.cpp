@@ -8,9 +8,11 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/ranks.h"
 #include "drive/episodes/rollout.h"
 #include "drive/dagger/training_input.h"
 #include "drive/episodes/stats.h"
+#include "drive/episodes/ranked_workers.h"
 #include "drive/episodes/workers.h"
 #include "nets/arch.h"
 #include "nets/input_normalisation.h"
@@ -69,6 +71,7 @@ TrainSummary train_on_datasets(const std::vector<fs::path>& data, const TrainSpe
   cfg.batch = spec.batch;
   cfg.seed = spec.seed;
   cfg.threads = 1;  // bit-for-bit deterministic: a resumed run retrains to the same weights
+  if (spec.over_ranks) cfg.ranks = process_ranks();
   cfg.optimizer.kind = nets::OptimizerKind::kAdam;
   cfg.optimizer.learning_rate = static_cast<float>(spec.learning_rate);
   cfg.optimizer.schedule = nets::LrSchedule::kCosine;
@@ -146,7 +149,7 @@ EvalSummary evaluate_model(const std::string& model_file, const EvalSet& set,
                  set.scenarios[static_cast<std::size_t>(it.scenario)].name.c_str(), it.episode,
                  m.km(), m.interventions, m.autonomy_pct());
   };
-  const auto outcomes = run_in_workers(seeds, set.workers, fn, progress);
+  const auto outcomes = run_across_ranks(seeds, set.workers, fn, progress);
 
   EvalSummary sum;
   sum.policy = model_file.empty() ? "expert" : fs::path(model_file).filename().string();

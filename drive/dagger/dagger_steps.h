@@ -28,6 +28,8 @@ struct TrainSpec {
   // Fit a per-pixel input standardisation on the training frames (fresh models only; a warm
   // start keeps the model's own).
   bool pixel_normalisation = false;
+  // Train data-parallel over the process's MPI ranks (common/ranks.h), when it has several.
+  bool over_ranks = false;
 };
 
 // What a training produced (also the content of its JSON file).

@@ -10,6 +10,7 @@
 #include "common/text_file.h"
 #include "datasets/episode_file.h"
 #include "datasets/manifest.h"
+#include "drive/episodes/ranked_workers.h"
 #include "drive/episodes/workers.h"
 
 namespace fs = std::filesystem;
@@ -208,7 +209,10 @@ void record_episodes(const fs::path& dir, const std::vector<PlannedEpisode>& pla
                    static_cast<long long>(m.steps), m.km(), m.interventions);
       (void)total;
     };
-    const auto outcomes = run_in_workers(seeds, workers, fn, progress);
+    const EpisodeFilesFn files_of = [&](int index) {
+      return std::vector<fs::path>{dir / todo[static_cast<std::size_t>(index)].file};
+    };
+    const auto outcomes = run_across_ranks(seeds, workers, fn, progress, files_of);
     for (const auto& o : outcomes) {
       if (!o.ok) {
         throw Error((dir / todo[static_cast<std::size_t>(o.index)].file).string(),

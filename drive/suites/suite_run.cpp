@@ -4,6 +4,7 @@
 
 #include "common/error.h"
 #include "drive/camera/camera_source.h"
+#include "drive/episodes/ranked_workers.h"
 #include "drive/episodes/run_episode.h"
 #include "drive/world/network_build.h"
 #include "render/appearance.h"
@@ -58,7 +59,7 @@ std::vector<EpisodeOutcome> run_suite(const Suite& suite, const std::vector<Scen
     spec.stuck_s = suite.stuck_s;  // v1: 0, never (as v1 always ran)
     return EpisodeSetup(std::move(spec)).run();
   };
-  return run_in_workers(seeds, options.workers, fn, options.progress);
+  return run_across_ranks(seeds, options.workers, fn, options.progress);
 }
 
 }  // namespace alvinn::drive

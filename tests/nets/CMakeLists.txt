@@ -19,6 +19,7 @@ alvinn_add_test(nets_test
     optimizer_test.cpp
     synthetic_road_test.cpp
     trainer_test.cpp
+    trainer_ranks_test.cpp
     transpose_test.cpp
   LIBS alvinn::nets)
 

@@ -78,3 +78,21 @@ add_dependencies(dataset_command_tests alvinn)
 alvinn_add_test(report_tests
   SOURCES report_test.cpp
   LIBS alvinn::report alvinn::leaderboard alvinn::drive ${OpenCV_LIBS})
+
+# MPI (issue 18): `mpirun -np 2|3 alvinn dagger|bench` against the single process, a failing
+# rank and --resume (real Open MPI ranks on this host). Labelled mpi; ~2-4 min on 2 cores.
+if(ALVINN_MPI_FOUND AND MPIEXEC_EXECUTABLE)
+  add_executable(mpi_command_tests mpi_command_test.cpp)
+  alvinn_target_defaults(mpi_command_tests)
+  target_link_libraries(mpi_command_tests PRIVATE alvinn::datasets nlohmann_json::nlohmann_json
+    GTest::gtest GTest::gtest_main)
+  target_compile_definitions(mpi_command_tests PRIVATE ALVINN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ALVINN_BINARY_DIR="${PROJECT_BINARY_DIR}" ALVINN_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  if(ALVINN_SANITIZE)
+    target_sources(mpi_command_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/lsan_suppressions.cpp)
+  endif()
+  gtest_discover_tests(mpi_command_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+    PROPERTIES ENVIRONMENT "SUMO_HOME=/usr/share/sumo;LP_NUM_THREADS=0" LABELS mpi TIMEOUT 900)
+  add_dependencies(mpi_command_tests alvinn)
+endif()

@@ -1,0 +1,59 @@
+#pragma once
+// The processes of one run across hosts (MPI ranks), as a seam that knows nothing of MPI: the
+// MPI layer (tools/mpi/) implements it and installs it once at start-up; every module may ask
+// for it (drive/ spreads episodes over ranks with it). Without MPI, or under `mpirun -np 1`,
+// there is no installed Ranks and process_ranks() returns null: one process, the plain paths.
+//
+// Every exchange is collective: all ranks must call it in the same order (the program runs the
+// same steps on every rank: SPMD), and its result is the same on every rank.
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace alvinn {
+
+class Ranks {
+ public:
+  virtual ~Ranks() = default;
+  virtual int rank() const = 0;
+  virtual int size() const = 0;
+  // This rank's host name (for error messages).
+  virtual const std::string& host() const = 0;
+  // Every rank passes `mine`; returns all ranks' blobs in rank order (on every rank).
+  virtual std::vector<std::string> all_gather(const std::string& mine) = 0;
+  // Rank 0's `data` on every rank (the others' argument is ignored).
+  virtual std::string broadcast(const std::string& data) = 0;
+};
+
+// The installed ranks, or null (one process). Not owned.
+Ranks* process_ranks();
+// Installs (or, with null, removes) the process's ranks: once, from main, before any work.
+void set_process_ranks(Ranks* ranks);
+// This process's rank (0 without ranks) and the number of ranks (1 without).
+int process_rank();
+int process_rank_count();
+
+// What crossed between ranks in this process [bytes], counted by the callers of the exchanges
+// (sent + received by this rank): rank 0 prints it in the command's summary. Atomic: ranks
+// stood in for by threads (tests) count into the same process.
+struct RankTraffic {
+  std::atomic<std::uint64_t> episode_bytes{0};   // episode files and results
+  std::atomic<std::uint64_t> gradient_bytes{0};  // training gradients
+  std::atomic<std::uint64_t> sync_bytes{0};      // run-folder snapshots (--resume, appending)
+  std::atomic<std::uint64_t> gradient_steps{0};  // training steps whose gradients crossed
+};
+RankTraffic& rank_traffic();
+
+// Set when the ranks agreed to stop on an error that every rank throws (a rank's episode
+// failed: all of them know it); main then ends every rank cleanly instead of aborting.
+bool& ranks_agreed_to_stop();
+
+// Length-prefixed fields, the one wire format of the exchanges: append `field` to `out`;
+// take the next field off the front of `in` (alvinn::Error when `in` is cut short).
+void append_field(std::string& out, std::string_view field);
+std::string_view take_field(std::string_view& in);
+
+}  // namespace alvinn

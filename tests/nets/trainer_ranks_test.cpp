@@ -1,0 +1,150 @@
+// nets::train across ranks (TrainConfig::ranks, issue 18) with an in-process stand-in for MPI:
+// R threads, each one "rank" training its own copy of the model, exchanging through a real
+// all-gather in memory. Every rank ends with the same bits, runs repeat bit for bit, rank
+// counts agree with the single process to rounding, and empty parts (a batch smaller than the
+// ranks) are handled.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <condition_variable>
+#include <cstring>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "common/ranks.h"
+#include "nets/synthetic_road.h"
+#include "nets/trainer.h"
+
+namespace alvinn::nets {
+namespace {
+
+// The ranks of one in-process "run": an all-gather through shared slots and a two-phase
+// barrier (deposit, everyone reads, then the slots may be reused).
+class SharedExchange {
+ public:
+  explicit SharedExchange(int size) : size_(size), slots_(static_cast<std::size_t>(size)) {}
+  std::vector<std::string> all_gather(int rank, const std::string& mine) {
+    std::unique_lock<std::mutex> lock(mu_);
+    cv_.wait(lock, [&] { return !reading_; });
+    slots_[static_cast<std::size_t>(rank)] = mine;
+    if (++arrived_ == size_) {
+      reading_ = true;
+      cv_.notify_all();
+    } else {
+      cv_.wait(lock, [&] { return reading_; });
+    }
+    std::vector<std::string> out = slots_;
+    if (--arrived_ == 0) {
+      reading_ = false;
+      cv_.notify_all();
+    }
+    return out;
+  }
+  int size() const { return size_; }
+
+ private:
+  int size_;
+  std::vector<std::string> slots_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  int arrived_ = 0;
+  bool reading_ = false;
+};
+
+class ThreadRank final : public Ranks {
+ public:
+  ThreadRank(SharedExchange& ex, int rank) : ex_(ex), rank_(rank) {}
+  int rank() const override { return rank_; }
+  int size() const override { return ex_.size(); }
+  const std::string& host() const override { return host_; }
+  std::vector<std::string> all_gather(const std::string& mine) override {
+    return ex_.all_gather(rank_, mine);
+  }
+  std::string broadcast(const std::string& data) override { return all_gather(data)[0]; }
+
+ private:
+  SharedExchange& ex_;
+  int rank_;
+  std::string host_ = "test";
+};
+
+struct Run {
+  std::vector<std::vector<float>> params;  // per rank
+  std::vector<double> loss;                // last epoch's training loss per rank
+};
+
+// Trains a small CNN with `ranks` ranks of `threads` threads each (ranks = 0: alone).
+Run train_on_ranks(int ranks, int threads, const TrainingSet& set, OptimizerKind kind) {
+  const int n = std::max(ranks, 1);
+  SharedExchange ex(n);
+  Run out;
+  out.params.resize(static_cast<std::size_t>(n));
+  out.loss.resize(static_cast<std::size_t>(n));
+  auto one = [&](int r) {
+    ThreadRank me(ex, r);
+    Model m = make_model("in 1x30x32 | conv 5x5 4 s2 relu | fc 30", HeadKind::kBins, BinLayout{},
+                         InputSpec{}, 4, "test");
+    TrainConfig cfg;
+    cfg.epochs = 2;
+    cfg.batch = 7;
+    cfg.seed = 12;
+    cfg.threads = threads;
+    cfg.optimizer.kind = kind;
+    cfg.optimizer.momentum = 0.0f;
+    cfg.optimizer.learning_rate = kind == OptimizerKind::kSgd ? 0.01f : 1e-3f;
+    cfg.ranks = ranks > 0 ? &me : nullptr;
+    const TrainResult res = train(m, set, nullptr, cfg);
+    out.loss[static_cast<std::size_t>(r)] = res.epochs.back().train_loss;
+    out.params[static_cast<std::size_t>(r)].assign(m.net.params().begin(), m.net.params().end());
+  };
+  std::vector<std::thread> ts;
+  for (int r = 0; r < n; ++r) ts.emplace_back(one, r);
+  for (auto& t : ts) t.join();
+  return out;
+}
+
+bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+// 246 samples, 20 % held out: the training part ends in a batch of fewer samples than ranks.
+TEST(TrainerRanks, EveryRankHoldsTheSameModelAndRunsRepeat) {
+  const auto set = make_synthetic_road(SyntheticRoadConfig{}, 246, 5);
+  for (int ranks : {2, 3}) {
+    for (int threads : {1, 2}) {
+      const Run a = train_on_ranks(ranks, threads, set, OptimizerKind::kAdam);
+      const Run b = train_on_ranks(ranks, threads, set, OptimizerKind::kAdam);
+      for (int r = 0; r < ranks; ++r) {
+        EXPECT_TRUE(same_bits(a.params[r], a.params[0])) << ranks << " ranks, rank " << r;
+        EXPECT_TRUE(same_bits(b.params[r], a.params[0])) << ranks << " ranks, rank " << r;
+        EXPECT_EQ(a.loss[r], a.loss[0]);
+      }
+    }
+  }
+}
+
+// Plain SGD (a part's gradient scaled wrongly would show): 2 and 3 ranks end where the single
+// process does, to float rounding, with the same loss.
+TEST(TrainerRanks, RankCountsAgreeWithTheSingleProcessToRounding) {
+  const auto set = make_synthetic_road(SyntheticRoadConfig{}, 246, 6);
+  const Run alone = train_on_ranks(0, 1, set, OptimizerKind::kSgd);
+  const auto steps_before = rank_traffic().gradient_steps;
+  for (int ranks : {2, 3}) {
+    const Run many = train_on_ranks(ranks, 1, set, OptimizerKind::kSgd);
+    EXPECT_NEAR(many.loss[0], alone.loss[0], 1e-5 * alone.loss[0]) << ranks;
+    ASSERT_EQ(many.params[0].size(), alone.params[0].size());
+    double moved = 0;
+    for (std::size_t i = 0; i < alone.params[0].size(); ++i) {
+      const float x = alone.params[0][i], y = many.params[0][i];
+      ASSERT_NEAR(y, x, 1e-4 + 1e-4 * std::abs(x)) << ranks << " ranks, parameter " << i;
+      moved = std::max(moved, static_cast<double>(std::abs(y - x)));
+    }
+    std::printf("%d ranks: largest weight difference to one process %.3g\n", ranks, moved);
+  }
+  EXPECT_GT(rank_traffic().gradient_steps, steps_before);  // the exchanges were counted
+}
+
+}  // namespace
+}  // namespace alvinn::nets

@@ -1,0 +1,257 @@
+// `mpirun -np N alvinn dagger|bench` (issue 18) end to end with the built binary and Debian's
+// Open MPI (real SUMO, OSMesa, HDF5, real ranks on this host, oversubscribed at -np 3): the
+// ranks give the single-process results (the bench's file byte for byte apart from its
+// timestamp; DAgger's datasets, metrics and models), two -np 2 runs give identical models, a
+// rank that fails ends the run with its rank and host named, and --resume finishes it.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/hash.h"
+#include "datasets/episode_file.h"
+#include "datasets/manifest.h"
+#include "tests/alvinn_binary.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kAlvinn = alvinn::testing::alvinn_binary();
+
+// mpirun as root on a 2-core machine: more ranks than cores, no binding (a rank bound to one
+// core would hold its worker processes there too).
+std::string mpirun(int ranks, const std::string& env = "") {
+  return std::string(ALVINN_MPIEXEC) + " --allow-run-as-root --oversubscribe --bind-to none " +
+         env + " -np " + std::to_string(ranks) + " ";
+}
+
+// The tiny DAgger run of dagger_command_test.cpp: two iterations on the oval, short episodes.
+const char* kTinyConfig = R"(
+[run]
+seed = 5
+workers = 2
+[scenarios]
+train = ["oval"]
+heldout = []
+[episodes]
+per_iteration = 2
+length_m = 80
+eval_episodes = 1
+eval_length_m = 60
+traffic = 5
+[dagger]
+iterations = 2
+[training]
+epochs = 2
+mlp = ""
+[baselines]
+bc = false
+bc_recovery = false
+)";
+
+struct Result {
+  int code = -1;
+  std::string output;
+};
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Runs a shell command line, its output into `log`.
+Result run(const std::string& cmd, const fs::path& log) {
+  const int st = std::system((cmd + " > '" + log.string() + "' 2>&1").c_str());
+  Result r;
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.output = read_text(log);
+  return r;
+}
+
+// A results file without the one field that differs between runs: its creation time.
+std::string without_timestamp(const std::string& text) {
+  auto j = nlohmann::json::parse(text);
+  j["run"].erase("created_utc");
+  return j.dump(1);
+}
+
+// Hash of an episode's recorded content (HDF5 files carry modification times).
+std::string content_hash(const fs::path& file) {
+  const auto e = alvinn::datasets::read_episode_file(file);
+  alvinn::Fnv1a64 h;
+  const auto add = [&h](const auto& v) { h.update(v.data(), v.size() * sizeof(v[0])); };
+  add(e.frames);
+  add(e.expert_curvature_per_m);
+  add(e.driver_curvature_per_m);
+  add(e.driver_is_expert);
+  add(e.x_m);
+  add(e.y_m);
+  add(e.lateral_offset_m);
+  return std::to_string(e.seed) + ":" + std::to_string(h.value());
+}
+
+// Every counted episode of a run's iterations, in manifest order: "iter_NN/file" -> content.
+std::vector<std::pair<std::string, std::string>> dataset_hashes(const fs::path& run_dir) {
+  std::vector<std::pair<std::string, std::string>> h;
+  for (int i = 0; fs::exists(run_dir / ("iter_0" + std::to_string(i))); ++i) {
+    const std::string it = "iter_0" + std::to_string(i);
+    const fs::path dir = run_dir / it / "data";
+    if (!fs::exists(dir / "manifest.json")) continue;
+    for (const auto& e : alvinn::datasets::read_manifest(dir).episodes)
+      h.emplace_back(it + "/" + e.file, content_hash(dir / e.file));
+  }
+  return h;
+}
+
+// A run's evaluation metrics, without what differs between runs (seconds of training).
+std::string metrics_of(const fs::path& run_dir) {
+  std::string out;
+  for (const char* f : {"iter_00/validation.json", "iter_01/validation.json",
+                        "iter_01/heldout.json"}) {
+    out += std::string(f) + "=" + read_text(run_dir / f) + "\n";
+  }
+  return out;
+}
+
+class MpiCommand : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    char tmpl[] = "/tmp/alvinn-mpi-test-XXXXXX";
+    root_ = mkdtemp(tmpl);
+    std::ofstream(root_ / "tiny.toml") << kTinyConfig;
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(root_, ec);
+  }
+  static std::string dagger(const std::string& out) {
+    return "'" + kAlvinn + "' dagger --config '" + (root_ / "tiny.toml").string() + "' --out '" +
+           (root_ / out).string() + "'";
+  }
+  static fs::path root_;
+};
+fs::path MpiCommand::root_;
+
+std::string bench(const fs::path& out, int workers) {
+  return "'" + kAlvinn + "' bench --suite test-tiny-v1 --policy expert --workers " +
+         std::to_string(workers) + " --out '" + out.string() + "'";
+}
+
+TEST_F(MpiCommand, BenchOnTwoAndThreeRanksWritesTheSingleProcessResults) {
+  const Result one = run(bench(root_ / "b1.json", 1), root_ / "b1.log");
+  ASSERT_EQ(one.code, 0) << one.output;
+  const Result two = run(mpirun(2) + bench(root_ / "b2.json", 1), root_ / "b2.log");
+  ASSERT_EQ(two.code, 0) << two.output;
+  const Result three = run(mpirun(3) + bench(root_ / "b3.json", 1), root_ / "b3.log");
+  ASSERT_EQ(three.code, 0) << three.output;
+  const std::string a = read_text(root_ / "b1.json");
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(without_timestamp(a), without_timestamp(read_text(root_ / "b2.json")));
+  EXPECT_EQ(without_timestamp(a), without_timestamp(read_text(root_ / "b3.json")));
+  // Progress and the summary come from rank 0 alone: one summary line, and what crossed.
+  const auto count = [](const std::string& s, const std::string& what) {
+    int n = 0;
+    for (auto at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count(three.output, "Driving Score"), 1) << three.output;
+  EXPECT_EQ(count(three.output, "MPI: 3 ranks"), 1) << three.output;
+  EXPECT_EQ(count(one.output, "MPI:"), 0) << one.output;
+}
+
+TEST_F(MpiCommand, DaggerOnRanksGivesTheWorkersRunsDataMetricsAndModels) {
+  const Result single = run(dagger("single"), root_ / "single.log");
+  ASSERT_EQ(single.code, 0) << single.output;
+  const Result a = run(mpirun(2) + dagger("np2a"), root_ / "np2a.log");
+  ASSERT_EQ(a.code, 0) << a.output;
+  const Result b = run(mpirun(2) + dagger("np2b"), root_ / "np2b.log");
+  ASSERT_EQ(b.code, 0) << b.output;
+  const Result c = run(mpirun(3) + dagger("np3"), root_ / "np3.log");
+  ASSERT_EQ(c.code, 0) << c.output;
+
+  const auto h = dataset_hashes(root_ / "single");
+  EXPECT_EQ(h.size(), 4u);
+  for (const char* run_dir : {"np2a", "np2b", "np3"}) {
+    EXPECT_EQ(dataset_hashes(root_ / run_dir), h) << run_dir;
+    EXPECT_EQ(metrics_of(root_ / run_dir), metrics_of(root_ / "single")) << run_dir;
+  }
+  // Models: identical between the two -np 2 runs (and, each rank training the whole batch
+  // on one thread, equal to the single process's).
+  for (const char* f : {"iter_00/model.alv", "iter_01/model.alv", "best.alv"}) {
+    const std::string m = read_text(root_ / "np2a" / f);
+    ASSERT_FALSE(m.empty()) << f;
+    EXPECT_EQ(m, read_text(root_ / "np2b" / f)) << f;
+    EXPECT_EQ(m, read_text(root_ / "single" / f)) << f;
+    EXPECT_EQ(m, read_text(root_ / "np3" / f)) << f;
+  }
+  EXPECT_TRUE(fs::exists(root_ / "np2a" / "report.md"));
+  EXPECT_NE(a.output.find("MPI: 2 ranks"), std::string::npos) << a.output;
+}
+
+// [training] over_ranks: each rank a part of every batch, the gradients gathered in rank order.
+// The models depend on the rank count only: two -np 2 runs give the same bits, and the
+// gradients that crossed are in the summary.
+TEST_F(MpiCommand, TrainingOverRanksGivesIdenticalModelsForARankCount) {
+  std::ofstream(root_ / "over.toml") << kTinyConfig << "\n";
+  {
+    std::string text = read_text(root_ / "over.toml");
+    text.replace(text.find("mlp = \"\""), 8, "mlp = \"\"\nover_ranks = true");
+    std::ofstream(root_ / "over.toml") << text;
+  }
+  const auto cmd = [&](const std::string& out) {
+    return mpirun(2) + "'" + kAlvinn + "' dagger --config '" + (root_ / "over.toml").string() +
+           "' --out '" + (root_ / out).string() + "'";
+  };
+  const Result a = run(cmd("overa"), root_ / "overa.log");
+  ASSERT_EQ(a.code, 0) << a.output;
+  const Result b = run(cmd("overb"), root_ / "overb.log");
+  ASSERT_EQ(b.code, 0) << b.output;
+  for (const char* f : {"iter_00/model.alv", "iter_01/model.alv", "best.alv"}) {
+    const std::string m = read_text(root_ / "overa" / f);
+    ASSERT_FALSE(m.empty()) << f;
+    EXPECT_EQ(m, read_text(root_ / "overb" / f)) << f;
+  }
+  EXPECT_EQ(a.output.find(" 0 bytes of gradients"), std::string::npos) << a.output;
+  EXPECT_NE(a.output.find("bytes of gradients"), std::string::npos) << a.output;
+}
+
+TEST_F(MpiCommand, AFailingRankEndsTheRunNamingItAndResumeFinishesIt) {
+  // Rank 1 fails at episode 1: the second recording of iteration 0.
+  const Result failed =
+      run(mpirun(2, "-x ALVINN_TEST_FAIL_RANK=1:1") + dagger("failed"), root_ / "failed.log");
+  EXPECT_NE(failed.code, 0) << failed.output;
+  EXPECT_NE(failed.output.find("rank 1 (host "), std::string::npos) << failed.output;
+  EXPECT_NE(failed.output.find("fails at episode 1"), std::string::npos) << failed.output;
+  EXPECT_FALSE(fs::exists(root_ / "failed" / "summary.json"));
+  // Rank 0's episode of that recording reached the run folder before the stop.
+  EXPECT_EQ(dataset_hashes(root_ / "failed").size(), 1u);
+
+  const Result resumed = run(mpirun(2) + "'" + kAlvinn + "' dagger --resume '" +
+                                 (root_ / "failed").string() + "'",
+                             root_ / "resumed.log");
+  ASSERT_EQ(resumed.code, 0) << resumed.output;
+  EXPECT_TRUE(fs::exists(root_ / "failed" / "summary.json"));
+  EXPECT_EQ(dataset_hashes(root_ / "failed").size(), 4u);
+  if (fs::exists(root_ / "single")) {
+    EXPECT_EQ(dataset_hashes(root_ / "failed"), dataset_hashes(root_ / "single"));
+    EXPECT_EQ(read_text(root_ / "failed" / "best.alv"), read_text(root_ / "single" / "best.alv"));
+  }
+}
+
+TEST_F(MpiCommand, ACommandThatDoesNotRunOnRanksSaysSo) {
+  const Result r = run(mpirun(2) + "'" + kAlvinn + "' scenarios", root_ / "scenarios.log");
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("does not run across MPI ranks"), std::string::npos) << r.output;
+}
+
+}  // namespace
