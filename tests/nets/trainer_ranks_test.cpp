@@ -70,16 +70,16 @@ class ThreadRank final : public Ranks {
   std::string host_ = "test";
 };
 
-struct Run {
+struct RankRuns {
   std::vector<std::vector<float>> params;  // per rank
   std::vector<double> loss;                // last epoch's training loss per rank
 };
 
 // Trains a small CNN with `ranks` ranks of `threads` threads each (ranks = 0: alone).
-Run train_on_ranks(int ranks, int threads, const TrainingSet& set, OptimizerKind kind) {
+RankRuns train_on_ranks(int ranks, int threads, const TrainingSet& set, OptimizerKind kind) {
   const int n = std::max(ranks, 1);
   SharedExchange ex(n);
-  Run out;
+  RankRuns out;
   out.params.resize(static_cast<std::size_t>(n));
   out.loss.resize(static_cast<std::size_t>(n));
   auto one = [&](int r) {
@@ -114,8 +114,8 @@ TEST(TrainerRanks, EveryRankHoldsTheSameModelAndRunsRepeat) {
   const auto set = make_synthetic_road(SyntheticRoadConfig{}, 246, 5);
   for (int ranks : {2, 3}) {
     for (int threads : {1, 2}) {
-      const Run a = train_on_ranks(ranks, threads, set, OptimizerKind::kAdam);
-      const Run b = train_on_ranks(ranks, threads, set, OptimizerKind::kAdam);
+      const RankRuns a = train_on_ranks(ranks, threads, set, OptimizerKind::kAdam);
+      const RankRuns b = train_on_ranks(ranks, threads, set, OptimizerKind::kAdam);
       for (int r = 0; r < ranks; ++r) {
         EXPECT_TRUE(same_bits(a.params[r], a.params[0])) << ranks << " ranks, rank " << r;
         EXPECT_TRUE(same_bits(b.params[r], a.params[0])) << ranks << " ranks, rank " << r;
@@ -129,10 +129,10 @@ TEST(TrainerRanks, EveryRankHoldsTheSameModelAndRunsRepeat) {
 // process does, to float rounding, with the same loss.
 TEST(TrainerRanks, RankCountsAgreeWithTheSingleProcessToRounding) {
   const auto set = make_synthetic_road(SyntheticRoadConfig{}, 246, 6);
-  const Run alone = train_on_ranks(0, 1, set, OptimizerKind::kSgd);
-  const auto steps_before = rank_traffic().gradient_steps;
+  const RankRuns alone = train_on_ranks(0, 1, set, OptimizerKind::kSgd);
+  const std::uint64_t steps_before = rank_traffic().gradient_steps;
   for (int ranks : {2, 3}) {
-    const Run many = train_on_ranks(ranks, 1, set, OptimizerKind::kSgd);
+    const RankRuns many = train_on_ranks(ranks, 1, set, OptimizerKind::kSgd);
     EXPECT_NEAR(many.loss[0], alone.loss[0], 1e-5 * alone.loss[0]) << ranks;
     ASSERT_EQ(many.params[0].size(), alone.params[0].size());
     double moved = 0;

@@ -242,10 +242,43 @@ TEST_F(MpiCommand, AFailingRankEndsTheRunNamingItAndResumeFinishesIt) {
   ASSERT_EQ(resumed.code, 0) << resumed.output;
   EXPECT_TRUE(fs::exists(root_ / "failed" / "summary.json"));
   EXPECT_EQ(dataset_hashes(root_ / "failed").size(), 4u);
-  if (fs::exists(root_ / "single")) {
-    EXPECT_EQ(dataset_hashes(root_ / "failed"), dataset_hashes(root_ / "single"));
-    EXPECT_EQ(read_text(root_ / "failed" / "best.alv"), read_text(root_ / "single" / "best.alv"));
+  // ... and the uninterrupted single process's run (made here when the test runs alone).
+  if (!fs::exists(root_ / "single" / "summary.json")) {
+    const Result single = run(dagger("single"), root_ / "single.log");
+    ASSERT_EQ(single.code, 0) << single.output;
   }
+  EXPECT_EQ(dataset_hashes(root_ / "failed"), dataset_hashes(root_ / "single"));
+  EXPECT_EQ(metrics_of(root_ / "failed"), metrics_of(root_ / "single"));
+  EXPECT_EQ(read_text(root_ / "failed" / "best.alv"), read_text(root_ / "single" / "best.alv"));
+}
+
+// Every counted episode of a dataset folder, in manifest order: file -> content.
+std::vector<std::pair<std::string, std::string>> folder_hashes(const fs::path& dir) {
+  std::vector<std::pair<std::string, std::string>> h;
+  for (const auto& e : alvinn::datasets::read_manifest(dir).episodes)
+    h.emplace_back(e.file, content_hash(dir / e.file));
+  return h;
+}
+
+// collect over ranks records the single process's episodes; appending to the folder on ranks
+// (rank 0's folder copied to the others first) keeps what was there and adds the rest.
+TEST_F(MpiCommand, CollectOnRanksRecordsTheSingleProcessEpisodesAndAppends) {
+  const auto collect = [&](const std::string& out, int episodes) {
+    return "'" + kAlvinn + "' collect --scenario oval --episodes " + std::to_string(episodes) +
+           " --length-m 60 --traffic 3 --seed 9 --out '" + (root_ / out).string() + "'";
+  };
+  const Result one = run(collect("c1", 3), root_ / "c1.log");
+  ASSERT_EQ(one.code, 0) << one.output;
+  const Result two = run(mpirun(2) + collect("c2", 2), root_ / "c2.log");
+  ASSERT_EQ(two.code, 0) << two.output;
+  const Result more = run(mpirun(2) + collect("c2", 3), root_ / "c2b.log");
+  ASSERT_EQ(more.code, 0) << more.output;
+  const auto h = folder_hashes(root_ / "c1");
+  ASSERT_EQ(h.size(), 3u);
+  EXPECT_EQ(folder_hashes(root_ / "c2"), h);
+  EXPECT_NE(more.output.find("2 of 3 episodes already recorded"), std::string::npos)
+      << more.output;
+  EXPECT_EQ(more.output.find(" 0 bytes of folder copies"), std::string::npos) << more.output;
 }
 
 TEST_F(MpiCommand, ACommandThatDoesNotRunOnRanksSaysSo) {
