@@ -253,9 +253,9 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
       if (r.count == 0) return;
       BatchBuffers& b = bufs[static_cast<std::size_t>(s)];
       Workspace& ws = dp.workspace(s);
-      train_set.fill(std::span<const std::size_t>(
-                         train_idx.data() + start + part.first + r.first, r.count),
-                     b.frames.data(), b.curvature.data(), b.weights.data());
+      train_set.fill(
+          std::span<const std::size_t>(train_idx.data() + start + part.first + r.first, r.count),
+          b.frames.data(), b.curvature.data(), b.weights.data());
       normalise_frames(model.input, b.frames.data(), r.count, ws.input());
       model.net.forward(ws);
       b.loss = head_loss(model, ws, b, r.count, true, n);

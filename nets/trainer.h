@@ -25,8 +25,8 @@ struct TrainConfig {
   std::uint64_t seed = 1;  // shuffling and the validation split
   // Share of the training set held out when no explicit validation set is given, [0, 1).
   double validation_fraction = 0.2;
-  int patience = 0;                      // stop after this many epochs without improvement; 0 = off
-  int threads = 1;                       // threads of this run's own pool: shards of each batch
+  int patience = 0;  // stop after this many epochs without improvement; 0 = off
+  int threads = 1;   // threads of this run's own pool: shards of each batch
   // Processes that train this model together (common/ranks.h; null or one rank = alone):
   // every rank calls train with the same model, sets and config; rank r takes the fixed part
   // [r·n/R, (r+1)·n/R) of every batch of n (cut again into the threads' shards), the ranks'

@@ -28,9 +28,8 @@ EpisodeFn with_test_hook(const EpisodeFn& fn, int rank) {
   if (fail_at < 0) return fn;
   return [fn, fail_at, rank](int index, std::uint64_t seed, int attempt) {
     if (index == fail_at) {
-      throw Error("test hook ALVINN_TEST_FAIL_RANK", "rank " + std::to_string(rank) +
-                                                          " fails at episode " +
-                                                          std::to_string(index));
+      throw Error("test hook ALVINN_TEST_FAIL_RANK",
+                  "rank " + std::to_string(rank) + " fails at episode " + std::to_string(index));
     }
     return fn(index, seed, attempt);
   };
@@ -38,9 +37,12 @@ EpisodeFn with_test_hook(const EpisodeFn& fn, int rank) {
 
 // One outcome and its files, as this rank sends it.
 void append_outcome(std::string& out, const EpisodeOutcome& o, const EpisodeFilesFn& files_of) {
-  nlohmann::json meta{{"index", o.index},       {"seed", o.seed},
-                      {"ok", o.ok},             {"attempts", o.attempts},
-                      {"failures", o.failures}, {"result", o.ok ? episode_result_to_json(o.result) : ""}};
+  nlohmann::json meta{{"index", o.index},
+                      {"seed", o.seed},
+                      {"ok", o.ok},
+                      {"attempts", o.attempts},
+                      {"failures", o.failures},
+                      {"result", o.ok ? episode_result_to_json(o.result) : ""}};
   append_field(out, meta.dump());
   std::vector<std::filesystem::path> files;
   if (o.ok && files_of) files = files_of(o.index);
@@ -50,9 +52,8 @@ void append_outcome(std::string& out, const EpisodeOutcome& o, const EpisodeFile
 
 }  // namespace
 
-std::vector<EpisodeOutcome> run_across_ranks(const std::vector<std::uint64_t>& seeds,
-                                             int workers, const EpisodeFn& fn,
-                                             const ProgressFn& progress,
+std::vector<EpisodeOutcome> run_across_ranks(const std::vector<std::uint64_t>& seeds, int workers,
+                                             const EpisodeFn& fn, const ProgressFn& progress,
                                              const EpisodeFilesFn& files_of) {
   Ranks* ranks = process_ranks();
   if (ranks == nullptr || ranks->size() == 1) {

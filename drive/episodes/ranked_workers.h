@@ -28,9 +28,8 @@ using EpisodeFilesFn = std::function<std::vector<std::filesystem::path>(int inde
 //
 // Test hook: ALVINN_TEST_FAIL_RANK=R:K makes the episode of index K fail with bad input when
 // rank R runs it (ALVINN_TEST_FAIL_RANK=0:K works in a single process too).
-std::vector<EpisodeOutcome> run_across_ranks(const std::vector<std::uint64_t>& seeds,
-                                             int workers, const EpisodeFn& fn,
-                                             const ProgressFn& progress = {},
+std::vector<EpisodeOutcome> run_across_ranks(const std::vector<std::uint64_t>& seeds, int workers,
+                                             const EpisodeFn& fn, const ProgressFn& progress = {},
                                              const EpisodeFilesFn& files_of = {});
 
 }  // namespace alvinn::drive

@@ -116,8 +116,8 @@ std::vector<std::pair<std::string, std::string>> dataset_hashes(const fs::path& 
 // A run's evaluation metrics, without what differs between runs (seconds of training).
 std::string metrics_of(const fs::path& run_dir) {
   std::string out;
-  for (const char* f : {"iter_00/validation.json", "iter_01/validation.json",
-                        "iter_01/heldout.json"}) {
+  for (const char* f :
+       {"iter_00/validation.json", "iter_01/validation.json", "iter_01/heldout.json"}) {
     out += std::string(f) + "=" + read_text(run_dir / f) + "\n";
   }
   return out;
@@ -236,9 +236,9 @@ TEST_F(MpiCommand, AFailingRankEndsTheRunNamingItAndResumeFinishesIt) {
   // Rank 0's episode of that recording reached the run folder before the stop.
   EXPECT_EQ(dataset_hashes(root_ / "failed").size(), 1u);
 
-  const Result resumed = run(mpirun(2) + "'" + kAlvinn + "' dagger --resume '" +
-                                 (root_ / "failed").string() + "'",
-                             root_ / "resumed.log");
+  const Result resumed =
+      run(mpirun(2) + "'" + kAlvinn + "' dagger --resume '" + (root_ / "failed").string() + "'",
+          root_ / "resumed.log");
   ASSERT_EQ(resumed.code, 0) << resumed.output;
   EXPECT_TRUE(fs::exists(root_ / "failed" / "summary.json"));
   EXPECT_EQ(dataset_hashes(root_ / "failed").size(), 4u);
@@ -276,8 +276,7 @@ TEST_F(MpiCommand, CollectOnRanksRecordsTheSingleProcessEpisodesAndAppends) {
   const auto h = folder_hashes(root_ / "c1");
   ASSERT_EQ(h.size(), 3u);
   EXPECT_EQ(folder_hashes(root_ / "c2"), h);
-  EXPECT_NE(more.output.find("2 of 3 episodes already recorded"), std::string::npos)
-      << more.output;
+  EXPECT_NE(more.output.find("2 of 3 episodes already recorded"), std::string::npos) << more.output;
   EXPECT_EQ(more.output.find(" 0 bytes of folder copies"), std::string::npos) << more.output;
 }
 

@@ -13,11 +13,12 @@ bool built_with_mpi() { return false; }
 
 MpiSession::MpiSession(int*, char***) {
   if (launched_as_ranks()) {
-    throw Error("mpirun", "this alvinn was built without MPI (ALVINN_MPI=OFF or no libopenmpi-dev "
-                          "at configure time), so it cannot run as " +
-                              std::to_string(launched_rank_count()) +
-                              " ranks: install libopenmpi-dev (tools/install-deps.sh), "
-                              "reconfigure, rebuild, or run without mpirun");
+    throw Error("mpirun",
+                "this alvinn was built without MPI (ALVINN_MPI=OFF or no libopenmpi-dev "
+                "at configure time), so it cannot run as " +
+                    std::to_string(launched_rank_count()) +
+                    " ranks: install libopenmpi-dev (tools/install-deps.sh), "
+                    "reconfigure, rebuild, or run without mpirun");
   }
 }
 

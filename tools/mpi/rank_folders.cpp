@@ -59,8 +59,10 @@ void sync_folder_from_rank0(const std::string& folder, const std::string& local)
   rank_traffic().sync_bytes += got.size() * (ranks->rank() == 0 ? ranks->size() - 1 : 1);
   if (got.empty()) {
     ranks_agreed_to_stop() = true;
-    throw Error(folder, "rank 0 (host of the run) could not read it to copy it to the other "
-                        "ranks" + (problem.empty() ? std::string() : ": " + problem));
+    throw Error(folder,
+                "rank 0 (host of the run) could not read it to copy it to the other "
+                "ranks" +
+                    (problem.empty() ? std::string() : ": " + problem));
   }
   if (ranks->rank() == 0) return;
   std::string_view in = got;
