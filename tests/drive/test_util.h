@@ -5,9 +5,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <string>
 
+#include "common/error.h"
 #include "drive/world/scenario.h"
 
 namespace alvinn::drive::testing {
@@ -31,6 +33,16 @@ class ScratchDir {
  private:
   std::filesystem::path path_;
 };
+
+// The message of the alvinn::Error that f throws ("" when it throws none).
+inline std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
 
 inline void write_text(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;

@@ -2,12 +2,9 @@
 // OpenStreetMap extracts written by the test; bad networks refused with one error naming the
 // file, a non-zero exit and nothing written.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "tests/alvinn_binary.h"
 #include "tests/drive/test_util.h"
@@ -20,21 +17,11 @@ using testing::ScratchDir;
 using testing::write_text;
 namespace fs = std::filesystem;
 
-struct CmdResult {
-  int status;
-  std::string output;
-};
+using CmdResult = alvinn::testing::CommandResult;
 
-CmdResult alvinn(const std::string& args, const ScratchDir& dir) {
-  const std::string log = dir.file("log.txt");
-  fs::remove(log);
-  const std::string cmd =
-      "cd / && " + alvinn::testing::alvinn_binary() + " " + args + " > " + log + " 2>&1";
-  const int st = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, ss.str()};
+// The real binary, run from / (so that only the absolute paths given reach it).
+CmdResult alvinn(const std::string& args) {
+  return alvinn::testing::run_command("cd / && " + alvinn::testing::alvinn_binary() + " " + args);
 }
 
 bool has(const CmdResult& r, const std::string& part) {
@@ -45,8 +32,8 @@ TEST(NetCommand, ImportsATownAndSaysWhatItMade) {
   ScratchDir dir("cmd-net-town");
   write_text(dir.file("town.osm"), testing::osm_town());
   const CmdResult r =
-      alvinn("net --osm " + dir.file("town.osm") + " --out " + dir.file("town.net.xml"), dir);
-  ASSERT_EQ(r.status, 0) << r.output;
+      alvinn("net --osm " + dir.file("town.osm") + " --out " + dir.file("town.net.xml"));
+  ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(fs::is_regular_file(dir.file("town.net.xml")));
   EXPECT_TRUE(has(r, "wrote " + dir.file("town.net.xml"))) << r.output;
   EXPECT_TRUE(has(r, "road: ")) << r.output;
@@ -55,8 +42,8 @@ TEST(NetCommand, ImportsATownAndSaysWhatItMade) {
   EXPECT_TRUE(has(r, "lanes by vehicle class:")) << r.output;
   EXPECT_TRUE(has(r, "ego: vehicle class passenger")) << r.output;
   // The written network is described the same way by --net.
-  const CmdResult again = alvinn("net --net " + dir.file("town.net.xml"), dir);
-  ASSERT_EQ(again.status, 0) << again.output;
+  const CmdResult again = alvinn("net --net " + dir.file("town.net.xml"));
+  ASSERT_EQ(again.code, 0) << again.output;
   EXPECT_EQ(again.output, r.output.substr(r.output.find("road: "))) << again.output;
 }
 
@@ -64,13 +51,13 @@ TEST(NetCommand, ACircuitForOneClassIsDrivenAsThatClass) {
   ScratchDir dir("cmd-net-circuit");
   write_text(dir.file("c.osm"), testing::osm_circuit());
   const CmdResult r =
-      alvinn("net --osm " + dir.file("c.osm") + " --out " + dir.file("c.net.xml"), dir);
-  ASSERT_EQ(r.status, 0) << r.output;
+      alvinn("net --osm " + dir.file("c.osm") + " --out " + dir.file("c.net.xml"));
+  ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(has(r, "lanes open to every class: 0")) << r.output;
   EXPECT_TRUE(has(r, "ego: vehicle class vip")) << r.output;
   // Asked to be a passenger car there: the one error, with the classes it does allow.
-  const CmdResult car = alvinn("net --net " + dir.file("c.net.xml") + " --vclass passenger", dir);
-  EXPECT_EQ(car.status, 1) << car.output;
+  const CmdResult car = alvinn("net --net " + dir.file("c.net.xml") + " --vclass passenger");
+  EXPECT_EQ(car.code, 1) << car.output;
   EXPECT_TRUE(has(car, "allow only: vip")) << car.output;
 }
 
@@ -80,9 +67,8 @@ TEST(NetCommand, DriveTakesOsmAndTheSameSeedGivesTheSameBytes) {
   for (const char* run : {"a", "b"}) {
     const CmdResult r =
         alvinn("drive --osm " + dir.file("town.osm") +
-                   " --length-m 200 --traffic 15 --seed 4 --quiet --out " + dir.file(run),
-               dir);
-    ASSERT_EQ(r.status, 0) << r.output;
+                   " --length-m 200 --traffic 15 --seed 4 --quiet --out " + dir.file(run));
+    ASSERT_EQ(r.code, 0) << r.output;
   }
   const std::string a = testing::read_text(dir.file("a/episode_000.fcd.xml"));
   EXPECT_FALSE(a.empty());
@@ -117,15 +103,15 @@ TEST(NetCommand, BadNetworksAreOneErrorNamingTheFileAndWriteNothing) {
        "edge 'fwd' does not lead to 'fwd'"},
   };
   for (const Case& c : cases) {
-    const CmdResult r = alvinn(c.args + " --out " + dir.file("out"), dir);
-    EXPECT_NE(r.status, 0) << c.args << "\n" << r.output;
+    const CmdResult r = alvinn(c.args + " --out " + dir.file("out"));
+    EXPECT_NE(r.code, 0) << c.args << "\n" << r.output;
     EXPECT_TRUE(has(r, c.file)) << r.output;
     EXPECT_TRUE(has(r, c.words)) << r.output;
     EXPECT_FALSE(fs::exists(dir.file("out"))) << c.args;
   }
   const CmdResult net =
-      alvinn("net --osm " + dir.file("broken.osm") + " --out " + dir.file("b.net.xml"), dir);
-  EXPECT_NE(net.status, 0) << net.output;
+      alvinn("net --osm " + dir.file("broken.osm") + " --out " + dir.file("b.net.xml"));
+  EXPECT_NE(net.code, 0) << net.output;
   EXPECT_TRUE(has(net, dir.file("broken.osm"))) << net.output;
   EXPECT_FALSE(fs::exists(dir.file("b.net.xml")));
 }

@@ -2,13 +2,11 @@
 // families, and `alvinn render --net` / a generated scenario: the real binary, real SUMO,
 // netgenerate and OSMesa.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "tests/alvinn_binary.h"
 #include "tests/drive/test_util.h"
@@ -19,21 +17,11 @@ namespace {
 using testing::ScratchDir;
 namespace fs = std::filesystem;
 
-struct CmdResult {
-  int status;
-  std::string output;
-};
+using CmdResult = alvinn::testing::CommandResult;
 
-CmdResult alvinn(const std::string& args, const ScratchDir& dir) {
-  const std::string log = dir.file("log.txt");
-  fs::remove(log);
-  const std::string cmd =
-      "cd / && " + alvinn::testing::alvinn_binary() + " " + args + " > " + log + " 2>&1";
-  const int st = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, ss.str()};
+// The real binary, run from / (so that only the absolute paths given reach it).
+CmdResult alvinn(const std::string& args) {
+  return alvinn::testing::run_command("cd / && " + alvinn::testing::alvinn_binary() + " " + args);
 }
 
 nlohmann::json stats(const std::string& dir) {
@@ -43,8 +31,8 @@ nlohmann::json stats(const std::string& dir) {
 
 TEST(RouteOptions, ScenariosListsTheTownAndTheFamilies) {
   ScratchDir dir("cmd-scen-list");
-  const CmdResult r = alvinn("scenarios", dir);
-  EXPECT_EQ(r.status, 0);
+  const CmdResult r = alvinn("scenarios");
+  EXPECT_EQ(r.code, 0);
   for (const char* n : {"town", "grid:SEED", "spider:SEED", "random:SEED", "lanes="})
     EXPECT_NE(r.output.find(n), std::string::npos) << r.output;
 }
@@ -55,9 +43,8 @@ TEST(RouteOptions, FromToDrivesToTheDestinationAndEndsThere) {
   const CmdResult r = alvinn(
       "drive --scenario town --from j00_j10 --to j20_j21 --traffic 0 --length-m 5000 --quiet "
       "--out " +
-          out,
-      dir);
-  ASSERT_EQ(r.status, 0) << r.output;
+          out);
+  ASSERT_EQ(r.code, 0) << r.output;
   const auto j = stats(out);
   ASSERT_EQ(j["episodes"].size(), 1u);
   EXPECT_EQ(j["episodes"][0]["end_reason"], "route_end") << j.dump();
@@ -71,9 +58,8 @@ TEST(RouteOptions, GivenRouteIsDriven) {
   const std::string out = dir.file("out");
   const CmdResult r = alvinn(
       "drive --scenario town --route j00_j10,j10_j20,j20_j30,j30_j31 --traffic 0 --quiet --out " +
-          out,
-      dir);
-  ASSERT_EQ(r.status, 0) << r.output;
+          out);
+  ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(stats(out)["episodes"][0]["end_reason"], "route_end");
 }
 
@@ -89,8 +75,8 @@ TEST(RouteOptions, BadRoutesFailClearlyAndWriteNothing) {
       {"--scenario town --from nowhere", "'nowhere'"},
   };
   for (const Case& c : cases) {
-    const CmdResult r = alvinn("drive " + c.args + " --traffic 0 --out " + out, dir);
-    EXPECT_NE(r.status, 0) << c.args;
+    const CmdResult r = alvinn("drive " + c.args + " --traffic 0 --out " + out);
+    EXPECT_NE(r.code, 0) << c.args;
     EXPECT_NE(r.output.find(c.words), std::string::npos) << c.args << ": " << r.output;
     EXPECT_NE(r.output.find("town.toml"), std::string::npos) << c.args << ": " << r.output;
     EXPECT_FALSE(fs::exists(out + "/stats.json")) << c.args;
@@ -108,21 +94,21 @@ TEST(RouteOptions, BadRoutesFailClearlyAndWriteNothing) {
                             .c_str()),
             0);
   const CmdResult r =
-      alvinn("drive --net " + net + " --from fwd --to back --traffic 0 --out " + out, dir);
-  EXPECT_NE(r.status, 0);
+      alvinn("drive --net " + net + " --from fwd --to back --traffic 0 --out " + out);
+  EXPECT_NE(r.code, 0);
   EXPECT_NE(r.output.find("line.net.xml"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("no route from edge 'fwd' to edge 'back'"), std::string::npos)
       << r.output;
   // --route and --from do not go together; --to needs --from.
-  EXPECT_NE(alvinn("drive --scenario town --route a,b --from c --out " + out, dir).status, 0);
-  EXPECT_NE(alvinn("drive --scenario town --to c --out " + out, dir).status, 0);
+  EXPECT_NE(alvinn("drive --scenario town --route a,b --from c --out " + out).code, 0);
+  EXPECT_NE(alvinn("drive --scenario town --to c --out " + out).code, 0);
   EXPECT_FALSE(fs::exists(out + "/stats.json"));
 }
 
 TEST(RouteOptions, RenderTakesANetworkAndGeneratedScenarios) {
   ScratchDir dir("cmd-render-net");
-  const CmdResult g = alvinn("render --scenario grid:2 --time 6 --out " + dir.file("g"), dir);
-  ASSERT_EQ(g.status, 0) << g.output;
+  const CmdResult g = alvinn("render --scenario grid:2 --time 6 --out " + dir.file("g"));
+  ASSERT_EQ(g.code, 0) << g.output;
   EXPECT_TRUE(fs::is_regular_file(dir.file("g_ego.png")));
   EXPECT_TRUE(fs::is_regular_file(dir.file("g_bev.png")));
   ASSERT_EQ(std::system(("netgenerate --grid --grid.number 3 --grid.length 150 -o " +
@@ -130,8 +116,8 @@ TEST(RouteOptions, RenderTakesANetworkAndGeneratedScenarios) {
                             .c_str()),
             0);
   const CmdResult n =
-      alvinn("render --net " + dir.file("n.net.xml") + " --time 4 --out " + dir.file("n"), dir);
-  ASSERT_EQ(n.status, 0) << n.output;
+      alvinn("render --net " + dir.file("n.net.xml") + " --time 4 --out " + dir.file("n"));
+  ASSERT_EQ(n.code, 0) << n.output;
   EXPECT_TRUE(fs::is_regular_file(dir.file("n_ego.png")));
 }
 

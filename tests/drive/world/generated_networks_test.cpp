@@ -22,16 +22,8 @@ namespace fs = std::filesystem;
 namespace alvinn::drive {
 namespace {
 
+using testing::error_of;
 using testing::ScratchDir;
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 TEST(GeneratedName, ParsesFamilySeedLanesAndSignals) {
   GeneratedSpec g;

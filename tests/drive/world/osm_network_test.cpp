@@ -25,17 +25,9 @@ namespace fs = std::filesystem;
 namespace alvinn::drive {
 namespace {
 
+using testing::error_of;
 using testing::ScratchDir;
 using testing::write_text;
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;

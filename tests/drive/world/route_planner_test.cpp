@@ -21,16 +21,8 @@
 namespace alvinn::drive {
 namespace {
 
+using testing::error_of;
 using testing::ScratchDir;
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 double route_length(const RoadGraph& g, const std::vector<std::string>& route) {
   double len = 0;

@@ -11,17 +11,9 @@
 namespace alvinn::drive {
 namespace {
 
+using testing::error_of;
 using testing::ScratchDir;
 using testing::write_text;
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 TEST(Scenario, AtLeastThreeBuiltinsWithTheDefaultFirst) {
   const auto list = builtin_scenarios();
