@@ -78,7 +78,7 @@ void sync_folder_from_rank0(const std::string& folder, const std::string& local)
 }
 
 void check_command_runs_across_ranks(const std::string& name) {
-  if (process_rank_count() == 1) return;
+  if (process_rank_count() == 1 || name.empty()) return;  // "" = --help, --version
   if (name == "dagger" || name == "collect" || name == "bench") return;
   throw Error("alvinn " + name,
               "does not run across MPI ranks (dagger, collect and bench do): run it without "
