@@ -8,6 +8,14 @@ alvinn_add_test(drive_world_test
 alvinn_add_test(drive_world_osm_test
   SOURCES world/osm_network_test.cpp
   LIBS alvinn::drive)
+# The same extracts as files, for tools/acceptance-sweep.sh (no test of its own).
+add_executable(write_osm_fixtures world/write_osm_fixtures.cpp)
+alvinn_target_defaults(write_osm_fixtures)
+# Issue 15's acceptance, a sample: 2 km of the expert on the built-ins, generated networks
+# and the OSM extracts, without an infraction (tools/acceptance-sweep.sh runs all of it).
+alvinn_add_test(drive_acceptance_test
+  SOURCES scenarios/acceptance_test.cpp
+  LIBS alvinn::drive)
 alvinn_add_test(drive_camera_test
   SOURCES camera/camera_source_test.cpp camera/scene_builder_test.cpp
   LIBS alvinn::drive alvinn::render)

@@ -1,0 +1,88 @@
+// Issue 15's acceptance, a sample of it (tools/acceptance-sweep.sh drives all of it): the
+// scripted expert drives 2 km on every built-in scenario, on seeds of each generated family
+// (grid, spider, random; 2 and 3 lanes; with and without signals) and on the OpenStreetMap
+// extracts the tests write (osm_fixtures.h), with no intervention, no collision, no red light
+// run, no failure to yield, no stuck end and the whole route completed. Real netgenerate,
+// netconvert and SUMO through libsumo.
+#include <gtest/gtest.h>
+
+#include <cctype>
+#include <string>
+
+#include "drive/drivers/expert.h"
+#include "drive/episodes/run_episode.h"
+#include "drive/world/scenario.h"
+#include "tests/drive/test_util.h"
+#include "tests/drive/world/osm_fixtures.h"
+
+namespace alvinn::drive {
+namespace {
+
+using testing::ScratchDir;
+
+constexpr double kLengthM = 2000;
+
+struct Case {
+  std::string name;  // scenario name, or "osm:town" / "osm:motorway" / "osm:circuit"
+  std::uint64_t seed = 1;
+};
+
+std::string test_name(const ::testing::TestParamInfo<Case>& info) {
+  std::string n = info.param.name + "_seed" + std::to_string(info.param.seed);
+  for (char& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+}
+
+class Acceptance : public ::testing::TestWithParam<Case> {};
+
+TEST_P(Acceptance, TheExpertDrivesTwoKilometresWithoutAnInfraction) {
+  const Case& c = GetParam();
+  ScratchDir dir("acceptance-" + test_name({c, 0}));
+  Scenario s;
+  if (c.name.rfind("osm:", 0) == 0) {
+    const std::string kind = c.name.substr(4);
+    const std::string osm = kind == "town"       ? testing::osm_town()
+                            : kind == "motorway" ? testing::osm_motorway()
+                                                 : testing::osm_circuit();
+    testing::write_text(dir.file(kind + ".osm"), osm);
+    // As `alvinn drive --osm FILE`: 30 vehicles of traffic.
+    s = prepare_network_scenario(dir.file(kind + ".osm"), 30, c.seed, dir.path().string());
+  } else {
+    s = prepare_scenario(c.name, dir.path().string());
+  }
+  Expert expert;
+  EpisodeOptions opt;
+  opt.seed = c.seed;
+  opt.length_m = kLengthM;
+  const EpisodeResult r = run_episode(s, expert, opt);
+  std::string infractions;
+  for (const auto& line : r.infractions) infractions += "\n  " + line;
+  const EpisodeMetrics& m = r.metrics;
+  EXPECT_EQ(r.end_reason, "distance") << r.end_detail << infractions;
+  EXPECT_GE(m.distance_m, kLengthM);
+  EXPECT_EQ(m.interventions, 0) << infractions;
+  EXPECT_EQ(m.collisions, 0) << infractions;
+  EXPECT_EQ(m.red_lights, 0) << infractions;
+  EXPECT_EQ(m.yield_failures, 0) << infractions;
+  EXPECT_GE(m.route_completion(), 0.999) << infractions;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Builtin, Acceptance,
+    ::testing::Values(Case{"oval", 1}, Case{"country", 1}, Case{"boulevard", 1},
+                      Case{"town", 1}));
+INSTANTIATE_TEST_SUITE_P(Osm, Acceptance,
+                         ::testing::Values(Case{"osm:town", 1}, Case{"osm:motorway", 1},
+                                           Case{"osm:circuit", 1}));
+// Seeds 1-3 of each family, each with another lane count / signal setting.
+INSTANTIATE_TEST_SUITE_P(
+    Generated, Acceptance,
+    ::testing::Values(Case{"grid:1", 1}, Case{"grid:2:lanes=3:signals=0", 1},
+                      Case{"grid:3:lanes=3", 1}, Case{"spider:1", 1},
+                      Case{"spider:2:lanes=3:signals=0", 1}, Case{"spider:3:signals=0", 1},
+                      Case{"random:1", 1}, Case{"random:2:lanes=3", 1},
+                      Case{"random:3:signals=0", 1}));
+
+}  // namespace
+}  // namespace alvinn::drive
