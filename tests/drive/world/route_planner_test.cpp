@@ -101,6 +101,98 @@ TEST(LanePlan, ChangesToTheLaneThatLeadsOnBeforeTheJunction) {
   EXPECT_NEAR(right.path.point_at(right.legs[0].s_end_m).y, -1.6, 1e-9);
 }
 
+// Distance from `p` to the polyline `shape` [m].
+double distance_to(const std::vector<Vec2>& shape, Vec2 p) {
+  double best = 1e300;
+  for (std::size_t i = 0; i + 1 < shape.size(); ++i) {
+    const Vec2 a = shape[i], b = shape[i + 1];
+    const double dx = b.x - a.x, dy = b.y - a.y, l2 = dx * dx + dy * dy;
+    const double t = std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / l2, 0.0, 1.0);
+    best = std::min(best, std::hypot(p.x - a.x - t * dx, p.y - a.y - t * dy));
+  }
+  return best;
+}
+
+// The largest |curvature| [1/m] of the path between s0 and s1 from the heading change over
+// each 2 m (the corners of a polyline count in full, unlike Path::max_curvature's blend).
+double sharpest(const Path& p, double s0, double s1) {
+  double k = 0;
+  for (double s = s0; s + 2 <= s1; s += 0.25) {
+    const Vec2 a = p.point_at(s), b = p.point_at(s + 1), c = p.point_at(s + 2);
+    const double turn =
+        wrap_angle(std::atan2(c.y - b.y, c.x - b.x) - std::atan2(b.y - a.y, b.x - a.x));
+    k = std::max(k, std::abs(turn) / 1.0);
+  }
+  return k;
+}
+
+TEST(LanePlan, ATightJunctionTurnBeginsBeforeTheStopLineToStayDrivable) {
+  // A right turn across a small junction: the lane lines meet 3.6 m after the stop line and
+  // 2.4 m before the next lane, a 2.4 m radius between the lane ends (a car turns no tighter
+  // than 5 m). The path widens it to ~7 m, beginning the turn before the stop line and ending
+  // it on the next lane, never more than 0.6 m off either lane's centre line.
+  RoadNetwork net;
+  LaneGeometry in, out;
+  in.id = "in_0";
+  in.edge_id = "in";
+  in.shape = {{0, -1.6}, {98, -1.6}};
+  out.id = "out_0";
+  out.edge_id = "out";
+  out.shape = {{101.6, -4}, {101.6, -104}};
+  for (LaneGeometry* l : {&in, &out}) {
+    l->width_m = 3.2;
+    l->length_m = std::hypot(l->shape[1].x - l->shape[0].x, l->shape[1].y - l->shape[0].y);
+  }
+  in.links.push_back({"out_0"});
+  net.lanes = {in, out};
+  const RoadGraph g(net);
+  const RoutePath rp = route_path_with_lanes(g, {"in", "out"}, 0);
+  const Path& p = rp.path;
+  EXPECT_LT(sharpest(p, 80, 120), 1.0 / 6.5);
+  for (double s = 0; s <= p.length_m(); s += 0.5) {
+    const Vec2 q = p.point_at(s);
+    const double off = std::min(distance_to(in.shape, q), distance_to(out.shape, q));
+    // Inside the junction (beyond both lane ends) there are no lane lines to keep to.
+    if (q.x <= 98 || q.y <= -4) {
+      ASSERT_LE(off, 0.61) << "at s = " << s;
+    }
+  }
+  // The stop line is still where the lane ends (to the centimetre along the path).
+  EXPECT_NEAR(p.point_at(rp.legs[0].s_end_m).x, 98, 0.05);
+  EXPECT_NEAR(p.point_at(rp.legs[1].s_begin_m).y, -4, 0.6);
+}
+
+TEST(LanePlan, ASharpBendInALaneIsRoundedAndSmoothShapesAreKept) {
+  // netconvert joins two OSM ways meeting at a right angle into one edge with a corner.
+  RoadNetwork net;
+  LaneGeometry l;
+  l.id = "bend_0";
+  l.edge_id = "bend";
+  l.shape = {{0, 0}, {100, 0}, {100, 100}};
+  l.width_m = 3.2;
+  l.length_m = 200;
+  net.lanes = {l};
+  const RoadGraph g(net);
+  const Path p = route_path(g, {"bend"}, 0);
+  EXPECT_LT(sharpest(p, 0, p.length_m()), 1.0 / 6.5);
+  EXPECT_NEAR(p.length_m(), 200 - 2 * 7 + 7 * M_PI / 2, 0.1);  // a 7 m arc in the corner
+  // A smooth curve of 60 m radius in 1 m steps is left exactly as it is.
+  LaneGeometry c = l;
+  c.id = "arc_0";
+  c.edge_id = "arc";
+  c.shape.clear();
+  for (int k = 0; k <= 90; ++k) c.shape.push_back({60 * std::sin(k / 60.0), 60 - 60 * std::cos(k / 60.0)});
+  RoadNetwork net2;
+  net2.lanes = {c};
+  const RoadGraph g2(net2);
+  const Path q = route_path(g2, {"arc"}, 0);
+  ASSERT_EQ(q.points().size(), c.shape.size());
+  for (std::size_t k = 0; k < c.shape.size(); ++k) {
+    EXPECT_EQ(q.points()[k].x, c.shape[k].x);
+    EXPECT_EQ(q.points()[k].y, c.shape[k].y);
+  }
+}
+
 TEST(LanePlan, LanesClosedToTheVehicleClassAreNotDriven) {
   RoadNetwork net = fork_network();
   net.lanes[1].allowed = {"bus"};  // a_1 is a bus lane: nothing leads to "left" for a car
@@ -155,8 +247,10 @@ TEST_P(GeneratedRoute, TurnsBothWaysAndNeverReachesADeadEnd) {
       ASSERT_LT(std::abs(turn), 0.8) << "a corner in the path at point " << i;
     }
     for (std::size_t i = 1; i < rp.legs.size(); ++i) {
+      // (A tight turn ends on the next lane, at most 0.6 m off its centre line where it
+      // begins: route_path.cpp, kMaxCutM.)
       const Vec2 at = p.point_at(rp.legs[i].s_begin_m), want = rp.legs[i].entry_lane->shape[0];
-      ASSERT_LT(std::hypot(at.x - want.x, at.y - want.y), 0.01) << route[i];
+      ASSERT_LT(std::hypot(at.x - want.x, at.y - want.y), 0.65) << route[i];
       const Vec2 from = p.point_at(rp.legs[i - 1].s_end_m);
       // The crossing is no detour: at most 1.6 times the straight line across.
       EXPECT_LE(rp.legs[i].s_begin_m - rp.legs[i - 1].s_end_m,
