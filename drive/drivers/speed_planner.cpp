@@ -10,6 +10,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kInsideTauS = 0.5;    // [s] speed correction time for a limit already reached
 constexpr double kHorizonExtraM = 30;  // [m] looked ahead beyond the braking distance
 constexpr int kMaxCrossings = 4;       // junctions ahead considered per step
+constexpr double kQueueMps = 2.0;      // [m/s] a leader slower than this may not move on soon
+constexpr double kClearGapM = 2.0;     // [m] room wanted behind it beyond the junction
 
 // [s] time to drive `distance` from speed v accelerating at `accel` (v > 0 or accel > 0).
 double time_to_cover(double distance, double v, double accel) {
@@ -27,6 +29,7 @@ const char* plan_reason_name(PlanReason r) {
     case PlanReason::kCurve: return "curve";
     case PlanReason::kRedLight: return "red_light";
     case PlanReason::kYield: return "yield";
+    case PlanReason::kKeepClear: return "keep_clear";
   }
   return "?";
 }
@@ -131,6 +134,15 @@ SpeedPlan SpeedPlanner::plan(const PlanInput& in) {
           stop = true;
           why = PlanReason::kYield;
         }
+      }
+      // Keep the junction clear: a slow vehicle just beyond it leaves no room for the ego,
+      // which would otherwise stop across the junction behind it (and block the crossing
+      // traffic, or be hit by it). Waiting at the line needs the front not past it yet.
+      if (!stop && d > -p.stop_margin_m && need <= in.max_decel_mps2 &&
+          in.leader_speed_mps < kQueueMps && in.leader_rear_s_m > c.s_stop_m &&
+          in.leader_rear_s_m < c.s_exit_m + in.length_m + kClearGapM) {
+        stop = true;
+        why = PlanReason::kKeepClear;
       }
       if (stop) {
         consider(0.0, d, why);

@@ -55,10 +55,15 @@ struct PlanInput {
   double max_accel_mps2 = 2;                // [m/s^2] its acceleration (to time a crossing)
   double length_m = 4.5;                    // [m] the car's length (to clear a junction)
   double dt_s = 0.1;                        // [s] control period
+  // The vehicle ahead on the path: where its rear is [m of arc length] (+inf when none) and
+  // its speed [m/s]. A slow one just past a junction leaves the ego no room there: the ego
+  // then waits at the stop line instead of stopping across the junction.
+  double leader_rear_s_m = std::numeric_limits<double>::infinity();
+  double leader_speed_mps = 0;
 };
 
 // Why the plan is what it is (for tests and diagnostics).
-enum class PlanReason { kCruise, kSpeedLimit, kCurve, kRedLight, kYield };
+enum class PlanReason { kCruise, kSpeedLimit, kCurve, kRedLight, kYield, kKeepClear };
 const char* plan_reason_name(PlanReason r);
 
 // One step's plan: cruise at `cruise_mps` (IDM's desired speed) but accelerate no more than
@@ -71,7 +76,9 @@ struct SpeedPlan {
 };
 
 // Plans each step; keeps one decision across steps: a light that turned amber too close to
-// stop comfortably is driven through (not braked for later). reset() at each episode start.
+// stop comfortably, or a give-way line the ego decided to cross and can no longer stop at
+// comfortably, is driven through (not braked for later, which would stop the car across the
+// junction). reset() at each episode start.
 class SpeedPlanner {
  public:
   explicit SpeedPlanner(PlannerParams params = {}) : params_(params) {}

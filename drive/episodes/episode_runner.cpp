@@ -62,6 +62,29 @@ class SumoJunctions final : public JunctionOracle {
   const World& world_;
 };
 
+// "collision with a vehicle" and which: its id, speed, heading and where it touched the ego
+// (ahead, behind, left, right in the ego's frame), for the infraction line.
+std::string collision_text(const Box& ego, double ego_speed_mps,
+                           const std::vector<VehicleState>& traffic) {
+  std::string out = "collision with a vehicle";
+  for (const VehicleState& v : traffic) {
+    if (!boxes_overlap(ego, Box{{v.x, v.y}, v.heading_rad, v.length_m, v.width_m})) continue;
+    const double dx = v.x - ego.centre.x, dy = v.y - ego.centre.y;
+    const double c = std::cos(ego.heading_rad), s = std::sin(ego.heading_rad);
+    const double ahead = c * dx + s * dy, left = -s * dx + c * dy;
+    const char* where = std::abs(ahead) >= std::abs(left) ? (ahead > 0 ? "ahead" : "behind")
+                                                          : (left > 0 ? "left" : "right");
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  " ('%s' %s at %.1f m/s, heading %+.0f deg to the ego's; the ego at %.1f m/s)",
+                  v.id.c_str(), where, v.speed_mps,
+                  wrap_angle(v.heading_rad - ego.heading_rad) * 180 / M_PI, ego_speed_mps);
+    out += text;
+    break;
+  }
+  return out;
+}
+
 EgoPose pose_on_path(const Path& path, double s_rear, double speed) {
   const Vec2 p = path.point_at(s_rear);
   return {p.x, p.y, path.heading_at(s_rear), speed};
@@ -244,11 +267,13 @@ void EpisodeRunner::advance() {
   in.max_accel_mps2 = vp.max_accel_mps2;
   in.length_m = vp.length_m;
   in.dt_s = dt_s_;
-  plan_ = planner_.plan(in);
   double gap = 0, leader_v = 0;
   find_leader(path_, centre_proj_, vp, world_->vehicles(), gap, leader_v, leader_id_);
   leader_gap_m_ = gap;
   leader_speed_mps_ = leader_v;
+  in.leader_rear_s_m = centre_proj_.s_m + 0.5 * vp.length_m + gap;
+  in.leader_speed_mps = leader_v;
+  plan_ = planner_.plan(in);
   const double accel =
       std::min(idm_accel(vp, v, plan_.cruise_mps, gap, leader_v), plan_.accel_limit_mps2);
   m.min_leader_gap_m = std::min(m.min_leader_gap_m, gap);
@@ -278,7 +303,9 @@ const Assessment& EpisodeRunner::judge() {
   step_infractions_ = assessment_.collision ? datasets::kInfractionCollision : 0;
   judge_junctions(t_now);
   judge_off_road(t_now, 0.5 * (speed_before_mps_ + car_.pose.speed_mps) * dt_s_);
-  if (assessment_.collision) note_infraction(t_now, "collision with a vehicle");
+  if (assessment_.collision) {
+    note_infraction(t_now, collision_text(ego_box, car_.pose.speed_mps, world_->vehicles()));
+  }
   // Moving: the stuck clock starts again.
   if (std::hypot(car_.pose.x - anchor_.x, car_.pose.y - anchor_.y) > kMovedM) {
     anchor_ = {car_.pose.x, car_.pose.y};

@@ -214,6 +214,50 @@ TEST(SpeedPlanner, SlowsToALowerSpeedLimitBeforeReachingIt) {
   EXPECT_NEAR(v, 6, 0.1);  // and keeps to it
 }
 
+TEST(SpeedPlanner, WaitsAtTheLineWhileASlowVehicleJustBeyondTheJunctionLeavesNoRoom) {
+  // On the priority road (nothing to yield to), a car stands 3 m past the junction: the ego
+  // waits at the stop line instead of stopping across the junction behind it; once it has
+  // moved on, the ego crosses.
+  StraightJunction j;
+  const RoadGraph g(j.net);
+  const RouteLanes lanes(route_path_with_lanes(g, {"a", "b"}, 0));
+  ScriptedJunction junction;
+  junction.next.state = 'M';
+  SpeedPlanner planner;
+  VehicleParams vp;
+  double s = 0, v = 13, leader_rear = 103, max_front = 0;
+  PlanReason reason = PlanReason::kCruise;
+  auto run = [&](double seconds) {
+    for (int i = 0; i < static_cast<int>(seconds / 0.1); ++i) {
+      PlanInput in;
+      in.lanes = &lanes;
+      in.junctions = &junction;
+      in.s_centre_m = s;
+      in.speed_mps = v;
+      in.leader_rear_s_m = leader_rear;
+      in.leader_speed_mps = 0;
+      const SpeedPlan plan = planner.plan(in);
+      if (plan.reason == PlanReason::kKeepClear) reason = plan.reason;
+      const double gap = leader_rear - (s + in.front_ahead_m);
+      const double a = std::clamp(std::min(idm_accel(vp, v, plan.cruise_mps, gap, 0),
+                                           plan.accel_limit_mps2),
+                                  -vp.max_decel_mps2, vp.max_accel_mps2);
+      s += std::max(0.0, v * 0.1 + 0.5 * a * 0.01);
+      v = std::max(0.0, v + a * 0.1);
+      max_front = std::max(max_front, s + in.front_ahead_m);
+    }
+  };
+  run(20);
+  EXPECT_EQ(reason, PlanReason::kKeepClear);
+  EXPECT_LT(v, 0.05);
+  EXPECT_LE(max_front, 100.0);  // standing before the line, not in the junction
+  EXPECT_STREQ(plan_reason_name(PlanReason::kKeepClear), "keep_clear");
+  // (IDM alone stops it its standstill gap behind the car: past the line.)
+  leader_rear = 300;
+  run(8);
+  EXPECT_GT(s, 110);
+}
+
 TEST(SpeedPlanner, StopsAtARedLightAndGoesOnGreen) {
   StraightJunction j;
   const RoadGraph g(j.net);
@@ -229,7 +273,7 @@ TEST(SpeedPlanner, StopsAtARedLightAndGoesOnGreen) {
   });
   EXPECT_LT(v, 0.05);                 // standing ...
   EXPECT_LE(max_front, 100.0);        // ... before the stop line
-  EXPECT_GT(max_front, 100.0 - 1.5);  // ... at the stop margin
+  EXPECT_GT(max_front, 100.0 - planner.params().stop_margin_m - 0.5);  // ... at the margin
   EXPECT_LE(max_decel, planner.params().comfort_decel_mps2 + 0.05);
   junction.next.state = 'G';
   drive_along(planner, lanes, junction, s, v, 8, [](double, double, double) {});
