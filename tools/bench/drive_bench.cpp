@@ -1,8 +1,13 @@
 // Closed-loop driving benchmark (docs/BENCHMARKS.md, drive section):
 //  1. episodes in worker processes, 1 worker vs 2 workers (wall time, speed-up);
-//  2. steps/s of one closed loop in this process: expert, no camera, built-in "boulevard"
-//     scenario with 50 traffic vehicles (libsumo step + traffic read + expert + IDM + monitor).
-// Usage: alvinn_drive_bench [episodes=4] [sim_seconds=300] [repetitions=5]
+//  2. steps/s of one closed loop in this process: expert, built-in "boulevard" scenario with
+//     50 traffic vehicles (libsumo step + traffic read + expert + speed planner + monitor),
+//     no camera unless asked for.
+// Usage: alvinn_drive_bench [episodes=4] [sim_seconds=300] [repetitions=5] [scenario=boulevard]
+//                           [camera=0]
+// SCENARIO is any name `alvinn drive --scenario` takes (town, grid:3, ...); camera=1 renders
+// the default 30x32 camera every step, as a learner's closed loop does (issue 15's
+// benchmark: `alvinn_drive_bench 4 300 5 town 1`).
 
 #include <unistd.h>
 
@@ -11,9 +16,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "drive/camera/camera_source.h"
 #include "drive/episodes/run_episode.h"
 #include "drive/drivers/expert.h"
 #include "drive/world/network_build.h"
@@ -35,15 +42,28 @@ int main(int argc, char** argv) {
   const int episodes = argc > 1 ? std::atoi(argv[1]) : 4;
   const double sim_s = argc > 2 ? std::atof(argv[2]) : 300.0;
   const int repetitions = argc > 3 ? std::max(1, std::atoi(argv[3])) : 5;
+  const std::string scenario = argc > 4 ? argv[4] : "boulevard";
+  const bool camera = argc > 5 && std::atoi(argv[5]) != 0;
   const std::string work =
       (std::filesystem::temp_directory_path() / ("alvinn-drive-bench-" + std::to_string(getpid())))
           .string();
   try {
-    drive::Scenario s = drive::materialize_builtin("boulevard", work + "/b");
-    s = drive::convert_network(s, work + "/net");
+    drive::Scenario s;
+    if (scenario == "boulevard") {
+      s = drive::materialize_builtin("boulevard", work + "/b");
+      s = drive::convert_network(s, work + "/net");
+    } else {
+      s = drive::prepare_scenario(scenario, work + "/s");
+    }
+    std::printf("scenario %s, 50 traffic vehicles, camera %s\n", scenario.c_str(),
+                camera ? "on (30x32, rendered every step)" : "off");
     auto episode = [&](std::uint64_t seed, double seconds) {
       drive::Expert expert;
       drive::EpisodeOptions opt;
+      // Made in the worker (after the fork): each process has its own OSMesa context.
+      std::unique_ptr<drive::CameraSource> cam;
+      if (camera) cam = std::make_unique<drive::CameraSource>();
+      opt.camera = cam.get();
       opt.seed = seed;
       opt.length_m = 0;
       opt.length_s = seconds;
@@ -88,6 +108,9 @@ int main(int argc, char** argv) {
     Clock::time_point first, last;
     drive::Expert expert;
     drive::EpisodeOptions opt;
+    std::unique_ptr<drive::CameraSource> cam;
+    if (camera) cam = std::make_unique<drive::CameraSource>();
+    opt.camera = cam.get();
     opt.seed = 1;
     opt.length_m = 0;
     opt.length_s = sim_s;
