@@ -99,7 +99,7 @@ TurnGeometry turn_geometry(Vec2 p0, double h0, Vec2 p3, double h1) {
   if (std::abs(det) < 1e-6) return t;
   const double rx = p3.x - p0.x, ry = p3.y - p0.y;
   t.d0 = (-rx * u1y + ry * u1x) / det;
-  t.d1 = (u0x * ry - u0y * rx) / det;
+  t.d1 = (u0y * rx - u0x * ry) / det;
   t.tan_half = std::tan(theta / 2);
   t.turn = t.d0 > 0 && t.d1 > 0;
   return t;

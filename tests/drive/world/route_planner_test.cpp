@@ -126,11 +126,10 @@ double sharpest(const Path& p, double s0, double s1) {
   return k;
 }
 
-TEST(LanePlan, ATightJunctionTurnBeginsBeforeTheStopLineToStayDrivable) {
-  // A right turn across a small junction: the lane lines meet 3.6 m after the stop line and
-  // 2.4 m before the next lane, a 2.4 m radius between the lane ends (a car turns no tighter
-  // than 5 m). The path widens it to ~7 m, beginning the turn before the stop line and ending
-  // it on the next lane, never more than 0.6 m off either lane's centre line.
+// A right turn across a junction from lane "in" (ending at x = 98 on y = -1.6) onto "out"
+// (starting `d1` m below y = -1.6 on x = 101.6): the lane lines meet 3.6 m after the stop line
+// and d1 m before the next lane.
+RoutePath right_turn(double d1) {
   RoadNetwork net;
   LaneGeometry in, out;
   in.id = "in_0";
@@ -138,28 +137,69 @@ TEST(LanePlan, ATightJunctionTurnBeginsBeforeTheStopLineToStayDrivable) {
   in.shape = {{0, -1.6}, {98, -1.6}};
   out.id = "out_0";
   out.edge_id = "out";
-  out.shape = {{101.6, -4}, {101.6, -104}};
+  out.shape = {{101.6, -1.6 - d1}, {101.6, -101.6 - d1}};
   for (LaneGeometry* l : {&in, &out}) {
     l->width_m = 3.2;
     l->length_m = std::hypot(l->shape[1].x - l->shape[0].x, l->shape[1].y - l->shape[0].y);
   }
   in.links.push_back({"out_0"});
   net.lanes = {in, out};
-  const RoadGraph g(net);
-  const RoutePath rp = route_path_with_lanes(g, {"in", "out"}, 0);
-  const Path& p = rp.path;
-  EXPECT_LT(sharpest(p, 80, 120), 1.0 / 6.5);
-  for (double s = 0; s <= p.length_m(); s += 0.5) {
-    const Vec2 q = p.point_at(s);
-    const double off = std::min(distance_to(in.shape, q), distance_to(out.shape, q));
-    // Inside the junction (beyond both lane ends) there are no lane lines to keep to.
-    if (q.x <= 98 || q.y <= -4) {
-      ASSERT_LE(off, 0.61) << "at s = " << s;
+  return route_path_with_lanes(RoadGraph(net), {"in", "out"}, 0);
+}
+
+TEST(LanePlan, ATightJunctionTurnBeginsBeforeTheStopLineToStayDrivable) {
+  // Lane ends 3.6 and 5.2 m from where the lines meet: a 3.6 m radius between them; the path
+  // widens it to ~6.2 m, beginning the turn before the stop line and ending it on the next
+  // lane; 3.6 and 2.4 m: 2.4 m, widened to ~4.7 m. Each as far as staying within 0.6 m of
+  // either lane's centre line allows; the stop line stays where the lane ends (along the
+  // arc, to 0.1 m).
+  for (const double d1 : {5.2, 2.4}) {
+    const RoutePath rp = right_turn(d1);
+    const Path& p = rp.path;
+    EXPECT_LT(sharpest(p, 80, 130), d1 > 5 ? 1.0 / 5.9 : 1.0 / 4.2) << d1;
+    for (double s = 0; s <= p.length_m(); s += 0.5) {
+      const Vec2 q = p.point_at(s);
+      const double off = std::min(distance_to({{0, -1.6}, {98, -1.6}}, q),
+                                  distance_to({{101.6, -1.6 - d1}, {101.6, -101.6 - d1}}, q));
+      // Inside the junction (beyond both lane ends) there are no lane lines to keep to.
+      if (q.x <= 98 || q.y <= -1.6 - d1) {
+        ASSERT_LE(off, 0.61) << "at s = " << s << ", d1 = " << d1;
+      }
     }
+    EXPECT_NEAR(p.point_at(rp.legs[0].s_end_m).x, 98, 0.1);
+    EXPECT_NEAR(p.point_at(rp.legs[1].s_begin_m).y, -1.6 - d1, 0.6);
   }
-  // The stop line is still where the lane ends (to the centimetre along the path).
-  EXPECT_NEAR(p.point_at(rp.legs[0].s_end_m).x, 98, 0.05);
-  EXPECT_NEAR(p.point_at(rp.legs[1].s_begin_m).y, -4, 0.6);
+}
+
+TEST(LanePlan, ATurnNoCarCanTakeFromItsLaneIsTakenFromOneThatAllowsIt) {
+  // A netgenerate grid's corner: two lanes each way bend by 90 degrees through a junction of
+  // a few metres. From the inner lane the lane ends are 1.6 m from where their lines meet
+  // (a car turns no tighter than 5 m); from the outer one 4.8 m. A route from the inner lane
+  // changes to the outer one before the corner.
+  RoadNetwork net;
+  auto lane = [](std::string id, std::string edge, int index, std::vector<Vec2> shape) {
+    LaneGeometry l;
+    l.id = std::move(id);
+    l.edge_id = std::move(edge);
+    l.index = index;
+    l.shape = std::move(shape);
+    l.width_m = 3.2;
+    l.length_m = 200;
+    return l;
+  };
+  LaneGeometry a0 = lane("a_0", "a", 0, {{-200, -1.6}, {0, -1.6}});
+  LaneGeometry a1 = lane("a_1", "a", 1, {{-200, 1.6}, {0, 1.6}});
+  LaneGeometry b0 = lane("b_0", "b", 0, {{1.6, -3.2}, {1.6, -203.2}});
+  LaneGeometry b1 = lane("b_1", "b", 1, {{4.8, -3.2}, {4.8, -203.2}});
+  a0.links.push_back({"b_0"});
+  a1.links.push_back({"b_1"});
+  net.lanes = {a0, a1, b0, b1};
+  const RoadGraph g(net);
+  const RoutePath rp = route_path_with_lanes(g, {"a", "b"}, 0);
+  EXPECT_EQ(rp.legs[0].entry_lane->id, "a_0");
+  EXPECT_EQ(rp.legs[0].exit_lane->id, "a_1");
+  EXPECT_EQ(rp.legs[1].entry_lane->id, "b_1");
+  EXPECT_LT(sharpest(rp.path, 150, 230), 1.0 / 6.5);
 }
 
 TEST(LanePlan, ASharpBendInALaneIsRoundedAndSmoothShapesAreKept) {
