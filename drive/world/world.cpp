@@ -395,6 +395,28 @@ void World::step() {
   translated(source_, "cannot read the traffic from SUMO", [&] { read_vehicles(); });
 }
 
+namespace {
+
+// [rad] a SUMO angle further than this from its lane's direction is a junction chord.
+constexpr double kChordRad = 0.35;
+
+// [rad] direction of `lane`'s shape at arc length `pos_m` (counter-clockwise from +x).
+double lane_heading_at(const LaneGeometry& lane, double pos_m) {
+  const auto& sh = lane.shape;
+  if (sh.size() < 2) return 0;
+  double s = 0;
+  for (std::size_t i = 0; i + 1 < sh.size(); ++i) {
+    const double len = std::hypot(sh[i + 1].x - sh[i].x, sh[i + 1].y - sh[i].y);
+    if (s + len >= pos_m || i + 2 == sh.size()) {
+      return std::atan2(sh[i + 1].y - sh[i].y, sh[i + 1].x - sh[i].x);
+    }
+    s += len;
+  }
+  return 0;
+}
+
+}  // namespace
+
 void World::read_vehicles() {
   ids_ = libsumo::Vehicle::getIDList();
   auto& cache = static_cache_;
@@ -413,7 +435,18 @@ void World::read_vehicles() {
     }
     const StaticInfo& s = it->second;
     const auto p = libsumo::Vehicle::getPosition(id);
-    const double h = sumo_angle_to_heading(libsumo::Vehicle::getAngle(id));
+    double h = sumo_angle_to_heading(libsumo::Vehicle::getAngle(id));
+    // Just past a junction of a network without internal lanes SUMO's angle is the chord from
+    // the back, still at the end of the lane the vehicle left, to its front: across a large
+    // junction that is a body lying diagonally over the corner (it clipped an ego waiting at
+    // the stop line beside it). The car is then taken along the lane its front is on.
+    const double lane_pos = libsumo::Vehicle::getLanePosition(id);
+    if (lane_pos < s.length_m) {
+      if (const LaneGeometry* lane = graph_->lane(libsumo::Vehicle::getLaneID(id))) {
+        const double lane_h = lane_heading_at(*lane, lane_pos);
+        if (std::abs(std::remainder(lane_h - h, 2 * M_PI)) > kChordRad) h = lane_h;
+      }
+    }
     VehicleState& v = vehicles_[n++];
     v.id = id;
     v.type = s.type;
