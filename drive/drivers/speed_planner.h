@@ -76,9 +76,9 @@ struct SpeedPlan {
 };
 
 // Plans each step; keeps one decision across steps: a light that turned amber too close to
-// stop comfortably, or a give-way line the ego decided to cross and can no longer stop at
-// comfortably, is driven through (not braked for later, which would stop the car across the
-// junction). reset() at each episode start.
+// stop comfortably is driven through (not braked for later). It also keeps the junction
+// clear: while a slow vehicle just beyond the junction (PlanInput::leader_*) leaves the ego
+// no room there, it waits at the stop line. reset() at each episode start.
 class SpeedPlanner {
  public:
   explicit SpeedPlanner(PlannerParams params = {}) : params_(params) {}
