@@ -65,10 +65,6 @@ render::CameraConfig parse_camera(const json& spec) {
   return c;
 }
 
-json pose_json(const drive::EgoPose& ego) {
-  return {{"x_m", ego.x}, {"y_m", ego.y}, {"heading_rad", ego.heading_rad}, {"speed_mps", ego.speed_mps}};
-}
-
 }  // namespace
 
 EnvSession::EnvSession(const json& config) {
@@ -107,20 +103,36 @@ Reply EnvSession::describe() const {
   return r;
 }
 
-Reply EnvSession::observation(Reply r) {
-  const drive::Sensed& s = runner_->sense();
-  const drive::Frame& f = s.observation.frame;
-  last_frame_.assign(f.pixels.begin(), f.pixels.end());
-  r.header["frame_shape"] = {f.rows, f.cols, f.channels};
-  json& info = r.header["info"];
-  info["expert_curvature_per_m"] = s.expert_curvature_per_m;
-  info["lateral_offset_m"] = s.lateral_offset_m;
-  info["heading_error_rad"] = s.heading_error_rad;
-  info["step"] = s.step;
-  info["time_s"] = s.observation.time_s;
-  info["speed_mps"] = s.observation.speed_mps;
-  info["pose"] = pose_json(s.ego);
-  r.payload = last_frame_;
+Reply EnvSession::observation(ObservationRecord record, const json& extra) {
+  if (record.kind != ObservationRecord::kEnd) {
+    const drive::Sensed& s = runner_->sense();
+    const drive::Frame& f = s.observation.frame;
+    last_frame_.assign(f.pixels.begin(), f.pixels.end());
+    rows_ = f.rows;
+    cols_ = f.cols;
+    channels_ = f.channels;
+    record.expert_curvature_per_m = s.expert_curvature_per_m;
+    record.lateral_offset_m = s.lateral_offset_m;
+    record.heading_error_rad = s.heading_error_rad;
+    record.step = static_cast<std::int64_t>(s.step);
+    record.time_s = s.observation.time_s;
+    record.speed_mps = s.observation.speed_mps;
+    record.pose_x_m = s.ego.x;
+    record.pose_y_m = s.ego.y;
+    record.pose_heading_rad = s.ego.heading_rad;
+    record.pose_speed_mps = s.ego.speed_mps;
+  }
+  record.rows = rows_;
+  record.cols = cols_;
+  record.channels = channels_;
+  const std::string extra_text = extra.empty() ? std::string() : extra.dump();
+  record.extra_json_bytes = static_cast<std::uint32_t>(extra_text.size());
+  Reply r;
+  r.binary_header = kObservationHeader;
+  r.payload.reserve(sizeof record + last_frame_.size() + extra_text.size());
+  r.payload.append(reinterpret_cast<const char*>(&record), sizeof record);
+  r.payload.append(last_frame_);
+  r.payload.append(extra_text);
   return r;
 }
 
@@ -141,14 +153,12 @@ Reply EnvSession::reset(std::uint64_t seed) {
   runner_ = std::make_unique<drive::EpisodeRunner>(scenario_, setup_->options());
   runner_->begin();
   ended_ = false;
-  Reply r;
   if (runner_->done()) {
     // An episode over before its first step (a zero length): nothing to observe.
     throw Error("alvinn.Env", "the episode ended before its first step (" +
                                   runner_->end_reason() + "): check length_m / length_s");
   }
-  r.header["info"] = json::object();
-  return observation(std::move(r));
+  return observation(ObservationRecord{}, json::object());
 }
 
 Reply EnvSession::step(double curvature_per_m) {
@@ -158,27 +168,22 @@ Reply EnvSession::step(double curvature_per_m) {
   runner_->act(curvature_per_m);
   runner_->advance();
   const drive::Assessment& a = runner_->judge();
-  Reply r;
-  r.header["distance_m"] = runner_->metrics().distance_m - before_m;
-  json step_info = {{"intervention", a.intervention},
-                    {"collision", a.collision},
-                    {"lane_departure", a.lane_departure},
-                    {"judged_lateral_offset_m", a.lateral_offset_m}};
+  ObservationRecord record;
+  record.kind = ObservationRecord::kStep;
+  record.distance_m = runner_->metrics().distance_m - before_m;
+  record.judged_lateral_offset_m = a.lateral_offset_m;
+  record.intervention = a.intervention;
+  record.collision = a.collision;
+  record.lane_departure = a.lane_departure;
+  json extra = json::object();
   if (runner_->done()) {
     ended_ = true;
-    r.header["done"] = true;
-    r.header["end_reason"] = runner_->end_reason();
-    step_info["episode"] = drive::metrics_to_json(runner_->metrics());
-    step_info["episode"]["end_reason"] = runner_->end_reason();
-    step_info["episode"]["route_length_m"] = runner_->route_length_m();
-    r.header["info"] = step_info;
-    r.payload = last_frame_;
-    return r;
+    record.kind = ObservationRecord::kEnd;
+    json& episode = extra["episode"] = drive::metrics_to_json(runner_->metrics());
+    episode["end_reason"] = runner_->end_reason();
+    episode["route_length_m"] = runner_->route_length_m();
   }
-  r.header["done"] = false;
-  r = observation(std::move(r));
-  for (auto& [k, v] : step_info.items()) r.header["info"][k] = v;
-  return r;
+  return observation(record, extra);
 }
 
 Reply EnvSession::render() {

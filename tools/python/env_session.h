@@ -14,14 +14,17 @@
 #include "drive/episodes/episode_runner.h"
 #include "drive/world/scenario.h"
 #include "render/camera.h"
+#include "tools/python/wire.h"
 #include "tools/scratch_dir.h"
 
 namespace alvinn::python {
 
-// What a reply carries: its JSON header and the raw bytes of one array (a frame).
+// What a reply carries: its JSON header and the raw bytes of its arrays (a frame), or a
+// binary header (wire.h: "obs") with its fixed-layout payload.
 struct Reply {
   nlohmann::json header = nlohmann::json::object();
   std::string payload;
+  std::string binary_header;  // sent instead of header when set
 };
 
 class EnvSession {
@@ -36,16 +39,20 @@ class EnvSession {
 
   // The description of the spaces: frame shape, bins, curvature limit, scenario name.
   Reply describe() const;
-  // Ends any running episode, starts one with `seed` and returns its first observation.
+  // Ends any running episode, starts one with `seed` and returns its first observation (an
+  // "obs" reply, wire.h).
   Reply reset(std::uint64_t seed);
-  // Applies `curvature_per_m` for one control step; the observation after it (the last one
-  // again when the episode has ended), the step's reward and flags and, at the end, metrics.
+  // Applies `curvature_per_m` for one control step; an "obs" reply (wire.h): the step's
+  // distance and flags, the observation after it (the last one again when the episode has
+  // ended) and, at the end, the episode's metrics in its extra JSON.
   Reply step(double curvature_per_m);
   // The video layout (datasets/video_composer.h) of the last sensed step as RGB bytes.
   Reply render();
 
  private:
-  Reply observation(Reply r);
+  // The "obs" reply of `record` (its step fields set by the caller): senses the new
+  // observation unless the record is kEnd, then appends the frame and `extra` (when not empty).
+  Reply observation(ObservationRecord record, const nlohmann::json& extra);
 
   std::unique_ptr<tools::ScratchDir> work_;
   drive::Scenario scenario_;
@@ -59,6 +66,7 @@ class EnvSession {
   std::size_t composed_ = 0;                            // steps composed so far
   cv::Mat bgr_;
   std::string last_frame_;  // the last observation's pixels
+  int rows_ = 0, cols_ = 0, channels_ = 0;  // its shape
   bool ended_ = true;
 };
 

@@ -63,6 +63,7 @@ class Worker {
     pid_ = pid;
     to_ = req[1];
     from_ = rep[0];
+    reader_ = MessageReader(from_);
   }
   ~Worker() { close_now(); }
   Worker(const Worker&) = delete;
@@ -84,7 +85,30 @@ class Worker {
     bool ok;
     {
       py::gil_scoped_release release;
-      ok = receive_message(from_, header, payload);
+      ok = reader_.receive(header, payload);
+    }
+    if (!ok) throw std::runtime_error(gone());
+    return py::make_tuple(py::str(header), py::bytes(payload));
+  }
+
+  // An environment's step request (wire.h: header "step", the curvature as 8 bytes).
+  void send_step(double curvature_per_m) {
+    char payload[sizeof(double)];
+    std::memcpy(payload, &curvature_per_m, sizeof payload);
+    send(std::string(kStepHeader), std::string(payload, sizeof payload));
+  }
+
+  // send_step and receive in one call, with the GIL released once (Env.step's round trip).
+  py::tuple step(double curvature_per_m) {
+    if (to_ < 0 || from_ < 0) throw std::runtime_error("the worker process is closed");
+    char request[sizeof(double)];
+    std::memcpy(request, &curvature_per_m, sizeof request);
+    std::string header, payload;
+    bool ok;
+    {
+      py::gil_scoped_release release;
+      ok = send_message(to_, kStepHeader, std::string_view(request, sizeof request)) &&
+           reader_.receive(header, payload);
     }
     if (!ok) throw std::runtime_error(gone());
     return py::make_tuple(py::str(header), py::bytes(payload));
@@ -137,6 +161,7 @@ class Worker {
 
   pid_t pid_ = -1;
   int to_ = -1, from_ = -1;
+  MessageReader reader_;
 };
 
 }  // namespace
@@ -150,6 +175,8 @@ PYBIND11_MODULE(_alvinn, m) {
       .def(py::init<const std::string&>(), py::arg("executable"))
       .def("send", &Worker::send, py::arg("header"), py::arg("payload") = py::bytes())
       .def("receive", &Worker::receive)
+      .def("send_step", &Worker::send_step, py::arg("curvature_per_m"))
+      .def("step", &Worker::step, py::arg("curvature_per_m"))
       .def("close", &Worker::close_now)
       .def("kill", &Worker::kill_now)
       .def_property_readonly("pid", &Worker::pid);

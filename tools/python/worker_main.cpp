@@ -275,7 +275,6 @@ Reply handle(const std::string& cmd, const json& req, const std::string& payload
   }
   if (!env) throw Error("alvinn.Env", "'" + cmd + "' before the environment was made");
   if (cmd == "reset") return env->reset(req.at("seed").get<std::uint64_t>());
-  if (cmd == "step") return env->step(req.at("curvature_per_m").get<double>());
   if (cmd == "render") return env->render();
   throw Error("alvinn worker", "unknown request '" + cmd + "'");
 }
@@ -286,22 +285,39 @@ std::string& startup_error() {
   return e;
 }
 
+// The curvature of a binary "step" request (wire.h).
+double step_curvature(const std::string& payload) {
+  if (payload.size() != sizeof(double))
+    throw Error("alvinn worker", "internal: a step request of " + std::to_string(payload.size()) +
+                                     " bytes, not " + std::to_string(sizeof(double)));
+  double k;
+  std::memcpy(&k, payload.data(), sizeof k);
+  return k;
+}
+
 int serve() {
   std::unique_ptr<EnvSession> env;
+  MessageReader requests(kRequestFd);
   std::string header, payload;
-  while (receive_message(kRequestFd, header, payload)) {
+  while (requests.receive(header, payload)) {
     Reply reply;
     bool quit = false;
     try {
       if (!startup_error().empty()) throw Error(startup_error());
-      const json req = json::parse(header);
-      const std::string cmd = req.at("cmd").get<std::string>();
-      if (cmd == "close") {
-        quit = true;
+      if (header == kStepHeader) {
+        // The hot path: binary in and out, no JSON (wire.h).
+        if (!env) throw Error("alvinn.Env", "'step' before the environment was made");
+        reply = env->step(step_curvature(payload));
       } else {
-        reply = handle(cmd, req, payload, env);
+        const json req = json::parse(header);
+        const std::string cmd = req.at("cmd").get<std::string>();
+        if (cmd == "close") {
+          quit = true;
+        } else {
+          reply = handle(cmd, req, payload, env);
+        }
+        reply.header["ok"] = true;
       }
-      reply.header["ok"] = true;
     } catch (const Error& e) {
       reply = Reply{};
       reply.header["error"] = e.what();
@@ -313,8 +329,10 @@ int serve() {
       reply = Reply{};
       reply.header["error"] = std::string("unexpected error: ") + e.what();
     }
-    if (!send_message(kReplyFd, reply.header.dump(), reply.payload)) break;
-    if (quit) break;
+    const bool sent = reply.binary_header.empty()
+                          ? send_message(kReplyFd, reply.header.dump(), reply.payload)
+                          : send_message(kReplyFd, reply.binary_header, reply.payload);
+    if (!sent || quit) break;
   }
   return 0;
 }

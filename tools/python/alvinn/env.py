@@ -2,11 +2,21 @@
 processes (drive/episodes/episode_runner.h: begin, then sense -> act -> advance -> judge)."""
 
 import json
+import math
+import struct
 
 import numpy as np
 
 from . import spaces
 from ._protocol import Error, Worker
+
+
+# The fixed part of an "obs" reply (tools/python/wire.h, struct ObservationRecord): distance,
+# judged offset, expert label, lateral offset, heading error, time, speed, pose x/y/heading/
+# speed; step; rows, cols, channels; extra JSON bytes; kind, intervention, collision,
+# lane departure.
+_RECORD = struct.Struct("<11dq3iI4B4x")
+_KIND_RESET, _KIND_STEP, _KIND_END = 0, 1, 2
 
 
 class Env:
@@ -91,8 +101,12 @@ class Env:
 
     def step(self, action):
         """One control step: (observation, reward, terminated, truncated, info)."""
-        self.send_step(action)
-        return self.receive_step()
+        self._check_step(action)
+        try:
+            text, payload = self._worker._w.step(self._curvature(action))
+        except RuntimeError as e:
+            raise Error(f"alvinn.Env worker: {e}") from None
+        return self._step_result(text, payload)
 
     def render(self):
         """The video layout (camera, ALVINN's output display, map, HUD) as RGB uint8."""
@@ -136,8 +150,11 @@ class Env:
             if not 0 <= i < self.bin_count:
                 raise Error(f"alvinn.Env: bin action {i} outside 0..{self.bin_count - 1}")
             return self.bin_curvature(i)
-        k = float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
-        if not np.isfinite(k):
+        if type(action) is float:  # the common case, without numpy's conversions
+            k = action
+        else:
+            k = float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
+        if not math.isfinite(k):
             raise Error(f"alvinn.Env: the curvature action is not finite ({k})")
         return k
 
@@ -155,26 +172,37 @@ class Env:
         self._worker.send("reset", seed=int(seed))
 
     def receive_reset(self):
-        h, payload = self._receive_raw()
-        self._obs = self._observation(h, payload)
+        text, payload = self._receive_text()
+        record = self._record(text, payload)
+        self._obs = self._frame(record, payload)
         self._running = True
-        return self._obs.copy(), self._info(h)
+        return self._obs.copy(), self._record_info(record, payload)
 
-    def send_step(self, action):
+    def _check_step(self, action):
+        del action
         self._check_open()
         if not self._running:
             raise Error("alvinn.Env: step() without a running episode: call reset() first")
-        self._worker.send("step", curvature_per_m=self._curvature(action))
+
+    def send_step(self, action):
+        self._check_step(action)
+        try:
+            self._worker._w.send_step(self._curvature(action))
+        except RuntimeError as e:
+            raise Error(f"alvinn.Env worker: {e}") from None
 
     def receive_step(self):
-        h, payload = self._receive_raw()
-        info = self._info(h)
-        done = bool(h["done"])
+        return self._step_result(*self._receive_text())
+
+    def _step_result(self, text, payload):
+        record = self._record(text, payload)
+        info = self._record_info(record, payload)
+        done = record[16] == _KIND_END
         if not done:
-            self._obs = self._observation(h, payload)
-        intervention = bool(info.get("intervention", False))
-        reward = float(h["distance_m"]) - (self._penalty if intervention else 0.0)
-        terminated = done and h.get("end_reason") == "route_end"
+            self._obs = self._frame(record, payload)
+        intervention = bool(record[17])
+        reward = record[0] - (self._penalty if intervention else 0.0)
+        terminated = done and info["episode"].get("end_reason") == "route_end"
         truncated = done and not terminated
         if self._terminate_on_intervention and intervention and not done:
             terminated = True
@@ -182,32 +210,68 @@ class Env:
             self._running = False
         return self._obs.copy(), reward, terminated, truncated, info
 
-    def _receive_raw(self, keep_running=False):
+    def _receive_text(self):
         self._check_open()
-        # The worker's frame comes as the raw payload (no array descriptor).
         try:
-            text, payload = self._worker._w.receive()
+            return self._worker._w.receive()
         except RuntimeError as e:
             raise Error(f"alvinn.Env worker: {e}") from None
+
+    def _receive_raw(self, keep_running=False):
+        """A JSON reply: (header, payload); raises the worker's error."""
+        text, payload = self._receive_text()
         h = json.loads(text)
+        self._raise_error(h, keep_running)
+        return h, payload
+
+    def _raise_error(self, h, keep_running=False):
         if "error" in h:
             if not keep_running:
                 self._running = False
             raise Error(h["error"])
-        return h, payload
+
+    def _record(self, text, payload):
+        """The ObservationRecord of an "obs" reply, as a tuple; raises a JSON reply's error."""
+        if text != "obs":
+            self._raise_error(json.loads(text))
+            raise Error(f"alvinn.Env worker: an unexpected reply {text[:80]!r}")
+        return _RECORD.unpack_from(payload)
+
+    def _frame(self, record, payload):
+        rows, cols, channels = record[12], record[13], record[14]
+        shape = (rows, cols) if channels == 1 else (rows, cols, channels)
+        # A read-only view of the reply's bytes (immutable): callers get copies.
+        return np.frombuffer(payload, dtype=np.uint8, count=rows * cols * channels,
+                             offset=_RECORD.size).reshape(shape)
+
+    def _record_info(self, r, payload):
+        """The info dict of a record (keys in the order the JSON replies had them)."""
+        kind = r[16]
+        if kind == _KIND_END:
+            info = {"collision": bool(r[18]), "intervention": bool(r[17]),
+                    "judged_lateral_offset_m": r[1], "lane_departure": bool(r[19])}
+        else:
+            k = r[2]
+            info = {"expert_curvature_per_m": k, "heading_error_rad": r[4],
+                    "lateral_offset_m": r[3],
+                    "pose": {"heading_rad": r[9], "speed_mps": r[10], "x_m": r[7], "y_m": r[8]},
+                    "speed_mps": r[6], "step": r[11], "time_s": r[5]}
+            if kind == _KIND_STEP:
+                info["collision"] = bool(r[18])
+                info["intervention"] = bool(r[17])
+                info["judged_lateral_offset_m"] = r[1]
+                info["lane_departure"] = bool(r[19])
+            info["expert_action"] = (self.curvature_bin(k) if self._action_kind == "bins"
+                                     else np.array([k], dtype=np.float32))
+        if r[15]:
+            at = _RECORD.size + r[12] * r[13] * r[14]
+            info.update(json.loads(payload[at:at + r[15]]))
+        return info
 
     def _observation(self, h, payload):
         rows, cols, channels = h["frame_shape"]
         shape = (rows, cols) if channels == 1 else (rows, cols, channels)
         return np.frombuffer(payload, dtype=np.uint8).reshape(shape).copy()
-
-    def _info(self, h):
-        info = dict(h.get("info", {}))
-        if "expert_curvature_per_m" in info:
-            k = info["expert_curvature_per_m"]
-            info["expert_action"] = (self.curvature_bin(k) if self._action_kind == "bins"
-                                     else np.array([k], dtype=np.float32))
-        return info
 
 
 class VectorEnv:
