@@ -1,36 +1,103 @@
 #!/usr/bin/python3
-"""Steps/s of the Python environment (issue 17's benchmark), driving with the expert's label.
+"""Steps/s of the Python environment against the command line (issue 17's benchmark),
+driving with the expert's label, so that every step renders the camera as `alvinn collect`
+does.
 
 Usage (after tools/build.sh; PYTHONPATH names the build's python folder):
-  PYTHONPATH=build/python /usr/bin/python3 tools/bench/python_env_bench.py env
-      one Env over a 20 km episode of the default scenario (compare: `alvinn collect
-      --policy expert --length-m 20000`, which renders the camera too)
+  PYTHONPATH=build/python /usr/bin/python3 tools/bench/python_env_bench.py env [LENGTH_M]
+      one Env over an episode of LENGTH_M (20000) metres of the default scenario
   PYTHONPATH=build/python /usr/bin/python3 tools/bench/python_env_bench.py N STEPS
       VectorEnv(N), STEPS vector steps
+  PYTHONPATH=build/python /usr/bin/python3 tools/bench/python_env_bench.py compare ALVINN [ROUNDS [LENGTH_M]]
+      ROUNDS (3) interleaved rounds of: `ALVINN collect --policy expert --length-m LENGTH_M`
+      (5000) and the same at LENGTH_M/5 (the difference of the two is the closed loop's
+      per-step rate without process start, scenario preparation and the file's closing),
+      then an Env over the same episode (same seed, same steps). Prints each round with the
+      load average, then the median ratios. Env.step's overhead is how much slower it steps
+      than the command line's loop: collect_rate / env_rate - 1.
 """
-import sys, time
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
 import alvinn
+
+
 def one(length):
+    """(steps, seconds) of an Env episode of `length` metres, the stepping loop alone."""
     e = alvinn.Env(length_m=length)
     o, i = e.reset(seed=1)
-    n = 0; t = time.time(); d = False
+    n = 0
+    t = time.perf_counter()
+    d = False
     while not d:
-        o, r, a, b, i = e.step(i["expert_curvature_per_m"]); n += 1; d = a or b
-    dt = time.time() - t
+        o, r, a, b, i = e.step(i["expert_curvature_per_m"])
+        n += 1
+        d = a or b
+    dt = time.perf_counter() - t
     e.close()
     return n, dt
-def vec(length, k):
+
+
+def vec(length, k, steps):
+    import numpy as np
     v = alvinn.VectorEnv(k, length_m=length)
     obs, infos = v.reset(seed=1)
-    import numpy as np
-    n = 0; t = time.time()
-    for _ in range(int(sys.argv[2])):
-        acts = np.array([inf["expert_curvature_per_m"] for inf in infos]) if isinstance(infos, list) else infos["expert_curvature_per_m"]
-        obs, r, term, trunc, infos = v.step(acts); n += k
-    dt = time.time() - t
+    n = 0
+    t = time.perf_counter()
+    for _ in range(steps):
+        obs, r, term, trunc, infos = v.step(np.asarray(infos["expert_curvature_per_m"]))
+        n += k
+    dt = time.perf_counter() - t
     v.close()
     return n, dt
-if sys.argv[1] == "env":
-    n, dt = one(20000); print("Env.step: %d steps in %.2f s = %.0f steps/s" % (n, dt, n / dt))
-else:
-    k = int(sys.argv[1]); n, dt = vec(100000, k); print("VectorEnv(%d): %d steps in %.2f s = %.0f steps/s" % (k, n, dt, n / dt))
+
+
+def collect(alvinn_cli, length, out):
+    """(frames, seconds) of one `alvinn collect` process, start to end."""
+    t = time.perf_counter()
+    p = subprocess.run([alvinn_cli, "collect", "--policy", "expert", "--length-m", str(length),
+                        "--out", out], check=True, capture_output=True, text=True)
+    dt = time.perf_counter() - t
+    m = re.search(r"(\d+) frames", p.stdout + p.stderr)
+    return (int(m.group(1)) if m else -1), dt
+
+
+def compare(alvinn_cli, rounds, length):
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="alvinn-env-bench-") as tmp:
+        for k in range(rounds):
+            load = os.getloadavg()[0]
+            nl, tl = collect(alvinn_cli, length, os.path.join(tmp, f"l{k}"))
+            ns, ts = collect(alvinn_cli, length / 5, os.path.join(tmp, f"s{k}"))
+            ne, te = one(length)
+            whole = nl / tl
+            marginal = (nl - ns) / (tl - ts) if tl > ts and nl > ns else float("nan")
+            env = ne / te
+            rows.append((whole, marginal, env))
+            print(f"round {k + 1}: load {load:.1f} to {os.getloadavg()[0]:.1f}; collect {nl} frames "
+                  f"in {tl:.2f} s = {whole:.0f} steps/s (per-step rate {marginal:.0f}); "
+                  f"Env.step {ne} steps in {te:.2f} s = {env:.0f} steps/s; overhead vs collect "
+                  f"{whole / env - 1:+.1%}, vs its per-step rate {marginal / env - 1:+.1%}",
+                  flush=True)
+    w = statistics.median(r[0] / r[2] for r in rows) - 1
+    m = statistics.median(r[1] / r[2] for r in rows) - 1
+    print(f"median Env.step overhead: {w:+.1%} against whole collect runs, {m:+.1%} against "
+          f"collect's per-step rate ({rounds} rounds, {length:g} m)")
+
+
+if __name__ == "__main__":
+    if sys.argv[1] == "env":
+        n, dt = one(float(sys.argv[2]) if len(sys.argv) > 2 else 20000)
+        print("Env.step: %d steps in %.2f s = %.0f steps/s" % (n, dt, n / dt))
+    elif sys.argv[1] == "compare":
+        compare(sys.argv[2], int(sys.argv[3]) if len(sys.argv) > 3 else 3,
+                float(sys.argv[4]) if len(sys.argv) > 4 else 5000)
+    else:
+        k = int(sys.argv[1])
+        n, dt = vec(100000, k, int(sys.argv[2]))
+        print("VectorEnv(%d): %d steps in %.2f s = %.0f steps/s" % (k, n, dt, n / dt))
