@@ -82,10 +82,12 @@ void expect_same_json(const nlohmann::json& a, const nlohmann::json& b, double t
 }
 
 // OpenCV's kernels sum in other orders than alvinn's (and its sigmoid rounds otherwise), so
-// a step's curvature may differ in its last float bits (~1e-9 1/m); over an episode the pose
-// then differs by ~1e-7 m. Every decision that counts is the same; the real numbers agree to
-// this relative bound (measured: up to 1e-5, in the largest offset of an episode, reached at
-// an intervention: docs/ONNX.md).
+// a step's curvature may differ in its last float bits (~1e-9 1/m); over these tests' short
+// drives of untrained networks the pose then differs by ~1e-7 m. Every count is the same; the
+// real numbers agree to this relative bound (measured: up to 1e-5, in the largest offset of
+// an episode, reached at an intervention). It holds for these drives only: over a whole
+// bench of a trained model the paths drift by centimetres and offsets differ by percents
+// (docs/ONNX.md, "An export drives like its model file"); the counts stayed equal there too.
 constexpr double kSameDrivingRelTol = 1e-4;
 
 // stats.json without the one field that names the policy file.
