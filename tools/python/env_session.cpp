@@ -1,6 +1,7 @@
 #include "tools/python/env_session.h"
 
 #include <opencv2/imgproc.hpp>
+#include <utility>
 #include <vector>
 
 #include "common/error.h"
@@ -103,8 +104,10 @@ Reply EnvSession::describe() const {
   return r;
 }
 
-Reply EnvSession::observation(ObservationRecord record, const json& extra) {
+Reply EnvSession::observation(ObservationRecord record, json extra) {
   if (record.kind != ObservationRecord::kEnd) {
+    // An observation's field beyond the record's fixed ones goes into `extra` (JSON, merged
+    // into info by env.py): the fixed layout is for what every step needs.
     const drive::Sensed& s = runner_->sense();
     const drive::Frame& f = s.observation.frame;
     last_frame_.assign(f.pixels.begin(), f.pixels.end());
@@ -183,7 +186,7 @@ Reply EnvSession::step(double curvature_per_m) {
     episode["end_reason"] = runner_->end_reason();
     episode["route_length_m"] = runner_->route_length_m();
   }
-  return observation(record, extra);
+  return observation(record, std::move(extra));
 }
 
 Reply EnvSession::render() {

@@ -51,8 +51,9 @@ class EnvSession {
 
  private:
   // The "obs" reply of `record` (its step fields set by the caller): senses the new
-  // observation unless the record is kEnd, then appends the frame and `extra` (when not empty).
-  Reply observation(ObservationRecord record, const nlohmann::json& extra);
+  // observation unless the record is kEnd, then appends the frame and `extra` (when not
+  // empty; an observation's fields beyond the record's go there).
+  Reply observation(ObservationRecord record, nlohmann::json extra);
 
   std::unique_ptr<tools::ScratchDir> work_;
   drive::Scenario scenario_;
@@ -63,9 +64,9 @@ class EnvSession {
   std::unique_ptr<drive::EpisodeSetup> setup_;
   std::unique_ptr<drive::EpisodeRunner> runner_;
   std::unique_ptr<datasets::VideoComposer> composer_;  // render(): bound to the recording
-  std::size_t composed_ = 0;                            // steps composed so far
+  std::size_t composed_ = 0;                           // steps composed so far
   cv::Mat bgr_;
-  std::string last_frame_;  // the last observation's pixels
+  std::string last_frame_;                  // the last observation's pixels
   int rows_ = 0, cols_ = 0, channels_ = 0;  // its shape
   bool ended_ = true;
 };
