@@ -106,7 +106,8 @@ float decode_bins(const BinLayout& layout, std::span<const float> a, BinDecode m
     }
     if (!ok) pos = centre_of_mass(a, peak);
   }
-  return clamp_curvature(layout, layout.centre_per_m(0) + pos * layout.spacing_per_m());
+  // The fit works in the bin coordinate, where the hump is a Gaussian whatever the warp.
+  return clamp_curvature(layout, layout.curvature_at(pos));
 }
 
 void softmax(std::span<const float> logits, std::span<float> probs) {

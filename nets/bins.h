@@ -3,9 +3,11 @@
 // positive = left (the layout, BinLayout, is in common/steering_bins.h): encoding a label
 // as a Gaussian hump and decoding an output into a curvature.
 //
-// The defaults (30 bins, κmax = 0.03 1/m, σ = √5 bins) live in common/steering_bins.h,
-// which says why; tighter roads (urban corners, roundabouts at ~10 m radius) need a layout
-// with a larger κmax. Larger curvatures clamp to the outer bins.
+// The defaults (30 bins, κmax = 0.03 1/m, σ = √5 bins, uniform) live in
+// common/steering_bins.h, which says why; junction turns (down to an 8 m radius) need the
+// warped junction_bin_layout() there. Larger curvatures clamp to the outer bins. Encoding and
+// decoding work in the continuous bin position (BinLayout::position), so the hump is a
+// Gaussian of σ bins and the sub-bin decoders are exact for warped layouts too.
 
 #include <span>
 
@@ -23,8 +25,8 @@ enum class BinDecode {
 // The layout of the bins (common/steering_bins.h), shared with the datasets' episode files.
 using BinLayout = alvinn::BinLayout;
 
-// Writes the normalised Gaussian hump (sums to 1) centred on the curvature (clamped to
-// the range) into out[0..count).
+// Writes the normalised Gaussian hump (sums to 1) centred on the bin position of the
+// curvature (clamped to the range) into out[0..count).
 void encode_bins(const BinLayout& layout, float curvature_per_m, std::span<float> out);
 
 // Decodes activations (probabilities or any positive hump; use softmax of logits) into a

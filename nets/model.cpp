@@ -11,8 +11,11 @@ std::vector<std::string> model_problems(HeadKind head, const BinLayout& bins,
                                         const InputSpec& input, const Network& net) {
   std::vector<std::string> p;
   if (!bins.valid()) {
-    p.push_back("bin layout needs count ≥ 2, kappa_max > 0 and sigma > 0 (got count " +
-                std::to_string(bins.count) + ")");
+    p.push_back("bin layout needs count 2.." + std::to_string(kMaxBins) +
+                ", kappa_max > 0, sigma > 0 and warp knee ≥ 0 (got count " +
+                std::to_string(bins.count) + ", kappa_max " + std::to_string(bins.kappa_max_per_m) +
+                ", sigma " + std::to_string(bins.sigma_bins) + ", warp knee " +
+                std::to_string(bins.warp_knee_per_m) + ")");
   }
   if (input.channels < 1 || input.height < 1 || input.width < 1 || input.channels > 64 ||
       input.height > 4096 || input.width > 4096) {

@@ -83,12 +83,14 @@ std::vector<std::uint8_t> serialize_model(const Model& m) {
   w.put<std::int32_t>(m.bins.count);
   w.put<float>(m.bins.kappa_max_per_m);
   w.put<float>(m.bins.sigma_bins);
+  w.put<float>(m.bins.warp_knee_per_m);  // kModelVersionBinWarp
   w.put<std::int32_t>(m.input.channels);
   w.put<std::int32_t>(m.input.height);
   w.put<std::int32_t>(m.input.width);
   w.put<float>(m.input.mean);
   w.put<float>(m.input.scale);
-  // Version 2: the per-pixel normalisation (0 values = none), means then scales.
+  // kModelVersionPixelNormalisation: the per-pixel normalisation (0 values = none), means
+  // then scales.
   w.put<std::uint32_t>(static_cast<std::uint32_t>(m.input.pixel_mean.size()));
   if (m.input.per_pixel()) {
     w.put_bytes(m.input.pixel_mean.data(), m.input.pixel_mean.size() * sizeof(float));
@@ -149,13 +151,14 @@ Model parse_model(std::span<const std::uint8_t> bytes, const std::string& source
   bins.count = f.get<std::int32_t>("bin count");
   bins.kappa_max_per_m = f.get<float>("kappa max");
   bins.sigma_bins = f.get<float>("sigma");
+  if (version >= kModelVersionBinWarp) bins.warp_knee_per_m = f.get<float>("bin warp knee");
   InputSpec input;
   input.channels = f.get<std::int32_t>("input channels");
   input.height = f.get<std::int32_t>("input height");
   input.width = f.get<std::int32_t>("input width");
   input.mean = f.get<float>("input mean");
   input.scale = f.get<float>("input scale");
-  if (version >= 2) {
+  if (version >= kModelVersionPixelNormalisation) {
     // At most one value per input pixel of the largest frame model_problems accepts.
     const auto pixels = f.get<std::uint32_t>("per-pixel normalisation count");
     const std::uint64_t expected = static_cast<std::uint64_t>(std::max(input.channels, 0)) *

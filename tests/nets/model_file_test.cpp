@@ -146,28 +146,111 @@ TEST_F(ModelFile, PerPixelNormalisationRoundTrips) {
   EXPECT_EQ(serialize_model(back), serialize_model(m));
 }
 
-TEST_F(ModelFile, VersionOneFilesStillLoad) {
-  // A version 1 image is a version 2 image without the per-pixel count at offset 48.
-  const Model m = sample_model();
+// The image of an older version: without the warp knee at 28 (versions < 4) and without the
+// per-pixel count (version 1, at 48 once the knee is gone). Only for uniform layouts.
+std::vector<std::uint8_t> older_image(const Model& m, std::uint32_t version) {
   auto bytes = serialize_model(m);
-  std::uint32_t count = 1;
-  std::memcpy(&count, bytes.data() + 48, 4);
-  ASSERT_EQ(count, 0u);
-  bytes.erase(bytes.begin() + 48, bytes.begin() + 52);
-  const std::uint32_t v1 = 1;
-  std::memcpy(bytes.data() + 8, &v1, 4);
-  reseal(bytes);
-  write(path("v1.alv"), bytes);
-  Model back = load_model(path("v1.alv"));
-  EXPECT_FALSE(back.input.per_pixel());
-  EXPECT_EQ(back.input, m.input);
+  float knee = 1;
+  std::memcpy(&knee, bytes.data() + 28, 4);
+  EXPECT_EQ(knee, 0.0f);
+  bytes.erase(bytes.begin() + 28, bytes.begin() + 32);
+  if (version < kModelVersionPixelNormalisation) {
+    std::uint32_t count = 1;
+    std::memcpy(&count, bytes.data() + 48, 4);
+    EXPECT_EQ(count, 0u);
+    bytes.erase(bytes.begin() + 48, bytes.begin() + 52);
+  }
+  std::memcpy(bytes.data() + 8, &version, 4);
+  const std::uint64_t h = fnv1a64(std::span(bytes).first(bytes.size() - 8));
+  std::memcpy(bytes.data() + bytes.size() - 8, &h, 8);
+  return bytes;
+}
+
+TEST_F(ModelFile, EveryOlderVersionStillLoads) {
+  // Versions 1 to kModelFormatVersion − 1: 1 has no per-pixel count, none has the warp knee
+  // (version 3 is the command input's, which this uniform, command-free image lacks too).
+  const Model m = sample_model();
+  for (std::uint32_t v = 1; v < kModelVersionBinWarp; ++v) {
+    SCOPED_TRACE("version " + std::to_string(v));
+    write(path("old.alv"), older_image(m, v));
+    Model back = load_model(path("old.alv"));
+    EXPECT_FALSE(back.input.per_pixel());
+    EXPECT_EQ(back.input, m.input);
+    EXPECT_TRUE(back.bins.uniform());
+    EXPECT_EQ(back.bins, m.bins);
+    EXPECT_EQ(serialize_model(back), serialize_model(m));
+  }
+}
+
+TEST_F(ModelFile, WarpedBinLayoutRoundTrips) {
+  BinLayout bins = junction_bin_layout();
+  const Model m = make_model("mlp:H=8,N=40", HeadKind::kBins, bins, InputSpec{}, 5, "test");
+  save_model(m, path("j.alv"));
+  const Model back = load_model(path("j.alv"));
+  EXPECT_EQ(back.bins, bins);
+  EXPECT_FALSE(back.bins.uniform());
   EXPECT_EQ(serialize_model(back), serialize_model(m));
+}
+
+TEST_F(ModelFile, NegativeWarpKneeIsRejected) {
+  auto bytes = serialize_model(sample_model());
+  const float knee = -0.01f;
+  std::memcpy(bytes.data() + 28, &knee, 4);
+  reseal(bytes);
+  write(path("k.alv"), bytes);
+  EXPECT_NE(load_error(path("k.alv")).find("warp knee"), std::string::npos);
+}
+
+// A model file written by main before the warp (format version 2) with main's own code, and
+// the curvatures main decoded from it, to the bit. Made by a 30-line program linked against
+// main's alvinn_nets (2026-12-22): make_model("mlp:H=4,N=30", kBins, BinLayout{},
+// InputSpec{}, seed 16), save_model, then forward on the frames of main_frame(f) and
+// decode_curvature with argmax, centre of mass and Gaussian fit; and Gaussian-fit decodes of
+// the logits −(i − c)²/8, c = −1.5 + 4.37·k.
+std::vector<std::uint8_t> main_frame(int f) {
+  std::vector<std::uint8_t> px(30 * 32);
+  for (int j = 0; j < 30 * 32; ++j) px[j] = static_cast<std::uint8_t>((j * (7 + 13 * f) + 31 * f) % 256);
+  return px;
+}
+
+TEST_F(ModelFile, AModelWrittenByMainBeforeTheWarpDecodesExactlyAsBefore) {
+  const fs::path file = fs::path(ALVINN_SOURCE_DIR) / "tests" / "data" / "nets" / "main_v2_mlp.alv";
+  Model m = load_model(file);
+  EXPECT_EQ(m.bins, BinLayout{});
+  EXPECT_TRUE(m.bins.uniform());
+  const float want[4][3] = {{0x1.a7b962p-6f, 0x1.aae492p-6f, 0x1.af0a16p-6f},
+                            {-0x1.fc780ep-7f, -0x1.ff1138p-7f, -0x1.013dccp-6f},
+                            {0x1.a7b962p-6f, 0x1.a978f2p-6f, 0x1.acce42p-6f},
+                            {0x1.a7b962p-6f, 0x1.aa57d6p-6f, 0x1.b7cffep-6f}};
+  Workspace ws;
+  ws.prepare(m.net, 1);
+  for (int f = 0; f < 4; ++f) {
+    const auto px = main_frame(f);
+    normalise_frames(m.input, px.data(), 1, ws.input());
+    m.net.forward(ws);
+    const std::span<const float> out(ws.output().data(), ws.output().sample_size());
+    const BinDecode methods[3] = {BinDecode::kArgmax, BinDecode::kCentreOfMass,
+                                  BinDecode::kGaussianFit};
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_EQ(decode_curvature(m.head, m.bins, out, methods[d]), want[f][d])
+          << "frame " << f << " decoder " << d;
+    }
+  }
+  const float humps[8] = {-0x1.eb851ep-6f, -0x1.8a3ba2p-6f, -0x1.ec32aep-7f, -0x1.87dc3p-8f,
+                          0x1.9159fp-9f,   0x1.8c9b0cp-7f,  0x1.5a6fd2p-6f,  0x1.eb851ep-6f};
+  for (int c = 0; c < 8; ++c) {
+    std::vector<float> z(30);
+    const float centre = -1.5f + 4.37f * c;
+    for (int i = 0; i < 30; ++i) z[i] = -(i - centre) * (i - centre) / 8.0f;
+    EXPECT_EQ(decode_curvature(HeadKind::kBins, m.bins, z, BinDecode::kGaussianFit), humps[c])
+        << "hump " << c;
+  }
 }
 
 TEST_F(ModelFile, PerPixelCountOtherThanTheInputIsRejected) {
   auto bytes = serialize_model(sample_model());
   const std::uint32_t five = 5;
-  std::memcpy(bytes.data() + 48, &five, 4);
+  std::memcpy(bytes.data() + 52, &five, 4);
   reseal(bytes);
   write(path("c.alv"), bytes);
   EXPECT_NE(
@@ -209,9 +292,9 @@ TEST_F(ModelFile, InconsistentFieldsAreRejected) {
 TEST_F(ModelFile, ASmallFileAskingForAHugeNetworkIsRejectedBeforeAllocating) {
   Model m = sample_model();
   auto bytes = serialize_model(m);
-  // Header up to the architecture length at 52 (no per-pixel values), then a new text, a
+  // Header up to the architecture length at 56 (no per-pixel values), then a new text, a
   // parameter count of 0 and the checksum: no weights at all.
-  bytes.resize(52);
+  bytes.resize(56);
   const std::string arch = "in 64x4096x4096 | fc 100000";
   const auto put = [&](const void* p, std::size_t n) {
     const auto* b = static_cast<const std::uint8_t*>(p);
@@ -229,7 +312,7 @@ TEST_F(ModelFile, ASmallFileAskingForAHugeNetworkIsRejectedBeforeAllocating) {
   const std::string e = load_error(path("bomb.alv"));
   EXPECT_EQ(e.rfind(path("bomb.alv").string() + ": ", 0), 0u) << e;
   // And with a parameter count that matches the text but not the file's size.
-  bytes.resize(52 + 4 + arch.size());
+  bytes.resize(56 + 4 + arch.size());
   const std::uint64_t huge = std::uint64_t{64} * 4096 * 4096 * 100000 + 100000;
   put(&huge, 8);
   put(&sum_placeholder, 8);
