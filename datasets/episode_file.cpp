@@ -85,6 +85,11 @@ void write_contents(H5Writer& w, const Episode& e) {
   w.attribute("bins_n", H5T_NATIVE_INT32, &bins_n);
   w.attribute("bins_kappa_max_per_m", H5T_NATIVE_DOUBLE, &kappa_max);
   w.attribute("bins_sigma_bins", H5T_NATIVE_DOUBLE, &sigma);
+  // Only for warped bins: a uniform layout's file stays as it was before the warp.
+  if (!e.bins.uniform()) {
+    const double knee = e.bins.warp_knee_per_m;
+    w.attribute("bins_warp_knee_per_m", H5T_NATIVE_DOUBLE, &knee);
+  }
   w.attribute("control_rate_hz", H5T_NATIVE_DOUBLE, &e.control_rate_hz);
   w.attribute("program_version", e.program_version);
   if (!e.plan.empty()) w.attribute("plan", e.plan);
@@ -303,6 +308,8 @@ void read_attributes(Reader& r, EpisodeHeader& h, Episode* e) {
       "bins_kappa_max_per_m", H5T_NATIVE_DOUBLE, H5T_FLOAT, defaults.kappa_max_per_m));
   h.bins.sigma_bins = static_cast<float>(
       r.attribute<double>("bins_sigma_bins", H5T_NATIVE_DOUBLE, H5T_FLOAT, defaults.sigma_bins));
+  h.bins.warp_knee_per_m = static_cast<float>(r.attribute<double>(
+      "bins_warp_knee_per_m", H5T_NATIVE_DOUBLE, H5T_FLOAT, defaults.warp_knee_per_m));
   h.control_rate_hz = r.attribute<double>("control_rate_hz", H5T_NATIVE_DOUBLE, H5T_FLOAT, 10.0);
   if (r.has_attribute("plan")) h.plan = r.string_attribute("plan");
   if (e) {

@@ -174,7 +174,8 @@ MinariSummary export_minari(const std::vector<fs::path>& dataset_dirs, const fs:
       {"bins",
        {{"count", bins.count},
         {"kappa_max_per_m", bins.kappa_max_per_m},
-        {"sigma_bins", bins.sigma_bins}}}};
+        {"sigma_bins", bins.sigma_bins},
+        {"warp_knee_per_m", bins.warp_knee_per_m}}}};
   write_file_atomically(data / "metadata.json", meta.dump(2) + "\n");
   return summary;
 }

@@ -12,6 +12,7 @@
 
 #include "common/error.h"
 #include "common/problems.h"
+#include "common/steering_bins.h"
 #include "datasets/manifest.h"
 #include "drive/episodes/rollout.h"
 #include "drive/world/scenario.h"
@@ -36,6 +37,7 @@ struct CollectArgs {
   double length_m = -1;
   int traffic = -1;
   bool recovery = false;
+  std::string bin_layout = "default";  // labels' bins when the expert drives alone
 };
 
 void run_collect(const CollectArgs& a) {
@@ -45,6 +47,9 @@ void run_collect(const CollectArgs& a) {
   problems.need(expert || fs::exists(a.policy), "--policy: no such model file: " + a.policy);
   const double beta = a.beta >= 0 ? a.beta : (expert ? 1.0 : 0.0);
   problems.need(!expert || a.beta < 0 || a.beta >= 1, "--beta < 1 needs a model as --policy");
+  const std::optional<BinLayout> bins = bin_layout_named(a.bin_layout);
+  problems.need(bins.has_value(),
+                "--bin-layout '" + a.bin_layout + "': expected default or junction");
   problems.throw_if_any("alvinn collect");
   ScratchDir work("collect");
   const drive::Scenario scenario =
@@ -65,6 +70,7 @@ void run_collect(const CollectArgs& a) {
     job.episode.length_m = a.length_m;
     job.episode.traffic = a.traffic;
     job.episode.recovery = a.recovery ? &recovery : nullptr;
+    job.episode.label_bins = bins;
     job.dataset_dir = a.out;
     job.file_name = p.file;
     return job;
@@ -93,6 +99,9 @@ void register_collect(CLI::App& app) {
   add_traffic_option(cmd, a->traffic);
   add_recovery_flag(cmd, a->recovery,
                     "Also render recovery views (shifted +-0.6 m, rotated +-6 deg) every 4th step");
+  cmd->add_option("--bin-layout", a->bin_layout,
+                  "Steering bins of the labels when the expert drives alone: default (30 to "
+                  "+-0.03 1/m) or junction (40 to +-0.125 1/m, warped; a model's own bins win)");
   cmd->callback([a] { run_collect(*a); });
 }
 

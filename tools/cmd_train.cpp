@@ -49,6 +49,7 @@ struct TrainOptions {
   int bins = kDefaultBinCount;
   float kappa_max = static_cast<float>(kDefaultKappaMaxPerM); // [1/m]
   float sigma = static_cast<float>(kDefaultBinSigma);         // [bins]
+  float bin_warp = 0.0f;  // [1/m] knee of the asinh bin warp (0 = uniform bins)
   bool demo = false;
   bool quiet = false;
 };
@@ -138,6 +139,7 @@ nets::Model make_or_load_model(const TrainOptions &o) {
   bins.count = o.bins;
   bins.kappa_max_per_m = o.kappa_max;
   bins.sigma_bins = o.sigma;
+  bins.warp_knee_per_m = o.bin_warp;
   std::string arch = o.model;
   // Built-ins get the head's output count unless the user set N.
   if (nets::is_builtin_architecture(arch) &&
@@ -330,6 +332,10 @@ void register_train(CLI::App &app) {
       ->check(in_range(Range{0, 1, true, false, false}));
   cmd->add_option("--sigma", o->sigma, "Width of the target hump [bins]")
       ->check(in_range(Range{0, kMaxBins, true, false, false}));
+  cmd->add_option("--bin-warp", o->bin_warp,
+                  "Knee of the asinh bin spacing [1/m], 0 = uniform (common/steering_bins.h; "
+                  "the junction layout: --bins 40 --kappa-max 0.125 --bin-warp 0.0125)")
+      ->check(in_range(Range::closed(0, 1)));
   cmd->add_flag("--demo", o->demo,
                 "Train mlp and cnn on the synthetic road and show the result");
   add_quiet_flag(cmd, o->quiet, "Only the final line");

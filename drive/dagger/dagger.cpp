@@ -34,15 +34,14 @@ std::size_t count_labels(const fs::path& dir, bool with_recovery) {
 
 // Share of the learner-driven frames of a folder where the learner was off by > 1 bin.
 double disagreement_of(const fs::path& dir) {
-  const nets::BinLayout bins;
   std::size_t learner = 0, off = 0;
   for (const auto& me : datasets::read_manifest(dir).episodes) {
     const datasets::Episode e = datasets::read_counted_episode(dir, me);
     for (std::size_t i = 0; i < e.steps(); ++i) {
       if (e.driver_is_expert[i]) continue;
       ++learner;
-      if (std::fabs(e.driver_curvature_per_m[i] - e.expert_curvature_per_m[i]) >
-          bins.spacing_per_m())
+      // In the bins the labels were recorded with (the learner's).
+      if (e.bins.more_than_a_bin_apart(e.driver_curvature_per_m[i], e.expert_curvature_per_m[i]))
         ++off;
     }
   }
@@ -207,6 +206,7 @@ class Experiment {
       job.episode.traffic = c_.traffic_vehicles;
       job.episode.dagger_iteration = iteration;
       job.episode.recovery = recovery ? &c_.recovery : nullptr;
+      job.episode.label_bins = *bin_layout_named(c_.bins);
       job.dataset_dir = data;
       job.file_name = p.file;
       return job;
@@ -268,6 +268,7 @@ class Experiment {
     s.validation_fraction = c_.validation_fraction;
     s.balance = c_.balance;
     s.mirror = c_.mirror;
+    s.bins = *bin_layout_named(c_.bins);
     return s;
   }
 

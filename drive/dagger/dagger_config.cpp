@@ -5,6 +5,7 @@
 #include "common/config_keys.h"
 #include "common/error.h"
 #include "common/problems.h"
+#include "common/steering_bins.h"
 #include "common/text_file.h"
 #include "drive/episodes/workers.h"
 #include "drive/world/toml_keys.h"
@@ -68,6 +69,8 @@ const Key kKeys[] = {
      Range::half_open(0, 1), "stop when the parameters change less than this (0 = off)"},
     {"training", "learner", ALVINN_MEMBER(std::string, c.learner), Range::any(),
      "architecture of the DAgger learner (nets/arch.h)"},
+    {"training", "bins", ALVINN_MEMBER(std::string, c.bins), Range::any(),
+     "steering bins of labels and fresh models: default or junction"},
     {"training", "mlp", ALVINN_MEMBER(std::string, c.mlp), Range::any(),
      "ALVINN's MLP, trained on the final aggregate (\"\" = none)"},
     {"training", "epochs", ALVINN_MEMBER(int, c.epochs), Range::integers(1, 1000),
@@ -155,6 +158,8 @@ std::vector<std::string> dagger_config_problems(const DaggerConfig& c) {
     }
   }
   p.need(!c.learner.empty(), "training.learner must name an architecture");
+  p.need(bin_layout_named(c.bins).has_value(),
+         "training.bins '" + c.bins + "': expected default or junction");
   p.need(c.recovery.shift_m.size() == c.recovery.yaw_deg.size(),
          "recovery.shift_m and recovery.yaw_deg must have the same length (one view each)");
   p.need(!c.baseline_bc_recovery || !c.recovery.shift_m.empty(),

@@ -61,6 +61,9 @@ struct DaggerConfig {
   double stop_param_change = 0.0;
 
   std::string learner = "cnn";  // architecture of the DAgger learner (nets/arch.h)
+  // Steering bins of the labels and of every fresh model: a name of bin_layout_named
+  // (common/steering_bins.h): "default" (30 uniform bins to ±0.03 1/m) or "junction".
+  std::string bins = "default";
   std::string mlp = "mlp:H=5";  // ALVINN's MLP, trained on the final aggregate ("" = none)
   int epochs = 8;               // training epochs (the first training; warm starts too)
   int mlp_epochs = 30;

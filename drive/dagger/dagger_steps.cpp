@@ -25,7 +25,7 @@ namespace {
 
 nets::Model initial_model(const TrainSpec& spec, const nets::SampleShape& shape) {
   if (!spec.warm_start.empty()) return nets::load_model(spec.warm_start);
-  const nets::BinLayout bins;
+  const nets::BinLayout& bins = spec.bins;
   std::string arch = spec.architecture;
   if (nets::is_builtin_architecture(arch)) {
     std::vector<std::string> opts;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/steering_bins.h"
 #include "drive/episodes/monitor.h"
 #include "drive/world/scenario.h"
 
@@ -28,6 +29,8 @@ struct TrainSpec {
   // Fit a per-pixel input standardisation on the training frames (fresh models only; a warm
   // start keeps the model's own).
   bool pixel_normalisation = false;
+  // Steering bins of a fresh model (a warm start keeps the model's own).
+  BinLayout bins;
 };
 
 // What a training produced (also the content of its JSON file).

@@ -87,6 +87,7 @@ OnnxContract read_onnx_contract(const onnx::GraphInfo& info, const std::string& 
     if (c.head == nets::HeadKind::kBins)
       metadata_number(info, onnx::kKeyBinCount, c.bins.count, true, source, why);
     metadata_number(info, onnx::kKeySigma, c.bins.sigma_bins, false, source, why);
+    metadata_number(info, onnx::kKeyWarpKnee, c.bins.warp_knee_per_m, false, source, why);
     if (!c.bins.valid()) {
       throw Error(source, "the bin layout in the metadata is not valid (count " +
                               std::to_string(c.bins.count) + ", kappa_max " +

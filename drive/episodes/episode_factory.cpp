@@ -56,7 +56,11 @@ EpisodeSetup::EpisodeSetup(EpisodeSpec spec)
   }
   if (spec_.record) {
     RecorderOptions ro;
-    if (p.learner.bins) ro.bins = *p.learner.bins;
+    if (p.learner.bins) {
+      ro.bins = *p.learner.bins;
+    } else if (spec_.label_bins) {
+      ro.bins = *spec_.label_bins;
+    }
     // What `alvinn video` shows besides the frames: the road map, the traffic, the network's
     // output units (a few hundred kB per episode; training reads none of it).
     ro.keep_map = ro.keep_traffic = ro.keep_driver_output = true;

@@ -46,6 +46,9 @@ struct EpisodeSpec {
   bool record = false;            // keep the episode (frames, labels, map, traffic, outputs)
   const RecoveryConfig* recovery = nullptr;  // with record: render recovery views too
   int dagger_iteration = 0;                  // written into the recording
+  // With record: the bins the labels are recorded with when no network drives (a network's
+  // own bins win); unset = BinLayout{}.
+  std::optional<BinLayout> label_bins;
   double stuck_s = -1;  // [s] overrides the scenario's episode.stuck_s when >= 0 (0 = never)
   StepObserver observer;  // optional, called after the recorder each step (fault injection)
 };

@@ -71,8 +71,9 @@ void EpisodeRecorder::record(const StepRecord& r) {
 
   if (r.who == Driver::kLearner) {
     ++learner_steps_;
-    const double d = std::fabs(r.driver_curvature_per_m - r.expert_curvature_per_m);
-    if (d > opt_.bins.spacing_per_m()) ++disagreements_;
+    if (opt_.bins.more_than_a_bin_apart(r.driver_curvature_per_m, r.expert_curvature_per_m)) {
+      ++disagreements_;
+    }
   }
 
   if (!opt_.camera || opt_.shift_m.empty() || r.step % opt_.every_steps != 0) return;

@@ -52,6 +52,16 @@ std::string episode_plan(const RolloutJob& job, std::uint64_t seed) {
       {"traffic", e.traffic >= 0 ? e.traffic : s.traffic_vehicles},
       {"recovery", recovery},
       {"dagger_iteration", e.dagger_iteration}};
+  // Labels in other than the default bins are another recording (absent for the default,
+  // so the plans of earlier runs stay what they were).
+  if (e.label_bins && !(*e.label_bins == BinLayout{})) {
+    nlohmann::json with = plan;
+    with["bins"] = {{"count", e.label_bins->count},
+                    {"kappa_max_per_m", e.label_bins->kappa_max_per_m},
+                    {"sigma_bins", e.label_bins->sigma_bins},
+                    {"warp_knee_per_m", e.label_bins->warp_knee_per_m}};
+    return with.dump();
+  }
   return plan.dump();  // keys sorted: one text per plan
 }
 

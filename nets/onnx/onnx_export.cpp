@@ -237,7 +237,7 @@ std::vector<std::uint8_t> export_onnx(const Model& model) {
     if (i) centres += ",";
     centres += float_text(bins.centre_per_m(i));
   }
-  const std::vector<std::pair<std::string, std::string>> meta = {
+  std::vector<std::pair<std::string, std::string>> meta = {
       {kKeyContract, "1"},
       {kKeyHead, head_name(model.head)},
       {kKeyBinCount, std::to_string(bins.count)},
@@ -250,6 +250,7 @@ std::vector<std::uint8_t> export_onnx(const Model& model) {
       {kKeyCommand, "none"},
       {kKeyArchitecture, model.architecture},
   };
+  if (!bins.uniform()) meta.emplace_back(kKeyWarpKnee, float_text(bins.warp_knee_per_m));
   for (const auto& [key, value] : meta) {
     ProtoWriter e;
     e.string(ir::kEntryKey, key);

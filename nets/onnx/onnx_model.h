@@ -32,6 +32,9 @@ inline constexpr const char* kKeyBinCount = "alvinn.bins.count";
 inline constexpr const char* kKeyKappaMax = "alvinn.bins.kappa_max_per_m";  // [1/m]
 inline constexpr const char* kKeySigma = "alvinn.bins.sigma_bins";          // [bins]
 inline constexpr const char* kKeyCentres = "alvinn.bins.centres_per_m";     // comma list [1/m]
+// Knee of the asinh bin warp [1/m] (common/steering_bins.h); only for warped bins, absent =
+// uniform.
+inline constexpr const char* kKeyWarpKnee = "alvinn.bins.warp_knee_per_m";
 inline constexpr const char* kKeyDecode = "alvinn.bins.decode";             // "gaussian_fit"
 inline constexpr const char* kKeyInputScaling = "alvinn.input.scaling";     // "raw_0_255"
 inline constexpr const char* kKeyInputColour = "alvinn.input.colour";       // "gray" | "rgb"

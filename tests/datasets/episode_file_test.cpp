@@ -71,6 +71,7 @@ void expect_equal(const Episode& a, const Episode& b) {
   EXPECT_EQ(a.bins.count, b.bins.count);
   EXPECT_EQ(a.bins.kappa_max_per_m, b.bins.kappa_max_per_m);
   EXPECT_EQ(a.bins.sigma_bins, b.bins.sigma_bins);
+  EXPECT_EQ(a.bins.warp_knee_per_m, b.bins.warp_knee_per_m);
   EXPECT_EQ(a.control_rate_hz, b.control_rate_hz);
   EXPECT_EQ(a.program_version, b.program_version);
 }
@@ -96,6 +97,30 @@ TEST(EpisodeFile, RoundTripWithoutOptionalPartsAndColourFrames) {
   EXPECT_EQ(back.channels, 3);
   EXPECT_EQ(back.recovery.count(), 0u);
   EXPECT_EQ(back.map.lanes(), 0u);
+}
+
+// True when the file's root has attribute `name` (read with the HDF5 C API, not our reader).
+bool has_root_attribute(const fs::path& p, const char* name) {
+  const hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_GE(f, 0);
+  const htri_t has = H5Aexists(f, name);
+  H5Fclose(f);
+  return has > 0;
+}
+
+TEST(EpisodeFile, WarpedBinLayoutRoundTripsAndUniformFilesStayAsTheyWere) {
+  TempDir dir;
+  Episode e = make_episode(20, 1, false);
+  write_episode_file(dir.path() / "u.h5", e);
+  EXPECT_FALSE(has_root_attribute(dir.path() / "u.h5", "bins_warp_knee_per_m"));
+  EXPECT_TRUE(read_episode_file(dir.path() / "u.h5").bins.uniform());
+  e.bins = junction_bin_layout();
+  write_episode_file(dir.path() / "w.h5", e);
+  EXPECT_TRUE(has_root_attribute(dir.path() / "w.h5", "bins_warp_knee_per_m"));
+  const Episode back = read_episode_file(dir.path() / "w.h5");
+  EXPECT_EQ(back.bins, junction_bin_layout());
+  EXPECT_EQ(read_episode_header(dir.path() / "w.h5").bins, junction_bin_layout());
+  expect_equal(back, e);
 }
 
 TEST(EpisodeFile, EmptyEpisodeRoundTrips) {

@@ -294,6 +294,13 @@ TEST(VideoComposer, DefaultLayoutIsEvenAndDecodesBins) {
   BinLayout bins;
   EXPECT_NEAR(curvature_to_bin_position(0.0, bins), 14.5, 1e-12);
   EXPECT_NEAR(curvature_to_bin_position(bins.kappa_max_per_m, bins), 29.0, 1e-12);
+  // Warped bins: the display puts a curvature where the layout's bins have it.
+  const BinLayout j = junction_bin_layout();
+  EXPECT_NEAR(curvature_to_bin_position(0.0, j), 19.5, 1e-5);
+  EXPECT_NEAR(curvature_to_bin_position(j.centre_per_m(33), j), 33.0, 1e-4);
+  EXPECT_NEAR(curvature_to_bin_position(-1.0, j), 0.0, 1e-12);
+  EXPECT_NEAR(curvature_to_bin_position(0.02, j), j.position(0.02f), 1e-5);
+  EXPECT_GT(curvature_to_bin_position(0.02, j), 19.5 + 0.02 / 0.125 * 19.5 + 3);  // not uniform
 }
 
 }  // namespace

@@ -43,6 +43,7 @@ TEST(DaggerConfig, TomlRoundTripKeepsEveryValue) {
   c.warm_start = false;
   c.stop_disagreement = 0.05;
   c.learner = "mlp:H=8";
+  c.bins = "junction";
   c.mlp = "";
   c.learning_rate = 2.5e-4;
   c.balance = true;
@@ -60,6 +61,7 @@ TEST(DaggerConfig, TomlRoundTripKeepsEveryValue) {
   EXPECT_EQ(r.beta.kind, BetaKind::kExponential);
   EXPECT_TRUE(r.pixel_normalisation);
   EXPECT_FALSE(r.mlp_pixel_normalisation);
+  EXPECT_EQ(r.bins, "junction");
 }
 
 TEST(DaggerConfig, WrittenInTheShortestFormThatReadsBackTheSame) {
@@ -83,13 +85,13 @@ TEST(DaggerConfig, BadConfigListsEveryProblemAtOnce) {
   const std::string msg = error_of(
       "[run]\nworkers = 0\ncolour = 'red'\n"
       "[dagger]\nbeta = 'sometimes'\niterations = 'four'\n"
-      "[training]\nepochs = 0\n"
+      "[training]\nepochs = 0\nbins = 'wiggly'\n"
       "[recovery]\nshift_m = [0.5]\nyaw_deg = [1.0, 2.0]\n"
       "[extras]\n");
   EXPECT_NE(msg.find("bad.toml"), std::string::npos) << msg;
   for (const char* p :
        {"run.workers", "unknown key 'run.colour'", "dagger.beta", "dagger.iterations",
-        "training.epochs", "same length", "unknown section 'extras'"}) {
+        "training.epochs", "training.bins 'wiggly'", "same length", "unknown section 'extras'"}) {
     EXPECT_NE(msg.find(p), std::string::npos) << "missing '" << p << "' in: " << msg;
   }
 }
