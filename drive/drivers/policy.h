@@ -40,6 +40,10 @@ struct PolicyContext {
   double dt_s = 0.1;                         // [s] control period
   std::uint64_t step = 0;                    // step index in the episode
   const CurvatureProfile* curvature = nullptr;  // the route's curvature (may be null)
+  // The route's edges in driving order, and the index of the one the car is on (its last
+  // known): with `world`, what the expert re-plans from after a missed turn (may be null).
+  const std::vector<std::string>* route_edges = nullptr;
+  std::size_t route_leg = 0;
 };
 
 // Maps an observation to an action. Implementations may keep state across steps; reset()

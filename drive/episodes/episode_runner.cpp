@@ -121,6 +121,8 @@ void EpisodeRunner::begin() {
   planner_.reset();
   crossing_missed_.assign(route_lanes_.crossings().size(), 0);
   world_->add_ego(route, scenario_.ego_lane);
+  route_edges_ = route;
+  expert_.reset(options_.seed);
   world_->set_traffic(options_.traffic_vehicles >= 0 ? options_.traffic_vehicles
                                                      : scenario_.traffic_vehicles);
   world_->step();  // inserts the ego at the start of its route, and the traffic
@@ -196,7 +198,7 @@ const Sensed& EpisodeRunner::sense() {
   if (options_.camera) options_.camera->render(*world_, car_.pose, s.observation.frame);
   context_ = PolicyContext{world_.get(), &car_.pose, &path_,
                            &rear_proj_,  dt_s_,      static_cast<std::uint64_t>(step_),
-                           &curvature_};
+                           &curvature_,  &route_edges_, leg_};
   s.expert_curvature_per_m = expert_.act(s.observation, context_).curvature_per_m;
   // The car's centre on the route, for the offset the frame was taken at and for the speed
   // controller.

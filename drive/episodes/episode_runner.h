@@ -180,6 +180,7 @@ class EpisodeRunner {
   Phase phase_ = Phase::kNew;
   std::unique_ptr<World> world_;
   Path path_;
+  std::vector<std::string> route_edges_;  // the edges path_ runs on (the expert re-plans from)
   RouteLanes route_lanes_;      // the lanes path_ runs on (speed limits, junction links)
   CurvatureProfile curvature_;  // of path_
   Expert expert_;

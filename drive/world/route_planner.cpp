@@ -464,4 +464,70 @@ std::vector<std::string> plan_ego_route(const RoadGraph& g, const Scenario& s, d
   return route;
 }
 
+Replan replan_route(const RoadGraph& g, const std::vector<std::string>& route, std::size_t passed,
+                    const std::string& from, double min_length_m) {
+  Replan r;
+  if (!g.has_edge(from)) return r;
+  if (!route.empty()) {
+    r.route = shortest_route(g, from, route.back());
+    if (!r.route.empty()) {
+      r.kind = Replan::Kind::kDestination;
+      return r;
+    }
+    // The first edge of the rest of the route that the car can reach, nearest by driving.
+    std::unordered_map<std::string, std::size_t> later;
+    for (std::size_t i = std::min(passed + 1, route.size()); i < route.size(); ++i) {
+      later.emplace(route[i], i);
+    }
+    r.route = shortest_to(g, from, [&](const std::string& e) { return later.count(e) > 0; });
+    if (!r.route.empty()) {
+      const std::size_t at = later.at(r.route.back());
+      r.route.insert(r.route.end(), route.begin() + static_cast<std::ptrdiff_t>(at) + 1,
+                     route.end());
+      r.kind = Replan::Kind::kRejoin;
+      return r;
+    }
+  }
+  r.route = drive_on_from(g, from, min_length_m);
+  r.kind = Replan::Kind::kDriveOn;
+  return r;
+}
+
+const LaneGeometry* lane_at(const RoadNetwork& net, Vec2 p, double heading_rad, double margin_m) {
+  const LaneGeometry* best = nullptr;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (const LaneGeometry& lane : net.lanes) {
+    for (std::size_t i = 1; i < lane.shape.size(); ++i) {
+      const Vec2 a = lane.shape[i - 1], b = lane.shape[i];
+      const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
+      if (len2 < 1e-12) continue;
+      const double t = std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0);
+      const double d = std::hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy));
+      if (d >= best_d || d > 0.5 * lane.width_m + margin_m) continue;
+      if (std::abs(wrap_angle(std::atan2(dy, dx) - heading_rad)) > M_PI / 3) continue;
+      best_d = d;
+      best = &lane;
+    }
+  }
+  return best;
+}
+
+const LaneGeometry* lane_ahead(const RoadGraph& g, const RoadNetwork& net,
+                               const LaneGeometry& lane) {
+  if (!lane.internal) return g.has_edge(lane.edge_id) ? &lane : nullptr;
+  const LaneGeometry* at = &lane;
+  for (int hop = 0; hop < 4 && at != nullptr; ++hop) {
+    const LaneGeometry* next = nullptr;
+    for (const LaneLink& link : at->links) {
+      for (const LaneGeometry& l : net.lanes) {
+        if (l.id != link.lane_id) continue;
+        if (!l.internal) return g.has_edge(l.edge_id) ? &l : nullptr;
+        if (next == nullptr) next = &l;
+      }
+    }
+    at = next;
+  }
+  return nullptr;
+}
+
 }  // namespace alvinn::drive

@@ -115,6 +115,35 @@ std::vector<std::string> auto_turning_route(const RoadGraph& g, double min_lengt
 std::vector<std::string> plan_ego_route(const RoadGraph& g, const Scenario& s, double min_length_m,
                                         std::uint64_t seed);
 
+// How a car that left its route (a missed turn) gets back on course: the route replan_route()
+// made and what it leads to.
+struct Replan {
+  std::vector<std::string> route;  // from the edge the car is on; empty when it is no edge of g
+  // kDestination: the shortest way to the old route's last edge; kRejoin: the destination is
+  // out of reach, so the shortest way back onto a later edge of the old route, then the old
+  // route on from there; kDriveOn: neither is reachable (drive_on_from()).
+  enum class Kind { kDestination, kRejoin, kDriveOn } kind = Kind::kDriveOn;
+};
+
+// Re-plans for a car on edge `from` that is not on `route` (it missed a turn): what a teacher
+// in the passenger seat would say, "then we go this way" (Replan says which way). `passed` is
+// the index in `route` of the last route edge the car drove (only later edges count for a
+// rejoin). At least `min_length_m` long where drive_on_from() is the answer. Deterministic.
+Replan replan_route(const RoadGraph& g, const std::vector<std::string>& route, std::size_t passed,
+                    const std::string& from, double min_length_m);
+
+// The lane of `net` (junction-internal lanes too) that a car at `p` heading `heading_rad` is
+// driving on: the nearest lane centre line within its half width plus `margin_m` whose
+// direction there is within 60° of the heading; nullptr when there is none (off the road).
+const LaneGeometry* lane_at(const RoadNetwork& net, Vec2 p, double heading_rad,
+                            double margin_m = 0.5);
+
+// The first lane of an edge of the graph that `lane` is or leads to: `lane` itself for a
+// normal lane; for a junction-internal lane the lane its links reach (through up to 4
+// internal lanes of `net`); nullptr when that edge is not in the graph (closed to its class).
+const LaneGeometry* lane_ahead(const RoadGraph& g, const RoadNetwork& net,
+                               const LaneGeometry& lane);
+
 // A random route for traffic from `start` (random successors, U-turns only at dead ends),
 // up to `max_length_m` or `max_edges`.
 std::vector<std::string> random_route(const RoadGraph& g, const std::string& start,

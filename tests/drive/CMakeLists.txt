@@ -18,6 +18,10 @@ alvinn_add_test(drive_drivers_test
 alvinn_add_test(drive_planner_sumo_test
   SOURCES drivers/planner_sumo_test.cpp
   LIBS alvinn::drive)
+# The expert re-planning after a missed turn, on the built-in town (real SUMO).
+alvinn_add_test(drive_expert_replan_test
+  SOURCES drivers/expert_replan_test.cpp
+  LIBS alvinn::drive)
 # ONNX policies through OpenCV's DNN module: the contract's errors, foreign graphs, exports.
 alvinn_add_test(drive_onnx_policy_test
   SOURCES drivers/onnx_policy_test.cpp

@@ -234,6 +234,55 @@ TEST(EgoRoute, NoRouteBetweenTwoEdgesIsOneClearError) {
             std::string::npos);
 }
 
+TEST(Replan, AfterAMissedTurnTheRouteLeadsFromTheCarToTheDestination) {
+  ScratchDir dir("route-replan");
+  Scenario s = convert_network(materialize_builtin("town", dir.file("b")), dir.file("net"));
+  World w(s, {});
+  const RoadGraph& g = w.graph();
+  const std::vector<std::string> route = {"j00_j10", "j10_j20", "j20_j30"};
+  // Turned left at j10 instead of going straight on.
+  const Replan r = replan_route(g, route, 0, "j10_j11", 500);
+  EXPECT_EQ(r.kind, Replan::Kind::kDestination);
+  ASSERT_GE(r.route.size(), 2u);
+  EXPECT_EQ(r.route.front(), "j10_j11");
+  EXPECT_EQ(r.route.back(), "j20_j30");
+  EXPECT_TRUE(check_route(g, r.route, false).empty());
+  EXPECT_EQ(r.route, shortest_route(g, "j10_j11", "j20_j30"));
+  EXPECT_TRUE(replan_route(g, route, 0, "nosuchedge", 500).route.empty());
+
+  // Where the car is: the lane under it, heading along; none the wrong way or off the road.
+  const LaneGeometry& lane = *g.lanes("j10_j11")[0];
+  const Path p(lane.shape, {});
+  const Vec2 mid = p.point_at(0.5 * p.length_m());
+  const double h = p.heading_at(0.5 * p.length_m());
+  const LaneGeometry* at = lane_at(w.road_network(), mid, h);
+  ASSERT_NE(at, nullptr);
+  EXPECT_EQ(at->id, lane.id);
+  EXPECT_EQ(lane_ahead(g, w.road_network(), *at), at);
+  const LaneGeometry* reverse = lane_at(w.road_network(), mid, h + M_PI);
+  EXPECT_TRUE(reverse == nullptr || reverse->edge_id != "j10_j11");
+  EXPECT_EQ(lane_at(w.road_network(), {mid.x + 500, mid.y + 500}, h), nullptr);
+  // A junction-internal lane leads on to the edge it crosses to.
+  for (const LaneGeometry& l : w.road_network().lanes) {
+    if (!l.internal) continue;
+    const LaneGeometry* ahead = lane_ahead(g, w.road_network(), l);
+    if (ahead == nullptr) continue;
+    EXPECT_FALSE(ahead->internal);
+    EXPECT_TRUE(g.has_edge(ahead->edge_id));
+  }
+}
+
+TEST(Replan, WithNoWayToTheRouteTheCarDrivesOn) {
+  ScratchDir dir("route-replan-none");
+  // The straight road has no U-turn: from "back" nothing of the route {"fwd"} is reachable.
+  Scenario s =
+      convert_network(load_scenario(testing::write_straight_scenario(dir)), dir.file("net"));
+  World w(s, {});
+  const Replan r = replan_route(w.graph(), {"fwd"}, 0, "back", 100);
+  EXPECT_EQ(r.kind, Replan::Kind::kDriveOn);
+  EXPECT_EQ(r.route, std::vector<std::string>{"back"});
+}
+
 // Lane choice on a real network: the town's avenues have two lanes, and SUMO turns left
 // only from the left one, so routes there change lanes before their junctions.
 TEST(EgoRoute, TownRoutesChangeLanesBeforeTheirJunctions) {
