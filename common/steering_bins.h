@@ -24,9 +24,10 @@
 //
 // Junctions (turns down to an 8 m radius, κ = 0.125 1/m) clamp into the last bin of that
 // layout. junction_bin_layout() covers them: 40 bins to ±0.125 1/m with the warp knee at
-// 0.0125 1/m, 0.00192 1/m per bin at straight ahead (finer than the default's 0.00207), 0.0029
-// at 0.017 (boulevard's corners), 0.0051 at 0.03, 0.019 at 0.125 (tests/nets/bins_test.cpp
-// prints the table and the round-trip decode error over the range).
+// 0.0125 1/m: 0.00192 1/m per bin at straight ahead (finer than the default's 0.00207), but
+// coarser beyond |κ| ≈ 0.005: 0.0025 at 0.01, 0.0032 at 0.017 (boulevard's corners), 0.0050 at
+// 0.03, 0.019 at 0.125 (tests/nets/bins_test.cpp prints the table and the round-trip decode
+// error over the range).
 
 #include <optional>
 #include <string_view>
