@@ -308,8 +308,11 @@ void read_attributes(Reader& r, EpisodeHeader& h, Episode* e) {
       "bins_kappa_max_per_m", H5T_NATIVE_DOUBLE, H5T_FLOAT, defaults.kappa_max_per_m));
   h.bins.sigma_bins = static_cast<float>(
       r.attribute<double>("bins_sigma_bins", H5T_NATIVE_DOUBLE, H5T_FLOAT, defaults.sigma_bins));
-  h.bins.warp_knee_per_m = static_cast<float>(r.attribute<double>(
-      "bins_warp_knee_per_m", H5T_NATIVE_DOUBLE, H5T_FLOAT, defaults.warp_knee_per_m));
+  // Written only for warped bins: absent means uniform.
+  if (r.has_attribute("bins_warp_knee_per_m")) {
+    h.bins.warp_knee_per_m = static_cast<float>(r.attribute<double>(
+        "bins_warp_knee_per_m", H5T_NATIVE_DOUBLE, H5T_FLOAT, defaults.warp_knee_per_m));
+  }
   h.control_rate_hz = r.attribute<double>("control_rate_hz", H5T_NATIVE_DOUBLE, H5T_FLOAT, 10.0);
   if (r.has_attribute("plan")) h.plan = r.string_attribute("plan");
   if (e) {
