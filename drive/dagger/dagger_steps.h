@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/steering_bins.h"
 #include "drive/episodes/monitor.h"
 #include "drive/world/scenario.h"
 
@@ -30,6 +31,8 @@ struct TrainSpec {
   bool pixel_normalisation = false;
   // Train data-parallel over the process's MPI ranks (common/ranks.h), when it has several.
   bool over_ranks = false;
+  // Steering bins of a fresh model (a warm start keeps the model's own).
+  BinLayout bins;
 };
 
 // What a training produced (also the content of its JSON file).
