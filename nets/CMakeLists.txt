@@ -17,6 +17,7 @@ add_library(alvinn_nets STATIC
   conv2d.cpp
   conv_direct.cpp
   data_parallel.cpp
+  conditioning.cpp
   dense.cpp
   eigen/product.cpp
   gemm.cpp

@@ -7,6 +7,7 @@
 
 #include "common/error.h"
 #include "nets/activations.h"
+#include "nets/conditioning.h"
 #include "nets/conv2d.h"
 #include "nets/dense.h"
 
@@ -104,6 +105,7 @@ struct Parsed {
   SampleShape input;
   std::vector<std::unique_ptr<Layer>> layers;
   std::size_t params = 0;
+  int categories = 0;  // of the conditioning stages (0: none)
 };
 
 // Throws unless a stage's activation (floats per sample) stays within kMaxSampleFloats.
@@ -140,7 +142,7 @@ std::string expand_architecture(const std::string& text, const std::string& sour
   const std::string name = text.substr(0, colon);
   std::map<std::string, int> opts;
   if (colon != std::string::npos) opts = parse_options(text, colon, source);
-  int hidden = 5, channels = 1, outputs = 30;
+  int hidden = 5, channels = 1, outputs = 30, concat = 0, branches = 0;
   std::vector<std::string> problems;
   for (const auto& [key, value] : opts) {
     if (key == "H" && name == "mlp") {
@@ -151,6 +153,16 @@ std::string expand_architecture(const std::string& text, const std::string& sour
       channels = value;
       if (value != 1 && value != 3)
         problems.push_back("C=" + std::to_string(value) + " must be 1 or 3");
+    } else if (key == "K") {
+      concat = value;
+      if (value < 1 || value > kMaxConditionCategories)
+        problems.push_back("K=" + std::to_string(value) + " is outside 1.." +
+                           std::to_string(kMaxConditionCategories));
+    } else if (key == "B") {
+      branches = value;
+      if (value < 1 || value > kMaxConditionCategories)
+        problems.push_back("B=" + std::to_string(value) + " is outside 1.." +
+                           std::to_string(kMaxConditionCategories));
     } else if (key == "N") {
       outputs = value;
       if (value < 1 || value > 200)
@@ -159,6 +171,8 @@ std::string expand_architecture(const std::string& text, const std::string& sour
       problems.push_back("unknown option '" + key + "' for " + name);
     }
   }
+  if (concat > 0 && branches > 0 && concat != branches)
+    problems.push_back("K and B must name the same number of categories");
   if (!problems.empty()) {
     std::string msg = "architecture '" + text + "':";
     for (const auto& p : problems) msg += " " + p + ";";
@@ -166,11 +180,18 @@ std::string expand_architecture(const std::string& text, const std::string& sour
     throw Error(source, msg);
   }
   const std::string in = "in " + std::to_string(channels) + "x30x32";
+  // The conditioning input: appended to the first dense layer's input (K), and/or one output
+  // layer per category with the sample's selected (B).
+  const std::string cond = concat > 0 ? "cond " + std::to_string(concat) + " | " : "";
+  const std::string last =
+      branches > 0 ? "fc " + std::to_string(outputs * branches) + " | select " +
+                         std::to_string(branches)
+                   : "fc " + std::to_string(outputs);
   if (name == "mlp") {
-    return in + " | fc " + std::to_string(hidden) + " sigmoid | fc " + std::to_string(outputs);
+    return in + " | " + cond + "fc " + std::to_string(hidden) + " sigmoid | " + last;
   }
   return in + " | conv 5x5 24 s2 relu | conv 5x5 36 s2 relu | conv 3x3 48 relu | flatten | " +
-         "fc 100 relu | fc " + std::to_string(outputs);
+         cond + "fc 100 relu | " + last;
 }
 
 Network build_network(const std::string& text, const std::string& source) {
@@ -225,6 +246,31 @@ Parsed parse_description(const std::string& text, const std::string& source) {
     } else if (head.text == "flatten") {
       expect_count(1, 1);
       layers.push_back(std::make_unique<Flatten>(shape));
+    } else if (head.text == "cond" || head.text == "select") {
+      expect_count(2, 2);
+      int k = 0;
+      if (!parse_int(words[1].text, k) || k < 1 || k > kMaxConditionCategories) {
+        fail(source, words[1],
+             head.text + " needs a category count in 1.." + std::to_string(kMaxConditionCategories));
+      }
+      if (parsed.categories != 0 && parsed.categories != k) {
+        fail(source, words[1],
+             "every conditioning stage must name the same category count (an earlier one has " +
+                 std::to_string(parsed.categories) + ")");
+      }
+      parsed.categories = k;
+      if (head.text == "cond") {
+        check_sample_size(source, words[1], std::int64_t{shape.size()} + k, "an output");
+        layers.push_back(std::make_unique<ConditionConcat>(shape, k));
+      } else {
+        if (shape.size() % k != 0) {
+          fail(source, words[1],
+               "select " + std::to_string(k) + " needs an input of K blocks, but " +
+                   shape.str() + " has " + std::to_string(shape.size()) +
+                   " values (not a multiple of " + std::to_string(k) + ")");
+        }
+        layers.push_back(std::make_unique<ConditionSelect>(shape, k));
+      }
     } else if (head.text == "fc") {
       expect_count(2, 3);
       int out = 0;
@@ -302,7 +348,8 @@ Parsed parse_description(const std::string& text, const std::string& source) {
         layers.push_back(std::make_unique<ActivationLayer>(layers.back()->output_shape(), act));
       }
     } else {
-      fail(source, head, "unknown stage (expected conv, fc, flatten, relu, tanh, sigmoid)");
+      fail(source, head,
+           "unknown stage (expected conv, fc, flatten, cond, select, relu, tanh, sigmoid)");
     }
     shape = layers.back()->output_shape();
   }

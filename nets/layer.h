@@ -57,6 +57,8 @@ struct LayerContext {
   const LayerPlan& plan;
   float* scratch;
   std::span<float> grads;
+  // The batch's conditioning categories, one per sample (nets/conditioning.h); null: all 0.
+  const std::int32_t* condition = nullptr;
 };
 
 class Layer {
@@ -77,6 +79,9 @@ class Layer {
   void bind(std::span<float> params) { params_ = params; }
   // True when the layer applies a ReLU to its own output (fused into its GEMM).
   virtual bool ends_in_relu() const { return false; }
+  // The number of conditioning categories the layer reads (nets/conditioning.h); 0 for a
+  // layer that reads none.
+  virtual int condition_categories() const { return 0; }
   // True when the layer is a plain ReLU of its input (so the layer before it feeds a ReLU).
   virtual bool is_relu() const { return false; }
   // Fills the parameters from rng (fan-in / fan-out of this layer). No-op without params.
@@ -129,14 +134,17 @@ class StandaloneLayer {
   }
   // dL/dparams of the last backward.
   std::span<const float> grads() const { return grads_; }
+  // The conditioning categories of the next passes (one per sample; borrowed; null = all 0).
+  void set_condition(const std::int32_t* categories) { condition_ = categories; }
 
  private:
-  LayerContext context() { return {cx_, *plan_, scratch_.data(), grads_}; }
+  LayerContext context() { return {cx_, *plan_, scratch_.data(), grads_, condition_}; }
   const Layer& layer_;
   Compute cx_;
   std::unique_ptr<LayerPlan> plan_;
   AlignedBuffer scratch_;
   std::vector<float> grads_;
+  const std::int32_t* condition_ = nullptr;
 };
 
 // Uniform float in [-limit, limit] from rng, computed from raw bits so it is identical

@@ -192,6 +192,11 @@ Model parse_model(std::span<const std::uint8_t> bytes, const std::string& source
                             " weights but '" + arch + "' has " + std::to_string(wanted));
   }
   Network net = build_network(arch, source);
+  // Conditioning stages came with version 3: an older file that has them is not one of ours.
+  if (version < 3 && net.condition_categories() > 0) {
+    throw Error(source, "model format version " + std::to_string(version) +
+                            " has a conditioning stage (cond/select need version 3)");
+  }
   const auto problems = model_problems(static_cast<HeadKind>(head), bins, input, net);
   if (!problems.empty()) {
     Problems p;

@@ -14,6 +14,9 @@
 //   end−8   u64 FNV-1a 64 checksum of every byte before it (common/hash.h)
 //
 // Version 1 files (no M field: the architecture length follows the scale at 48) still load.
+// Version 3 has the layout of version 2; its architecture text may hold conditioning stages
+// ("cond K", "select K": a model that takes a conditioning input of K categories, nets/arch.h).
+// Versions 1 and 2 load and run as they always did (they have no conditioning input).
 //
 // Loading rejects — with alvinn::Error(path, problem), never a crash — a missing or
 // unreadable file, a wrong magic, a newer or unknown version, a bad checksum (flipped or
@@ -31,8 +34,8 @@
 
 namespace alvinn::nets {
 
-// Version written; 2 added the per-pixel input normalisation.
-inline constexpr std::uint32_t kModelFormatVersion = 2;
+// Version written; 2 added the per-pixel input normalisation, 3 the conditioning input.
+inline constexpr std::uint32_t kModelFormatVersion = 3;
 
 // Model files as an output kind (common/output_files.h): recognised by their magic, so that
 // `train --out` replaces an older model but never, say, an episode of the dataset.

@@ -50,6 +50,7 @@ void Workspace::prepare(const Network& net, int batch, const Compute& cx, Layout
     grad_offsets_.push_back(grad_offsets_.back() + net.layer(i).param_count());
   }
   param_grads_.assign(net.param_count(), 0.0f);
+  condition_.assign(static_cast<std::size_t>(batch), 0);
   capacity_ = batch;
   compute_ = cx;
   network_ = &net.layer(0);
@@ -63,7 +64,13 @@ Network::Network(SampleShape input, std::vector<std::unique_ptr<Layer>> layers)
     : input_(input), layers_(std::move(layers)) {
   ALVINN_CHECK(input_.size() > 0 && !layers_.empty());
   std::size_t total = 0;
-  for (const auto& l : layers_) total += l->param_count();
+  int k = 0;
+  for (const auto& l : layers_) {
+    total += l->param_count();
+    const int lk = l->condition_categories();
+    ALVINN_CHECK_MSG(lk == 0 || k == 0 || lk == k, "conditioning layers disagree on K");
+    if (lk > 0) k = lk;
+  }
   params_.assign(total, 0.0f);
   std::size_t offset = 0;
   for (auto& l : layers_) {
@@ -83,6 +90,12 @@ void Network::init(std::uint64_t seed) {
 }
 
 SampleShape Network::output_shape() const { return layers_.back()->output_shape(); }
+
+int Network::condition_categories() const {
+  for (const auto& l : layers_)
+    if (l->condition_categories() > 0) return l->condition_categories();
+  return 0;
+}
 
 void Network::forward(Workspace& ws) const {
   ALVINN_CHECK(ws.prepared_for(*this));

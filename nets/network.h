@@ -45,6 +45,11 @@ class Workspace {
   Tensor& input() { return acts_.front(); }
   // The network output (logits etc.) of the last forward.
   const Tensor& output() const { return acts_.back(); }
+  // The conditioning input (nets/conditioning.h): one category per sample of the batch,
+  // capacity() entries, all 0 after prepare; the caller writes the batch's before forward
+  // when the network has conditioning layers (Network::condition_categories() > 0).
+  std::span<std::int32_t> condition() { return condition_; }
+  std::span<const std::int32_t> condition() const { return condition_; }
   // dLoss/dOutput: the caller (a loss) writes it before Network::backward.
   Tensor& output_grad() { return grads_.back(); }
   // Activation i (0 = input, i+1 = output of layer i); for tests and inspection, in
@@ -70,7 +75,8 @@ class Workspace {
   LayerContext layer_context(std::size_t i) {
     return {compute_, *plans_.at(i), scratch_.at(i).data(),
             std::span<float>(param_grads_)
-                .subspan(grad_offsets_.at(i), grad_offsets_.at(i + 1) - grad_offsets_.at(i))};
+                .subspan(grad_offsets_.at(i), grad_offsets_.at(i + 1) - grad_offsets_.at(i)),
+            condition_.data()};
   }
   // True when prepared for net (its layers, not only a network of the same shape).
   bool prepared_for(const Network& net) const;
@@ -85,6 +91,7 @@ class Workspace {
   std::vector<Tensor> grads_;
   std::vector<AlignedBuffer> scratch_;
   std::vector<float> param_grads_;
+  std::vector<std::int32_t> condition_;    // capacity_ categories
   std::vector<std::size_t> grad_offsets_;  // layer i's slice: [offsets[i], offsets[i + 1])
 };
 
@@ -111,6 +118,9 @@ class Network {
   void backward(Workspace& ws) const;
 
   SampleShape input_shape() const { return input_; }
+  // K when the network takes a conditioning input of K categories (its conditioning layers
+  // all read K, checked when it is built), 0 when it takes none.
+  int condition_categories() const;
   SampleShape output_shape() const;
   std::size_t param_count() const { return params_.size(); }
   std::span<float> params() { return params_; }

@@ -126,6 +126,9 @@ Metrics evaluate_with(Model& m, const TrainingSet& set, DataParallel& dp,
     std::iota(b.indices.begin(), b.indices.begin() + r.count, start + r.first);
     set.fill(std::span<const std::size_t>(b.indices.data(), r.count), b.frames.data(),
              b.curvature.data(), b.weights.data());
+    if (m.net.condition_categories() > 0)
+      set.fill_conditions(std::span<const std::size_t>(b.indices.data(), r.count),
+                          ws.condition().data());
     normalise_frames(m.input, b.frames.data(), r.count, ws.input());
     m.net.forward(ws);
     b.loss = head_loss(m, ws, b, r.count, false, n);
@@ -232,6 +235,10 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
       Workspace& ws = dp.workspace(s);
       train_set.fill(std::span<const std::size_t>(train_idx.data() + start + r.first, r.count),
                      b.frames.data(), b.curvature.data(), b.weights.data());
+      if (model.net.condition_categories() > 0)
+        train_set.fill_conditions(
+            std::span<const std::size_t>(train_idx.data() + start + r.first, r.count),
+            ws.condition().data());
       normalise_frames(model.input, b.frames.data(), r.count, ws.input());
       model.net.forward(ws);
       b.loss = head_loss(model, ws, b, r.count, true, n);

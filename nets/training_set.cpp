@@ -7,10 +7,25 @@
 
 namespace alvinn::nets {
 
-void InMemoryTrainingSet::add(const std::uint8_t* frame, float curvature_per_m, float weight) {
+void TrainingSet::fill_conditions(std::span<const std::size_t> indices,
+                                  std::int32_t* categories) const {
+  std::fill(categories, categories + indices.size(), 0);
+}
+
+void InMemoryTrainingSet::add(const std::uint8_t* frame, float curvature_per_m, float weight,
+                              std::int32_t category) {
   frames_.insert(frames_.end(), frame, frame + shape_.size());
   curvature_.push_back(curvature_per_m);
   weight_.push_back(weight);
+  category_.push_back(category);
+}
+
+void InMemoryTrainingSet::fill_conditions(std::span<const std::size_t> indices,
+                                          std::int32_t* categories) const {
+  for (std::size_t i = 0; i < indices.size(); ++i) {
+    ALVINN_CHECK(indices[i] < size());
+    categories[i] = category_[indices[i]];
+  }
 }
 
 void InMemoryTrainingSet::fill(std::span<const std::size_t> indices, std::uint8_t* frames,
@@ -43,6 +58,20 @@ void SubsetTrainingSet::fill(std::span<const std::size_t> indices, std::uint8_t*
     }
     base_.fill(std::span<const std::size_t>(mapped, n), frames + start * bytes,
                curvature_per_m + start, weights + start);
+  }
+}
+
+void SubsetTrainingSet::fill_conditions(std::span<const std::size_t> indices,
+                                        std::int32_t* categories) const {
+  constexpr std::size_t kChunk = 256;
+  std::size_t mapped[kChunk];
+  for (std::size_t start = 0; start < indices.size(); start += kChunk) {
+    const std::size_t n = std::min(kChunk, indices.size() - start);
+    for (std::size_t i = 0; i < n; ++i) {
+      ALVINN_CHECK(indices[start + i] < indices_.size());
+      mapped[i] = indices_[indices[start + i]];
+    }
+    base_.fill_conditions(std::span<const std::size_t>(mapped, n), categories + start);
   }
 }
 

@@ -26,18 +26,27 @@ class TrainingSet {
   // into buffers of its own): it must only read the set's shared state.
   virtual void fill(std::span<const std::size_t> indices, std::uint8_t* frames,
                     float* curvature_per_m, float* weights) const = 0;
+  // The conditioning category (nets/conditioning.h) of samples indices[i] into categories[i],
+  // for models with a conditioning input. Same rules as fill(). The default: category 0 for
+  // every sample (a set recorded without one).
+  virtual void fill_conditions(std::span<const std::size_t> indices,
+                               std::int32_t* categories) const;
 };
 
 // Samples held in memory (the synthetic task; handy for adapters and tests).
 class InMemoryTrainingSet final : public TrainingSet {
  public:
   explicit InMemoryTrainingSet(SampleShape shape) : shape_(shape) {}
-  // Appends one frame (shape().size() bytes) with its label and weight.
-  void add(const std::uint8_t* frame, float curvature_per_m, float weight = 1.0f);
+  // Appends one frame (shape().size() bytes) with its label, weight and conditioning category.
+  void add(const std::uint8_t* frame, float curvature_per_m, float weight = 1.0f,
+           std::int32_t category = 0);
   std::size_t size() const override { return curvature_.size(); }
   SampleShape frame_shape() const override { return shape_; }
   void fill(std::span<const std::size_t> indices, std::uint8_t* frames, float* curvature_per_m,
             float* weights) const override;
+  void fill_conditions(std::span<const std::size_t> indices,
+                       std::int32_t* categories) const override;
+  std::int32_t category(std::size_t i) const { return category_[i]; }
   const std::uint8_t* frame(std::size_t i) const {
     return frames_.data() + i * static_cast<std::size_t>(shape_.size());
   }
@@ -48,6 +57,7 @@ class InMemoryTrainingSet final : public TrainingSet {
   std::vector<std::uint8_t> frames_;
   std::vector<float> curvature_;
   std::vector<float> weight_;
+  std::vector<std::int32_t> category_;
 };
 
 // A view of some samples of another set (e.g. a validation split); borrows `base`, which
@@ -60,6 +70,8 @@ class SubsetTrainingSet final : public TrainingSet {
   // Maps indices through the subset with a fixed-size stack buffer (no allocation).
   void fill(std::span<const std::size_t> indices, std::uint8_t* frames, float* curvature_per_m,
             float* weights) const override;
+  void fill_conditions(std::span<const std::size_t> indices,
+                       std::int32_t* categories) const override;
 
  private:
   const TrainingSet& base_;

@@ -5,6 +5,7 @@ alvinn_add_test(nets_test
     activations_test.cpp
     arch_test.cpp
     bins_test.cpp
+    conditioning_test.cpp
     conv2d_test.cpp
     conv_direct_test.cpp
     data_parallel_test.cpp
