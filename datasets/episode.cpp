@@ -24,6 +24,8 @@ void Episode::append(const Step& s, std::span<const uint8_t> frame, std::span<co
   lateral_offset_m.push_back(s.lateral_offset_m);
   heading_error_rad.push_back(s.heading_error_rad);
   intervention.push_back(s.intervention ? 1 : 0);
+  // Steps appended to an episode read without commands keep it without (all follow-lane).
+  if (!commands.empty() || steps() == 1) commands.push_back(s.command);
 }
 
 Step Episode::step(size_t i) const {
@@ -41,6 +43,7 @@ Step Episode::step(size_t i) const {
   s.lateral_offset_m = lateral_offset_m[i];
   s.heading_error_rad = heading_error_rad[i];
   s.intervention = intervention[i] != 0;
+  s.command = command(i);
   return s;
 }
 
@@ -94,6 +97,15 @@ std::vector<std::string> Episode::problems() const {
   check_len(p, "heading_error_rad", heading_error_rad.size(), n);
   check_len(p, "intervention", intervention.size(), n);
   if (!infractions.empty()) check_len(p, "infractions", infractions.size(), n);
+  if (!commands.empty()) {
+    check_len(p, "commands", commands.size(), n);
+    for (size_t i = 0; i < commands.size(); ++i) {
+      if (commands[i] < kCommandCount) continue;
+      p.push_back("commands[" + std::to_string(i) + "] = " + std::to_string(commands[i]) +
+                  " is not a route command (0 follow-lane, 1 left, 2 right, 3 straight)");
+      break;
+    }
+  }
   check_labels(p, "expert_curvature_per_m", expert_curvature_per_m);
   check_labels(p, "recovery expert_curvature_per_m", recovery.expert_curvature_per_m);
   for (size_t i = 0; i < expert_bin.size(); ++i)

@@ -25,6 +25,14 @@ inline constexpr uint8_t kInfractionYield = 4;       // failure to yield
 inline constexpr uint8_t kInfractionMissedTurn = 8;
 inline constexpr uint8_t kInfractionOffRoad = 16;
 
+// Route commands (conditional imitation learning): what the navigator said at each step,
+// stored as uint8 codes in Episode::commands (drive/world/route_commands.h derives them).
+inline constexpr uint8_t kCommandFollowLane = 0;
+inline constexpr uint8_t kCommandLeft = 1;
+inline constexpr uint8_t kCommandRight = 2;
+inline constexpr uint8_t kCommandStraight = 3;
+inline constexpr int kCommandCount = 4;  // codes are 0 .. kCommandCount-1
+
 // Largest |curvature| a label may have [1/m]: a 1 m radius, far tighter than any car turns
 // (the expert's corrections stay below ~0.1). A label beyond it, or not finite, is corrupt.
 inline constexpr double kMaxLabelCurvaturePerM = 1.0;
@@ -46,6 +54,7 @@ struct Step {
   double lateral_offset_m = 0;        // from the lane centre, positive to the left [m]
   double heading_error_rad = 0;       // ego heading minus lane heading [rad]
   bool intervention = false;          // the monitor reset the car at this step
+  uint8_t command = kCommandFollowLane;  // the route command at this step (kCommand*)
 };
 
 // Optional extra views rendered from shifted/rotated poses at recorded steps (ALVINN's
@@ -97,6 +106,9 @@ struct Episode {
   // Optional (empty = not recorded): per step, the infractions that began at it, as bits
   // kInfraction* (drive/episodes/episode_runner.h counts them).
   std::vector<uint8_t> infractions;
+  // Per step, the route command (kCommand*); empty in files written before commands existed,
+  // which means follow-lane at every step (command(i) says so).
+  std::vector<uint8_t> commands;
 
   RecoveryViews recovery;  // optional (count 0 = none)
   RoadMap map;             // optional (0 lanes = none)
@@ -120,6 +132,8 @@ struct Episode {
   // existed (the HUD then shows the DAgger iteration and beta).
   std::string driver;
 
+  // The route command of step i (kCommandFollowLane when the episode has none recorded).
+  uint8_t command(size_t i) const { return commands.empty() ? kCommandFollowLane : commands[i]; }
   // Number of recorded steps.
   size_t steps() const { return time_s.size(); }
   // Bytes of one frame (rows x cols x channels).

@@ -46,6 +46,7 @@ void write_contents(H5Writer& w, const Episode& e) {
   w.vector1("heading_error_rad", H5T_NATIVE_DOUBLE, e.heading_error_rad);
   w.vector1("intervention", H5T_NATIVE_UINT8, e.intervention);
   if (!e.infractions.empty()) w.vector1("infractions", H5T_NATIVE_UINT8, e.infractions);
+  if (!e.commands.empty()) w.vector1("commands", H5T_NATIVE_UINT8, e.commands);
 
   if (e.recovery.count() > 0) {
     const auto& rv = e.recovery;
@@ -347,6 +348,7 @@ void read_contents(Reader& r, Episode& e) {
   r.vector1("heading_error_rad", H5T_NATIVE_DOUBLE, H5T_FLOAT, n, e.heading_error_rad);
   r.vector1("intervention", H5T_NATIVE_UINT8, H5T_INTEGER, n, e.intervention);
   if (r.has("infractions")) r.vector1("infractions", H5T_NATIVE_UINT8, H5T_INTEGER, n, e.infractions);
+  if (r.has("commands")) r.vector1("commands", H5T_NATIVE_UINT8, H5T_INTEGER, n, e.commands);
 
   if (r.has("recovery")) {
     auto& rv = e.recovery;

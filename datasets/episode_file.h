@@ -11,6 +11,9 @@
 //   pose_x_m, pose_y_m, pose_heading_rad, pose_speed_mps          float64 [N]
 //   lateral_offset_m, heading_error_rad float64 [N]   intervention uint8 [N]
 //   infractions uint8 [N]  (optional: bits kInfraction* of datasets/episode.h)
+//   commands    uint8 [N]  (route command per step: 0 follow-lane, 1 left, 2 right,
+//                           3 straight; kCommand* of datasets/episode.h. Written by every
+//                           recorder since 2026-12-22; a file without it is all follow-lane)
 //   recovery/{frames [M,rows,cols,C] u8, expert_curvature_per_m f64, expert_bin i32,
 //             shift_m f64, yaw_rad f64, source_step i32}          (optional group)
 //   map/{points_xy_m f64 [P,2], lane_offsets i32 [L+1], lane_widths_m f64 [L]} (optional)

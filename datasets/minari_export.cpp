@@ -71,6 +71,10 @@ void write_episode(H5Writer& w, const Episode& e, std::size_t id, const std::str
   w.vector1(in + "driver_curvature_per_m", H5T_NATIVE_DOUBLE, e.driver_curvature_per_m);
   w.vector1(in + "driver_is_expert", H5T_NATIVE_UINT8, e.driver_is_expert);
   w.vector1(in + "intervention", H5T_NATIVE_UINT8, e.intervention);
+  // The route command of every step (follow-lane, 0, for episodes recorded without them).
+  std::vector<uint8_t> commands(e.steps());
+  for (size_t i = 0; i < e.steps(); ++i) commands[i] = e.command(i);
+  w.vector1(in + "commands", H5T_NATIVE_UINT8, commands);
   w.vector1(in + "lateral_offset_m", H5T_NATIVE_DOUBLE, e.lateral_offset_m);
   w.vector1(in + "heading_error_rad", H5T_NATIVE_DOUBLE, e.heading_error_rad);
   w.vector1(in + "pose_x_m", H5T_NATIVE_DOUBLE, e.x_m);

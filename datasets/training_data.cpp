@@ -22,8 +22,9 @@ double split_draw(const std::string& key, uint64_t seed) {
 }
 
 void append_sample(SampleSet& s, const uint8_t* frame, double curvature, int32_t bin,
-                   int32_t episode) {
+                   int32_t episode, uint8_t command) {
   s.frames.insert(s.frames.end(), frame, frame + s.frame_bytes());
+  s.command.push_back(command);
   s.curvature_per_m.push_back(curvature);
   s.bin.push_back(bin);
   s.weight.push_back(1.0f);
@@ -32,7 +33,7 @@ void append_sample(SampleSet& s, const uint8_t* frame, double curvature, int32_t
 
 // Left-right mirror image of a rows x cols x channels frame.
 void append_mirrored(SampleSet& s, const uint8_t* frame, double curvature, int32_t bin,
-                     int32_t episode, int bins_n) {
+                     int32_t episode, int bins_n, uint8_t command) {
   const size_t start = s.frames.size();
   s.frames.resize(start + s.frame_bytes());
   uint8_t* out = s.frames.data() + start;
@@ -43,6 +44,7 @@ void append_mirrored(SampleSet& s, const uint8_t* frame, double curvature, int32
         out[(size_t(r) * s.cols + x) * c + k] =
             frame[(size_t(r) * s.cols + (s.cols - 1 - x)) * c + k];
   s.curvature_per_m.push_back(-curvature);
+  s.command.push_back(mirrored_command(command));
   s.bin.push_back(bins_n - 1 - bin);
   s.weight.push_back(1.0f);
   s.episode.push_back(episode);
@@ -50,17 +52,23 @@ void append_mirrored(SampleSet& s, const uint8_t* frame, double curvature, int32
 
 void add_episode(SampleSet& s, const Episode& e, int32_t index, const TrainingOptions& o) {
   for (size_t i = 0; i < e.steps(); ++i) {
-    append_sample(s, e.frame(i), e.expert_curvature_per_m[i], e.expert_bin[i], index);
+    const uint8_t c = e.command(i);
+    append_sample(s, e.frame(i), e.expert_curvature_per_m[i], e.expert_bin[i], index, c);
     if (o.mirror)
-      append_mirrored(s, e.frame(i), e.expert_curvature_per_m[i], e.expert_bin[i], index, e.bins.count);
+      append_mirrored(s, e.frame(i), e.expert_curvature_per_m[i], e.expert_bin[i], index,
+                      e.bins.count, c);
   }
   if (!o.include_recovery) return;
   const auto& rv = e.recovery;
   for (size_t i = 0; i < rv.count(); ++i) {
     const uint8_t* f = rv.frames.data() + i * e.frame_bytes();
-    append_sample(s, f, rv.expert_curvature_per_m[i], rv.expert_bin[i], index);
+    // A recovery view was rendered at its source step: the command of that step.
+    const size_t at = static_cast<size_t>(rv.source_step[i]);
+    const uint8_t c = at < e.steps() ? e.command(at) : kCommandFollowLane;
+    append_sample(s, f, rv.expert_curvature_per_m[i], rv.expert_bin[i], index, c);
     if (o.mirror)
-      append_mirrored(s, f, rv.expert_curvature_per_m[i], rv.expert_bin[i], index, e.bins.count);
+      append_mirrored(s, f, rv.expert_curvature_per_m[i], rv.expert_bin[i], index, e.bins.count,
+                      c);
   }
 }
 
@@ -89,6 +97,12 @@ std::string folder_name(const fs::path& dir) {
 }
 
 }  // namespace
+
+uint8_t mirrored_command(uint8_t command) {
+  if (command == kCommandLeft) return kCommandRight;
+  if (command == kCommandRight) return kCommandLeft;
+  return command;
+}
 
 double SampleSet::mean_curvature_per_m() const {
   double num = 0, den = 0;

@@ -40,6 +40,8 @@ struct SampleSet {
   std::vector<int32_t> bin;             // expert target bin
   std::vector<float> weight;            // sample weight (mean 1 over the set)
   std::vector<int32_t> episode;         // index into TrainingData::episodes
+  std::vector<uint8_t> command;         // route command (kCommand*, episode.h); follow-lane
+                                        // for episodes recorded without commands
 
   // Number of samples.
   size_t size() const { return curvature_per_m.size(); }
@@ -66,6 +68,9 @@ struct TrainingData {
 // one counted, or episodes whose frame geometry or bin layout differ from the first one.
 TrainingData load_training_data(const std::vector<std::filesystem::path>& dataset_dirs,
                                 const TrainingOptions& options);
+
+// The route command of a left-right mirrored frame: left and right swap, the rest stay.
+uint8_t mirrored_command(uint8_t command);
 
 // True when the episode with `key` ("folder/file") belongs to the validation split.
 bool is_validation_episode(const std::string& key, uint64_t seed, double fraction);

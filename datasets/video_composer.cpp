@@ -274,13 +274,20 @@ void VideoComposer::draw_hud(size_t step, cv::Mat& roi) {
                 e_.speed_mps[step], e_.lateral_offset_m[step],
                 e_.driver_is_expert[step] ? "EXPERT drives" : "NET drives");
   cv::putText(roi, line, {8, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.42, kText, 1, cv::LINE_AA);
-  std::snprintf(line, sizeof line, "%s  step %zu/%zu%s", hud_run_label(e_).c_str(), step + 1,
-                e_.steps(), flash ? "  INTERVENTION" : "");
+  std::snprintf(line, sizeof line, "%s  step %zu/%zu%s%s", hud_run_label(e_).c_str(), step + 1,
+                e_.steps(), hud_command(e_, step).c_str(), flash ? "  INTERVENTION" : "");
   cv::putText(roi, line, {8, 31}, cv::FONT_HERSHEY_SIMPLEX, 0.42, kText, 1, cv::LINE_AA);
   if (e_.infractions.size() == e_.steps()) {
     std::snprintf(line, sizeof line, "%s", hud_infractions(e_, step).c_str());
     cv::putText(roi, line, {8, 46}, cv::FONT_HERSHEY_SIMPLEX, 0.42, kText, 1, cv::LINE_AA);
   }
+}
+
+std::string hud_command(const Episode& e, size_t step) {
+  if (e.commands.size() != e.steps() || step >= e.steps()) return "";
+  static const char* const kNames[kCommandCount] = {"follow", "LEFT", "RIGHT", "STRAIGHT"};
+  const uint8_t c = e.commands[step];
+  return std::string("  cmd ") + (c < kCommandCount ? kNames[c] : "?");
 }
 
 std::string hud_infractions(const Episode& e, size_t step) {

@@ -37,6 +37,10 @@ struct VideoLayout {
 // "model NAME.alv", "DAgger it N  beta B  model NAME.alv"), else (older files) the DAgger
 // iteration and beta.
 std::string hud_run_label(const Episode& e);
+// The route command of `step` as the HUD's second line shows it ("  cmd LEFT"; follow-lane in
+// lower case so that the turns stand out); "" when the episode recorded no commands.
+std::string hud_command(const Episode& e, size_t step);
+
 // The HUD's third line when the episode recorded its infractions: the counts up to `step`
 // and the names of those of the last half second ("" when it recorded none).
 std::string hud_infractions(const Episode& e, size_t step);

@@ -40,6 +40,7 @@ add_library(alvinn_drive STATIC
   world/route_path.cpp
   world/generated_networks.cpp
   world/route_lanes.cpp
+  world/route_commands.cpp
   world/signals.cpp
   world/network_build.cpp
   world/network_summary.cpp

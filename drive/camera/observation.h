@@ -21,6 +21,10 @@ struct Observation {
   Frame frame;
   double time_s = 0;     // [s] since the episode started
   double speed_mps = 0;  // [m/s] the ego's own speed (a speedometer is fair to read)
+  // The route command a navigator gives at this step (drive/world/route_commands.h codes:
+  // 0 follow-lane, 1 left, 2 right, 3 straight), fair to read as a driver hears it; 0 when
+  // the episode has no route commands.
+  std::uint8_t command = 0;
 };
 
 class World;

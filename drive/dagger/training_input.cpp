@@ -37,6 +37,15 @@ void SampleSetTrainingSet::fill(std::span<const std::size_t> indices, std::uint8
   }
 }
 
+void SampleSetTrainingSet::fill_conditions(std::span<const std::size_t> indices,
+                                           std::int32_t* categories) const {
+  for (std::size_t i = 0; i < indices.size(); ++i) {
+    const std::size_t k = indices[i];
+    ALVINN_CHECK(k < set_.size());
+    categories[i] = set_.command.empty() ? 0 : set_.command[k];
+  }
+}
+
 DatasetTrainingInput load_dataset_training_input(const std::vector<std::filesystem::path>& dirs,
                                                  const datasets::TrainingOptions& options) {
   if (dirs.empty()) throw Error("--data", "no dataset folder given");

@@ -21,6 +21,9 @@ class SampleSetTrainingSet final : public nets::TrainingSet {
   nets::SampleShape frame_shape() const override;
   void fill(std::span<const std::size_t> indices, std::uint8_t* frames, float* curvature_per_m,
             float* weights) const override;
+  // The samples' route commands (datasets::kCommand*) as the conditioning categories.
+  void fill_conditions(std::span<const std::size_t> indices,
+                       std::int32_t* categories) const override;
   const datasets::SampleSet& samples() const { return set_; }
 
  private:

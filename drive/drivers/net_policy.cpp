@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "drive/world/route_commands.h"
 #include "nets/acting.h"
 #include "nets/model.h"
 #include "nets/model_file.h"
@@ -31,8 +32,16 @@ struct NetPolicy::State {
 NetPolicy::NetPolicy(const std::filesystem::path& model_file, ActMode mode)
     : NetPolicy(nets::load_model(model_file), model_file.filename().string(), mode) {}
 
-NetPolicy::NetPolicy(nets::Model model, std::string name, ActMode mode)
-    : state_(std::make_unique<State>(std::move(model), std::move(name), mode)) {}
+NetPolicy::NetPolicy(nets::Model model, std::string name, ActMode mode) {
+  const int k = model.net.condition_categories();
+  if (k != 0 && k != kRouteCommandCount) {
+    throw Error(name, "the model takes a conditioning input of " + std::to_string(k) +
+                          " categories, but a route command is one of " +
+                          std::to_string(kRouteCommandCount) +
+                          " (follow-lane, left, right, straight)");
+  }
+  state_ = std::make_unique<State>(std::move(model), std::move(name), mode);
+}
 
 NetPolicy::~NetPolicy() = default;
 NetPolicy::NetPolicy(NetPolicy&&) noexcept = default;
@@ -58,6 +67,15 @@ Action NetPolicy::act(const Observation& obs, const PolicyContext& /*ctx*/) {
     pixels = s.chw.data();
   }
   nets::normalise_frames(in, pixels, 1, s.ws.input());
+  // A command-conditioned model hears the route command (RouteCommand codes, checked: a code
+  // beyond them would silently read as no command).
+  if (s.model.net.condition_categories() > 0) {
+    if (obs.command >= kRouteCommandCount) {
+      throw Error(s.name, "route command " + std::to_string(obs.command) + " is not one of 0.." +
+                              std::to_string(kRouteCommandCount - 1));
+    }
+    s.ws.condition()[0] = obs.command;
+  }
   s.model.net.forward(s.ws);
   const std::span<const float> out(s.ws.output().data(), s.ws.output().sample_size());
 

@@ -18,13 +18,15 @@ namespace alvinn::drive {
 // How a network policy turns its output into a curvature.
 enum class ActMode { kDecode, kSample };
 
-// Drives from Observation::frame only (never the true state). Owns its model and a
-// batch-1 workspace sized once; act() allocates nothing after construction.
+// Drives from Observation::frame (and, for a model with a conditioning input of 4
+// categories, Observation::command: the route command), never the true state. Owns its
+// model and a batch-1 workspace sized once; act() allocates nothing after construction.
 class NetPolicy : public Policy {
  public:
   // Loads `model_file` (throws alvinn::Error naming the file when it is missing or bad).
   explicit NetPolicy(const std::filesystem::path& model_file, ActMode mode = ActMode::kDecode);
-  // Takes an in-memory model; `name` is what name() reports.
+  // Takes an in-memory model; `name` is what name() reports. Throws alvinn::Error for a model
+  // whose conditioning input is not the 4 route commands.
   NetPolicy(nets::Model model, std::string name, ActMode mode = ActMode::kDecode);
   ~NetPolicy() override;
   NetPolicy(NetPolicy&&) noexcept;

@@ -1,5 +1,6 @@
 #include "drive/drivers/onnx_policy.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <opencv2/core.hpp>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "drive/world/route_commands.h"
 #include "nets/onnx/onnx_model.h"
 
 namespace alvinn::drive {
@@ -47,11 +49,37 @@ bool metadata_number(const onnx::GraphInfo& info, const char* key, T& out, bool 
 
 OnnxContract read_onnx_contract(const onnx::GraphInfo& info, const std::string& source) {
   OnnxContract c;
-  if (info.inputs.size() != 1) {
+  // The frames, and optionally the route command (an input named "command").
+  std::size_t frames_at = 0;
+  if (info.inputs.size() == 2) {
+    std::size_t cmd_at = 2;
+    for (std::size_t i = 0; i < 2; ++i)
+      if (info.inputs[i].name == onnx::kCommandInputName) cmd_at = i;
+    if (cmd_at == 2) {
+      throw Error(source, "the graph has 2 inputs ('" + info.inputs[0].name + "', '" +
+                              info.inputs[1].name + "'); the contract (docs/ONNX.md) is the "
+                              "camera frames and, optionally, a second one named 'command'");
+    }
+    frames_at = 1 - cmd_at;
+    const onnx::ValueInfo& ci = info.inputs[cmd_at];
+    const auto& cd = ci.dims;
+    if (ci.elem_type != 1 || !ci.has_shape || cd.size() != 2 || (cd[0] != -1 && cd[0] != 1) ||
+        cd[1] != kRouteCommandCount) {
+      throw Error(source, "the input 'command' has shape " +
+                              (ci.has_shape ? dims_text(cd) : std::string("(none declared)")) +
+                              (ci.elem_type != 1 ? " and is not float32" : "") +
+                              "; the contract is float32 [N or 1, 4]: the one-hot of the route "
+                              "command (0 follow-lane, 1 left, 2 right, 3 straight)");
+    }
+    c.command_categories = kRouteCommandCount;
+    c.command_input = ci.name;
+  } else if (info.inputs.size() != 1) {
     throw Error(source, "the graph has " + std::to_string(info.inputs.size()) +
-                            " inputs; the contract (docs/ONNX.md) is one: the camera frames");
+                            " inputs; the contract (docs/ONNX.md) is the camera frames and, "
+                            "optionally, the route command");
   }
-  const onnx::ValueInfo& in = info.inputs.front();
+  const onnx::ValueInfo& in = info.inputs[frames_at];
+  c.frames_input = in.name;
   if (in.elem_type != 1)
     throw Error(source, "the input '" + in.name + "' is not float32 (ONNX element type " +
                             std::to_string(in.elem_type) + ")");
@@ -127,13 +155,19 @@ struct OnnxPolicy::State {
   OnnxContract contract;
   cv::dnn::Net net;
   cv::Mat blob;               // 1 × C × H × W float: the frame's raw pixel values
+  cv::Mat command;            // 1 × 4 float: the route command's one-hot (graphs that take it)
   std::vector<float> probs;   // softmax of the output (bins head)
 
   // Runs the graph on blob; the output row, checked to hold contract.outputs values.
   cv::Mat forward() {
     cv::Mat out;
     try {
-      net.setInput(blob);
+      if (contract.command_categories > 0) {
+        net.setInput(blob, contract.frames_input);
+        net.setInput(command, contract.command_input);
+      } else {
+        net.setInput(blob);
+      }
       out = net.forward();
     } catch (const cv::Exception& e) {
       throw Error(source, "OpenCV's DNN module cannot run the graph: " + e.msg);
@@ -168,6 +202,8 @@ OnnxPolicy::OnnxPolicy(const std::filesystem::path& file) : state_(std::make_uni
   const int shape[] = {1, s.contract.channels, s.contract.rows, s.contract.cols};
   s.blob.create(4, shape, CV_32F);
   s.blob.setTo(0);
+  s.command = cv::Mat::zeros(1, std::max(1, s.contract.command_categories), CV_32F);
+  if (s.contract.command_categories > 0) s.command.at<float>(0, 0) = 1.0f;
   s.forward();
   s.probs.resize(static_cast<std::size_t>(s.contract.outputs));
 }
@@ -191,6 +227,14 @@ Action OnnxPolicy::act(const Observation& obs, const PolicyContext& /*ctx*/) {
   float* x = s.blob.ptr<float>();
   for (int p = 0; p < hw; ++p)
     for (int ch = 0; ch < c.channels; ++ch) x[ch * hw + p] = f.pixels[p * c.channels + ch];
+  if (c.command_categories > 0) {
+    if (obs.command >= c.command_categories) {
+      throw Error(s.name, "route command " + std::to_string(obs.command) + " is not one of 0.." +
+                              std::to_string(c.command_categories - 1));
+    }
+    s.command.setTo(0);
+    s.command.at<float>(0, obs.command) = 1.0f;
+  }
   const cv::Mat out = s.forward();
   const std::span<const float> y(out.ptr<float>(), static_cast<std::size_t>(c.outputs));
   for (float v : y)

@@ -28,6 +28,11 @@ struct OnnxContract {
   bool curvature = false;
   nets::HeadKind head = nets::HeadKind::kBins;
   nets::BinLayout bins;  // bins head: the layout; regression and gaussian: κmax
+  std::string frames_input;    // the graph input's name for the frames
+  // A graph with a second input named "command" (float [N or 1, 4], the route command's
+  // one-hot, drive/world/route_commands.h codes): 4 and that input's name; else 0 and "".
+  int command_categories = 0;
+  std::string command_input;
 };
 
 // The contract of a graph's declarations, or alvinn::Error(source, problem) naming what
@@ -36,7 +41,8 @@ struct OnnxContract {
 // bad bin metadata where the outputs need it, a declared output size that is not the head's.
 OnnxContract read_onnx_contract(const nets::onnx::GraphInfo& info, const std::string& source);
 
-// Drives from Observation::frame only. Loads and checks the graph once (including one forward
+// Drives from Observation::frame (and Observation::command for a graph with a command
+// input). Loads and checks the graph once (including one forward
 // on a blank frame, so a graph whose run-time output size breaks the contract fails here, not
 // mid-episode); act() then runs OpenCV's forward, which allocates its own buffers.
 class OnnxPolicy : public Policy {

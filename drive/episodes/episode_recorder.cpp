@@ -10,6 +10,14 @@
 
 namespace alvinn::drive {
 
+// The runner's route commands are stored as the dataset's codes.
+static_assert(static_cast<int>(RouteCommand::kFollowLane) == datasets::kCommandFollowLane &&
+              static_cast<int>(RouteCommand::kLeft) == datasets::kCommandLeft &&
+              static_cast<int>(RouteCommand::kRight) == datasets::kCommandRight &&
+              static_cast<int>(RouteCommand::kStraight) == datasets::kCommandStraight &&
+              kRouteCommandCount == datasets::kCommandCount);
+
+
 EpisodeRecorder::EpisodeRecorder(RecorderOptions options) : opt_(std::move(options)) {
   ALVINN_CHECK(opt_.shift_m.size() == opt_.yaw_rad.size());
   ALVINN_CHECK(opt_.every_steps >= 1);
@@ -44,6 +52,7 @@ void EpisodeRecorder::record(const StepRecord& r) {
   s.lateral_offset_m = r.lateral_offset_m;
   s.heading_error_rad = r.heading_error_rad;
   s.intervention = r.intervention;
+  s.command = r.command;
   std::span<const float> output;
   if (opt_.keep_driver_output) {
     const std::size_t n = output_.size();

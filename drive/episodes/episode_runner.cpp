@@ -114,6 +114,7 @@ void EpisodeRunner::begin() {
                     " (0 = the rightmost)");
   }
   RoutePath planned = route_path_with_lanes(world_->graph(), route, scenario_.ego_lane);
+  commands_ = RouteCommands(world_->graph(), planned);
   path_ = std::move(planned.path);
   route_lanes_ = RouteLanes(planned);
   curvature_ = CurvatureProfile(path_);
@@ -194,6 +195,9 @@ const Sensed& EpisodeRunner::sense() {
   s.observation.time_s = world_->time_s() - t0_s_;
   s.observation.speed_mps = car_.pose.speed_mps;
   if (options_.camera) options_.camera->render(*world_, car_.pose, s.observation.frame);
+  // The command where the car's front is (the navigator speaks as the junction nears).
+  s.observation.command = static_cast<std::uint8_t>(
+      commands_.at(rear_proj_.s_m + options_.vehicle.front_offset_m()));
   context_ = PolicyContext{world_.get(), &car_.pose, &path_,
                            &rear_proj_,  dt_s_,      static_cast<std::uint64_t>(step_),
                            &curvature_};
@@ -307,6 +311,7 @@ const Assessment& EpisodeRunner::judge() {
     r.intervention = assessment_.intervention;
     r.collision = assessment_.collision;
     r.infractions = step_infractions_;
+    r.command = s.observation.command;
     r.world = world_.get();
     r.route = &path_;
     options_.observer(r);

@@ -27,6 +27,7 @@
 #include "drive/episodes/monitor.h"
 #include "drive/episodes/vehicle.h"
 #include "drive/world/path.h"
+#include "drive/world/route_commands.h"
 #include "drive/world/route_lanes.h"
 #include "drive/world/scenario.h"
 
@@ -51,6 +52,7 @@ struct StepRecord {
   bool intervention = false;     // this step ended in an intervention (car was reset)
   bool collision = false;
   std::uint8_t infractions = 0;  // bits datasets::kInfraction* that began at this step
+  std::uint8_t command = 0;      // the route command the driver was given (RouteCommand)
   const World* world = nullptr;  // for recovery views (shifted/rotated cameras)
   const Path* route = nullptr;
 };
@@ -161,6 +163,8 @@ class EpisodeRunner {
   double route_length_m() const { return result_.route_length_m; }
   // The world of this episode (valid after begin()).
   const World& world() const;
+  // The route commands along the ego's route (valid after begin()).
+  const RouteCommands& commands() const { return commands_; }
   // The speed plan of the last advance() (why the car went as fast as it did).
   const SpeedPlan& speed_plan() const { return plan_; }
   // The episode's result (metrics, end reason, trajectory); `policy` is left empty.
@@ -182,6 +186,7 @@ class EpisodeRunner {
   Path path_;
   RouteLanes route_lanes_;      // the lanes path_ runs on (speed limits, junction links)
   CurvatureProfile curvature_;  // of path_
+  RouteCommands commands_;      // the navigator's commands along path_
   Expert expert_;
   SpeedPlanner planner_;
   std::unique_ptr<JunctionOracle> junctions_;  // SUMO's link states for the planner

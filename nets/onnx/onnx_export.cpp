@@ -2,6 +2,7 @@
 // layout as metadata (nets/onnx/onnx_model.h).
 
 #include <charconv>
+#include <functional>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -9,6 +10,7 @@
 #include "common/error.h"
 #include "common/text_file.h"
 #include "nets/activations.h"
+#include "nets/conditioning.h"
 #include "nets/conv2d.h"
 #include "nets/dense.h"
 #include "nets/onnx/onnx_ir.h"
@@ -101,6 +103,10 @@ class GraphBuilder {
     initializers_.push_back(tensor(name, dims, values));
     return name;
   }
+  // Declares a second graph input after the first, of fixed dims.
+  void add_input(const std::string& name, const std::vector<std::int64_t>& dims) {
+    extra_inputs_.push_back(value_info(name, dims, nullptr));
+  }
   // The graph: the last node's output is named `output` (of output_dims, batch symbolic).
   ProtoWriter finish(const std::string& input, const std::vector<std::int64_t>& input_dims,
                      const std::string& output, const std::vector<std::int64_t>& output_dims) {
@@ -121,6 +127,7 @@ class GraphBuilder {
     g.string(ir::kGraphName, "alvinn");
     for (const auto& t : initializers_) g.message(ir::kGraphInitializer, t);
     g.message(ir::kGraphInput, value_info(input, input_dims, "N"));
+    for (const auto& v : extra_inputs_) g.message(ir::kGraphInput, v);
     g.message(ir::kGraphOutput, value_info(output, output_dims, "N"));
     return g;
   }
@@ -134,7 +141,26 @@ class GraphBuilder {
   };
   std::vector<Node> nodes_;
   std::vector<ProtoWriter> initializers_;
+  std::vector<ProtoWriter> extra_inputs_;
 };
+
+// Gemm(x, B) with a constant 0/1 matrix B [rows, cols] (B[r][c] = pick(r, c)) and a zero
+// bias: sums and copies that are exact in float (x·1 plus zeros). Stored as Bᵀ with transB = 1,
+// the layout Dense's Gemms use (OpenCV 4.6 reads a constant B that way).
+std::string constant_gemm(GraphBuilder& g, const std::string& x, const std::string& name,
+                          std::int64_t rows, std::int64_t cols,
+                          const std::function<bool(std::int64_t, std::int64_t)>& pick) {
+  std::vector<float> bt(static_cast<std::size_t>(rows * cols), 0.0f);
+  for (std::int64_t r = 0; r < rows; ++r)
+    for (std::int64_t c = 0; c < cols; ++c)
+      if (pick(r, c)) bt[static_cast<std::size_t>(c * rows + r)] = 1.0f;
+  const std::vector<float> zero(static_cast<std::size_t>(cols), 0.0f);
+  const auto bm = g.constant(name, {cols, rows}, bt);
+  const auto bias = g.constant(name + "_zero", {cols}, zero);
+  std::vector<ProtoWriter> attrs;
+  attrs.push_back(int_attr("transB", 1));
+  return g.node("Gemm", {x, bm, bias}, std::move(attrs));
+}
 
 }  // namespace
 
@@ -207,6 +233,34 @@ std::vector<std::uint8_t> export_onnx(const Model& model) {
         case ActivationKind::kTanh: x = g.node("Tanh", {x}); break;
         case ActivationKind::kSigmoid: x = g.node("Sigmoid", {x}); break;
       }
+    } else if (const auto* cond = dynamic_cast<const ConditionConcat*>(&layer)) {
+      // [features, one-hot command] as two constant 0/1 Gemms that place the F features and
+      // the K command values into F + K columns, and their Add: exact (x·1 plus zeros), and
+      // OpenCV 4.6 runs it (its Concat of a graph input and a computed value fails to import).
+      if (rank != 2) x = g.flatten(x);
+      const std::int64_t k = cond->condition_categories();
+      const std::int64_t f = cond->output_shape().c - k;
+      const std::string features = constant_gemm(
+          g, x, prefix + "_place_features", f, f + k,
+          [](std::int64_t r, std::int64_t c) { return c == r; });
+      const std::string command = constant_gemm(
+          g, kCommandInputName, prefix + "_place_command", k, f + k,
+          [f](std::int64_t r, std::int64_t c) { return c == f + r; });
+      x = g.node("Add", {features, command});
+      rank = 2;
+    } else if (const auto* sel = dynamic_cast<const ConditionSelect*>(&layer)) {
+      // The command's head of K heads of M values: the one-hot widened to a mask of the K·M
+      // inputs (a constant 0/1 Gemm), the inputs masked (Mul), the K blocks summed into M (a
+      // constant 0/1 Gemm). Only operators OpenCV 4.6 runs, and exact: x·1 + zeros.
+      if (rank != 2) x = g.flatten(x);
+      const std::int64_t k = sel->condition_categories();
+      const std::int64_t m = sel->output_shape().c;
+      const std::string mask = constant_gemm(g, kCommandInputName, prefix + "_widen", k, k * m,
+                                             [m](std::int64_t r, std::int64_t c) { return c / m == r; });
+      x = g.node("Mul", {x, mask});
+      x = constant_gemm(g, x, prefix + "_sum", k * m, m,
+                        [m](std::int64_t r, std::int64_t c) { return r % m == c; });
+      rank = 2;
     } else if (dynamic_cast<const Flatten*>(&layer)) {
       if (rank != 2) x = g.flatten(x);
       rank = 2;
@@ -216,6 +270,12 @@ std::vector<std::uint8_t> export_onnx(const Model& model) {
   }
   const std::int64_t k = net.output_shape().size();
   if (rank != 2) x = g.flatten(x);
+  const int categories = net.condition_categories();
+  // Declared [1, K], not [N, K]: OpenCV 4.6's importer mishandles a second input of symbolic
+  // batch (its shapes of the two paths disagree: "Inconsistent shape", or an assertion in
+  // total() at the first forward of a batch > 1); with [1, K] it runs batches of N frames and N
+  // command rows, and for ONNX's broadcasting a [1, K] command is one command for every frame.
+  if (categories > 0) g.add_input(kCommandInputName, {1, categories});
   const ProtoWriter graph = g.finish("frames", {-1, c, h, w}, "outputs", {-1, k});
 
   ProtoWriter m;
@@ -247,7 +307,7 @@ std::vector<std::uint8_t> export_onnx(const Model& model) {
       {kKeyDecode, "gaussian_fit"},
       {kKeyInputScaling, "raw_0_255"},
       {kKeyInputColour, in.channels == 3 ? "rgb" : "gray"},
-      {kKeyCommand, "none"},
+      {kKeyCommand, categories > 0 ? "one_hot_" + std::to_string(categories) : "none"},
       {kKeyArchitecture, model.architecture},
   };
   for (const auto& [key, value] : meta) {

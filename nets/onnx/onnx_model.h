@@ -9,6 +9,10 @@
 //   → Conv / Gemm (+ Relu, Tanh, Sigmoid, Flatten) as the architecture says (nets/arch.h);
 //     a Gemm reads its input flattened in NCHW order, as Dense does
 //   → outputs [N, K]     the network's outputs (logits for the bins head)
+// A model with a conditioning input of K categories has a second input command [N, K]
+// (one-hot float rows): "cond K" places the features and it side by side (constant 0/1 Gemms,
+// Add), "select K" a mask of the K heads from it
+// (constant 0/1 Gemm, Mul) and the heads' sum (constant 0/1 Gemm).
 // and metadata_props say what the outputs mean (kKey* below).
 
 #include <cstdint>
@@ -35,7 +39,10 @@ inline constexpr const char* kKeyCentres = "alvinn.bins.centres_per_m";     // c
 inline constexpr const char* kKeyDecode = "alvinn.bins.decode";             // "gaussian_fit"
 inline constexpr const char* kKeyInputScaling = "alvinn.input.scaling";     // "raw_0_255"
 inline constexpr const char* kKeyInputColour = "alvinn.input.colour";       // "gray" | "rgb"
-inline constexpr const char* kKeyCommand = "alvinn.command_input";          // "none"
+// "none", or "one_hot_K": the graph has a second input kCommandInputName, float32 [N, K], each
+// row the one-hot of the sample's conditioning category (a model with "cond K"/"select K").
+inline constexpr const char* kKeyCommand = "alvinn.command_input";
+inline constexpr const char* kCommandInputName = "command";
 inline constexpr const char* kKeyArchitecture = "alvinn.architecture";      // nets/arch.h text
 
 // ONNX files as an output kind (common/output_files.h): a ModelProto that begins with its

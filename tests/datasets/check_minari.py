@@ -72,6 +72,10 @@ def check(out, actions, dirs):
                         ("pose_heading_rad", None), ("pose_speed_mps", None), ("time_s", None)]:
                     a, b = infos[name][...], src[src_name or name][...]
                     assert a.shape == (n,) and np.array_equal(a, b), "infos/" + name + " differs"
+                # Route commands; an episode recorded without them exports follow-lane (0).
+                want = src["commands"][...] if "commands" in src else np.zeros(n, np.uint8)
+                assert infos["commands"].dtype == np.uint8
+                assert np.array_equal(infos["commands"][...], want), "infos/commands differs"
                 exported += 1
                 steps += t
         assert len(m.keys()) == exported, (len(m.keys()), exported)

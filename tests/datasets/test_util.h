@@ -45,6 +45,7 @@ inline Episode make_episode(size_t steps, uint64_t seed = 3, bool extras = true)
     s.lateral_offset_m = 0.2 * std::cos(0.1 * double(i));
     s.heading_error_rad = 0.02;
     s.intervention = i == steps / 2;
+    s.command = static_cast<uint8_t>((i / 10) % kCommandCount);  // runs of 10 steps each
     for (int b = 0; b < e.bins.count; ++b)
       output[size_t(b)] = float(std::exp(-0.5 * std::pow(b - s.expert_bin, 2)));
     e.append(s, frame, extras ? std::span<const float>(output) : std::span<const float>());

@@ -296,5 +296,17 @@ TEST(VideoComposer, DefaultLayoutIsEvenAndDecodesBins) {
   EXPECT_NEAR(curvature_to_bin_position(bins.kappa_max_per_m, bins), 29.0, 1e-12);
 }
 
+TEST(VideoComposer, TheHudNamesTheRouteCommand) {
+  Episode e = make_episode(40);
+  // make_episode's commands run in blocks of 10 steps: follow, left, right, straight.
+  EXPECT_EQ(hud_command(e, 0), "  cmd follow");
+  EXPECT_EQ(hud_command(e, 15), "  cmd LEFT");
+  EXPECT_EQ(hud_command(e, 25), "  cmd RIGHT");
+  EXPECT_EQ(hud_command(e, 35), "  cmd STRAIGHT");
+  // Episodes recorded without commands show none.
+  e.commands.clear();
+  EXPECT_EQ(hud_command(e, 15), "");
+}
+
 }  // namespace
 }  // namespace alvinn::datasets

@@ -3,6 +3,7 @@
 alvinn_add_test(drive_world_test
   SOURCES world/path_test.cpp world/scenario_test.cpp world/world_test.cpp
     world/route_planner_test.cpp world/generated_networks_test.cpp
+    world/route_commands_test.cpp
   LIBS alvinn::drive alvinn::render)
 # Networks users bring (issue 15): OpenStreetMap extracts the tests write, real netconvert.
 alvinn_add_test(drive_world_osm_test

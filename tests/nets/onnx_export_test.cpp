@@ -248,6 +248,69 @@ TEST_F(OnnxExport, OpenCvRunsEveryOtherLayerKindLikeAlvinn) {
   EXPECT_EQ(info.outputs[0].dims, (std::vector<std::int64_t>{-1, 1}));
 }
 
+// max |alvinn forward − OpenCV forward| of a command-conditioned model over n random frames
+// with every command in turn (the graph's second input "command", one-hot rows).
+double max_forward_difference_with_commands(const Model& m, const fs::path& file, int n) {
+  save_onnx(m, file);
+  const GraphInfo info = read_graph_info_file(file);
+  EXPECT_EQ(info.inputs.size(), 2u);
+  if (info.inputs.size() != 2) return 1e9;
+  EXPECT_EQ(info.inputs[1].name, "command");
+  EXPECT_EQ(info.inputs[1].dims, (std::vector<std::int64_t>{1, 4}));
+  EXPECT_EQ(*info.find(kKeyCommand), "one_hot_4");
+  cv::dnn::Net net = cv::dnn::readNetFromONNX(file.string());
+  net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+  const std::vector<std::uint8_t> frames = random_frames(m.input, n, 6);
+  const int k = m.net.output_shape().size();
+  Workspace ws;
+  ws.prepare(m.net, n);
+  normalise_frames(m.input, frames.data(), n, ws.input());
+  const int shape[] = {n, m.input.channels, m.input.height, m.input.width};
+  cv::Mat blob(4, shape, CV_32F);
+  for (std::size_t i = 0; i < frames.size(); ++i) blob.ptr<float>()[i] = frames[i];
+  double worst = 0, spread = 0;
+  std::vector<float> first;
+  for (int shift = 0; shift < 4; ++shift) {
+    cv::Mat command = cv::Mat::zeros(n, 4, CV_32F);
+    for (int s = 0; s < n; ++s) {
+      ws.condition()[s] = (s + shift) % 4;
+      command.at<float>(s, (s + shift) % 4) = 1.0f;
+    }
+    m.net.forward(ws);
+    net.setInput(blob, "frames");
+    net.setInput(command, "command");
+    const cv::Mat out = net.forward();
+    EXPECT_EQ(out.total(), static_cast<std::size_t>(n) * k);
+    if (out.total() != static_cast<std::size_t>(n) * k) return 1e9;
+    for (std::size_t i = 0; i < out.total(); ++i) {
+      worst = std::max(worst, std::abs(double(ws.output().data()[i]) - out.ptr<float>()[i]));
+      if (shift == 0) first.push_back(ws.output().data()[i]);
+      else spread = std::max(spread, std::abs(double(ws.output().data()[i]) - first[i]));
+    }
+  }
+  std::printf("[ measured ] %s: max |alvinn - OpenCV| %.3g over 4 commands, outputs change by "
+              "up to %.3g with the command\n",
+              file.filename().c_str(), worst, spread);
+  // The command must matter, or the comparison would not test its input.
+  EXPECT_GT(spread, 0.01);
+  return worst;
+}
+
+TEST_F(OnnxExport, OpenCvRunsBothCommandFormsLikeAlvinn) {
+  for (const char* arch : {"cnn:K=4", "cnn:B=4", "mlp:K=4"}) {
+    Model m = test_model(arch, HeadKind::kBins, false, 21);
+    // Non-zero biases, so that every head differs.
+    for (float& p : m.net.params())
+      if (p == 0.0f) p = 0.03f;
+    std::string name = arch;
+    for (char& ch : name)
+      if (ch == ':' || ch == '=') ch = '_';
+    EXPECT_LE(max_forward_difference_with_commands(m, path(name + ".onnx"), 5),
+              testing::kOnnxForwardTol)
+        << arch;
+  }
+}
+
 TEST_F(OnnxExport, DebiansOnnxCheckerAcceptsEveryExport) {
   if (std::system("/usr/bin/python3 -c 'import onnx' > /dev/null 2>&1") != 0) {
     GTEST_SKIP() << "python3-onnx is not installed (tools/install-deps.sh installs it): the "
@@ -258,6 +321,8 @@ TEST_F(OnnxExport, DebiansOnnxCheckerAcceptsEveryExport) {
     v.emplace_back("mlp", test_model("mlp", HeadKind::kBins, true, 1));
     v.emplace_back("cnn", test_model("cnn", HeadKind::kBins, false, 2));
     v.emplace_back("cnn3", test_model("cnn:C=3", HeadKind::kBins, true, 3));
+    v.emplace_back("cnn-command", test_model("cnn:K=4", HeadKind::kBins, false, 4));
+    v.emplace_back("cnn-branched", test_model("cnn:B=4", HeadKind::kBins, false, 5));
     v.emplace_back("gauss", test_model("in 1x30x32 | conv 3x3 4 p1 | flatten | fc 2",
                                        HeadKind::kGaussian, false, 4));
     return v;

@@ -14,7 +14,7 @@ def test_read_episode_matches_the_hdf5_file(expert_episode_file):
         for name in ("frames", "time_s", "expert_curvature_per_m", "expert_bin",
                      "driver_curvature_per_m", "driver_is_expert", "pose_x_m", "pose_y_m",
                      "pose_heading_rad", "pose_speed_mps", "lateral_offset_m",
-                     "heading_error_rad", "intervention"):
+                     "heading_error_rad", "intervention", "commands"):
             assert np.array_equal(e[name], f[name][()]), name
             assert e[name].dtype == f[name].dtype, name
         assert e["attrs"]["seed"] == f.attrs["seed"]
@@ -72,6 +72,29 @@ def test_model_predict_equals_alvinn_drive_decisions(small_model, tmp_path):
         model.predict(np.zeros((2, 16, 16), np.uint8))
     with pytest.raises(alvinn.Error, match="no command input"):
         model.predict(e["frames"], commands=np.zeros(len(e["frames"])))
+
+
+def test_a_command_model_hears_the_recorded_commands(expert_dataset, tmp_path):
+    # An MLP with the route command (mlp:K=4) driving a junction network: predict() with the
+    # episode's recorded commands gives the outputs `alvinn collect` recorded, step for step;
+    # without commands it refuses, and the commands change the outputs.
+    model_file = alvinn.train([expert_dataset], arch="mlp:K=4", epochs=1, seed=1,
+                              out=tmp_path / "cmd.alv")
+    model = alvinn.Model.load(model_file)
+    assert model.command_categories == 4
+    data = tmp_path / "grid"
+    run_cli("collect", "--policy", model_file, "--beta", 0, "--episodes", 1, "--seed", 2,
+            "--scenario", "grid:2", "--length-m", 400, "--out", data)
+    e = alvinn.read_episode(sorted(data.glob("*.h5"))[0])
+    assert e["commands"].dtype == np.uint8 and set(e["commands"]) - {0}, "no junction command"
+    with pytest.raises(alvinn.Error, match="takes a route command per frame"):
+        model.predict(e["frames"])
+    with pytest.raises(alvinn.Error, match="integers in 0..3"):
+        model.predict(e["frames"], commands=np.full(len(e["frames"]), 4))
+    p = model.predict(e["frames"], commands=e["commands"])
+    np.testing.assert_allclose(p.probabilities, e["driver_output"], rtol=0, atol=1e-6)
+    others = model.predict(e["frames"], commands=(e["commands"] + 1) % 4)
+    assert np.abs(p.outputs - others.outputs).max() > 1e-4
 
 
 def test_write_episode_then_train_reads_it(tmp_path, expert_episode_file):

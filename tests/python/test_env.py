@@ -131,6 +131,25 @@ def test_vector_env_matches_single_envs_and_autoresets():
         assert saw_reset
 
 
+def test_observe_command_gives_a_dict_of_image_and_command():
+    with alvinn.Env(scenario="grid:2", seed=2, length_m=400, traffic=0,
+                    observe_command=True) as env:
+        assert set(env.observation_space.keys()) == {"image", "command"}
+        obs, info = env.reset()
+        commands = []
+        while True:
+            assert obs["image"].shape == (30, 32) and obs["image"].dtype == np.uint8
+            assert obs["command"] == info["command"] and 0 <= obs["command"] <= 3
+            commands.append(obs["command"])
+            obs, _, terminated, truncated, info = env.step(info["expert_curvature_per_m"])
+            if terminated or truncated:
+                break
+    assert set(commands) - {0}, "a junction route without a command"
+    with alvinn.Env(length_m=50) as env:
+        obs, info = env.reset(seed=1)
+        assert isinstance(obs, np.ndarray) and info["command"] == 0
+
+
 def test_bad_input_raises_with_the_command_lines_message():
     from conftest import cli_error
     message = cli_error("drive", "--scenario", "no-such-track", "--out", "/tmp/unused-py17")

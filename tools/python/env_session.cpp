@@ -119,6 +119,7 @@ Reply EnvSession::observation(Reply r) {
   info["step"] = s.step;
   info["time_s"] = s.observation.time_s;
   info["speed_mps"] = s.observation.speed_mps;
+  info["command"] = s.observation.command;
   info["pose"] = pose_json(s.ego);
   r.payload = last_frame_;
   return r;

@@ -79,6 +79,10 @@ Reply read_episode(const json& req) {
   add_vector(r, "lateral_offset_m", "float64", e.lateral_offset_m);
   add_vector(r, "heading_error_rad", "float64", e.heading_error_rad);
   add_vector(r, "intervention", "uint8", e.intervention);
+  // Files written before commands existed: follow-lane (0) at every step.
+  const std::vector<std::uint8_t> commands =
+      e.commands.empty() ? std::vector<std::uint8_t>(e.steps(), 0) : e.commands;
+  add_vector(r, "commands", "uint8", commands);
   r.header["attrs"] = {{"scenario", e.scenario},
                        {"seed", e.seed},
                        {"dagger_iteration", e.dagger_iteration},
@@ -176,6 +180,7 @@ Reply load_model(const json& req) {
                       {"sigma_bins", model.bins.sigma_bins}};
   r.header["input_shape"] = {model.input.height, model.input.width, model.input.channels};
   r.header["outputs"] = model.net.output_shape().size();
+  r.header["command_categories"] = model.net.condition_categories();
   models().emplace(id, std::move(model));
   return r;
 }
@@ -192,6 +197,12 @@ Reply predict(const json& req, const std::string& payload) {
   const std::size_t frame = static_cast<std::size_t>(in.height) * in.width * in.channels;
   const std::vector<std::uint8_t> frames =
       request_array<std::uint8_t>(req, payload, "frames", n * frame);
+  // The route commands of a command-conditioned model (one uint8 per frame, checked by
+  // alvinn.Model.predict); none for a model without a command input.
+  const int categories = m.net.condition_categories();
+  const std::vector<std::uint8_t> commands =
+      categories > 0 ? request_array<std::uint8_t>(req, payload, "commands", n)
+                     : std::vector<std::uint8_t>();
   const std::size_t units = m.net.output_shape().size();
   std::vector<float> outputs(n * units), probs(n * units);
   std::vector<double> curvature(n);
@@ -213,6 +224,7 @@ Reply predict(const json& req, const std::string& payload) {
       src = chw.data();
     }
     nets::normalise_frames(in, src, b, ws.input());
+    for (int k = 0; k < b && categories > 0; ++k) ws.condition()[k] = commands[at + k];
     m.net.forward(ws);
     for (int k = 0; k < b; ++k) {
       const std::span<const float> out(ws.output().data() + k * units, units);

@@ -251,5 +251,71 @@ TEST(OnnxPolicy, AnExportedModelDecidesAsItsAlvDoes) {
   }
 }
 
+TEST(OnnxPolicy, AnExportedCommandModelHearsTheCommandAsItsAlvDoes) {
+  ScratchDir dir("onnx-command");
+  for (const char* arch : {"cnn:K=4", "cnn:B=4"}) {
+    nets::Model m = nets::make_model(nets::expand_architecture(arch, "t"), nets::HeadKind::kBins,
+                                     {}, {}, 8, "t");
+    for (float& p : m.net.params()) p = p == 0.0f ? 0.05f : p;
+    const fs::path file = dir.file(std::string(arch).substr(4) + ".onnx");
+    nets::onnx::save_onnx(m, file);
+    OnnxPolicy onnx(file);
+    EXPECT_EQ(onnx.contract().command_categories, 4);
+    NetPolicy net(std::move(m), "net");
+    Observation obs = frame_observation(30, 32, 1, 3);
+    double spread = 0;
+    std::vector<float> first;
+    for (std::uint8_t c = 0; c < 4; ++c) {
+      obs.command = c;
+      const Action a = onnx.act(obs, {});
+      const Action b = net.act(obs, {});
+      EXPECT_NEAR(a.curvature_per_m, b.curvature_per_m, 1e-6) << arch << " command " << int(c);
+      ASSERT_EQ(a.activations.size(), b.activations.size());
+      for (std::size_t i = 0; i < a.activations.size(); ++i)
+        EXPECT_NEAR(a.activations[i], b.activations[i], 1e-5) << arch << " command " << int(c);
+      if (c == 0) first = b.activations;
+      for (std::size_t i = 0; i < first.size(); ++i)
+        spread = std::max(spread, double(std::abs(b.activations[i] - first[i])));
+    }
+    EXPECT_GT(spread, 1e-4) << arch << ": the command changes nothing";
+    obs.command = 4;
+    EXPECT_THROW(onnx.act(obs, {}), Error);
+    EXPECT_THROW(net.act(obs, {}), Error);
+  }
+}
+
+TEST(OnnxPolicy, ACommandInputOfTheWrongShapeIsOneError) {
+  ScratchDir dir("onnx-command-bad");
+  nets::Model m = nets::make_model(nets::expand_architecture("mlp:K=4", "t"),
+                                   nets::HeadKind::kBins, {}, {}, 8, "t");
+  std::vector<std::uint8_t> bytes = nets::onnx::export_onnx(m);
+  nets::onnx::GraphInfo info = nets::onnx::read_graph_info(bytes, "x.onnx");
+  info.inputs[1].dims = {-1, 3};
+  EXPECT_NE(std::string([&] {
+              try {
+                read_onnx_contract(info, "x.onnx");
+              } catch (const Error& e) {
+                return std::string(e.what());
+              }
+              return std::string();
+            }())
+                .find("the input 'command' has shape [?, 3]"),
+            std::string::npos);
+  info.inputs[1].name = "route";
+  EXPECT_THROW(read_onnx_contract(info, "x.onnx"), Error);
+}
+
+TEST(NetPolicyCommand, AModelOfAnotherCategoryCountIsRefusedNamingIt) {
+  nets::Model m = nets::make_model("in 1x30x32 | cond 3 | fc 5 sigmoid | fc 30",
+                                   nets::HeadKind::kBins, {}, {}, 8, "t");
+  try {
+    NetPolicy p(std::move(m), "three.alv");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("three.alv"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("3 categories"), std::string::npos);
+  }
+}
+
 }  // namespace
 }  // namespace alvinn::drive

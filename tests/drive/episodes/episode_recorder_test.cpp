@@ -5,13 +5,16 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numeric>
 
 #include "drive/camera/camera_source.h"
 #include "drive/drivers/net_policy.h"
 #include "drive/drivers/policy.h"
 #include "drive/episodes/run_episode.h"
+#include "drive/world/generated_networks.h"
 #include "drive/world/network_build.h"
+#include "drive/world/path.h"
 #include "nets/model.h"
 #include "tests/drive/test_util.h"
 
@@ -75,6 +78,64 @@ TEST(EpisodeRecorder, KeepsNoneOfItByDefault) {
   EXPECT_TRUE(e.traffic.offsets.empty());
   EXPECT_TRUE(e.driver_output.empty());
   EXPECT_TRUE(e.problems().empty());
+}
+
+// Passes the expert's actions through and keeps the command each observation carried.
+class CommandListener final : public Policy {
+ public:
+  Action act(const Observation& obs, const PolicyContext& ctx) override {
+    heard.push_back(obs.command);
+    return expert.act(obs, ctx);
+  }
+  std::string name() const override { return "listener"; }
+  Expert expert;
+  std::vector<std::uint8_t> heard;
+};
+
+TEST(EpisodeRecorder, RecordsTheRouteCommandTheDriverHeardAndTurnsFollowIt) {
+  ScratchDir dir("recorder-commands");
+  GeneratedSpec spec;
+  ASSERT_TRUE(parse_generated_name("grid:2", spec));
+  const Scenario s = prepare_generated_scenario(spec, dir.path().string());
+  CameraSource camera;
+  EpisodeRecorder recorder({});
+  CommandListener driver;
+  EpisodeOptions opt;
+  opt.seed = 2;
+  opt.length_m = 900;
+  opt.traffic_vehicles = 0;
+  opt.camera = &camera;
+  opt.observer = recorder.observer();
+  run_episode(s, driver, opt);
+  const datasets::Episode& e = recorder.episode();
+  ASSERT_GT(e.steps(), 100u);
+  ASSERT_EQ(e.commands.size(), e.steps());
+  EXPECT_TRUE(e.problems().empty());
+  ASSERT_EQ(driver.heard.size(), e.steps());
+  EXPECT_EQ(driver.heard, e.commands);
+  // Each run of one command: the car's heading over it turns the way the command says.
+  int turns = 0, follow = 0;
+  for (std::size_t i = 0; i < e.steps();) {
+    std::size_t j = i;
+    while (j < e.steps() && e.commands[j] == e.commands[i]) ++j;
+    const std::uint8_t c = e.commands[i];
+    if (c == datasets::kCommandFollowLane) {
+      follow += static_cast<int>(j - i);
+    } else if (j < e.steps()) {  // a window the episode ran to its end
+      const double turn = wrap_angle(e.heading_rad[j - 1] - e.heading_rad[i]);
+      if (c == datasets::kCommandLeft) {
+        EXPECT_GT(turn, 0.6) << "left at step " << i;
+      } else if (c == datasets::kCommandRight) {
+        EXPECT_LT(turn, -0.6) << "right at step " << i;
+      } else {
+        EXPECT_LT(std::abs(turn), 0.5) << "straight at " << i;
+      }
+      turns += c != datasets::kCommandStraight;
+    }
+    i = j;
+  }
+  EXPECT_GE(turns, 1);
+  EXPECT_GT(follow, 0);
 }
 
 }  // namespace

@@ -19,7 +19,9 @@ def read_episode(path):
     [N, rows, cols, channels] uint8, time_s, expert_curvature_per_m, expert_bin,
     driver_curvature_per_m, driver_is_expert, driver_output (when recorded), pose_x_m,
     pose_y_m, pose_heading_rad, pose_speed_mps, lateral_offset_m, heading_error_rad,
-    intervention; and "attrs", a dict of the file's attributes. Raises alvinn.Error naming
+    intervention, commands (uint8 route command per step: 0 follow-lane, 1 left, 2 right,
+    3 straight; all 0 for files written before commands were recorded); and "attrs", a dict
+    of the file's attributes. Raises alvinn.Error naming
     the file for a missing, foreign or corrupt file."""
     h, arrays = shared_request("read_episode", path=os.fspath(path))
     arrays["attrs"] = h["attrs"]
@@ -81,6 +83,8 @@ class Model:
         rows, cols, channels = _header["input_shape"]
         self.input_shape = (rows, cols, channels)
         self.outputs = _header["outputs"]
+        # Route-command categories of the model's command input (0: it has none).
+        self.command_categories = int(_header.get("command_categories", 0))
 
     @classmethod
     def load(cls, path):
@@ -91,10 +95,9 @@ class Model:
     def predict(self, frames, commands=None):
         """Prediction(outputs, probabilities, curvature_per_m) for frames [N, rows, cols]
         (or [N, rows, cols, C], or one frame [rows, cols]) uint8, computed as `alvinn drive`
-        computes a step. The models have no route-command input (yet): commands must be
-        None."""
-        if commands is not None:
-            raise Error(f"{self.path}: this model has no command input (commands must be None)")
+        computes a step. commands: the route command of each frame (N ints, or one int for
+        one frame: 0 follow-lane, 1 left, 2 right, 3 straight), required by a model with a
+        command input (command_categories > 0) and refused by one without."""
         rows, cols, channels = self.input_shape
         frames = np.asarray(frames)
         single = frames.ndim == 2 or frames.shape == (rows, cols, channels)
@@ -107,7 +110,24 @@ class Model:
         if frames.ndim != 4 or frames.shape[1:] != (rows, cols, channels):
             raise Error(f"{self.path}: the model takes frames of {rows}x{cols}x{channels}, "
                         f"not an array of shape {frames.shape}")
-        _, a = shared_request("predict", {"frames": frames}, id=self._id, n=int(frames.shape[0]))
+        arrays = {"frames": frames}
+        if self.command_categories == 0:
+            if commands is not None:
+                raise Error(f"{self.path}: this model has no command input "
+                            "(commands must be None)")
+        else:
+            if commands is None:
+                raise Error(f"{self.path}: this model takes a route command per frame "
+                            f"(commands=, 0..{self.command_categories - 1}: 0 follow-lane, "
+                            "1 left, 2 right, 3 straight)")
+            c = np.asarray(commands).reshape(-1)
+            if c.shape != (frames.shape[0],):
+                raise Error(f"{self.path}: {c.size} commands for {frames.shape[0]} frames")
+            if c.dtype.kind not in "iu" or np.any(c < 0) or np.any(c >= self.command_categories):
+                raise Error(f"{self.path}: commands must be integers in "
+                            f"0..{self.command_categories - 1}, not {c!r}")
+            arrays["commands"] = c.astype(np.uint8)
+        _, a = shared_request("predict", arrays, id=self._id, n=int(frames.shape[0]))
         p = Prediction(a["outputs"], a["probabilities"], a["curvature_per_m"])
         return Prediction(*(x[0] for x in p)) if single else p
 

@@ -9,6 +9,18 @@ from . import spaces
 from ._protocol import Error, Worker
 
 
+# Route command codes (drive/world/route_commands.h, the episode files' `commands`).
+COMMAND_FOLLOW_LANE, COMMAND_LEFT, COMMAND_RIGHT, COMMAND_STRAIGHT = 0, 1, 2, 3
+COMMAND_COUNT = 4
+
+
+def _stack_obs(obs):
+    """Stacks per-environment observations: arrays into one, dicts key by key."""
+    if isinstance(obs[0], dict):
+        return {k: np.stack([np.asarray(o[k]) for o in obs]) for k in obs[0]}
+    return np.stack(obs)
+
+
 class Env:
     """One driving episode at a time on a scenario, in its own worker process.
 
@@ -24,13 +36,19 @@ class Env:
     render_mode: "rgb_array" to make render() return the video layout's frame;
     intervention_penalty: subtracted from the step's reward at an intervention;
     terminate_on_intervention: end the episode at the first intervention (the command line
-      puts the car back on the lane and goes on, which is the default here too).
+      puts the car back on the lane and goes on, which is the default here too);
+    observe_command: observations become a dict {"image": the frame, "command": the route
+      command} (a Gymnasium Dict space of the Box and a Discrete(4)), for command-conditioned
+      policies; off by default (the frame alone, as before).
 
-    Observation: the camera frame, uint8, (rows, cols) for one channel else (rows, cols, C).
+    Observation: the camera frame, uint8, (rows, cols) for one channel else (rows, cols, C);
+    with observe_command, {"image": frame, "command": int} where the route command is 0
+    follow-lane, 1 turn left, 2 turn right, 3 straight (drive/world/route_commands.h: from
+    40 m before a junction where the route has a choice until it is crossed).
     Reward: the metres driven in the step, minus intervention_penalty at an intervention.
     info: expert_curvature_per_m (the expert's label for the observed state), expert_action
     (the same in the action space), lateral_offset_m, heading_error_rad, step, time_s,
-    speed_mps, pose; after a step also intervention, collision, lane_departure; at the end
+    speed_mps, pose, command (the route command, always); after a step also intervention, collision, lane_departure; at the end
     "episode" (the episode's metrics as in stats.json, with end_reason).
     """
 
@@ -38,7 +56,8 @@ class Env:
 
     def __init__(self, scenario=None, net=None, seed=1, camera=None, *, action="curvature",
                  length_m=None, length_s=None, traffic=None, render_mode=None,
-                 intervention_penalty=10.0, terminate_on_intervention=False):
+                 intervention_penalty=10.0, terminate_on_intervention=False,
+                 observe_command=False):
         if action not in ("curvature", "bins"):
             raise Error(f"alvinn.Env: action must be 'curvature' or 'bins', not {action!r}")
         if render_mode not in (None, "rgb_array"):
@@ -47,6 +66,7 @@ class Env:
         self._action_kind = action
         self._penalty = float(intervention_penalty)
         self._terminate_on_intervention = bool(terminate_on_intervention)
+        self._observe_command = bool(observe_command)
         self._next_seed = int(seed)
         config = {"seed": int(seed), "render": render_mode == "rgb_array"}
         if scenario is not None:
@@ -73,6 +93,10 @@ class Env:
         rows, cols, channels = d["frame_shape"]
         self._frame_shape = (rows, cols) if channels == 1 else (rows, cols, channels)
         self.observation_space = spaces.box(0, 255, self._frame_shape, np.uint8)
+        if self._observe_command:
+            self.observation_space = spaces.dict_space(
+                {"image": self.observation_space, "command": spaces.discrete(COMMAND_COUNT)})
+        self._command = 0
         kmax = float(d["max_curvature_per_m"])
         self.bin_count = int(d["bins"]["count"])
         self.bin_kappa_max_per_m = float(d["bins"]["kappa_max_per_m"])
@@ -99,7 +123,7 @@ class Env:
         self._check_open()
         self._worker.send("render")
         h, payload = self._receive_raw(keep_running=True)
-        return self._observation(h, payload)
+        return self._frame(h, payload)
 
     def close(self):
         """Ends the worker process (idempotent)."""
@@ -158,7 +182,7 @@ class Env:
         h, payload = self._receive_raw()
         self._obs = self._observation(h, payload)
         self._running = True
-        return self._obs.copy(), self._info(h)
+        return self._presented(), self._info(h)
 
     def send_step(self, action):
         self._check_open()
@@ -180,7 +204,7 @@ class Env:
             terminated = True
         if terminated or truncated:
             self._running = False
-        return self._obs.copy(), reward, terminated, truncated, info
+        return self._presented(), reward, terminated, truncated, info
 
     def _receive_raw(self, keep_running=False):
         self._check_open()
@@ -197,6 +221,15 @@ class Env:
         return h, payload
 
     def _observation(self, h, payload):
+        self._command = int(h.get("info", {}).get("command", 0))
+        return self._frame(h, payload)
+
+    def _presented(self):
+        if self._observe_command:
+            return {"image": self._obs.copy(), "command": self._command}
+        return self._obs.copy()
+
+    def _frame(self, h, payload):
         rows, cols, channels = h["frame_shape"]
         shape = (rows, cols) if channels == 1 else (rows, cols, channels)
         return np.frombuffer(payload, dtype=np.uint8).reshape(shape).copy()
@@ -240,7 +273,7 @@ class VectorEnv:
         for i, e in enumerate(self.envs):
             e.send_reset(None if seed is None else int(seed) + i, options)
         results = [e.receive_reset() for e in self.envs]
-        return np.stack([r[0] for r in results]), self._stack_infos([r[1] for r in results])
+        return _stack_obs([r[0] for r in results]), self._stack_infos([r[1] for r in results])
 
     def step(self, actions):
         actions = np.asarray(actions)
@@ -267,7 +300,7 @@ class VectorEnv:
         if any(done):
             out["final_observation"] = np.array(final_obs, dtype=object)
             out["final_info"] = np.array(final_info, dtype=object)
-        return (np.stack(obs), np.array([r[1] for r in results]),
+        return (_stack_obs(obs), np.array([r[1] for r in results]),
                 np.array([r[2] for r in results]), np.array([r[3] for r in results]), out)
 
     @staticmethod

@@ -58,6 +58,39 @@ class Discrete:
         return f"Discrete({self.n})"
 
 
+class Dict:
+    """Named sub-spaces, as gymnasium.spaces.Dict: samples and members are dicts."""
+
+    def __init__(self, spaces):
+        self.spaces = dict(spaces)
+
+    def __getitem__(self, key):
+        return self.spaces[key]
+
+    def keys(self):
+        return self.spaces.keys()
+
+    def seed(self, seed=None):
+        for i, s in enumerate(self.spaces.values()):
+            s.seed(None if seed is None else int(seed) + i)
+
+    def sample(self):
+        return {k: s.sample() for k, s in self.spaces.items()}
+
+    def contains(self, x):
+        return (isinstance(x, dict) and x.keys() == self.spaces.keys()
+                and all(s.contains(x[k]) for k, s in self.spaces.items()))
+
+    def __repr__(self):
+        return "Dict(" + ", ".join(f"{k!r}: {s!r}" for k, s in self.spaces.items()) + ")"
+
+
+def dict_space(spaces):
+    if _gym_spaces is not None:  # pragma: no cover
+        return _gym_spaces.Dict(spaces)
+    return Dict(spaces)
+
+
 def box(low, high, shape, dtype):
     if _gym_spaces is not None:  # pragma: no cover
         return _gym_spaces.Box(low=low, high=high, shape=tuple(shape), dtype=dtype)

@@ -1,0 +1,77 @@
+#pragma once
+// Route commands (conditional imitation learning, Codevilla et al. 2018): what a navigator
+// tells the driver as a junction approaches — follow the lane, turn left, turn right, go
+// straight — derived from the ego's planned route. Pure geometry on the network read back
+// from SUMO; works on any network (hand-built, generated, OSM).
+//
+// When: a junction's command holds from kCommandLeadM of arc length before its stop line
+// until the path has crossed it (the entry of the next edge), and everywhere else the command
+// is follow-lane. It never begins before the previous junction was crossed, nor before a lane
+// change on the approach edge is finished: a lane change needed to reach the junction's lane
+// stays follow-lane (the command names what happens at the junction, not the lane change).
+// Which: only junctions where the route has a choice (the approach edge leads to more than
+// one edge, U-turns left out) get a command; a node where the road only continues (a bend
+// drawn as two edges, the hand-built tracks' joints) stays follow-lane. The direction comes
+// from the geometry: the heading of the route's incoming lane over its last kCommandHeadingM
+// against the heading of the outgoing lane over its first kCommandHeadingM (chords, so a
+// short kinked last segment of an OSM lane does not decide it); |turn| < kStraightMaxRad is
+// straight, else left (positive, counter-clockwise) or right. SUMO's own link direction is
+// not used: it is not read back by World, netconvert classifies with its own angles and
+// junction shapes (which differ between netgenerate and OSM imports), and what the camera
+// sees is the lanes' geometry.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "drive/world/route_planner.h"
+
+namespace alvinn::drive {
+
+// The command codes, as stored in episode files (dataset `commands`, uint8) and given to
+// networks (one-hot, index = code). Files written before commands existed read as
+// kFollowLane.
+enum class RouteCommand : std::uint8_t { kFollowLane = 0, kLeft = 1, kRight = 2, kStraight = 3 };
+inline constexpr int kRouteCommandCount = 4;
+
+// "follow", "left", "right", "straight" (and "?" for a code out of range).
+const char* route_command_name(std::uint8_t code);
+
+inline constexpr double kCommandLeadM = 40.0;       // [m] before the stop line
+inline constexpr double kCommandHeadingM = 10.0;    // [m] chord for the lanes' headings
+inline constexpr double kStraightMaxRad = 0.5236;   // [rad] 30 degrees
+
+// The turn [rad, + = left] from lane `in` (at its end) to lane `out` (at its start), from
+// chords over the last/first `chord_m` of their shapes.
+double lane_turn_rad(const LaneGeometry& in, const LaneGeometry& out,
+                     double chord_m = kCommandHeadingM);
+
+// Classifies a turn angle [rad] as left / right / straight (never follow-lane).
+RouteCommand command_for_turn(double turn_rad);
+
+// One junction of the route that carries a command.
+struct CommandWindow {
+  double s_begin_m = 0;  // [m] arc length on the route's Path where the command starts
+  double s_end_m = 0;    // [m] where the junction has been crossed (the next edge begins)
+  RouteCommand command = RouteCommand::kFollowLane;
+  double turn_rad = 0;   // [rad] the geometric turn it was classified from
+  std::string from_edge, to_edge;
+};
+
+// The commands along one planned route: the windows in path order (they do not overlap).
+// Built once per episode; lookups do not allocate.
+class RouteCommands {
+ public:
+  RouteCommands() = default;
+  // From the legs of route_path_with_lanes() on graph `g` (which must be the one it planned on).
+  RouteCommands(const RoadGraph& g, const RoutePath& route);
+
+  const std::vector<CommandWindow>& windows() const { return windows_; }
+  // The command at arc length s [m] (of the car's front bumper on the path).
+  RouteCommand at(double s_m) const;
+
+ private:
+  std::vector<CommandWindow> windows_;
+};
+
+}  // namespace alvinn::drive
