@@ -28,11 +28,16 @@ Vec2 point_from(const std::vector<Vec2>& shape, double d_m, bool from_end) {
 
 const char* route_command_name(std::uint8_t code) {
   switch (code) {
-    case 0: return "follow";
-    case 1: return "left";
-    case 2: return "right";
-    case 3: return "straight";
-    default: return "?";
+    case 0:
+      return "follow";
+    case 1:
+      return "left";
+    case 2:
+      return "right";
+    case 3:
+      return "straight";
+    default:
+      return "?";
   }
 }
 

@@ -37,9 +37,9 @@ inline constexpr int kRouteCommandCount = 4;
 // "follow", "left", "right", "straight" (and "?" for a code out of range).
 const char* route_command_name(std::uint8_t code);
 
-inline constexpr double kCommandLeadM = 40.0;       // [m] before the stop line
-inline constexpr double kCommandHeadingM = 10.0;    // [m] chord for the lanes' headings
-inline constexpr double kStraightMaxRad = 0.5236;   // [rad] 30 degrees
+inline constexpr double kCommandLeadM = 40.0;      // [m] before the stop line
+inline constexpr double kCommandHeadingM = 10.0;   // [m] chord for the lanes' headings
+inline constexpr double kStraightMaxRad = 0.5236;  // [rad] 30 degrees
 
 // The turn [rad, + = left] from lane `in` (at its end) to lane `out` (at its start), from
 // chords over the last/first `chord_m` of their shapes.
@@ -54,7 +54,7 @@ struct CommandWindow {
   double s_begin_m = 0;  // [m] arc length on the route's Path where the command starts
   double s_end_m = 0;    // [m] where the junction has been crossed (the next edge begins)
   RouteCommand command = RouteCommand::kFollowLane;
-  double turn_rad = 0;   // [rad] the geometric turn it was classified from
+  double turn_rad = 0;  // [rad] the geometric turn it was classified from
   std::string from_edge, to_edge;
 };
 

@@ -6,14 +6,13 @@
 #include "nets/conditioning.h"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -49,8 +48,7 @@ TEST(ConditionConcat, AppendsTheOneHotOfEachSample) {
   const ConditionConcat layer({2, 1, 2}, 3);
   EXPECT_EQ(layer.output_shape().size(), 7);
   EXPECT_EQ(layer.describe(), "cond 3");
-  Tensor x(2, {2, 1, 2}), y(2, layer.output_shape()), dy(2, layer.output_shape()),
-      dx(2, {2, 1, 2});
+  Tensor x(2, {2, 1, 2}), y(2, layer.output_shape()), dy(2, layer.output_shape()), dx(2, {2, 1, 2});
   for (std::size_t i = 0; i < x.size(); ++i) x.data()[i] = float(i + 1);
   const std::int32_t cats[2] = {2, 0};
   StandaloneLayer s(layer, 2);
@@ -74,8 +72,7 @@ TEST(ConditionSelect, PassesOnTheCategorysBlockOnly) {
   const ConditionSelect layer({6, 1, 1}, 3);
   EXPECT_EQ(layer.output_shape().size(), 2);
   EXPECT_EQ(layer.describe(), "select 3");
-  Tensor x(2, {6, 1, 1}), y(2, layer.output_shape()), dy(2, layer.output_shape()),
-      dx(2, {6, 1, 1});
+  Tensor x(2, {6, 1, 1}), y(2, layer.output_shape()), dy(2, layer.output_shape()), dx(2, {6, 1, 1});
   for (std::size_t i = 0; i < x.size(); ++i) x.data()[i] = float(i);
   const std::int32_t cats[2] = {1, 2};
   StandaloneLayer s(layer, 2);
@@ -185,8 +182,7 @@ INSTANTIATE_TEST_SUITE_P(Backends, ConditionedBackend, ::testing::ValuesIn(testi
 
 TEST(ConditionArch, BuiltinsTakeTheCommandBothWays) {
   EXPECT_EQ(expand_architecture("mlp:K=4", "t"), "in 1x30x32 | cond 4 | fc 5 sigmoid | fc 30");
-  EXPECT_EQ(expand_architecture("mlp:B=4", "t"),
-            "in 1x30x32 | fc 5 sigmoid | fc 120 | select 4");
+  EXPECT_EQ(expand_architecture("mlp:B=4", "t"), "in 1x30x32 | fc 5 sigmoid | fc 120 | select 4");
   EXPECT_EQ(expand_architecture("cnn:K=4", "t"),
             "in 1x30x32 | conv 5x5 24 s2 relu | conv 5x5 36 s2 relu | conv 3x3 48 relu | "
             "flatten | cond 4 | fc 100 relu | fc 30");
@@ -198,18 +194,22 @@ TEST(ConditionArch, BuiltinsTakeTheCommandBothWays) {
   EXPECT_EQ(build_network("cnn", "t").condition_categories(), 0);
   EXPECT_EQ(build_network("cnn:K=4", "t").condition_categories(), 4);
   EXPECT_EQ(build_network("cnn:B=4", "t").output_shape().size(), 30);
-  EXPECT_EQ(build_network("cnn:K=4", "t").param_count(), build_network("cnn", "t").param_count() + 400);
+  EXPECT_EQ(build_network("cnn:K=4", "t").param_count(),
+            build_network("cnn", "t").param_count() + 400);
 }
 
 TEST(ConditionArch, BadStagesAreOneClearError) {
-  EXPECT_NE(error_of([] { build_network("in 1x2x2 | fc 5 | select 4", "a.txt"); })
-                .find("not a multiple of 4"),
+  EXPECT_NE(error_of([] {
+              build_network("in 1x2x2 | fc 5 | select 4", "a.txt");
+            }).find("not a multiple of 4"),
             std::string::npos);
-  EXPECT_NE(error_of([] { build_network("in 1x2x2 | cond 4 | fc 6 | select 3", "a.txt"); })
-                .find("same category count"),
+  EXPECT_NE(error_of([] {
+              build_network("in 1x2x2 | cond 4 | fc 6 | select 3", "a.txt");
+            }).find("same category count"),
             std::string::npos);
-  EXPECT_NE(error_of([] { build_network("in 1x2x2 | cond 0 | fc 6", "a.txt"); })
-                .find("category count in 1..64"),
+  EXPECT_NE(error_of([] {
+              build_network("in 1x2x2 | cond 0 | fc 6", "a.txt");
+            }).find("category count in 1..64"),
             std::string::npos);
   EXPECT_NE(error_of([] { expand_architecture("cnn:K=4,B=3", "a.txt"); }).find("same number"),
             std::string::npos);
