@@ -17,6 +17,9 @@
 //
 // Older versions still load: version 1 files have no M field (the architecture length
 // follows the scale), versions 1–3 no warp knee (uniform bins, decoded exactly as before).
+// From version 3 the architecture text may hold conditioning stages ("cond K", "select K": a
+// model that takes a conditioning input of K categories, nets/arch.h); versions 1 and 2 have
+// none and load and run as they always did.
 //
 // Loading rejects — with alvinn::Error(path, problem), never a crash — a missing or
 // unreadable file, a wrong magic, a newer or unknown version, a bad checksum (flipped or
@@ -36,6 +39,7 @@ namespace alvinn::nets {
 
 // The version that added each field (each reader gates its field on its own constant).
 inline constexpr std::uint32_t kModelVersionPixelNormalisation = 2;  // per-pixel input spec
+inline constexpr std::uint32_t kModelVersionConditioning = 3;        // cond/select stages
 inline constexpr std::uint32_t kModelVersionBinWarp = 4;             // BinLayout::warp_knee_per_m
 
 // Version written (the newest field's); every version up to it loads.

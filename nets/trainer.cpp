@@ -130,6 +130,9 @@ Metrics evaluate_with(Model& m, const TrainingSet& set, DataParallel& dp,
     std::iota(b.indices.begin(), b.indices.begin() + r.count, start + r.first);
     set.fill(std::span<const std::size_t>(b.indices.data(), r.count), b.frames.data(),
              b.curvature.data(), b.weights.data());
+    if (m.net.condition_categories() > 0)
+      set.fill_conditions(std::span<const std::size_t>(b.indices.data(), r.count),
+                          ws.condition().data());
     normalise_frames(m.input, b.frames.data(), r.count, ws.input());
     m.net.forward(ws);
     b.loss = head_loss(m, ws, b, r.count, false, n);
@@ -253,9 +256,11 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
       if (r.count == 0) return;
       BatchBuffers& b = bufs[static_cast<std::size_t>(s)];
       Workspace& ws = dp.workspace(s);
-      train_set.fill(
-          std::span<const std::size_t>(train_idx.data() + start + part.first + r.first, r.count),
-          b.frames.data(), b.curvature.data(), b.weights.data());
+      const std::span<const std::size_t> rows(train_idx.data() + start + part.first + r.first,
+                                              r.count);
+      train_set.fill(rows, b.frames.data(), b.curvature.data(), b.weights.data());
+      if (model.net.condition_categories() > 0)
+        train_set.fill_conditions(rows, ws.condition().data());
       normalise_frames(model.input, b.frames.data(), r.count, ws.input());
       model.net.forward(ws);
       b.loss = head_loss(model, ws, b, r.count, true, n);

@@ -124,6 +124,7 @@ Reply EnvSession::observation(ObservationRecord record, json extra) {
     record.pose_y_m = s.ego.y;
     record.pose_heading_rad = s.ego.heading_rad;
     record.pose_speed_mps = s.ego.speed_mps;
+    record.command = static_cast<std::uint8_t>(s.observation.command);
   }
   record.rows = rows_;
   record.cols = cols_;

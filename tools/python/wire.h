@@ -44,7 +44,7 @@ inline constexpr std::string_view kStepHeader = "step";
 inline constexpr std::string_view kObservationHeader = "obs";
 
 // What an "obs" reply's payload starts with: one observation and, after a step, what the
-// step did. Python reads it with struct format "<11dq3iI4B4x" (tools/python/alvinn/env.py):
+// step did. Python reads it with struct format "<11dq3iI5B3x" (tools/python/alvinn/env.py):
 // keep the two in step.
 struct ObservationRecord {
   enum Kind : std::uint8_t {
@@ -66,11 +66,12 @@ struct ObservationRecord {
   std::uint32_t extra_json_bytes = 0;
   std::uint8_t kind = kReset;
   std::uint8_t intervention = 0, collision = 0, lane_departure = 0;
-  std::uint8_t unused[4] = {};
+  std::uint8_t command = 0;  // observation: the route command (drive/world/route_commands.h)
+  std::uint8_t unused[3] = {};
 };
 static_assert(std::is_trivially_copyable_v<ObservationRecord> &&
                   std::is_standard_layout_v<ObservationRecord> && sizeof(ObservationRecord) == 120,
-              "ObservationRecord is read by Python's struct format \"<11dq3iI4B4x\"");
+              "ObservationRecord is read by Python's struct format \"<11dq3iI5B3x\"");
 static_assert(offsetof(ObservationRecord, step) == 88 && offsetof(ObservationRecord, kind) == 112);
 
 // Writes all `n` bytes; false when the other side is gone.

@@ -14,9 +14,20 @@ from ._protocol import Error, Worker
 # The fixed part of an "obs" reply (tools/python/wire.h, struct ObservationRecord): distance,
 # judged offset, expert label, lateral offset, heading error, time, speed, pose x/y/heading/
 # speed; step; rows, cols, channels; extra JSON bytes; kind, intervention, collision,
-# lane departure.
-_RECORD = struct.Struct("<11dq3iI4B4x")
+# lane departure, route command.
+_RECORD = struct.Struct("<11dq3iI5B3x")
 _KIND_RESET, _KIND_STEP, _KIND_END = 0, 1, 2
+
+# Route command codes (drive/world/route_commands.h, the episode files' `commands`).
+COMMAND_FOLLOW_LANE, COMMAND_LEFT, COMMAND_RIGHT, COMMAND_STRAIGHT = 0, 1, 2, 3
+COMMAND_COUNT = 4
+
+
+def _stack_obs(obs):
+    """Stacks per-environment observations: arrays into one, dicts key by key."""
+    if isinstance(obs[0], dict):
+        return {k: np.stack([np.asarray(o[k]) for o in obs]) for k in obs[0]}
+    return np.stack(obs)
 
 
 class Env:
@@ -34,13 +45,19 @@ class Env:
     render_mode: "rgb_array" to make render() return the video layout's frame;
     intervention_penalty: subtracted from the step's reward at an intervention;
     terminate_on_intervention: end the episode at the first intervention (the command line
-      puts the car back on the lane and goes on, which is the default here too).
+      puts the car back on the lane and goes on, which is the default here too);
+    observe_command: observations become a dict {"image": the frame, "command": the route
+      command} (a Gymnasium Dict space of the Box and a Discrete(4)), for command-conditioned
+      policies; off by default (the frame alone, as before).
 
-    Observation: the camera frame, uint8, (rows, cols) for one channel else (rows, cols, C).
+    Observation: the camera frame, uint8, (rows, cols) for one channel else (rows, cols, C);
+    with observe_command, {"image": frame, "command": int} where the route command is 0
+    follow-lane, 1 turn left, 2 turn right, 3 straight (drive/world/route_commands.h: from
+    40 m before a junction where the route has a choice until it is crossed).
     Reward: the metres driven in the step, minus intervention_penalty at an intervention.
     info: expert_curvature_per_m (the expert's label for the observed state), expert_action
     (the same in the action space), lateral_offset_m, heading_error_rad, step, time_s,
-    speed_mps, pose; after a step also intervention, collision, lane_departure; at the end
+    speed_mps, pose, command (the route command, always); after a step also intervention, collision, lane_departure; at the end
     "episode" (the episode's metrics as in stats.json, with end_reason).
     """
 
@@ -48,7 +65,8 @@ class Env:
 
     def __init__(self, scenario=None, net=None, seed=1, camera=None, *, action="curvature",
                  length_m=None, length_s=None, traffic=None, render_mode=None,
-                 intervention_penalty=10.0, terminate_on_intervention=False):
+                 intervention_penalty=10.0, terminate_on_intervention=False,
+                 observe_command=False):
         if action not in ("curvature", "bins"):
             raise Error(f"alvinn.Env: action must be 'curvature' or 'bins', not {action!r}")
         if render_mode not in (None, "rgb_array"):
@@ -57,6 +75,7 @@ class Env:
         self._action_kind = action
         self._penalty = float(intervention_penalty)
         self._terminate_on_intervention = bool(terminate_on_intervention)
+        self._observe_command = bool(observe_command)
         self._next_seed = int(seed)
         config = {"seed": int(seed), "render": render_mode == "rgb_array"}
         if scenario is not None:
@@ -83,6 +102,10 @@ class Env:
         rows, cols, channels = d["frame_shape"]
         self._frame_shape = (rows, cols) if channels == 1 else (rows, cols, channels)
         self.observation_space = spaces.box(0, 255, self._frame_shape, np.uint8)
+        if self._observe_command:
+            self.observation_space = spaces.dict_space(
+                {"image": self.observation_space, "command": spaces.discrete(COMMAND_COUNT)})
+        self._command = 0
         kmax = float(d["max_curvature_per_m"])
         self.bin_count = int(d["bins"]["count"])
         self.bin_kappa_max_per_m = float(d["bins"]["kappa_max_per_m"])
@@ -113,7 +136,7 @@ class Env:
         self._check_open()
         self._worker.send("render")
         h, payload = self._receive_raw(keep_running=True)
-        return self._observation(h, payload)
+        return self._frame(h, payload)
 
     def close(self):
         """Ends the worker process (idempotent)."""
@@ -176,7 +199,8 @@ class Env:
         record = self._record(text, payload)
         self._obs = self._frame(record, payload)
         self._running = True
-        return self._obs.copy(), self._record_info(record, payload)
+        self._command = record[20]
+        return self._presented(), self._record_info(record, payload)
 
     def _check_step(self, action):
         del action
@@ -200,6 +224,7 @@ class Env:
         done = record[16] == _KIND_END
         if not done:
             self._obs = self._frame(record, payload)
+            self._command = record[20]
         intervention = bool(record[17])
         reward = record[0] - (self._penalty if intervention else 0.0)
         terminated = done and info["episode"].get("end_reason") == "route_end"
@@ -208,7 +233,7 @@ class Env:
             terminated = True
         if terminated or truncated:
             self._running = False
-        return self._obs.copy(), reward, terminated, truncated, info
+        return self._presented(), reward, terminated, truncated, info
 
     def _receive_text(self):
         self._check_open()
@@ -255,7 +280,7 @@ class Env:
             info = {"expert_curvature_per_m": k, "heading_error_rad": r[4],
                     "lateral_offset_m": r[3],
                     "pose": {"heading_rad": r[9], "speed_mps": r[10], "x_m": r[7], "y_m": r[8]},
-                    "speed_mps": r[6], "step": r[11], "time_s": r[5]}
+                    "speed_mps": r[6], "step": r[11], "time_s": r[5], "command": r[20]}
             if kind == _KIND_STEP:
                 info["collision"] = bool(r[18])
                 info["intervention"] = bool(r[17])
@@ -268,10 +293,10 @@ class Env:
             info.update(json.loads(payload[at:at + r[15]]))
         return info
 
-    def _observation(self, h, payload):
-        rows, cols, channels = h["frame_shape"]
-        shape = (rows, cols) if channels == 1 else (rows, cols, channels)
-        return np.frombuffer(payload, dtype=np.uint8).reshape(shape).copy()
+    def _presented(self):
+        if self._observe_command:
+            return {"image": self._obs.copy(), "command": self._command}
+        return self._obs.copy()
 
 
 class VectorEnv:
@@ -304,7 +329,7 @@ class VectorEnv:
         for i, e in enumerate(self.envs):
             e.send_reset(None if seed is None else int(seed) + i, options)
         results = [e.receive_reset() for e in self.envs]
-        return np.stack([r[0] for r in results]), self._stack_infos([r[1] for r in results])
+        return _stack_obs([r[0] for r in results]), self._stack_infos([r[1] for r in results])
 
     def step(self, actions):
         actions = np.asarray(actions)
@@ -331,7 +356,7 @@ class VectorEnv:
         if any(done):
             out["final_observation"] = np.array(final_obs, dtype=object)
             out["final_info"] = np.array(final_info, dtype=object)
-        return (np.stack(obs), np.array([r[1] for r in results]),
+        return (_stack_obs(obs), np.array([r[1] for r in results]),
                 np.array([r[2] for r in results]), np.array([r[3] for r in results]), out)
 
     @staticmethod
