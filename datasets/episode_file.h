@@ -18,8 +18,8 @@
 // Root attributes: format = "alvinn-episode", format_version (int32), scenario, seed
 // (uint64), dagger_iteration (int32), beta, camera_json, bins_n, bins_kappa_max_per_m,
 // bins_sigma_bins, bins_warp_knee_per_m (optional, only for warped bins: BinLayout's asinh
-// knee [1/m]; absent = uniform), control_rate_hz, program_version, plan (optional: what the episode was
-// recorded for, Episode::plan), driver (optional: who drove, in words, Episode::driver). Strings are variable-length UTF-8.
+// knee [1/m]; absent = uniform), control_rate_hz, program_version, plan (optional: what the
+// episode was recorded for, Episode::plan), driver (optional: who drove, in words, Episode::driver). Strings are variable-length UTF-8.
 
 #include <filesystem>
 #include <string>

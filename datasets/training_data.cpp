@@ -158,7 +158,8 @@ TrainingData load_training_data(const std::vector<fs::path>& dirs, const Trainin
     } else if (e.rows != data.train.rows || e.cols != data.train.cols ||
                e.channels != data.train.channels) {
       throw Error(items[i].path.string(), "frame geometry differs from the first episode's");
-    } else if (e.bins.count != data.bins.count || e.bins.kappa_max_per_m != data.bins.kappa_max_per_m ||
+    } else if (e.bins.count != data.bins.count ||
+               e.bins.kappa_max_per_m != data.bins.kappa_max_per_m ||
                e.bins.warp_knee_per_m != data.bins.warp_knee_per_m) {
       throw Error(items[i].path.string(), "bin layout differs from the first episode's");
     }

@@ -209,7 +209,9 @@ TEST_F(ModelFile, NegativeWarpKneeIsRejected) {
 // the logits −(i − c)²/8, c = −1.5 + 4.37·k.
 std::vector<std::uint8_t> main_frame(int f) {
   std::vector<std::uint8_t> px(30 * 32);
-  for (int j = 0; j < 30 * 32; ++j) px[j] = static_cast<std::uint8_t>((j * (7 + 13 * f) + 31 * f) % 256);
+  for (int j = 0; j < 30 * 32; ++j) {
+    px[j] = static_cast<std::uint8_t>((j * (7 + 13 * f) + 31 * f) % 256);
+  }
   return px;
 }
 
