@@ -29,8 +29,8 @@ int even(int v) { return v + (v & 1); }
 double curvature_to_bin_position(double curvature_per_m, const BinLayout& bins) {
   if (!bins.uniform()) {
     // Warped bins: the layout's own position, so the display shows the bins the network has.
-    const double k = std::clamp(curvature_per_m, -double(bins.kappa_max_per_m),
-                                double(bins.kappa_max_per_m));
+    const double k =
+        std::clamp(curvature_per_m, -double(bins.kappa_max_per_m), double(bins.kappa_max_per_m));
     return std::clamp(double(bins.position(float(k))), 0.0, double(bins.count - 1));
   }
   const double u = std::clamp(curvature_per_m / bins.kappa_max_per_m, -1.0, 1.0);

@@ -57,10 +57,11 @@ class ExpertReplan : public ::testing::Test {
     l.replanning = replanning.act({}, ctx).curvature_per_m;
     l.replanned = replanning.replanned_route();
     l.route_only = route_only.act({}, ctx).curvature_per_m;
-    std::printf("label [1/m]: re-planned %+.4f, route only %+.4f; re-planned route %s .. %s "
-                "(%zu edges)\n",
-                l.replanning, l.route_only, l.replanned.empty() ? "-" : l.replanned.front().c_str(),
-                l.replanned.empty() ? "-" : l.replanned.back().c_str(), l.replanned.size());
+    std::printf(
+        "label [1/m]: re-planned %+.4f, route only %+.4f; re-planned route %s .. %s "
+        "(%zu edges)\n",
+        l.replanning, l.route_only, l.replanned.empty() ? "-" : l.replanned.front().c_str(),
+        l.replanned.empty() ? "-" : l.replanned.back().c_str(), l.replanned.size());
     return l;
   }
 
