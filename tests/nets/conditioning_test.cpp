@@ -222,7 +222,7 @@ std::filesystem::path temp_file(const std::string& name) {
   return dir / name;
 }
 
-TEST(ConditionModelFile, VersionThreeRoundTripKeepsTheCommandInput) {
+TEST(ConditionModelFile, RoundTripKeepsTheCommandInput) {
   for (const char* arch : {"mlp:K=4", "cnn:B=4"}) {
     Model m = make_model(arch, HeadKind::kBins, BinLayout{}, InputSpec{}, 3, "t");
     const auto path = temp_file(std::string(arch).substr(0, 3) + ".alv");
@@ -232,7 +232,8 @@ TEST(ConditionModelFile, VersionThreeRoundTripKeepsTheCommandInput) {
     in.read(head, 12);
     std::uint32_t version = 0;
     std::memcpy(&version, head + 8, 4);
-    EXPECT_EQ(version, 3u);
+    EXPECT_EQ(version, kModelFormatVersion);
+    EXPECT_GE(version, kModelVersionConditioning);
     const Model l = load_model(path);
     EXPECT_EQ(l.architecture, m.architecture);
     EXPECT_EQ(l.net.condition_categories(), 4);
@@ -245,6 +246,10 @@ TEST(ConditionModelFile, VersionThreeRoundTripKeepsTheCommandInput) {
 TEST(ConditionModelFile, AnOlderVersionWithConditioningIsRefused) {
   Model m = make_model("mlp:K=4", HeadKind::kBins, BinLayout{}, InputSpec{}, 3, "t");
   std::vector<std::uint8_t> bytes = serialize_model(m);
+  // Written as the newest version: take out the field version 2 does not have (the bin warp
+  // knee at offset 28, model_file.h) so that the file is a version 2 layout.
+  static_assert(kModelFormatVersion == kModelVersionBinWarp);
+  bytes.erase(bytes.begin() + 28, bytes.begin() + 32);
   const std::uint32_t two = 2;
   std::memcpy(bytes.data() + 8, &two, 4);
   // The checksum covers the version: recompute it so that only the version is wrong.

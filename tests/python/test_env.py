@@ -171,3 +171,27 @@ def test_a_dead_worker_is_an_error_that_says_why():
     with pytest.raises(alvinn.Error, match="killed by signal 9"):
         env.step(0.0)
     env.close()
+
+
+def test_observed_route_commands_are_the_command_lines(tmp_path):
+    # On a junction network, Env(observe_command=True) observes {"image", "command"}; the
+    # commands heard along an expert episode are those `alvinn collect` recorded for the same
+    # scenario and seed, info["command"] says the same, and some of them name a junction.
+    data = tmp_path / "grid"
+    run_cli("collect", "--policy", "expert", "--episodes", 1, "--seed", 2, "--scenario",
+            "grid:2", "--length-m", 400, "--out", data)
+    e = alvinn.read_episode(sorted(data.glob("*.h5"))[0])
+    with alvinn.Env(scenario="grid:2", length_m=400, observe_command=True) as env:
+        obs, info = env.reset(seed=2)
+        commands, frames = [], []
+        while True:
+            assert set(obs) == {"image", "command"}
+            assert obs["command"] == info["command"]
+            commands.append(obs["command"])
+            frames.append(obs["image"])
+            obs, _, terminated, truncated, info = env.step(info["expert_curvature_per_m"])
+            if terminated or truncated:
+                break
+    assert np.array_equal(np.array(commands, dtype=np.uint8), e["commands"])
+    assert np.array_equal(np.stack(frames), e["frames"][..., 0])
+    assert set(commands) - {alvinn.COMMAND_FOLLOW_LANE}, "no junction command on the route"

@@ -136,7 +136,7 @@ class Env:
         self._check_open()
         self._worker.send("render")
         h, payload = self._receive_raw(keep_running=True)
-        return self._frame(h, payload)
+        return self._json_frame(h, payload)
 
     def close(self):
         """Ends the worker process (idempotent)."""
@@ -268,6 +268,13 @@ class Env:
         # A read-only view of the reply's bytes (immutable): callers get copies.
         return np.frombuffer(payload, dtype=np.uint8, count=rows * cols * channels,
                              offset=_RECORD.size).reshape(shape)
+
+    @staticmethod
+    def _json_frame(h, payload):
+        """The image of a JSON reply (render): its shape in the header, its bytes the payload."""
+        rows, cols, channels = h["frame_shape"]
+        shape = (rows, cols) if channels == 1 else (rows, cols, channels)
+        return np.frombuffer(payload, dtype=np.uint8).reshape(shape).copy()
 
     def _record_info(self, r, payload):
         """The info dict of a record (keys in the order the JSON replies had them)."""
