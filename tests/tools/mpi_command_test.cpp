@@ -27,9 +27,14 @@ namespace {
 const std::string kAlvinn = alvinn::testing::alvinn_binary();
 
 // mpirun as root on a 2-core machine: more ranks than cores, no binding (a rank bound to one
-// core would hold its worker processes there too).
+// core would hold its worker processes there too). In a sanitized build the ranks run
+// without LeakSanitizer (ASAN_OPTIONS=detect_leaks=0; ignored by other builds): Open MPI
+// 4.1 leaves ~120 kB allocated at MPI_Finalize, much of it in MCA plugins it has unloaded
+// by then, so their stacks cannot be told apart from ours; ASan's memory checks and UBSan stay on,
+// and the leak check of every command stays with the single-process command tests.
 std::string mpirun(int ranks, const std::string& env = "") {
-  return std::string(ALVINN_MPIEXEC) + " --allow-run-as-root --oversubscribe --bind-to none " +
+  return std::string(ALVINN_MPIEXEC) +
+         " --allow-run-as-root --oversubscribe --bind-to none -x ASAN_OPTIONS=detect_leaks=0 " +
          env + " -np " + std::to_string(ranks) + " ";
 }
 
