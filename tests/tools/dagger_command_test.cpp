@@ -24,6 +24,7 @@
 #include "datasets/episode_file.h"
 #include "datasets/manifest.h"
 #include "tests/alvinn_binary.h"
+#include "tests/tools/tiny_dagger_config.h"
 
 namespace fs = std::filesystem;
 
@@ -31,34 +32,9 @@ namespace {
 
 const std::string kAlvinn = alvinn::testing::alvinn_binary();
 
-// Two iterations of short episodes on the oval, few epochs, no baselines: seconds, not minutes.
-const char* kTinyConfig = R"(
-[run]
-seed = 5
-workers = 2
-[scenarios]
-train = ["oval"]
-heldout = []
-[episodes]
-per_iteration = 2
-length_m = 80
-eval_episodes = 1
-eval_length_m = 60
-traffic = 5
-[dagger]
-iterations = 2
-[training]
-epochs = 2
-mlp = ""
-[baselines]
-bc = false
-bc_recovery = false
-)";
+const char* const kTinyConfig = alvinn::testing::kTinyDaggerConfig;
 
-struct Result {
-  int code = -1;
-  std::string output;
-};
+using Result = alvinn::testing::CommandResult;
 
 // Runs `alvinn ARGS` through the shell, capturing stdout and stderr.
 Result run(const std::string& args, const fs::path& log) {

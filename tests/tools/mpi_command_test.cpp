@@ -19,6 +19,7 @@
 #include "datasets/episode_file.h"
 #include "datasets/manifest.h"
 #include "tests/alvinn_binary.h"
+#include "tests/tools/tiny_dagger_config.h"
 
 namespace fs = std::filesystem;
 
@@ -38,34 +39,9 @@ std::string mpirun(int ranks, const std::string& env = "") {
          env + " -np " + std::to_string(ranks) + " ";
 }
 
-// The tiny DAgger run of dagger_command_test.cpp: two iterations on the oval, short episodes.
-const char* kTinyConfig = R"(
-[run]
-seed = 5
-workers = 2
-[scenarios]
-train = ["oval"]
-heldout = []
-[episodes]
-per_iteration = 2
-length_m = 80
-eval_episodes = 1
-eval_length_m = 60
-traffic = 5
-[dagger]
-iterations = 2
-[training]
-epochs = 2
-mlp = ""
-[baselines]
-bc = false
-bc_recovery = false
-)";
+const char* const kTinyConfig = alvinn::testing::kTinyDaggerConfig;
 
-struct Result {
-  int code = -1;
-  std::string output;
-};
+using Result = alvinn::testing::CommandResult;
 
 std::string read_text(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
