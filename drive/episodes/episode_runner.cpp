@@ -144,6 +144,12 @@ void EpisodeRunner::begin() {
   junctions_ = std::make_unique<SumoJunctions>(*world_);
   planner_.reset();
   crossing_missed_.assign(route_lanes_.crossings().size(), 0);
+  // A junction turn is a crossing inside a command window (the route has a choice there).
+  crossing_turn_.clear();
+  for (const RouteCrossing& c : route_lanes_.crossings()) {
+    crossing_turn_.push_back(
+        commands_.at(0.5 * (c.s_stop_m + c.s_exit_m)) != RouteCommand::kFollowLane ? 1 : 0);
+  }
   world_->add_ego(route, scenario_.ego_lane);
   route_edges_ = route;
   expert_.reset(options_.seed);
@@ -376,6 +382,10 @@ void EpisodeRunner::judge_junctions(double t_s) {
   const double front_s = centre_proj_.s_m + 0.5 * vp.length_m;
   const auto& crossings = route_lanes_.crossings();
   while (next_crossing_ < crossings.size() && crossings[next_crossing_].s_stop_m <= front_s) {
+    if (crossing_turn_[next_crossing_]) {
+      ++m.junction_turns;
+      crossing_turn_[next_crossing_] = 2;  // counted: a miss there is a missed junction turn
+    }
     const RouteCrossing& c = crossings[next_crossing_++];
     if (c.to_lane.empty()) continue;
     const LinkStatus link = link_status(*world_, c.from_lane, c.to_lane, true, kFoeRangeM);
@@ -408,6 +418,7 @@ void EpisodeRunner::judge_junctions(double t_s) {
     if (crossing_missed_[k] || s < c.s_stop_m || s > c.s_exit_m + kMissedTurnTailM) continue;
     crossing_missed_[k] = 1;
     ++m.missed_turns;
+    if (crossing_turn_[k] == 2) ++m.missed_junction_turns;
     step_infractions_ |= datasets::kInfractionMissedTurn;
     if (first_missed_m_ < 0) {
       first_missed_m_ = m.distance_m;

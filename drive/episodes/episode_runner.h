@@ -210,6 +210,8 @@ class EpisodeRunner {
   std::size_t next_crossing_ = 0;     // the first junction whose stop line is still ahead
   std::size_t leg_ = 0;               // the route leg the car is on (a search hint)
   std::vector<char> crossing_missed_;  // per junction: the car already left the route there
+  // Per junction: 1 when the route has a choice there (a command), 2 once counted as a turn.
+  std::vector<char> crossing_turn_;
   bool off_road_now_ = false;
   std::uint8_t step_infractions_ = 0;  // bits datasets::kInfraction* of this step
   double first_missed_m_ = -1, first_missed_s_ = -1;  // [m], [s] at the first missed turn

@@ -57,6 +57,11 @@ struct EpisodeMetrics {
   int yield_failures = 0;   // it entered a junction on a yielding connection in front of a foe
                             // with priority (in the junction, or due there within 3 s)
   int missed_turns = 0;     // junctions where the car left the route (an intervention there)
+  // Junction turns: crossings of the route where it has a choice (a command window of
+  // world/route_commands.h), counted when the front passes the stop line; and of them the
+  // ones missed (a missed turn there). Turn success = 1 - missed / turns.
+  int junction_turns = 0;
+  int missed_junction_turns = 0;
   int off_road = 0;         // times the body started to cross the road's outer edge
   double off_road_m = 0;    // [m] driven with the body across the road's outer edge
   // How the episode ended, as sums so that they add up over episodes.
@@ -81,6 +86,11 @@ struct EpisodeMetrics {
   // Mean route completion [0, 1] over the episodes summed here (0 when none): the share of
   // the episode's length driven before the end or before the first missed turn.
   double route_completion() const { return episodes ? sum_route_completion / episodes : 0.0; }
+  // Share [0, 1] of the junction turns taken correctly; 1 when there were none (check
+  // junction_turns before reporting it).
+  double turn_success() const {
+    return junction_turns ? 1.0 - static_cast<double>(missed_junction_turns) / junction_turns : 1.0;
+  }
   double mean_abs_offset_m() const { return steps ? sum_abs_offset_m / steps : 0.0; }
 };
 

@@ -61,6 +61,8 @@ json metrics_to_json(const EpisodeMetrics& m) {
               {"red_lights", m.red_lights},
               {"yield_failures", m.yield_failures},
               {"missed_turns", m.missed_turns},
+              {"junction_turns", m.junction_turns},
+              {"missed_junction_turns", m.missed_junction_turns},
               {"off_road", m.off_road},
               {"off_road_m", m.off_road_m},
               {"episodes", m.episodes},
@@ -95,6 +97,8 @@ EpisodeMetrics metrics_from_json(const json& j) {
   count("red_lights", m.red_lights);
   count("yield_failures", m.yield_failures);
   count("missed_turns", m.missed_turns);
+  count("junction_turns", m.junction_turns);
+  count("missed_junction_turns", m.missed_junction_turns);
   count("off_road", m.off_road);
   real("off_road_m", m.off_road_m);
   count("episodes", m.episodes);
@@ -147,6 +151,8 @@ EpisodeMetrics metrics_from_json_checked(const json& j, const std::string& where
   checked_field(j, "red_lights", m.red_lights, 1e9, true, false, where, p);
   checked_field(j, "yield_failures", m.yield_failures, 1e9, true, false, where, p);
   checked_field(j, "missed_turns", m.missed_turns, 1e9, true, false, where, p);
+  checked_field(j, "junction_turns", m.junction_turns, 1e9, true, false, where, p);
+  checked_field(j, "missed_junction_turns", m.missed_junction_turns, 1e9, true, false, where, p);
   checked_field(j, "off_road", m.off_road, 1e9, true, false, where, p);
   checked_field(j, "off_road_m", m.off_road_m, kBig, false, false, where, p);
   checked_field(j, "episodes", m.episodes, 1e9, true, false, where, p);
@@ -160,6 +166,11 @@ EpisodeMetrics metrics_from_json_checked(const json& j, const std::string& where
   }
   if (m.stuck_episodes > m.unfinished_episodes || m.unfinished_episodes > m.episodes) {
     p.add(where + ": stuck_episodes <= unfinished_episodes <= episodes does not hold");
+  }
+  if (m.missed_junction_turns > m.junction_turns ||
+      m.missed_junction_turns > m.missed_turns) {
+    p.add(where + ".missed_junction_turns: " + std::to_string(m.missed_junction_turns) +
+          " is more than its junction_turns or missed_turns");
   }
   if (m.expert_steps > m.steps) {
     p.add(where + ".expert_steps: " + std::to_string(m.expert_steps) + " is more than its " +
@@ -193,6 +204,8 @@ bool same_infractions(const EpisodeMetrics& a, const EpisodeMetrics& b) {
   };
   return a.red_lights == b.red_lights &&
          a.yield_failures == b.yield_failures && a.missed_turns == b.missed_turns &&
+         a.junction_turns == b.junction_turns &&
+         a.missed_junction_turns == b.missed_junction_turns &&
          a.off_road == b.off_road && bits(a.off_road_m) == bits(b.off_road_m) &&
          a.episodes == b.episodes && a.stuck_episodes == b.stuck_episodes &&
          a.unfinished_episodes == b.unfinished_episodes &&
@@ -224,6 +237,8 @@ void accumulate(EpisodeMetrics& total, const EpisodeMetrics& m) {
   total.red_lights += m.red_lights;
   total.yield_failures += m.yield_failures;
   total.missed_turns += m.missed_turns;
+  total.junction_turns += m.junction_turns;
+  total.missed_junction_turns += m.missed_junction_turns;
   total.off_road += m.off_road;
   total.off_road_m += m.off_road_m;
   total.episodes += m.episodes;
