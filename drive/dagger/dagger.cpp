@@ -70,8 +70,12 @@ class Experiment {
     fs::create_directories(run.scenarios());
     for (const auto& n : c_.train_scenarios)
       train_.push_back(prepare_scenario(n, run.scenarios().string()));
-    for (const auto& n : c_.heldout_scenarios)
-      heldout_.push_back(prepare_scenario(n, run.scenarios().string()));
+    for (const auto& set : heldout_sets_of(c_)) {
+      for (const auto& n : set.scenarios) {
+        heldout_.push_back(prepare_scenario(n, run.scenarios().string()));
+        heldout_set_.set_of.push_back(set.name);
+      }
+    }
     validation_set_.scenarios = train_;
     // Without held-out scenarios, the held-out set is the training scenarios on fresh seeds.
     heldout_set_.scenarios = heldout_.empty() ? train_ : heldout_;
@@ -123,12 +127,18 @@ class Experiment {
       m.stop_reason = "maximum iterations";
     }
     run_.write_iteration(m);
+    std::string heldout;  // one part per held-out set, never pooled
+    for (const SetEval& s : per_set(m.heldout)) {
+      char b[160];
+      std::snprintf(b, sizeof b, "; held-out%s%s %.2f int/km, autonomy %.2f%%",
+                    s.name.empty() ? "" : " ", s.name.c_str(), s.total.interventions_per_km(),
+                    s.total.autonomy_pct());
+      heldout += b;
+    }
     std::fprintf(stderr,
-                 "=== %s done: %zu labels; validation %.2f int/km, autonomy %.2f%%; held-out %.2f "
-                 "int/km, autonomy %.2f%%%s%s ===\n",
+                 "=== %s done: %zu labels; validation %.2f int/km, autonomy %.2f%%%s%s%s ===\n",
                  tag.c_str(), m.total_labels, m.validation.total.interventions_per_km(),
-                 m.validation.total.autonomy_pct(), m.heldout.total.interventions_per_km(),
-                 m.heldout.total.autonomy_pct(),
+                 m.validation.total.autonomy_pct(), heldout.c_str(),
                  m.stop_reason.empty() ? "" : "; stop: ", m.stop_reason.c_str());
     return m;
   }
@@ -264,6 +274,7 @@ class Experiment {
     s.pixel_normalisation = pixel_norm;
     s.epochs = epochs;
     s.batch = c_.batch;
+    s.threads = c_.train_threads;
     s.learning_rate = lr;
     s.seed = c_.seed;
     s.validation_fraction = c_.validation_fraction;

@@ -1,5 +1,6 @@
 #include "drive/dagger/dagger_config.h"
 
+#include <cctype>
 #include <cmath>
 
 #include "common/config_keys.h"
@@ -39,7 +40,9 @@ const Key kKeys[] = {
     {"scenarios", "train", ALVINN_MEMBER(std::vector<std::string>, c.train_scenarios), Range::any(),
      "built-in names or TOML files, each optionally with :lane=N"},
     {"scenarios", "heldout", ALVINN_MEMBER(std::vector<std::string>, c.heldout_scenarios),
-     Range::any(), "never trained on"},
+     Range::any(),
+     "older form: one held-out set named heldout, replacing the [[heldout]] sets (when not "
+     "empty; when given, even empty, without [[heldout]]: no other sets)"},
     {"episodes", "per_iteration", ALVINN_MEMBER(int, c.episodes_per_iteration),
      Range::integers(1, 1000), "recorded episodes per training scenario and iteration"},
     {"episodes", "length_m", ALVINN_MEMBER(double, c.episode_length_m), Range::closed(50, 1e5),
@@ -79,6 +82,8 @@ const Key kKeys[] = {
      "training epochs of the MLP"},
     {"training", "batch", ALVINN_MEMBER(int, c.batch), Range::integers(1, 4096),
      "samples per step"},
+    {"training", "threads", ALVINN_MEMBER(int, c.train_threads), Range::integers(1, 64),
+     "training threads (fixed: the models depend on the count, not on the machine)"},
     {"training", "learning_rate", ALVINN_MEMBER(double, c.learning_rate), Range::open(0, 1),
      "Adam's learning rate (cosine schedule)"},
     {"training", "mlp_learning_rate", ALVINN_MEMBER(double, c.mlp_learning_rate), Range::open(0, 1),
@@ -109,7 +114,69 @@ const Key kKeys[] = {
 };
 #undef ALVINN_MEMBER
 
+// A set's name: shown in tables and file names' text, so short and plain.
+bool plain_set_name(const std::string& n) {
+  if (n.empty() || n.size() > 40) return false;
+  for (unsigned char ch : n) {
+    if (!std::isalnum(ch) && ch != ' ' && ch != '_' && ch != '-' && ch != '.' && ch != '+')
+      return false;
+  }
+  return true;
+}
+
+// Reads the [[heldout]] array of tables into c.heldout_sets.
+void read_heldout_sets(const toml::node& node, DaggerConfig& c, Problems& p) {
+  c.heldout_sets.clear();
+  const toml::array* a = node.as_array();
+  if (!a || !a->is_array_of_tables()) {
+    p.add("heldout: expected [[heldout]] tables, each with name = \"...\" and scenarios = [...]");
+    return;
+  }
+  int i = 0;
+  for (const auto& e : *a) {
+    const toml::table& t = *e.as_table();
+    const std::string where = "heldout[" + std::to_string(i++) + "]";
+    for (const auto& [k, v] : t) {
+      (void)v;
+      if (k.str() != "name" && k.str() != "scenarios")
+        p.add("unknown key '" + where + "." + std::string(k.str()) + "'");
+    }
+    HeldoutSet set;
+    if (const auto n = t["name"].value<std::string>()) {
+      set.name = *n;
+    } else {
+      p.add(where + ".name: expected a string");
+    }
+    const toml::array* list = t["scenarios"].as_array();
+    bool ok = list != nullptr;
+    if (list) {
+      for (const auto& sn : *list) {
+        if (const auto v = sn.value<std::string>()) {
+          set.scenarios.push_back(*v);
+        } else {
+          ok = false;
+        }
+      }
+    }
+    if (!ok) p.add(where + ".scenarios: expected an array of scenario names");
+    c.heldout_sets.push_back(std::move(set));
+  }
+}
+
 }  // namespace
+
+std::vector<HeldoutSet> default_heldout_sets() {
+  return {{"track", {"boulevard"}},
+          {"seeds",
+           {"grid:101", "grid:102", "grid:103", "grid:104", "grid:105", "random:101", "random:102",
+            "random:103", "random:104", "random:105"}},
+          {"family", {"spider:101", "spider:102", "spider:103", "spider:104", "spider:105"}}};
+}
+
+std::vector<HeldoutSet> heldout_sets_of(const DaggerConfig& c) {
+  if (!c.heldout_scenarios.empty()) return {{"heldout", c.heldout_scenarios}};
+  return c.heldout_sets;
+}
 
 double beta_at(const BetaSchedule& s, int i) {
   if (i <= 0) return 1.0;
@@ -146,17 +213,39 @@ std::vector<std::string> dagger_config_problems(const DaggerConfig& c) {
   Problems p;
   check_ranges<DaggerConfig>(kKeys, c, p);
   p.need(!c.train_scenarios.empty(), "scenarios.train must name at least one scenario");
-  for (const auto* list : {&c.train_scenarios, &c.heldout_scenarios}) {
+  const std::vector<HeldoutSet> sets = heldout_sets_of(c);
+  std::vector<const std::string*> heldout;
+  for (std::size_t i = 0; i < sets.size(); ++i) {
+    const HeldoutSet& set = sets[i];
+    p.need(plain_set_name(set.name),
+           "heldout set '" + set.name +
+               "': a name is 1 to 40 letters, digits, spaces or _ - . + characters");
+    p.need(!set.scenarios.empty(), "heldout set '" + set.name + "' names no scenario");
+    for (std::size_t j = 0; j < i; ++j) {
+      p.need(sets[j].name != set.name, "heldout set '" + set.name + "' is given twice");
+    }
+    for (const auto& s : set.scenarios) heldout.push_back(&s);
+  }
+  for (const auto* list : {&c.train_scenarios}) {
     for (const auto& s : *list) {
       const ScenarioChoice sc = parse_scenario_choice(s);
       p.need(sc.lane != -2 && !sc.scenario.empty(),
              "scenario '" + s + "': expected NAME or NAME:lane=N with N in 0..99");
     }
   }
+  for (std::size_t i = 0; i < heldout.size(); ++i) {
+    const std::string& h = *heldout[i];
+    const ScenarioChoice sc = parse_scenario_choice(h);
+    p.need(sc.lane != -2 && !sc.scenario.empty(),
+           "scenario '" + h + "': expected NAME or NAME:lane=N with N in 0..99");
+    for (std::size_t j = 0; j < i; ++j) {
+      p.need(*heldout[j] != h, "held-out scenario '" + h + "' is in two held-out sets (or twice)");
+    }
+  }
   for (const auto& s : c.train_scenarios) {
-    for (const auto& h : c.heldout_scenarios) {
+    for (const auto* h : heldout) {
       // The same track in another lane is still the same track.
-      p.need(parse_scenario_choice(s).scenario != parse_scenario_choice(h).scenario,
+      p.need(parse_scenario_choice(s).scenario != parse_scenario_choice(*h).scenario,
              "scenario '" + s + "' is both trained on and held out");
     }
   }
@@ -171,11 +260,28 @@ std::vector<std::string> dagger_config_problems(const DaggerConfig& c) {
 }
 
 DaggerConfig parse_dagger_config(std::string_view text, const std::string& file) {
-  const toml::table root = parse_toml(text, file);
+  toml::table root = parse_toml(text, file);
   DaggerConfig c;
   Problems p;
+  // The held-out sets are an array of tables, outside the key table.
+  const bool old_form = root["scenarios"]["heldout"].node() != nullptr;
+  if (toml::node* sets = root.get("heldout")) {
+    read_heldout_sets(*sets, c, p);
+  } else if (old_form) {
+    c.heldout_sets.clear();  // `[scenarios] heldout` alone: that list is all that is held out
+  }
+  const bool new_form = root.contains("heldout");
+  root.erase("heldout");
   read_toml_keys<DaggerConfig>(root, kKeys, c, p);
-  p.add_all(dagger_config_problems(c));
+  if (new_form && !c.heldout_scenarios.empty()) {
+    p.add("scenarios.heldout and [[heldout]] both give held-out scenarios: use [[heldout]] "
+          "sets alone (or leave scenarios.heldout empty)");
+    DaggerConfig sets = c;  // the [[heldout]] sets' own problems too
+    sets.heldout_scenarios.clear();
+    p.add_all(dagger_config_problems(sets));
+  } else {
+    p.add_all(dagger_config_problems(c));
+  }
   p.throw_if_any(file);
   return c;
 }
@@ -185,9 +291,21 @@ DaggerConfig load_dagger_config(const std::string& path) {
 }
 
 std::string dagger_config_to_toml(const DaggerConfig& c, bool with_help) {
-  return write_toml<DaggerConfig>(
+  std::string out = write_toml<DaggerConfig>(
       kKeys, c, "# alvinn dagger experiment (see drive/dagger/dagger_config.h for every key)\n",
       with_help);
+  // The sets only when they are what the experiment evaluates (the older form replaces them).
+  if (c.heldout_scenarios.empty()) {
+    if (with_help && !c.heldout_sets.empty()) {
+      out += "\n# held-out sets, each evaluated and reported on its own (never pooled); none: "
+             "the training\n# scenarios on fresh seeds\n";
+    }
+    for (const auto& set : c.heldout_sets) {
+      out += "\n[[heldout]]\nname = " + toml_quoted(set.name) +
+             "\nscenarios = " + toml_value(set.scenarios) + "\n";
+    }
+  }
+  return out;
 }
 
 }  // namespace alvinn::drive

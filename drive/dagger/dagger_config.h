@@ -34,21 +34,45 @@ double beta_at(const BetaSchedule& s, int iteration);
 // "indicator", "exponential", "linear".
 const char* beta_kind_name(BetaKind k);
 
+// A named set of held-out scenarios, evaluated and reported on its own (never pooled with
+// another set). In the config file an array of tables, in this order:
+//   [[heldout]]
+//   name = "seeds"
+//   scenarios = ["grid:101", "random:101"]
+struct HeldoutSet {
+  std::string name;
+  std::vector<std::string> scenarios;
+};
+
+// docs/HELDOUT.md's sets, chosen before any result: "track" (boulevard), "seeds" (grid and
+// random networks of seeds 101-105) and "family" (spider networks, a family never trained on).
+std::vector<HeldoutSet> default_heldout_sets();
+
 // One DAgger experiment.
 struct DaggerConfig {
   std::uint64_t seed = 1;  // base of every episode seed, the split and the initialisation
   int workers = 2;         // episode worker processes
 
   // Built-in names or TOML files, each optionally with ":lane=N" (world/scenario.h).
-  // By default both lanes of the two-lane oval: the right lane alone always has a solid edge
-  // line on its right, and a network that only ever saw that does not recognise a lane
-  // between two dashed lines (boulevard's middle lane).
-  std::vector<std::string> train_scenarios = {"oval", "oval:lane=1", "country"};
-  std::vector<std::string> heldout_scenarios = {"boulevard"};  // never trained on
-  int episodes_per_iteration = 2;                              // per training scenario
-  double episode_length_m = 800;                               // [m] of each training episode
-  int eval_episodes = 2;        // per scenario, for validation and for held-out evaluation
-  double eval_length_m = 1200;  // [m] of each evaluation episode
+  // By default docs/HELDOUT.md's training set: both lanes of the two-lane oval (the right
+  // lane alone always has a solid edge line on its right, and a network that only ever saw
+  // that does not recognise a lane between two dashed lines, boulevard's middle lane),
+  // country, town, and generated junction networks of seeds 1-6 (grid and random).
+  std::vector<std::string> train_scenarios = {
+      "oval",     "oval:lane=1", "country",  "town",     "grid:1",   "grid:2",
+      "grid:3",   "grid:4",      "grid:5",   "grid:6",   "random:1", "random:2",
+      "random:3", "random:4",    "random:5", "random:6"};
+  // The held-out sets ([[heldout]] tables). With none (and no heldout_scenarios), the
+  // held-out evaluation drives the training scenarios on fresh seeds.
+  std::vector<HeldoutSet> heldout_sets = default_heldout_sets();
+  // The older form, `[scenarios] heldout = [...]`: when not empty, one set named "heldout"
+  // that replaces heldout_sets (a file giving it non-empty together with [[heldout]] is
+  // an error). A file with `[scenarios] heldout` and no [[heldout]] has no other sets.
+  std::vector<std::string> heldout_scenarios;
+  int episodes_per_iteration = 1;  // per training scenario
+  double episode_length_m = 800;   // [m] of each training episode
+  int eval_episodes = 2;           // per scenario, for validation and for held-out evaluation
+  double eval_length_m = 800;      // [m] of each evaluation episode
   int traffic_vehicles = -1;    // overrides the scenarios' traffic when >= 0
 
   int iterations = 4;  // maximum number of DAgger iterations, iteration 0 included
@@ -60,14 +84,22 @@ struct DaggerConfig {
   // Early stop: when the relative L2 change of the parameters falls below this. 0 = off.
   double stop_param_change = 0.0;
 
-  std::string learner = "cnn";  // architecture of the DAgger learner (nets/arch.h)
+  // Architecture of the DAgger learner (nets/arch.h): by default the CNN with one output head
+  // per route command (measured against cnn:K=4 and cnn on validation: README).
+  std::string learner = "cnn:B=4";
   // Steering bins of the labels and of every fresh model: a name of bin_layout_named
   // (common/steering_bins.h): "default" (30 uniform bins to ±0.03 1/m) or "junction".
-  std::string bins = "default";
-  std::string mlp = "mlp:H=5";  // ALVINN's MLP, trained on the final aggregate ("" = none)
-  int epochs = 8;               // training epochs (the first training; warm starts too)
+  std::string bins = "junction";
+  // ALVINN's MLP (5 hidden units) with the route command, trained on the final aggregate
+  // ("" = none).
+  std::string mlp = "mlp:K=4";
+  int epochs = 8;  // training epochs (the first training; warm starts too)
   int mlp_epochs = 30;
   int batch = 64;
+  // Training threads (fixed shards of every batch, nets/trainer.h): the models are the same
+  // bit for bit for one thread count and backend, so it is a fixed number, never the
+  // machine's core count.
+  int train_threads = 2;
   double learning_rate = 1e-3;
   double mlp_learning_rate = 3e-3;
   double validation_fraction = 0.2;  // share of episodes held out of training (by episode)
@@ -88,6 +120,10 @@ struct DaggerConfig {
   bool baseline_bc = true;           // BC on as many expert labels as DAgger's final aggregate
   bool baseline_bc_recovery = true;  // BC with recovery views, same label budget
 };
+
+// The held-out sets the experiment evaluates: heldout_scenarios as one set "heldout" when
+// given, else heldout_sets (possibly none).
+std::vector<HeldoutSet> heldout_sets_of(const DaggerConfig& c);
 
 // The range of a config key ("training.epochs") as the key table declares it, for options
 // that mean the same (`alvinn train --epochs`). An unknown key is a bug (ALVINN_CHECK).

@@ -1,5 +1,6 @@
 #include "drive/dagger/dagger_steps.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -70,7 +71,9 @@ TrainSummary train_on_datasets(const std::vector<fs::path>& data, const TrainSpe
   cfg.epochs = spec.epochs;
   cfg.batch = spec.batch;
   cfg.seed = spec.seed;
-  cfg.threads = 1;  // bit-for-bit deterministic: a resumed run retrains to the same weights
+  // Fixed shards per thread: bit-for-bit deterministic for one thread count, so a resumed
+  // run retrains to the same weights.
+  cfg.threads = spec.threads;
   if (spec.over_ranks) cfg.ranks = process_ranks();
   cfg.optimizer.kind = nets::OptimizerKind::kAdam;
   cfg.optimizer.learning_rate = static_cast<float>(spec.learning_rate);
@@ -114,6 +117,50 @@ TrainSummary train_on_datasets(const std::vector<fs::path>& data, const TrainSpe
   return s;
 }
 
+EvalSummary summarise_evaluation(const EvalSet& set, const std::vector<EpisodeOutcome>& outcomes,
+                                 const std::string& policy, const std::string& label) {
+  EvalSummary sum;
+  sum.policy = policy;
+  for (std::size_t s = 0; s < set.scenarios.size(); ++s) {
+    sum.scenarios.push_back({set.scenarios[s].name, s < set.set_of.size() ? set.set_of[s] : "",
+                             {}, {}, {}});
+  }
+  for (const auto& o : outcomes) {
+    if (!o.ok) {
+      throw Error(label, "evaluation episode " + std::to_string(o.index) +
+                             " failed twice: " + (o.failures.empty() ? "" : o.failures.back()));
+    }
+    const auto s = static_cast<std::size_t>(o.index / std::max(1, set.episodes));
+    if (o.index < 0 || s >= sum.scenarios.size()) {
+      throw Error(label, "evaluation episode " + std::to_string(o.index) + " is not one of " +
+                             std::to_string(sum.scenarios.size() * set.episodes));
+    }
+    ScenarioEval& se = sum.scenarios[s];
+    se.seeds.push_back(o.seed);
+    se.episodes.push_back(o.result.metrics);
+    accumulate(se.total, o.result.metrics);
+    accumulate(sum.total, o.result.metrics);
+    if (o.index == 0) {
+      for (const auto& p : o.result.trajectory) {
+        sum.first_time_s.push_back(p.time_s);
+        sum.first_offset_m.push_back(p.lateral_offset_m);
+      }
+    }
+  }
+  return sum;
+}
+
+std::vector<SetEval> per_set(const EvalSummary& e) {
+  std::vector<SetEval> out;
+  for (const auto& se : e.scenarios) {
+    auto it = std::find_if(out.begin(), out.end(), [&](const SetEval& s) { return s.name == se.set; });
+    if (it == out.end()) it = out.insert(out.end(), SetEval{se.set, {}, {}});
+    it->scenarios.push_back(se.scenario);
+    accumulate(it->total, se.total);
+  }
+  return out;
+}
+
 EvalSummary evaluate_model(const std::string& model_file, const EvalSet& set,
                            const std::string& label) {
   struct Item {
@@ -150,30 +197,22 @@ EvalSummary evaluate_model(const std::string& model_file, const EvalSet& set,
                  m.km(), m.interventions, m.autonomy_pct());
   };
   const auto outcomes = run_across_ranks(seeds, set.workers, fn, progress);
-
-  EvalSummary sum;
-  sum.policy = model_file.empty() ? "expert" : fs::path(model_file).filename().string();
-  for (const auto& sc : set.scenarios) sum.scenarios.push_back({sc.name, {}, {}, {}});
-  for (const auto& o : outcomes) {
-    if (!o.ok) {
-      throw Error(label, "evaluation episode " + std::to_string(o.index) +
-                             " failed twice: " + (o.failures.empty() ? "" : o.failures.back()));
-    }
-    ScenarioEval& se = sum.scenarios[static_cast<std::size_t>(items[o.index].scenario)];
-    se.seeds.push_back(o.seed);
-    se.episodes.push_back(o.result.metrics);
-    accumulate(se.total, o.result.metrics);
-    accumulate(sum.total, o.result.metrics);
-    if (o.index == 0) {
-      for (const auto& p : o.result.trajectory) {
-        sum.first_time_s.push_back(p.time_s);
-        sum.first_offset_m.push_back(p.lateral_offset_m);
-      }
-    }
+  const EvalSummary sum = summarise_evaluation(
+      set, outcomes, model_file.empty() ? "expert" : fs::path(model_file).filename().string(),
+      label);
+  // One line per held-out set (never pooled); validation has one set without a name.
+  for (const SetEval& se : per_set(sum)) {
+    const std::string name = se.name.empty() ? label : label + " [" + se.name + "]";
+    std::fprintf(stderr, "%s: %.2f km, %d interventions, %.2f per km, autonomy %.2f%%%s\n",
+                 name.c_str(), se.total.km(), se.total.interventions,
+                 se.total.interventions_per_km(), se.total.autonomy_pct(),
+                 se.total.junction_turns
+                     ? (", turn success " + std::to_string(se.total.junction_turns -
+                                                           se.total.missed_junction_turns) +
+                        "/" + std::to_string(se.total.junction_turns))
+                           .c_str()
+                     : "");
   }
-  std::fprintf(stderr, "%s: %.2f km, %d interventions, %.2f per km, autonomy %.2f%%\n",
-               label.c_str(), sum.total.km(), sum.total.interventions,
-               sum.total.interventions_per_km(), sum.total.autonomy_pct());
   return sum;
 }
 

@@ -10,6 +10,7 @@
 
 #include "common/steering_bins.h"
 #include "drive/episodes/monitor.h"
+#include "drive/episodes/stats.h"
 #include "drive/world/scenario.h"
 
 namespace alvinn::drive {
@@ -20,6 +21,7 @@ struct TrainSpec {
   std::string warm_start;    // model file to continue from ("" = fresh initialisation)
   int epochs = 8;
   int batch = 64;
+  int threads = 1;  // training threads (bit-for-bit results for one count)
   double learning_rate = 1e-3;
   std::uint64_t seed = 1;  // initialisation, shuffling and the episode split
   double validation_fraction = 0.2;
@@ -46,7 +48,7 @@ struct TrainSummary {
 };
 
 // Trains on every counted episode of `data` and writes `model_out` (atomically).
-// Deterministic given its inputs (one GEMM thread, seeded). Progress lines on stderr start
+// Deterministic given its inputs (spec.threads fixed shards, seeded). Progress lines on stderr start
 // with `label`. Throws alvinn::Error on bad data or spec.
 TrainSummary train_on_datasets(const std::vector<std::filesystem::path>& data,
                                const TrainSpec& spec, const std::filesystem::path& model_out,
@@ -55,6 +57,7 @@ TrainSummary train_on_datasets(const std::vector<std::filesystem::path>& data,
 // Metrics of a policy on one scenario.
 struct ScenarioEval {
   std::string scenario;
+  std::string set;  // the held-out set it belongs to (dagger_config.h), "" for validation
   std::vector<std::uint64_t> seeds;
   std::vector<EpisodeMetrics> episodes;
   EpisodeMetrics total;
@@ -69,9 +72,22 @@ struct EvalSummary {
   std::vector<double> first_time_s, first_offset_m;  // [s], [m] signed
 };
 
+// The metrics of one held-out set (or of validation): its scenarios' totals summed, never
+// pooled with another set's.
+struct SetEval {
+  std::string name;                    // "" for scenarios without a set (validation)
+  std::vector<std::string> scenarios;  // in evaluation order
+  EpisodeMetrics total;
+};
+
+// The sets of `e`, in the order their first scenario appears; each scenario in its own
+// set's total only.
+std::vector<SetEval> per_set(const EvalSummary& e);
+
 // One evaluation set: built scenarios, episodes per scenario, and the seed purpose.
 struct EvalSet {
   std::vector<Scenario> scenarios;  // converted (convert_network)
+  std::vector<std::string> set_of;  // per scenario, its held-out set's name (empty: none)
   int episodes = 2;
   double length_m = 1000;  // [m]
   int traffic = -1;
@@ -79,6 +95,12 @@ struct EvalSet {
   std::string purpose = "validation";  // seeds: episode_seed(run_seed, purpose, 0, s, e)
   int workers = 2;
 };
+
+// The summary of the outcomes of `set`'s episodes (outcome index = scenario * episodes +
+// episode, as evaluate_model numbers them) for `policy`. Throws alvinn::Error(label) when an
+// outcome has no result.
+EvalSummary summarise_evaluation(const EvalSet& set, const std::vector<EpisodeOutcome>& outcomes,
+                                 const std::string& policy, const std::string& label);
 
 // Drives `model_file` ("" = the expert) with beta = 0 on every episode of `set` (worker
 // processes). Throws alvinn::Error when an episode fails twice.

@@ -14,12 +14,32 @@ using nlohmann::json;
 namespace alvinn::drive {
 namespace {
 
+json brief(const EpisodeMetrics& m) {
+  json j = {{"km", m.km()},
+            {"interventions", m.interventions},
+            {"interventions_per_km", m.interventions_per_km()},
+            {"autonomy_pct", m.autonomy_pct()},
+            {"mean_abs_offset_m", m.mean_abs_offset_m()},
+            {"junction_turns", m.junction_turns},
+            {"route_completion", m.route_completion()}};
+  if (m.junction_turns) j["turn_success"] = m.turn_success();
+  return j;
+}
+
+// The evaluation's total, and with held-out sets one entry per set (never pooled).
 json eval_brief(const EvalSummary& e) {
-  return {{"km", e.total.km()},
-          {"interventions", e.total.interventions},
-          {"interventions_per_km", e.total.interventions_per_km()},
-          {"autonomy_pct", e.total.autonomy_pct()},
-          {"mean_abs_offset_m", e.total.mean_abs_offset_m()}};
+  json j = brief(e.total);
+  const std::vector<SetEval> sets = per_set(e);
+  if (sets.size() > 1 || (sets.size() == 1 && !sets[0].name.empty())) {
+    json per = json::array();
+    for (const auto& s : sets) {
+      json b = brief(s.total);
+      b["set"] = s.name;
+      per.push_back(std::move(b));
+    }
+    j["sets"] = std::move(per);
+  }
+  return j;
 }
 
 }  // namespace
@@ -189,8 +209,9 @@ void write_eval_summary(const fs::path& file, const EvalSummary& s) {
       e["seed"] = se.seeds[i];
       eps.push_back(e);
     }
-    scen.push_back(
-        {{"scenario", se.scenario}, {"total", metrics_to_json(se.total)}, {"episodes", eps}});
+    json sj = {{"scenario", se.scenario}, {"total", metrics_to_json(se.total)}, {"episodes", eps}};
+    if (!se.set.empty()) sj["set"] = se.set;
+    scen.push_back(std::move(sj));
   }
   j["scenarios"] = scen;
   j["first_episode"] = {{"time_s", s.first_time_s}, {"lateral_offset_m", s.first_offset_m}};
@@ -206,6 +227,7 @@ EvalSummary read_eval_summary(const fs::path& file) {
     for (const auto& sj : j.at("scenarios")) {
       ScenarioEval se;
       se.scenario = sj.at("scenario").get<std::string>();
+      if (sj.contains("set")) se.set = sj.at("set").get<std::string>();  // absent before sets
       se.total = metrics_from_json(sj.at("total"));
       for (const auto& e : sj.at("episodes")) {
         se.episodes.push_back(metrics_from_json(e));

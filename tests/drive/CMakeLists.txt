@@ -46,7 +46,8 @@ alvinn_add_test(drive_workers_test
   SOURCES episodes/workers_test.cpp
   LIBS alvinn::drive nlohmann_json::nlohmann_json)
 alvinn_add_test(drive_dagger_test
-  SOURCES dagger/dagger_config_test.cpp dagger/run_folder_test.cpp dagger/training_input_test.cpp
+  SOURCES dagger/dagger_config_test.cpp dagger/per_set_test.cpp dagger/run_folder_test.cpp
+    dagger/training_input_test.cpp
   LIBS alvinn::drive)
 alvinn_add_test(drive_suites_test
   SOURCES suites/suite_score_test.cpp suites/suite_test.cpp

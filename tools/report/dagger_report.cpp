@@ -2,11 +2,16 @@
 
 #include <cmath>
 #include <cstdio>
+#include <iterator>
+#include <utility>
 #include <sstream>
 
 #include "common/error.h"
 #include "common/text_file.h"
 #include "drive/dagger/dagger_steps.h"
+#include "drive/episodes/stats.h"
+#include "drive/world/generated_networks.h"
+#include "drive/world/scenario.h"
 #include "tools/report/line_chart.h"
 #include "tools/report/report_doc.h"
 
@@ -41,19 +46,36 @@ ChartSeries offset_series(const std::string& label, const drive::EvalSummary& e,
 
 }  // namespace
 
+std::vector<EvalRow> eval_rows(const drive::PolicyResult& p) {
+  std::vector<EvalRow> rows = {{"validation", p.validation.total}};
+  for (const auto& set : drive::per_set(p.heldout)) {
+    rows.push_back({set.name.empty() ? "held-out" : "held-out " + set.name, set.total});
+  }
+  return rows;
+}
+
+std::string turn_success_text(const drive::EpisodeMetrics& m) {
+  if (m.junction_turns == 0) return "-";
+  return fmt("%.1f", 100.0 * m.turn_success());
+}
+
 std::string dagger_results_table(const drive::DaggerSummary& s) {
   std::ostringstream os;
-  char line[256];
-  std::snprintf(line, sizeof line, "%-22s %8s | %9s %9s %9s | %9s %9s %9s\n", "policy", "labels",
-                "val km", "int/km", "auton %", "held km", "int/km", "auton %");
+  char line[320];
+  std::snprintf(line, sizeof line, "%-22s %8s | %-20s %8s %8s %8s %6s %7s %7s\n", "policy",
+                "labels", "set", "km", "int/km", "auton %", "turns", "turn %", "route %");
   os << line;
   for (const auto& p : s.policies) {
-    std::snprintf(line, sizeof line, "%-22s %8zu | %9.2f %9.2f %9.2f | %9.2f %9.2f %9.2f\n",
-                  p.name.c_str(), p.labels, p.validation.total.km(),
-                  p.validation.total.interventions_per_km(), p.validation.total.autonomy_pct(),
-                  p.heldout.total.km(), p.heldout.total.interventions_per_km(),
-                  p.heldout.total.autonomy_pct());
-    os << line;
+    bool first = true;
+    for (const auto& r : eval_rows(p)) {
+      const std::string labels = first ? std::to_string(p.labels) : "";
+      std::snprintf(line, sizeof line, "%-22s %8s | %-20s %8.2f %8.2f %8.2f %6d %7s %7.1f\n",
+                    first ? p.name.c_str() : "", labels.c_str(), r.set.c_str(), r.m.km(),
+                    r.m.interventions_per_km(), r.m.autonomy_pct(), r.m.junction_turns,
+                    turn_success_text(r.m).c_str(), 100.0 * r.m.route_completion());
+      os << line;
+      first = false;
+    }
   }
   return os.str();
 }
@@ -64,38 +86,60 @@ void write_dagger_report(const fs::path& run_dir, const drive::DaggerConfig& c,
   const auto* bcr = find_policy(s, "BC + recovery");
   const auto* dg = find_policy(s, "DAgger " + c.learner);
   const auto* mlp = c.mlp.empty() ? nullptr : find_policy(s, "DAgger " + c.mlp);
+  // The held-out sets' names, as the evaluations carry them (one entry "" without sets).
+  std::vector<std::string> sets;
+  if (!s.iterations.empty()) {
+    for (const auto& set : drive::per_set(s.iterations.front().heldout)) sets.push_back(set.name);
+  }
+  const auto set_total = [](const drive::EvalSummary& e, const std::string& name) {
+    for (const auto& set : drive::per_set(e))
+      if (set.name == name) return set.total;
+    return drive::EpisodeMetrics{};
+  };
+  const auto held_label = [](const std::string& name) {
+    return name.empty() ? std::string("held-out") : "held-out " + name;
+  };
+  const unsigned kSetRgb[] = {0x1f77b4, 0x9467bd, 0x8c564b, 0xe377c2, 0x17becf, 0xbcbd22};
+  const auto set_rgb = [&](std::size_t i) { return kSetRgb[i % std::size(kSetRgb)]; };
 
-  // Interventions/km and autonomy against iteration, baselines as dashed lines.
+  // Interventions/km and autonomy against iteration (one line per held-out set), baselines as
+  // dashed lines.
   std::vector<double> it;
   for (const auto& m : s.iterations) it.push_back(m.iteration);
-  auto per_iter = [&](bool heldout, bool autonomy) {
+  auto per_iter = [&](const std::string* set, bool autonomy) {
     std::vector<double> y;
     for (const auto& m : s.iterations) {
-      const auto& t = (heldout ? m.heldout : m.validation).total;
+      const drive::EpisodeMetrics t = set ? set_total(m.heldout, *set) : m.validation.total;
       y.push_back(autonomy ? t.autonomy_pct() : t.interventions_per_km());
     }
     return y;
   };
-  auto flat = [&](const drive::PolicyResult* p, bool autonomy, const std::string& label,
-                  unsigned rgb) {
+  auto flat = [&](const drive::PolicyResult* p, const std::string& set, bool autonomy,
+                  const std::string& label, unsigned rgb) {
     ChartSeries b;
     b.label = label;
     b.rgb = rgb;
     b.dashed = true;
     b.markers = false;
-    const double v =
-        autonomy ? p->heldout.total.autonomy_pct() : p->heldout.total.interventions_per_km();
+    const drive::EpisodeMetrics t = set_total(p->heldout, set);
+    const double v = autonomy ? t.autonomy_pct() : t.interventions_per_km();
     b.x = {it.front(), std::max(it.back(), it.front() + 1)};
     b.y = {v, v};
     return b;
   };
   for (bool autonomy : {false, true}) {
     std::vector<ChartSeries> series;
-    series.push_back({"DAgger " + c.learner + " held-out", it, per_iter(true, autonomy), 0x1f77b4});
+    for (std::size_t k = 0; k < sets.size(); ++k) {
+      series.push_back({"DAgger " + c.learner + " " + held_label(sets[k]), it,
+                        per_iter(&sets[k], autonomy), set_rgb(k)});
+    }
     series.push_back(
-        {"DAgger " + c.learner + " validation", it, per_iter(false, autonomy), 0x2ca02c});
-    if (bc) series.push_back(flat(bc, autonomy, "BC held-out (same labels)", 0xd62728));
-    if (bcr) series.push_back(flat(bcr, autonomy, "BC + recovery held-out", 0xff7f0e));
+        {"DAgger " + c.learner + " validation", it, per_iter(nullptr, autonomy), 0x2ca02c});
+    for (const auto& set : sets) {
+      const std::string what = set.empty() ? "" : " " + set;
+      if (bc) series.push_back(flat(bc, set, autonomy, "BC" + what + " (same labels)", 0xd62728));
+      if (bcr) series.push_back(flat(bcr, set, autonomy, "BC + recovery" + what, 0xff7f0e));
+    }
     ChartSpec spec;
     spec.title =
         autonomy ? "Autonomy vs DAgger iteration" : "Interventions per km vs DAgger iteration";
@@ -134,38 +178,72 @@ void write_dagger_report(const fs::path& run_dir, const drive::DaggerConfig& c,
   std::ostringstream intro;
   intro << "Training scenarios:";
   for (const auto& n : c.train_scenarios) intro << " " << n;
-  intro << "; held-out scenarios:";
-  for (const auto& n : c.heldout_scenarios) intro << " " << n;
-  intro << ". Learner `" << c.learner << "`, beta schedule " << drive::beta_kind_name(c.beta.kind)
-        << ", " << s.iterations.size() << " iteration(s), best on validation: iteration "
-        << s.best_iteration << ". Evaluation drives with beta = 0; validation = training scenarios "
-        << "on other seeds (" << c.eval_episodes << " episodes each, " << c.eval_length_m
-        << " m), held-out = the held-out scenarios. Baselines are trained on the same number of "
-        << "expert labels as DAgger's final aggregate (recovery views count as labels).";
+  const auto held = drive::heldout_sets_of(c);
+  if (held.empty()) {
+    intro << "; no held-out sets: held-out = the training scenarios on fresh seeds";
+  }
+  for (const auto& set : held) {
+    intro << "; held-out set " << set.name << ":";
+    for (const auto& n : set.scenarios) intro << " " << n;
+  }
+  intro << ". Learner `" << c.learner << "`, bins " << c.bins << ", beta schedule "
+        << drive::beta_kind_name(c.beta.kind) << ", " << s.iterations.size()
+        << " iteration(s), best on validation: iteration " << s.best_iteration
+        << ". Evaluation drives with beta = 0; validation = training scenarios on other seeds ("
+        << c.eval_episodes << " episodes each, " << c.eval_length_m
+        << " m); each held-out set is reported on its own line, never pooled. Baselines are "
+        << "trained on the same number of expert labels as DAgger's final aggregate (recovery "
+        << "views count as labels). Turn success = share of the route's junction turns (junctions "
+        << "with a choice) taken without a missed turn; route completion = share of the episode "
+        << "driven before its first missed turn.";
   doc.paragraph(intro.str());
   doc.heading("Results");
   doc.pre(dagger_results_table(s));
-  if (bc && dg) {
-    const double b = bc->heldout.total.interventions_per_km();
-    const double d = dg->heldout.total.interventions_per_km();
-    const bool ratio_ok = b > 0 ? d <= b / 3.0 : d == 0;
-    doc.paragraph("Targets (measured, held-out):");
-    std::vector<std::string> targets = {
-        "BC has interventions on the held-out evaluation: " +
-            std::string(bc->heldout.total.interventions > 0 ? "yes" : "**no**") + " (" +
-            std::to_string(bc->heldout.total.interventions) + ").",
-        "DAgger interventions/km <= 1/3 of BC's: " + std::string(ratio_ok ? "met" : "**missed**") +
-            " (" + fmt("%.2f", d) + " vs " + fmt("%.2f", b) + ").",
-        "DAgger autonomy >= 99%: " +
-            std::string(dg->heldout.total.autonomy_pct() >= 99 ? "met" : "**missed**") + " (" +
-            fmt("%.2f", dg->heldout.total.autonomy_pct()) + "%)."};
-    if (mlp && !mlp->validation.scenarios.empty()) {
-      const auto& d0 = mlp->validation.scenarios.front();
+  if (dg) {
+    // Issue 16's targets, one line per held-out set.
+    std::vector<std::string> targets;
+    const auto met = [](bool ok) { return std::string(ok ? "met" : "**missed**"); };
+    for (const auto& set : sets) {
+      const drive::EpisodeMetrics d = set_total(dg->heldout, set);
+      const bool turns_ok = d.junction_turns == 0 || d.turn_success() >= 0.98;
       targets.push_back(
-          "ALVINN MLP autonomy >= 95% on the default track (" + d0.scenario +
-          ", validation seeds): " + (d0.total.autonomy_pct() >= 95 ? "met" : "**missed**") + " (" +
-          fmt("%.2f", d0.total.autonomy_pct()) + "%).");
+          "DAgger " + held_label(set) + ": autonomy >= 99%: " + met(d.autonomy_pct() >= 99) +
+          " (" + fmt("%.2f", d.autonomy_pct()) + "%); <= 0.5 int/km: " +
+          met(d.interventions_per_km() <= 0.5) + " (" + fmt("%.2f", d.interventions_per_km()) +
+          "); turn success >= 98%: " + met(turns_ok) + " (" + turn_success_text(d) + "% of " +
+          std::to_string(d.junction_turns) + " turns); route completion >= 98%: " +
+          met(d.route_completion() >= 0.98) + " (" + fmt("%.1f", 100.0 * d.route_completion()) +
+          "%).");
+      for (const auto& [base, factor] :
+           {std::pair{bc, 3.0}, std::pair{bcr, 2.0}}) {
+        if (!base) continue;
+        const double b = set_total(base->heldout, set).interventions_per_km();
+        const double x = d.interventions_per_km();
+        targets.push_back(base->name + " " + held_label(set) + ": int/km >= " +
+                          fmt("%.0f", factor) + "x DAgger's: " +
+                          met(x > 0 ? b >= factor * x : b > 0) + " (" + fmt("%.2f", b) + " vs " +
+                          fmt("%.2f", x) + ")" + (x == 0 && b == 0 ? ", both 0" : "") + ".");
+      }
     }
+    if (mlp) {
+      // The built-in (hand-made) tracks among the training scenarios, on validation seeds.
+      drive::EpisodeMetrics t;
+      std::string names;
+      for (std::size_t i = 0;
+           i < c.train_scenarios.size() && i < mlp->validation.scenarios.size(); ++i) {
+        const auto choice = drive::parse_scenario_choice(c.train_scenarios[i]);
+        drive::GeneratedSpec g;
+        if (drive::parse_generated_name(choice.scenario, g)) continue;
+        drive::accumulate(t, mlp->validation.scenarios[i].total);
+        names += (names.empty() ? "" : ", ") + mlp->validation.scenarios[i].scenario;
+      }
+      if (!names.empty()) {
+        targets.push_back("ALVINN MLP autonomy >= 95% on the built-in tracks (" + names +
+                          ", validation seeds): " + met(t.autonomy_pct() >= 95) + " (" +
+                          fmt("%.2f", t.autonomy_pct()) + "%).");
+      }
+    }
+    doc.paragraph("Targets (issue 16, measured, per held-out set):");
     doc.list(targets);
   }
   doc.chart("interventions per km", "dagger_iterations.png", "dagger_iterations.svg");
@@ -177,33 +255,43 @@ void write_dagger_report(const fs::path& run_dir, const drive::DaggerConfig& c,
       "An intervention resets the car on the lane centre (offset back to 0), so a sawtooth "
       "that reaches 1 m is a run of interventions.");
   doc.heading("Iterations");
-  ReportTable iterations{
-      {"iter", "beta", "new labels", "aggregate", "disagreement", "param change", "train s",
-       "val int/km", "val autonomy %", "held-out int/km", "held-out autonomy %"},
-      {}};
+  ReportTable iterations{{"iter", "beta", "new labels", "aggregate", "disagreement",
+                          "param change", "train s", "val int/km", "val autonomy %"},
+                         {}};
+  for (const auto& set : sets) {
+    iterations.header.push_back(held_label(set) + " int/km");
+    iterations.header.push_back(held_label(set) + " autonomy %");
+  }
   for (const auto& m : s.iterations) {
-    iterations.rows.push_back({std::to_string(m.iteration), fmt("%.3f", m.beta),
-                               std::to_string(m.new_labels), std::to_string(m.total_labels),
-                               fmt("%.3f", m.disagreement), fmt("%.4f", m.train.param_change),
-                               fmt("%.1f", m.train.seconds),
-                               fmt("%.2f", m.validation.total.interventions_per_km()),
-                               fmt("%.2f", m.validation.total.autonomy_pct()),
-                               fmt("%.2f", m.heldout.total.interventions_per_km()),
-                               fmt("%.2f", m.heldout.total.autonomy_pct())});
+    std::vector<std::string> row = {std::to_string(m.iteration), fmt("%.3f", m.beta),
+                                    std::to_string(m.new_labels), std::to_string(m.total_labels),
+                                    fmt("%.3f", m.disagreement), fmt("%.4f", m.train.param_change),
+                                    fmt("%.1f", m.train.seconds),
+                                    fmt("%.2f", m.validation.total.interventions_per_km()),
+                                    fmt("%.2f", m.validation.total.autonomy_pct())};
+    for (const auto& set : sets) {
+      const drive::EpisodeMetrics t = set_total(m.heldout, set);
+      row.push_back(fmt("%.2f", t.interventions_per_km()));
+      row.push_back(fmt("%.2f", t.autonomy_pct()));
+    }
+    iterations.rows.push_back(std::move(row));
   }
   doc.table(iterations);
   doc.paragraph("Stop: " + s.iterations.back().stop_reason + ".");
   doc.heading("Per scenario");
   ReportTable scenarios{{"policy", "set", "scenario", "km", "interventions", "int/km", "autonomy %",
-                         "mean abs offset m"},
+                         "turns", "missed turns", "route %", "mean abs offset m"},
                         {}};
   for (const auto& p : s.policies) {
     for (int h = 0; h < 2; ++h) {
       for (const auto& sc : (h ? p.heldout : p.validation).scenarios) {
         scenarios.rows.push_back(
-            {p.name, h ? "held-out" : "validation", sc.scenario, fmt("%.2f", sc.total.km()),
-             std::to_string(sc.total.interventions), fmt("%.2f", sc.total.interventions_per_km()),
-             fmt("%.2f", sc.total.autonomy_pct()), fmt("%.3f", sc.total.mean_abs_offset_m())});
+            {p.name, h ? held_label(sc.set) : "validation", sc.scenario,
+             fmt("%.2f", sc.total.km()), std::to_string(sc.total.interventions),
+             fmt("%.2f", sc.total.interventions_per_km()), fmt("%.2f", sc.total.autonomy_pct()),
+             std::to_string(sc.total.junction_turns), std::to_string(sc.total.missed_junction_turns),
+             fmt("%.1f", 100.0 * sc.total.route_completion()),
+             fmt("%.3f", sc.total.mean_abs_offset_m())});
       }
     }
   }

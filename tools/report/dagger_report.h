@@ -6,13 +6,28 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "drive/dagger/dagger.h"
 #include "drive/dagger/dagger_config.h"
 
 namespace alvinn::tools {
 
-// The final results as a fixed-width text table (also embedded in report.md).
+// One row of the results: validation, or one held-out set (never pooled with another).
+struct EvalRow {
+  std::string set;  // "validation", "held-out NAME" ("held-out" without sets)
+  drive::EpisodeMetrics m;
+};
+
+// A policy's rows: validation, then each held-out set in the config's order.
+std::vector<EvalRow> eval_rows(const drive::PolicyResult& p);
+
+// Turn success as a percentage with one decimal, "-" without junction turns.
+std::string turn_success_text(const drive::EpisodeMetrics& m);
+
+// The final results as a fixed-width text table (also embedded in report.md): one line per
+// policy and set (validation, each held-out set), with interventions/km, autonomy, junction
+// turns, turn success and route completion.
 std::string dagger_results_table(const drive::DaggerSummary& s);
 
 // Writes RUN/report.md, RUN/report.html, and as .png and .svg RUN/dagger_iterations,

@@ -24,7 +24,7 @@ std::string error_of(const std::string& text) {
 TEST(DaggerConfig, EmptyTextGivesTheValidDefaults) {
   const DaggerConfig c = parse_dagger_config("", "empty.toml");
   EXPECT_TRUE(dagger_config_problems(c).empty());
-  EXPECT_EQ(c.learner, "cnn");
+  EXPECT_EQ(c.learner, "cnn:B=4");
   EXPECT_EQ(c.beta.kind, BetaKind::kIndicator);
   EXPECT_FALSE(c.train_scenarios.empty());
 }
@@ -144,6 +144,111 @@ TEST(BetaSchedule, IndicatorExponentialAndLinear) {
   EXPECT_DOUBLE_EQ(beta_at(s, 1), 0.75);
   EXPECT_DOUBLE_EQ(beta_at(s, 4), 0.0);
   EXPECT_DOUBLE_EQ(beta_at(s, 9), 0.0);
+}
+
+}  // namespace
+}  // namespace alvinn::drive
+
+namespace alvinn::drive {
+namespace {
+
+// Held-out sets (issue 16): named sets, in their order, each reported on its own.
+
+TEST(HeldoutSets, TheDefaultsAreTheSetsDocsHeldoutRegistered) {
+  const DaggerConfig c = parse_dagger_config("", "empty.toml");
+  const std::vector<HeldoutSet> sets = heldout_sets_of(c);
+  ASSERT_EQ(sets.size(), 3u);
+  EXPECT_EQ(sets[0].name, "track");
+  EXPECT_EQ(sets[0].scenarios, std::vector<std::string>{"boulevard"});
+  EXPECT_EQ(sets[1].name, "seeds");
+  EXPECT_EQ(sets[1].scenarios,
+            (std::vector<std::string>{"grid:101", "grid:102", "grid:103", "grid:104", "grid:105",
+                                      "random:101", "random:102", "random:103", "random:104",
+                                      "random:105"}));
+  EXPECT_EQ(sets[2].name, "family");
+  EXPECT_EQ(sets[2].scenarios, (std::vector<std::string>{"spider:101", "spider:102", "spider:103",
+                                                         "spider:104", "spider:105"}));
+  // docs/HELDOUT.md: no held-out seed below 100, and the family is never trained on.
+  for (const auto& set : sets) {
+    for (const auto& s : set.scenarios) {
+      for (const auto& t : c.train_scenarios) EXPECT_NE(s, t);
+      const auto colon = s.find(':');
+      if (colon != std::string::npos) {
+        EXPECT_GE(std::stoi(s.substr(colon + 1)), 100) << s;
+      }
+    }
+  }
+  for (const auto& t : c.train_scenarios) EXPECT_EQ(t.rfind("spider", 0), std::string::npos) << t;
+}
+
+TEST(HeldoutSets, ReadInTheirOrderAndWrittenBackTheSame) {
+  const std::string text =
+      "[scenarios]\ntrain = ['oval']\n"
+      "[[heldout]]\nname = 'zeta'\nscenarios = ['grid:201', 'random:202']\n"
+      "[[heldout]]\nname = 'alpha'\nscenarios = ['boulevard']\n";
+  const DaggerConfig c = parse_dagger_config(text, "sets.toml");
+  ASSERT_EQ(c.heldout_sets.size(), 2u);
+  EXPECT_EQ(c.heldout_sets[0].name, "zeta");  // the file's order, not sorted
+  EXPECT_EQ(c.heldout_sets[0].scenarios, (std::vector<std::string>{"grid:201", "random:202"}));
+  EXPECT_EQ(c.heldout_sets[1].name, "alpha");
+  const std::string toml = dagger_config_to_toml(c);
+  const DaggerConfig r = parse_dagger_config(toml, "round.toml");
+  EXPECT_EQ(dagger_config_to_toml(r), toml);
+  ASSERT_EQ(heldout_sets_of(r).size(), 2u);
+  EXPECT_EQ(heldout_sets_of(r)[1].scenarios, std::vector<std::string>{"boulevard"});
+  // --print-config's text too.
+  EXPECT_EQ(dagger_config_to_toml(parse_dagger_config(dagger_config_to_toml(c, true), "h.toml")),
+            toml);
+}
+
+TEST(HeldoutSets, TheOlderListStillParsesAsOneSet) {
+  const DaggerConfig one =
+      parse_dagger_config("[scenarios]\ntrain = ['oval']\nheldout = ['boulevard']\n", "old.toml");
+  const auto sets = heldout_sets_of(one);
+  ASSERT_EQ(sets.size(), 1u);
+  EXPECT_EQ(sets[0].name, "heldout");
+  EXPECT_EQ(sets[0].scenarios, std::vector<std::string>{"boulevard"});
+  // An empty list means no held-out scenarios, as before (not the default sets).
+  const DaggerConfig none =
+      parse_dagger_config("[scenarios]\ntrain = ['oval']\nheldout = []\n", "old.toml");
+  EXPECT_TRUE(heldout_sets_of(none).empty());
+  // Both round-trip.
+  for (const DaggerConfig* c : {&one, &none}) {
+    const DaggerConfig r = parse_dagger_config(dagger_config_to_toml(*c), "round.toml");
+    EXPECT_EQ(heldout_sets_of(r).size(), heldout_sets_of(*c).size());
+    EXPECT_EQ(dagger_config_to_toml(r), dagger_config_to_toml(*c));
+  }
+}
+
+TEST(HeldoutSets, BadSetsAreOneErrorNamingTheFileWithEveryProblem) {
+  const std::string msg = error_of(
+      "[scenarios]\ntrain = ['oval', 'grid:1']\nheldout = ['boulevard']\n"
+      "[[heldout]]\nname = 'a|b'\nscenarios = ['grid:1']\n"
+      "[[heldout]]\nname = 'seeds'\nscenarios = ['random:101', 7]\ncolour = 'red'\n"
+      "[[heldout]]\nscenarios = ['random:101']\n"
+      "[[heldout]]\nname = 'empty'\nscenarios = []\n"
+      "[[heldout]]\nname = 'seeds'\nscenarios = ['spider:101', 'boulevard:lane=x']\n");
+  EXPECT_EQ(msg.rfind("bad.toml", 0), 0u) << msg;
+  for (const char* p : {"scenarios.heldout and [[heldout]] both give held-out scenarios",
+                        "heldout set 'a|b': a name is",
+                        "scenario 'grid:1' is both trained on and held out",
+                        "heldout[1].scenarios: expected an array of scenario names",
+                        "unknown key 'heldout[1].colour'", "heldout[2].name: expected a string",
+                        "held-out scenario 'random:101' is in two held-out sets",
+                        "heldout set 'empty' names no scenario", "heldout set 'seeds' is given twice",
+                        "scenario 'boulevard:lane=x': expected NAME or NAME:lane=N"}) {
+    EXPECT_NE(msg.find(p), std::string::npos) << "missing '" << p << "' in: " << msg;
+  }
+  const std::string not_tables = error_of("[scenarios]\ntrain = ['oval']\nheldout2 = 1\n"
+                                          "[heldout]\nseeds = ['grid:101']\n");
+  EXPECT_NE(not_tables.find("heldout: expected [[heldout]] tables"), std::string::npos)
+      << not_tables;
+}
+
+TEST(HeldoutSets, TrainingThreadsAreAFixedKeyDefaultingToTwo) {
+  EXPECT_EQ(parse_dagger_config("", "e.toml").train_threads, 2);
+  EXPECT_EQ(parse_dagger_config("[training]\nthreads = 1\n", "e.toml").train_threads, 1);
+  EXPECT_NE(error_of("[training]\nthreads = 0\n").find("training.threads"), std::string::npos);
 }
 
 }  // namespace
