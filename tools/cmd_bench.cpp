@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "common/error.h"
@@ -110,8 +111,16 @@ void run_bench(const BenchArgs& args) {
   ScratchDir work("bench");  // the suite's networks
   const auto scenarios = drive::prepare_suite(suite, work.path());
   const auto outcomes = drive::run_suite(suite, scenarios, opt);
-  const std::string text =
+  std::string text =
       leaderboard::results_json(suite, who, outcomes, args.workers, leaderboard::utc_now());
+  {
+    // Where it ran, beside when: the unhashed "run" block gets the rank count (1 without
+    // mpirun; `workers` there is per rank), which, like the timestamp, is no part of the
+    // results: the file of `mpirun -np N` differs from the plain command's in these alone.
+    auto j = nlohmann::json::parse(text);
+    j["run"]["ranks"] = process_rank_count();
+    text = j.dump(1) + "\n";
+  }
 
   if (writer) write_file_atomically(args.out, text);
 
