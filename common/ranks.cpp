@@ -1,6 +1,7 @@
 #include "common/ranks.h"
 
 #include <cstring>
+#include <utility>
 
 #include "common/error.h"
 
@@ -9,6 +10,7 @@ namespace {
 Ranks* g_ranks = nullptr;
 RankTraffic g_traffic;
 bool g_agreed_stop = false;
+SharedPathFn g_shared_path;
 }  // namespace
 
 Ranks* process_ranks() { return g_ranks; }
@@ -17,6 +19,8 @@ int process_rank() { return g_ranks ? g_ranks->rank() : 0; }
 int process_rank_count() { return g_ranks ? g_ranks->size() : 1; }
 RankTraffic& rank_traffic() { return g_traffic; }
 bool& ranks_agreed_to_stop() { return g_agreed_stop; }
+void set_shared_output_path(SharedPathFn fn) { g_shared_path = std::move(fn); }
+const SharedPathFn& shared_output_path() { return g_shared_path; }
 
 void append_field(std::string& out, std::string_view field) {
   const std::uint64_t n = field.size();

@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -40,16 +41,30 @@ int process_rank_count();
 // (sent + received by this rank): rank 0 prints it in the command's summary. Atomic: ranks
 // stood in for by threads (tests) count into the same process.
 struct RankTraffic {
-  std::atomic<std::uint64_t> episode_bytes{0};   // episode files and results
-  std::atomic<std::uint64_t> gradient_bytes{0};  // training gradients
-  std::atomic<std::uint64_t> sync_bytes{0};      // run-folder snapshots (--resume, appending)
-  std::atomic<std::uint64_t> gradient_steps{0};  // training steps whose gradients crossed
+  std::atomic<std::uint64_t> episode_bytes{0};    // episode files and results
+  std::atomic<std::uint64_t> gradient_bytes{0};   // training gradients
+  std::atomic<std::uint64_t> sync_bytes{0};       // run-folder snapshots (--resume, appending)
+  std::atomic<std::uint64_t> gradient_steps{0};   // training steps whose gradients crossed
+  std::atomic<std::uint64_t> shared_fs_bytes{0};  // files passed through a shared file system
+  // Time inside the exchanges [ns] (waiting for the other ranks, then moving the bytes): all
+  // of them (counted by the Ranks), and those after a batch of episodes (by their caller).
+  // A rank that waits long there was idle while another worked.
+  std::atomic<std::uint64_t> exchange_ns{0};
+  std::atomic<std::uint64_t> episode_exchange_ns{0};
 };
 RankTraffic& rank_traffic();
 
 // Set when the ranks agreed to stop on an error that every rank throws (a rank's episode
 // failed: all of them know it); main then ends every rank cleanly instead of aborting.
 bool& ranks_agreed_to_stop();
+
+// A shared file system (ALVINN_SHARED_FS=1, tools/mpi/rank_folders.h): the path of rank 0's
+// output (on the file system every rank sees) for this rank's own output path `local`; empty
+// (the default) when the ranks share none, and the episode files then cross as bytes in the
+// exchanges. Installed once, from main, before any work, on every rank alike.
+using SharedPathFn = std::function<std::string(const std::string& local)>;
+void set_shared_output_path(SharedPathFn fn);
+const SharedPathFn& shared_output_path();
 
 // Length-prefixed fields, the one wire format of the exchanges: append `field` to `out`;
 // take the next field off the front of `in` (alvinn::Error when `in` is cut short).

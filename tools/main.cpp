@@ -12,6 +12,7 @@
 #include <string>
 
 #include "common/error.h"
+#include "common/hash.h"
 #include "common/ranks.h"
 #include "nets/isa.h"
 #include "tools/commands.h"
@@ -48,17 +49,37 @@ void quiet_other_ranks() {
   }
 }
 
+// How long a failed rank waits to learn whether every rank failed [s] (they fail at the same
+// step, a moment apart; a rank that fails alone ends the run this much later).
+constexpr double kErrorAgreementSeconds = 10;
+
 // Reports an error and gives main's exit code. Under ranks: an error that every rank throws
-// alike (the ranks agreed to stop) is printed by rank 0 and each rank ends cleanly; an error
-// of this rank alone is printed with its rank and host and ends every rank (MPI_Abort), so
-// that none waits for it forever.
-int report(alvinn::tools::MpiSession* mpi, int code, const std::string& text) {
+// alike (the ranks agreed to stop) is printed by rank 0 and each rank ends cleanly; so is one
+// that every rank hits on its own (a bad option, a missing input: the ranks run the same
+// steps), found by comparing the messages' hashes, each rank saying its own only when it
+// differs from rank 0's; an error of this rank alone is printed with its rank and host and
+// ends every rank (MPI_Abort), so that none waits for it forever.
+int report(alvinn::tools::MpiSession* mpi, int code, const std::string& message) {
   if (alvinn::process_rank_count() > 1 && !alvinn::ranks_agreed_to_stop()) {
     const alvinn::Ranks& r = *alvinn::process_ranks();
+    // The path of rank 0's output, not of this rank's replica of it.
+    const std::string text = alvinn::tools::without_replica_root(message);
+    const auto all = mpi->gather_errors(alvinn::fnv1a64_text(text), kErrorAgreementSeconds);
+    if (all) {
+      const auto me = static_cast<std::size_t>(r.rank());
+      if (me == 0) {
+        std::fprintf(stderr, "alvinn: %s\n", text.c_str());
+      } else if ((*all)[me] != (*all)[0]) {
+        dprintf(g_error_fd, "alvinn: error on rank %d of %d (host %s): %s\n", r.rank(), r.size(),
+                r.host().c_str(), text.c_str());
+      }
+      return code;
+    }
     dprintf(g_error_fd, "alvinn: error on rank %d of %d (host %s): %s\n", r.rank(), r.size(),
             r.host().c_str(), text.c_str());
     mpi->abort_all(code);
   }
+  const std::string& text = message;
   if (alvinn::process_rank() == 0) std::fprintf(stderr, "alvinn: %s\n", text.c_str());
   return code;
 }
@@ -99,6 +120,8 @@ int main(int argc, char** argv) {
     if (alvinn::process_rank_count() > 1) {
       alvinn::tools::check_command_runs_across_ranks(subcommand_of(app, argc, argv));
       quiet_other_ranks();
+      // ALVINN_SHARED_FS: the ranks agree on it before any work.
+      alvinn::tools::setup_shared_filesystem();
     }
     app.parse(argc, argv);
     std::fputs(alvinn::tools::rank_traffic_summary().c_str(), stderr);

@@ -59,11 +59,19 @@ Result run(const std::string& cmd, const fs::path& log) {
   return r;
 }
 
-// A results file without the one field that differs between runs: its creation time.
+// A results file without the fields that say when and on how many ranks it ran (the
+// unhashed "run" block's creation time and rank count).
 std::string without_timestamp(const std::string& text) {
   auto j = nlohmann::json::parse(text);
   j["run"].erase("created_utc");
+  j["run"].erase("ranks");
   return j.dump(1);
+}
+
+// The rank count a results file records (-1 when it records none).
+int ranks_of(const std::string& text) {
+  const auto j = nlohmann::json::parse(text);
+  return j["run"].value("ranks", -1);
 }
 
 // Hash of an episode's recorded content (HDF5 files carry modification times).
@@ -104,6 +112,22 @@ std::string metrics_of(const fs::path& run_dir) {
   return out;
 }
 
+// The bytes of episodes and results rank 0 sent and received, from the summary line (-1 when
+// there is none).
+long long episode_bytes_of(const std::string& output) {
+  const std::string key = "rank 0 sent + received ";
+  const auto at = output.find(key);
+  if (at == std::string::npos) return -1;
+  return std::stoll(output.substr(at + key.size()));
+}
+
+// How often `what` occurs in `s`.
+int count_of(const std::string& s, const std::string& what) {
+  int n = 0;
+  for (auto at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+  return n;
+}
+
 class MpiCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -139,6 +163,11 @@ TEST_F(MpiCommand, BenchOnTwoAndThreeRanksWritesTheSingleProcessResults) {
   ASSERT_FALSE(a.empty());
   EXPECT_EQ(without_timestamp(a), without_timestamp(read_text(root_ / "b2.json")));
   EXPECT_EQ(without_timestamp(a), without_timestamp(read_text(root_ / "b3.json")));
+  // ... and they record the ranks they ran on, and the workers of each.
+  EXPECT_EQ(ranks_of(a), 1);
+  EXPECT_EQ(ranks_of(read_text(root_ / "b2.json")), 2);
+  EXPECT_EQ(ranks_of(read_text(root_ / "b3.json")), 3);
+  EXPECT_EQ(nlohmann::json::parse(read_text(root_ / "b3.json"))["run"].value("workers", -1), 1);
   // Progress and the summary come from rank 0 alone: one summary line, and what crossed.
   const auto count = [](const std::string& s, const std::string& what) {
     int n = 0;
@@ -155,7 +184,9 @@ TEST_F(MpiCommand, DaggerOnRanksGivesTheWorkersRunsDataMetricsAndModels) {
   ASSERT_EQ(single.code, 0) << single.output;
   const Result a = run(mpirun(2) + dagger("np2a"), root_ / "np2a.log");
   ASSERT_EQ(a.code, 0) << a.output;
-  const Result b = run(mpirun(2) + dagger("np2b"), root_ / "np2b.log");
+  // The second -np 2 run on a shared file system (this host's disk): the episode files go
+  // straight to rank 0's folder and only outcomes cross MPI; the results are the same bits.
+  const Result b = run(mpirun(2, "-x ALVINN_SHARED_FS=1") + dagger("np2b"), root_ / "np2b.log");
   ASSERT_EQ(b.code, 0) << b.output;
   const Result c = run(mpirun(3) + dagger("np3"), root_ / "np3.log");
   ASSERT_EQ(c.code, 0) << c.output;
@@ -177,6 +208,12 @@ TEST_F(MpiCommand, DaggerOnRanksGivesTheWorkersRunsDataMetricsAndModels) {
   }
   EXPECT_TRUE(fs::exists(root_ / "np2a" / "report.md"));
   EXPECT_NE(a.output.find("MPI: 2 ranks"), std::string::npos) << a.output;
+  // What crossed MPI: the files' bytes without a shared file system, far less with one.
+  EXPECT_EQ(a.output.find("shared file system:"), std::string::npos) << a.output;
+  EXPECT_NE(b.output.find("shared file system:"), std::string::npos) << b.output;
+  const long long copied = episode_bytes_of(a.output), shared = episode_bytes_of(b.output);
+  EXPECT_GT(shared, 0) << b.output;
+  EXPECT_LT(shared * 4, copied) << a.output << b.output;
 }
 
 // [training] over_ranks: each rank a part of every batch, the gradients gathered in rank order.
@@ -217,9 +254,10 @@ TEST_F(MpiCommand, AFailingRankEndsTheRunNamingItAndResumeFinishesIt) {
   // Rank 0's episode of that recording reached the run folder before the stop.
   EXPECT_EQ(dataset_hashes(root_ / "failed").size(), 1u);
 
-  const Result resumed =
-      run(mpirun(2) + "'" + kAlvinn + "' dagger --resume '" + (root_ / "failed").string() + "'",
-          root_ / "resumed.log");
+  // Resumed on a shared file system: the other rank reads rank 0's folder there.
+  const Result resumed = run(mpirun(2, "-x ALVINN_SHARED_FS=1") + "'" + kAlvinn +
+                                 "' dagger --resume '" + (root_ / "failed").string() + "'",
+                             root_ / "resumed.log");
   ASSERT_EQ(resumed.code, 0) << resumed.output;
   EXPECT_TRUE(fs::exists(root_ / "failed" / "summary.json"));
   EXPECT_EQ(dataset_hashes(root_ / "failed").size(), 4u);
@@ -259,6 +297,53 @@ TEST_F(MpiCommand, CollectOnRanksRecordsTheSingleProcessEpisodesAndAppends) {
   EXPECT_EQ(folder_hashes(root_ / "c2"), h);
   EXPECT_NE(more.output.find("2 of 3 episodes already recorded"), std::string::npos) << more.output;
   EXPECT_EQ(more.output.find(" 0 bytes of folder copies"), std::string::npos) << more.output;
+}
+
+// ALVINN_SHARED_FS=1: the ranks write their episode files into rank 0's folder themselves and
+// only outcomes cross MPI: the single process's episodes. A rank whose files do not arrive
+// (the test hook leaves them out, as on a file system that is not shared) stops the run,
+// said once, naming the rank that recorded them.
+TEST_F(MpiCommand, OnASharedFileSystemTheFilesSkipMpiAndAMissingOneNamesItsRank) {
+  const auto collect = [&](const std::string& out) {
+    return "'" + kAlvinn + "' collect --scenario oval --episodes 2 --length-m 40 --traffic 2 " +
+           "--seed 5 --out '" + (root_ / out).string() + "'";
+  };
+  const Result one = run(collect("s1"), root_ / "s1.log");
+  ASSERT_EQ(one.code, 0) << one.output;
+  const Result two = run(mpirun(2, "-x ALVINN_SHARED_FS=1") + collect("s2"), root_ / "s2.log");
+  ASSERT_EQ(two.code, 0) << two.output;
+  const auto h = folder_hashes(root_ / "s1");
+  ASSERT_EQ(h.size(), 2u);
+  EXPECT_EQ(folder_hashes(root_ / "s2"), h);
+  EXPECT_NE(two.output.find("shared file system:"), std::string::npos) << two.output;
+
+  const Result lost =
+      run(mpirun(2, "-x ALVINN_SHARED_FS=1 -x ALVINN_TEST_SHARED_FS_DROP=1") + collect("s3"),
+          root_ / "s3.log");
+  EXPECT_NE(lost.code, 0) << lost.output;
+  EXPECT_EQ(count_of(lost.output, "the episode file that rank 1 (host "), 1) << lost.output;
+  EXPECT_NE(lost.output.find("is not there"), std::string::npos) << lost.output;
+  EXPECT_NE(lost.output.find("as rank 0 (host "), std::string::npos) << lost.output;
+  // Rank 0's own episode is kept.
+  EXPECT_TRUE(fs::exists(root_ / "s3"));
+
+  const Result bad = run(mpirun(2, "-x ALVINN_SHARED_FS=yes") + collect("s4"), root_ / "s4.log");
+  EXPECT_NE(bad.code, 0) << bad.output;
+  EXPECT_NE(bad.output.find("ALVINN_SHARED_FS"), std::string::npos) << bad.output;
+}
+
+// An error that every rank hits alike (here a model file that is not there) is said once, by
+// rank 0, and every rank ends cleanly (no MPI_Abort).
+TEST_F(MpiCommand, AnErrorEveryRankHitsIsSaidOnce) {
+  const std::string missing = (root_ / "no-such-model.alv").string();
+  const Result r = run(mpirun(3) + "'" + kAlvinn + "' bench --suite test-tiny-v1 --policy '" +
+                           missing + "' --out '" + (root_ / "nb.json").string() + "'",
+                       root_ / "nb.log");
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_EQ(count_of(r.output, "no-such-model.alv"), 1) << r.output;
+  EXPECT_EQ(count_of(r.output, "alvinn: error"), 1) << r.output;
+  EXPECT_EQ(r.output.find("MPI_ABORT"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("on rank"), std::string::npos) << r.output;
 }
 
 TEST_F(MpiCommand, ACommandThatDoesNotRunOnRanksSaysSo) {

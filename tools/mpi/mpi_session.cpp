@@ -10,10 +10,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <thread>
 
 #include "common/error.h"
 #include "common/ranks.h"
@@ -34,6 +36,19 @@ void check(int rc, const char* what) {
   }
 }
 
+// Adds the time of its scope to rank_traffic().exchange_ns.
+struct Timed {
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  Timed() = default;
+  Timed(const Timed&) = delete;
+  Timed& operator=(const Timed&) = delete;
+  ~Timed() {
+    rank_traffic().exchange_ns += static_cast<std::uint64_t>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0)
+            .count());
+  }
+};
+
 class MpiRanks final : public Ranks {
  public:
   MpiRanks() {
@@ -49,6 +64,7 @@ class MpiRanks final : public Ranks {
   const std::string& host() const override { return host_; }
 
   std::vector<std::string> all_gather(const std::string& mine) override {
+    const Timed timed;
     const std::uint64_t n = mine.size();
     std::vector<std::uint64_t> sizes(static_cast<std::size_t>(size_));
     check(MPI_Allgather(&n, 1, MPI_UINT64_T, sizes.data(), 1, MPI_UINT64_T, MPI_COMM_WORLD),
@@ -80,6 +96,7 @@ class MpiRanks final : public Ranks {
   }
 
   std::string broadcast(const std::string& data) override {
+    const Timed timed;
     std::uint64_t n = rank_ == 0 ? data.size() : 0;
     check(MPI_Bcast(&n, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD), "MPI_Bcast");
     std::string out = rank_ == 0 ? data : std::string(n, '\0');
@@ -112,14 +129,53 @@ MpiSession::MpiSession(int* argc, char*** argv) {
   // Errors come back as return codes (check()), not as MPI's own abort.
   MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
   g_ranks = std::make_unique<MpiRanks>();
+  auto* comm = new MPI_Comm(MPI_COMM_NULL);
+  error_comm_ = comm;
+  check(MPI_Comm_dup(MPI_COMM_WORLD, comm), "MPI_Comm_dup");
   if (g_ranks->size() > 1) set_process_ranks(g_ranks.get());
 }
 
 MpiSession::~MpiSession() {
   if (!started_) return;
   set_process_ranks(nullptr);
+  if (auto* comm = static_cast<MPI_Comm*>(error_comm_)) {
+    // Not freed when a gather_errors is left pending (the run ends with MPI_Abort then).
+    if (!error_pending_ && *comm != MPI_COMM_NULL) MPI_Comm_free(comm);
+    delete comm;
+    error_comm_ = nullptr;
+  }
   MPI_Finalize();
   g_ranks.reset();
+}
+
+std::optional<std::vector<std::uint64_t>> MpiSession::gather_errors(std::uint64_t mine,
+                                                                    double timeout_s) {
+  auto* comm = static_cast<MPI_Comm*>(error_comm_);
+  if (!started_ || comm == nullptr || *comm == MPI_COMM_NULL || g_ranks->size() < 2) {
+    return std::nullopt;
+  }
+  // Kept alive past a timeout: the request may still write into them until MPI_Abort.
+  static std::uint64_t send;
+  static std::vector<std::uint64_t> all;
+  send = mine;
+  all.assign(static_cast<std::size_t>(g_ranks->size()), 0);
+  MPI_Request req = MPI_REQUEST_NULL;
+  if (MPI_Iallgather(&send, 1, MPI_UINT64_T, all.data(), 1, MPI_UINT64_T, *comm, &req) !=
+      MPI_SUCCESS) {
+    return std::nullopt;
+  }
+  error_pending_ = true;
+  const auto until = std::chrono::steady_clock::now() +
+                     std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000));
+  for (;;) {
+    int done = 0;
+    if (MPI_Test(&req, &done, MPI_STATUS_IGNORE) != MPI_SUCCESS) return std::nullopt;
+    if (done) break;
+    if (std::chrono::steady_clock::now() > until) return std::nullopt;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  error_pending_ = false;
+  return all;
 }
 
 void MpiSession::abort_all(int code) {

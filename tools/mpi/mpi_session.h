@@ -6,7 +6,10 @@
 // libopenmpi-dev) compiles mpi_session_none.cpp instead: it recognises a launch by mpirun and
 // says clearly that this build has none.
 
+#include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace alvinn::tools {
 
@@ -30,8 +33,17 @@ class MpiSession {
   // Ends the whole run now, every rank (MPI_Abort): for an error only this rank knows of.
   [[noreturn]] void abort_all(int code);
 
+  // After an error on this rank: every rank's `mine` (a hash of its error message) in rank
+  // order, when every rank reports an error within `timeout_s` seconds (an error that every
+  // rank hits alike, such as a bad option, so that it can be said once and every rank can end
+  // cleanly); nullopt when some rank does not (it still works: this rank's error is its own)
+  // or without ranks. On a communicator of its own, so it never meets the other exchanges.
+  std::optional<std::vector<std::uint64_t>> gather_errors(std::uint64_t mine, double timeout_s);
+
  private:
   bool started_ = false;
+  void* error_comm_ = nullptr;  // MPI_Comm of gather_errors (an MPI type kept out of here)
+  bool error_pending_ = false;  // a gather_errors timed out
 };
 
 }  // namespace alvinn::tools

@@ -26,4 +26,8 @@ MpiSession::~MpiSession() = default;
 
 void MpiSession::abort_all(int code) { std::exit(code); }
 
+std::optional<std::vector<std::uint64_t>> MpiSession::gather_errors(std::uint64_t, double) {
+  return std::nullopt;
+}
+
 }  // namespace alvinn::tools
