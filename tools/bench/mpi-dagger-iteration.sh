@@ -16,7 +16,12 @@ ranks="${2:-2}"
 out="$(mktemp -d /tmp/alvinn-mpi-bench-XXXXXX)"
 trap 'rm -rf "$out"' EXIT
 cfg="$out/exp.toml"
-"$alvinn" dagger --print-config > "$cfg"
+# ALVINN_BENCH_CONFIG=EXP.toml: that experiment instead of the default one (a quick try).
+if [ -n "${ALVINN_BENCH_CONFIG:-}" ]; then
+  "$alvinn" dagger --config "$ALVINN_BENCH_CONFIG" --print-config > "$cfg"
+else
+  "$alvinn" dagger --print-config > "$cfg"
+fi
 for key in iterations workers over_ranks; do
   if ! grep -q "^$key = " "$cfg"; then
     echo "mpi-dagger-iteration.sh: the default experiment has no '$key' key any more: update this script" >&2
