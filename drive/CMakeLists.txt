@@ -53,6 +53,7 @@ add_library(alvinn_drive STATIC
   camera/scene_builder.cpp
   drivers/curvature_profile.cpp
   drivers/expert.cpp
+  drivers/lane_change_gap.cpp
   drivers/model_policy.cpp
   drivers/net_policy.cpp
   drivers/onnx_policy.cpp

@@ -12,6 +12,8 @@ constexpr double kHorizonExtraM = 30;  // [m] looked ahead beyond the braking di
 constexpr int kMaxCrossings = 4;       // junctions ahead considered per step
 constexpr double kQueueMps = 2.0;      // [m/s] a leader slower than this may not move on soon
 constexpr double kClearGapM = 2.0;     // [m] room wanted behind it beyond the junction
+constexpr double kStoodMps = 0.1;      // [m/s] slower than this the car has stopped
+constexpr double kStoodAtLineM = 1.5;  // [m] ... at a stop sign when this close to its point
 
 // [s] time to drive `distance` from speed v accelerating at `accel` (v > 0 or accel > 0).
 double time_to_cover(double distance, double v, double accel) {
@@ -30,6 +32,8 @@ const char* plan_reason_name(PlanReason r) {
     case PlanReason::kRedLight: return "red_light";
     case PlanReason::kYield: return "yield";
     case PlanReason::kKeepClear: return "keep_clear";
+    case PlanReason::kLaneChange: return "lane_change";
+    case PlanReason::kStopSign: return "stop_sign";
   }
   return "?";
 }
@@ -106,6 +110,7 @@ SpeedPlan SpeedPlanner::plan(const PlanInput& in) {
     const auto& crossings = in.lanes->crossings();
     const std::size_t first = in.lanes->next_crossing(s_front);
     if (committed_ != kNone && committed_ < first) committed_ = kNone;  // passed it
+    if (stopped_at_ != kNone && stopped_at_ < first) stopped_at_ = kNone;
     for (std::size_t i = first; i < crossings.size() && i < first + kMaxCrossings; ++i) {
       const RouteCrossing& c = crossings[i];
       if (c.s_stop_m - s_front > horizon) break;
@@ -124,13 +129,26 @@ SpeedPlan SpeedPlanner::plan(const PlanInput& in) {
         } else {
           committed_ = i;
         }
-      } else if (must_yield(st.state) && need <= in.max_decel_mps2) {
+      } else if (is_stop_sign(st.state) && stopped_at_ != i &&
+                 need <= in.max_decel_mps2) {
+        // A stop sign: a full stop at the line first (giving way comes after it).
+        if (v < kStoodMps && d < kStoodAtLineM) {
+          stopped_at_ = i;
+        } else {
+          stop = true;
+          why = PlanReason::kStopSign;
+        }
+      }
+      if (!stop && committed_ != i && must_yield(st.state) && need <= in.max_decel_mps2) {
         st = in.junctions->status(c, true);
         // Give way unless the ego is across before the foe arrives, with a gap.
         const double cross_m = std::max(0.0, d + p.stop_margin_m) + (c.s_exit_m - c.s_stop_m) +
                                in.length_m;
         const double t_clear = time_to_cover(cross_m, v, in.max_accel_mps2);
-        if (st.foe_in_junction || st.foe_arrival_s < t_clear + p.yield_gap_s) {
+        // A foe counts as due as soon as it could be if it sped up now (a car creeping to its
+        // line, or waiting there, is away before its speed says).
+        if (st.foe_in_junction || std::min(st.foe_arrival_s, st.foe_arrival_accel_s) <
+                                      t_clear + p.yield_gap_s) {
           stop = true;
           why = PlanReason::kYield;
         }
@@ -149,6 +167,14 @@ SpeedPlan SpeedPlanner::plan(const PlanInput& in) {
         out.stopping = true;
         break;  // nothing beyond a stop line matters this step
       }
+    }
+  }
+  // A lane change without a safe gap: wait before it while the car can still stop there.
+  if (!out.stopping && in.lane_change_gate_s_m > s_front) {
+    const double d = in.lane_change_gate_s_m - p.stop_margin_m - s_front;
+    if (v * v / (2 * std::max(d, 0.01)) <= in.max_decel_mps2) {
+      consider(0.0, d, PlanReason::kLaneChange);
+      out.stopping = true;
     }
   }
   out.accel_limit_mps2 = std::max(out.accel_limit_mps2, -in.max_decel_mps2);

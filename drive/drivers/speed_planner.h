@@ -60,10 +60,23 @@ struct PlanInput {
   // then waits at the stop line instead of stopping across the junction.
   double leader_rear_s_m = std::numeric_limits<double>::infinity();
   double leader_speed_mps = 0;
+  // [m] arc length the front must not pass for now: a lane change of the path whose target
+  // lane has no safe gap (lane_change_gate(), drivers/lane_change_gap.h); +inf when none.
+  // The car stops before it when it can, and otherwise goes on.
+  double lane_change_gate_s_m = std::numeric_limits<double>::infinity();
 };
 
 // Why the plan is what it is (for tests and diagnostics).
-enum class PlanReason { kCruise, kSpeedLimit, kCurve, kRedLight, kYield, kKeepClear };
+enum class PlanReason {
+  kCruise,
+  kSpeedLimit,
+  kCurve,
+  kRedLight,
+  kYield,
+  kKeepClear,
+  kLaneChange,
+  kStopSign
+};
 const char* plan_reason_name(PlanReason r);
 
 // One step's plan: cruise at `cruise_mps` (IDM's desired speed) but accelerate no more than
@@ -78,18 +91,25 @@ struct SpeedPlan {
 // Plans each step; keeps one decision across steps: a light that turned amber too close to
 // stop comfortably is driven through (not braked for later). It also keeps the junction
 // clear: while a slow vehicle just beyond the junction (PlanInput::leader_*) leaves the ego
-// no room there, it waits at the stop line. reset() at each episode start.
+// no room there, it waits at the stop line. At a stop sign (SUMO's link states 's' of a
+// priority_stop junction and 'w' of an allway_stop one) it first comes to a full stop at the
+// line and remembers that it did; then it gives way as at any minor road. reset() at each
+// episode start.
 class SpeedPlanner {
  public:
   explicit SpeedPlanner(PlannerParams params = {}) : params_(params) {}
-  void reset() { committed_ = kNone; }
+  void reset() {
+    committed_ = kNone;
+    stopped_at_ = kNone;
+  }
   SpeedPlan plan(const PlanInput& in);
   const PlannerParams& params() const { return params_; }
 
  private:
   static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
   PlannerParams params_;
-  std::size_t committed_ = kNone;  // crossing index driven through on amber
+  std::size_t committed_ = kNone;   // crossing index driven through on amber
+  std::size_t stopped_at_ = kNone;  // crossing index of a stop sign the car has stood at
   std::vector<RouteLanes::LimitChange> changes_;
 };
 

@@ -9,6 +9,7 @@
 #include "common/error.h"
 #include "common/problems.h"
 #include "datasets/episode.h"
+#include "drive/drivers/lane_change_gap.h"
 #include "drive/world/route_planner.h"
 #include "drive/world/signals.h"
 #include "drive/world/world.h"
@@ -279,6 +280,10 @@ void EpisodeRunner::advance() {
   leader_speed_mps_ = leader_v;
   in.leader_rear_s_m = centre_proj_.s_m + 0.5 * vp.length_m + gap;
   in.leader_speed_mps = leader_v;
+  in.lane_change_gate_s_m =
+      lane_change_gate(route_lanes_, centre_proj_.s_m, centre_proj_.s_m + 0.5 * vp.length_m, v,
+                       vp.length_m, world_->vehicles())
+          .gate_s_m;
   plan_ = planner_.plan(in);
   const double accel =
       std::min(idm_accel(vp, v, plan_.cruise_mps, gap, leader_v), plan_.accel_limit_mps2);

@@ -17,7 +17,8 @@ RouteLanes::RouteLanes(const RoutePath& route) {
       crossings_.push_back({prev->exit_lane->id, leg.entry_lane->id, prev->s_end_m,
                             std::max(leg.s_begin_m, prev->s_end_m), prev->turn_rad});
     }
-    spans_.push_back({leg.edge, leg.entry_lane, leg.exit_lane, leg.s_begin_m, leg.s_end_m});
+    spans_.push_back({leg.edge, leg.entry_lane, leg.exit_lane, leg.s_begin_m, leg.s_end_m,
+                      leg.change_begin_m, leg.change_end_m});
     prev = &leg;
   }
 }

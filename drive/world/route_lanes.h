@@ -24,6 +24,8 @@ struct RouteEdgeSpan {
   const LaneGeometry* exit_lane = nullptr;   // ... and at its end (its link leads on)
   double s_begin_m = 0;                      // [m] arc length of the edge's start on the path
   double s_end_m = 0;                        // [m] of its end (the stop line before a junction)
+  double change_begin_m = -1;  // [m] lane change from entry to exit lane between these two
+  double change_end_m = -1;    //     (both -1 when the edge is driven on one lane)
 };
 
 // Leaving `from_lane` at its end (arc length s_stop_m, SUMO's stop line) for `to_lane`,

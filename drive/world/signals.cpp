@@ -3,6 +3,7 @@
 #include <libsumo/libsumo.h>
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "common/error.h"
@@ -14,6 +15,15 @@ namespace {
 constexpr const char* kEgoId = "ego";  // World's SUMO id of the ego
 constexpr double kMovingMps = 0.3;     // [m/s] slower than this a foe is not approaching
 
+// [s] time to cover `d` [m] from speed `v` accelerating at `a` up to `v_max` [m/s].
+double time_accelerating(double d, double v, double a, double v_max) {
+  if (d <= 0) return 0;
+  if (v >= v_max) return d / std::max(v, 0.1);
+  const double d_acc = (v_max * v_max - v * v) / (2 * a);
+  if (d <= d_acc) return (std::sqrt(v * v + 2 * a * d) - v) / a;
+  return (v_max - v) / a + (d - d_acc) / v_max;
+}
+
 }  // namespace
 
 bool is_stop_signal(char s) { return s == 'r' || s == 'u' || s == 'y'; }
@@ -21,8 +31,10 @@ bool is_stop_signal(char s) { return s == 'r' || s == 'u' || s == 'y'; }
 bool is_red(char s) { return s == 'r' || s == 'u'; }
 
 bool must_yield(char s) {
-  return s == 'm' || s == 'g' || s == 'o' || s == '=' || s == 's' || s == 'w';
+  return s == 'm' || s == 'g' || s == 'o' || s == '=' || s == 's' || s == 'w' || s == 'Z';
 }
+
+bool is_stop_sign(char s) { return s == 's' || s == 'w'; }
 
 LinkStatus link_status(const World& world, const std::string& from_lane,
                        const std::string& to_lane, bool with_foes, double range_m) {
@@ -40,13 +52,23 @@ LinkStatus link_status(const World& world, const std::string& from_lane,
     std::vector<std::string> foes = libsumo::Lane::getFoes(from_lane, to_lane);
     std::sort(foes.begin(), foes.end());
     foes.erase(std::unique(foes.begin(), foes.end()), foes.end());
+    const bool waiting_foes_count = out.state != '=' && out.state != 'w' && out.state != 'Z';
     for (const std::string& lane : foes) {
       const double length = libsumo::Lane::getLength(lane);
+      double v_max = -1;  // the lane's speed limit, read when needed
       for (const std::string& id : libsumo::Lane::getLastStepVehicleIDs(lane)) {
         if (id == kEgoId) continue;
         const double d = length - libsumo::Vehicle::getLanePosition(id);
         const double v = libsumo::Vehicle::getSpeed(id);
-        if (d > range_m || v < kMovingMps) continue;
+        if (d > range_m) continue;
+        if (v >= kMovingMps || (waiting_foes_count && d <= kWaitingFoeRangeM)) {
+          if (v_max < 0) v_max = libsumo::Lane::getMaxSpeed(lane);
+          const double ta = time_accelerating(std::max(0.0, d), v, kFoeAccelMps2, std::max(v_max, v));
+          if (ta < out.foe_arrival_accel_s) {
+            out.foe_arrival_accel_s = ta;
+          }
+        }
+        if (v < kMovingMps) continue;
         const double t = std::max(0.0, d) / v;
         if (t < out.foe_arrival_s) {
           out.foe_arrival_s = t;

@@ -11,16 +11,26 @@ namespace alvinn::drive {
 
 class World;
 
+inline constexpr double kFoeAccelMps2 = 2.6;      // [m/s^2] SUMO's default acceleration
+inline constexpr double kWaitingFoeRangeM = 30.0;  // [m] waiting foes farther away stay put
+
 // One link's state at this step, as SUMO's link state letters have it.
 struct LinkStatus {
   // 'G' green (priority), 'g' green but yield (permissive turn), 'y' amber, 'r' red, 'u' red
   // and amber (about to turn green), 'o' signal off (yield), 'O' signal off (priority),
-  // 'M' major road, 'm' minor road (yield), '=' all-way stop, 's' stop sign, 'w' zipper;
+  // 'M' major road, 'm' minor road (yield), '=' equal rank (right before left), 's' stop
+  // sign (a priority_stop junction's minor road), 'w' all-way stop, 'Z' zipper;
   // '?' when SUMO has no link between the two lanes.
   char state = '?';
   // [s] earliest time a vehicle with priority over this link reaches the junction at its
   // current speed (+inf when none is approaching within the range asked for).
   double foe_arrival_s = std::numeric_limits<double>::infinity();
+  // [s] the same if each foe sped up at once (kFoeAccelMps2 up to its lane's speed limit):
+  // a foe creeping or waiting just before the junction may be there sooner than its speed
+  // says. Waiting foes count only within kWaitingFoeRangeM of the junction and not at an
+  // all-way stop ('w'), a zipper ('Z') or right before left ('='), where waiting foes may
+  // be waiting for the ego in turn.
+  double foe_arrival_accel_s = std::numeric_limits<double>::infinity();
   // [m] distance of that vehicle to the junction (+inf when none).
   double foe_distance_m = std::numeric_limits<double>::infinity();
   bool foe_in_junction = false;  // a vehicle is on a lane inside the junction that crosses ours
@@ -30,9 +40,11 @@ struct LinkStatus {
 
 // True for a red or amber light ('r', 'u', 'y').
 bool is_stop_signal(char state);
+// True for a stop sign: a full stop at the line first, then give way ('s' and 'w').
+bool is_stop_sign(char state);
 // True for a light that forbids entering: red or red-amber ('r', 'u'); amber does not.
 bool is_red(char state);
-// True for links that must give way to foes ('m', 'g', 'o', '=', 's', 'w').
+// True for links that must give way to foes ('m', 'g', 'o', '=', 's', 'w', 'Z').
 bool must_yield(char state);
 
 // The link from the end of lane `from_lane` to lane `to_lane` now. With `with_foes`, also the

@@ -17,6 +17,8 @@ namespace {
 
 constexpr const char* kEgoId = "ego";
 constexpr const char* kEgoType = "alvinn_ego";
+constexpr double kOnLaneMarginM = 0.5;  // [m] beyond its half width a point is still on a lane
+constexpr double kLostM = 30.0;  // [m] a front this far from its edge's lanes has left it
 bool g_world_alive = false;
 
 double sumo_angle_to_heading(double angle_deg) { return (90.0 - angle_deg) * M_PI / 180.0; }
@@ -55,6 +57,18 @@ double distance2_to(const std::vector<Vec2>& shape, Vec2 p) {
     best = std::min(best, ex * ex + ey * ey);
   }
   return best;
+}
+
+// The end of polyline `shape` (a point 0.1 m before it) when `p` lies beyond that end (its
+// nearest point on the shape is the end), else `p` itself.
+Vec2 clamped_to_end(const std::vector<Vec2>& shape, Vec2 p) {
+  if (shape.size() < 2) return p;
+  const Vec2 a = shape[shape.size() - 2], b = shape.back();
+  const double dx = b.x - a.x, dy = b.y - a.y, len = std::hypot(dx, dy);
+  if (len < 1e-9 || (p.x - b.x) * dx + (p.y - b.y) * dy <= 0) return p;
+  if (distance2_to(shape, p) < distance2_to({a, b}, p) - 1e-9) return p;  // nearer elsewhere
+  const double back = std::min(0.1, len);
+  return {b.x - back * dx / len, b.y - back * dy / len};
 }
 
 // A traffic vehicle type: its own id, size [m], dynamics [m/s, m/s^2], driver imperfection
@@ -122,6 +136,10 @@ World::World(const Scenario& scenario, const WorldOptions& options)
                          "warn",
                          "--verbose",
                          "false"});
+  // Diagnostics: SUMO's own trace of every vehicle (positions, lanes, speeds) when asked.
+  if (const char* fcd = std::getenv("ALVINN_SUMO_FCD"); fcd && *fcd) {
+    cmd.insert(cmd.end(), {"--fcd-output", fcd});
+  }
   setenv("SUMO_HOME", "/usr/share/sumo", 0);
   try {
     libsumo::Simulation::start(cmd);
@@ -356,27 +374,51 @@ void World::set_ego(const EgoPose& pose) {
   ALVINN_CHECK(has_ego_);
   const double fx = pose.x + options_.ego_front_offset_m * std::cos(pose.heading_rad);
   const double fy = pose.y + options_.ego_front_offset_m * std::sin(pose.heading_rad);
-  // The lane of the route the ego is on: the nearest lane of this route edge or the next two
-  // (a junction without internal lanes lies between two edges; the nearer one is where SUMO
-  // sees the ego). Without that SUMO, mapping by position alone (keepRoute 2), has the ego
-  // off the network in every junction, where traffic neither yields to it nor sees it.
-  double best = std::numeric_limits<double>::infinity();
+  // The edge of the route SUMO has the ego on: this one until its rear bumper has reached a
+  // lane of one of the next two. A junction without internal lanes lies between two edges;
+  // while any of the ego is inside it, SUMO must see the ego on the lane it came from,
+  // approaching the link: on the next edge SUMO counts the link as passed and lets a car
+  // that gave way go into the junction, where the ego's rear still is. The lane on that edge
+  // is the one nearest to the front bumper (a lane change moves over when the front does).
+  // Without an edge SUMO, mapping by position alone (keepRoute 2), has the ego off the
+  // network in every junction, where traffic neither yields to it nor sees it.
+  const double back_m = options_.ego_length_m - options_.ego_front_offset_m;
+  const Vec2 rear{pose.x - back_m * std::cos(pose.heading_rad),
+                  pose.y - back_m * std::sin(pose.heading_rad)};
+  // A car whose rear never reaches the next lane (it drove off the path) moves on once its
+  // front is on that lane and far from this edge's.
+  double front_to_here = std::numeric_limits<double>::infinity();
+  for (const LaneGeometry* l : graph_->lanes(ego_route_[ego_route_index_]))
+    front_to_here = std::min(front_to_here, distance2_to(l->shape, {fx, fy}));
+  const bool lost = front_to_here > kLostM * kLostM;
   std::size_t best_edge = ego_route_index_;
-  int best_lane = 0;
-  for (std::size_t i = ego_route_index_; i < ego_route_.size() && i <= ego_route_index_ + 2; ++i) {
+  for (std::size_t i = ego_route_index_ + 1; i < ego_route_.size() && i <= ego_route_index_ + 2;
+       ++i) {
     for (const LaneGeometry* l : graph_->lanes(ego_route_[i])) {
-      const double d2 = distance2_to(l->shape, {fx, fy});
-      if (d2 < best - 1e-9) {
-        best = d2;
+      const double reach = 0.5 * l->width_m + kOnLaneMarginM;
+      if (distance2_to(l->shape, rear) <= reach * reach ||
+          (lost && distance2_to(l->shape, {fx, fy}) <= reach * reach)) {
         best_edge = i;
-        best_lane = l->index;
       }
     }
   }
+  double best = std::numeric_limits<double>::infinity();
+  const LaneGeometry* lane = nullptr;
+  for (const LaneGeometry* l : graph_->lanes(ego_route_[best_edge])) {
+    const double d2 = distance2_to(l->shape, {fx, fy});
+    if (d2 < best - 1e-9) {
+      best = d2;
+      lane = l;
+    }
+  }
   ego_route_index_ = best_edge;
+  // SUMO takes the edge as a hint only and maps the position to the nearest lane of the
+  // route: with the front already past the lane's end (in the junction) the ego is placed
+  // at that end, where SUMO has it wait to pass the link.
+  const Vec2 at = lane ? clamped_to_end(lane->shape, {fx, fy}) : Vec2{fx, fy};
   translated(source_, "SUMO refused the ego's pose", [&] {
     libsumo::Vehicle::setSpeed(kEgoId, pose.speed_mps);
-    libsumo::Vehicle::moveToXY(kEgoId, ego_route_[best_edge], best_lane, fx, fy,
+    libsumo::Vehicle::moveToXY(kEgoId, ego_route_[best_edge], lane ? lane->index : 0, at.x, at.y,
                                heading_to_sumo_angle(pose.heading_rad), 1);
   });
 }

@@ -2,7 +2,9 @@
 // drive::World: one SUMO simulation in this process (libsumo), the only code that touches
 // libsumo. It reads the road network back once at start, keeps the traffic state of each
 // step (ego excluded) and lets the ego be placed by pose (moveToXY, keepRoute 2) so that the
-// traffic sees it and reacts. SI units only leave this class.
+// traffic sees it and reacts. SI units only leave this class. For diagnostics, the
+// environment variable ALVINN_SUMO_FCD=FILE has SUMO write its trace of every vehicle
+// (--fcd-output: lane, position, speed each step) to FILE.
 
 #include <cstdint>
 #include <memory>

@@ -170,5 +170,91 @@ TEST(PlannerOnSumo, YieldsToPriorityTrafficAtAnUnsignalledJunction) {
   EXPECT_EQ(res.metrics.interventions, 0);
 }
 
+// Stop signs: at a priority_stop junction the minor road's link is 's', at an allway_stop
+// every link is 'w'. With no traffic at all the ego still comes to a full stop at the line,
+// then drives on (before, both were taken as give-way lines and driven through at speed).
+TEST(PlannerOnSumo, StopsFullyAtAStopSignThenGoesOn) {
+  for (const std::string type : {"priority_stop", "allway_stop"}) {
+    SCOPED_TRACE(type);
+    ScratchDir dir("planner-stop-" + type);
+    write_text(dir.file("y.nod.xml"),
+               "<nodes><node id=\"w\" x=\"0\" y=\"200\"/><node id=\"j\" x=\"200\" "
+               "y=\"200\" type=\"" +
+                   type +
+                   "\"/><node id=\"e\" x=\"400\" y=\"200\"/>"
+                   "<node id=\"s\" x=\"200\" y=\"0\"/><node id=\"n\" x=\"200\" "
+                   "y=\"400\"/></nodes>");
+    write_text(dir.file("y.edg.xml"),
+               "<edges>"
+               "<edge id=\"wj\" from=\"w\" to=\"j\" numLanes=\"1\" speed=\"13.9\" priority=\"3\"/>"
+               "<edge id=\"je\" from=\"j\" to=\"e\" numLanes=\"1\" speed=\"13.9\" priority=\"3\"/>"
+               "<edge id=\"sj\" from=\"s\" to=\"j\" numLanes=\"1\" speed=\"13.9\" priority=\"1\"/>"
+               "<edge id=\"jn\" from=\"j\" to=\"n\" numLanes=\"1\" speed=\"13.9\" priority=\"1\"/>"
+               "</edges>");
+    const Scenario s = scenario_on(dir, "nodes = \"y.nod.xml\"\nedges = \"y.edg.xml\"",
+                                   "route = [\"sj\", \"jn\"]\n");
+    const EpisodeResult res = drive_expert(s, 300);
+    ASSERT_FALSE(res.trajectory.empty());
+    const double front_m = VehicleParams{}.front_offset_m();
+    double min_v = 99, front_at_min = -1e9, max_v_after = 0;
+    for (const TrajectoryPoint& p : res.trajectory) {
+      const double front = p.y_m + front_m * std::sin(p.heading_rad) - 200;
+      if (front > -30 && front < 0 && p.speed_mps < min_v) {
+        min_v = p.speed_mps;
+        front_at_min = front;
+      }
+      if (front > 30) max_v_after = std::max(max_v_after, p.speed_mps);
+    }
+    EXPECT_LT(min_v, 0.1);              // a full stop ...
+    EXPECT_GT(front_at_min, -15.0);     // ... at the line (the junction's edge is ~6 m out)
+    EXPECT_GT(max_v_after, 8.0);        // and then on
+    EXPECT_EQ(res.metrics.collisions, 0);
+    EXPECT_EQ(res.end_reason, "distance");
+  }
+}
+
+// A 2-lane road whose left turn leaves only from the left lane; the ego starts on the right
+// lane, so its path changes lanes before the junction, while a stream of cars drives by on
+// the left lane, ~19 m apart at 13.9 m/s: no gap is safe (MOBIL's criterion), so the ego
+// must wait before its lane change until the stream has passed, then change and turn.
+TEST(PlannerOnSumo, WaitsForAGapBeforeChangingIntoABusyLane) {
+  ScratchDir dir("planner-gap");
+  write_text(dir.file("g.nod.xml"),
+             "<nodes><node id=\"w\" x=\"0\" y=\"0\"/><node id=\"j\" x=\"300\" y=\"0\" "
+             "type=\"priority\"/><node id=\"e\" x=\"500\" y=\"0\"/>"
+             "<node id=\"n\" x=\"300\" y=\"200\"/></nodes>");
+  write_text(dir.file("g.edg.xml"),
+             "<edges>"
+             "<edge id=\"a\" from=\"w\" to=\"j\" numLanes=\"2\" speed=\"13.9\"/>"
+             "<edge id=\"b\" from=\"j\" to=\"e\" numLanes=\"2\" speed=\"13.9\"/>"
+             "<edge id=\"c\" from=\"j\" to=\"n\" numLanes=\"1\" speed=\"13.9\"/>"
+             "</edges>");
+  write_text(dir.file("flow.rou.xml"),
+             "<routes><vType id=\"steady\" sigma=\"0\" speedFactor=\"1\" speedDev=\"0\" "
+             "laneChangeModel=\"LC2013\" lcStrategic=\"0\" lcSpeedGain=\"0\" "
+             "lcKeepRight=\"0\"/><flow id=\"f\" type=\"steady\" begin=\"0\" end=\"30\" "
+             "period=\"1.4\" from=\"a\" to=\"b\" departSpeed=\"max\" departLane=\"1\" "
+             "arrivalLane=\"1\"/></routes>");
+  const Scenario s = scenario_on(
+      dir, "nodes = \"g.nod.xml\"\nedges = \"g.edg.xml\"\n[traffic]\nroutes = [\"flow.rou.xml\"]",
+      "route = [\"a\", \"c\"]\nlane = 0\n");
+  const EpisodeResult res = drive_expert(s, 420);
+  ASSERT_FALSE(res.trajectory.empty());
+  // The lanes' centres are at y = -4.8 (right) and -1.6 (left): the change begins where the
+  // ego leaves the right lane's centre by half a metre.
+  double t_change = -1, min_v_before = 99;
+  for (const TrajectoryPoint& p : res.trajectory) {
+    if (p.x_m > 300) break;
+    if (t_change < 0 && p.y_m > -4.3 && p.time_s > 1) t_change = p.time_s;
+    if (t_change < 0 && p.x_m > 150) min_v_before = std::min(min_v_before, p.speed_mps);
+  }
+  for (const std::string& line : res.infractions) ADD_FAILURE() << line;
+  EXPECT_EQ(res.metrics.collisions, 0);
+  EXPECT_EQ(res.metrics.interventions, 0);
+  EXPECT_LT(min_v_before, 1.0);   // it waited before the change ...
+  EXPECT_GT(t_change, 40.0);      // ... until the stream (the last car departs at 30 s) passed
+  EXPECT_EQ(res.end_reason, "distance");
+}
+
 }  // namespace
 }  // namespace alvinn::drive

@@ -93,6 +93,64 @@ TEST(World, EgoPlacedByPoseIsSeenAtItsCentre) {
   }
 }
 
+// SUMO's right of way sees the ego: placed by pose on its route's lane (set_ego), it is a
+// vehicle approaching the junction on the major road, so a car on the minor road that would
+// reach the junction at the same time waits at its line until the ego is across. (Placed by
+// position alone, keepRoute 2, the ego was off the network in the junction and the car drove
+// into it there.)
+TEST(World, TrafficOnAMinorRoadGivesWayToTheEgo) {
+  ScratchDir dir("world-yield");
+  testing::write_text(
+      dir.file("y.nod.xml"),
+      "<nodes><node id=\"w\" x=\"0\" y=\"200\"/><node id=\"j\" x=\"200\" y=\"200\" "
+      "type=\"priority\"/><node id=\"e\" x=\"400\" y=\"200\"/><node id=\"s\" x=\"200\" "
+      "y=\"0\"/><node id=\"n\" x=\"200\" y=\"400\"/></nodes>");
+  testing::write_text(
+      dir.file("y.edg.xml"),
+      "<edges>"
+      "<edge id=\"wj\" from=\"w\" to=\"j\" numLanes=\"1\" speed=\"13.9\" priority=\"3\"/>"
+      "<edge id=\"je\" from=\"j\" to=\"e\" numLanes=\"1\" speed=\"13.9\" priority=\"3\"/>"
+      "<edge id=\"sj\" from=\"s\" to=\"j\" numLanes=\"1\" speed=\"13.9\" priority=\"1\"/>"
+      "<edge id=\"jn\" from=\"j\" to=\"n\" numLanes=\"1\" speed=\"13.9\" priority=\"1\"/>"
+      "</edges>");
+  testing::write_text(dir.file("foe.rou.xml"),
+                      "<routes><vType id=\"steady\" maxSpeed=\"10\" sigma=\"0\" "
+                      "speedFactor=\"1\"/><vehicle id=\"foe\" type=\"steady\" depart=\"0\" "
+                      "departPos=\"80\" departSpeed=\"10\"><route edges=\"sj jn\"/></vehicle>"
+                      "</routes>");
+  testing::write_text(dir.file("s.toml"),
+                      "name = \"s\"\n[network]\nnodes = \"y.nod.xml\"\nedges = \"y.edg.xml\"\n"
+                      "[traffic]\nroutes = [\"foe.rou.xml\"]\n[ego]\nroute = [\"wj\", \"je\"]\n");
+  const Scenario s = convert_network(load_scenario(dir.file("s.toml")), dir.file("net"));
+  World w(s, {});
+  w.add_ego({"wj", "je"}, 0);
+  // The ego at 5 m/s on the major road (y = 198.4, x = 196 at its stop line); its front
+  // reaches the line at ~12 s, when the foe (10 m/s, 114 m from its line) would too.
+  const double v = 5, y = 198.4, front = WorldOptions{}.ego_front_offset_m;
+  double x = 130, foe_min_v = 99, foe_enters_s = -1, ego_clear_s = -1;
+  bool overlap = false;
+  for (int i = 0; i < 300; ++i) {
+    x += v * w.step_s();
+    w.set_ego({x, y, 0, v});
+    w.step();
+    // The ego's body covers [x - 0.9, x + front]; the foe's lane is x in [200, 203.2].
+    const bool ego_on_foe_lane = x + front > 200 && x - 0.9 < 203.2;
+    if (ego_clear_s < 0 && x - 0.9 > 203.2) ego_clear_s = w.time_s();
+    for (const VehicleState& f : w.vehicles()) {
+      if (f.id != "foe") continue;
+      const double f_front = f.y + 0.5 * f.length_m, f_back = f.y - 0.5 * f.length_m;
+      if (f_front < 192.8) foe_min_v = std::min(foe_min_v, f.speed_mps);
+      if (foe_enters_s < 0 && f_front > 196.8) foe_enters_s = w.time_s();
+      // On the ego's lane (y in [196.8, 200]) while the ego is on the foe's.
+      if (ego_on_foe_lane && f_front > 196.8 && f_back < 200) overlap = true;
+    }
+  }
+  EXPECT_LT(foe_min_v, 1.0);  // it waited at its line
+  EXPECT_FALSE(overlap);
+  ASSERT_GT(ego_clear_s, 0);
+  EXPECT_GT(foe_enters_s, ego_clear_s - 1.0);  // and went once the ego was (nearly) across
+}
+
 TEST(World, SumoErrorsAfterStartNameTheScenarioFile) {
   ScratchDir dir("world-gone");
   const Scenario s = straight(dir);
