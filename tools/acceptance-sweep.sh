@@ -11,6 +11,8 @@
 # Expert only: no camera is made (a drive without a model and without --video renders
 # nothing). Every generated seed is its own network, so episodes run as separate
 # `alvinn drive` processes, two at a time (the machine's 2 cores; JOBS=N changes it).
+# ONLY=REGEX keeps the episodes whose line "FAMILY NAME SEED ..." matches it (grep -E), for a
+# subset on a loaded machine: ONLY='^grid:' or ONLY=' (grid_L2_sig1_s8|town_s3) '.
 # Results: WORK_DIR/runs/NAME/stats.json, WORK_DIR/summary.txt, WORK_DIR/failures.txt.
 set -euo pipefail
 build="$1"; work="$2"; seeds="${3:-20}"; km="${4:-2}"; bseeds="${5:-3}"; jobs="${JOBS:-2}"
@@ -44,6 +46,10 @@ for fam in grid spider random; do
     done
   done
 done
+if [ -n "${ONLY:-}" ]; then
+  grep -E -- "$ONLY" "$list" >"$list.only" || { echo "ONLY='$ONLY' matches no episode" >&2; exit 1; }
+  mv "$list.only" "$list"
+fi
 total=$(wc -l <"$list")
 echo "$total episodes of $km km, $jobs at a time ($(date -u +%FT%TZ), $(nproc) cores)" >&2
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "drive/world/route_lanes.h"
+#include "drive/world/route_planner.h"
 #include "drive/world/world_types.h"
 
 namespace alvinn::drive {
@@ -40,9 +41,11 @@ struct LaneChangeGate {
 // `length_m` its length; `traffic` the other vehicles (centre poses). Vehicles count as in
 // the target lane when their centre lies within the lane's half width of its centre line and
 // they head its way. Cheap: nothing is done unless a change is within look_ahead_m.
-LaneChangeGate lane_change_gate(const RouteLanes& lanes, double s_centre_m, double s_front_m,
-                                double speed_mps, double length_m,
-                                const std::vector<VehicleState>& traffic,
+// A change across two or more lanes needs room on each lane it crosses (`graph` has them;
+// null: only the target lane is checked).
+LaneChangeGate lane_change_gate(const RouteLanes& lanes, const RoadGraph* graph,
+                                double s_centre_m, double s_front_m, double speed_mps,
+                                double length_m, const std::vector<VehicleState>& traffic,
                                 const LaneChangeGapParams& params = {});
 
 }  // namespace alvinn::drive

@@ -12,7 +12,7 @@ constexpr double kHorizonExtraM = 30;  // [m] looked ahead beyond the braking di
 constexpr int kMaxCrossings = 4;       // junctions ahead considered per step
 constexpr double kQueueMps = 2.0;      // [m/s] a leader slower than this may not move on soon
 constexpr double kClearGapM = 2.0;     // [m] room wanted behind it beyond the junction
-constexpr double kStoodMps = 0.1;      // [m/s] slower than this the car has stopped
+constexpr double kStoodMps = 0.05;     // [m/s] slower than this the car has stopped
 constexpr double kStoodAtLineM = 1.5;  // [m] ... at a stop sign when this close to its point
 
 // [s] time to drive `distance` from speed v accelerating at `accel` (v > 0 or accel > 0).
@@ -139,16 +139,27 @@ SpeedPlan SpeedPlanner::plan(const PlanInput& in) {
           why = PlanReason::kStopSign;
         }
       }
+      // Give way unless the ego is across before the foe arrives, with a gap.
+      const double cross_m =
+          std::max(0.0, d + p.stop_margin_m) + (c.s_exit_m - c.s_stop_m) + in.length_m;
+      const double t_clear = time_to_cover(cross_m, v, in.max_accel_mps2);
       if (!stop && committed_ != i && must_yield(st.state) && need <= in.max_decel_mps2) {
         st = in.junctions->status(c, true);
-        // Give way unless the ego is across before the foe arrives, with a gap.
-        const double cross_m = std::max(0.0, d + p.stop_margin_m) + (c.s_exit_m - c.s_stop_m) +
-                               in.length_m;
-        const double t_clear = time_to_cover(cross_m, v, in.max_accel_mps2);
         // A foe counts as due as soon as it could be if it sped up now (a car creeping to its
         // line, or waiting there, is away before its speed says).
         if (st.foe_in_junction || std::min(st.foe_arrival_s, st.foe_arrival_accel_s) <
                                       t_clear + p.yield_gap_s) {
+          stop = true;
+          why = PlanReason::kYield;
+        }
+      }
+      // A turn sweeps across the lanes beside the ego on its inside: a car coming up on one
+      // of them (SUMO's cars keep their speed through a junction without internal lanes)
+      // goes first, as a careful driver lets it, whatever the right of way says.
+      if (!stop && committed_ != i && std::abs(c.turn_rad) > kSideTurnRad &&
+          d > -p.stop_margin_m && need <= in.max_decel_mps2) {
+        const LinkStatus side = in.junctions->status(c, true);
+        if (side.side_arrival_s < t_clear + p.yield_gap_s) {
           stop = true;
           why = PlanReason::kYield;
         }
@@ -169,8 +180,9 @@ SpeedPlan SpeedPlanner::plan(const PlanInput& in) {
       }
     }
   }
-  // A lane change without a safe gap: wait before it while the car can still stop there.
-  if (!out.stopping && in.lane_change_gate_s_m > s_front) {
+  // A lane change without a safe gap: wait before it while the car can still stop there
+  // (whatever the junction beyond it says: the nearer stop binds).
+  if (in.lane_change_gate_s_m > s_front) {
     const double d = in.lane_change_gate_s_m - p.stop_margin_m - s_front;
     if (v * v / (2 * std::max(d, 0.01)) <= in.max_decel_mps2) {
       consider(0.0, d, PlanReason::kLaneChange);

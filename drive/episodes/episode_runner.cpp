@@ -56,7 +56,7 @@ class SumoJunctions final : public JunctionOracle {
  public:
   explicit SumoJunctions(const World& world) : world_(world) {}
   LinkStatus status(const RouteCrossing& c, bool with_foes) override {
-    return link_status(world_, c.from_lane, c.to_lane, with_foes, kFoeRangeM);
+    return link_status(world_, c.from_lane, c.to_lane, with_foes, kFoeRangeM, c.turn_rad);
   }
 
  private:
@@ -281,8 +281,8 @@ void EpisodeRunner::advance() {
   in.leader_rear_s_m = centre_proj_.s_m + 0.5 * vp.length_m + gap;
   in.leader_speed_mps = leader_v;
   in.lane_change_gate_s_m =
-      lane_change_gate(route_lanes_, centre_proj_.s_m, centre_proj_.s_m + 0.5 * vp.length_m, v,
-                       vp.length_m, world_->vehicles())
+      lane_change_gate(route_lanes_, &world_->graph(), centre_proj_.s_m,
+                       centre_proj_.s_m + 0.5 * vp.length_m, v, vp.length_m, world_->vehicles())
           .gate_s_m;
   plan_ = planner_.plan(in);
   const double accel =

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <vector>
 
 #include "common/error.h"
@@ -37,7 +38,8 @@ bool must_yield(char s) {
 bool is_stop_sign(char s) { return s == 's' || s == 'w'; }
 
 LinkStatus link_status(const World& world, const std::string& from_lane,
-                       const std::string& to_lane, bool with_foes, double range_m) {
+                       const std::string& to_lane, bool with_foes, double range_m,
+                       double turn_rad) {
   LinkStatus out;
   try {
     std::string via;
@@ -52,7 +54,7 @@ LinkStatus link_status(const World& world, const std::string& from_lane,
     std::vector<std::string> foes = libsumo::Lane::getFoes(from_lane, to_lane);
     std::sort(foes.begin(), foes.end());
     foes.erase(std::unique(foes.begin(), foes.end()), foes.end());
-    const bool waiting_foes_count = out.state != '=' && out.state != 'w' && out.state != 'Z';
+    const bool waiting_foes_count = out.state == 'm' || out.state == 's' || out.state == 'o';
     for (const std::string& lane : foes) {
       const double length = libsumo::Lane::getLength(lane);
       double v_max = -1;  // the lane's speed limit, read when needed
@@ -74,6 +76,28 @@ LinkStatus link_status(const World& world, const std::string& from_lane,
           out.foe_arrival_s = t;
           out.foe_distance_m = d;
           out.foe_id = id;
+        }
+      }
+    }
+    // The lanes on the inside of the turn, beside the ego's.
+    const auto us = from_lane.rfind('_');
+    if (std::abs(turn_rad) > kSideTurnRad && us != std::string::npos) {
+      const std::string edge = from_lane.substr(0, us);
+      const int index = std::atoi(from_lane.c_str() + us + 1);
+      const int lanes = libsumo::Edge::getLaneNumber(edge);
+      const int step = turn_rad < 0 ? -1 : 1;
+      for (int k = index + step; k >= 0 && k < lanes; k += step) {
+        const std::string lane = edge + "_" + std::to_string(k);
+        const double length = libsumo::Lane::getLength(lane);
+        for (const std::string& id : libsumo::Lane::getLastStepVehicleIDs(lane)) {
+          const double d = length - libsumo::Vehicle::getLanePosition(id);
+          const double v = libsumo::Vehicle::getSpeed(id);
+          if (d > range_m || v < kMovingMps) continue;
+          const double t = std::max(0.0, d) / v;
+          if (t < out.side_arrival_s) {
+            out.side_arrival_s = t;
+            out.side_id = id;
+          }
         }
       }
     }

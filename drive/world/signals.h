@@ -13,6 +13,7 @@ class World;
 
 inline constexpr double kFoeAccelMps2 = 2.6;      // [m/s^2] SUMO's default acceleration
 inline constexpr double kWaitingFoeRangeM = 30.0;  // [m] waiting foes farther away stay put
+inline constexpr double kSideTurnRad = 0.5;        // [rad] a smaller heading change is no turn
 
 // One link's state at this step, as SUMO's link state letters have it.
 struct LinkStatus {
@@ -33,6 +34,12 @@ struct LinkStatus {
   double foe_arrival_accel_s = std::numeric_limits<double>::infinity();
   // [m] distance of that vehicle to the junction (+inf when none).
   double foe_distance_m = std::numeric_limits<double>::infinity();
+  // [s] earliest time a vehicle on another lane of the ego's edge, on the inside of its turn
+  // (the lanes to the right of a right turn, to the left of a left one), reaches the junction
+  // at its current speed: the ego's turn sweeps across those lanes' paths, and without
+  // internal lanes SUMO's cars take the junction at full speed (+inf when none, or no turn).
+  double side_arrival_s = std::numeric_limits<double>::infinity();
+  std::string side_id;  // that vehicle ("" when none)
   bool foe_in_junction = false;  // a vehicle is on a lane inside the junction that crosses ours
   // The vehicle of the two above (the one inside the junction first), "" when none.
   std::string foe_id;
@@ -51,7 +58,10 @@ bool must_yield(char state);
 // vehicles with priority over it (SUMO's foe lanes of the link, up to `range_m` before the
 // junction; the ego never counts) and those inside the junction on lanes that cross it.
 // Throws alvinn::Error naming the world's network if SUMO fails.
+// With `turn_rad` (the heading change across the junction, + = left; beyond kSideTurnRad a
+// turn) also side_arrival_s.
 LinkStatus link_status(const World& world, const std::string& from_lane,
-                       const std::string& to_lane, bool with_foes, double range_m);
+                       const std::string& to_lane, bool with_foes, double range_m,
+                       double turn_rad = 0);
 
 }  // namespace alvinn::drive

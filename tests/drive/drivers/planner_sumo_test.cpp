@@ -256,5 +256,33 @@ TEST(PlannerOnSumo, WaitsForAGapBeforeChangingIntoABusyLane) {
   EXPECT_EQ(res.end_reason, "distance");
 }
 
+// A right-angle corner of two 2-lane roads (a netgenerate grid's corner): both lanes turn
+// right, lane by lane, and the ego turns from the left lane on a wider arc that sweeps across
+// the right lane's path. Cars on the right lane come up every 3 s at 15 m/s and, as SUMO's
+// cars do at a junction without internal lanes, take the corner without slowing. The ego
+// lets them go first (before, one hit it in the turn: 'f.2' right at 15.0 m/s).
+TEST(PlannerOnSumo, LetsCarsOnTheInsideOfItsTurnGoFirst) {
+  ScratchDir dir("planner-side");
+  write_text(dir.file("c.nod.xml"),
+             "<nodes><node id=\"w\" x=\"0\" y=\"0\"/><node id=\"j\" x=\"250\" y=\"0\" "
+             "type=\"priority\"/><node id=\"s\" x=\"250\" y=\"-250\"/></nodes>");
+  write_text(dir.file("c.edg.xml"),
+             "<edges><edge id=\"a\" from=\"w\" to=\"j\" numLanes=\"2\" speed=\"15\"/>"
+             "<edge id=\"b\" from=\"j\" to=\"s\" numLanes=\"2\" speed=\"15\"/></edges>");
+  write_text(dir.file("flow.rou.xml"),
+             "<routes><vType id=\"steady\" sigma=\"0\" speedFactor=\"1\" speedDev=\"0\" "
+             "lcStrategic=\"0\" lcSpeedGain=\"0\" lcKeepRight=\"0\"/><flow id=\"f\" "
+             "type=\"steady\" begin=\"0\" end=\"60\" period=\"3\" from=\"a\" to=\"b\" "
+             "departSpeed=\"max\" departLane=\"0\" arrivalLane=\"0\"/></routes>");
+  const Scenario s = scenario_on(
+      dir, "nodes = \"c.nod.xml\"\nedges = \"c.edg.xml\"\n[traffic]\nroutes = [\"flow.rou.xml\"]",
+      "route = [\"a\", \"b\"]\nlane = 1\n");
+  const EpisodeResult res = drive_expert(s, 400);
+  for (const std::string& line : res.infractions) ADD_FAILURE() << line;
+  EXPECT_EQ(res.metrics.collisions, 0);
+  EXPECT_EQ(res.metrics.interventions, 0);
+  EXPECT_EQ(res.end_reason, "distance");
+}
+
 }  // namespace
 }  // namespace alvinn::drive

@@ -86,12 +86,11 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"spider:3:signals=0", 1}, Case{"random:1", 1},
                       Case{"random:3:signals=0", 1}),
     test_name);
-// Known failures (2026-12-22; run them with --gtest_also_run_disabled_tests), both traffic
-// that does not see the ego: spider:1 is hit at 93.8 s by a vehicle entering the junction
-// from the right at 0.6 m/s (SUMO's vehicles get no approach information from an ego placed
-// with moveToXY, so they do not give it way); random:2:lanes=3 at 135.9 s by a vehicle on its
-// left at 17.2 m/s (the ego's lane changes do not look for traffic in the target lane).
-INSTANTIATE_TEST_SUITE_P(DISABLED_KnownFailures, Acceptance,
+// Known failures until yield15 (2026-12-22), now passing: spider:1 was hit at 93.8 s by a
+// vehicle entering the junction from the right at 0.6 m/s (SUMO had counted the ego past its
+// link while its rear was still in the junction); random:2:lanes=3 at 135.9 s by a vehicle
+// on its left at 17.3 m/s (a change across two lanes, begun without looking at either).
+INSTANTIATE_TEST_SUITE_P(FormerKnownFailures, Acceptance,
                          ::testing::Values(Case{"spider:1", 1}, Case{"random:2:lanes=3", 1}),
                          test_name);
 
