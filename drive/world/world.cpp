@@ -388,15 +388,23 @@ void World::set_ego(const EgoPose& pose) {
   // A car whose rear never reaches the next lane (it drove off the path) moves on once its
   // front is on that lane and far from this edge's.
   double front_to_here = std::numeric_limits<double>::infinity();
-  for (const LaneGeometry* l : graph_->lanes(ego_route_[ego_route_index_]))
+  double rear_to_here = std::numeric_limits<double>::infinity();
+  for (const LaneGeometry* l : graph_->lanes(ego_route_[ego_route_index_])) {
     front_to_here = std::min(front_to_here, distance2_to(l->shape, {fx, fy}));
+    rear_to_here = std::min(rear_to_here, distance2_to(l->shape, rear));
+  }
   const bool lost = front_to_here > kLostM * kLostM;
+  // The nearest qualifying edge of the route wins, and only where the rear is nearer to it
+  // than to this edge (where two edges meet end to end the rear is on both); a looped route
+  // names the edge it is on again a lap later, which is not the next one.
   std::size_t best_edge = ego_route_index_;
-  for (std::size_t i = ego_route_index_ + 1; i < ego_route_.size() && i <= ego_route_index_ + 2;
-       ++i) {
+  for (std::size_t i = ego_route_index_ + 1;
+       i < ego_route_.size() && i <= ego_route_index_ + 2 && best_edge == ego_route_index_; ++i) {
+    if (ego_route_[i] == ego_route_[ego_route_index_]) continue;
     for (const LaneGeometry* l : graph_->lanes(ego_route_[i])) {
       const double reach = 0.5 * l->width_m + kOnLaneMarginM;
-      if (distance2_to(l->shape, rear) <= reach * reach ||
+      const double d2 = distance2_to(l->shape, rear);
+      if ((d2 <= reach * reach && d2 < rear_to_here) ||
           (lost && distance2_to(l->shape, {fx, fy}) <= reach * reach)) {
         best_edge = i;
       }
