@@ -53,8 +53,7 @@ std::string blocker_on(const LaneGeometry& lane, double ego_s, double v, double 
   for (const VehicleState& other : traffic) {
     const LaneSpot spot = project_on(lane.shape, {other.x, other.y});
     if (spot.dist_m > half_w) continue;
-    if (std::abs(std::remainder(other.heading_rad - spot.heading_rad, 2 * M_PI)) >
-        kHeadingTolRad)
+    if (std::abs(std::remainder(other.heading_rad - spot.heading_rad, 2 * M_PI)) > kHeadingTolRad)
       continue;
     const double ds = spot.s_m - ego_s;
     if (std::abs(ds) > kNearM) continue;
@@ -87,9 +86,9 @@ std::string blocker_on(const LaneGeometry& lane, double ego_s, double v, double 
 
 }  // namespace
 
-LaneChangeGate lane_change_gate(const RouteLanes& lanes, const RoadGraph* graph,
-                                double s_centre_m, double s_front_m, double speed_mps,
-                                double length_m, const std::vector<VehicleState>& traffic,
+LaneChangeGate lane_change_gate(const RouteLanes& lanes, const RoadGraph* graph, double s_centre_m,
+                                double s_front_m, double speed_mps, double length_m,
+                                const std::vector<VehicleState>& traffic,
                                 const LaneChangeGapParams& p) {
   LaneChangeGate out;
   const auto& spans = lanes.spans();
@@ -117,8 +116,8 @@ LaneChangeGate lane_change_gate(const RouteLanes& lanes, const RoadGraph* graph,
   if (graph) {
     n = 0;
     for (const LaneGeometry* l : graph->lanes(span->edge_id)) {
-      const bool between = from < to ? (l->index > from && l->index <= to)
-                                     : (l->index < from && l->index >= to);
+      const bool between =
+          from < to ? (l->index > from && l->index <= to) : (l->index < from && l->index >= to);
       if (between && n < 16) crossed[n++] = l;
     }
     if (n == 0) crossed[n++] = span->exit_lane;

@@ -19,12 +19,12 @@ namespace alvinn::drive {
 // How much room a lane change needs (defaults: MOBIL's b_safe, SUMO's default vehicle type
 // for the follower's IDM).
 struct LaneChangeGapParams {
-  double min_gap_m = 2.0;           // [m] bumper to bumper, ahead and behind, at least
-  double safe_decel_mps2 = 4.0;     // [m/s^2] the new follower must not need to brake harder
-  double follower_accel_mps2 = 2.6; // [m/s^2] IDM a of the follower
-  double follower_decel_mps2 = 4.5; // [m/s^2] IDM b of the follower
-  double headway_s = 1.0;           // [s] IDM time headway of the follower and the ego
-  double look_ahead_m = 80.0;       // [m] changes farther ahead of the front are not checked
+  double min_gap_m = 2.0;            // [m] bumper to bumper, ahead and behind, at least
+  double safe_decel_mps2 = 4.0;      // [m/s^2] the new follower must not need to brake harder
+  double follower_accel_mps2 = 2.6;  // [m/s^2] IDM a of the follower
+  double follower_decel_mps2 = 4.5;  // [m/s^2] IDM b of the follower
+  double headway_s = 1.0;            // [s] IDM time headway of the follower and the ego
+  double look_ahead_m = 80.0;        // [m] changes farther ahead of the front are not checked
 };
 
 // Where the ego must wait for a lane change, if anywhere.
@@ -43,9 +43,9 @@ struct LaneChangeGate {
 // they head its way. Cheap: nothing is done unless a change is within look_ahead_m.
 // A change across two or more lanes needs room on each lane it crosses (`graph` has them;
 // null: only the target lane is checked).
-LaneChangeGate lane_change_gate(const RouteLanes& lanes, const RoadGraph* graph,
-                                double s_centre_m, double s_front_m, double speed_mps,
-                                double length_m, const std::vector<VehicleState>& traffic,
+LaneChangeGate lane_change_gate(const RouteLanes& lanes, const RoadGraph* graph, double s_centre_m,
+                                double s_front_m, double speed_mps, double length_m,
+                                const std::vector<VehicleState>& traffic,
                                 const LaneChangeGapParams& params = {});
 
 }  // namespace alvinn::drive
