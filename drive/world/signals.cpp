@@ -3,6 +3,8 @@
 #include <libsumo/libsumo.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <vector>
 
 #include "common/error.h"
@@ -14,6 +16,15 @@ namespace {
 constexpr const char* kEgoId = "ego";  // World's SUMO id of the ego
 constexpr double kMovingMps = 0.3;     // [m/s] slower than this a foe is not approaching
 
+// [s] time to cover `d` [m] from speed `v` accelerating at `a` up to `v_max` [m/s].
+double time_accelerating(double d, double v, double a, double v_max) {
+  if (d <= 0) return 0;
+  if (v >= v_max) return d / std::max(v, 0.1);
+  const double d_acc = (v_max * v_max - v * v) / (2 * a);
+  if (d <= d_acc) return (std::sqrt(v * v + 2 * a * d) - v) / a;
+  return (v_max - v) / a + (d - d_acc) / v_max;
+}
+
 }  // namespace
 
 bool is_stop_signal(char s) { return s == 'r' || s == 'u' || s == 'y'; }
@@ -21,11 +32,14 @@ bool is_stop_signal(char s) { return s == 'r' || s == 'u' || s == 'y'; }
 bool is_red(char s) { return s == 'r' || s == 'u'; }
 
 bool must_yield(char s) {
-  return s == 'm' || s == 'g' || s == 'o' || s == '=' || s == 's' || s == 'w';
+  return s == 'm' || s == 'g' || s == 'o' || s == '=' || s == 's' || s == 'w' || s == 'Z';
 }
 
+bool is_stop_sign(char s) { return s == 's' || s == 'w'; }
+
 LinkStatus link_status(const World& world, const std::string& from_lane,
-                       const std::string& to_lane, bool with_foes, double range_m) {
+                       const std::string& to_lane, bool with_foes, double range_m,
+                       double turn_rad) {
   LinkStatus out;
   try {
     std::string via;
@@ -40,18 +54,50 @@ LinkStatus link_status(const World& world, const std::string& from_lane,
     std::vector<std::string> foes = libsumo::Lane::getFoes(from_lane, to_lane);
     std::sort(foes.begin(), foes.end());
     foes.erase(std::unique(foes.begin(), foes.end()), foes.end());
+    const bool waiting_foes_count = out.state == 'm' || out.state == 's' || out.state == 'o';
     for (const std::string& lane : foes) {
       const double length = libsumo::Lane::getLength(lane);
+      double v_max = -1;  // the lane's speed limit, read when needed
       for (const std::string& id : libsumo::Lane::getLastStepVehicleIDs(lane)) {
         if (id == kEgoId) continue;
         const double d = length - libsumo::Vehicle::getLanePosition(id);
         const double v = libsumo::Vehicle::getSpeed(id);
-        if (d > range_m || v < kMovingMps) continue;
+        if (d > range_m) continue;
+        if (v >= kMovingMps || (waiting_foes_count && d <= kWaitingFoeRangeM)) {
+          if (v_max < 0) v_max = libsumo::Lane::getMaxSpeed(lane);
+          const double ta = time_accelerating(std::max(0.0, d), v, kFoeAccelMps2, std::max(v_max, v));
+          if (ta < out.foe_arrival_accel_s) {
+            out.foe_arrival_accel_s = ta;
+          }
+        }
+        if (v < kMovingMps) continue;
         const double t = std::max(0.0, d) / v;
         if (t < out.foe_arrival_s) {
           out.foe_arrival_s = t;
           out.foe_distance_m = d;
           out.foe_id = id;
+        }
+      }
+    }
+    // The lanes on the inside of the turn, beside the ego's.
+    const auto us = from_lane.rfind('_');
+    if (std::abs(turn_rad) > kSideTurnRad && us != std::string::npos) {
+      const std::string edge = from_lane.substr(0, us);
+      const int index = std::atoi(from_lane.c_str() + us + 1);
+      const int lanes = libsumo::Edge::getLaneNumber(edge);
+      const int step = turn_rad < 0 ? -1 : 1;
+      for (int k = index + step; k >= 0 && k < lanes; k += step) {
+        const std::string lane = edge + "_" + std::to_string(k);
+        const double length = libsumo::Lane::getLength(lane);
+        for (const std::string& id : libsumo::Lane::getLastStepVehicleIDs(lane)) {
+          const double d = length - libsumo::Vehicle::getLanePosition(id);
+          const double v = libsumo::Vehicle::getSpeed(id);
+          if (d > range_m || v < kMovingMps) continue;
+          const double t = std::max(0.0, d) / v;
+          if (t < out.side_arrival_s) {
+            out.side_arrival_s = t;
+            out.side_id = id;
+          }
         }
       }
     }
