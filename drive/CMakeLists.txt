@@ -77,6 +77,8 @@ add_library(alvinn_drive STATIC
   suites/suite.cpp
   suites/suite_run.cpp
   suites/suite_score.cpp
+  suites/survival.cpp
+  suites/suite_bootstrap.cpp
 )
 add_library(alvinn::drive ALIAS alvinn_drive)
 alvinn_target_defaults(alvinn_drive)

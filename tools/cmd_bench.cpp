@@ -121,6 +121,7 @@ void run_bench(const BenchArgs& args) {
     const auto& c = suite.conditions[episodes[i].condition];
     drive::ScoredEpisode s;
     s.ok = outcomes[i].ok;
+    s.length_m = c.length_m;
     all_ok = all_ok && s.ok;
     if (s.ok) s.metrics = outcomes[i].result.metrics;
     s.score = drive::score_episode(suite.scoring, s.metrics, c.length_m, s.ok);
@@ -132,11 +133,13 @@ void run_bench(const BenchArgs& args) {
       "%s on %s: Driving Score %.4f  route completion %.4f  penalty %.4f  %.2f km  "
       "%.2f interventions/km  autonomy %.2f%%  %d collisions  %d lane departures  %d red lights  "
       "%d failures to yield  %d missed turns  %d off-road (%.0f m)  %d stuck  mean |offset| "
-      "%.3f m  %d failed  (%.0f s wall, %d workers)\nwrote %s%s\n",
+      "%.3f m  first intervention %.0f m (KM mean to %.0f m, %d of %d episodes had one)  "
+      "%d failed  (%.0f s wall, %d workers)\nwrote %s%s\n",
       who.name.c_str(), suite.full_name().c_str(), a.driving_score, a.route_completion, a.penalty,
       a.km, a.interventions_per_km, a.autonomy_pct, a.collisions, a.lane_departures, a.red_lights,
       a.yield_failures, a.missed_turns, a.off_road, a.off_road_m, a.stuck_episodes,
-      a.mean_abs_offset_m, a.failed_episodes, wall, args.workers, args.out.c_str(),
+      a.mean_abs_offset_m, a.first_intervention_m, a.first_intervention_horizon_m,
+      a.first_intervention_events, a.episodes - a.failed_episodes, a.failed_episodes, wall, args.workers, args.out.c_str(),
       replacing ? " (replaced the results file that was there)" : "");
   if (!all_ok) exit_code() = 1;
 }

@@ -74,6 +74,7 @@ Assessment Monitor::assess(const Box& ego, const PathProjection& proj, double ha
 
   a.intervention = abs_off > rule_.max_offset_m || (rule_.on_collision && a.collision);
   if (a.intervention) {
+    if (m.interventions == 0) m.first_intervention_m = m.distance_m;
     ++m.interventions;
     was_departed_ = false;
   }

@@ -67,6 +67,11 @@ struct EpisodeMetrics {
   // [s] safety-driver time charged at the end of unfinished episodes: the time the car
   // stood still before the end, at least 6 s (one intervention) each.
   double unfinished_charged_s = 0;
+  // [m] distance driven when the episode's first intervention happened; < 0: none (the
+  // episode is right-censored at distance_m). One episode's field: accumulate() leaves a
+  // sum's at -1. Read as -1 from files written before it existed (interventions > 0 then
+  // means "not known"; drive/suites/survival.h leaves those episodes out).
+  double first_intervention_m = -1;
 
   double mean_traffic_vehicles() const { return steps ? sum_traffic_vehicles / steps : 0.0; }
 

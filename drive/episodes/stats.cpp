@@ -40,7 +40,7 @@ const FolderKind kDriveRunFolder = {
     }};
 
 json metrics_to_json(const EpisodeMetrics& m) {
-  return json{{"km", m.km()},
+  json j{{"km", m.km()},
               {"distance_m", m.distance_m},
               {"elapsed_s", m.elapsed_s},
               {"interventions", m.interventions},
@@ -69,6 +69,9 @@ json metrics_to_json(const EpisodeMetrics& m) {
               {"route_completion", m.route_completion()},
               {"sum_route_completion", m.sum_route_completion},
               {"unfinished_charged_s", m.unfinished_charged_s}};
+  // Only when there was one (absent = none, and in files written before it existed).
+  if (m.first_intervention_m >= 0) j["first_intervention_m"] = m.first_intervention_m;
+  return j;
 }
 
 EpisodeMetrics metrics_from_json(const json& j) {
@@ -102,6 +105,7 @@ EpisodeMetrics metrics_from_json(const json& j) {
   count("unfinished_episodes", m.unfinished_episodes);
   real("sum_route_completion", m.sum_route_completion);
   real("unfinished_charged_s", m.unfinished_charged_s);
+  real("first_intervention_m", m.first_intervention_m);
   return m;
 }
 
@@ -154,6 +158,11 @@ EpisodeMetrics metrics_from_json_checked(const json& j, const std::string& where
   checked_field(j, "unfinished_episodes", m.unfinished_episodes, 1e9, true, false, where, p);
   checked_field(j, "sum_route_completion", m.sum_route_completion, 1e9, false, false, where, p);
   checked_field(j, "unfinished_charged_s", m.unfinished_charged_s, kBig, false, false, where, p);
+  checked_field(j, "first_intervention_m", m.first_intervention_m, kBig, false, false, where, p);
+  if (m.first_intervention_m >= 0 && (m.interventions == 0 || m.first_intervention_m > m.distance_m)) {
+    p.add(where + ".first_intervention_m: " + std::to_string(m.first_intervention_m) +
+          " without an intervention, or beyond the distance driven");
+  }
   if (m.sum_route_completion > m.episodes) {
     p.add(where + ".sum_route_completion: " + std::to_string(m.sum_route_completion) +
           " is more than its " + std::to_string(m.episodes) + " episodes");
@@ -197,7 +206,9 @@ bool same_infractions(const EpisodeMetrics& a, const EpisodeMetrics& b) {
          a.episodes == b.episodes && a.stuck_episodes == b.stuck_episodes &&
          a.unfinished_episodes == b.unfinished_episodes &&
          bits(a.sum_route_completion) == bits(b.sum_route_completion) &&
-         bits(a.unfinished_charged_s) == bits(b.unfinished_charged_s);
+         bits(a.unfinished_charged_s) == bits(b.unfinished_charged_s) &&
+         // Results written before the field have none: compared only when `a` has one.
+         (a.first_intervention_m < 0 || bits(a.first_intervention_m) == bits(b.first_intervention_m));
 }
 
 json read_json_file(const std::filesystem::path& file) {

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "drive/episodes/stats.h"
+#include "drive/suites/survival.h"
 
 namespace alvinn::drive {
 
@@ -32,6 +33,8 @@ EpisodeScore score_episode(const ScoringCoefficients& c, const EpisodeMetrics& m
 AggregateScore aggregate_scores(const std::vector<ScoredEpisode>& episodes) {
   AggregateScore a;
   EpisodeMetrics sum;
+  std::vector<EpisodeMetrics> driven;
+  double horizon_m = 0;
   for (const auto& e : episodes) {
     ++a.episodes;
     a.driving_score += e.score.driving_score;
@@ -42,6 +45,8 @@ AggregateScore aggregate_scores(const std::vector<ScoredEpisode>& episodes) {
       continue;
     }
     accumulate(sum, e.metrics);
+    driven.push_back(e.metrics);
+    horizon_m = std::max(horizon_m, e.length_m);
   }
   if (a.episodes > 0) {
     a.driving_score /= a.episodes;
@@ -63,6 +68,12 @@ AggregateScore aggregate_scores(const std::vector<ScoredEpisode>& episodes) {
   a.autonomy_pct = sum.elapsed_s > 0 ? sum.autonomy_pct() : 0.0;
   a.mean_abs_offset_m = sum.mean_abs_offset_m();
   a.max_abs_offset_m = sum.max_abs_offset_m;
+  int unknown = 0;
+  const SurvivalCurve km = kaplan_meier(survival_observations(driven, &unknown), horizon_m);
+  a.first_intervention_m = km.restricted_mean_m;
+  a.first_intervention_horizon_m = km.horizon_m;
+  a.first_intervention_events = km.events;
+  a.first_intervention_unknown = unknown;
   return a;
 }
 

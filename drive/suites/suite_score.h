@@ -32,6 +32,7 @@ struct ScoredEpisode {
   EpisodeMetrics metrics;
   EpisodeScore score;
   bool ok = false;
+  double length_m = 0;  // [m] the episode's length (the first-intervention horizon; 0: unknown)
 };
 
 // Aggregate over a set of episodes: scores are means over episodes (CARLA averages over
@@ -51,6 +52,13 @@ struct AggregateScore {
   double autonomy_pct = 0;       // PilotNet's formula on the summed interventions and time
   double mean_abs_offset_m = 0;  // [m] over all steps
   double max_abs_offset_m = 0;   // [m]
+  // Distance to the first intervention (drive/suites/survival.h) over the episodes that did
+  // not fail: the Kaplan–Meier restricted mean up to the horizon (the longest episode length,
+  // or the longest distance when lengths are unknown); episodes without an intervention are
+  // censored at their distance. `unknown`: episodes left out (no distance recorded).
+  double first_intervention_m = 0;          // [m]
+  double first_intervention_horizon_m = 0;  // [m]
+  int first_intervention_events = 0, first_intervention_unknown = 0;
 };
 
 // Aggregates `episodes` (empty gives all zeros).

@@ -49,7 +49,7 @@ alvinn_add_test(drive_dagger_test
   SOURCES dagger/dagger_config_test.cpp dagger/run_folder_test.cpp dagger/training_input_test.cpp
   LIBS alvinn::drive)
 alvinn_add_test(drive_suites_test
-  SOURCES suites/suite_score_test.cpp suites/suite_test.cpp
+  SOURCES suites/suite_score_test.cpp suites/suite_test.cpp suites/survival_test.cpp
   LIBS alvinn::drive)
 
 # The include rule between drive/'s subfolders (drive/CMakeLists.txt).

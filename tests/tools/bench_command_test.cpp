@@ -59,6 +59,9 @@ TEST(Bench, SamePolicyTwiceGivesIdenticalFilesApartFromTimestamps) {
   EXPECT_EQ(e.total.interventions, 0);
   EXPECT_EQ(e.total.collisions, 0);
   EXPECT_NEAR(e.total.driving_score, 1.0, 1e-9);
+  // No intervention: every episode censored, the mean distance to the first is the horizon.
+  EXPECT_DOUBLE_EQ(e.total.first_intervention_m, 150.0);
+  EXPECT_EQ(e.total.first_intervention_events, 0);
   EXPECT_EQ(e.suite_hash, drive::suite_hash(drive::resolve_suite("test-tiny-v1")));
 }
 
@@ -111,6 +114,17 @@ TEST(Bench, NetworkPolicyDrivesFromTheCameraAndRecordsItsModelHash) {
   EXPECT_GT(e.total.km, 0.25);
   EXPECT_GT(e.total.interventions, 0);
   EXPECT_LT(e.total.driving_score, 1.0);
+  // Issue 16, item 5: each episode's first intervention comes from the episode (the Monitor),
+  // through the results file, into the board's mean distance to it.
+  for (const auto& ep : e.episodes) {
+    if (ep.metrics.interventions == 0) continue;
+    EXPECT_GT(ep.metrics.first_intervention_m, 0.0);
+    EXPECT_LE(ep.metrics.first_intervention_m, ep.metrics.distance_m);
+  }
+  EXPECT_GT(e.total.first_intervention_events, 0);
+  EXPECT_EQ(e.total.first_intervention_unknown, 0);
+  EXPECT_LT(e.total.first_intervention_m, 150.0);
+  EXPECT_NE(read_text(dir / "m.json").find("\"first_intervention_m\""), std::string::npos);
 }
 
 TEST(Bench, BadModelFileFailsBeforeAnyEpisodeAndWritesNothing) {

@@ -156,6 +156,62 @@ TEST(Leaderboard, MarkdownListsRankedEntriesInOrderAndFlagsRejected) {
   EXPECT_NE(md.find(drive::suite_hash(tiny())), std::string::npos);
 }
 
+// A suite of 40 one-condition episodes and results where episode i has interventions[i].
+drive::Suite forty() {
+  drive::Suite s = tiny();
+  s.conditions.resize(1);
+  s.conditions[0].seeds.clear();
+  for (std::uint64_t k = 1; k <= 40; ++k) s.conditions[0].seeds.push_back(k);
+  return s;
+}
+
+Entry forty_entry(const TempDir& dir, const std::string& name, int bad_episodes) {
+  const drive::Suite s = forty();
+  auto outcomes = synthetic_outcomes(s, 0, 0);
+  for (int i = 0; i < bad_episodes; ++i) {
+    auto& m = outcomes[static_cast<std::size_t>(i)].result.metrics;
+    m.interventions = 2;
+    m.first_intervention_m = 30.0 + i;
+  }
+  const std::string path = dir / (name + ".json");
+  write_text(path, results_json(s, {name, "expert", "", ""}, outcomes, 1, "2026-01-01T00:00:00Z"));
+  return read_results(path, s);
+}
+
+// Issue 16, item 6: every figure gets a seeded bootstrap interval, and the ranking says which
+// entries cannot be told apart (paired over the shared episodes).
+TEST(Leaderboard, IntervalsAndRankRangesShowWhatCannotBeToldApart) {
+  TempDir dir;
+  // clear: 2 bad episodes of 40; close1/close2: 30 and 31 bad (one episode apart).
+  const std::vector<Entry> v = {forty_entry(dir, "close2", 31), forty_entry(dir, "clear", 2),
+                                forty_entry(dir, "close1", 30)};
+  for (const auto& e : v) ASSERT_TRUE(e.accepted()) << e.problems.front();
+  const Leaderboard b = build_leaderboard(forty(), v);
+  ASSERT_EQ(b.ranked.size(), 3u);
+  EXPECT_EQ(b.ranked[0].who.name, "clear");
+  ASSERT_EQ(b.ranks.size(), 3u);
+  EXPECT_EQ(rank_text(b.ranks[0]), "1");
+  EXPECT_EQ(rank_text(b.ranks[1]), "2\u20133");
+  EXPECT_EQ(rank_text(b.ranks[2]), "2\u20133");
+  // The first intervention's mean: 38 of 40 censored at 150 m (the episode length, the
+  // horizon), 2 at 30 and 31 m.
+  const drive::Interval& fim = b.intervals[0][5];
+  EXPECT_NEAR(fim.value, (38 * 150.0 + 30 + 31) / 40, 1e-9);
+  EXPECT_LT(fim.low, fim.value);
+  EXPECT_DOUBLE_EQ(fim.high, 150.0);
+  const std::string md = leaderboard_markdown(b);
+  EXPECT_NE(md.find("| 2\u20133 | 2 | close1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("close1 \u2212 close2"), std::string::npos) << md;
+  EXPECT_NE(md.find("**cannot be told apart**"), std::string::npos) << md;
+  EXPECT_NE(md.find("clear \u2212 close1"), std::string::npos) << md;
+  EXPECT_NE(md.find("2000 resamples, seed 16"), std::string::npos) << md;
+  // Same inputs, same bytes (both pages).
+  const Leaderboard again = build_leaderboard(forty(), v);
+  EXPECT_EQ(md, leaderboard_markdown(again));
+  EXPECT_EQ(leaderboard_html(b), leaderboard_html(again));
+  EXPECT_NE(leaderboard_json(b).find("\"rank_text\":\"2\\u20133\""), std::string::npos);
+}
+
 // Issue 19, item 10: metric ranges were not checked, so a results file with -3 collisions
 // (and a results hash made right, which anyone can do) ranked first with a Driving Score of
 // 2.81. It is rejected, naming the file and the field.

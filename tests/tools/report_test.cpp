@@ -12,6 +12,7 @@
 
 #include "common/error.h"
 #include "tests/tools/suite_test_util.h"
+#include "tools/report/dagger_report.h"
 #include "tools/report/line_chart.h"
 #include "tools/report/report_doc.h"
 
@@ -124,6 +125,65 @@ TEST(ReportHtml, LoadsInHeadlessChromiumSelfContainedWithTheMarkdownsContent) {
   EXPECT_NE(dom.find("<td class=\"num\">9.99</td>"), std::string::npos) << dom.substr(0, 3000);
   EXPECT_NE(dom.find("<svg"), std::string::npos);
   EXPECT_NE(dom.find("<li>target two: <strong>missed</strong></li>"), std::string::npos);
+}
+
+// A policy whose `events` of 4 episodes (1 km each) had their first intervention at 200 m
+// steps (200, 400, ...), the others none.
+drive::PolicyResult policy(const std::string& name, int events) {
+  drive::PolicyResult p;
+  p.name = name;
+  for (drive::EvalSummary* e : {&p.validation, &p.heldout}) {
+    drive::ScenarioEval sc;
+    sc.scenario = "oval";
+    for (int i = 0; i < 4; ++i) {
+      drive::EpisodeMetrics m;
+      m.distance_m = 1000;
+      m.elapsed_s = 100;
+      if (i < events) {
+        m.interventions = 1;
+        m.first_intervention_m = 200.0 * (i + 1);
+      }
+      sc.episodes.push_back(m);
+      sc.seeds.push_back(static_cast<std::uint64_t>(i));
+    }
+    e->scenarios.push_back(sc);
+  }
+  return p;
+}
+
+// Issue 16, item 5: the survival chart of the distance to the first intervention, per policy.
+TEST(ReportSurvival, TheChartsAreWrittenAndTheTableHasTheKaplanMeierMeans) {
+  TempDir dir;
+  drive::DaggerConfig c;
+  c.eval_length_m = 1000;
+  drive::DaggerSummary s;
+  s.policies = {policy("BC", 4), policy("BC + recovery", 2), policy("DAgger cnn", 0)};
+  write_survival_charts(dir.path(), c, s);
+  for (const char* f : {"dagger_survival.png", "dagger_survival.svg",
+                        "dagger_survival_validation.png", "dagger_survival_validation.svg"}) {
+    EXPECT_GT(std::filesystem::file_size(dir / f), 1000u) << f;
+  }
+  const cv::Mat png = cv::imread(dir / "dagger_survival.png");
+  EXPECT_FALSE(png.empty());
+  const auto texts = svg_texts(read_text(dir / "dagger_survival.svg"));
+  EXPECT_TRUE(texts.count("BC + recovery")) << read_text(dir / "dagger_survival.svg").substr(0, 500);
+  EXPECT_TRUE(texts.count("DAgger cnn"));
+
+  // BC: events at 200..800, no censoring: mean 500, median 400 (S = 1/2 after the second).
+  // BC + recovery: 200, 400 then 2 censored at 1000: 200 + 200*0.75 + 600*0.5 = 650.
+  // DAgger: none, the whole 1000 m.
+  const ReportTable t = first_intervention_table(s, 1000);
+  ASSERT_EQ(t.rows.size(), 6u);
+  EXPECT_EQ(t.rows[1], (std::vector<std::string>{"BC", "held-out", "4", "4", "500", "400", "500", "0"}));
+  EXPECT_EQ(t.rows[3][4], "650");
+  EXPECT_EQ(t.rows[3][6], "650");
+  EXPECT_EQ(t.rows[5][4], "1000");
+  EXPECT_EQ(t.rows[5][5], "—");
+
+  // The step line: starts at 100 %, drops at each event, runs on to the horizon.
+  const auto series = survival_series("BC + recovery", evaluation_survival(s.policies[1].heldout, 1000), 0);
+  EXPECT_EQ(series.x, (std::vector<double>{0, 0.2, 0.2, 0.4, 0.4, 1.0}));
+  EXPECT_EQ(series.y, (std::vector<double>{100, 100, 75, 75, 50, 50}));
 }
 
 }  // namespace

@@ -41,7 +41,19 @@ std::string leaderboard_json(const Leaderboard& b) {
   json entries = json::array();
   for (std::size_t i = 0; i < b.ranked.size(); ++i) {
     const Entry& e = b.ranked[i];
+    json intervals = json::object();
+    if (i < b.intervals.size()) {
+      for (std::size_t k = 0; k < std::size(drive::kAllFigures); ++k) {
+        const drive::Interval& v = b.intervals[i][k];
+        intervals[drive::figure_key(drive::kAllFigures[k])] = {
+            {"value", v.value}, {"low", v.low}, {"high", v.high}};
+      }
+    }
+    const std::string rank =
+        i < b.ranks.size() ? rank_text(b.ranks[i]) : std::to_string(i + 1);
     entries.push_back({{"rank", i + 1},
+                       {"rank_text", rank},
+                       {"intervals", std::move(intervals)},
                        {"name", e.who.name},
                        {"policy", e.who.policy},
                        {"model_file", e.who.model_file},
@@ -53,6 +65,16 @@ std::string leaderboard_json(const Leaderboard& b) {
                        {"total", aggregate_json(e.total)},
                        {"scenarios", groups(e.scenarios)},
                        {"conditions", groups(e.conditions)}});
+  }
+  json neighbours = json::array();
+  for (std::size_t i = 0; i < b.neighbour_differences.size() && i + 1 < b.ranked.size(); ++i) {
+    const drive::Interval& d = b.neighbour_differences[i];
+    neighbours.push_back({{"a", b.ranked[i].who.name},
+                          {"b", b.ranked[i + 1].who.name},
+                          {"difference", d.value},
+                          {"low", d.low},
+                          {"high", d.high},
+                          {"apart", d.low > 0 || d.high < 0}});
   }
   json rejected = json::array();
   for (const auto& e : b.rejected) {
@@ -73,6 +95,12 @@ std::string leaderboard_json(const Leaderboard& b) {
                {"tracks", std::move(tracks)},
                {"entries", std::move(entries)},
                {"rejected", std::move(rejected)},
+               {"neighbours", std::move(neighbours)},
+               {"bootstrap",
+                {{"method", kBoardMethodVersion},
+                 {"resamples", b.bootstrap.resamples},
+                 {"seed", b.bootstrap.seed},
+                 {"level", b.bootstrap.level}}},
                {"generated_by", b.generated_by}};
   return j.dump(-1, ' ', true);
 }

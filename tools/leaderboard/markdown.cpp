@@ -47,6 +47,11 @@ std::string cell(const std::string& s) {
 }
 
 std::string num(int v) { return std::to_string(v); }
+
+std::string ci_method(const drive::BootstrapSpec& s) {
+  return "percentile bootstrap over episodes, " + std::to_string(s.resamples) +
+         " resamples, seed " + std::to_string(s.seed);
+}
 std::string num(std::size_t v) { return std::to_string(v); }
 
 }  // namespace
@@ -63,20 +68,44 @@ std::string leaderboard_markdown(const Leaderboard& b) {
       "(equal at 4 decimals) go to fewer interventions/km, then fewer collisions, then "
       "the name.\n\n");
 
+  put(md, "Board method ", num(kBoardMethodVersion),
+      " (docs/SCORING.md). Every figure with its 95 % confidence interval [low, high]: ",
+      ci_method(b.bootstrap),
+      ". The rank is a range (\"2–3\") where the paired bootstrap of the Driving Score "
+      "difference over the suite's shared episodes cannot tell the entry apart from those "
+      "ranks; the first column is the entry's place in the sorted order. First intervention = "
+      "Kaplan–Meier restricted mean distance to the first intervention, up to the episode "
+      "length (episodes without one are censored at their distance).\n\n");
   put(md,
-      "| # | Entry | Driving Score | Route completion | Penalty | Interventions/km | "
-      "Autonomy % | Collisions | Lane departures | Mean \\|offset\\| [m] | km | Failed | "
-      "Model hash |\n",
-      "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+      "| Rank | # | Entry | Driving Score | Route completion | Penalty | Interventions/km | "
+      "Autonomy % | First intervention [m] | Collisions | Lane departures | "
+      "Mean \\|offset\\| [m] | km | Failed | Model hash |\n",
+      "|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
   for (std::size_t i = 0; i < b.ranked.size(); ++i) {
     const Entry& e = b.ranked[i];
     const auto& t = e.total;
     const std::string hash = e.who.model_hash.empty() ? std::string("—") : cell(e.who.model_hash);
-    put(md, "| ", num(i + 1), " | ", cell(e.who.name), " | ", fmt("%.4f", t.driving_score), " | ",
-        fmt("%.4f", t.route_completion), " | ", fmt("%.4f", t.penalty), " | ",
-        fmt("%.2f", t.interventions_per_km), " | ", fmt("%.2f", t.autonomy_pct), " | ",
-        num(t.collisions), " | ", num(t.lane_departures), " | ", fmt("%.3f", t.mean_abs_offset_m),
-        " | ", fmt("%.2f", t.km), " | ", num(t.failed_episodes), " | ", hash, " |\n");
+    const auto ci = [&](std::size_t k, const char* f) {
+      if (i >= b.intervals.size()) return fmt(f, drive::figure_of(t, drive::kAllFigures[k]));
+      const drive::Interval& v = b.intervals[i][k];
+      return fmt(f, v.value) + " [" + fmt(f, v.low) + ", " + fmt(f, v.high) + "]";
+    };
+    const std::string rank = i < b.ranks.size() ? rank_text(b.ranks[i]) : num(i + 1);
+    put(md, "| ", rank, " | ", num(i + 1), " | ", cell(e.who.name), " | ", ci(0, "%.4f"), " | ",
+        ci(1, "%.4f"), " | ", ci(2, "%.4f"), " | ", ci(3, "%.2f"), " | ", ci(4, "%.2f"), " | ",
+        ci(5, "%.0f"), " | ", num(t.collisions), " | ", num(t.lane_departures), " | ",
+        fmt("%.3f", t.mean_abs_offset_m), " | ", fmt("%.2f", t.km), " | ",
+        num(t.failed_episodes), " | ", hash, " |\n");
+  }
+  if (b.neighbour_differences.size() + 1 == b.ranked.size() && b.ranked.size() > 1) {
+    put(md, "\nNeighbours, Driving Score difference (paired bootstrap, 95 %):\n\n");
+    for (std::size_t i = 0; i + 1 < b.ranked.size(); ++i) {
+      const drive::Interval& d = b.neighbour_differences[i];
+      const bool apart = d.low > 0 || d.high < 0;
+      put(md, "- ", cell(b.ranked[i].who.name), " − ", cell(b.ranked[i + 1].who.name), ": ",
+          fmt("%+.4f", d.value), " [", fmt("%+.4f", d.low), ", ", fmt("%+.4f", d.high), "] — ",
+          apart ? "told apart" : "**cannot be told apart**", "\n");
+    }
   }
   if (b.ranked.empty()) put(md, "\n(no accepted results)\n");
   // Scoring rules 2 (standard-v2): CARLA's infractions, counted over all episodes.

@@ -28,6 +28,7 @@ svg text { font-size: 11px; fill: #222; }
 .legend span { display: inline-block; margin-right: 1em; font-size: 0.85em; }
 .legend i { display: inline-block; width: 0.9em; height: 0.9em; margin-right: 0.3em;
   vertical-align: middle; }
+.ci { font-size: 80%; color: #666; white-space: nowrap; }
 </style>
 </head>
 <body>
@@ -35,8 +36,12 @@ svg text { font-size: 11px; fill: #222; }
 <div class="meta" id="suite-meta"></div>
 <div id="rejected-box"></div>
 <h2>Ranking</h2>
-<p class="meta">Click a column heading to sort; the rank column restores the official order.</p>
+<p class="meta">Click a column heading to sort; the rank column restores the official order.
+Under each figure its 95 % confidence interval (bootstrap over episodes); a rank such as
+&ldquo;2&ndash;3&rdquo; means the entry cannot be told apart from those ranks at that level
+(paired bootstrap of the Driving Score difference, docs/SCORING.md).</p>
 <table id="ranking"><thead></thead><tbody></tbody></table>
+<ul class="meta" id="neighbours"></ul>
 <h2>Driving Score</h2>
 <div id="chart-total"></div>
 <h2>Per scenario</h2>
@@ -82,6 +87,12 @@ window.addEventListener("error", function (ev) {
     " episodes per entry. Driving Score = " + data.suite.scoring.formula +
     ", averaged over episodes. Ties: 4 decimals, then interventions/km, " +
     "collisions, name."));
+  if (data.bootstrap) {
+    meta.appendChild(el("div", "Board method " + data.bootstrap.method + ": 95 % intervals by " +
+      "percentile bootstrap over episodes (" + data.bootstrap.resamples + " resamples, seed " +
+      data.bootstrap.seed + "); rank ranges by the paired bootstrap of the Driving Score " +
+      "difference over the shared episodes."));
+  }
 
   if (data.rejected.length > 0) {
     var box = el("div", null, "rejected");
@@ -100,14 +111,17 @@ window.addEventListener("error", function (ev) {
   }
 
   // Ranking table, sortable by any column.
+  // ci: the key of the figure's 95 % interval in e.intervals (shown under the value).
   var cols = [
-    {key: "rank", label: "#", get: function (e) { return e.rank; }, fmt: 0},
+    {key: "rank", label: "#", get: function (e) { return e.rank; }, fmt: 0,
+     show: function (e) { return e.rank_text; }},
     {key: "name", label: "Entry", get: function (e) { return e.name; }, text: true},
-    {key: "ds", label: "Driving Score", get: function (e) { return e.total.driving_score; }, fmt: 4},
-    {key: "rc", label: "Route completion", get: function (e) { return e.total.route_completion; }, fmt: 4},
-    {key: "pen", label: "Penalty", get: function (e) { return e.total.penalty; }, fmt: 4},
-    {key: "ipk", label: "Interventions/km", get: function (e) { return e.total.interventions_per_km; }, fmt: 2},
-    {key: "aut", label: "Autonomy %", get: function (e) { return e.total.autonomy_pct; }, fmt: 2},
+    {key: "ds", label: "Driving Score", get: function (e) { return e.total.driving_score; }, fmt: 4, ci: "driving_score"},
+    {key: "rc", label: "Route completion", get: function (e) { return e.total.route_completion; }, fmt: 4, ci: "route_completion"},
+    {key: "pen", label: "Penalty", get: function (e) { return e.total.penalty; }, fmt: 4, ci: "penalty"},
+    {key: "ipk", label: "Interventions/km", get: function (e) { return e.total.interventions_per_km; }, fmt: 2, ci: "interventions_per_km"},
+    {key: "aut", label: "Autonomy %", get: function (e) { return e.total.autonomy_pct; }, fmt: 2, ci: "autonomy_pct"},
+    {key: "fim", label: "First intervention [m]", get: function (e) { return e.total.first_intervention_m; }, fmt: 0, ci: "first_intervention_m"},
     {key: "col", label: "Collisions", get: function (e) { return e.total.collisions; }, fmt: 0},
     {key: "dep", label: "Lane departures", get: function (e) { return e.total.lane_departures; }, fmt: 0},
     {key: "off", label: "Mean |offset| [m]", get: function (e) { return e.total.mean_abs_offset_m; }, fmt: 3},
@@ -124,6 +138,12 @@ window.addEventListener("error", function (ev) {
       sortState.dir = (sortState.key === c.key) ? -sortState.dir : (c.key === "rank" || c.text ? 1 : -1);
       sortState.key = c.key;
       renderRanking();
+  (data.neighbours || []).forEach(function (n) {
+    document.getElementById("neighbours").appendChild(el("li",
+      n.a + " \u2212 " + n.b + ": Driving Score " + (n.difference >= 0 ? "+" : "") +
+      fixed(n.difference, 4) + " [" + fixed(n.low, 4) + ", " + fixed(n.high, 4) + "] \u2014 " +
+      (n.apart ? "told apart" : "cannot be told apart"), n.apart ? "" : "tied"));
+  });
     });
     headRow.appendChild(th);
   });
@@ -143,7 +163,14 @@ window.addEventListener("error", function (ev) {
       tr.setAttribute("data-rank", e.rank);
       tr.setAttribute("data-name", e.name);
       cols.forEach(function (c) {
-        tr.appendChild(el("td", c.text ? c.get(e) : fixed(c.get(e), c.fmt), c.text ? "name" : ""));
+        var text = c.show ? c.show(e) : (c.text ? c.get(e) : fixed(c.get(e), c.fmt));
+        var td = el("td", text, c.text ? "name" : "");
+        var iv = c.ci && e.intervals ? e.intervals[c.ci] : null;
+        if (iv) {
+          td.appendChild(el("br"));
+          td.appendChild(el("span", "[" + fixed(iv.low, c.fmt) + ", " + fixed(iv.high, c.fmt) + "]", "ci"));
+        }
+        tr.appendChild(td);
       });
       body.appendChild(tr);
     });

@@ -88,7 +88,11 @@ json aggregate_json(const drive::AggregateScore& a) {
               {"interventions_per_km", a.interventions_per_km},
               {"autonomy_pct", a.autonomy_pct},
               {"mean_abs_offset_m", a.mean_abs_offset_m},
-              {"max_abs_offset_m", a.max_abs_offset_m}};
+              {"max_abs_offset_m", a.max_abs_offset_m},
+              {"first_intervention_m", a.first_intervention_m},
+              {"first_intervention_horizon_m", a.first_intervention_horizon_m},
+              {"first_intervention_events", a.first_intervention_events},
+              {"first_intervention_unknown", a.first_intervention_unknown}};
 }
 
 std::string condition_track(const drive::SuiteCondition& c) {
@@ -121,6 +125,7 @@ std::string results_json(const drive::Suite& suite, const EntryIdentity& who,
     const drive::EpisodeOutcome& o = outcomes[i];
     drive::ScoredEpisode s;
     s.ok = o.ok;
+    s.length_m = c.length_m;
     if (o.ok) s.metrics = o.result.metrics;
     s.score = drive::score_episode(suite.scoring, s.metrics, c.length_m, o.ok);
     scored.push_back(s);
@@ -247,6 +252,7 @@ Entry read_results(const std::string& path, const drive::Suite& board) {
       }
       drive::ScoredEpisode s;
       s.ok = ej[i].at("ok").get<bool>();
+      s.length_m = c.length_m;
       s.metrics = drive::metrics_from_json_checked(
           ej[i].at("metrics"), "episodes[" + std::to_string(i) + "].metrics", ranges);
       s.score = drive::score_episode(board.scoring, s.metrics, c.length_m, s.ok);

@@ -1,19 +1,37 @@
 #!/usr/bin/env bash
 # Benchmarks the project's baseline policies on a suite and builds the leaderboard from them.
-#   tools/leaderboard/run_baselines.sh RUN_DIR OUT_DIR [WORKERS] [SUITE]
-# RUN_DIR is a finished `alvinn dagger` run folder (bc/, bc_recovery/, mlp/, best.alv); the
-# BC-MLP baseline is trained here on the run's BC data (bc/data), the others are the run's.
+#   tools/leaderboard/run_baselines.sh RUN_DIR OUT_DIR [WORKERS] [SUITE] [OTHER_RUN]
+# RUN_DIR is a finished `alvinn dagger` run folder (config.toml, bc/, bc_recovery/, mlp/,
+# best.alv). Entries (docs/LEADERBOARD.md):
+#   expert           the scripted expert
+#   BC-CNN           RUN_DIR/bc/model.alv
+#   BC-CNN-recovery  RUN_DIR/bc_recovery/model.alv
+#   DAgger-CNN-K4    best.alv of the run whose learner is cnn:K=4 (command concatenated)
+#   DAgger-CNN-B4    best.alv of the run whose learner is cnn:B=4 (branched, one head/command)
+#   ALVINN-MLP       RUN_DIR/mlp/model.alv (the run's `mlp`, e.g. mlp:K=4: 5 hidden units)
+# One DAgger run gives one learner. The other command form comes from OTHER_RUN when given (a
+# finished run with the same config but the other `learner`), else from OUT_DIR/dagger-<form>:
+# taken when finished, resumed when interrupted, otherwise run here with RUN_DIR's
+# config.toml, only `learner` changed and the BC baselines and the MLP off (they are trained
+# after the DAgger loop and do not change it). A run whose learner has no command
+# (`cnn`) gives the entry DAgger-CNN and no second run.
 # Entries whose model file is missing are skipped and named at the end. Writes
 # OUT_DIR/<entry>.json, OUT_DIR/board/{leaderboard.md,index.html} and OUT_DIR/LEADERBOARD.md
 # (the board with the commands that made it, as committed in docs/LEADERBOARD.md).
 set -euo pipefail
-run="${1:?usage: run_baselines.sh RUN_DIR OUT_DIR [WORKERS] [SUITE]}"
-out="${2:?usage: run_baselines.sh RUN_DIR OUT_DIR [WORKERS] [SUITE]}"
+usage="usage: run_baselines.sh RUN_DIR OUT_DIR [WORKERS] [SUITE] [OTHER_RUN]"
+run="${1:?$usage}"
+out="${2:?$usage}"
 workers="${3:-2}"
-suite="${4:-standard-v1}"
+suite="${4:-standard-v2}"
+other_run="${5:-}"
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 alvinn="${ALVINN:-${ALVINN_BUILD_DIR:-$root/build}/tools/alvinn}"
 export SUMO_HOME="${SUMO_HOME:-/usr/share/sumo}" LP_NUM_THREADS="${LP_NUM_THREADS:-0}"
+if [[ ! -f "$run/config.toml" || ! -f "$run/summary.json" ]]; then
+  echo "run_baselines.sh: $run is not a finished alvinn dagger run (no config.toml/summary.json)" >&2
+  exit 2
+fi
 mkdir -p "$out"
 commands="$out/commands.txt"
 : > "$commands"
@@ -25,9 +43,41 @@ log_run() {  # prints and records a command, then runs it
   "$@"
 }
 
-if [[ ! -f "$out/bc_mlp.alv" && -d "$run/bc/data" ]]; then
-  log_run "$alvinn" train --data "$run/bc/data" --model mlp --epochs 30 --lr 3e-3 --seed 1 \
-    --out "$out/bc_mlp.alv"
+learner_of() {  # the `learner` key of a run's config.toml
+  sed -n 's/^learner *= *"\(.*\)".*/\1/p' "$1/config.toml" | head -1
+}
+entry_name() {  # DAgger entry name of a learner text
+  case "$1" in
+    cnn:K=4) echo DAgger-CNN-K4 ;;
+    cnn:B=4) echo DAgger-CNN-B4 ;;
+    *) echo "DAgger-$(echo "$1" | tr -c 'A-Za-z0-9\n' '-' | sed 's/-*$//')" ;;
+  esac
+}
+
+learner="$(learner_of "$run")"
+case "$learner" in
+  cnn:K=4) other_form="cnn:B=4" ;;
+  cnn:B=4) other_form="cnn:K=4" ;;
+  *) other_form="" ;;
+esac
+if [[ -n "$other_form" && -z "$other_run" ]]; then
+  other_run="$out/dagger-$(echo "$other_form" | tr ':=' '--')"
+  if [[ ! -f "$other_run/summary.json" ]]; then
+    if [[ -d "$other_run" ]]; then
+      log_run "$alvinn" dagger --resume "$other_run"
+    else
+      sed -e "s/^learner *=.*/learner = \"$other_form\"/" -e 's/^bc *=.*/bc = false/' \
+        -e 's/^bc_recovery *=.*/bc_recovery = false/' -e 's/^mlp *=.*/mlp = ""/' \
+        "$run/config.toml" > "$out/other-form.toml"
+      echo "# $out/other-form.toml = $run/config.toml with learner = \"$other_form\", baselines and mlp off" \
+        | sed -e "s#$root/##g" >> "$commands"
+      log_run "$alvinn" dagger --config "$out/other-form.toml" --out "$other_run"
+    fi
+  fi
+fi
+if [[ -n "$other_run" && "$(learner_of "$other_run")" == "$learner" ]]; then
+  echo "run_baselines.sh: $other_run has the same learner ($learner) as $run" >&2
+  exit 2
 fi
 
 bench() {  # bench NAME POLICY
@@ -41,25 +91,31 @@ bench() {  # bench NAME POLICY
 }
 
 bench expert expert
-bench BC-MLP "$out/bc_mlp.alv"
 bench BC-CNN "$run/bc/model.alv"
 bench BC-CNN-recovery "$run/bc_recovery/model.alv"
-bench DAgger-MLP "$run/mlp/model.alv"
-bench DAgger-CNN "$run/best.alv"
+bench "$(entry_name "$learner")" "$run/best.alv"
+if [[ -n "$other_run" ]]; then bench "$(entry_name "$(learner_of "$other_run")")" "$other_run/best.alv"; fi
+bench ALVINN-MLP "$run/mlp/model.alv"
 
 files=()
 for f in "$out"/*.json; do files+=("$f"); done
 log_run "$alvinn" leaderboard --suite "$suite" "${files[@]}" --out "$out/board" || true
 
+mlp_arch="$(sed -n 's/^mlp *= *"\(.*\)".*/\1/p' "$run/config.toml" | head -1)"
 {
   echo "# Leaderboard"
   echo
-  echo "Generated from real runs on the project's machine (2 cores) by"
-  echo "\`tools/leaderboard/run_baselines.sh\`; scoring is defined in [SCORING.md](SCORING.md)."
-  echo "The models come from the DAgger run \`$(basename "$run")\` (\`alvinn dagger\`, default"
-  echo "experiment): BC-CNN = \`bc/model.alv\`, BC-CNN-recovery = \`bc_recovery/model.alv\`,"
-  echo "DAgger-MLP = \`mlp/model.alv\` (ALVINN MLP on the final DAgger aggregate), DAgger-CNN ="
-  echo "\`best.alv\`; BC-MLP is trained here on the run's BC data."
+  echo "Generated from real runs by \`tools/leaderboard/run_baselines.sh\`; scoring and the"
+  echo "confidence intervals are defined in [SCORING.md](SCORING.md)."
+  echo "The models come from the DAgger run \`$(basename "$run")\` (\`alvinn dagger\`, learner"
+  echo "\`$learner\`): BC-CNN = \`bc/model.alv\`, BC-CNN-recovery = \`bc_recovery/model.alv\`"
+  echo "(both on the same number of expert labels as DAgger's final aggregate),"
+  echo "$(entry_name "$learner") = \`best.alv\`, ALVINN-MLP = \`mlp/model.alv\` (\`$mlp_arch\`"
+  echo "on the final DAgger aggregate)."
+  if [[ -n "$other_run" ]]; then
+    echo "$(entry_name "$(learner_of "$other_run")") = \`best.alv\` of \`$(basename "$other_run")\`,"
+    echo "the same experiment with \`learner = \"$(learner_of "$other_run")\"\`."
+  fi
   echo
   echo "Commands:"
   echo

@@ -39,7 +39,83 @@ ChartSeries offset_series(const std::string& label, const drive::EvalSummary& e,
   return s;
 }
 
+constexpr unsigned kPalette[] = {0xd62728, 0xff7f0e, 0x1f77b4, 0x9467bd,
+                                 0x2ca02c, 0x8c564b, 0xe377c2, 0x7f7f7f};
+
+// A policy's colour: BC red, BC + recovery orange, then the others in turn.
+unsigned policy_rgb(std::size_t i) { return kPalette[i % std::size(kPalette)]; }
+
+std::string metres(double m) { return m < 0 ? std::string("—") : fmt("%.0f", m); }
+
 }  // namespace
+
+drive::SurvivalCurve evaluation_survival(const drive::EvalSummary& e, double horizon_m) {
+  std::vector<drive::EpisodeMetrics> eps;
+  for (const auto& sc : e.scenarios) eps.insert(eps.end(), sc.episodes.begin(), sc.episodes.end());
+  int unknown = 0;
+  auto obs = drive::survival_observations(eps, &unknown);
+  drive::SurvivalCurve c = drive::kaplan_meier(std::move(obs), horizon_m);
+  c.unknown = unknown;
+  return c;
+}
+
+ChartSeries survival_series(const std::string& label, const drive::SurvivalCurve& c, unsigned rgb) {
+  ChartSeries s;
+  s.label = label;
+  s.rgb = rgb;
+  s.markers = false;
+  double prev = 1;
+  for (std::size_t k = 0; k < c.distance_m.size(); ++k) {
+    const double x = c.distance_m[k] / 1000.0;
+    if (k > 0) {
+      s.x.push_back(x);
+      s.y.push_back(prev);
+    }
+    s.x.push_back(x);
+    s.y.push_back(c.survival[k] * 100.0);
+    prev = c.survival[k] * 100.0;
+  }
+  const double end = std::max(c.horizon_m, c.distance_m.back()) / 1000.0;
+  s.x.push_back(end);
+  s.y.push_back(prev);
+  return s;
+}
+
+ReportTable first_intervention_table(const drive::DaggerSummary& s, double horizon_m) {
+  ReportTable t{{"policy", "set", "episodes", "with an intervention", "mean m (KM, to " +
+                 fmt("%.0f", horizon_m) + " m)", "median m (KM)", "plain mean m",
+                 "no distance recorded"},
+                {}};
+  for (const auto& p : s.policies) {
+    for (int h = 0; h < 2; ++h) {
+      const auto c = evaluation_survival(h ? p.heldout : p.validation, horizon_m);
+      t.rows.push_back({p.name, h ? "held-out" : "validation", std::to_string(c.episodes),
+                        std::to_string(c.events), metres(c.restricted_mean_m), metres(c.median_m),
+                        metres(c.plain_mean_m), std::to_string(c.unknown)});
+    }
+  }
+  return t;
+}
+
+void write_survival_charts(const fs::path& run_dir, const drive::DaggerConfig& c,
+                           const drive::DaggerSummary& s) {
+  for (bool heldout : {true, false}) {
+    std::vector<ChartSeries> series;
+    for (std::size_t i = 0; i < s.policies.size(); ++i) {
+      const auto& p = s.policies[i];
+      const auto curve = evaluation_survival(heldout ? p.heldout : p.validation, c.eval_length_m);
+      series.push_back(survival_series(p.name, curve, policy_rgb(i)));
+    }
+    ChartSpec spec;
+    spec.title = std::string("Episodes without an intervention vs distance, ") +
+                 (heldout ? "held-out" : "validation") + " (Kaplan-Meier)";
+    spec.x_label = "distance driven [km]";
+    spec.y_label = "episodes without an intervention [%]";
+    const std::string name = heldout ? "dagger_survival" : "dagger_survival_validation";
+    write_line_chart((run_dir / (name + ".png")).string(), spec, series,
+                     (run_dir / (name + ".svg")).string());
+  }
+}
 
 std::string dagger_results_table(const drive::DaggerSummary& s) {
   std::ostringstream os;
@@ -176,6 +252,19 @@ void write_dagger_report(const fs::path& run_dir, const drive::DaggerConfig& c,
   doc.paragraph(
       "An intervention resets the car on the lane centre (offset back to 0), so a sawtooth "
       "that reaches 1 m is a run of interventions.");
+  write_survival_charts(run_dir, c, s);
+  doc.heading("Compounding errors: distance to the first intervention");
+  doc.paragraph(
+      "Share of evaluation episodes still without an intervention after d km (Kaplan-Meier; an "
+      "episode without any is censored at the distance it drove). The mean is the restricted "
+      "mean up to the evaluation length (" + fmt("%.0f", c.eval_length_m) + " m), so an episode "
+      "without an intervention counts as reaching it; the plain mean puts censored episodes at "
+      "their own distance (a lower bound). Errors that compound (behaviour cloning: T^2) show "
+      "as a curve that falls early; DAgger's (T) stays up longer.");
+  doc.table(first_intervention_table(s, c.eval_length_m));
+  doc.chart("survival, held-out", "dagger_survival.png", "dagger_survival.svg");
+  doc.chart("survival, validation", "dagger_survival_validation.png",
+            "dagger_survival_validation.svg");
   doc.heading("Iterations");
   ReportTable iterations{
       {"iter", "beta", "new labels", "aggregate", "disagreement", "param change", "train s",

@@ -9,6 +9,9 @@
 
 #include "drive/dagger/dagger.h"
 #include "drive/dagger/dagger_config.h"
+#include "drive/suites/survival.h"
+#include "tools/report/line_chart.h"
+#include "tools/report/report_doc.h"
 
 namespace alvinn::tools {
 
@@ -19,6 +22,23 @@ std::string dagger_results_table(const drive::DaggerSummary& s);
 // RUN/dagger_autonomy, RUN/dagger_lateral_offset (first held-out episode) and
 // RUN/dagger_lateral_offset_validation (first validation episode). Throws
 // alvinn::Error naming a file it cannot write.
+// Compounding errors (issue 16): the Kaplan–Meier curve of the distance to the first
+// intervention of an evaluation's episodes (censored at their distance when they had none),
+// restricted to `horizon_m` (the evaluation length).
+drive::SurvivalCurve evaluation_survival(const drive::EvalSummary& e, double horizon_m);
+
+// A survival curve as a chart series: the step line from (0, 1) to the horizon, in km.
+ChartSeries survival_series(const std::string& label, const drive::SurvivalCurve& c, unsigned rgb);
+
+// Per policy and set (validation, held-out): episodes, with an intervention, KM restricted
+// mean and median distance to the first intervention, plain mean (censored at their distance).
+ReportTable first_intervention_table(const drive::DaggerSummary& s, double horizon_m);
+
+// RUN/dagger_survival.{png,svg} (held-out) and RUN/dagger_survival_validation.{png,svg}:
+// share of episodes without an intervention against distance driven, one line per policy.
+void write_survival_charts(const std::filesystem::path& run_dir, const drive::DaggerConfig& config,
+                           const drive::DaggerSummary& s);
+
 void write_dagger_report(const std::filesystem::path& run_dir, const drive::DaggerConfig& config,
                          const drive::DaggerSummary& s);
 

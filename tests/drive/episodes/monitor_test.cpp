@@ -66,6 +66,24 @@ TEST(Monitor, OneLongContactIsOneCollision) {
   EXPECT_EQ(m.interventions, 2);
 }
 
+TEST(Monitor, TheFirstInterventionKeepsTheDistanceItHappenedAt) {
+  Monitor mon({1.0, true});
+  EpisodeMetrics m;
+  PathProjection p;
+  const Box ego{{0, 0}, 0, 4.5, 1.8};
+  m.distance_m = 120;
+  mon.assess(ego, p, 1.6, {}, m);
+  EXPECT_LT(m.first_intervention_m, 0);  // none yet: censored
+  m.distance_m = 250.5;
+  p.lateral_m = 1.3;
+  EXPECT_TRUE(mon.assess(ego, p, 1.6, {}, m).intervention);
+  EXPECT_DOUBLE_EQ(m.first_intervention_m, 250.5);
+  m.distance_m = 400;
+  EXPECT_TRUE(mon.assess(ego, p, 1.6, {}, m).intervention);
+  EXPECT_EQ(m.interventions, 2);
+  EXPECT_DOUBLE_EQ(m.first_intervention_m, 250.5);  // the second does not move it
+}
+
 TEST(Monitor, CollisionNeedNotIntervene) {
   Monitor mon({1.0, false});
   EpisodeMetrics m;
