@@ -130,15 +130,18 @@ TEST(Bootstrap, TheDrivingScoreIntervalMatchesTheBinomialSpread) {
 }
 
 TEST(Bootstrap, TheSameInputsAndSeedGiveTheSameBitsAndAnotherSeedDiffers) {
-  const auto a = bootstrap_intervals(scored(40, 17));
-  const auto b = bootstrap_intervals(scored(40, 17));
+  // Scores all different, so that the percentiles move with the draws.
+  auto eps = scored(40, 17);
+  for (std::size_t i = 0; i < eps.size(); ++i) eps[i].score.driving_score = 0.0001 * i * i;
+  const auto a = bootstrap_intervals(eps);
+  const auto b = bootstrap_intervals(eps);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t k = 0; k < a.size(); ++k) {
     EXPECT_EQ(std::memcmp(&a[k], &b[k], sizeof a[k]), 0) << k;
   }
   BootstrapSpec other;
   other.seed = 17;
-  const auto c = bootstrap_intervals(scored(40, 17), other);
+  const auto c = bootstrap_intervals(eps, other);
   EXPECT_TRUE(c[0].low != a[0].low || c[0].high != a[0].high);
 }
 
