@@ -139,7 +139,8 @@ void run_bench(const BenchArgs& args) {
       a.km, a.interventions_per_km, a.autonomy_pct, a.collisions, a.lane_departures, a.red_lights,
       a.yield_failures, a.missed_turns, a.off_road, a.off_road_m, a.stuck_episodes,
       a.mean_abs_offset_m, a.first_intervention_m, a.first_intervention_horizon_m,
-      a.first_intervention_events, a.episodes - a.failed_episodes, a.failed_episodes, wall, args.workers, args.out.c_str(),
+      a.first_intervention_events, a.episodes - a.failed_episodes, a.failed_episodes, wall,
+      args.workers, args.out.c_str(),
       replacing ? " (replaced the results file that was there)" : "");
   if (!all_ok) exit_code() = 1;
 }

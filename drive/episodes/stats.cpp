@@ -159,7 +159,8 @@ EpisodeMetrics metrics_from_json_checked(const json& j, const std::string& where
   checked_field(j, "sum_route_completion", m.sum_route_completion, 1e9, false, false, where, p);
   checked_field(j, "unfinished_charged_s", m.unfinished_charged_s, kBig, false, false, where, p);
   checked_field(j, "first_intervention_m", m.first_intervention_m, kBig, false, false, where, p);
-  if (m.first_intervention_m >= 0 && (m.interventions == 0 || m.first_intervention_m > m.distance_m)) {
+  if (m.first_intervention_m >= 0 &&
+      (m.interventions == 0 || m.first_intervention_m > m.distance_m)) {
     p.add(where + ".first_intervention_m: " + std::to_string(m.first_intervention_m) +
           " without an intervention, or beyond the distance driven");
   }
@@ -208,7 +209,8 @@ bool same_infractions(const EpisodeMetrics& a, const EpisodeMetrics& b) {
          bits(a.sum_route_completion) == bits(b.sum_route_completion) &&
          bits(a.unfinished_charged_s) == bits(b.unfinished_charged_s) &&
          // Results written before the field have none: compared only when `a` has one.
-         (a.first_intervention_m < 0 || bits(a.first_intervention_m) == bits(b.first_intervention_m));
+         (a.first_intervention_m < 0 ||
+          bits(a.first_intervention_m) == bits(b.first_intervention_m));
 }
 
 json read_json_file(const std::filesystem::path& file) {

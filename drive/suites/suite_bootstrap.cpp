@@ -60,24 +60,36 @@ std::vector<ScoredEpisode> pick(const std::vector<ScoredEpisode>& e,
 
 double figure_of(const AggregateScore& a, Figure f) {
   switch (f) {
-    case Figure::kDrivingScore: return a.driving_score;
-    case Figure::kRouteCompletion: return a.route_completion;
-    case Figure::kPenalty: return a.penalty;
-    case Figure::kInterventionsPerKm: return a.interventions_per_km;
-    case Figure::kAutonomyPct: return a.autonomy_pct;
-    case Figure::kFirstInterventionM: return a.first_intervention_m;
+    case Figure::kDrivingScore:
+      return a.driving_score;
+    case Figure::kRouteCompletion:
+      return a.route_completion;
+    case Figure::kPenalty:
+      return a.penalty;
+    case Figure::kInterventionsPerKm:
+      return a.interventions_per_km;
+    case Figure::kAutonomyPct:
+      return a.autonomy_pct;
+    case Figure::kFirstInterventionM:
+      return a.first_intervention_m;
   }
   return 0;
 }
 
 const char* figure_key(Figure f) {
   switch (f) {
-    case Figure::kDrivingScore: return "driving_score";
-    case Figure::kRouteCompletion: return "route_completion";
-    case Figure::kPenalty: return "penalty";
-    case Figure::kInterventionsPerKm: return "interventions_per_km";
-    case Figure::kAutonomyPct: return "autonomy_pct";
-    case Figure::kFirstInterventionM: return "first_intervention_m";
+    case Figure::kDrivingScore:
+      return "driving_score";
+    case Figure::kRouteCompletion:
+      return "route_completion";
+    case Figure::kPenalty:
+      return "penalty";
+    case Figure::kInterventionsPerKm:
+      return "interventions_per_km";
+    case Figure::kAutonomyPct:
+      return "autonomy_pct";
+    case Figure::kFirstInterventionM:
+      return "first_intervention_m";
   }
   return "";
 }
@@ -116,8 +128,8 @@ Interval paired_difference(const std::vector<ScoredEpisode>& a, const std::vecto
   return interval(value, std::move(samples), spec.level);
 }
 
-std::vector<RankRange> rank_ranges(const std::vector<std::vector<ScoredEpisode>>& entries,
-                                   Figure f, const BootstrapSpec& spec) {
+std::vector<RankRange> rank_ranges(const std::vector<std::vector<ScoredEpisode>>& entries, Figure f,
+                                   const BootstrapSpec& spec) {
   const int n = static_cast<int>(entries.size());
   std::vector<RankRange> out(entries.size());
   const bool lower_better = f == Figure::kInterventionsPerKm;

@@ -30,9 +30,9 @@ enum class Figure {
   kAutonomyPct,
   kFirstInterventionM,  // restricted mean distance to the first intervention
 };
-inline constexpr Figure kAllFigures[] = {Figure::kDrivingScore,       Figure::kRouteCompletion,
-                                         Figure::kPenalty,            Figure::kInterventionsPerKm,
-                                         Figure::kAutonomyPct,        Figure::kFirstInterventionM};
+inline constexpr Figure kAllFigures[] = {Figure::kDrivingScore, Figure::kRouteCompletion,
+                                         Figure::kPenalty,      Figure::kInterventionsPerKm,
+                                         Figure::kAutonomyPct,  Figure::kFirstInterventionM};
 
 // The figure of an aggregate.
 double figure_of(const AggregateScore& a, Figure f);
@@ -63,6 +63,7 @@ struct RankRange {
   int best = 1, worst = 1;
 };
 std::vector<RankRange> rank_ranges(const std::vector<std::vector<ScoredEpisode>>& entries,
-                                   Figure f = Figure::kDrivingScore, const BootstrapSpec& spec = {});
+                                   Figure f = Figure::kDrivingScore,
+                                   const BootstrapSpec& spec = {});
 
 }  // namespace alvinn::drive

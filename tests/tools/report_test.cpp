@@ -166,7 +166,8 @@ TEST(ReportSurvival, TheChartsAreWrittenAndTheTableHasTheKaplanMeierMeans) {
   const cv::Mat png = cv::imread(dir / "dagger_survival.png");
   EXPECT_FALSE(png.empty());
   const auto texts = svg_texts(read_text(dir / "dagger_survival.svg"));
-  EXPECT_TRUE(texts.count("BC + recovery")) << read_text(dir / "dagger_survival.svg").substr(0, 500);
+  EXPECT_TRUE(texts.count("BC + recovery"))
+      << read_text(dir / "dagger_survival.svg").substr(0, 500);
   EXPECT_TRUE(texts.count("DAgger cnn"));
 
   // BC: events at 200..800, no censoring: mean 500, median 400 (S = 1/2 after the second).
@@ -174,14 +175,16 @@ TEST(ReportSurvival, TheChartsAreWrittenAndTheTableHasTheKaplanMeierMeans) {
   // DAgger: none, the whole 1000 m.
   const ReportTable t = first_intervention_table(s, 1000);
   ASSERT_EQ(t.rows.size(), 6u);
-  EXPECT_EQ(t.rows[1], (std::vector<std::string>{"BC", "held-out", "4", "4", "500", "400", "500", "0"}));
+  EXPECT_EQ(t.rows[1],
+            (std::vector<std::string>{"BC", "held-out", "4", "4", "500", "400", "500", "0"}));
   EXPECT_EQ(t.rows[3][4], "650");
   EXPECT_EQ(t.rows[3][6], "650");
   EXPECT_EQ(t.rows[5][4], "1000");
   EXPECT_EQ(t.rows[5][5], "—");
 
   // The step line: starts at 100 %, drops at each event, runs on to the horizon.
-  const auto series = survival_series("BC + recovery", evaluation_survival(s.policies[1].heldout, 1000), 0);
+  const auto series =
+      survival_series("BC + recovery", evaluation_survival(s.policies[1].heldout, 1000), 0);
   EXPECT_EQ(series.x, (std::vector<double>{0, 0.2, 0.2, 0.4, 0.4, 1.0}));
   EXPECT_EQ(series.y, (std::vector<double>{100, 100, 75, 75, 50, 50}));
 }

@@ -13,7 +13,6 @@ namespace {
 
 using nlohmann::json;
 
-
 json groups(const std::vector<GroupScore>& g) {
   json out = json::array();
   for (const auto& x : g) out.push_back(aggregate_json(x.score));
@@ -49,8 +48,7 @@ std::string leaderboard_json(const Leaderboard& b) {
             {"value", v.value}, {"low", v.low}, {"high", v.high}};
       }
     }
-    const std::string rank =
-        i < b.ranks.size() ? rank_text(b.ranks[i]) : std::to_string(i + 1);
+    const std::string rank = i < b.ranks.size() ? rank_text(b.ranks[i]) : std::to_string(i + 1);
     entries.push_back({{"rank", i + 1},
                        {"rank_text", rank},
                        {"intervals", std::move(intervals)},

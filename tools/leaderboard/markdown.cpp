@@ -94,8 +94,8 @@ std::string leaderboard_markdown(const Leaderboard& b) {
     put(md, "| ", rank, " | ", num(i + 1), " | ", cell(e.who.name), " | ", ci(0, "%.4f"), " | ",
         ci(1, "%.4f"), " | ", ci(2, "%.4f"), " | ", ci(3, "%.2f"), " | ", ci(4, "%.2f"), " | ",
         ci(5, "%.0f"), " | ", num(t.collisions), " | ", num(t.lane_departures), " | ",
-        fmt("%.3f", t.mean_abs_offset_m), " | ", fmt("%.2f", t.km), " | ",
-        num(t.failed_episodes), " | ", hash, " |\n");
+        fmt("%.3f", t.mean_abs_offset_m), " | ", fmt("%.2f", t.km), " | ", num(t.failed_episodes),
+        " | ", hash, " |\n");
   }
   if (b.neighbour_differences.size() + 1 == b.ranked.size() && b.ranked.size() > 1) {
     put(md, "\nNeighbours, Driving Score difference (paired bootstrap, 95 %):\n\n");

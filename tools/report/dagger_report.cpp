@@ -82,9 +82,9 @@ ChartSeries survival_series(const std::string& label, const drive::SurvivalCurve
 }
 
 ReportTable first_intervention_table(const drive::DaggerSummary& s, double horizon_m) {
-  ReportTable t{{"policy", "set", "episodes", "with an intervention", "mean m (KM, to " +
-                 fmt("%.0f", horizon_m) + " m)", "median m (KM)", "plain mean m",
-                 "no distance recorded"},
+  ReportTable t{{"policy", "set", "episodes", "with an intervention",
+                 "mean m (KM, to " + fmt("%.0f", horizon_m) + " m)", "median m (KM)",
+                 "plain mean m", "no distance recorded"},
                 {}};
   for (const auto& p : s.policies) {
     for (int h = 0; h < 2; ++h) {
@@ -254,10 +254,11 @@ void write_dagger_report(const fs::path& run_dir, const drive::DaggerConfig& c,
       "that reaches 1 m is a run of interventions.");
   write_survival_charts(run_dir, c, s);
   doc.heading("Compounding errors: distance to the first intervention");
+  const std::string horizon = fmt("%.0f", c.eval_length_m);
   doc.paragraph(
       "Share of evaluation episodes still without an intervention after d km (Kaplan-Meier; an "
       "episode without any is censored at the distance it drove). The mean is the restricted "
-      "mean up to the evaluation length (" + fmt("%.0f", c.eval_length_m) + " m), so an episode "
+      "mean up to the evaluation length (" + horizon + " m), so an episode "
       "without an intervention counts as reaching it; the plain mean puts censored episodes at "
       "their own distance (a lower bound). Errors that compound (behaviour cloning: T^2) show "
       "as a curve that falls early; DAgger's (T) stays up longer.");
