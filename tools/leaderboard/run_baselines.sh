@@ -14,7 +14,8 @@
 # taken when finished, resumed when interrupted, otherwise run here with RUN_DIR's
 # config.toml, only `learner` changed and the BC baselines and the MLP off (they are trained
 # after the DAgger loop and do not change it). A run whose learner has no command
-# (`cnn`) gives the entry DAgger-CNN and no second run.
+# (`cnn`) gives the entry DAgger-CNN and no second run. OTHER_RUN=skip leaves the other
+# form out (listed as missing): for a board that cannot wait for a second DAgger run.
 # Entries whose model file is missing are skipped and named at the end. Writes
 # OUT_DIR/<entry>.json, OUT_DIR/board/{leaderboard.md,index.html} and OUT_DIR/LEADERBOARD.md
 # (the board with the commands that made it, as committed in docs/LEADERBOARD.md).
@@ -60,7 +61,12 @@ case "$learner" in
   cnn:B=4) other_form="cnn:K=4" ;;
   *) other_form="" ;;
 esac
-if [[ -n "$other_form" && -z "$other_run" ]]; then
+if [[ "$other_run" == skip ]]; then
+  other_run=""
+  if [[ -n "$other_form" ]]; then
+    missing+=("$(entry_name "$other_form") (no second DAgger run: OTHER_RUN=skip)")
+  fi
+elif [[ -n "$other_form" && -z "$other_run" ]]; then
   other_run="$out/dagger-$(echo "$other_form" | tr ':=' '--')"
   if [[ ! -f "$other_run/summary.json" ]]; then
     if [[ -d "$other_run" ]]; then
