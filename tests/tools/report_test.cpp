@@ -151,6 +151,34 @@ drive::PolicyResult policy(const std::string& name, int events) {
   return p;
 }
 
+// Held-out sets are charted and tabled one by one, never pooled (issue 16 item 4).
+TEST(ReportSurvival, EachHeldOutSetGetsItsOwnChartAndRows) {
+  TempDir dir;
+  drive::DaggerConfig c;
+  c.eval_length_m = 1000;
+  drive::DaggerSummary s;
+  drive::PolicyResult p = policy("BC", 4);
+  drive::ScenarioEval other = p.heldout.scenarios.front();
+  p.heldout.scenarios.front().set = "seeds";
+  other.set = "unseen family";
+  for (auto& m : other.episodes) {  // no intervention in this set
+    m.interventions = 0;
+    m.first_intervention_m = -1;
+  }
+  p.heldout.scenarios.push_back(other);
+  s.policies = {p};
+  write_survival_charts(dir.path(), c, s);
+  EXPECT_GT(std::filesystem::file_size(dir / "dagger_survival_seeds.png"), 1000u);
+  EXPECT_GT(std::filesystem::file_size(dir / "dagger_survival_unseen_family.svg"), 1000u);
+  EXPECT_GT(std::filesystem::file_size(dir / "dagger_survival_validation.png"), 1000u);
+  const ReportTable t = first_intervention_table(s, 1000);
+  ASSERT_EQ(t.rows.size(), 3u);
+  EXPECT_EQ(t.rows[1][1], "held-out seeds");
+  EXPECT_EQ(t.rows[1][4], "500");
+  EXPECT_EQ(t.rows[2][1], "held-out unseen family");
+  EXPECT_EQ(t.rows[2][4], "1000");
+}
+
 // Issue 16, item 5: the survival chart of the distance to the first intervention, per policy.
 TEST(ReportSurvival, TheChartsAreWrittenAndTheTableHasTheKaplanMeierMeans) {
   TempDir dir;

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "drive/dagger/dagger.h"
 #include "drive/dagger/dagger_config.h"
@@ -15,7 +16,21 @@
 
 namespace alvinn::tools {
 
-// The final results as a fixed-width text table (also embedded in report.md).
+// One row of the results: validation, or one held-out set (never pooled with another).
+struct EvalRow {
+  std::string set;  // "validation", "held-out NAME" ("held-out" without sets)
+  drive::EpisodeMetrics m;
+};
+
+// A policy's rows: validation, then each held-out set in the config's order.
+std::vector<EvalRow> eval_rows(const drive::PolicyResult& p);
+
+// Turn success as a percentage with one decimal, "-" without junction turns.
+std::string turn_success_text(const drive::EpisodeMetrics& m);
+
+// The final results as a fixed-width text table (also embedded in report.md): one line per
+// policy and set (validation, each held-out set), with interventions/km, autonomy, junction
+// turns, turn success and route completion.
 std::string dagger_results_table(const drive::DaggerSummary& s);
 
 // Writes RUN/report.md, RUN/report.html, and as .png and .svg RUN/dagger_iterations,
@@ -24,8 +39,16 @@ std::string dagger_results_table(const drive::DaggerSummary& s);
 // alvinn::Error naming a file it cannot write.
 // Compounding errors (issue 16): the Kaplan–Meier curve of the distance to the first
 // intervention of an evaluation's episodes (censored at their distance when they had none),
-// restricted to `horizon_m` (the evaluation length).
-drive::SurvivalCurve evaluation_survival(const drive::EvalSummary& e, double horizon_m);
+// restricted to `horizon_m` (the evaluation length). With `set`, only the scenarios of that
+// held-out set (drive::ScenarioEval::set; never pooled with another set).
+drive::SurvivalCurve evaluation_survival(const drive::EvalSummary& e, double horizon_m,
+                                         const std::string* set = nullptr);
+
+// The held-out sets of the run's evaluations, in order ("" for a run without named sets).
+std::vector<std::string> survival_sets(const drive::DaggerSummary& s);
+// The chart's file stem: dagger_survival_validation (set null), dagger_survival (set ""),
+// dagger_survival_NAME (other characters than letters, digits and '-' as '_').
+std::string survival_chart_name(const std::string* set);
 
 // A survival curve as a chart series: the step line from (0, 1) to the horizon, in km.
 ChartSeries survival_series(const std::string& label, const drive::SurvivalCurve& c, unsigned rgb);
@@ -34,8 +57,9 @@ ChartSeries survival_series(const std::string& label, const drive::SurvivalCurve
 // mean and median distance to the first intervention, plain mean (censored at their distance).
 ReportTable first_intervention_table(const drive::DaggerSummary& s, double horizon_m);
 
-// RUN/dagger_survival.{png,svg} (held-out) and RUN/dagger_survival_validation.{png,svg}:
-// share of episodes without an intervention against distance driven, one line per policy.
+// RUN/dagger_survival_validation.{png,svg} and one chart per held-out set
+// (survival_chart_name): share of episodes without an intervention against distance driven,
+// one line per policy.
 void write_survival_charts(const std::filesystem::path& run_dir, const drive::DaggerConfig& config,
                            const drive::DaggerSummary& s);
 
