@@ -12,8 +12,9 @@
 # One DAgger run gives one learner. The other command form comes from OTHER_RUN when given (a
 # finished run with the same config but the other `learner`), else from OUT_DIR/dagger-<form>:
 # taken when finished, resumed when interrupted, otherwise run here with RUN_DIR's
-# config.toml, only `learner` changed and the BC baselines and the MLP off (they are trained
-# after the DAgger loop and do not change it). A run whose learner has no command
+# config.toml with only `learner` changed (its baselines are trained after the DAgger loop and
+# do not change it; they are kept so that its report has every policy's survival curve).
+# A run whose learner has no command
 # (`cnn`) gives the entry DAgger-CNN and no second run. OTHER_RUN=skip leaves the other
 # form out (listed as missing): for a board that cannot wait for a second DAgger run.
 # Entries whose model file is missing are skipped and named at the end. Writes
@@ -72,10 +73,8 @@ elif [[ -n "$other_form" && -z "$other_run" ]]; then
     if [[ -d "$other_run" ]]; then
       log_run "$alvinn" dagger --resume "$other_run"
     else
-      sed -e "s/^learner *=.*/learner = \"$other_form\"/" -e 's/^bc *=.*/bc = false/' \
-        -e 's/^bc_recovery *=.*/bc_recovery = false/' -e 's/^mlp *=.*/mlp = ""/' \
-        "$run/config.toml" > "$out/other-form.toml"
-      echo "# $out/other-form.toml = $run/config.toml with learner = \"$other_form\", baselines and mlp off" \
+      sed -e "s/^learner *=.*/learner = \"$other_form\"/" "$run/config.toml" > "$out/other-form.toml"
+      echo "# $out/other-form.toml = $run/config.toml with learner = \"$other_form\"" \
         | sed -e "s#$root/##g" >> "$commands"
       log_run "$alvinn" dagger --config "$out/other-form.toml" --out "$other_run"
     fi
