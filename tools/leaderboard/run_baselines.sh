@@ -35,6 +35,8 @@ if [[ ! -f "$run/config.toml" || ! -f "$run/summary.json" ]]; then
   exit 2
 fi
 mkdir -p "$out"
+started_utc="$(date -u +%Y-%m-%dT%H:%MZ)"
+load_at_start="$(cut -d' ' -f1-3 /proc/loadavg)"
 commands="$out/commands.txt"
 : > "$commands"
 missing=()
@@ -112,6 +114,9 @@ mlp_arch="$(sed -n 's/^mlp *= *"\(.*\)".*/\1/p' "$run/config.toml" | head -1)"
   echo
   echo "Generated from real runs by \`tools/leaderboard/run_baselines.sh\`; scoring and the"
   echo "confidence intervals are defined in [SCORING.md](SCORING.md)."
+  echo "Run $started_utc to $(date -u +%Y-%m-%dT%H:%MZ) on $(nproc) cores (load average"
+  echo "$load_at_start at the start), $("$alvinn" --version | head -1), tree"
+  echo "\`$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)\`."
   echo "The models come from the DAgger run \`$(basename "$run")\` (\`alvinn dagger\`, learner"
   echo "\`$learner\`): BC-CNN = \`bc/model.alv\`, BC-CNN-recovery = \`bc_recovery/model.alv\`"
   echo "(both on the same number of expert labels as DAgger's final aggregate),"
