@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <iterator>
 #include <regex>
 #include <string>
 #include <vector>
@@ -111,6 +112,12 @@ TEST(LeaderboardPage, LoadsInHeadlessChromiumWithoutErrorsAndShowsEntriesInRankO
   EXPECT_NE(dom.find("<svg"), std::string::npos);
   EXPECT_NE(dom.find("<rect"), std::string::npos);
   EXPECT_EQ(dom.find("<b>x</b>"), std::string::npos) << "a name was injected as markup";
+  // Issue 16, item 6: intervals under the figures and each neighbour pair's verdict, once.
+  EXPECT_NE(dom.find("<span class=\"ci\">["), std::string::npos);
+  const std::regex pair("<li( class=\"tied\")?>[^<]*Driving Score [^<]*told apart</li>");
+  const auto pairs = std::distance(std::sregex_iterator(dom.begin(), dom.end(), pair),
+                                   std::sregex_iterator());
+  EXPECT_EQ(pairs, static_cast<long>(want.size()) - 1) << dom.substr(0, 4000);
 }
 
 }  // namespace

@@ -29,6 +29,7 @@ svg text { font-size: 11px; fill: #222; }
 .legend i { display: inline-block; width: 0.9em; height: 0.9em; margin-right: 0.3em;
   vertical-align: middle; }
 .ci { font-size: 80%; color: #666; white-space: nowrap; }
+#ranking td:first-child { white-space: nowrap; }
 </style>
 </head>
 <body>
@@ -138,12 +139,6 @@ window.addEventListener("error", function (ev) {
       sortState.dir = (sortState.key === c.key) ? -sortState.dir : (c.key === "rank" || c.text ? 1 : -1);
       sortState.key = c.key;
       renderRanking();
-  (data.neighbours || []).forEach(function (n) {
-    document.getElementById("neighbours").appendChild(el("li",
-      n.a + " \u2212 " + n.b + ": Driving Score " + (n.difference >= 0 ? "+" : "") +
-      fixed(n.difference, 4) + " [" + fixed(n.low, 4) + ", " + fixed(n.high, 4) + "] \u2014 " +
-      (n.apart ? "told apart" : "cannot be told apart"), n.apart ? "" : "tied"));
-  });
     });
     headRow.appendChild(th);
   });
@@ -180,6 +175,13 @@ window.addEventListener("error", function (ev) {
     });
   }
   renderRanking();
+  // Each neighbour pair's Driving Score difference (paired bootstrap): told apart or not.
+  (data.neighbours || []).forEach(function (n) {
+    document.getElementById("neighbours").appendChild(el("li",
+      n.a + " \u2212 " + n.b + ": Driving Score " + (n.difference >= 0 ? "+" : "") +
+      fixed(n.difference, 4) + " [" + fixed(n.low, 4) + ", " + fixed(n.high, 4) + "] \u2014 " +
+      (n.apart ? "told apart" : "cannot be told apart"), n.apart ? "" : "tied"));
+  });
 
   // Horizontal bar chart of the total Driving Score.
   (function () {
