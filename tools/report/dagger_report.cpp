@@ -1,5 +1,6 @@
 #include "tools/report/dagger_report.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <iterator>
@@ -44,7 +45,112 @@ ChartSeries offset_series(const std::string& label, const drive::EvalSummary& e,
   return s;
 }
 
+constexpr unsigned kPalette[] = {0xd62728, 0xff7f0e, 0x1f77b4, 0x9467bd,
+                                 0x2ca02c, 0x8c564b, 0xe377c2, 0x7f7f7f};
+
+// A policy's colour: BC red, BC + recovery orange, then the others in turn.
+unsigned policy_rgb(std::size_t i) { return kPalette[i % std::size(kPalette)]; }
+
+std::string metres(double m) { return m < 0 ? std::string("—") : fmt("%.0f", m); }
+
 }  // namespace
+
+drive::SurvivalCurve evaluation_survival(const drive::EvalSummary& e, double horizon_m,
+                                         const std::string* set) {
+  std::vector<drive::EpisodeMetrics> eps;
+  for (const auto& sc : e.scenarios) {
+    if (set && sc.set != *set) continue;
+    eps.insert(eps.end(), sc.episodes.begin(), sc.episodes.end());
+  }
+  int unknown = 0;
+  auto obs = drive::survival_observations(eps, &unknown);
+  drive::SurvivalCurve c = drive::kaplan_meier(std::move(obs), horizon_m);
+  c.unknown = unknown;
+  return c;
+}
+
+ChartSeries survival_series(const std::string& label, const drive::SurvivalCurve& c, unsigned rgb) {
+  ChartSeries s;
+  s.label = label;
+  s.rgb = rgb;
+  s.markers = false;
+  double prev = 1;
+  for (std::size_t k = 0; k < c.distance_m.size(); ++k) {
+    const double x = c.distance_m[k] / 1000.0;
+    if (k > 0) {
+      s.x.push_back(x);
+      s.y.push_back(prev);
+    }
+    s.x.push_back(x);
+    s.y.push_back(c.survival[k] * 100.0);
+    prev = c.survival[k] * 100.0;
+  }
+  const double end = std::max(c.horizon_m, c.distance_m.back()) / 1000.0;
+  s.x.push_back(end);
+  s.y.push_back(prev);
+  return s;
+}
+
+std::vector<std::string> survival_sets(const drive::DaggerSummary& s) {
+  std::vector<std::string> sets;
+  if (s.policies.empty()) return sets;
+  for (const auto& set : drive::per_set(s.policies.front().heldout)) sets.push_back(set.name);
+  return sets;
+}
+
+std::string survival_chart_name(const std::string* set) {
+  if (!set) return "dagger_survival_validation";
+  if (set->empty()) return "dagger_survival";
+  std::string name = "dagger_survival_";
+  for (char ch : *set) name += std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' ? ch : '_';
+  return name;
+}
+
+ReportTable first_intervention_table(const drive::DaggerSummary& s, double horizon_m) {
+  ReportTable t{{"policy", "set", "episodes", "with an intervention",
+                 "mean m (KM, to " + fmt("%.0f", horizon_m) + " m)", "median m (KM)",
+                 "plain mean m", "no distance recorded"},
+                {}};
+  const auto sets = survival_sets(s);
+  for (const auto& p : s.policies) {
+    auto row = [&](const std::string& label, const drive::SurvivalCurve& c) {
+      t.rows.push_back({p.name, label, std::to_string(c.episodes), std::to_string(c.events),
+                        metres(c.restricted_mean_m), metres(c.median_m), metres(c.plain_mean_m),
+                        std::to_string(c.unknown)});
+    };
+    row("validation", evaluation_survival(p.validation, horizon_m));
+    for (const auto& set : sets) {
+      row(set.empty() ? "held-out" : "held-out " + set,
+          evaluation_survival(p.heldout, horizon_m, &set));
+    }
+  }
+  return t;
+}
+
+void write_survival_charts(const fs::path& run_dir, const drive::DaggerConfig& c,
+                           const drive::DaggerSummary& s) {
+  const auto sets = survival_sets(s);
+  std::vector<const std::string*> which = {nullptr};
+  for (const auto& set : sets) which.push_back(&set);
+  for (const std::string* set : which) {
+    std::vector<ChartSeries> series;
+    for (std::size_t i = 0; i < s.policies.size(); ++i) {
+      const auto& p = s.policies[i];
+      const auto curve = set ? evaluation_survival(p.heldout, c.eval_length_m, set)
+                             : evaluation_survival(p.validation, c.eval_length_m);
+      series.push_back(survival_series(p.name, curve, policy_rgb(i)));
+    }
+    ChartSpec spec;
+    const std::string what =
+        !set ? "validation" : (set->empty() ? "held-out" : "held-out " + *set);
+    spec.title = "Episodes without an intervention vs distance, " + what + " (Kaplan-Meier)";
+    spec.x_label = "distance driven [km]";
+    spec.y_label = "episodes without an intervention [%]";
+    const std::string name = survival_chart_name(set);
+    write_line_chart((run_dir / (name + ".png")).string(), spec, series,
+                     (run_dir / (name + ".svg")).string());
+  }
+}
 
 std::vector<EvalRow> eval_rows(const drive::PolicyResult& p) {
   std::vector<EvalRow> rows = {{"validation", p.validation.total}};
@@ -254,6 +360,24 @@ void write_dagger_report(const fs::path& run_dir, const drive::DaggerConfig& c,
   doc.paragraph(
       "An intervention resets the car on the lane centre (offset back to 0), so a sawtooth "
       "that reaches 1 m is a run of interventions.");
+  write_survival_charts(run_dir, c, s);
+  doc.heading("Compounding errors: distance to the first intervention");
+  const std::string horizon = fmt("%.0f", c.eval_length_m);
+  doc.paragraph(
+      "Share of evaluation episodes still without an intervention after d km (Kaplan-Meier; an "
+      "episode without any is censored at the distance it drove). The mean is the restricted "
+      "mean up to the evaluation length (" + horizon + " m), so an episode "
+      "without an intervention counts as reaching it; the plain mean puts censored episodes at "
+      "their own distance (a lower bound). Errors that compound (behaviour cloning: T^2) show "
+      "as a curve that falls early; DAgger's (T) stays up longer.");
+  doc.table(first_intervention_table(s, c.eval_length_m));
+  for (const auto& set : survival_sets(s)) {
+    const std::string name = survival_chart_name(&set);
+    doc.chart(set.empty() ? "survival, held-out" : "survival, held-out " + set, name + ".png",
+              name + ".svg");
+  }
+  doc.chart("survival, validation", "dagger_survival_validation.png",
+            "dagger_survival_validation.svg");
   doc.heading("Iterations");
   ReportTable iterations{{"iter", "beta", "new labels", "aggregate", "disagreement",
                           "param change", "train s", "val int/km", "val autonomy %"},
