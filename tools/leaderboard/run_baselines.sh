@@ -6,8 +6,9 @@
 #   expert           the scripted expert
 #   BC-CNN           RUN_DIR/bc/model.alv
 #   BC-CNN-recovery  RUN_DIR/bc_recovery/model.alv
-#   DAgger-CNN-K4    best.alv of the run whose learner is cnn:K=4 (command concatenated)
-#   DAgger-CNN-B4    best.alv of the run whose learner is cnn:B=4 (branched, one head/command)
+#   DAgger-CNN-KN    best.alv of the run whose learner is cnn:K=N (command concatenated;
+#                    N = 4 route commands, 6 with the lane changes)
+#   DAgger-CNN-BN    best.alv of the run whose learner is cnn:B=N (branched, one head/command)
 #   ALVINN-MLP       RUN_DIR/mlp/model.alv (the run's `mlp`, e.g. mlp:K=4: 5 hidden units)
 # One DAgger run gives one learner. The other command form comes from OTHER_RUN when given (a
 # finished run with the same config but the other `learner`), else from OUT_DIR/dagger-<form>:
@@ -52,16 +53,16 @@ learner_of() {  # the `learner` key of a run's config.toml
 }
 entry_name() {  # DAgger entry name of a learner text
   case "$1" in
-    cnn:K=4) echo DAgger-CNN-K4 ;;
-    cnn:B=4) echo DAgger-CNN-B4 ;;
+    cnn:K=[0-9]*) echo "DAgger-CNN-K${1#cnn:K=}" ;;
+    cnn:B=[0-9]*) echo "DAgger-CNN-B${1#cnn:B=}" ;;
     *) echo "DAgger-$(echo "$1" | tr -c 'A-Za-z0-9\n' '-' | sed 's/-*$//')" ;;
   esac
 }
 
 learner="$(learner_of "$run")"
 case "$learner" in
-  cnn:K=4) other_form="cnn:B=4" ;;
-  cnn:B=4) other_form="cnn:K=4" ;;
+  cnn:K=[0-9]*) other_form="cnn:B=${learner#cnn:K=}" ;;  # the other command form, same count
+  cnn:B=[0-9]*) other_form="cnn:K=${learner#cnn:B=}" ;;
   *) other_form="" ;;
 esac
 if [[ "$other_run" == skip ]]; then
