@@ -22,6 +22,25 @@ bool& ranks_agreed_to_stop() { return g_agreed_stop; }
 void set_shared_output_path(SharedPathFn fn) { g_shared_path = std::move(fn); }
 const SharedPathFn& shared_output_path() { return g_shared_path; }
 
+void Ranks::all_gather_fixed(const void* mine, std::size_t bytes, void* all) {
+  const std::vector<std::string> got =
+      all_gather(std::string(static_cast<const char*>(mine), bytes));
+  char* out = static_cast<char*>(all);
+  for (const std::string& g : got) {
+    ALVINN_CHECK(g.size() == bytes);
+    std::memcpy(out, g.data(), bytes);
+    out += bytes;
+  }
+}
+
+void Ranks::send(int, const std::string&) {
+  throw Error("ranks", "these ranks have no point-to-point messages");
+}
+
+std::optional<std::pair<int, std::string>> Ranks::receive(bool) {
+  throw Error("ranks", "these ranks have no point-to-point messages");
+}
+
 void append_field(std::string& out, std::string_view field) {
   const std::uint64_t n = field.size();
   char len[sizeof n];

@@ -8,10 +8,13 @@
 // same steps on every rank: SPMD), and its result is the same on every rank.
 
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace alvinn {
@@ -27,6 +30,20 @@ class Ranks {
   virtual std::vector<std::string> all_gather(const std::string& mine) = 0;
   // Rank 0's `data` on every rank (the others' argument is ignored).
   virtual std::string broadcast(const std::string& data) = 0;
+  // Every rank passes `bytes` bytes at `mine` (the same count on every rank); `all` receives
+  // size() × bytes, rank r's at r·bytes: one collective into the caller's buffer, for the
+  // per-step exchanges of training (no allocation). This default goes through all_gather.
+  virtual void all_gather_fixed(const void* mine, std::size_t bytes, void* all);
+
+  // Point-to-point messages, for rank 0's queue of episodes (drive/episodes/ranked_workers.h),
+  // apart from the collectives (they never meet them). A Ranks without them (the default;
+  // in-process stand-ins) says false here, and its callers keep to collectives.
+  virtual bool has_messages() const { return false; }
+  // Sends `data` to rank `to`; returns once the data may be reused. Throws alvinn::Error.
+  virtual void send(int to, const std::string& data);
+  // The next message to this rank from any rank, as (from, data): waits for one when `wait`,
+  // else returns nullopt when none is there. Throws alvinn::Error.
+  virtual std::optional<std::pair<int, std::string>> receive(bool wait);
 };
 
 // The installed ranks, or null (one process). Not owned.
@@ -51,6 +68,14 @@ struct RankTraffic {
   // A rank that waits long there was idle while another worked.
   std::atomic<std::uint64_t> exchange_ns{0};
   std::atomic<std::uint64_t> episode_exchange_ns{0};
+  // Episodes this rank ran (rank 0's queue hands them to whichever rank is free) and the time
+  // it waited for rank 0 to hand it the next one [ns].
+  std::atomic<std::uint64_t> episodes_run{0};
+  std::atomic<std::uint64_t> queue_wait_ns{0};
+  // Training over ranks: time in the per-step gradient exchanges (waiting for the other
+  // ranks' parts, then moving them) and in the per-epoch validation (this rank's part) [ns].
+  std::atomic<std::uint64_t> gradient_exchange_ns{0};
+  std::atomic<std::uint64_t> validation_ns{0};
 };
 RankTraffic& rank_traffic();
 

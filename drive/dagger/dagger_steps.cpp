@@ -196,7 +196,15 @@ EvalSummary evaluate_model(const std::string& model_file, const EvalSet& set,
                  set.scenarios[static_cast<std::size_t>(it.scenario)].name.c_str(), it.episode,
                  m.km(), m.interventions, m.autonomy_pct());
   };
-  const auto outcomes = run_across_ranks(seeds, set.workers, fn, progress);
+  std::vector<EpisodeHint> hints;  // for the ranks' queue: longest expected first
+  for (const Item& it : items) {
+    EpisodeSpec spec;
+    spec.scenario = &set.scenarios[static_cast<std::size_t>(it.scenario)];
+    spec.length_m = set.length_m;
+    spec.traffic = set.traffic;
+    hints.push_back(hint_of(spec));
+  }
+  const auto outcomes = run_across_ranks(seeds, set.workers, fn, progress, {}, hints);
   const EvalSummary sum = summarise_evaluation(
       set, outcomes, model_file.empty() ? "expert" : fs::path(model_file).filename().string(),
       label);

@@ -222,7 +222,9 @@ void record_episodes(const fs::path& dir, const std::vector<PlannedEpisode>& pla
     const EpisodeFilesFn files_of = [&](int index) {
       return std::vector<fs::path>{dir / todo[static_cast<std::size_t>(index)].file};
     };
-    const auto outcomes = run_across_ranks(seeds, workers, fn, progress, files_of);
+    std::vector<EpisodeHint> hints;  // for the ranks' queue: longest expected first
+    for (const auto& p : todo) hints.push_back(hint_of(make_job(p).episode));
+    const auto outcomes = run_across_ranks(seeds, workers, fn, progress, files_of, hints);
     for (const auto& o : outcomes) {
       if (!o.ok) {
         throw Error((dir / todo[static_cast<std::size_t>(o.index)].file).string(),

@@ -9,7 +9,9 @@
 #include <cerrno>
 #include <cstring>
 #include <deque>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "common/error.h"
 
@@ -63,17 +65,13 @@ std::string describe_exit_status(int st) {
   return "ended with wait status " + std::to_string(st);
 }
 
-std::vector<EpisodeOutcome> run_in_workers(const std::vector<std::uint64_t>& seeds, int workers,
-                                           const EpisodeFn& fn, const ProgressFn& progress) {
+std::vector<EpisodeOutcome> run_from_source(EpisodeSource& source, int workers, const EpisodeFn& fn,
+                                            const ProgressFn& progress, int total) {
   ALVINN_CHECK(workers >= 1);
-  const int total = static_cast<int>(seeds.size());
-  std::vector<EpisodeOutcome> out(seeds.size());
-  for (int i = 0; i < total; ++i) {
-    out[i].index = i;
-    out[i].seed = seeds[i];
-  }
-  std::deque<std::pair<int, int>> queue;  // (index, attempt)
-  for (int i = 0; i < total; ++i) queue.emplace_back(i, 0);
+  std::vector<EpisodeOutcome> out;          // finished, in that order
+  std::map<int, EpisodeOutcome> started;    // by index: attempts and failures so far
+  std::deque<std::pair<int, int>> retries;  // (index, attempt): before any new episode
+  bool more = true;                         // the source may hand out more
   std::vector<Running> running;
   int done = 0;
   std::string bad_input;
@@ -95,10 +93,28 @@ std::vector<EpisodeOutcome> run_in_workers(const std::vector<std::uint64_t>& see
     ~StopOnExit() { stop(); }
   } stop_on_exit{stop_all};
 
-  while ((!queue.empty() || !running.empty())) {
-    while (bad_input.empty() && !queue.empty() && static_cast<int>(running.size()) < workers) {
-      const auto [index, attempt] = queue.front();
-      queue.pop_front();
+  const int serve_ms = source.serve_every_ms();
+  for (;;) {
+    while (bad_input.empty() && static_cast<int>(running.size()) < workers) {
+      int index = 0, attempt = 0;
+      if (!retries.empty()) {
+        std::tie(index, attempt) = retries.front();
+        retries.pop_front();
+      } else if (more) {
+        const auto next = source.take();
+        if (!next) {
+          more = false;
+          break;
+        }
+        index = next->first;
+        ALVINN_CHECK(started.count(index) == 0);
+        EpisodeOutcome& o = started[index];
+        o.index = index;
+        o.seed = next->second;
+      } else {
+        break;
+      }
+      const std::uint64_t seed = started.at(index).seed;
       int fds[2];
       if (pipe(fds) != 0)
         throw Error("workers", std::string("pipe failed: ") + std::strerror(errno));
@@ -120,20 +136,22 @@ std::vector<EpisodeOutcome> run_in_workers(const std::vector<std::uint64_t>& see
         close(fds[0]);
         for (const auto& r : running) close(r.fd);
         close_inherited_file_locks();  // a dataset's lock goes when the command goes
-        child_main(fds[1], fn, index, seeds[index], attempt);
+        child_main(fds[1], fn, index, seed, attempt);
       }
       close(fds[1]);
       running.push_back({pid, fds[0], index, attempt, {}});
-      ++out[index].attempts;
+      ++started.at(index).attempts;
     }
     if (running.empty()) break;
 
     std::vector<pollfd> pfds;
     for (const auto& r : running) pfds.push_back({r.fd, POLLIN, 0});
-    if (poll(pfds.data(), pfds.size(), -1) < 0) {
+    const int ready = poll(pfds.data(), pfds.size(), serve_ms);
+    if (ready < 0) {
       if (errno == EINTR) continue;
       throw Error("workers", std::string("poll failed: ") + std::strerror(errno));
     }
+    if (serve_ms >= 0) source.serve();
     for (std::size_t k = pfds.size(); k-- > 0;) {
       if (!(pfds[k].revents & (POLLIN | POLLHUP | POLLERR))) continue;
       Running& r = running[k];
@@ -149,7 +167,7 @@ std::vector<EpisodeOutcome> run_in_workers(const std::vector<std::uint64_t>& see
       int st = 0;
       while (waitpid(r.pid, &st, 0) < 0 && errno == EINTR) {
       }
-      EpisodeOutcome& o = out[r.index];
+      EpisodeOutcome& o = started.at(r.index);
       std::string failure;
       if (WIFEXITED(st) && (WEXITSTATUS(st) == 0 || WEXITSTATUS(st) == 3 || WEXITSTATUS(st) == 4)) {
         try {
@@ -174,18 +192,55 @@ std::vector<EpisodeOutcome> run_in_workers(const std::vector<std::uint64_t>& see
       if (!failure.empty()) {
         o.failures.push_back("attempt " + std::to_string(attempt + 1) + ": " + failure);
         if (attempt == 0) {
-          queue.emplace_front(index, 1);
+          retries.emplace_front(index, 1);
           continue;
         }
       }
       if (!bad_input.empty()) continue;
+      out.push_back(std::move(o));
+      started.erase(index);
       ++done;
-      if (progress) progress(o, done, total);
+      if (progress) progress(out.back(), done, total);
     }
     if (!bad_input.empty()) {
       stop_all();
       throw Error(bad_input);
     }
+  }
+  return out;
+}
+
+namespace {
+
+// The episodes of run_in_workers: all of them, in index order.
+class InOrder final : public EpisodeSource {
+ public:
+  explicit InOrder(const std::vector<std::uint64_t>& seeds) : seeds_(seeds) {}
+  std::optional<std::pair<int, std::uint64_t>> take() override {
+    if (next_ >= seeds_.size()) return std::nullopt;
+    const int index = static_cast<int>(next_);
+    return std::make_pair(index, seeds_[next_++]);
+  }
+
+ private:
+  const std::vector<std::uint64_t>& seeds_;
+  std::size_t next_ = 0;
+};
+
+}  // namespace
+
+std::vector<EpisodeOutcome> run_in_workers(const std::vector<std::uint64_t>& seeds, int workers,
+                                           const EpisodeFn& fn, const ProgressFn& progress) {
+  const int total = static_cast<int>(seeds.size());
+  std::vector<EpisodeOutcome> out(seeds.size());
+  for (int i = 0; i < total; ++i) {
+    out[i].index = i;
+    out[i].seed = seeds[i];
+  }
+  InOrder source(seeds);
+  for (EpisodeOutcome& o : run_from_source(source, workers, fn, progress, total)) {
+    const auto i = static_cast<std::size_t>(o.index);
+    out[i] = std::move(o);
   }
   return out;
 }

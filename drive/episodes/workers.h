@@ -6,7 +6,9 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/config_keys.h"
@@ -30,6 +32,28 @@ using ProgressFn = std::function<void(const EpisodeOutcome&, int done, int total
 // when an episode reports bad input (after stopping the other children).
 std::vector<EpisodeOutcome> run_in_workers(const std::vector<std::uint64_t>& seeds, int workers,
                                            const EpisodeFn& fn, const ProgressFn& progress = {});
+
+// Where run_from_source's episodes come from, one at a time as workers become free: a queue
+// that other processes share (drive/episodes/ranked_workers.h: rank 0 hands episodes to
+// whichever rank is free).
+class EpisodeSource {
+ public:
+  virtual ~EpisodeSource() = default;
+  // The next episode to start here, as (index, seed), or nullopt when there are no more for
+  // this process (take is not called again). May wait for another process.
+  virtual std::optional<std::pair<int, std::uint64_t>> take() = 0;
+  // While episodes run, serve() is called at least every serve_every_ms() [ms] (-1: never),
+  // e.g. to answer other processes' requests.
+  virtual int serve_every_ms() const { return -1; }
+  virtual void serve() {}
+};
+
+// Runs the episodes that `source` hands out, at most `workers` at a time, as run_in_workers
+// does (each in a forked child, a dead one retried once here, bad input stops them all and
+// throws alvinn::Error). `progress` counts this call's episodes of `total`. Returns this
+// call's outcomes in the order they finished.
+std::vector<EpisodeOutcome> run_from_source(EpisodeSource& source, int workers, const EpisodeFn& fn,
+                                            const ProgressFn& progress, int total);
 
 // A child's exit status as text: "exited with status 3", "killed by signal 9 (Killed)".
 std::string describe_exit_status(int wait_status);

@@ -59,7 +59,16 @@ std::vector<EpisodeOutcome> run_suite(const Suite& suite, const std::vector<Scen
     spec.stuck_s = suite.stuck_s;  // v1: 0, never (as v1 always ran)
     return EpisodeSetup(std::move(spec)).run();
   };
-  return run_across_ranks(seeds, options.workers, fn, options.progress);
+  std::vector<EpisodeHint> hints;  // for the ranks' queue: longest expected first
+  for (const auto& e : episodes) {
+    const SuiteCondition& c = suite.conditions[static_cast<std::size_t>(e.condition)];
+    EpisodeSpec spec;
+    spec.scenario = &scenarios[static_cast<std::size_t>(e.condition)];
+    spec.length_m = c.length_m;
+    spec.traffic = c.traffic_vehicles;
+    hints.push_back(hint_of(spec));
+  }
+  return run_across_ranks(seeds, options.workers, fn, options.progress, {}, hints);
 }
 
 }  // namespace alvinn::drive

@@ -332,6 +332,56 @@ TEST_F(MpiCommand, OnASharedFileSystemTheFilesSkipMpiAndAMissingOneNamesItsRank)
   EXPECT_NE(bad.output.find("ALVINN_SHARED_FS"), std::string::npos) << bad.output;
 }
 
+// The episodes each rank ran, from the summary line ("R: ..., N episodes"); empty without one.
+std::vector<int> episodes_per_rank(const std::string& output) {
+  std::vector<int> n;
+  const auto line = output.find("MPI: ");
+  if (line == std::string::npos) return n;
+  const std::string text = output.substr(line, output.find('\n', line) - line);
+  auto at = text.find("episodes run: ");
+  for (int r = 0; at != std::string::npos; ++r) {
+    at = text.find(std::to_string(r) + ": ", at);
+    if (at == std::string::npos) break;
+    const auto e = text.find(" episodes", at);
+    if (e == std::string::npos) break;
+    n.push_back(std::stoi(text.substr(text.rfind(", ", e) + 2)));
+    at = e;
+  }
+  return n;
+}
+
+// Rank 0 hands out episodes to whichever rank is free: with one episode made much longer (the
+// test hook), the other rank takes more than its share by index (3 of 6), and the episodes are
+// the single process's, bit for bit; likewise with 2 workers per rank on a shared file system.
+TEST_F(MpiCommand, AQueueOfUnbalancedEpisodesRecordsTheSingleProcessEpisodes) {
+  const auto collect = [&](const std::string& out, int workers) {
+    return "'" + kAlvinn + "' collect --scenario oval --episodes 6 --length-m 30 --traffic 2 " +
+           "--seed 11 --workers " + std::to_string(workers) + " --out '" + (root_ / out).string() +
+           "'";
+  };
+  const Result one = run(collect("q1", 2), root_ / "q1.log");
+  ASSERT_EQ(one.code, 0) << one.output;
+  const Result two =
+      run(mpirun(2, "-x ALVINN_TEST_SLOW_EPISODE=0:6") + collect("q2", 1), root_ / "q2.log");
+  ASSERT_EQ(two.code, 0) << two.output;
+  const Result shared =
+      run(mpirun(2, "-x ALVINN_TEST_SLOW_EPISODE=0:6 -x ALVINN_SHARED_FS=1") + collect("q3", 2),
+          root_ / "q3.log");
+  ASSERT_EQ(shared.code, 0) << shared.output;
+  const auto h = folder_hashes(root_ / "q1");
+  ASSERT_EQ(h.size(), 6u);
+  EXPECT_EQ(folder_hashes(root_ / "q2"), h);
+  EXPECT_EQ(folder_hashes(root_ / "q3"), h);
+  // Rank 0 spent the slow episode's 6 s on it while rank 1 took the next ones.
+  const std::vector<int> n = episodes_per_rank(two.output);
+  ASSERT_EQ(n.size(), 2u) << two.output;
+  EXPECT_EQ(n[0] + n[1], 6) << two.output;
+  EXPECT_GE(n[1], 4) << two.output;
+  const std::vector<int> m = episodes_per_rank(shared.output);
+  ASSERT_EQ(m.size(), 2u) << shared.output;
+  EXPECT_EQ(m[0] + m[1], 6) << shared.output;
+}
+
 // An error that every rank hits alike (here a model file that is not there) is said once, by
 // rank 0, and every rank ends cleanly (no MPI_Abort).
 TEST_F(MpiCommand, AnErrorEveryRankHitsIsSaidOnce) {

@@ -15,7 +15,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <optional>
+#include <string>
 #include <thread>
+#include <utility>
 
 #include "common/error.h"
 #include "common/ranks.h"
@@ -58,6 +61,12 @@ class MpiRanks final : public Ranks {
     int len = 0;
     check(MPI_Get_processor_name(name, &len), "MPI_Get_processor_name");
     host_.assign(name, static_cast<std::size_t>(len));
+    // The queue's messages on a communicator of their own: they never meet a collective's.
+    check(MPI_Comm_dup(MPI_COMM_WORLD, &queue_), "MPI_Comm_dup");
+  }
+  // Before MPI_Finalize (every rank ends through it alike).
+  void close() {
+    if (queue_ != MPI_COMM_NULL) MPI_Comm_free(&queue_);
   }
   int rank() const override { return rank_; }
   int size() const override { return size_; }
@@ -95,6 +104,43 @@ class MpiRanks final : public Ranks {
     return out;
   }
 
+  void all_gather_fixed(const void* mine, std::size_t bytes, void* all) override {
+    if (bytes > static_cast<std::size_t>(INT32_MAX)) {
+      Ranks::all_gather_fixed(mine, bytes, all);
+      return;
+    }
+    const Timed timed;
+    const int n = static_cast<int>(bytes);
+    check(MPI_Allgather(mine, n, MPI_BYTE, all, n, MPI_BYTE, MPI_COMM_WORLD), "MPI_Allgather");
+  }
+
+  bool has_messages() const override { return true; }
+
+  void send(int to, const std::string& data) override {
+    if (data.size() > static_cast<std::size_t>(INT32_MAX))
+      throw Error("MPI", "a message of " + std::to_string(data.size()) + " bytes is too long");
+    check(MPI_Send(data.data(), static_cast<int>(data.size()), MPI_BYTE, to, 0, queue_),
+          "MPI_Send");
+  }
+
+  std::optional<std::pair<int, std::string>> receive(bool wait) override {
+    MPI_Status st;
+    if (wait) {
+      const Timed timed;  // waiting for another rank, as in the collectives
+      check(MPI_Probe(MPI_ANY_SOURCE, 0, queue_, &st), "MPI_Probe");
+    } else {
+      int there = 0;
+      check(MPI_Iprobe(MPI_ANY_SOURCE, 0, queue_, &there, &st), "MPI_Iprobe");
+      if (!there) return std::nullopt;
+    }
+    int n = 0;
+    check(MPI_Get_count(&st, MPI_BYTE, &n), "MPI_Get_count");
+    std::string data(static_cast<std::size_t>(n), '\0');
+    check(MPI_Recv(data.data(), n, MPI_BYTE, st.MPI_SOURCE, 0, queue_, MPI_STATUS_IGNORE),
+          "MPI_Recv");
+    return std::make_pair(static_cast<int>(st.MPI_SOURCE), std::move(data));
+  }
+
   std::string broadcast(const std::string& data) override {
     const Timed timed;
     std::uint64_t n = rank_ == 0 ? data.size() : 0;
@@ -111,6 +157,7 @@ class MpiRanks final : public Ranks {
  private:
   int rank_ = 0, size_ = 1;
   std::string host_;
+  MPI_Comm queue_ = MPI_COMM_NULL;
 };
 
 std::unique_ptr<MpiRanks> g_ranks;
@@ -144,6 +191,7 @@ MpiSession::~MpiSession() {
     delete comm;
     error_comm_ = nullptr;
   }
+  if (g_ranks) g_ranks->close();
   MPI_Finalize();
   g_ranks.reset();
 }

@@ -185,14 +185,18 @@ std::string rank_traffic_summary() {
   if (process_rank_count() == 1) return "";
   const RankTraffic& t = rank_traffic();
   // Every rank's time in the exchanges (collective: every rank ends its command here).
-  char mine[64];
-  std::snprintf(mine, sizeof mine, "%.2f/%.2f", static_cast<double>(t.exchange_ns.load()) * 1e-9,
-                static_cast<double>(t.episode_exchange_ns.load()) * 1e-9);
+  char mine[160];
+  std::snprintf(mine, sizeof mine, "%.2f/%.2f/%.2f/%.2f, %llu episodes",
+                static_cast<double>(t.exchange_ns.load()) * 1e-9,
+                static_cast<double>(t.episode_exchange_ns.load()) * 1e-9,
+                static_cast<double>(t.gradient_exchange_ns.load()) * 1e-9,
+                static_cast<double>(t.validation_ns.load()) * 1e-9,
+                static_cast<unsigned long long>(t.episodes_run.load()));
   std::string waits;
   if (Ranks* ranks = process_ranks()) {
     const std::vector<std::string> all = ranks->all_gather(mine);
     for (std::size_t r = 0; r < all.size(); ++r) {
-      waits += (r ? ", " : "") + std::to_string(r) + ": " + all[r];
+      waits += (r ? "; " : "") + std::to_string(r) + ": " + all[r];
     }
   }
   const std::string shared =
@@ -203,7 +207,8 @@ std::string rank_traffic_summary() {
   std::snprintf(b, sizeof b,
                 "MPI: %d ranks; rank 0 sent + received %llu bytes of episodes and results, "
                 "%llu bytes of gradients (%llu steps), %llu bytes of folder copies%s; "
-                "seconds in exchanges, all/after episodes, per rank: %s\n",
+                "per rank, seconds in exchanges (all/after episodes/training's gradients) and in "
+                "training's validation, and episodes run: %s\n",
                 process_rank_count(), static_cast<unsigned long long>(t.episode_bytes),
                 static_cast<unsigned long long>(t.gradient_bytes),
                 static_cast<unsigned long long>(t.gradient_steps),
