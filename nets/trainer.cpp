@@ -1,5 +1,6 @@
 #include "nets/trainer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -114,13 +115,16 @@ struct MetricSum {
   }
 };
 
-// Metrics of m on set in batches of dp.capacity(), each cut into dp's shards; the sums run
-// in sample order, so the result depends on the shard count only through the loss's rounding.
-Metrics evaluate_with(Model& m, const TrainingSet& set, DataParallel& dp,
-                      std::vector<BatchBuffers>& bufs, BinDecode decode) {
+// The metric sums of m on the batches [first_batch, end_batch) of set (batches of
+// dp.capacity(), each cut into dp's shards); the sums run in sample order, so they depend on
+// the shard count only through the loss's rounding.
+MetricSum sum_metrics(Model& m, const TrainingSet& set, DataParallel& dp,
+                      std::vector<BatchBuffers>& bufs, BinDecode decode, std::size_t first_batch,
+                      std::size_t end_batch) {
   MetricSum sum;
   const int batch = dp.capacity();
-  std::size_t start = 0;
+  std::size_t start = first_batch * static_cast<std::size_t>(batch);
+  const std::size_t end = std::min(set.size(), end_batch * static_cast<std::size_t>(batch));
   int n = 0;
   auto pass = [&](int s) {
     const DataParallel::Range r = dp.range(n, s);
@@ -137,7 +141,7 @@ Metrics evaluate_with(Model& m, const TrainingSet& set, DataParallel& dp,
     m.net.forward(ws);
     b.loss = head_loss(m, ws, b, r.count, false, n);
   };
-  for (; start < set.size(); start += batch) {
+  for (; start < end; start += batch) {
     n = static_cast<int>(std::min<std::size_t>(batch, set.size() - start));
     dp.for_each_shard(pass);
     sum.loss += batch_loss(dp, bufs, n) * n;
@@ -146,6 +150,40 @@ Metrics evaluate_with(Model& m, const TrainingSet& set, DataParallel& dp,
       if (count > 0)
         sum.add_shard(m, dp.workspace(s), bufs[static_cast<std::size_t>(s)], count, decode);
     }
+  }
+  return sum;
+}
+
+// Metrics of m on all of set (sum_metrics of every batch).
+Metrics evaluate_with(Model& m, const TrainingSet& set, DataParallel& dp,
+                      std::vector<BatchBuffers>& bufs, BinDecode decode) {
+  const std::size_t batches = (set.size() + dp.capacity() - 1) / dp.capacity();
+  return sum_metrics(m, set, dp, bufs, decode, 0, batches).result();
+}
+
+// Metrics of m on set split over the ranks: rank r evaluates the batches
+// [r·B/R, (r+1)·B/R) of the B batches, the ranks' sums are gathered and added in rank order,
+// so every rank gets the same bits, for a given number of ranks and threads.
+Metrics evaluate_over_ranks(Model& m, const TrainingSet& set, DataParallel& dp,
+                            std::vector<BatchBuffers>& bufs, BinDecode decode, Ranks& ranks) {
+  const std::size_t batches = (set.size() + dp.capacity() - 1) / dp.capacity();
+  const auto n_ranks = static_cast<std::size_t>(ranks.size());
+  const auto r = static_cast<std::size_t>(ranks.rank());
+  const MetricSum mine =
+      sum_metrics(m, set, dp, bufs, decode, batches * r / n_ranks, batches * (r + 1) / n_ranks);
+  constexpr int kFields = 5;
+  const double send[kFields] = {mine.loss, mine.within, mine.abs_err, mine.weight,
+                                static_cast<double>(mine.n)};
+  std::vector<double> all(n_ranks * kFields);
+  ranks.all_gather_fixed(send, sizeof send, all.data());
+  MetricSum sum;
+  for (std::size_t k = 0; k < n_ranks; ++k) {
+    const double* f = all.data() + k * kFields;
+    sum.loss += f[0];
+    sum.within += f[1];
+    sum.abs_err += f[2];
+    sum.weight += f[3];
+    sum.n += static_cast<std::size_t>(f[4]);
   }
   return sum.result();
 }
@@ -225,15 +263,19 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
   // Each thread a fixed shard of every batch (nets/data_parallel.h).
   DataParallel dp(model.net, ranks ? (batch + n_ranks - 1) / n_ranks : batch, active_isa(), &pool);
   std::vector<BatchBuffers> bufs = shard_buffers(model, dp);
-  // Validation on every rank whole, in the single process's batches (its metrics' bits).
+  // Validation split over the ranks by the single process's batches (evaluate_over_ranks).
   std::unique_ptr<DataParallel> val_dp;
   std::vector<BatchBuffers> val_bufs;
   if (ranks) {
     val_dp = std::make_unique<DataParallel>(model.net, batch, active_isa(), &pool);
     val_bufs = shard_buffers(model, *val_dp);
   }
-  std::vector<float> total_grad(ranks ? model.net.param_count() : 0), rank_grad(total_grad.size());
-  std::string msg;
+  std::vector<float> total_grad(ranks ? model.net.param_count() : 0);
+  // The per-step exchange, sized once: this rank's loss share (a double's bytes in two
+  // floats) and gradient, and every rank's, in rank order.
+  const std::size_t exchange_floats = ranks ? 2 + total_grad.size() : 0;
+  std::vector<float> exchange_mine(exchange_floats),
+      exchange_all(exchange_floats * static_cast<std::size_t>(n_ranks));
   Optimizer opt(config.optimizer, model.net.param_count());
   std::vector<float> best_params(model.net.params().begin(), model.net.params().end());
 
@@ -280,29 +322,35 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
       // unlike MPI_Allreduce's), skipping ranks without samples, as the shards do.
       const double my_loss = part.count > 0 ? batch_loss(dp, bufs, part.count) : 0.0;
       const std::span<const float> g = dp.summed_grads(part.count);
-      msg.assign(reinterpret_cast<const char*>(&my_loss), sizeof my_loss);
-      msg.append(reinterpret_cast<const char*>(g.data()), g.size_bytes());
-      const std::vector<std::string> all = ranks->all_gather(msg);
+      ALVINN_CHECK(g.size() == total_grad.size());
+      std::memcpy(exchange_mine.data(), &my_loss, sizeof my_loss);
+      std::copy(g.begin(), g.end(), exchange_mine.begin() + 2);
+      const std::size_t bytes = exchange_floats * sizeof(float);
+      const auto t_exchange = std::chrono::steady_clock::now();
+      ranks->all_gather_fixed(exchange_mine.data(), bytes, exchange_all.data());
+      rank_traffic().gradient_exchange_ns +=
+          static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                         std::chrono::steady_clock::now() - t_exchange)
+                                         .count());
       double loss = 0;
       bool started = false;
       for (int r = 0; r < n_ranks; ++r) {
-        const std::string& m = all[static_cast<std::size_t>(r)];
-        ALVINN_CHECK(m.size() == msg.size());
+        const float* m = exchange_all.data() + static_cast<std::size_t>(r) * exchange_floats;
         const long long first = static_cast<long long>(n) * r / n_ranks;
         if (static_cast<long long>(n) * (r + 1) / n_ranks == first) continue;
         double l = 0;
-        std::memcpy(&l, m.data(), sizeof l);
+        std::memcpy(&l, m, sizeof l);
         if (!started) {
           loss = l;
-          std::memcpy(total_grad.data(), m.data() + sizeof l, g.size_bytes());
+          std::copy(m + 2, m + exchange_floats, total_grad.begin());
           started = true;
         } else {
           loss += l;
-          std::memcpy(rank_grad.data(), m.data() + sizeof l, g.size_bytes());
-          for (std::size_t i = 0; i < total_grad.size(); ++i) total_grad[i] += rank_grad[i];
+          const float* h = m + 2;
+          for (std::size_t i = 0; i < total_grad.size(); ++i) total_grad[i] += h[i];
         }
       }
-      rank_traffic().gradient_bytes += msg.size() * 2 * static_cast<std::size_t>(n_ranks - 1);
+      rank_traffic().gradient_bytes += bytes * 2 * static_cast<std::size_t>(n_ranks - 1);
       ++rank_traffic().gradient_steps;
       loss_sum += loss * n;
       opt.step(model.net.params(), total_grad, lr);
@@ -314,9 +362,16 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
     rep.learning_rate = lr;
     rep.train_loss = loss_sum / seen;
     rep.samples_per_s = seconds > 0 ? seen / seconds : 0;
-    if (have_val) {
-      rep.validation = ranks ? evaluate_with(model, *validation, *val_dp, val_bufs, config.decode)
-                             : evaluate_with(model, *validation, dp, bufs, config.decode);
+    if (have_val && !ranks) {
+      rep.validation = evaluate_with(model, *validation, dp, bufs, config.decode);
+    } else if (have_val) {
+      const auto t_val = std::chrono::steady_clock::now();
+      rep.validation =
+          evaluate_over_ranks(model, *validation, *val_dp, val_bufs, config.decode, *ranks);
+      rank_traffic().validation_ns +=
+          static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                         std::chrono::steady_clock::now() - t_val)
+                                         .count());
     }
     // Without validation the last epoch counts as the best.
     const double score = have_val ? rep.validation.loss : -epoch;

@@ -32,7 +32,8 @@ struct TrainConfig {
   // [r·n/R, (r+1)·n/R) of every batch of n (cut again into the threads' shards), the ranks'
   // gradients are gathered and summed in rank order, and every rank takes the same step, so
   // all ranks hold the same model, bit for bit, for a given number of ranks and threads.
-  // Validation runs whole on every rank (no exchange).
+  // The per-epoch validation is split too: rank r evaluates the fixed part [r·B/R, (r+1)·B/R)
+  // of its B batches, and the parts' sums are gathered and added in rank order.
   Ranks* ranks = nullptr;
   BinDecode decode = kDefaultBinDecode;  // how bin outputs become curvatures in metrics
 };

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <condition_variable>
 #include <cstring>
@@ -144,6 +145,111 @@ TEST(TrainerRanks, RankCountsAgreeWithTheSingleProcessToRounding) {
     std::printf("%d ranks: largest weight difference to one process %.3g\n", ranks, moved);
   }
   EXPECT_GT(rank_traffic().gradient_steps, steps_before);  // the exchanges were counted
+}
+
+// A validation set that counts the samples the trainer reads from it (each rank its own).
+class CountingSet final : public TrainingSet {
+ public:
+  explicit CountingSet(const TrainingSet& base) : base_(base) {}
+  std::size_t size() const override { return base_.size(); }
+  SampleShape frame_shape() const override { return base_.frame_shape(); }
+  void fill(std::span<const std::size_t> indices, std::uint8_t* frames, float* curvature_per_m,
+            float* weights) const override {
+    filled_ += indices.size();
+    base_.fill(indices, frames, curvature_per_m, weights);
+  }
+  void fill_conditions(std::span<const std::size_t> indices,
+                       std::int32_t* categories) const override {
+    base_.fill_conditions(indices, categories);
+  }
+  std::size_t filled() const { return filled_; }
+
+ private:
+  const TrainingSet& base_;
+  mutable std::atomic<std::size_t> filled_{0};
+};
+
+struct ValidatedRuns {
+  std::vector<std::vector<Metrics>> validation;      // per rank, per epoch
+  std::vector<std::size_t> validation_samples_read;  // per rank
+};
+
+// Trains with an explicit validation set on `ranks` ranks (0: alone), one thread each.
+ValidatedRuns validate_on_ranks(int ranks, const TrainingSet& set, const TrainingSet& val) {
+  const int n = std::max(ranks, 1);
+  SharedExchange ex(n);
+  ValidatedRuns out;
+  out.validation.resize(static_cast<std::size_t>(n));
+  out.validation_samples_read.resize(static_cast<std::size_t>(n));
+  auto one = [&](int r) {
+    ThreadRank me(ex, r);
+    CountingSet counted(val);
+    Model m = make_model("in 1x30x32 | conv 5x5 4 s2 relu | fc 30", HeadKind::kBins, BinLayout{},
+                         InputSpec{}, 4, "test");
+    TrainConfig cfg;
+    cfg.epochs = 2;
+    cfg.batch = 7;
+    cfg.seed = 3;
+    cfg.optimizer.kind = OptimizerKind::kSgd;
+    cfg.optimizer.momentum = 0.0f;
+    cfg.optimizer.learning_rate = 0.01f;
+    cfg.ranks = ranks > 0 ? &me : nullptr;
+    const TrainResult res = train(m, set, &counted, cfg);
+    for (const EpochReport& e : res.epochs)
+      out.validation[static_cast<std::size_t>(r)].push_back(e.validation);
+    out.validation_samples_read[static_cast<std::size_t>(r)] = counted.filled();
+  };
+  std::vector<std::thread> ts;
+  for (int r = 0; r < n; ++r) ts.emplace_back(one, r);
+  for (auto& t : ts) t.join();
+  return out;
+}
+
+bool same_metrics_bits(const Metrics& a, const Metrics& b) {
+  return std::memcmp(&a.loss, &b.loss, sizeof a.loss) == 0 &&
+         std::memcmp(&a.within_one_bin, &b.within_one_bin, sizeof a.within_one_bin) == 0 &&
+         std::memcmp(&a.mean_abs_error_per_m, &b.mean_abs_error_per_m,
+                     sizeof a.mean_abs_error_per_m) == 0 &&
+         a.samples == b.samples;
+}
+
+// The per-epoch validation is split over the ranks: each rank reads only its part of the
+// validation set (its batches), every rank reports the same metrics, bit for bit and run after
+// run, and they agree with the single process's to rounding.
+TEST(TrainerRanks, ValidationIsSplitOverTheRanksAndAgreesWithTheSingleProcess) {
+  const auto set = make_synthetic_road(SyntheticRoadConfig{}, 160, 7);
+  const auto val = make_synthetic_road(SyntheticRoadConfig{}, 95, 8);  // 14 batches of 7
+  const ValidatedRuns alone = validate_on_ranks(0, set, val);
+  ASSERT_EQ(alone.validation[0].size(), 2u);
+  EXPECT_EQ(alone.validation_samples_read[0], 2u * 95u);
+  for (int ranks : {2, 3}) {
+    const ValidatedRuns a = validate_on_ranks(ranks, set, val);
+    const ValidatedRuns b = validate_on_ranks(ranks, set, val);
+    std::size_t read = 0;
+    for (int r = 0; r < ranks; ++r) {
+      // Rank r's batches [r·14/R, (r+1)·14/R), 7 samples each but the last batch's 4.
+      const std::size_t first = 14u * r / ranks, end = 14u * (r + 1) / ranks;
+      const std::size_t part = std::min<std::size_t>(95, end * 7) - first * 7;
+      EXPECT_EQ(a.validation_samples_read[r], 2 * part) << ranks << " ranks, rank " << r;
+      read += a.validation_samples_read[r];
+      for (std::size_t e = 0; e < 2; ++e) {
+        EXPECT_TRUE(same_metrics_bits(a.validation[r][e], a.validation[0][e]))
+            << ranks << " ranks, rank " << r;
+        EXPECT_TRUE(same_metrics_bits(b.validation[r][e], a.validation[0][e]))
+            << ranks << " ranks, rank " << r;
+      }
+    }
+    EXPECT_EQ(read, 2u * 95u) << ranks;
+    for (std::size_t e = 0; e < 2; ++e) {
+      const Metrics& x = alone.validation[0][e];
+      const Metrics& y = a.validation[0][e];
+      EXPECT_EQ(y.samples, 95u);
+      EXPECT_NEAR(y.loss, x.loss, 1e-5 * x.loss) << ranks << " ranks, epoch " << e + 1;
+      EXPECT_NEAR(y.mean_abs_error_per_m, x.mean_abs_error_per_m, 1e-4 * x.mean_abs_error_per_m)
+          << ranks << " ranks, epoch " << e + 1;
+      EXPECT_NEAR(y.within_one_bin, x.within_one_bin, 1.5 / 95) << ranks << " ranks";
+    }
+  }
 }
 
 }  // namespace
