@@ -30,11 +30,21 @@ for key in iterations workers over_ranks; do
 done
 sed -i -e 's/^iterations = .*/iterations = 1/' -e 's/^workers = .*/workers = 1/' \
   -e 's/^over_ranks = .*/over_ranks = true/' "$cfg"
+# ALVINN_BENCH_THREADS=T: T training threads per process (both sides; default: the
+# experiment's, 2 since issue 16). With 1 the single process trains on one core.
+if [ -n "${ALVINN_BENCH_THREADS:-}" ]; then
+  if ! grep -q "^threads = " "$cfg"; then
+    echo "mpi-dagger-iteration.sh: the default experiment has no 'threads' key any more: update this script" >&2
+    exit 1
+  fi
+  sed -i "s/^threads = .*/threads = $ALVINN_BENCH_THREADS/" "$cfg"
+fi
 mpirun=(mpirun --bind-to none)
 if [ "$(id -u)" = 0 ]; then mpirun+=(--allow-run-as-root); fi
 if [ "$ranks" -gt "$(nproc)" ]; then mpirun+=(--oversubscribe); fi
 
 echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; $(date -u '+%Y-%m-%d %H:%M UTC');" \
+  "training threads $(sed -n 's/^threads = //p' "$cfg");" \
   "load $(cut -d' ' -f1-3 /proc/loadavg); $("$alvinn" --version)"
 secs() {  # wall seconds of a command, its output in $out/log
   local t0 t1
