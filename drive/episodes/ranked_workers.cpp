@@ -250,10 +250,12 @@ class RankQueue final : public EpisodeSource {
 
   std::optional<std::pair<int, std::uint64_t>> take() override {
     int index = -1;
-    if (!mine_.empty()) {
+    if (stopping_) {
+      return std::nullopt;
+    } else if (!mine_.empty()) {
       index = mine_.front();
       mine_.pop_front();
-    } else if (!dynamic_ || stopping_) {
+    } else if (!dynamic_) {
       return std::nullopt;
     } else if (ranks_.rank() == 0) {
       if (rest_.empty()) return std::nullopt;

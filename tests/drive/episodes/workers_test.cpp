@@ -6,6 +6,9 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <optional>
+#include <utility>
+#include <vector>
 
 #include "common/error.h"
 
@@ -91,6 +94,53 @@ TEST(Workers, BadInputStopsTheRunWithTheError) {
 
 TEST(Workers, ExitStatusIsDescribed) {
   EXPECT_EQ(describe_exit_status(3 << 8), "exited with status 3");
+}
+
+// A source that hands out episodes in its own order (as rank 0's queue does) and is served
+// while the episodes run.
+class ListSource final : public EpisodeSource {
+ public:
+  explicit ListSource(std::vector<int> order) : order_(std::move(order)) {}
+  std::optional<std::pair<int, std::uint64_t>> take() override {
+    ++takes;
+    if (next_ >= order_.size()) return std::nullopt;
+    const int i = order_[next_++];
+    return std::make_pair(i, std::uint64_t{100} + static_cast<std::uint64_t>(i));
+  }
+  int serve_every_ms() const override { return 1; }
+  void serve() override { ++serves; }
+  int takes = 0, serves = 0;
+
+ private:
+  std::vector<int> order_;
+  std::size_t next_ = 0;
+};
+
+TEST(Workers, ASourceHandsOutEpisodesInItsOrderAndIsServedMeanwhile) {
+  const EpisodeFn fn = [](int i, std::uint64_t s, int attempt) {
+    if (i == 7 && attempt == 0) raise(SIGKILL);  // retried here, not taken again
+    usleep(30000);
+    return fake(i, s);
+  };
+  ListSource source({7, 2, 5});
+  std::vector<int> seen;
+  const auto out = run_from_source(source, 2, fn,
+                                   [&](const EpisodeOutcome& o, int done, int total) {
+                                     seen.push_back(o.index);
+                                     EXPECT_EQ(done, static_cast<int>(seen.size()));
+                                     EXPECT_EQ(total, 9);
+                                   },
+                                   9);
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(seen.size(), 3u);
+  EXPECT_EQ(source.takes, 4);  // three episodes and the "no more"
+  EXPECT_GT(source.serves, 0);
+  for (const EpisodeOutcome& o : out) {
+    ASSERT_TRUE(o.ok) << o.index;
+    EXPECT_EQ(o.seed, 100u + static_cast<std::uint64_t>(o.index));
+    EXPECT_EQ(episode_result_to_json(o.result), episode_result_to_json(fake(o.index, o.seed)));
+    EXPECT_EQ(o.attempts, o.index == 7 ? 2 : 1) << o.index;
+  }
 }
 
 }  // namespace
