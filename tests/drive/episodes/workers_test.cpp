@@ -124,13 +124,14 @@ TEST(Workers, ASourceHandsOutEpisodesInItsOrderAndIsServedMeanwhile) {
   };
   ListSource source({7, 2, 5});
   std::vector<int> seen;
-  const auto out = run_from_source(source, 2, fn,
-                                   [&](const EpisodeOutcome& o, int done, int total) {
-                                     seen.push_back(o.index);
-                                     EXPECT_EQ(done, static_cast<int>(seen.size()));
-                                     EXPECT_EQ(total, 9);
-                                   },
-                                   9);
+  const auto out = run_from_source(
+      source, 2, fn,
+      [&](const EpisodeOutcome& o, int done, int total) {
+        seen.push_back(o.index);
+        EXPECT_EQ(done, static_cast<int>(seen.size()));
+        EXPECT_EQ(total, 9);
+      },
+      9);
   ASSERT_EQ(out.size(), 3u);
   EXPECT_EQ(seen.size(), 3u);
   EXPECT_EQ(source.takes, 4);  // three episodes and the "no more"
