@@ -18,7 +18,7 @@ namespace {
 constexpr const char* kEgoId = "ego";
 constexpr const char* kEgoType = "alvinn_ego";
 constexpr double kOnLaneMarginM = 0.5;  // [m] beyond its half width a point is still on a lane
-constexpr double kLostM = 30.0;  // [m] a front this far from its edge's lanes has left it
+constexpr double kLostM = 30.0;         // [m] a front this far from its edge's lanes has left it
 bool g_world_alive = false;
 
 double sumo_angle_to_heading(double angle_deg) { return (90.0 - angle_deg) * M_PI / 180.0; }
@@ -59,14 +59,22 @@ double distance2_to(const std::vector<Vec2>& shape, Vec2 p) {
   return best;
 }
 
-// The end of polyline `shape` (a point 0.1 m before it) when `p` lies beyond that end (its
-// nearest point on the shape is the end), else `p` itself.
-Vec2 clamped_to_end(const std::vector<Vec2>& shape, Vec2 p) {
-  if (shape.size() < 2) return p;
+// Whether `p` lies beyond the end of polyline `shape` (its nearest point on the shape is
+// the end).
+bool beyond_end(const std::vector<Vec2>& shape, Vec2 p) {
+  if (shape.size() < 2) return false;
   const Vec2 a = shape[shape.size() - 2], b = shape.back();
   const double dx = b.x - a.x, dy = b.y - a.y, len = std::hypot(dx, dy);
-  if (len < 1e-9 || (p.x - b.x) * dx + (p.y - b.y) * dy <= 0) return p;
-  if (distance2_to(shape, p) < distance2_to({a, b}, p) - 1e-9) return p;  // nearer elsewhere
+  if (len < 1e-9 || (p.x - b.x) * dx + (p.y - b.y) * dy <= 0) return false;
+  return distance2_to(shape, p) >= distance2_to({a, b}, p) - 1e-9;  // else nearer elsewhere
+}
+
+// The end of polyline `shape` (a point 0.1 m before it) when `p` lies beyond that end, else
+// `p` itself.
+Vec2 clamped_to_end(const std::vector<Vec2>& shape, Vec2 p) {
+  if (!beyond_end(shape, p)) return p;
+  const Vec2 a = shape[shape.size() - 2], b = shape.back();
+  const double dx = b.x - a.x, dy = b.y - a.y, len = std::hypot(dx, dy);
   const double back = std::min(0.1, len);
   return {b.x - back * dx / len, b.y - back * dy / len};
 }
@@ -317,6 +325,7 @@ void World::add_ego(const std::vector<std::string>& route, int lane) {
   }
   ego_route_ = route;
   ego_route_index_ = 0;
+  ego_held_lane_ = -1;
   has_ego_ = true;
 }
 
@@ -412,14 +421,22 @@ void World::set_ego(const EgoPose& pose) {
   }
   double best = std::numeric_limits<double>::infinity();
   const LaneGeometry* lane = nullptr;
+  const LaneGeometry* held = nullptr;
   for (const LaneGeometry* l : graph_->lanes(ego_route_[best_edge])) {
+    if (best_edge == ego_route_index_ && l->index == ego_held_lane_) held = l;
     const double d2 = distance2_to(l->shape, {fx, fy});
     if (d2 < best - 1e-9) {
       best = d2;
       lane = l;
     }
   }
+  // In the junction (the front past the end of the lane it came by) the ego stays on that
+  // lane: in a turn the front swings nearer to another lane's end, and SUMO would then have
+  // the ego on a lane it never took, so that the car following it on its real lane sees no
+  // leader and drives through it across the junction.
+  if (held && lane != held && beyond_end(held->shape, {fx, fy})) lane = held;
   ego_route_index_ = best_edge;
+  ego_held_lane_ = lane ? lane->index : -1;
   // SUMO takes the edge as a hint only and maps the position to the nearest lane of the
   // route: with the front already past the lane's end (in the junction) the ego is placed
   // at that end, where SUMO has it wait to pass the link.

@@ -113,6 +113,9 @@ class World {
   std::string ego_vclass_;
   std::vector<std::string> ego_route_;
   std::size_t ego_route_index_ = 0;  // the route edge the ego was last placed on
+  // The lane of that edge SUMO has the ego on while its front is past that lane's end (in
+  // the junction): the lane it left by, not the one whose end is nearest (-1: none yet).
+  int ego_held_lane_ = -1;
   std::vector<std::string> traffic_types_;
   std::vector<VehicleState> vehicles_;
   std::vector<std::string> ids_;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "common/error.h"
 #include "drive/world/network_build.h"
@@ -205,6 +206,104 @@ TEST(World, GarbageNetworkIsRefusedNamingTheFile) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("bad.net.xml"), std::string::npos) << e.what();
   }
+}
+
+// In a junction without internal lanes SUMO holds the ego at the end of the lane it came by
+// (set_ego) until its rear is on the next edge. In a 45 degree left turn from the right lane
+// of three the front swings nearer to the left lane's end than to its own; SUMO must still
+// have the ego on the right lane, where the car following it waits behind it. (With the lane
+// nearest to the front, SUMO had the ego on the left lane: the follower saw no leader and
+// jumped across the junction into the ego, spider:11:lanes=3:signals=0 at 26.5 s.)
+TEST(World, EgoInAJunctionStaysOnTheLaneItCameBy) {
+  ScratchDir dir("world-held-lane");
+  // A spider-like junction: roads from the west-north-west and to the east-north-east meet
+  // at 135 degrees (the major road, a 45 degree left bend), a minor road from the south.
+  testing::write_text(
+      dir.file("h.nod.xml"),
+      "<nodes><node id=\"a\" x=\"-184.8\" y=\"76.5\"/><node id=\"j\" x=\"0\" y=\"0\" "
+      "type=\"priority\"/><node id=\"b\" x=\"184.8\" y=\"76.5\"/><node id=\"c\" x=\"0\" "
+      "y=\"-200\"/></nodes>");
+  std::string edges = "<edges>";
+  for (const char* e : {"a j 3", "j b 3", "b j 3", "j a 3", "c j 1", "j c 1"}) {
+    const std::string d(e);
+    edges += "<edge id=\"" + d.substr(0, 1) + d.substr(2, 1) + "\" from=\"" + d.substr(0, 1) +
+             "\" to=\"" + d.substr(2, 1) + "\" numLanes=\"3\" speed=\"13.9\" priority=\"" +
+             d.substr(4, 1) + "\"/>";
+  }
+  testing::write_text(dir.file("h.edg.xml"), edges + "</edges>");
+  testing::write_text(
+      dir.file("follow.rou.xml"),
+      "<routes><vType id=\"steady\" maxSpeed=\"14\" sigma=\"0\" speedFactor=\"1\" "
+      "lcSpeedGain=\"0\" lcKeepRight=\"0\" lcStrategic=\"-1\"/><vehicle id=\"follower\" "
+      "type=\"steady\" depart=\"0\" departPos=\"100\" departLane=\"0\" departSpeed=\"8.5\">"
+      "<route edges=\"aj jb\"/></vehicle></routes>");
+  testing::write_text(
+      dir.file("s.toml"),
+      "name = \"s\"\n[network]\nnodes = \"h.nod.xml\"\nedges = \"h.edg.xml\"\n"
+      "[traffic]\nroutes = [\"follow.rou.xml\"]\n[ego]\nroute = [\"aj\", \"jb\"]\n");
+  const Scenario s = convert_network(load_scenario(dir.file("s.toml")), dir.file("net"));
+  World w(s, {});
+  w.add_ego({"aj", "jb"}, 0);
+  const LaneGeometry& in = *w.graph().lanes("aj")[0];
+  const LaneGeometry& out = *w.graph().lanes("jb")[0];
+  // The ego's rear axle: along aj_0 from 60 m before its end, then a quadratic Bezier curve
+  // from aj_0's end to jb_0's start (its control point where the two lanes' lines cross),
+  // then along jb_0; 8.5 m/s throughout.
+  const Vec2 p0 = in.shape.back(), p2 = out.shape.front();
+  const Vec2 a = in.shape[in.shape.size() - 2], b = out.shape[1];
+  const double d1x = p0.x - a.x, d1y = p0.y - a.y, d2x = b.x - p2.x, d2y = b.y - p2.y;
+  const double den = d1x * d2y - d1y * d2x;
+  ASSERT_GT(std::abs(den), 1e-6);
+  const double t = ((p2.x - p0.x) * d2y - (p2.y - p0.y) * d2x) / den;
+  const Vec2 p1{p0.x + t * d1x, p0.y + t * d1y};
+  std::vector<Vec2> path;
+  const double n1 = std::hypot(d1x, d1y), n2 = std::hypot(d2x, d2y);
+  for (double u = -60; u < 0; u += 0.05) path.push_back({p0.x + u * d1x / n1, p0.y + u * d1y / n1});
+  for (int i = 0; i <= 400; ++i) {
+    const double q = i / 400.0;
+    path.push_back({(1 - q) * (1 - q) * p0.x + 2 * (1 - q) * q * p1.x + q * q * p2.x,
+                    (1 - q) * (1 - q) * p0.y + 2 * (1 - q) * q * p1.y + q * q * p2.y});
+  }
+  for (double u = 0.05; u < 60; u += 0.05)
+    path.push_back({p2.x + u * d2x / n2, p2.y + u * d2y / n2});
+  std::vector<double> arc(path.size(), 0.0);
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    arc[i] = arc[i - 1] + std::hypot(path[i].x - path[i - 1].x, path[i].y - path[i - 1].y);
+  }
+  const double v = 8.5, front = WorldOptions{}.ego_front_offset_m;
+  double s_m = 0, min_gap = 1e9;
+  int in_junction_steps = 0, on_other_lane_steps = 0;
+  std::size_t k = 1;
+  while (k + 1 < path.size()) {
+    s_m += v * w.step_s();
+    while (k + 1 < path.size() && arc[k] < s_m) ++k;
+    const double heading = std::atan2(path[k].y - path[k - 1].y, path[k].x - path[k - 1].x);
+    const Vec2 p = path[k];
+    w.set_ego({p.x, p.y, heading, v});
+    w.step();
+    // Front bumper past aj_0's end, rear still short of jb: the ego is in the junction.
+    const Vec2 f{p.x + front * std::cos(heading), p.y + front * std::sin(heading)};
+    const Vec2 r{p.x - 0.9 * std::cos(heading), p.y - 0.9 * std::sin(heading)};
+    const bool front_past = (f.x - p0.x) * d1x + (f.y - p0.y) * d1y > 0;
+    const bool rear_short = (r.x - p2.x) * d2x + (r.y - p2.y) * d2y < 0;
+    if (front_past && rear_short) {
+      ++in_junction_steps;
+      // SUMO has it on aj_0 or, once the rear is near jb_0, on jb_0; never on aj_1 or aj_2.
+      const std::string lane = w.ego_lane_id();
+      if (lane == "aj_1" || lane == "aj_2") ++on_other_lane_steps;
+    }
+    for (const VehicleState& o : w.vehicles()) {
+      if (o.id != "follower") continue;
+      // Centre to centre: 4.5 m is bumper to bumper for two 4.5 m cars in line.
+      const double cx = p.x + (0.5 * 4.5 - 0.9) * std::cos(heading);
+      const double cy = p.y + (0.5 * 4.5 - 0.9) * std::sin(heading);
+      min_gap = std::min(min_gap, std::hypot(o.x - cx, o.y - cy) - 0.5 * (4.5 + o.length_m));
+    }
+  }
+  ASSERT_GT(in_junction_steps, 10);
+  EXPECT_EQ(on_other_lane_steps, 0);
+  EXPECT_LT(min_gap, 15.0);  // it did follow the ego
+  EXPECT_GT(min_gap, 0.5);   // and stayed behind it
 }
 
 }  // namespace
