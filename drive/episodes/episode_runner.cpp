@@ -498,6 +498,7 @@ std::string EpisodeRunner::stuck_detail(double t_s) const {
 void EpisodeRunner::finish(double t_s) {
   EpisodeMetrics& m = result_.metrics;
   m.episodes = 1;
+  m.traffic_removed = world_->traffic_removed();
   const bool unfinished = end_reason_ == "stuck" || end_reason_ == "time_limit";
   if (unfinished) {
     m.unfinished_episodes = 1;

@@ -68,6 +68,9 @@ struct EpisodeMetrics {
   int episodes = 0;               // episodes summed here (1 for one episode's metrics)
   int stuck_episodes = 0;         // of them ended `stuck`
   int unfinished_episodes = 0;    // of them ended `stuck` or `time_limit`
+  // Traffic vehicles the world removed for standing still too long at the head of a queue
+  // (drive::WorldOptions::traffic_patience_s: SUMO's traffic deadlocked on its own).
+  int traffic_removed = 0;
   double sum_route_completion = 0;  // [0, episodes] route completion summed over episodes
   // [s] safety-driver time charged at the end of unfinished episodes: the time the car
   // stood still before the end, at least 6 s (one intervention) each.

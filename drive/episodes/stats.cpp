@@ -68,6 +68,7 @@ json metrics_to_json(const EpisodeMetrics& m) {
               {"episodes", m.episodes},
               {"stuck_episodes", m.stuck_episodes},
               {"unfinished_episodes", m.unfinished_episodes},
+              {"traffic_removed", m.traffic_removed},
               {"route_completion", m.route_completion()},
               {"sum_route_completion", m.sum_route_completion},
               {"unfinished_charged_s", m.unfinished_charged_s}};
@@ -107,6 +108,7 @@ EpisodeMetrics metrics_from_json(const json& j) {
   count("episodes", m.episodes);
   count("stuck_episodes", m.stuck_episodes);
   count("unfinished_episodes", m.unfinished_episodes);
+  count("traffic_removed", m.traffic_removed);
   real("sum_route_completion", m.sum_route_completion);
   real("unfinished_charged_s", m.unfinished_charged_s);
   real("first_intervention_m", m.first_intervention_m);
@@ -162,6 +164,7 @@ EpisodeMetrics metrics_from_json_checked(const json& j, const std::string& where
   checked_field(j, "episodes", m.episodes, 1e9, true, false, where, p);
   checked_field(j, "stuck_episodes", m.stuck_episodes, 1e9, true, false, where, p);
   checked_field(j, "unfinished_episodes", m.unfinished_episodes, 1e9, true, false, where, p);
+  checked_field(j, "traffic_removed", m.traffic_removed, 1e9, true, false, where, p);
   checked_field(j, "sum_route_completion", m.sum_route_completion, 1e9, false, false, where, p);
   checked_field(j, "unfinished_charged_s", m.unfinished_charged_s, kBig, false, false, where, p);
   checked_field(j, "first_intervention_m", m.first_intervention_m, kBig, false, false, where, p);
@@ -257,6 +260,7 @@ void accumulate(EpisodeMetrics& total, const EpisodeMetrics& m) {
   total.episodes += m.episodes;
   total.stuck_episodes += m.stuck_episodes;
   total.unfinished_episodes += m.unfinished_episodes;
+  total.traffic_removed += m.traffic_removed;
   total.sum_route_completion += m.sum_route_completion;
   total.unfinished_charged_s += m.unfinished_charged_s;
 }

@@ -460,6 +460,47 @@ void World::step() {
     for (std::size_t i = 0; i < arrived.size(); ++i) add_traffic_vehicle();
   }
   translated(source_, "cannot read the traffic from SUMO", [&] { read_vehicles(); });
+  if (options_.traffic_patience_s > 0) {
+    // Only vehicles that have stood still longer than the patience are looked at further.
+    std::vector<std::string> stalled;
+    for (const VehicleState& v : vehicles_) {
+      const auto it = static_cache_.find(v.id);
+      if (it != static_cache_.end() && it->second.stopped_since_s >= 0 &&
+          time_s_ - it->second.stopped_since_s > options_.traffic_patience_s) {
+        stalled.push_back(v.id);
+      }
+    }
+    if (!stalled.empty()) {
+      translated(source_, "cannot remove a stalled traffic vehicle from SUMO",
+                 [&] { remove_stalled_traffic(stalled); });
+    }
+  }
+}
+
+void World::remove_stalled_traffic(const std::vector<std::string>& stalled) {
+  constexpr double kQueueM = 15.0;  // [m] a vehicle this near ahead makes it part of a queue
+  bool removed = false;
+  for (const std::string& id : stalled) {
+    // The head of its queue: a vehicle waiting behind another (or behind the ego) waits for
+    // that one, which is removed first if it is stalled itself.
+    if (!libsumo::Vehicle::getLeader(id, kQueueM).first.empty()) continue;
+    // Nor one that keeps a stop its route gives it (a route file's <stop>).
+    if ((libsumo::Vehicle::getStopState(id) & 1) != 0) continue;
+    // Not waiting for its green light.
+    bool at_signal = false;
+    for (const auto& tls : libsumo::Vehicle::getNextTLS(id)) {
+      if (tls.dist < kQueueM && tls.state != 'G' && tls.state != 'g') at_signal = true;
+      break;
+    }
+    if (at_signal) continue;
+    libsumo::Vehicle::remove(id, libsumo::REMOVE_VAPORIZED);
+    static_cache_.erase(id);
+    ++traffic_removed_;
+    removed = true;
+    // SUMO does not list a removed vehicle as arrived: its replacement is added here.
+    if (traffic_target_ > 0) add_traffic_vehicle();
+  }
+  if (removed) read_vehicles();
 }
 
 namespace {
@@ -522,6 +563,11 @@ void World::read_vehicles() {
     v.x = p.x - 0.5 * s.length_m * std::cos(h);
     v.y = p.y - 0.5 * s.length_m * std::sin(h);
     v.speed_mps = libsumo::Vehicle::getSpeed(id);
+    if (v.speed_mps >= 0.1) {
+      it->second.stopped_since_s = -1;
+    } else if (it->second.stopped_since_s < 0) {
+      it->second.stopped_since_s = time_s_;
+    }
     v.length_m = s.length_m;
     v.width_m = s.width_m;
     v.height_m = s.height_m;

@@ -30,6 +30,14 @@ struct WorldOptions {
   // the lanes open to it, refusing a network without one; false: graph() has every lane
   // and no class is chosen (a network's summary, which drives nothing).
   bool for_ego = true;
+  // [s] A traffic vehicle (never the ego) that has stood still this long at the head of its
+  // queue (no vehicle within 15 m ahead of it), not before a red or amber light and not
+  // keeping a stop of its route is
+  // removed from the network, and a new one added in its place when set_traffic() keeps a
+  // count: SUMO's own deadlock breaker (its --time-to-teleport, 300 s, which also checks
+  // only a lane's first vehicle) with a shorter patience, well below the ego's stuck limit
+  // (60 s), and for traffic only (SUMO's would teleport the ego too). 0 turns it off.
+  double traffic_patience_s = 40.0;
 };
 
 // One running SUMO simulation. Only one may exist per process (libsumo is global state) and
@@ -88,6 +96,8 @@ class World {
   // Vehicles whose static data (type, size, colour) is cached: those in the network now,
   // never the ones that left (for tests and diagnostics).
   std::size_t cached_vehicle_count() const;
+  // Traffic vehicles removed so far for standing too long (WorldOptions::traffic_patience_s).
+  int traffic_removed() const { return traffic_removed_; }
   // The file this world's errors name (the scenario's or the network's).
   const std::string& source_file() const { return source_; }
 
@@ -97,7 +107,9 @@ class World {
     std::string type;
     double length_m, width_m, height_m;
     unsigned rgba;
+    double stopped_since_s = -1;  // when it last came to a standstill; -1 while it moves
   };
+  void remove_stalled_traffic(const std::vector<std::string>& stalled);
   void read_network();
   void read_vehicles();
   void add_traffic_vehicle();
@@ -121,6 +133,7 @@ class World {
   std::vector<std::string> ids_;
   std::unordered_map<std::string, StaticInfo> static_cache_;
   int traffic_target_ = 0;
+  int traffic_removed_ = 0;
   int traffic_counter_ = 0;
   bool has_ego_ = false;
   std::mt19937_64 rng_;

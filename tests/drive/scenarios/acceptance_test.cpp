@@ -94,5 +94,33 @@ INSTANTIATE_TEST_SUITE_P(FormerKnownFailures, Acceptance,
                          ::testing::Values(Case{"spider:1", 1}, Case{"random:2:lanes=3", 1}),
                          test_name);
 
+// Known failures until expert15c (2026-12-22), now passing. spider:11:lanes=3:signals=0 was
+// hit at 26.5 s by the car following it on its lane: in its 45 degree left turn SUMO had the
+// ego on the left lane, the one whose end its front was nearest (World.
+// EgoInAJunctionStaysOnTheLaneItCameBy). spider:4:lanes=3:signals=0 ended stuck behind a
+// traffic car that stood 60 s at its give-way line; it does so in SUMO alone, without the
+// ego (below).
+INSTANTIATE_TEST_SUITE_P(FormerKnownFailures2, Acceptance,
+                         ::testing::Values(Case{"spider:11:lanes=3:signals=0", 11},
+                                           Case{"spider:4:lanes=3:signals=0", 4}),
+                         test_name);
+
+// On spider:4:lanes=3:signals=0 (seed 4) a traffic car stands at the end of its lane before
+// a give-way line from 26 s on and SUMO never lets it go (it would teleport it after its
+// --time-to-teleport, 300 s); replayed in SUMO without the ego it stands there too. The ego
+// waits behind it. The world removes it after WorldOptions::traffic_patience_s and says so.
+TEST(AcceptanceTraffic, AStalledTrafficCarAheadIsRemovedAndCounted) {
+  ScratchDir dir("acceptance-stalled");
+  const Scenario s = prepare_scenario("spider:4:lanes=3:signals=0", dir.path().string());
+  Expert expert;
+  EpisodeOptions opt;
+  opt.seed = 4;
+  opt.length_m = 600;
+  const EpisodeResult r = run_episode(s, expert, opt);
+  EXPECT_EQ(r.end_reason, "distance") << r.end_detail;
+  EXPECT_GE(r.metrics.traffic_removed, 1);
+  EXPECT_EQ(r.metrics.collisions, 0);
+}
+
 }  // namespace
 }  // namespace alvinn::drive
