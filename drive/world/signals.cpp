@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "drive/world/route_planner.h"
 #include "drive/world/world.h"
 
 namespace alvinn::drive {
@@ -76,6 +77,38 @@ LinkStatus link_status(const World& world, const std::string& from_lane,
           out.foe_arrival_s = t;
           out.foe_distance_m = d;
           out.foe_id = id;
+        }
+      }
+    }
+    // Merging: at a give-way line ('m', 's') a vehicle from another road on a priority
+    // link into another lane of the ego's next edge counts as a foe too. SUMO does not
+    // make those links foes, but its cars change lanes at once on the new edge, where the
+    // ego (held on its own lane until its rear is across) is not seen yet.
+    if (out.state == 'm' || out.state == 's') {
+      const LaneGeometry* to = world.graph().lane(to_lane);
+      const LaneGeometry* from = world.graph().lane(from_lane);
+      if (to && from) {
+        for (const World::LinkRef& k : world.links_into_edge(to->edge_id)) {
+          if (k.to->id == to_lane || k.from->edge_id == from->edge_id || k.from->internal) continue;
+          if (k.link->signalled || k.link->yields) continue;  // no priority over the ego
+          for (const std::string& id : libsumo::Lane::getLastStepVehicleIDs(k.from->id)) {
+            if (id == kEgoId) continue;
+            const double d = k.from->length_m - libsumo::Vehicle::getLanePosition(id);
+            const double v = libsumo::Vehicle::getSpeed(id);
+            if (d > range_m) continue;
+            if (v >= kMovingMps || d <= kWaitingFoeRangeM) {
+              const double ta = time_accelerating(std::max(0.0, d), v, kFoeAccelMps2,
+                                                  std::max(k.from->speed_limit_mps, v));
+              out.foe_arrival_accel_s = std::min(out.foe_arrival_accel_s, ta);
+            }
+            if (v < kMovingMps) continue;
+            const double t = std::max(0.0, d) / v;
+            if (t < out.foe_arrival_s) {
+              out.foe_arrival_s = t;
+              out.foe_distance_m = d;
+              out.foe_id = id;
+            }
+          }
         }
       }
     }

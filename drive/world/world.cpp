@@ -162,6 +162,16 @@ World::World(const Scenario& scenario, const WorldOptions& options)
     g_world_alive = false;
     throw Error(source_, std::string("cannot read the network back from SUMO: ") + e.what());
   }
+  {
+    std::unordered_map<std::string, const LaneGeometry*> by_id;
+    for (const LaneGeometry& l : network_.lanes) by_id.emplace(l.id, &l);
+    for (const LaneGeometry& l : network_.lanes) {
+      for (const LaneLink& k : l.links) {
+        const auto to = by_id.find(k.lane_id);
+        if (to != by_id.end()) links_into_edge_[to->second->edge_id].push_back({&l, to->second, &k});
+      }
+    }
+  }
   if (network_.lanes.empty()) {
     libsumo::Simulation::close();
     g_world_alive = false;
@@ -228,6 +238,12 @@ void World::choose_ego_vclass(const std::string& requested) {
               "unless the scenario names another in ego.vclass); its lanes allow "
               "only: " +
                   (list.empty() ? std::string("nothing") : list));
+}
+
+const std::vector<World::LinkRef>& World::links_into_edge(const std::string& edge_id) const {
+  static const std::vector<LinkRef> kNone;
+  const auto it = links_into_edge_.find(edge_id);
+  return it == links_into_edge_.end() ? kNone : it->second;
 }
 
 std::string World::ego_lane_id() const {

@@ -60,6 +60,15 @@ class World {
   // The edge graph of the lanes of road_network() open to the ego's class (all lanes when
   // !WorldOptions::for_ego): routes and paths use only these.
   const RoadGraph& graph() const { return *graph_; }
+  // A link from the end of one lane to the start of another, as road_network() has it.
+  struct LinkRef {
+    const LaneGeometry* from;
+    const LaneGeometry* to;
+    const LaneLink* link;
+  };
+  // The links of road_network() into the lanes of edge `edge_id` (none for an unknown edge),
+  // indexed once at start.
+  const std::vector<LinkRef>& links_into_edge(const std::string& edge_id) const;
   // The ego's SUMO vehicle class: the scenario's ego.vclass; else "passenger" when some lane
   // allows passenger cars; else the network's only class, pedestrians and bicycles aside
   // (a circuit open to one class). "" when !WorldOptions::for_ego. Traffic has this class.
@@ -132,6 +141,7 @@ class World {
   std::vector<VehicleState> vehicles_;
   std::vector<std::string> ids_;
   std::unordered_map<std::string, StaticInfo> static_cache_;
+  std::unordered_map<std::string, std::vector<LinkRef>> links_into_edge_;
   int traffic_target_ = 0;
   int traffic_removed_ = 0;
   int traffic_counter_ = 0;
