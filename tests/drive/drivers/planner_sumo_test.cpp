@@ -284,5 +284,59 @@ TEST(PlannerOnSumo, LetsCarsOnTheInsideOfItsTurnGoFirst) {
   EXPECT_EQ(res.end_reason, "distance");
 }
 
+
+// A stream of priority traffic turns right from the south into lane 0 of the ego's next
+// road (je) and changes to lane 1 there at once (its route ends on lane 1); the ego comes
+// from the north on a minor road and turns left into lane 1. SUMO makes the two links no
+// foes (different lanes), but its cars change lanes on the new edge without seeing the ego,
+// which it still holds on its own lane: the ego waits for the stream as for a foe. (Before,
+// the ego went at 12 s into the stream's path; on spider:20:signals=0 a car that turned
+// into the other lane changed into the ego at 106.5 s.)
+TEST(PlannerOnSumo, WaitsForPriorityCarsTurningIntoTheOtherLaneOfItsRoad) {
+  ScratchDir dir("planner-merge");
+  write_text(dir.file("m.nod.xml"),
+             "<nodes><node id=\"n\" x=\"200\" y=\"400\"/><node id=\"j\" x=\"200\" y=\"200\" "
+             "type=\"priority\"/><node id=\"s\" x=\"200\" y=\"0\"/><node id=\"e\" x=\"400\" "
+             "y=\"200\"/><node id=\"w\" x=\"0\" y=\"200\"/></nodes>");
+  std::string edges = "<edges>";
+  for (const char* e : {"wj w j 1 3", "je j e 2 3", "ej e j 2 3", "jw j w 2 3", "nj n j 1 1",
+                        "jn j n 1 1", "sj s j 2 1", "js j s 1 1"}) {
+    const std::string d(e);
+    edges += "<edge id=\"" + d.substr(0, 2) + "\" from=\"" + d.substr(3, 1) + "\" to=\"" +
+             d.substr(5, 1) + "\" numLanes=\"" + d.substr(7, 1) + "\" speed=\"13.9\" priority=\"" +
+             d.substr(9, 1) + "\"/>";
+  }
+  write_text(dir.file("m.edg.xml"), edges + "</edges>");
+  // The south road's right lane turns right only (into je_0), its left lane goes straight.
+  write_text(dir.file("m.con.xml"),
+             "<connections><connection from=\"sj\" to=\"je\" fromLane=\"0\" toLane=\"0\"/>"
+             "<connection from=\"sj\" to=\"jn\" fromLane=\"1\" toLane=\"0\"/></connections>");
+  ASSERT_EQ(run_command({"netconvert", "-n", dir.file("m.nod.xml"), "-e", dir.file("m.edg.xml"),
+                         "-x", dir.file("m.con.xml"), "--no-internal-links", "true",
+                         "--no-turnarounds", "true", "-o", dir.file("m.net.xml")},
+                        dir.file("netconvert.log")),
+            0);
+  write_text(dir.file("flow.rou.xml"),
+             "<routes><vType id=\"steady\" sigma=\"0\" speedFactor=\"1\" speedDev=\"0\"/>"
+             "<flow id=\"f\" type=\"steady\" begin=\"0\" end=\"60\" period=\"4\" from=\"sj\" "
+             "to=\"je\" departSpeed=\"max\" departLane=\"0\" arrivalLane=\"1\"/></routes>");
+  const Scenario s = scenario_on(dir, "net = \"m.net.xml\"\n[traffic]\nroutes = [\"flow.rou.xml\"]",
+                                 "route = [\"nj\", \"je\"]\n");
+  const EpisodeResult res = drive_expert(s, 350);
+  ASSERT_FALSE(res.trajectory.empty());
+  const double front_m = VehicleParams{}.front_offset_m();
+  double t_cross = -1;
+  for (const TrajectoryPoint& p : res.trajectory) {
+    // Southbound: the front is past the junction's centre below y = 200.
+    const double front_y = p.y_m + front_m * std::sin(p.heading_rad);
+    if (t_cross < 0 && front_y < 200) t_cross = p.time_s;
+  }
+  // The stream's last car leaves at ~56 s and turns at ~70 s.
+  EXPECT_GT(t_cross, 60.0);
+  EXPECT_EQ(res.metrics.collisions, 0);
+  EXPECT_EQ(res.metrics.interventions, 0);
+  EXPECT_EQ(res.end_reason, "distance");
+}
+
 }  // namespace
 }  // namespace alvinn::drive

@@ -97,11 +97,14 @@ INSTANTIATE_TEST_SUITE_P(FormerKnownFailures, Acceptance,
 // Known failures until expert15c (2026-12-22), now passing. spider:11:lanes=3:signals=0 was
 // hit at 26.5 s by the car following it on its lane: in its 45 degree left turn SUMO had the
 // ego on the left lane, the one whose end its front was nearest (World.
-// EgoInAJunctionStaysOnTheLaneItCameBy). spider:4:lanes=3:signals=0 ended stuck behind a
-// traffic car that stood 60 s at its give-way line; it does so in SUMO alone, without the
-// ego (below).
+// EgoInAJunctionStaysOnTheLaneItCameBy). spider:20:signals=0 was hit at 106.5 s by a car that
+// turned into the other lane of its next road and changed into it at once (PlannerOnSumo.
+// WaitsForPriorityCarsTurningIntoTheOtherLaneOfItsRoad). spider:4:lanes=3:signals=0 ended
+// stuck behind a traffic car that stood 60 s at its give-way line; it does so in SUMO alone,
+// without the ego (below).
 INSTANTIATE_TEST_SUITE_P(FormerKnownFailures2, Acceptance,
                          ::testing::Values(Case{"spider:11:lanes=3:signals=0", 11},
+                                           Case{"spider:20:signals=0", 20},
                                            Case{"spider:4:lanes=3:signals=0", 4}),
                          test_name);
 
