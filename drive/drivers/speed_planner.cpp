@@ -22,6 +22,25 @@ double time_to_cover(double distance, double v, double accel) {
   return (std::sqrt(v * v + 2 * accel * distance) - v) / accel;
 }
 
+// [m/s^2] the hardest braking for an amber light the car could not clear in time.
+constexpr double kAmberHardDecelMps2 = 4.5;
+
+// [s] a cautious estimate of the time the car takes from `v` [m/s], its front `d` [m] before
+// where it would stop, until its rear is out of crossing `c`: at its speed now or the speed
+// of the junction's sharpest curve, whichever is lower (no speeding up counted).
+double amber_clear_s(const PlanInput& in, const RouteCrossing& c, double d, double v,
+                     double a_lat) {
+  const double cross_m = std::max(0.0, d) + (c.s_exit_m - c.s_stop_m) + in.length_m;
+  double v_pass = v;
+  if (in.curvature && !in.curvature->empty()) {
+    for (double x = c.s_stop_m; x <= c.s_exit_m; x += 1.0) {
+      const double k = std::abs(in.curvature->at(x));
+      if (k > 1e-4) v_pass = std::min(v_pass, std::sqrt(a_lat / k));
+    }
+  }
+  return cross_m / std::max(v_pass, 1.0);
+}
+
 }  // namespace
 
 const char* plan_reason_name(PlanReason r) {
@@ -125,6 +144,12 @@ SpeedPlan SpeedPlanner::plan(const PlanInput& in) {
         // Amber: stop when that is comfortable, else go on. Red: stop whenever the car can.
         const double allowed = st.state == 'y' ? p.stop_decel_mps2 : in.max_decel_mps2;
         if (need <= allowed) {
+          stop = true;
+        } else if (st.state == 'y' && need <= std::min(kAmberHardDecelMps2, in.max_decel_mps2) &&
+                   amber_clear_s(in, c, d, v, p.lateral_accel_mps2) > st.switch_in_s) {
+          // Amber, too near to stop comfortably, but too slow to be across before red (a
+          // turn taken slowly): brake harder. Without internal lanes SUMO's cross traffic
+          // jumps across the junction at its green, into a car still in it.
           stop = true;
         } else {
           committed_ = i;

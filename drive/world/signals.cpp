@@ -50,6 +50,22 @@ LinkStatus link_status(const World& world, const std::string& from_lane,
       via = c.approachedInternal;
       break;
     }
+    if (out.state == 'y') {
+      // The ego's next light that shows amber now (SUMO holds the ego on its lane, before
+      // the link, until it is across).
+      std::vector<libsumo::TraCINextTLSData> next;
+      try {
+        next = libsumo::Vehicle::getNextTLS(kEgoId);
+      } catch (const std::exception&) {
+        next.clear();  // no ego in SUMO (a world driven without one): not known
+      }
+      for (const auto& tls : next) {
+        if (tls.state != 'y') continue;
+        out.switch_in_s = std::max(
+            0.0, libsumo::TrafficLight::getNextSwitch(tls.id) - libsumo::Simulation::getTime());
+        break;
+      }
+    }
     if (!with_foes || out.state == '?') return out;
     // SUMO names a foe lane once per conflicting link: look at each once.
     std::vector<std::string> foes = libsumo::Lane::getFoes(from_lane, to_lane);
@@ -80,23 +96,25 @@ LinkStatus link_status(const World& world, const std::string& from_lane,
         }
       }
     }
-    // Merging: at a give-way line ('m', 's') a vehicle from another road on a priority
+    // Merging: at a give-way line ('m', 's') a vehicle from another road on an unsignalled
     // link into another lane of the ego's next edge counts as a foe too. SUMO does not
     // make those links foes, but its cars change lanes at once on the new edge, where the
-    // ego (held on its own lane until its rear is across) is not seen yet.
+    // ego (held on its own lane until its rear is across) is not seen yet. One on a link
+    // that gives way itself counts only while it moves (waiting, it waits for others).
     if (out.state == 'm' || out.state == 's') {
       const LaneGeometry* to = world.graph().lane(to_lane);
       const LaneGeometry* from = world.graph().lane(from_lane);
       if (to && from) {
         for (const World::LinkRef& k : world.links_into_edge(to->edge_id)) {
           if (k.to->id == to_lane || k.from->edge_id == from->edge_id || k.from->internal) continue;
-          if (k.link->signalled || k.link->yields) continue;  // no priority over the ego
+          if (k.link->signalled) continue;
+          const bool waiting_counts = !k.link->yields;
           for (const std::string& id : libsumo::Lane::getLastStepVehicleIDs(k.from->id)) {
             if (id == kEgoId) continue;
             const double d = k.from->length_m - libsumo::Vehicle::getLanePosition(id);
             const double v = libsumo::Vehicle::getSpeed(id);
             if (d > range_m) continue;
-            if (v >= kMovingMps || d <= kWaitingFoeRangeM) {
+            if (v >= kMovingMps || (waiting_counts && d <= kWaitingFoeRangeM)) {
               const double ta = time_accelerating(std::max(0.0, d), v, kFoeAccelMps2,
                                                   std::max(k.from->speed_limit_mps, v));
               out.foe_arrival_accel_s = std::min(out.foe_arrival_accel_s, ta);

@@ -23,6 +23,9 @@ struct LinkStatus {
   // sign (a priority_stop junction's minor road), 'w' all-way stop, 'Z' zipper;
   // '?' when SUMO has no link between the two lanes.
   char state = '?';
+  // [s] while the link's light is amber ('y'): the time until it changes (to red), from
+  // SUMO's signal programme (+inf otherwise, or when not known).
+  double switch_in_s = std::numeric_limits<double>::infinity();
   // [s] earliest time a vehicle with priority over this link reaches the junction at its
   // current speed (+inf when none is approaching within the range asked for).
   double foe_arrival_s = std::numeric_limits<double>::infinity();

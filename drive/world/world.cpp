@@ -168,7 +168,8 @@ World::World(const Scenario& scenario, const WorldOptions& options)
     for (const LaneGeometry& l : network_.lanes) {
       for (const LaneLink& k : l.links) {
         const auto to = by_id.find(k.lane_id);
-        if (to != by_id.end()) links_into_edge_[to->second->edge_id].push_back({&l, to->second, &k});
+        if (to != by_id.end())
+          links_into_edge_[to->second->edge_id].push_back({&l, to->second, &k});
       }
     }
   }

@@ -338,5 +338,58 @@ TEST(PlannerOnSumo, WaitsForPriorityCarsTurningIntoTheOtherLaneOfItsRoad) {
   EXPECT_EQ(res.end_reason, "distance");
 }
 
+
+// A light turns amber when the ego is 11 m before it at 8 m/s, about to turn right slowly
+// (4.2 m/s): too near to stop comfortably, too slow to be across before red; the cross
+// street's car waiting at its red goes at its green 3 s later and, without internal lanes,
+// jumps across the junction. The ego brakes harder (3.2 m/s^2) and waits for the next green.
+// (Main's binary went on and was hit at 26.8 s, 'cross' at 2.3 m/s, -39 deg: grid:20 with
+// signals at 180.8 s.)
+TEST(PlannerOnSumo, StopsOnAmberWhenItCouldNotBeAcrossBeforeRed) {
+  ScratchDir dir("planner-amber");
+  write_text(dir.file("a.nod.xml"),
+             "<nodes><node id=\"s\" x=\"0\" y=\"-300\"/><node id=\"j\" x=\"0\" y=\"0\" "
+             "type=\"traffic_light\"/><node id=\"e\" x=\"300\" y=\"0\"/><node id=\"w\" "
+             "x=\"-300\" y=\"0\"/><node id=\"n\" x=\"0\" y=\"300\"/></nodes>");
+  write_text(dir.file("a.edg.xml"),
+             "<edges><edge id=\"sj\" from=\"s\" to=\"j\" numLanes=\"1\" speed=\"13.9\"/>"
+             "<edge id=\"wj\" from=\"w\" to=\"j\" numLanes=\"1\" speed=\"13.9\"/>"
+             "<edge id=\"je\" from=\"j\" to=\"e\" numLanes=\"1\" speed=\"13.9\"/>"
+             "<edge id=\"jn\" from=\"j\" to=\"n\" numLanes=\"1\" speed=\"13.9\"/></edges>");
+  // Links 0, 1: from sj (the ego's right turn is 0); 2, 3: from wj. Amber at 23-26 s.
+  write_text(dir.file("a.tll.xml"),
+             "<tlLogics><tlLogic id=\"j\" type=\"static\" programID=\"0\" offset=\"0\">"
+             "<phase duration=\"23\" state=\"GGrr\"/><phase duration=\"3\" state=\"yyrr\"/>"
+             "<phase duration=\"15\" state=\"rrGG\"/><phase duration=\"3\" state=\"rryy\"/>"
+             "<phase duration=\"200\" state=\"GGrr\"/></tlLogic></tlLogics>");
+  ASSERT_EQ(run_command({"netconvert", "-n", dir.file("a.nod.xml"), "-e", dir.file("a.edg.xml"),
+                         "--tllogic-files", dir.file("a.tll.xml"), "--no-internal-links", "true",
+                         "--no-turnarounds", "true", "-o", dir.file("a.net.xml")},
+                        dir.file("netconvert.log")),
+            0);
+  write_text(dir.file("cross.rou.xml"),
+             "<routes><vType id=\"steady\" sigma=\"0\" speedFactor=\"1\" speedDev=\"0\"/>"
+             "<vehicle id=\"cross\" type=\"steady\" depart=\"0\" departPos=\"200\" "
+             "departSpeed=\"0\"><route edges=\"wj je\"/></vehicle></routes>");
+  const Scenario s = scenario_on(dir, "net = \"a.net.xml\"\n[traffic]\nroutes = [\"cross.rou.xml\"]",
+                                 "route = [\"sj\", \"je\"]\n");
+  const EpisodeResult res = drive_expert(s, 400);
+  ASSERT_FALSE(res.trajectory.empty());
+  // The stop line is where sj ends, y = 292.8 (netconvert moves the network to start at 0).
+  const double front_m = VehicleParams{}.front_offset_m();
+  double t_cross = -1, min_v = 99;
+  for (const TrajectoryPoint& p : res.trajectory) {
+    const double front_y = p.y_m + front_m * std::sin(p.heading_rad);
+    if (front_y > 280 && front_y < 292.8) min_v = std::min(min_v, p.speed_mps);
+    if (t_cross < 0 && front_y > 292.8) t_cross = p.time_s;
+  }
+  for (const std::string& line : res.infractions) ADD_FAILURE() << line;
+  EXPECT_LT(min_v, 0.1);      // it stopped at the line
+  EXPECT_GT(t_cross, 44.0);   // and went at the next green
+  EXPECT_EQ(res.metrics.collisions, 0);
+  EXPECT_EQ(res.metrics.red_lights, 0);
+  EXPECT_EQ(res.end_reason, "distance");
+}
+
 }  // namespace
 }  // namespace alvinn::drive
