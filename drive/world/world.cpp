@@ -18,7 +18,7 @@ namespace {
 constexpr const char* kEgoId = "ego";
 constexpr const char* kEgoType = "alvinn_ego";
 constexpr double kOnLaneMarginM = 0.5;  // [m] beyond its half width a point is still on a lane
-constexpr double kLostM = 30.0;  // [m] a front this far from its edge's lanes has left it
+constexpr double kLostM = 30.0;         // [m] a front this far from its edge's lanes has left it
 bool g_world_alive = false;
 
 double sumo_angle_to_heading(double angle_deg) { return (90.0 - angle_deg) * M_PI / 180.0; }
@@ -59,14 +59,22 @@ double distance2_to(const std::vector<Vec2>& shape, Vec2 p) {
   return best;
 }
 
-// The end of polyline `shape` (a point 0.1 m before it) when `p` lies beyond that end (its
-// nearest point on the shape is the end), else `p` itself.
-Vec2 clamped_to_end(const std::vector<Vec2>& shape, Vec2 p) {
-  if (shape.size() < 2) return p;
+// Whether `p` lies beyond the end of polyline `shape` (its nearest point on the shape is
+// the end).
+bool beyond_end(const std::vector<Vec2>& shape, Vec2 p) {
+  if (shape.size() < 2) return false;
   const Vec2 a = shape[shape.size() - 2], b = shape.back();
   const double dx = b.x - a.x, dy = b.y - a.y, len = std::hypot(dx, dy);
-  if (len < 1e-9 || (p.x - b.x) * dx + (p.y - b.y) * dy <= 0) return p;
-  if (distance2_to(shape, p) < distance2_to({a, b}, p) - 1e-9) return p;  // nearer elsewhere
+  if (len < 1e-9 || (p.x - b.x) * dx + (p.y - b.y) * dy <= 0) return false;
+  return distance2_to(shape, p) >= distance2_to({a, b}, p) - 1e-9;  // else nearer elsewhere
+}
+
+// The end of polyline `shape` (a point 0.1 m before it) when `p` lies beyond that end, else
+// `p` itself.
+Vec2 clamped_to_end(const std::vector<Vec2>& shape, Vec2 p) {
+  if (!beyond_end(shape, p)) return p;
+  const Vec2 a = shape[shape.size() - 2], b = shape.back();
+  const double dx = b.x - a.x, dy = b.y - a.y, len = std::hypot(dx, dy);
   const double back = std::min(0.1, len);
   return {b.x - back * dx / len, b.y - back * dy / len};
 }
@@ -154,6 +162,17 @@ World::World(const Scenario& scenario, const WorldOptions& options)
     g_world_alive = false;
     throw Error(source_, std::string("cannot read the network back from SUMO: ") + e.what());
   }
+  {
+    std::unordered_map<std::string, const LaneGeometry*> by_id;
+    for (const LaneGeometry& l : network_.lanes) by_id.emplace(l.id, &l);
+    for (const LaneGeometry& l : network_.lanes) {
+      for (const LaneLink& k : l.links) {
+        const auto to = by_id.find(k.lane_id);
+        if (to != by_id.end())
+          links_into_edge_[to->second->edge_id].push_back({&l, to->second, &k});
+      }
+    }
+  }
   if (network_.lanes.empty()) {
     libsumo::Simulation::close();
     g_world_alive = false;
@@ -220,6 +239,12 @@ void World::choose_ego_vclass(const std::string& requested) {
               "unless the scenario names another in ego.vclass); its lanes allow "
               "only: " +
                   (list.empty() ? std::string("nothing") : list));
+}
+
+const std::vector<World::LinkRef>& World::links_into_edge(const std::string& edge_id) const {
+  static const std::vector<LinkRef> kNone;
+  const auto it = links_into_edge_.find(edge_id);
+  return it == links_into_edge_.end() ? kNone : it->second;
 }
 
 std::string World::ego_lane_id() const {
@@ -317,6 +342,7 @@ void World::add_ego(const std::vector<std::string>& route, int lane) {
   }
   ego_route_ = route;
   ego_route_index_ = 0;
+  ego_held_lane_ = -1;
   has_ego_ = true;
 }
 
@@ -412,14 +438,22 @@ void World::set_ego(const EgoPose& pose) {
   }
   double best = std::numeric_limits<double>::infinity();
   const LaneGeometry* lane = nullptr;
+  const LaneGeometry* held = nullptr;
   for (const LaneGeometry* l : graph_->lanes(ego_route_[best_edge])) {
+    if (best_edge == ego_route_index_ && l->index == ego_held_lane_) held = l;
     const double d2 = distance2_to(l->shape, {fx, fy});
     if (d2 < best - 1e-9) {
       best = d2;
       lane = l;
     }
   }
+  // In the junction (the front past the end of the lane it came by) the ego stays on that
+  // lane: in a turn the front swings nearer to another lane's end, and SUMO would then have
+  // the ego on a lane it never took, so that the car following it on its real lane sees no
+  // leader and drives through it across the junction.
+  if (held && lane != held && beyond_end(held->shape, {fx, fy})) lane = held;
   ego_route_index_ = best_edge;
+  ego_held_lane_ = lane ? lane->index : -1;
   // SUMO takes the edge as a hint only and maps the position to the nearest lane of the
   // route: with the front already past the lane's end (in the junction) the ego is placed
   // at that end, where SUMO has it wait to pass the link.
@@ -443,6 +477,47 @@ void World::step() {
     for (std::size_t i = 0; i < arrived.size(); ++i) add_traffic_vehicle();
   }
   translated(source_, "cannot read the traffic from SUMO", [&] { read_vehicles(); });
+  if (options_.traffic_patience_s > 0) {
+    // Only vehicles that have stood still longer than the patience are looked at further.
+    std::vector<std::string> stalled;
+    for (const VehicleState& v : vehicles_) {
+      const auto it = static_cache_.find(v.id);
+      if (it != static_cache_.end() && it->second.stopped_since_s >= 0 &&
+          time_s_ - it->second.stopped_since_s > options_.traffic_patience_s) {
+        stalled.push_back(v.id);
+      }
+    }
+    if (!stalled.empty()) {
+      translated(source_, "cannot remove a stalled traffic vehicle from SUMO",
+                 [&] { remove_stalled_traffic(stalled); });
+    }
+  }
+}
+
+void World::remove_stalled_traffic(const std::vector<std::string>& stalled) {
+  constexpr double kQueueM = 15.0;  // [m] a vehicle this near ahead makes it part of a queue
+  bool removed = false;
+  for (const std::string& id : stalled) {
+    // The head of its queue: a vehicle waiting behind another (or behind the ego) waits for
+    // that one, which is removed first if it is stalled itself.
+    if (!libsumo::Vehicle::getLeader(id, kQueueM).first.empty()) continue;
+    // Nor one that keeps a stop its route gives it (a route file's <stop>).
+    if ((libsumo::Vehicle::getStopState(id) & 1) != 0) continue;
+    // Not waiting for its green light.
+    bool at_signal = false;
+    for (const auto& tls : libsumo::Vehicle::getNextTLS(id)) {
+      if (tls.dist < kQueueM && tls.state != 'G' && tls.state != 'g') at_signal = true;
+      break;
+    }
+    if (at_signal) continue;
+    libsumo::Vehicle::remove(id, libsumo::REMOVE_VAPORIZED);
+    static_cache_.erase(id);
+    ++traffic_removed_;
+    removed = true;
+    // SUMO does not list a removed vehicle as arrived: its replacement is added here.
+    if (traffic_target_ > 0) add_traffic_vehicle();
+  }
+  if (removed) read_vehicles();
 }
 
 namespace {
@@ -505,6 +580,11 @@ void World::read_vehicles() {
     v.x = p.x - 0.5 * s.length_m * std::cos(h);
     v.y = p.y - 0.5 * s.length_m * std::sin(h);
     v.speed_mps = libsumo::Vehicle::getSpeed(id);
+    if (v.speed_mps >= 0.1) {
+      it->second.stopped_since_s = -1;
+    } else if (it->second.stopped_since_s < 0) {
+      it->second.stopped_since_s = time_s_;
+    }
     v.length_m = s.length_m;
     v.width_m = s.width_m;
     v.height_m = s.height_m;
