@@ -97,6 +97,7 @@ void run(const DaggerArgs& a) {
   std::printf("\nDAgger: %zu iteration(s), best on validation: iteration %d (%s)\n",
               s.iterations.size(), s.best_iteration, s.iterations.back().stop_reason.c_str());
   std::printf("%s", dagger_results_table(s).c_str());
+  std::printf("\nwhere the interventions happened:\n%s", dagger_places_table(s).c_str());
   std::printf("run folder: %s (report.md, dagger_*.png); this invocation took %.0f s\n",
               shown.string().c_str(), secs);
 }

@@ -83,6 +83,10 @@ void print_table(const std::vector<drive::EpisodeOutcome>& outcomes) {
   const auto a = drive::aggregate(outcomes);
   row("all", "", a);
   std::printf("\n");
+  // Where on the planned path the interventions happened (junction window, lane change, ...).
+  if (a.interventions > 0) {
+    std::printf("interventions by place: %s\n", drive::intervention_places_text(a).c_str());
+  }
   // Why the episodes that did not finish ended, and what they did wrong, in words.
   for (const auto& o : outcomes) {
     if (!o.ok) continue;

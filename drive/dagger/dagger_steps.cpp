@@ -212,6 +212,10 @@ EvalSummary evaluate_model(const std::string& model_file, const EvalSet& set,
                         "/" + std::to_string(se.total.junction_turns))
                            .c_str()
                      : "");
+    if (se.total.interventions > 0) {
+      std::fprintf(stderr, "%s: interventions by place: %s\n", name.c_str(),
+                   intervention_places_text(se.total).c_str());
+    }
   }
   return sum;
 }

@@ -21,7 +21,13 @@ json brief(const EpisodeMetrics& m) {
             {"autonomy_pct", m.autonomy_pct()},
             {"mean_abs_offset_m", m.mean_abs_offset_m()},
             {"junction_turns", m.junction_turns},
-            {"route_completion", m.route_completion()}};
+            {"route_completion", m.route_completion()},
+            {"interventions_by_place",
+             {{"turn", m.interventions_turn},
+              {"junction_straight", m.interventions_junction_straight},
+              {"lane_change", m.interventions_lane_change},
+              {"curve", m.interventions_curve},
+              {"straight_road", m.interventions_straight_road}}}};
   if (m.junction_turns) j["turn_success"] = m.turn_success();
   return j;
 }

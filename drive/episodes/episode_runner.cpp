@@ -358,6 +358,24 @@ const Assessment& EpisodeRunner::judge() {
   }
 
   if (assessment_.intervention) {
+    // Where on the planned path it happened (the car's centre, before the reset).
+    switch (commands_.place_at(centre_proj_.s_m, curvature_.at(centre_proj_.s_m))) {
+      case RoutePlace::kTurn:
+        ++result_.metrics.interventions_turn;
+        break;
+      case RoutePlace::kJunctionStraight:
+        ++result_.metrics.interventions_junction_straight;
+        break;
+      case RoutePlace::kLaneChange:
+        ++result_.metrics.interventions_lane_change;
+        break;
+      case RoutePlace::kCurve:
+        ++result_.metrics.interventions_curve;
+        break;
+      case RoutePlace::kStraightRoad:
+        ++result_.metrics.interventions_straight_road;
+        break;
+    }
     // The safety driver puts the car back on the lane centre, heading along the lane: the
     // centre goes exactly onto the centre line.
     const Vec2 c = path_.point_at(centre_proj_.s_m);

@@ -62,6 +62,16 @@ struct EpisodeMetrics {
   // ones missed (a missed turn there). Turn success = 1 - missed / turns.
   int junction_turns = 0;
   int missed_junction_turns = 0;
+  // Where on the planned path each intervention happened (world/route_commands.h's
+  // RoutePlace at the car's centre, windows and lane changes with their tail): in a junction's
+  // command window turning / going straight, in a lane change of the path, or lane following
+  // on a curve / a straight. They add up to `interventions` (read as 0 from files written
+  // before them).
+  int interventions_turn = 0;
+  int interventions_junction_straight = 0;
+  int interventions_lane_change = 0;
+  int interventions_curve = 0;
+  int interventions_straight_road = 0;
   int off_road = 0;         // times the body started to cross the road's outer edge
   double off_road_m = 0;    // [m] driven with the body across the road's outer edge
   // How the episode ended, as sums so that they add up over episodes.
@@ -95,6 +105,11 @@ struct EpisodeMetrics {
   // junction_turns before reporting it).
   double turn_success() const {
     return junction_turns ? 1.0 - static_cast<double>(missed_junction_turns) / junction_turns : 1.0;
+  }
+  // The interventions counted by place (interventions_turn + ... + interventions_straight_road).
+  int interventions_by_place() const {
+    return interventions_turn + interventions_junction_straight + interventions_lane_change +
+           interventions_curve + interventions_straight_road;
   }
   double mean_abs_offset_m() const { return steps ? sum_abs_offset_m / steps : 0.0; }
 };

@@ -63,6 +63,11 @@ json metrics_to_json(const EpisodeMetrics& m) {
               {"missed_turns", m.missed_turns},
               {"junction_turns", m.junction_turns},
               {"missed_junction_turns", m.missed_junction_turns},
+              {"interventions_turn", m.interventions_turn},
+              {"interventions_junction_straight", m.interventions_junction_straight},
+              {"interventions_lane_change", m.interventions_lane_change},
+              {"interventions_curve", m.interventions_curve},
+              {"interventions_straight_road", m.interventions_straight_road},
               {"off_road", m.off_road},
               {"off_road_m", m.off_road_m},
               {"episodes", m.episodes},
@@ -102,6 +107,11 @@ EpisodeMetrics metrics_from_json(const json& j) {
   count("missed_turns", m.missed_turns);
   count("junction_turns", m.junction_turns);
   count("missed_junction_turns", m.missed_junction_turns);
+  count("interventions_turn", m.interventions_turn);
+  count("interventions_junction_straight", m.interventions_junction_straight);
+  count("interventions_lane_change", m.interventions_lane_change);
+  count("interventions_curve", m.interventions_curve);
+  count("interventions_straight_road", m.interventions_straight_road);
   count("off_road", m.off_road);
   real("off_road_m", m.off_road_m);
   count("episodes", m.episodes);
@@ -157,6 +167,14 @@ EpisodeMetrics metrics_from_json_checked(const json& j, const std::string& where
   checked_field(j, "missed_turns", m.missed_turns, 1e9, true, false, where, p);
   checked_field(j, "junction_turns", m.junction_turns, 1e9, true, false, where, p);
   checked_field(j, "missed_junction_turns", m.missed_junction_turns, 1e9, true, false, where, p);
+  checked_field(j, "interventions_turn", m.interventions_turn, 1e9, true, false, where, p);
+  checked_field(j, "interventions_junction_straight", m.interventions_junction_straight, 1e9, true,
+                false, where, p);
+  checked_field(j, "interventions_lane_change", m.interventions_lane_change, 1e9, true, false,
+                where, p);
+  checked_field(j, "interventions_curve", m.interventions_curve, 1e9, true, false, where, p);
+  checked_field(j, "interventions_straight_road", m.interventions_straight_road, 1e9, true, false,
+                where, p);
   checked_field(j, "off_road", m.off_road, 1e9, true, false, where, p);
   checked_field(j, "off_road_m", m.off_road_m, kBig, false, false, where, p);
   checked_field(j, "episodes", m.episodes, 1e9, true, false, where, p);
@@ -181,6 +199,10 @@ EpisodeMetrics metrics_from_json_checked(const json& j, const std::string& where
       m.missed_junction_turns > m.missed_turns) {
     p.add(where + ".missed_junction_turns: " + std::to_string(m.missed_junction_turns) +
           " is more than its junction_turns or missed_turns");
+  }
+  if (m.interventions_by_place() > m.interventions) {
+    p.add(where + ": the interventions by place (" + std::to_string(m.interventions_by_place()) +
+          ") are more than its " + std::to_string(m.interventions) + " interventions");
   }
   if (m.expert_steps > m.steps) {
     p.add(where + ".expert_steps: " + std::to_string(m.expert_steps) + " is more than its " +
@@ -216,6 +238,13 @@ bool same_infractions(const EpisodeMetrics& a, const EpisodeMetrics& b) {
          a.yield_failures == b.yield_failures && a.missed_turns == b.missed_turns &&
          a.junction_turns == b.junction_turns &&
          a.missed_junction_turns == b.missed_junction_turns &&
+         // Results written before the places have none: compared only when `a` has them.
+         (a.interventions_by_place() == 0 ||
+          (a.interventions_turn == b.interventions_turn &&
+           a.interventions_junction_straight == b.interventions_junction_straight &&
+           a.interventions_lane_change == b.interventions_lane_change &&
+           a.interventions_curve == b.interventions_curve &&
+           a.interventions_straight_road == b.interventions_straight_road)) &&
          a.off_road == b.off_road && bits(a.off_road_m) == bits(b.off_road_m) &&
          a.episodes == b.episodes && a.stuck_episodes == b.stuck_episodes &&
          a.unfinished_episodes == b.unfinished_episodes &&
@@ -235,6 +264,18 @@ json read_json_file(const std::filesystem::path& file) {
   }
 }
 
+std::string intervention_places_text(const EpisodeMetrics& m) {
+  if (m.interventions == 0) return "";
+  std::string t = "turn " + std::to_string(m.interventions_turn) + ", junction straight " +
+                  std::to_string(m.interventions_junction_straight) + ", lane change " +
+                  std::to_string(m.interventions_lane_change) + ", curve " +
+                  std::to_string(m.interventions_curve) + ", straight road " +
+                  std::to_string(m.interventions_straight_road);
+  const int unplaced = m.interventions - m.interventions_by_place();
+  if (unplaced > 0) t += "; " + std::to_string(unplaced) + " not placed";
+  return t;
+}
+
 void accumulate(EpisodeMetrics& total, const EpisodeMetrics& m) {
   total.distance_m += m.distance_m;
   total.elapsed_s += m.elapsed_s;
@@ -252,6 +293,11 @@ void accumulate(EpisodeMetrics& total, const EpisodeMetrics& m) {
   total.missed_turns += m.missed_turns;
   total.junction_turns += m.junction_turns;
   total.missed_junction_turns += m.missed_junction_turns;
+  total.interventions_turn += m.interventions_turn;
+  total.interventions_junction_straight += m.interventions_junction_straight;
+  total.interventions_lane_change += m.interventions_lane_change;
+  total.interventions_curve += m.interventions_curve;
+  total.interventions_straight_road += m.interventions_straight_road;
   total.off_road += m.off_road;
   total.off_road_m += m.off_road_m;
   total.episodes += m.episodes;

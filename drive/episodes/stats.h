@@ -50,6 +50,11 @@ bool same_infractions(const EpisodeMetrics& a, const EpisodeMetrics& b);
 // JSON.
 nlohmann::json read_json_file(const std::filesystem::path& file);
 
+// Where the interventions happened, in words: "turn 3, junction straight 1, lane change 5,
+// curve 2, straight road 4" (EpisodeMetrics' places; "" without interventions). When some
+// interventions have no place (results written before the places), "; N not placed" follows.
+std::string intervention_places_text(const EpisodeMetrics& m);
+
 // Adds episode `m` to the running `total` (sums; maximum offset; minimum leader gap).
 void accumulate(EpisodeMetrics& total, const EpisodeMetrics& m);
 

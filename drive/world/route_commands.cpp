@@ -41,6 +41,22 @@ const char* route_command_name(std::uint8_t code) {
   }
 }
 
+const char* route_place_name(RoutePlace p) {
+  switch (p) {
+    case RoutePlace::kTurn:
+      return "turn";
+    case RoutePlace::kJunctionStraight:
+      return "junction_straight";
+    case RoutePlace::kLaneChange:
+      return "lane_change";
+    case RoutePlace::kCurve:
+      return "curve";
+    case RoutePlace::kStraightRoad:
+      return "straight_road";
+  }
+  return "?";
+}
+
 double lane_turn_rad(const LaneGeometry& in, const LaneGeometry& out, double chord_m) {
   if (in.shape.size() < 2 || out.shape.size() < 2) return 0;
   const Vec2 a1 = in.shape.back(), a0 = point_from(in.shape, chord_m, true);
@@ -57,6 +73,19 @@ RouteCommand command_for_turn(double turn_rad) {
 
 RouteCommands::RouteCommands(const RoadGraph& g, const RoutePath& route) {
   const auto& legs = route.legs;
+  for (const RouteLeg& leg : legs) {
+    if (leg.change_begin_m < 0 || leg.change_end_m <= leg.change_begin_m || !leg.entry_lane ||
+        !leg.exit_lane || leg.entry_lane->index == leg.exit_lane->index) {
+      continue;
+    }
+    LaneChangeStretch c;
+    c.s_begin_m = leg.change_begin_m;
+    c.s_end_m = leg.change_end_m;
+    c.left = leg.exit_lane->index > leg.entry_lane->index;
+    c.lanes = std::abs(leg.exit_lane->index - leg.entry_lane->index);
+    c.edge = leg.edge;
+    changes_.push_back(c);
+  }
   double prev_end_m = 0;  // the previous junction's crossing ends here
   for (std::size_t i = 0; i + 1 < legs.size(); ++i) {
     const RouteLeg& leg = legs[i];
@@ -83,6 +112,21 @@ RouteCommand RouteCommands::at(double s_m) const {
                              [](double s, const CommandWindow& w) { return s < w.s_end_m; });
   if (it == windows_.end() || s_m < it->s_begin_m) return RouteCommand::kFollowLane;
   return it->command;
+}
+
+RoutePlace RouteCommands::place_at(double s_m, double abs_curvature_per_m) const {
+  // The first window (stretch) whose end plus the tail lies after s.
+  auto w = std::upper_bound(windows_.begin(), windows_.end(), s_m, [](double s, const CommandWindow& x) {
+    return s < x.s_end_m + kPlaceTailM;
+  });
+  if (w != windows_.end() && s_m >= w->s_begin_m) {
+    return w->command == RouteCommand::kStraight ? RoutePlace::kJunctionStraight : RoutePlace::kTurn;
+  }
+  auto c = std::upper_bound(changes_.begin(), changes_.end(), s_m,
+                            [](double s, const LaneChangeStretch& x) { return s < x.s_end_m + kPlaceTailM; });
+  if (c != changes_.end() && s_m >= c->s_begin_m) return RoutePlace::kLaneChange;
+  return std::abs(abs_curvature_per_m) >= kPlaceCurveMinPerM ? RoutePlace::kCurve
+                                                              : RoutePlace::kStraightRoad;
 }
 
 }  // namespace alvinn::drive

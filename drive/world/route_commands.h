@@ -49,6 +49,34 @@ double lane_turn_rad(const LaneGeometry& in, const LaneGeometry& out,
 // Classifies a turn angle [rad] as left / right / straight (never follow-lane).
 RouteCommand command_for_turn(double turn_rad);
 
+// Where on the planned path a place lies, for counting interventions by it (EpisodeMetrics):
+// inside a junction's command window (a turn, or straight across), in a lane-change stretch
+// of the path, or plain lane following, on a curve or a straight by the path's curvature.
+// A window and a stretch are given a tail of kPlaceTailM after their end (a reset just after
+// the junction or the change still belongs to it, as drive/episodes' missed turns do).
+enum class RoutePlace : std::uint8_t {
+  kTurn = 0,          // a command window whose command is left or right
+  kJunctionStraight,  // a command window whose command is straight
+  kLaneChange,        // a lane change of the path (RouteLeg::change_begin_m .. change_end_m)
+  kCurve,             // lane following where the path's |curvature| >= kPlaceCurveMinPerM
+  kStraightRoad,      // lane following elsewhere
+};
+inline constexpr int kRoutePlaceCount = 5;
+inline constexpr double kPlaceTailM = 10.0;          // [m]
+inline constexpr double kPlaceCurveMinPerM = 0.01;   // [1/m] radius 100 m or less
+
+// "turn", "junction_straight", "lane_change", "curve", "straight_road" ("?" out of range).
+const char* route_place_name(RoutePlace p);
+
+// A lane change of the planned path: from the entry to the exit lane of one edge.
+struct LaneChangeStretch {
+  double s_begin_m = 0;  // [m] arc length on the route's Path where the change begins
+  double s_end_m = 0;    // [m] where it is finished
+  bool left = false;     // towards a lane further left (a higher SUMO lane index)
+  int lanes = 1;         // how many lanes it crosses
+  std::string edge;
+};
+
 // One junction of the route that carries a command.
 struct CommandWindow {
   double s_begin_m = 0;  // [m] arc length on the route's Path where the command starts
@@ -69,9 +97,14 @@ class RouteCommands {
   const std::vector<CommandWindow>& windows() const { return windows_; }
   // The command at arc length s [m] (of the car's front bumper on the path).
   RouteCommand at(double s_m) const;
+  // The path's lane changes in path order (they do not overlap).
+  const std::vector<LaneChangeStretch>& lane_changes() const { return changes_; }
+  // The place at arc length s [m] where the path's |curvature| is `abs_curvature_per_m`.
+  RoutePlace place_at(double s_m, double abs_curvature_per_m) const;
 
  private:
   std::vector<CommandWindow> windows_;
+  std::vector<LaneChangeStretch> changes_;
 };
 
 }  // namespace alvinn::drive

@@ -39,7 +39,7 @@ alvinn_add_test(drive_onnx_policy_test
 # suppressed under LSan.
 alvinn_add_test(drive_episodes_test
   SOURCES episodes/episode_recorder_test.cpp episodes/episode_runner_test.cpp
-    episodes/infractions_test.cpp episodes/monitor_test.cpp
+    episodes/infractions_test.cpp episodes/intervention_places_test.cpp episodes/monitor_test.cpp
     episodes/rollout_test.cpp episodes/run_episode_test.cpp episodes/vehicle_test.cpp
   LIBS alvinn::drive)
 alvinn_add_test(drive_workers_test

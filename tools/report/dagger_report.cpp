@@ -186,6 +186,28 @@ std::string dagger_results_table(const drive::DaggerSummary& s) {
   return os.str();
 }
 
+std::string dagger_places_table(const drive::DaggerSummary& s) {
+  std::ostringstream os;
+  char line[320];
+  std::snprintf(line, sizeof line, "%-22s | %-20s %6s %6s %6s %6s %6s %6s %6s\n", "policy", "set",
+                "int", "turn", "j-str", "lane-c", "curve", "str-rd", "none");
+  os << line;
+  for (const auto& p : s.policies) {
+    bool first = true;
+    for (const auto& r : eval_rows(p)) {
+      const drive::EpisodeMetrics& m = r.m;
+      std::snprintf(line, sizeof line, "%-22s | %-20s %6d %6d %6d %6d %6d %6d %6d\n",
+                    first ? p.name.c_str() : "", r.set.c_str(), m.interventions,
+                    m.interventions_turn, m.interventions_junction_straight,
+                    m.interventions_lane_change, m.interventions_curve,
+                    m.interventions_straight_road, m.interventions - m.interventions_by_place());
+      os << line;
+      first = false;
+    }
+  }
+  return os.str();
+}
+
 void write_dagger_report(const fs::path& run_dir, const drive::DaggerConfig& c,
                          const drive::DaggerSummary& s) {
   const auto* bc = find_policy(s, "BC");
@@ -305,6 +327,13 @@ void write_dagger_report(const fs::path& run_dir, const drive::DaggerConfig& c,
   doc.paragraph(intro.str());
   doc.heading("Results");
   doc.pre(dagger_results_table(s));
+  doc.heading("Where the interventions happened");
+  doc.paragraph(
+      "Each intervention by its place on the planned path (the car's centre): in a junction's "
+      "command window turning (turn) or going straight (j-str), in a lane change of the path "
+      "(lane-c), or lane following on a curve (|curvature| >= 0.01 1/m) or a straight (str-rd); "
+      "windows and lane changes count 10 m past their end. none = results without places.");
+  doc.pre(dagger_places_table(s));
   if (dg) {
     // Issue 16's targets, one line per held-out set.
     std::vector<std::string> targets;

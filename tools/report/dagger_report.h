@@ -33,6 +33,12 @@ std::string turn_success_text(const drive::EpisodeMetrics& m);
 // turns, turn success and route completion.
 std::string dagger_results_table(const drive::DaggerSummary& s);
 
+// Where on the planned path the interventions happened (EpisodeMetrics' places), one line
+// per policy and set like dagger_results_table: interventions, then in a junction's command
+// window turning / straight, in a lane change of the path, lane following on a curve / a
+// straight (and how many have no place: results written before the places existed).
+std::string dagger_places_table(const drive::DaggerSummary& s);
+
 // Writes RUN/report.md, RUN/report.html, and as .png and .svg RUN/dagger_iterations,
 // RUN/dagger_autonomy, RUN/dagger_lateral_offset (first held-out episode) and
 // RUN/dagger_lateral_offset_validation (first validation episode). Throws

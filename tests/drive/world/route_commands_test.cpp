@@ -192,6 +192,58 @@ TEST(ForkCommands, LeftRightStraightAndTheLaneChangeStaysFollowLane) {
   }
 }
 
+TEST(RoutePlaces, WindowsLaneChangesCurvesAndStraightsOnTheForksPaths) {
+  const RoadNetwork net = fork();
+  const RoadGraph g(net);
+  {
+    // Right lane to the left turn: a lane change to the left, then the turn's window.
+    const RoutePath rp = route_path_with_lanes(g, {"a", "left"}, 0);
+    const RouteCommands rc(g, rp);
+    ASSERT_EQ(rc.lane_changes().size(), 1u);
+    const LaneChangeStretch& c = rc.lane_changes()[0];
+    EXPECT_TRUE(c.left);
+    EXPECT_EQ(c.lanes, 1);
+    EXPECT_EQ(c.edge, "a");
+    EXPECT_DOUBLE_EQ(c.s_begin_m, rp.legs[0].change_begin_m);
+    EXPECT_DOUBLE_EQ(c.s_end_m, rp.legs[0].change_end_m);
+    const CommandWindow& w = rc.windows()[0];
+    // Before the change: lane following, told apart by the curvature given.
+    EXPECT_EQ(rc.place_at(c.s_begin_m - 1, 0.0), RoutePlace::kStraightRoad);
+    EXPECT_EQ(rc.place_at(c.s_begin_m - 1, 0.02), RoutePlace::kCurve);
+    EXPECT_EQ(rc.place_at(c.s_begin_m - 1, kPlaceCurveMinPerM * 0.99), RoutePlace::kStraightRoad);
+    // In the change (whatever the curvature) and in the window (which starts at its end).
+    EXPECT_EQ(rc.place_at(0.5 * (c.s_begin_m + c.s_end_m), 0.0), RoutePlace::kLaneChange);
+    EXPECT_EQ(rc.place_at(0.5 * (c.s_begin_m + c.s_end_m), 0.05), RoutePlace::kLaneChange);
+    EXPECT_EQ(rc.place_at(w.s_begin_m + 0.1, 0.0), RoutePlace::kTurn);
+    // The window's tail: a reset just after the junction still belongs to it.
+    EXPECT_EQ(rc.place_at(w.s_end_m + kPlaceTailM - 0.5, 0.0), RoutePlace::kTurn);
+    EXPECT_EQ(rc.place_at(w.s_end_m + kPlaceTailM + 0.5, 0.0), RoutePlace::kStraightRoad);
+    EXPECT_EQ(rc.place_at(w.s_end_m + kPlaceTailM + 0.5, 0.03), RoutePlace::kCurve);
+  }
+  {
+    // Left lane to the right turn: a change to the right.
+    const RoutePath rp = route_path_with_lanes(g, {"a", "right"}, 1);
+    const RouteCommands rc(g, rp);
+    ASSERT_EQ(rc.lane_changes().size(), 1u);
+    EXPECT_FALSE(rc.lane_changes()[0].left);
+    const LaneChangeStretch& c = rc.lane_changes()[0];
+    EXPECT_EQ(rc.place_at(0.5 * (c.s_begin_m + c.s_end_m), 0.0), RoutePlace::kLaneChange);
+    // The change's own tail, before the window.
+    if (rc.windows()[0].s_begin_m > c.s_end_m + kPlaceTailM) {
+      EXPECT_EQ(rc.place_at(c.s_end_m + kPlaceTailM - 0.5, 0.0), RoutePlace::kLaneChange);
+    }
+  }
+  {
+    // Straight on from the left lane: no lane change, a straight window.
+    const RoutePath rp = route_path_with_lanes(g, {"a", "on"}, 1);
+    const RouteCommands rc(g, rp);
+    EXPECT_TRUE(rc.lane_changes().empty());
+    EXPECT_EQ(rc.place_at(rc.windows()[0].s_begin_m + 1, 0.0), RoutePlace::kJunctionStraight);
+    EXPECT_EQ(rc.place_at(1.0, 0.0), RoutePlace::kStraightRoad);
+  }
+  EXPECT_STREQ(route_place_name(RoutePlace::kLaneChange), "lane_change");
+}
+
 TEST(CommandForTurn, ThirtyDegreesSplitStraightFromTurns) {
   EXPECT_EQ(command_for_turn(0.0), RouteCommand::kStraight);
   EXPECT_EQ(command_for_turn(0.4), RouteCommand::kStraight);
