@@ -31,7 +31,9 @@ inline constexpr uint8_t kCommandFollowLane = 0;
 inline constexpr uint8_t kCommandLeft = 1;
 inline constexpr uint8_t kCommandRight = 2;
 inline constexpr uint8_t kCommandStraight = 3;
-inline constexpr int kCommandCount = 4;  // codes are 0 .. kCommandCount-1
+inline constexpr uint8_t kCommandChangeLeft = 4;   // a lane change to the left (issue 16)
+inline constexpr uint8_t kCommandChangeRight = 5;  // a lane change to the right
+inline constexpr int kCommandCount = 6;  // codes are 0 .. kCommandCount-1
 
 // Largest |curvature| a label may have [1/m]: a 1 m radius, far tighter than any car turns
 // (the expert's corrections stay below ~0.1). A label beyond it, or not finite, is corrupt.

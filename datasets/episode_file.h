@@ -12,7 +12,8 @@
 //   lateral_offset_m, heading_error_rad float64 [N]   intervention uint8 [N]
 //   infractions uint8 [N]  (optional: bits kInfraction* of datasets/episode.h)
 //   commands    uint8 [N]  (route command per step: 0 follow-lane, 1 left, 2 right,
-//                           3 straight; kCommand* of datasets/episode.h. Written by every
+//                           3 straight, 4/5 change lane left/right (since issue 16's
+//                           lane-change commands); kCommand* of datasets/episode.h. Written by every
 //                           recorder since 2026-12-22; a file without it is all follow-lane)
 //   recovery/{frames [M,rows,cols,C] u8, expert_curvature_per_m f64, expert_bin i32,
 //             shift_m f64, yaw_rad f64, source_step i32}          (optional group)

@@ -101,6 +101,8 @@ std::string folder_name(const fs::path& dir) {
 uint8_t mirrored_command(uint8_t command) {
   if (command == kCommandLeft) return kCommandRight;
   if (command == kCommandRight) return kCommandLeft;
+  if (command == kCommandChangeLeft) return kCommandChangeRight;
+  if (command == kCommandChangeRight) return kCommandChangeLeft;
   return command;
 }
 

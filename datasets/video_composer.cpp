@@ -291,7 +291,8 @@ void VideoComposer::draw_hud(size_t step, cv::Mat& roi) {
 
 std::string hud_command(const Episode& e, size_t step) {
   if (e.commands.size() != e.steps() || step >= e.steps()) return "";
-  static const char* const kNames[kCommandCount] = {"follow", "LEFT", "RIGHT", "STRAIGHT"};
+  static const char* const kNames[kCommandCount] = {"follow", "LEFT", "RIGHT", "STRAIGHT",
+                                                    "CHANGE-L", "CHANGE-R"};
   const uint8_t c = e.commands[step];
   return std::string("  cmd ") + (c < kCommandCount ? kNames[c] : "?");
 }

@@ -12,6 +12,11 @@ void TrainingSet::fill_conditions(std::span<const std::size_t> indices,
   std::fill(categories, categories + indices.size(), 0);
 }
 
+void default_unknown_categories(std::int32_t* categories, int n, int k) {
+  for (int i = 0; i < n; ++i)
+    if (categories[i] < 0 || categories[i] >= k) categories[i] = 0;
+}
+
 void InMemoryTrainingSet::add(const std::uint8_t* frame, float curvature_per_m, float weight,
                               std::int32_t category) {
   frames_.insert(frames_.end(), frame, frame + shape_.size());

@@ -33,6 +33,11 @@ class TrainingSet {
                                std::int32_t* categories) const;
 };
 
+// What the trainer does with the categories a set filled in: one the network does not have
+// (outside 0..k-1, e.g. a category added after a model was made) becomes category 0, the
+// default one (for the route commands: follow-lane).
+void default_unknown_categories(std::int32_t* categories, int n, int k);
+
 // Samples held in memory (the synthetic task; handy for adapters and tests).
 class InMemoryTrainingSet final : public TrainingSet {
  public:

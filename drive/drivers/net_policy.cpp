@@ -34,11 +34,13 @@ NetPolicy::NetPolicy(const std::filesystem::path& model_file, ActMode mode)
 
 NetPolicy::NetPolicy(nets::Model model, std::string name, ActMode mode) {
   const int k = model.net.condition_categories();
-  if (k != 0 && k != kRouteCommandCount) {
+  if (k != 0 && k != kRouteCommandCount && k != kJunctionCommandCount) {
     throw Error(name, "the model takes a conditioning input of " + std::to_string(k) +
                           " categories, but a route command is one of " +
                           std::to_string(kRouteCommandCount) +
-                          " (follow-lane, left, right, straight)");
+                          " (follow-lane, left, right, straight, change lane left / right) or, "
+                          "for models made before the lane changes, of " +
+                          std::to_string(kJunctionCommandCount));
   }
   state_ = std::make_unique<State>(std::move(model), std::move(name), mode);
 }
@@ -74,7 +76,8 @@ Action NetPolicy::act(const Observation& obs, const PolicyContext& /*ctx*/) {
       throw Error(s.name, "route command " + std::to_string(obs.command) + " is not one of 0.." +
                               std::to_string(kRouteCommandCount - 1));
     }
-    s.ws.condition()[0] = obs.command;
+    // A model of 4 categories hears follow-lane for the lane changes (what it was trained on).
+    s.ws.condition()[0] = command_for_categories(obs.command, s.model.net.condition_categories());
   }
   s.model.net.forward(s.ws);
   const std::span<const float> out(s.ws.output().data(), s.ws.output().sample_size());

@@ -64,14 +64,15 @@ OnnxContract read_onnx_contract(const onnx::GraphInfo& info, const std::string& 
     const onnx::ValueInfo& ci = info.inputs[cmd_at];
     const auto& cd = ci.dims;
     if (ci.elem_type != 1 || !ci.has_shape || cd.size() != 2 || (cd[0] != -1 && cd[0] != 1) ||
-        cd[1] != kRouteCommandCount) {
+        (cd[1] != kRouteCommandCount && cd[1] != kJunctionCommandCount)) {
       throw Error(source, "the input 'command' has shape " +
                               (ci.has_shape ? dims_text(cd) : std::string("(none declared)")) +
                               (ci.elem_type != 1 ? " and is not float32" : "") +
-                              "; the contract is float32 [N or 1, 4]: the one-hot of the route "
-                              "command (0 follow-lane, 1 left, 2 right, 3 straight)");
+                              "; the contract is float32 [N or 1, 6] (or 4): the one-hot of the "
+                              "route command (0 follow-lane, 1 left, 2 right, 3 straight, 4 change "
+                              "lane left, 5 change lane right; a graph of 4 is given 0 for 4 and 5)");
     }
-    c.command_categories = kRouteCommandCount;
+    c.command_categories = static_cast<int>(cd[1]);
     c.command_input = ci.name;
   } else if (info.inputs.size() != 1) {
     throw Error(source, "the graph has " + std::to_string(info.inputs.size()) +
@@ -229,12 +230,12 @@ Action OnnxPolicy::act(const Observation& obs, const PolicyContext& /*ctx*/) {
   for (int p = 0; p < hw; ++p)
     for (int ch = 0; ch < c.channels; ++ch) x[ch * hw + p] = f.pixels[p * c.channels + ch];
   if (c.command_categories > 0) {
-    if (obs.command >= c.command_categories) {
+    if (obs.command >= kRouteCommandCount) {
       throw Error(s.name, "route command " + std::to_string(obs.command) + " is not one of 0.." +
-                              std::to_string(c.command_categories - 1));
+                              std::to_string(kRouteCommandCount - 1));
     }
     s.command.setTo(0);
-    s.command.at<float>(0, obs.command) = 1.0f;
+    s.command.at<float>(0, command_for_categories(obs.command, c.command_categories)) = 1.0f;
   }
   const cv::Mat out = s.forward();
   const std::span<const float> y(out.ptr<float>(), static_cast<std::size_t>(c.outputs));

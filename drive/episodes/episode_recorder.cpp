@@ -15,6 +15,8 @@ static_assert(static_cast<int>(RouteCommand::kFollowLane) == datasets::kCommandF
               static_cast<int>(RouteCommand::kLeft) == datasets::kCommandLeft &&
               static_cast<int>(RouteCommand::kRight) == datasets::kCommandRight &&
               static_cast<int>(RouteCommand::kStraight) == datasets::kCommandStraight &&
+              static_cast<int>(RouteCommand::kChangeLeft) == datasets::kCommandChangeLeft &&
+              static_cast<int>(RouteCommand::kChangeRight) == datasets::kCommandChangeRight &&
               kRouteCommandCount == datasets::kCommandCount);
 
 

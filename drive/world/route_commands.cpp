@@ -36,6 +36,10 @@ const char* route_command_name(std::uint8_t code) {
       return "right";
     case 3:
       return "straight";
+    case 4:
+      return "change_left";
+    case 5:
+      return "change_right";
     default:
       return "?";
   }
@@ -55,6 +59,10 @@ const char* route_place_name(RoutePlace p) {
       return "straight_road";
   }
   return "?";
+}
+
+std::uint8_t command_for_categories(std::uint8_t code, int categories) {
+  return code < categories ? code : static_cast<std::uint8_t>(RouteCommand::kFollowLane);
 }
 
 double lane_turn_rad(const LaneGeometry& in, const LaneGeometry& out, double chord_m) {
@@ -85,6 +93,13 @@ RouteCommands::RouteCommands(const RoadGraph& g, const RoutePath& route) {
     c.lanes = std::abs(leg.exit_lane->index - leg.entry_lane->index);
     c.edge = leg.edge;
     changes_.push_back(c);
+    // Its command: from kChangeLeadM before it (not before the edge begins) until it ends.
+    CommandWindow w;
+    w.s_begin_m = std::max(c.s_begin_m - kChangeLeadM, leg.s_begin_m);
+    w.s_end_m = c.s_end_m;
+    w.command = c.left ? RouteCommand::kChangeLeft : RouteCommand::kChangeRight;
+    w.from_edge = w.to_edge = leg.edge;
+    change_windows_.push_back(w);
   }
   double prev_end_m = 0;  // the previous junction's crossing ends here
   for (std::size_t i = 0; i + 1 < legs.size(); ++i) {
@@ -107,11 +122,13 @@ RouteCommands::RouteCommands(const RoadGraph& g, const RoutePath& route) {
 }
 
 RouteCommand RouteCommands::at(double s_m) const {
-  // The first window that ends after s.
-  auto it = std::upper_bound(windows_.begin(), windows_.end(), s_m,
-                             [](double s, const CommandWindow& w) { return s < w.s_end_m; });
-  if (it == windows_.end() || s_m < it->s_begin_m) return RouteCommand::kFollowLane;
-  return it->command;
+  // The first window (of the junctions', then of the lane changes') that ends after s.
+  for (const std::vector<CommandWindow>* list : {&windows_, &change_windows_}) {
+    auto it = std::upper_bound(list->begin(), list->end(), s_m,
+                               [](double s, const CommandWindow& w) { return s < w.s_end_m; });
+    if (it != list->end() && s_m >= it->s_begin_m) return it->command;
+  }
+  return RouteCommand::kFollowLane;
 }
 
 RoutePlace RouteCommands::place_at(double s_m, double abs_curvature_per_m) const {

@@ -5,10 +5,12 @@
 // from SUMO; works on any network (hand-built, generated, OSM).
 //
 // When: a junction's command holds from kCommandLeadM of arc length before its stop line
-// until the path has crossed it (the entry of the next edge), and everywhere else the command
-// is follow-lane. It never begins before the previous junction was crossed, nor before a lane
-// change on the approach edge is finished: a lane change needed to reach the junction's lane
-// stays follow-lane (the command names what happens at the junction, not the lane change).
+// until the path has crossed it (the entry of the next edge). It never begins before the
+// previous junction was crossed, nor before a lane change on the approach edge is finished.
+// A lane change of the path (to reach the junction's lane) has its own command, change lane
+// left / right (CARLA's CHANGELANELEFT / CHANGELANERIGHT), from kChangeLeadM before the change
+// begins (never before the edge begins, i.e. the previous junction was crossed) until it is
+// finished. Everywhere else the command is follow-lane.
 // Which: only junctions where the route has a choice (the approach edge leads to more than
 // one edge, U-turns left out) get a command; a node where the road only continues (a bend
 // drawn as two edges, the hand-built tracks' joints) stays follow-lane. The direction comes
@@ -30,14 +32,29 @@ namespace alvinn::drive {
 
 // The command codes, as stored in episode files (dataset `commands`, uint8) and given to
 // networks (one-hot, index = code). Files written before commands existed read as
-// kFollowLane.
-enum class RouteCommand : std::uint8_t { kFollowLane = 0, kLeft = 1, kRight = 2, kStraight = 3 };
-inline constexpr int kRouteCommandCount = 4;
+// kFollowLane. Codes 4 and 5 (the lane changes) came later: a model of 4 command categories
+// (made before them) is given follow-lane for them (command_for_categories), which is what it
+// heard on those stretches when it was trained.
+enum class RouteCommand : std::uint8_t {
+  kFollowLane = 0,
+  kLeft = 1,
+  kRight = 2,
+  kStraight = 3,
+  kChangeLeft = 4,
+  kChangeRight = 5,
+};
+inline constexpr int kRouteCommandCount = 6;
+inline constexpr int kJunctionCommandCount = 4;  // the codes before the lane changes (0..3)
 
-// "follow", "left", "right", "straight" (and "?" for a code out of range).
+// "follow", "left", "right", "straight", "change_left", "change_right" ("?" out of range).
 const char* route_command_name(std::uint8_t code);
 
+// The code a model with `categories` command categories (kJunctionCommandCount or
+// kRouteCommandCount) is given for `code`: a code it does not know is follow-lane.
+std::uint8_t command_for_categories(std::uint8_t code, int categories);
+
 inline constexpr double kCommandLeadM = 40.0;      // [m] before the stop line
+inline constexpr double kChangeLeadM = 10.0;       // [m] before a lane change begins
 inline constexpr double kCommandHeadingM = 10.0;   // [m] chord for the lanes' headings
 inline constexpr double kStraightMaxRad = 0.5236;  // [rad] 30 degrees
 
@@ -77,7 +94,8 @@ struct LaneChangeStretch {
   std::string edge;
 };
 
-// One junction of the route that carries a command.
+// One junction of the route that carries a command (or, in change_windows(), a lane change:
+// from_edge = to_edge = its edge, turn_rad 0).
 struct CommandWindow {
   double s_begin_m = 0;  // [m] arc length on the route's Path where the command starts
   double s_end_m = 0;    // [m] where the junction has been crossed (the next edge begins)
@@ -95,6 +113,9 @@ class RouteCommands {
   RouteCommands(const RoadGraph& g, const RoutePath& route);
 
   const std::vector<CommandWindow>& windows() const { return windows_; }
+  // The lane changes' command windows (kChangeLeft / kChangeRight), in path order; they
+  // overlap neither one another nor the junctions' windows.
+  const std::vector<CommandWindow>& change_windows() const { return change_windows_; }
   // The command at arc length s [m] (of the car's front bumper on the path).
   RouteCommand at(double s_m) const;
   // The path's lane changes in path order (they do not overlap).
@@ -105,6 +126,7 @@ class RouteCommands {
  private:
   std::vector<CommandWindow> windows_;
   std::vector<LaneChangeStretch> changes_;
+  std::vector<CommandWindow> change_windows_;
 };
 
 }  // namespace alvinn::drive

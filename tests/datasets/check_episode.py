@@ -34,9 +34,9 @@ def main(path, steps):
         assert f["driver_output"].shape == (steps, 30)
         assert np.allclose(f["time_s"][...], 0.1 * np.arange(steps))
         assert np.flatnonzero(f["intervention"][...]).tolist() == [steps // 2]
-        # The route command per step (datasets/episode_file.h): uint8, 0..3.
+        # The route command per step (datasets/episode_file.h): uint8, 0..5 (4/5: lane changes).
         assert f["commands"].dtype == np.uint8 and f["commands"].shape == (steps,)
-        assert np.array_equal(f["commands"][...], (np.arange(steps) // 10) % 4), "commands differ"
+        assert np.array_equal(f["commands"][...], (np.arange(steps) // 10) % 6), "commands differ"
         assert f["recovery/frames"].shape == (3, 30, 32, 1)
         assert f["map/lane_offsets"][...].tolist() == [0, 3, 5]
     print("OK")

@@ -337,6 +337,75 @@ TEST(ConditionTraining, ANetworkTurnsTheWayItsCategorySays) {
   }
 }
 
+// Six categories: the route commands with the lane changes (4 left, 5 right), which steer
+// less than the turns.
+InMemoryTrainingSet six_category_set(int samples, std::uint64_t seed) {
+  InMemoryTrainingSet set({1, 30, 32});
+  std::mt19937_64 rng(seed);
+  std::vector<std::uint8_t> f(960);
+  const float label[6] = {0.0f, 0.02f, -0.02f, 0.0f, 0.01f, -0.01f};
+  for (int i = 0; i < samples; ++i) {
+    for (auto& p : f) p = static_cast<std::uint8_t>(100 + rng() % 56);
+    const int c = static_cast<int>(rng() % 6);
+    set.add(f.data(), label[c], 1.0f, c);
+  }
+  return set;
+}
+
+TEST(ConditionTraining, ASixCategoryNetworkSteersTheWayItsLaneChangeSays) {
+  const InMemoryTrainingSet train_set = six_category_set(768, 1), val = six_category_set(128, 2);
+  for (const char* arch : {"mlp:K=6", "cnn:K=6", "cnn:B=6"}) {
+    Model m = make_model(arch, HeadKind::kBins, BinLayout{}, InputSpec{}, 7, arch);
+    ASSERT_EQ(m.net.condition_categories(), 6) << arch;
+    TrainConfig c;
+    c.epochs = std::string(arch).starts_with("mlp") ? 60 : 8;
+    c.batch = 32;
+    c.optimizer.learning_rate = 3e-3f;
+    train(m, train_set, &val, c);
+    Workspace ws;
+    ws.prepare(m.net, 1);
+    std::vector<std::uint8_t> f(960, 128);
+    float k[6];
+    for (int cat = 0; cat < 6; ++cat) {
+      normalise_frames(m.input, f.data(), 1, ws.input());
+      ws.condition()[0] = cat;
+      m.net.forward(ws);
+      k[cat] = decode_curvature(m.head, m.bins, std::span<const float>(ws.output().data(), 30));
+    }
+    EXPECT_GT(k[4], 0.005f) << arch << ": change left";
+    EXPECT_LT(k[5], -0.005f) << arch << ": change right";
+    EXPECT_LT(std::abs(k[0]), 0.005f) << arch << ": follow";
+    EXPECT_GT(k[1], k[4]) << arch << ": a turn steers more than a lane change";
+  }
+}
+
+TEST(ConditionTraining, CategoriesTheNetworkDoesNotHaveAreTrainedAsCategoryZero) {
+  // A 4-category model on a set with categories 4 and 5 (lane changes, added after it was
+  // made) trains exactly as on the same set with those as 0.
+  const InMemoryTrainingSet six = six_category_set(96, 5);
+  InMemoryTrainingSet zeroed({1, 30, 32});
+  for (std::size_t i = 0; i < six.size(); ++i) {
+    const int c = six.category(i);
+    zeroed.add(six.frame(i), six.curvature_per_m(i), 1.0f, c >= 4 ? 0 : c);
+  }
+  for (const char* arch : {"mlp:K=4", "cnn:B=4"}) {
+    Model a = make_model(arch, HeadKind::kBins, BinLayout{}, InputSpec{}, 7, "a");
+    Model b = make_model(arch, HeadKind::kBins, BinLayout{}, InputSpec{}, 7, "b");
+    TrainConfig c;
+    c.epochs = 2;
+    train(a, six, &six, c);
+    train(b, zeroed, &zeroed, c);
+    for (std::size_t i = 0; i < a.net.param_count(); ++i)
+      ASSERT_EQ(a.net.params()[i], b.net.params()[i]) << arch;
+  }
+  std::int32_t cats[5] = {0, 3, 4, 5, -1};
+  default_unknown_categories(cats, 5, 4);
+  EXPECT_EQ(cats[1], 3);
+  EXPECT_EQ(cats[2], 0);
+  EXPECT_EQ(cats[3], 0);
+  EXPECT_EQ(cats[4], 0);
+}
+
 TEST(ConditionTraining, AnUnconditionedModelIgnoresTheSetsCategories) {
   // The default cnn still trains from a set with categories, exactly as from one without.
   const InMemoryTrainingSet with = category_set(64, 3);

@@ -278,7 +278,16 @@ TEST(OnnxPolicy, AnExportedCommandModelHearsTheCommandAsItsAlvDoes) {
         spread = std::max(spread, double(std::abs(b.activations[i] - first[i])));
     }
     EXPECT_GT(spread, 1e-4) << arch << ": the command changes nothing";
-    obs.command = 4;
+    // A model of 4 categories (made before the lane changes) hears follow-lane for codes 4
+    // and 5; a code beyond the route commands is an error.
+    obs.command = 0;
+    const Action follow_net = net.act(obs, {}), follow_onnx = onnx.act(obs, {});
+    for (std::uint8_t code : {std::uint8_t{4}, std::uint8_t{5}}) {
+      obs.command = code;
+      EXPECT_EQ(net.act(obs, {}).curvature_per_m, follow_net.curvature_per_m) << arch;
+      EXPECT_EQ(onnx.act(obs, {}).curvature_per_m, follow_onnx.curvature_per_m) << arch;
+    }
+    obs.command = 6;
     EXPECT_THROW(onnx.act(obs, {}), Error);
     EXPECT_THROW(net.act(obs, {}), Error);
   }
@@ -303,6 +312,30 @@ TEST(OnnxPolicy, ACommandInputOfTheWrongShapeIsOneError) {
             std::string::npos);
   info.inputs[1].name = "route";
   EXPECT_THROW(read_onnx_contract(info, "x.onnx"), Error);
+}
+
+TEST(NetPolicyCommand, ASixCategoryModelHearsTheLaneChanges) {
+  ScratchDir dir("onnx-command-six");
+  nets::Model m = nets::make_model(nets::expand_architecture("cnn:B=6", "t"),
+                                   nets::HeadKind::kBins, {}, {}, 8, "t");
+  for (float& p : m.net.params()) p = p == 0.0f ? 0.05f : p;
+  const fs::path file = dir.file("six.onnx");
+  nets::onnx::save_onnx(m, file);
+  OnnxPolicy onnx(file);
+  EXPECT_EQ(onnx.contract().command_categories, 6);
+  NetPolicy net(std::move(m), "six.alv");
+  Observation obs = frame_observation(30, 32, 1, 3);
+  obs.command = 0;
+  const Action follow = net.act(obs, {});
+  for (std::uint8_t code : {std::uint8_t{4}, std::uint8_t{5}}) {
+    obs.command = code;
+    const Action a = net.act(obs, {});
+    EXPECT_NEAR(onnx.act(obs, {}).curvature_per_m, a.curvature_per_m, 1e-6);
+    double spread = 0;
+    for (std::size_t i = 0; i < a.activations.size(); ++i)
+      spread = std::max(spread, double(std::abs(a.activations[i] - follow.activations[i])));
+    EXPECT_GT(spread, 1e-4) << "command " << int(code) << " reads follow-lane's head";
+  }
 }
 
 TEST(NetPolicyCommand, AModelOfAnotherCategoryCountIsRefusedNamingIt) {

@@ -1,7 +1,7 @@
 // Route commands: derived from the route's geometry at junctions where it has a choice
 // (generated networks through real netgenerate and SUMO, an OpenStreetMap extract through
-// real netconvert, a hand-made fork), none on the hand-built tracks, the lane change before
-// a junction left follow-lane.
+// real netconvert, a hand-made fork), none on the hand-built tracks; the lane changes of the
+// path have their own commands (change lane left / right), on the side the path moves to.
 #include "drive/world/route_commands.h"
 
 #include <gtest/gtest.h>
@@ -159,11 +159,12 @@ RoadNetwork fork() {
   return net;
 }
 
-TEST(ForkCommands, LeftRightStraightAndTheLaneChangeStaysFollowLane) {
+TEST(ForkCommands, LeftRightStraightAndTheLaneChangesHaveTheirOwnCommands) {
   const RoadNetwork net = fork();
   const RoadGraph g(net);
   {
-    // From the right lane to the left turn: a lane change first, which stays follow-lane.
+    // From the right lane to the left turn: a lane change to the left first, with its own
+    // command from kChangeLeadM before it until it is done.
     const RoutePath rp = route_path_with_lanes(g, {"a", "left"}, 0);
     const RouteCommands rc(g, rp);
     ASSERT_EQ(rc.windows().size(), 1u);
@@ -171,7 +172,12 @@ TEST(ForkCommands, LeftRightStraightAndTheLaneChangeStaysFollowLane) {
     EXPECT_EQ(w.command, RouteCommand::kLeft);
     ASSERT_GT(rp.legs[0].change_end_m, 0);
     EXPECT_DOUBLE_EQ(w.s_begin_m, rp.legs[0].change_end_m);
-    EXPECT_EQ(rc.at(rp.legs[0].change_begin_m + 1), RouteCommand::kFollowLane);
+    EXPECT_EQ(rc.at(rp.legs[0].change_begin_m + 1), RouteCommand::kChangeLeft);
+    EXPECT_EQ(rc.at(rp.legs[0].change_begin_m - kChangeLeadM + 0.5), RouteCommand::kChangeLeft);
+    EXPECT_EQ(rc.at(rp.legs[0].change_begin_m - kChangeLeadM - 0.5), RouteCommand::kFollowLane);
+    EXPECT_EQ(rc.at(rp.legs[0].change_end_m - 0.1), RouteCommand::kChangeLeft);
+    ASSERT_EQ(rc.change_windows().size(), 1u);
+    EXPECT_DOUBLE_EQ(rc.change_windows()[0].s_end_m, rp.legs[0].change_end_m);
     EXPECT_EQ(rc.at(w.s_begin_m + 0.1), RouteCommand::kLeft);
     EXPECT_EQ(rc.at(rp.legs[1].s_begin_m + 0.1), RouteCommand::kFollowLane);
   }
@@ -189,8 +195,79 @@ TEST(ForkCommands, LeftRightStraightAndTheLaneChangeStaysFollowLane) {
     const RouteCommands rc(g, rp);
     ASSERT_EQ(rc.windows().size(), 1u);
     EXPECT_EQ(rc.windows()[0].command, RouteCommand::kStraight);
+    EXPECT_TRUE(rc.change_windows().empty());
+  }
+  {
+    // From the left lane to the right turn: a change to the right.
+    const RoutePath rp = route_path_with_lanes(g, {"a", "right"}, 1);
+    const RouteCommands rc(g, rp);
+    ASSERT_EQ(rc.change_windows().size(), 1u);
+    EXPECT_EQ(rc.change_windows()[0].command, RouteCommand::kChangeRight);
+    EXPECT_EQ(rc.at(0.5 * (rp.legs[0].change_begin_m + rp.legs[0].change_end_m)),
+              RouteCommand::kChangeRight);
   }
 }
+
+// The oracle for a lane change's direction, from the path alone: the side of the heading at
+// the change's start that its end lies on.
+bool path_moves_left(const Path& p, double s0, double s1) {
+  const double h = p.heading_at(s0);
+  const Vec2 a = p.point_at(s0), b = p.point_at(s1);
+  return std::cos(h) * (b.y - a.y) - std::sin(h) * (b.x - a.x) > 0;
+}
+
+class GeneratedLaneChanges : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GeneratedLaneChanges, EachChangeOfThePathHasItsCommandAndItsSide) {
+  std::string name = GetParam();
+  for (char& c : name)
+    if (c == ':' || c == '=') c = '-';
+  ScratchDir dir("changes-" + name);
+  GeneratedSpec spec;
+  ASSERT_TRUE(parse_generated_name(GetParam(), spec));
+  const Scenario s = prepare_generated_scenario(spec, dir.path().string());
+  World w(s, {});
+  int left = 0, right = 0;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    for (int lane : {0, 1}) {
+      const auto route = auto_turning_route(w.graph(), 2500, seed, lane);
+      const RoutePath rp = route_path_with_lanes(w.graph(), route, lane);
+      const RouteCommands rc(w.graph(), rp);
+      ASSERT_EQ(rc.change_windows().size(), rc.lane_changes().size());
+      double prev_end = -1;
+      for (std::size_t i = 0; i < rc.lane_changes().size(); ++i) {
+        const LaneChangeStretch& c = rc.lane_changes()[i];
+        const CommandWindow& cw = rc.change_windows()[i];
+        const bool want_left = path_moves_left(rp.path, c.s_begin_m, c.s_end_m);
+        const RouteCommand want = want_left ? RouteCommand::kChangeLeft : RouteCommand::kChangeRight;
+        EXPECT_EQ(cw.command, want) << GetParam() << " seed " << seed << " on " << c.edge;
+        EXPECT_EQ(rc.at(0.5 * (c.s_begin_m + c.s_end_m)), want);
+        EXPECT_EQ(rc.at(c.s_end_m - 0.05), want);
+        EXPECT_LE(cw.s_begin_m, c.s_begin_m);
+        EXPECT_GE(cw.s_begin_m, c.s_begin_m - kChangeLeadM - 1e-9);
+        EXPECT_GT(cw.s_begin_m, prev_end);
+        prev_end = cw.s_end_m;
+        // Not inside a junction's window.
+        for (const CommandWindow& jw : rc.windows()) {
+          EXPECT_TRUE(cw.s_end_m <= jw.s_begin_m + 1e-9 || cw.s_begin_m >= jw.s_end_m - 1e-9)
+              << GetParam() << " seed " << seed;
+        }
+        (want_left ? left : right) += 1;
+      }
+    }
+  }
+  EXPECT_GE(left, 1) << "left lane changes on " << GetParam();
+  EXPECT_GE(right, 1) << "right lane changes on " << GetParam();
+}
+
+INSTANTIATE_TEST_SUITE_P(Families, GeneratedLaneChanges,
+                         ::testing::Values("grid:3", "spider:4:lanes=3"),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           for (char& c : n)
+                             if (c == ':' || c == '=') c = '_';
+                           return n;
+                         });
 
 TEST(RoutePlaces, WindowsLaneChangesCurvesAndStraightsOnTheForksPaths) {
   const RoadNetwork net = fork();
@@ -252,6 +329,11 @@ TEST(CommandForTurn, ThirtyDegreesSplitStraightFromTurns) {
   EXPECT_EQ(command_for_turn(-1.57), RouteCommand::kRight);
   EXPECT_EQ(command_for_turn(3.0), RouteCommand::kLeft);
   EXPECT_STREQ(route_command_name(2), "right");
+  EXPECT_STREQ(route_command_name(5), "change_right");
+  EXPECT_EQ(command_for_categories(4, 4), 0);
+  EXPECT_EQ(command_for_categories(5, 4), 0);
+  EXPECT_EQ(command_for_categories(3, 4), 3);
+  EXPECT_EQ(command_for_categories(5, 6), 5);
   EXPECT_STREQ(route_command_name(9), "?");
 }
 

@@ -20,7 +20,7 @@ def read_episode(path):
     driver_curvature_per_m, driver_is_expert, driver_output (when recorded), pose_x_m,
     pose_y_m, pose_heading_rad, pose_speed_mps, lateral_offset_m, heading_error_rad,
     intervention, commands (uint8 route command per step: 0 follow-lane, 1 left, 2 right,
-    3 straight; all 0 for files written before commands were recorded); and "attrs", a dict
+    3 straight, 4 change lane left, 5 change lane right; all 0 for files written before commands were recorded); and "attrs", a dict
     of the file's attributes. Raises alvinn.Error naming
     the file for a missing, foreign or corrupt file."""
     h, arrays = shared_request("read_episode", path=os.fspath(path))
@@ -96,8 +96,9 @@ class Model:
         """Prediction(outputs, probabilities, curvature_per_m) for frames [N, rows, cols]
         (or [N, rows, cols, C], or one frame [rows, cols]) uint8, computed as `alvinn drive`
         computes a step. commands: the route command of each frame (N ints, or one int for
-        one frame: 0 follow-lane, 1 left, 2 right, 3 straight), required by a model with a
-        command input (command_categories > 0) and refused by one without."""
+        one frame: 0 follow-lane, 1 left, 2 right, 3 straight, 4 change lane left, 5 change lane
+        right; 0..command_categories-1), required by a model with a command input
+        (command_categories > 0) and refused by one without."""
         rows, cols, channels = self.input_shape
         frames = np.asarray(frames)
         single = frames.ndim == 2 or frames.shape == (rows, cols, channels)
@@ -119,7 +120,7 @@ class Model:
             if commands is None:
                 raise Error(f"{self.path}: this model takes a route command per frame "
                             f"(commands=, 0..{self.command_categories - 1}: 0 follow-lane, "
-                            "1 left, 2 right, 3 straight)")
+                            "1 left, 2 right, 3 straight, 4/5 change lane left/right)")
             c = np.asarray(commands).reshape(-1)
             if c.shape != (frames.shape[0],):
                 raise Error(f"{self.path}: {c.size} commands for {frames.shape[0]} frames")

@@ -20,7 +20,8 @@ _KIND_RESET, _KIND_STEP, _KIND_END = 0, 1, 2
 
 # Route command codes (drive/world/route_commands.h, the episode files' `commands`).
 COMMAND_FOLLOW_LANE, COMMAND_LEFT, COMMAND_RIGHT, COMMAND_STRAIGHT = 0, 1, 2, 3
-COMMAND_COUNT = 4
+COMMAND_CHANGE_LEFT, COMMAND_CHANGE_RIGHT = 4, 5
+COMMAND_COUNT = 6
 
 
 def _stack_obs(obs):
@@ -47,13 +48,14 @@ class Env:
     terminate_on_intervention: end the episode at the first intervention (the command line
       puts the car back on the lane and goes on, which is the default here too);
     observe_command: observations become a dict {"image": the frame, "command": the route
-      command} (a Gymnasium Dict space of the Box and a Discrete(4)), for command-conditioned
+      command} (a Gymnasium Dict space of the Box and a Discrete(6)), for command-conditioned
       policies; off by default (the frame alone, as before).
 
     Observation: the camera frame, uint8, (rows, cols) for one channel else (rows, cols, C);
     with observe_command, {"image": frame, "command": int} where the route command is 0
     follow-lane, 1 turn left, 2 turn right, 3 straight (drive/world/route_commands.h: from
-    40 m before a junction where the route has a choice until it is crossed).
+    40 m before a junction where the route has a choice until it is crossed), 4 change lane
+    left, 5 change lane right (from 10 m before the route's lane change until it is done).
     Reward: the metres driven in the step, minus intervention_penalty at an intervention.
     info: expert_curvature_per_m (the expert's label for the observed state), expert_action
     (the same in the action space), lateral_offset_m, heading_error_rad, step, time_s,
