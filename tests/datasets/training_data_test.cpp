@@ -242,5 +242,14 @@ TEST(TrainingSet, ManifestHashesCountsAndLabelsAreCheckedOnLoad) {
   EXPECT_NE(label.find("expert_curvature_per_m[5]"), std::string::npos) << label;
 }
 
+TEST(TrainingSet, AMirroredCopySwapsTurnsAndLaneChanges) {
+  EXPECT_EQ(mirrored_command(kCommandLeft), kCommandRight);
+  EXPECT_EQ(mirrored_command(kCommandRight), kCommandLeft);
+  EXPECT_EQ(mirrored_command(kCommandChangeLeft), kCommandChangeRight);
+  EXPECT_EQ(mirrored_command(kCommandChangeRight), kCommandChangeLeft);
+  EXPECT_EQ(mirrored_command(kCommandFollowLane), kCommandFollowLane);
+  EXPECT_EQ(mirrored_command(kCommandStraight), kCommandStraight);
+}
+
 }  // namespace
 }  // namespace alvinn::datasets
