@@ -69,7 +69,9 @@ struct DaggerConfig {
   // that replaces heldout_sets (a file giving it non-empty together with [[heldout]] is
   // an error). A file with `[scenarios] heldout` and no [[heldout]] has no other sets.
   std::vector<std::string> heldout_scenarios;
-  int episodes_per_iteration = 1;  // per training scenario
+  // Per training scenario: 2 since the lane-change commands (measured against 1 on validation:
+  // README "How the default was chosen").
+  int episodes_per_iteration = 2;
   double episode_length_m = 800;   // [m] of each training episode
   int eval_episodes = 2;           // per scenario, for validation and for held-out evaluation
   double eval_length_m = 800;      // [m] of each evaluation episode
@@ -85,8 +87,9 @@ struct DaggerConfig {
   double stop_param_change = 0.0;
 
   // Architecture of the DAgger learner (nets/arch.h): by default the CNN with one output head
-  // per route command (measured against cnn:K=4 and cnn on validation: README).
-  std::string learner = "cnn:B=4";
+  // per route command, the lane changes' included (cnn:B=6; measured against cnn:B=4, and
+  // before that cnn:B=4 against cnn:K=4 and cnn, on validation: README).
+  std::string learner = "cnn:B=6";
   // Steering bins of the labels and of every fresh model: a name of bin_layout_named
   // (common/steering_bins.h): "default" (30 uniform bins to ±0.03 1/m) or "junction".
   std::string bins = "junction";

@@ -8,6 +8,7 @@
 #   BC-CNN-recovery  RUN_DIR/bc_recovery/model.alv
 #   DAgger-CNN-K4    best.alv of the run whose learner is cnn:K=4 (command concatenated)
 #   DAgger-CNN-B4    best.alv of the run whose learner is cnn:B=4 (branched, one head/command)
+#   (DAgger-CNN-K6 / DAgger-CNN-B6 the same with the lane-change commands, cnn:K=6 / cnn:B=6)
 #   ALVINN-MLP       RUN_DIR/mlp/model.alv (the run's `mlp`, e.g. mlp:K=4: 5 hidden units)
 # One DAgger run gives one learner. The other command form comes from OTHER_RUN when given (a
 # finished run with the same config but the other `learner`), else from OUT_DIR/dagger-<form>:
@@ -54,6 +55,8 @@ entry_name() {  # DAgger entry name of a learner text
   case "$1" in
     cnn:K=4) echo DAgger-CNN-K4 ;;
     cnn:B=4) echo DAgger-CNN-B4 ;;
+    cnn:K=6) echo DAgger-CNN-K6 ;;
+    cnn:B=6) echo DAgger-CNN-B6 ;;
     *) echo "DAgger-$(echo "$1" | tr -c 'A-Za-z0-9\n' '-' | sed 's/-*$//')" ;;
   esac
 }
@@ -62,6 +65,8 @@ learner="$(learner_of "$run")"
 case "$learner" in
   cnn:K=4) other_form="cnn:B=4" ;;
   cnn:B=4) other_form="cnn:K=4" ;;
+  cnn:K=6) other_form="cnn:B=6" ;;
+  cnn:B=6) other_form="cnn:K=6" ;;
   *) other_form="" ;;
 esac
 if [[ "$other_run" == skip ]]; then
