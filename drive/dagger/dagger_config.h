@@ -93,9 +93,9 @@ struct DaggerConfig {
   // Steering bins of the labels and of every fresh model: a name of bin_layout_named
   // (common/steering_bins.h): "default" (30 uniform bins to ±0.03 1/m) or "junction".
   std::string bins = "junction";
-  // ALVINN's MLP (5 hidden units) with the route command, trained on the final aggregate
-  // ("" = none).
-  std::string mlp = "mlp:K=4";
+  // ALVINN's MLP (5 hidden units) with the route command (the lane changes' included), trained
+  // on the final aggregate ("" = none). mlp:K=6 was measured against mlp:K=4: README.
+  std::string mlp = "mlp:K=6";
   int epochs = 8;  // training epochs (the first training; warm starts too)
   int mlp_epochs = 30;
   int batch = 64;
