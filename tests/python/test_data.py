@@ -89,8 +89,12 @@ def test_a_command_model_hears_the_recorded_commands(expert_dataset, tmp_path):
     assert e["commands"].dtype == np.uint8 and set(e["commands"]) - {0}, "no junction command"
     with pytest.raises(alvinn.Error, match="takes a route command per frame"):
         model.predict(e["frames"])
-    with pytest.raises(alvinn.Error, match="integers in 0..3"):
-        model.predict(e["frames"], commands=np.full(len(e["frames"]), 4))
+    with pytest.raises(alvinn.Error, match="integers in 0..5"):
+        model.predict(e["frames"], commands=np.full(len(e["frames"]), 6))
+    # A model of 4 categories hears follow-lane for the lane changes (4, 5), as it drove.
+    np.testing.assert_array_equal(
+        model.predict(e["frames"], commands=np.full(len(e["frames"]), 4)).outputs,
+        model.predict(e["frames"], commands=np.zeros(len(e["frames"]), np.uint8)).outputs)
     p = model.predict(e["frames"], commands=e["commands"])
     np.testing.assert_allclose(p.probabilities, e["driver_output"], rtol=0, atol=1e-6)
     others = model.predict(e["frames"], commands=(e["commands"] + 1) % 4)

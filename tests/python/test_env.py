@@ -139,7 +139,7 @@ def test_observe_command_gives_a_dict_of_image_and_command():
         commands = []
         while True:
             assert obs["image"].shape == (30, 32) and obs["image"].dtype == np.uint8
-            assert obs["command"] == info["command"] and 0 <= obs["command"] <= 3
+            assert obs["command"] == info["command"] and 0 <= obs["command"] < alvinn.COMMAND_COUNT
             commands.append(obs["command"])
             obs, _, terminated, truncated, info = env.step(info["expert_curvature_per_m"])
             if terminated or truncated:

@@ -68,12 +68,29 @@ std::array<int, kRouteCommandCount> check_route_commands(const RoadGraph& g,
     // From kCommandLeadM before the stop line (or later) until the next edge begins.
     EXPECT_GE(win.s_begin_m, leg.s_end_m - kCommandLeadM - 1e-9);
     EXPECT_NEAR(win.s_end_m, next.s_begin_m, 1e-9);
-    EXPECT_EQ(rc.at(next.s_begin_m + 0.5), RouteCommand::kFollowLane) << what;
+    // After the junction: follow-lane, or a lane change of the next edge that begins within
+    // kChangeLeadM of its start.
+    const RouteCommand after = rc.at(next.s_begin_m + 0.5);
+    if (next.change_begin_m >= 0 && next.change_begin_m - next.s_begin_m < kChangeLeadM + 0.5) {
+      EXPECT_TRUE(after == RouteCommand::kFollowLane || after == RouteCommand::kChangeLeft ||
+                  after == RouteCommand::kChangeRight)
+          << what;
+    } else {
+      EXPECT_EQ(after, RouteCommand::kFollowLane) << what;
+    }
     if (leg.change_end_m > 0) {
       EXPECT_GE(win.s_begin_m, leg.change_end_m);
     }
     if (win.s_begin_m > 0.5) {
-      EXPECT_EQ(rc.at(win.s_begin_m - 0.5), RouteCommand::kFollowLane);
+      // Before the window: follow-lane, or the lane change it waited for (then the window
+      // begins where the change ends).
+      const RouteCommand before = rc.at(win.s_begin_m - 0.5);
+      if (leg.change_end_m > 0 && std::abs(win.s_begin_m - leg.change_end_m) < 1e-9) {
+        EXPECT_TRUE(before == RouteCommand::kChangeLeft || before == RouteCommand::kChangeRight)
+            << what << " at " << leg.edge;
+      } else {
+        EXPECT_EQ(before, RouteCommand::kFollowLane) << what << " at " << leg.edge;
+      }
     }
     ++count[static_cast<int>(want)];
   }

@@ -8,6 +8,8 @@ import numpy as np
 
 from ._protocol import Error, shared_request
 
+_COMMAND_COUNT = 6  # route command codes 0..5 (env.COMMAND_COUNT, drive/world/route_commands.h)
+
 Prediction = collections.namedtuple("Prediction", ["outputs", "probabilities", "curvature_per_m"])
 Prediction.__doc__ = """What Model.predict returns: the output units [N, units] (logits of the
 bins head), their softmax for a bins head (what `alvinn drive` records as driver_output;
@@ -97,8 +99,8 @@ class Model:
         (or [N, rows, cols, C], or one frame [rows, cols]) uint8, computed as `alvinn drive`
         computes a step. commands: the route command of each frame (N ints, or one int for
         one frame: 0 follow-lane, 1 left, 2 right, 3 straight, 4 change lane left, 5 change lane
-        right; 0..command_categories-1), required by a model with a command input
-        (command_categories > 0) and refused by one without."""
+        right; a model of 4 categories hears 0 for 4 and 5, as in `alvinn drive`), required by a
+        model with a command input (command_categories > 0) and refused by one without."""
         rows, cols, channels = self.input_shape
         frames = np.asarray(frames)
         single = frames.ndim == 2 or frames.shape == (rows, cols, channels)
@@ -119,14 +121,17 @@ class Model:
         else:
             if commands is None:
                 raise Error(f"{self.path}: this model takes a route command per frame "
-                            f"(commands=, 0..{self.command_categories - 1}: 0 follow-lane, "
-                            "1 left, 2 right, 3 straight, 4/5 change lane left/right)")
+                            "(commands=, 0..5: 0 follow-lane, 1 left, 2 right, 3 straight, "
+                            "4/5 change lane left/right)")
             c = np.asarray(commands).reshape(-1)
             if c.shape != (frames.shape[0],):
                 raise Error(f"{self.path}: {c.size} commands for {frames.shape[0]} frames")
-            if c.dtype.kind not in "iu" or np.any(c < 0) or np.any(c >= self.command_categories):
+            if c.dtype.kind not in "iu" or np.any(c < 0) or np.any(c >= _COMMAND_COUNT):
                 raise Error(f"{self.path}: commands must be integers in "
-                            f"0..{self.command_categories - 1}, not {c!r}")
+                            f"0..{_COMMAND_COUNT - 1}, not {c!r}")
+            # As `alvinn drive` does: a model of 4 categories (made before the lane-change
+            # commands) hears follow-lane for 4 and 5.
+            c = np.where(c < self.command_categories, c, 0)
             arrays["commands"] = c.astype(np.uint8)
         _, a = shared_request("predict", arrays, id=self._id, n=int(frames.shape[0]))
         p = Prediction(a["outputs"], a["probabilities"], a["curvature_per_m"])
