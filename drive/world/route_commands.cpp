@@ -133,17 +133,19 @@ RouteCommand RouteCommands::at(double s_m) const {
 
 RoutePlace RouteCommands::place_at(double s_m, double abs_curvature_per_m) const {
   // The first window (stretch) whose end plus the tail lies after s.
-  auto w = std::upper_bound(windows_.begin(), windows_.end(), s_m, [](double s, const CommandWindow& x) {
-    return s < x.s_end_m + kPlaceTailM;
-  });
+  auto w = std::upper_bound(
+      windows_.begin(), windows_.end(), s_m,
+      [](double s, const CommandWindow& x) { return s < x.s_end_m + kPlaceTailM; });
   if (w != windows_.end() && s_m >= w->s_begin_m) {
-    return w->command == RouteCommand::kStraight ? RoutePlace::kJunctionStraight : RoutePlace::kTurn;
+    return w->command == RouteCommand::kStraight ? RoutePlace::kJunctionStraight
+                                                 : RoutePlace::kTurn;
   }
-  auto c = std::upper_bound(changes_.begin(), changes_.end(), s_m,
-                            [](double s, const LaneChangeStretch& x) { return s < x.s_end_m + kPlaceTailM; });
+  auto c = std::upper_bound(
+      changes_.begin(), changes_.end(), s_m,
+      [](double s, const LaneChangeStretch& x) { return s < x.s_end_m + kPlaceTailM; });
   if (c != changes_.end() && s_m >= c->s_begin_m) return RoutePlace::kLaneChange;
   return std::abs(abs_curvature_per_m) >= kPlaceCurveMinPerM ? RoutePlace::kCurve
-                                                              : RoutePlace::kStraightRoad;
+                                                             : RoutePlace::kStraightRoad;
 }
 
 }  // namespace alvinn::drive

@@ -79,8 +79,8 @@ enum class RoutePlace : std::uint8_t {
   kStraightRoad,      // lane following elsewhere
 };
 inline constexpr int kRoutePlaceCount = 5;
-inline constexpr double kPlaceTailM = 10.0;          // [m]
-inline constexpr double kPlaceCurveMinPerM = 0.01;   // [1/m] radius 100 m or less
+inline constexpr double kPlaceTailM = 10.0;         // [m]
+inline constexpr double kPlaceCurveMinPerM = 0.01;  // [1/m] radius 100 m or less
 
 // "turn", "junction_straight", "lane_change", "curve", "straight_road" ("?" out of range).
 const char* route_place_name(RoutePlace p);

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
-
 #include <string>
 
 #include "drive/episodes/episode_runner.h"
@@ -88,9 +87,9 @@ TEST(InterventionPlaces, OlderResultsReadAsNoPlaceAndTheTextSaysSo) {
   nlohmann::json j = metrics_to_json(m);
   EXPECT_EQ(intervention_places_text(m),
             "turn 1, junction straight 0, lane change 2, curve 0, straight road 0; 1 not placed");
-  for (const char* key : {"interventions_turn", "interventions_junction_straight",
-                          "interventions_lane_change", "interventions_curve",
-                          "interventions_straight_road"}) {
+  for (const char* key :
+       {"interventions_turn", "interventions_junction_straight", "interventions_lane_change",
+        "interventions_curve", "interventions_straight_road"}) {
     ASSERT_TRUE(j.contains(key)) << key;
     j.erase(key);
   }

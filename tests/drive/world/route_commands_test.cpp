@@ -256,7 +256,8 @@ TEST_P(GeneratedLaneChanges, EachChangeOfThePathHasItsCommandAndItsSide) {
         const LaneChangeStretch& c = rc.lane_changes()[i];
         const CommandWindow& cw = rc.change_windows()[i];
         const bool want_left = path_moves_left(rp.path, c.s_begin_m, c.s_end_m);
-        const RouteCommand want = want_left ? RouteCommand::kChangeLeft : RouteCommand::kChangeRight;
+        const RouteCommand want =
+            want_left ? RouteCommand::kChangeLeft : RouteCommand::kChangeRight;
         EXPECT_EQ(cw.command, want) << GetParam() << " seed " << seed << " on " << c.edge;
         EXPECT_EQ(rc.at(0.5 * (c.s_begin_m + c.s_end_m)), want);
         EXPECT_EQ(rc.at(c.s_end_m - 0.05), want);
@@ -278,8 +279,7 @@ TEST_P(GeneratedLaneChanges, EachChangeOfThePathHasItsCommandAndItsSide) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Families, GeneratedLaneChanges,
-                         ::testing::Values("grid:3", "spider:4:lanes=3"),
-                         [](const auto& info) {
+                         ::testing::Values("grid:3", "spider:4:lanes=3"), [](const auto& info) {
                            std::string n = info.param;
                            for (char& c : n)
                              if (c == ':' || c == '=') c = '_';
