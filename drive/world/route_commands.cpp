@@ -36,9 +36,33 @@ const char* route_command_name(std::uint8_t code) {
       return "right";
     case 3:
       return "straight";
+    case 4:
+      return "change_left";
+    case 5:
+      return "change_right";
     default:
       return "?";
   }
+}
+
+const char* route_place_name(RoutePlace p) {
+  switch (p) {
+    case RoutePlace::kTurn:
+      return "turn";
+    case RoutePlace::kJunctionStraight:
+      return "junction_straight";
+    case RoutePlace::kLaneChange:
+      return "lane_change";
+    case RoutePlace::kCurve:
+      return "curve";
+    case RoutePlace::kStraightRoad:
+      return "straight_road";
+  }
+  return "?";
+}
+
+std::uint8_t command_for_categories(std::uint8_t code, int categories) {
+  return code < categories ? code : static_cast<std::uint8_t>(RouteCommand::kFollowLane);
 }
 
 double lane_turn_rad(const LaneGeometry& in, const LaneGeometry& out, double chord_m) {
@@ -57,6 +81,26 @@ RouteCommand command_for_turn(double turn_rad) {
 
 RouteCommands::RouteCommands(const RoadGraph& g, const RoutePath& route) {
   const auto& legs = route.legs;
+  for (const RouteLeg& leg : legs) {
+    if (leg.change_begin_m < 0 || leg.change_end_m <= leg.change_begin_m || !leg.entry_lane ||
+        !leg.exit_lane || leg.entry_lane->index == leg.exit_lane->index) {
+      continue;
+    }
+    LaneChangeStretch c;
+    c.s_begin_m = leg.change_begin_m;
+    c.s_end_m = leg.change_end_m;
+    c.left = leg.exit_lane->index > leg.entry_lane->index;
+    c.lanes = std::abs(leg.exit_lane->index - leg.entry_lane->index);
+    c.edge = leg.edge;
+    changes_.push_back(c);
+    // Its command: from kChangeLeadM before it (not before the edge begins) until it ends.
+    CommandWindow w;
+    w.s_begin_m = std::max(c.s_begin_m - kChangeLeadM, leg.s_begin_m);
+    w.s_end_m = c.s_end_m;
+    w.command = c.left ? RouteCommand::kChangeLeft : RouteCommand::kChangeRight;
+    w.from_edge = w.to_edge = leg.edge;
+    change_windows_.push_back(w);
+  }
   double prev_end_m = 0;  // the previous junction's crossing ends here
   for (std::size_t i = 0; i + 1 < legs.size(); ++i) {
     const RouteLeg& leg = legs[i];
@@ -78,11 +122,30 @@ RouteCommands::RouteCommands(const RoadGraph& g, const RoutePath& route) {
 }
 
 RouteCommand RouteCommands::at(double s_m) const {
-  // The first window that ends after s.
-  auto it = std::upper_bound(windows_.begin(), windows_.end(), s_m,
-                             [](double s, const CommandWindow& w) { return s < w.s_end_m; });
-  if (it == windows_.end() || s_m < it->s_begin_m) return RouteCommand::kFollowLane;
-  return it->command;
+  // The first window (of the junctions', then of the lane changes') that ends after s.
+  for (const std::vector<CommandWindow>* list : {&windows_, &change_windows_}) {
+    auto it = std::upper_bound(list->begin(), list->end(), s_m,
+                               [](double s, const CommandWindow& w) { return s < w.s_end_m; });
+    if (it != list->end() && s_m >= it->s_begin_m) return it->command;
+  }
+  return RouteCommand::kFollowLane;
+}
+
+RoutePlace RouteCommands::place_at(double s_m, double abs_curvature_per_m) const {
+  // The first window (stretch) whose end plus the tail lies after s.
+  auto w = std::upper_bound(
+      windows_.begin(), windows_.end(), s_m,
+      [](double s, const CommandWindow& x) { return s < x.s_end_m + kPlaceTailM; });
+  if (w != windows_.end() && s_m >= w->s_begin_m) {
+    return w->command == RouteCommand::kStraight ? RoutePlace::kJunctionStraight
+                                                 : RoutePlace::kTurn;
+  }
+  auto c = std::upper_bound(
+      changes_.begin(), changes_.end(), s_m,
+      [](double s, const LaneChangeStretch& x) { return s < x.s_end_m + kPlaceTailM; });
+  if (c != changes_.end() && s_m >= c->s_begin_m) return RoutePlace::kLaneChange;
+  return std::abs(abs_curvature_per_m) >= kPlaceCurveMinPerM ? RoutePlace::kCurve
+                                                             : RoutePlace::kStraightRoad;
 }
 
 }  // namespace alvinn::drive
