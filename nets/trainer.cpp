@@ -134,11 +134,11 @@ MetricSum sum_metrics(Model& m, const TrainingSet& set, DataParallel& dp,
     std::iota(b.indices.begin(), b.indices.begin() + r.count, start + r.first);
     set.fill(std::span<const std::size_t>(b.indices.data(), r.count), b.frames.data(),
              b.curvature.data(), b.weights.data());
-    if (m.net.condition_categories() > 0)
+    if (m.net.condition_categories() > 0) {
       set.fill_conditions(std::span<const std::size_t>(b.indices.data(), r.count),
                           ws.condition().data());
-    if (m.net.condition_categories() > 0)
       default_unknown_categories(ws.condition().data(), r.count, m.net.condition_categories());
+    }
     normalise_frames(m.input, b.frames.data(), r.count, ws.input());
     m.net.forward(ws);
     b.loss = head_loss(m, ws, b, r.count, false, n);
@@ -303,11 +303,11 @@ TrainResult train(Model& model, const TrainingSet& train_set, const TrainingSet*
       const std::span<const std::size_t> rows(train_idx.data() + start + part.first + r.first,
                                               r.count);
       train_set.fill(rows, b.frames.data(), b.curvature.data(), b.weights.data());
-      if (model.net.condition_categories() > 0)
+      if (model.net.condition_categories() > 0) {
         train_set.fill_conditions(rows, ws.condition().data());
-      if (model.net.condition_categories() > 0)
         default_unknown_categories(ws.condition().data(), r.count,
                                    model.net.condition_categories());
+      }
       normalise_frames(model.input, b.frames.data(), r.count, ws.input());
       model.net.forward(ws);
       b.loss = head_loss(model, ws, b, r.count, true, n);
