@@ -26,6 +26,26 @@ double time_accelerating(double d, double v, double a, double v_max) {
   return (v_max - v) / a + (d - d_acc) / v_max;
 }
 
+// A vehicle `d` m before its link at speed v [m/s]: its arrival if it sped up (when it moves,
+// or waits near its line and waiting ones count) and, when it moves, at its speed. The
+// speed limit [m/s] is asked for only when needed.
+template <class SpeedLimit>
+void note_approach(LinkStatus& out, const std::string& id, double d, double v,
+                   bool waiting_counts, SpeedLimit speed_limit) {
+  if (v >= kMovingMps || (waiting_counts && d <= kWaitingFoeRangeM)) {
+    const double ta =
+        time_accelerating(std::max(0.0, d), v, kFoeAccelMps2, std::max(speed_limit(), v));
+    out.foe_arrival_accel_s = std::min(out.foe_arrival_accel_s, ta);
+  }
+  if (v < kMovingMps) return;
+  const double t = std::max(0.0, d) / v;
+  if (t < out.foe_arrival_s) {
+    out.foe_arrival_s = t;
+    out.foe_distance_m = d;
+    out.foe_id = id;
+  }
+}
+
 }  // namespace
 
 bool is_stop_signal(char s) { return s == 'r' || s == 'u' || s == 'y'; }
@@ -78,22 +98,11 @@ LinkStatus link_status(const World& world, const std::string& from_lane,
       for (const std::string& id : libsumo::Lane::getLastStepVehicleIDs(lane)) {
         if (id == kEgoId) continue;
         const double d = length - libsumo::Vehicle::getLanePosition(id);
-        const double v = libsumo::Vehicle::getSpeed(id);
         if (d > range_m) continue;
-        if (v >= kMovingMps || (waiting_foes_count && d <= kWaitingFoeRangeM)) {
+        note_approach(out, id, d, libsumo::Vehicle::getSpeed(id), waiting_foes_count, [&] {
           if (v_max < 0) v_max = libsumo::Lane::getMaxSpeed(lane);
-          const double ta = time_accelerating(std::max(0.0, d), v, kFoeAccelMps2, std::max(v_max, v));
-          if (ta < out.foe_arrival_accel_s) {
-            out.foe_arrival_accel_s = ta;
-          }
-        }
-        if (v < kMovingMps) continue;
-        const double t = std::max(0.0, d) / v;
-        if (t < out.foe_arrival_s) {
-          out.foe_arrival_s = t;
-          out.foe_distance_m = d;
-          out.foe_id = id;
-        }
+          return v_max;
+        });
       }
     }
     // Merging: at a give-way line ('m', 's') a vehicle from another road on an unsignalled
@@ -112,20 +121,9 @@ LinkStatus link_status(const World& world, const std::string& from_lane,
           for (const std::string& id : libsumo::Lane::getLastStepVehicleIDs(k.from->id)) {
             if (id == kEgoId) continue;
             const double d = k.from->length_m - libsumo::Vehicle::getLanePosition(id);
-            const double v = libsumo::Vehicle::getSpeed(id);
             if (d > range_m) continue;
-            if (v >= kMovingMps || (waiting_counts && d <= kWaitingFoeRangeM)) {
-              const double ta = time_accelerating(std::max(0.0, d), v, kFoeAccelMps2,
-                                                  std::max(k.from->speed_limit_mps, v));
-              out.foe_arrival_accel_s = std::min(out.foe_arrival_accel_s, ta);
-            }
-            if (v < kMovingMps) continue;
-            const double t = std::max(0.0, d) / v;
-            if (t < out.foe_arrival_s) {
-              out.foe_arrival_s = t;
-              out.foe_distance_m = d;
-              out.foe_id = id;
-            }
+            note_approach(out, id, d, libsumo::Vehicle::getSpeed(id), waiting_counts,
+                          [&] { return k.from->speed_limit_mps; });
           }
         }
       }
