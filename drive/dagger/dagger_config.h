@@ -86,10 +86,10 @@ struct DaggerConfig {
   // Early stop: when the relative L2 change of the parameters falls below this. 0 = off.
   double stop_param_change = 0.0;
 
-  // Architecture of the DAgger learner (nets/arch.h): by default the CNN with one output head
-  // per route command, the lane changes' included (cnn:B=6; measured against cnn:B=4, and
-  // before that cnn:B=4 against cnn:K=4 and cnn, on validation: README).
-  std::string learner = "cnn:B=6";
+  // Architecture of the DAgger learner (nets/arch.h): by default the CNN with the route
+  // command (the lane changes' included) concatenated into its dense layers (cnn:K=6: 1.41
+  // int/km on validation against cnn:B=6's 2.46 in the full experiment; README).
+  std::string learner = "cnn:K=6";
   // Steering bins of the labels and of every fresh model: a name of bin_layout_named
   // (common/steering_bins.h): "default" (30 uniform bins to ±0.03 1/m) or "junction".
   std::string bins = "junction";

@@ -24,7 +24,7 @@ std::string error_of(const std::string& text) {
 TEST(DaggerConfig, EmptyTextGivesTheValidDefaults) {
   const DaggerConfig c = parse_dagger_config("", "empty.toml");
   EXPECT_TRUE(dagger_config_problems(c).empty());
-  EXPECT_EQ(c.learner, "cnn:B=6");
+  EXPECT_EQ(c.learner, "cnn:K=6");
   EXPECT_EQ(c.episodes_per_iteration, 2);
   EXPECT_EQ(c.mlp, "mlp:K=6");
   EXPECT_EQ(c.beta.kind, BetaKind::kIndicator);
