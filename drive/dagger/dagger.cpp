@@ -191,14 +191,34 @@ class Experiment {
             t.validation, t.heldout};
   }
 
-  // ALVINN's MLP trained on DAgger's final aggregate (`labels` of them).
+  // ALVINN's MLP trained on DAgger's final aggregate (`labels` of them), then on its own
+  // DAgger rounds' data too (mlp_dagger_iterations).
   PolicyResult mlp(const std::vector<fs::path>& aggregate, std::size_t labels) {
     const PolicyFiles files = run_.baseline("mlp");
     fs::create_directories(files.dir);
     std::fprintf(stderr, "=== ALVINN MLP (%s) on the DAgger aggregate ===\n", c_.mlp.c_str());
-    const Trained t = train_and_evaluate(
-        aggregate, spec(c_.mlp, c_.mlp_epochs, c_.mlp_learning_rate, c_.mlp_pixel_normalisation),
-        files, "MLP");
+    const TrainSpec s =
+        spec(c_.mlp, c_.mlp_epochs, c_.mlp_learning_rate, c_.mlp_pixel_normalisation);
+    // The MLP's own DAgger rounds: round j's model (trained on the aggregate and the data of
+    // rounds < j) drives, the expert labels, and the next model adds that data.
+    std::vector<fs::path> data = aggregate;
+    for (int j = 0; j < c_.mlp_dagger_iterations; ++j) {
+      char name[32];
+      std::snprintf(name, sizeof name, "round_%02d", j);
+      const PolicyFiles round{files.dir / name};
+      const std::string tag = std::string("MLP ") + name;
+      fs::create_directories(round.dir);
+      if (!fs::exists(round.model())) train_on_datasets(data, s, round.model(), tag);
+      // Iteration numbers past DAgger's own: seeds and episode files of their own.
+      const int it = c_.iterations + j;
+      std::fprintf(stderr, "=== %s: the MLP drives (beta 0), the expert labels ===\n",
+                   tag.c_str());
+      record(round.dir / "data", plan(it, c_.episodes_per_iteration), tag,
+             round.model().string(), 0.0, it, false);
+      labels += count_labels(round.dir / "data", false);
+      data.push_back(round.dir / "data");
+    }
+    const Trained t = train_and_evaluate(data, s, files, "MLP");
     return {"DAgger " + c_.mlp, "mlp/model.alv", labels, t.validation, t.heldout};
   }
 

@@ -98,6 +98,9 @@ const Key kKeys[] = {
      "per-pixel input standardisation of the learner and the baselines"},
     {"training", "mlp_pixel_normalisation", ALVINN_MEMBER(bool, c.mlp_pixel_normalisation),
      Range::any(), "per-pixel input standardisation of the MLP"},
+    {"training", "mlp_dagger_iterations", ALVINN_MEMBER(int, c.mlp_dagger_iterations),
+     Range::integers(0, 10),
+     "DAgger rounds of the MLP itself after the aggregate (it drives, the expert labels)"},
     {"training", "over_ranks", ALVINN_MEMBER(bool, c.train_over_ranks), Range::any(),
      "under mpirun: each rank trains a fixed part of every batch (else every rank the whole); "
      "the models then depend on the number of ranks (docs/SCALING.md)"},

@@ -114,6 +114,12 @@ struct DaggerConfig {
   // for the learner and the baselines, and for ALVINN's MLP.
   bool pixel_normalisation = false;
   bool mlp_pixel_normalisation = true;
+  // DAgger rounds of the MLP itself after its training on the final aggregate (0 = none):
+  // in each the MLP drives (beta = 0) per_iteration episodes per training scenario on fresh
+  // seeds, the expert labels every frame, and the MLP is trained again (fresh) on the
+  // aggregate plus all of its own data. The aggregate holds the states the CNN visited, not
+  // the states the MLP's own mistakes lead to.
+  int mlp_dagger_iterations = 0;
   // Under mpirun -np N > 1: train data-parallel over the ranks (nets::TrainConfig::ranks),
   // each a fixed part of every batch; off: every rank trains the whole batch, and the models
   // are the single process's bit for bit.

@@ -275,6 +275,39 @@ TEST_F(DaggerCommand, FinishedRunIsNotOverwrittenAndResumeReprintsIt) {
   EXPECT_NE(resumed.output.find("DAgger cnn"), std::string::npos) << resumed.output;
 }
 
+// The MLP's own DAgger round (mlp_dagger_iterations): on the finished tiny run's iterations
+// (copied, then resumed with the MLP switched on), the round's model drives with beta = 0,
+// the expert labels, and the final MLP trains on the aggregate plus the round's episodes.
+TEST_F(DaggerCommand, MlpDaggerRoundDrivesItselfAndTrainsOnItsOwnEpisodesToo) {
+  const fs::path run = root_ / "mlp-round";
+  fs::create_directories(run);
+  for (const char* it : {"iter_00", "iter_01"})
+    fs::copy(root_ / "full" / it, run / it, fs::copy_options::recursive);
+  std::string config = std::string("# alvinn dagger experiment (test)\n") + kTinyConfig;
+  const std::string off = "mlp = \"\"\n";
+  ASSERT_NE(config.find(off), std::string::npos);
+  config.replace(config.find(off), off.size(),
+                 "mlp = \"mlp:K=6,B=6\"\nmlp_epochs = 2\nmlp_dagger_iterations = 1\n");
+  write(run / "config.toml", config);
+  const Result r = run_resume(run);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const fs::path round = run / "mlp" / "round_00";
+  EXPECT_TRUE(fs::exists(round / "model.alv"));
+  EXPECT_TRUE(fs::exists(run / "mlp" / "model.alv"));
+  const auto m = alvinn::datasets::read_manifest(round / "data");
+  ASSERT_EQ(m.episodes.size(), 2u);  // per_iteration episodes on the one training scenario
+  for (const auto& me : m.episodes) {
+    const auto e = alvinn::datasets::read_episode_file(round / "data" / me.file);
+    EXPECT_EQ(e.dagger_iteration, 2);  // numbered after DAgger's own two iterations
+    EXPECT_EQ(e.beta, 0.0);
+    for (std::size_t i = 0; i < e.steps(); ++i) EXPECT_EQ(e.driver_is_expert[i], 0);
+  }
+  // The final MLP saw DAgger's 4 episodes and the round's 2.
+  std::ifstream train(run / "mlp" / "train.json");
+  const std::string json(std::istreambuf_iterator<char>(train), {});
+  EXPECT_NE(json.find("\"episodes\": 6"), std::string::npos) << json;
+}
+
 TEST_F(DaggerCommand, BadConfigFailsListingEveryProblem) {
   write(root_ / "bad.toml",
         "[run]\nworkers = 0\n[dagger]\nbeta = 'often'\n[training]\nepochs = -3\n");
