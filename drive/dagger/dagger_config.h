@@ -94,8 +94,10 @@ struct DaggerConfig {
   // (common/steering_bins.h): "default" (30 uniform bins to ±0.03 1/m) or "junction".
   std::string bins = "junction";
   // ALVINN's MLP (5 hidden units) with the route command (the lane changes' included), trained
-  // on the final aggregate ("" = none). mlp:K=6 was measured against mlp:K=4: README.
-  std::string mlp = "mlp:K=6";
+  // on the final aggregate ("" = none): mlp:K=6,B=6, the command both into the 5 hidden units
+  // and choosing one output layer per command (the hidden layer stays 5 units); measured
+  // against mlp:K=6 (which had beaten mlp:K=4) in README "How the default was chosen".
+  std::string mlp = "mlp:K=6,B=6";
   int epochs = 8;  // training epochs (the first training; warm starts too)
   int mlp_epochs = 30;
   int batch = 64;

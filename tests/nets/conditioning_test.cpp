@@ -354,7 +354,7 @@ InMemoryTrainingSet six_category_set(int samples, std::uint64_t seed) {
 
 TEST(ConditionTraining, ASixCategoryNetworkSteersTheWayItsLaneChangeSays) {
   const InMemoryTrainingSet train_set = six_category_set(768, 1), val = six_category_set(128, 2);
-  for (const char* arch : {"mlp:K=6", "cnn:K=6", "cnn:B=6"}) {
+  for (const char* arch : {"mlp:K=6", "mlp:K=6,B=6", "cnn:K=6", "cnn:B=6"}) {
     Model m = make_model(arch, HeadKind::kBins, BinLayout{}, InputSpec{}, 7, arch);
     ASSERT_EQ(m.net.condition_categories(), 6) << arch;
     TrainConfig c;

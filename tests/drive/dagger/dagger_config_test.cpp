@@ -26,7 +26,7 @@ TEST(DaggerConfig, EmptyTextGivesTheValidDefaults) {
   EXPECT_TRUE(dagger_config_problems(c).empty());
   EXPECT_EQ(c.learner, "cnn:K=6");
   EXPECT_EQ(c.episodes_per_iteration, 2);
-  EXPECT_EQ(c.mlp, "mlp:K=6");
+  EXPECT_EQ(c.mlp, "mlp:K=6,B=6");
   EXPECT_EQ(c.beta.kind, BetaKind::kIndicator);
   EXPECT_FALSE(c.train_scenarios.empty());
 }
