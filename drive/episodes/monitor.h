@@ -50,7 +50,9 @@ struct EpisodeMetrics {
   std::int64_t steps = 0;
   std::int64_t expert_steps = 0;    // steps driven by the expert
   double sum_traffic_vehicles = 0;  // traffic vehicles present, summed over steps
-  double min_leader_gap_m = 1e9;    // [m] closest bumper-to-bumper gap to a leader in our lane
+  // [m] closest bumper-to-bumper gap to a leader in our lane; negative = the bodies overlapped
+  // along the lane (a car cutting in beside the ego, or a collision)
+  double min_leader_gap_m = 1e9;
 
   // Infractions in the CARLA leaderboard's sense (docs/SCORING.md), counted by the runner.
   int red_lights = 0;       // the front crossed a stop line while its light was red

@@ -127,10 +127,10 @@ EpisodeMetrics metrics_from_json(const json& j) {
 
 namespace {
 
-// One field of metrics_from_json_checked: a number in [0, max] (whole when `whole`).
+// One field of metrics_from_json_checked: a number in [lo, max] (whole when `whole`).
 template <class T>
 void checked_field(const json& j, const char* key, T& out, double max, bool whole, bool required,
-                   const std::string& where, Problems& p) {
+                   const std::string& where, Problems& p, double lo = 0) {
   if (!j.is_object() || !j.contains(key)) {
     if (required) p.add(where + "." + key + ": missing");
     return;
@@ -138,9 +138,10 @@ void checked_field(const json& j, const char* key, T& out, double max, bool whol
   const json& v = j.at(key);
   const bool kind = whole ? v.is_number_integer() : v.is_number();
   const double d = v.is_number() ? v.get<double>() : -1;
-  if (!kind || !(d >= 0 && d <= max)) {
+  if (!kind || !(d >= lo && d <= max)) {
     p.add(where + "." + key + ": " + v.dump() + " is not " +
-          (whole ? "a whole number" : "a number") + " in [0, " +
+          (whole ? "a whole number" : "a number") + " in [" +
+          std::to_string(static_cast<long long>(lo)) + ", " +
           std::to_string(static_cast<long long>(max)) + "]");
     return;
   }
@@ -162,7 +163,9 @@ EpisodeMetrics metrics_from_json_checked(const json& j, const std::string& where
   checked_field(j, "steps", m.steps, kBig, true, true, where, p);
   checked_field(j, "expert_steps", m.expert_steps, kBig, true, true, where, p);
   checked_field(j, "sum_traffic_vehicles", m.sum_traffic_vehicles, kBig, false, false, where, p);
-  checked_field(j, "min_leader_gap_m", m.min_leader_gap_m, kBig, false, false, where, p);
+  // Negative when a leader's body overlapped the ego's along the lane (a car cutting in
+  // beside it, or a collision): a real value, not a broken file.
+  checked_field(j, "min_leader_gap_m", m.min_leader_gap_m, kBig, false, false, where, p, -kBig);
   // Optional (results files written before they existed): absent means none.
   checked_field(j, "red_lights", m.red_lights, 1e9, true, false, where, p);
   checked_field(j, "yield_failures", m.yield_failures, 1e9, true, false, where, p);

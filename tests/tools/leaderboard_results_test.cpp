@@ -50,6 +50,20 @@ TEST(Results, WrittenFileIsAcceptedWithScoresRederived) {
   EXPECT_EQ(e.scenarios[0].id, "oval");
 }
 
+// A leader whose body overlapped the ego's along the lane (a car cutting in beside it) gives
+// a negative closest gap: a measurement, and the board must take it (it rejected the MLP
+// baseline's file of 2026-12-22 with -4.05 m).
+TEST(Results, ANegativeClosestLeaderGapIsAccepted) {
+  TempDir dir;
+  auto outcomes = synthetic_outcomes(tiny(), 0, 0);
+  outcomes[0].result.metrics.min_leader_gap_m = -4.05;
+  const std::string path = dir / "cut-in.json";
+  write_text(path, results_json(tiny(), {"cut-in", "expert", "", ""}, outcomes, 1,
+                                "2026-01-01T00:00:00Z"));
+  const Entry e = read_results(path, tiny());
+  ASSERT_TRUE(e.accepted()) << e.problems.front();
+}
+
 TEST(Results, HandEditedNumberIsRejected) {
   TempDir dir;
   const std::string path = write_results(dir, "a", tiny(), 1, 0);
