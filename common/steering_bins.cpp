@@ -60,15 +60,25 @@ BinLayout junction_bin_layout() {
   return l;
 }
 
+BinLayout turns_bin_layout() {
+  BinLayout l;
+  l.count = 46;
+  l.kappa_max_per_m = 0.2f;
+  l.warp_knee_per_m = 0.0125f;
+  return l;
+}
+
 std::optional<BinLayout> bin_layout_named(std::string_view name) {
   if (name == "default") return BinLayout{};
   if (name == "junction") return junction_bin_layout();
+  if (name == "turns") return turns_bin_layout();
   return std::nullopt;
 }
 
 const char* bin_layout_name(const BinLayout& layout) {
   if (layout == BinLayout{}) return "default";
   if (layout == junction_bin_layout()) return "junction";
+  if (layout == turns_bin_layout()) return "turns";
   return "";
 }
 

@@ -78,11 +78,21 @@ struct BinLayout {
 // σ = √5 bins (see the header comment).
 BinLayout junction_bin_layout();
 
-// A named layout: "default" (BinLayout{}) or "junction" (junction_bin_layout()); nullopt for
-// any other name.
+// The layout for the tightest turns a car can drive: 46 bins to ±0.2 1/m (5 m radius, the
+// vehicle's limit, drive/episodes/vehicle.h), warp knee 0.0125 1/m, σ = √5 bins. The
+// junction layout stops at an 8 m radius, but the planned path turns down to 7 m (right turns
+// at small junctions; route_path.cpp's kMinTurnRadiusM) and the expert's labels there reach
+// 0.15 1/m and more: a learner on the junction bins cannot steer that hard and leaves such a
+// turn on its outside (README "Steering bins for junction turns"). Six bins more keep the
+// junction layout's widths within 0.3 % everywhere inside ±0.125 (0.00193 1/m per bin at
+// straight ahead, finer than the default's 0.00207).
+BinLayout turns_bin_layout();
+
+// A named layout: "default" (BinLayout{}), "junction" (junction_bin_layout()) or "turns"
+// (turns_bin_layout()); nullopt for any other name.
 std::optional<BinLayout> bin_layout_named(std::string_view name);
 
-// "default", "junction", or "" for a layout that is neither.
+// "default", "junction", "turns", or "" for a layout that is none of them.
 const char* bin_layout_name(const BinLayout& layout);
 
 }  // namespace alvinn

@@ -50,7 +50,7 @@ void run_collect(const CollectArgs& a) {
   problems.need(!expert || a.beta < 0 || a.beta >= 1, "--beta < 1 needs a model as --policy");
   const std::optional<BinLayout> bins = bin_layout_named(a.bin_layout);
   problems.need(bins.has_value(),
-                "--bin-layout '" + a.bin_layout + "': expected default or junction");
+                "--bin-layout '" + a.bin_layout + "': expected default, junction or turns");
   problems.throw_if_any("alvinn collect");
   // Under MPI ranks: rank 0 writes a.out, the others a replica of it (tools/mpi/rank_folders.h).
   const std::string out = rank_local_path(a.out);
@@ -105,7 +105,8 @@ void register_collect(CLI::App& app) {
                     "Also render recovery views (shifted +-0.6 m, rotated +-6 deg) every 4th step");
   cmd->add_option("--bin-layout", a->bin_layout,
                   "Steering bins of the labels when the expert drives alone: default (30 to "
-                  "+-0.03 1/m) or junction (40 to +-0.125 1/m, warped; a model's own bins win)");
+                  "+-0.03 1/m), junction (40 to +-0.125 1/m, warped) or turns (46 to +-0.2 1/m, "
+                  "warped; a model's own bins win)");
   cmd->callback([a] { run_collect(*a); });
 }
 

@@ -334,7 +334,8 @@ void register_train(CLI::App &app) {
       ->check(in_range(Range{0, kMaxBins, true, false, false}));
   cmd->add_option("--bin-warp", o->bin_warp,
                   "Knee of the asinh bin spacing [1/m], 0 = uniform (common/steering_bins.h; "
-                  "the junction layout: --bins 40 --kappa-max 0.125 --bin-warp 0.0125)")
+                  "the junction layout: --bins 40 --kappa-max 0.125 --bin-warp 0.0125; turns: "
+                  "--bins 46 --kappa-max 0.2 --bin-warp 0.0125)")
       ->check(in_range(Range::closed(0, 1)));
   cmd->add_flag("--demo", o->demo,
                 "Train mlp and cnn on the synthetic road and show the result");

@@ -73,7 +73,7 @@ const Key kKeys[] = {
     {"training", "learner", ALVINN_MEMBER(std::string, c.learner), Range::any(),
      "architecture of the DAgger learner (nets/arch.h)"},
     {"training", "bins", ALVINN_MEMBER(std::string, c.bins), Range::any(),
-     "steering bins of labels and fresh models: default or junction"},
+     "steering bins of labels and fresh models: default, junction or turns"},
     {"training", "mlp", ALVINN_MEMBER(std::string, c.mlp), Range::any(),
      "ALVINN's MLP, trained on the final aggregate (\"\" = none)"},
     {"training", "epochs", ALVINN_MEMBER(int, c.epochs), Range::integers(1, 1000),
@@ -251,7 +251,7 @@ std::vector<std::string> dagger_config_problems(const DaggerConfig& c) {
   }
   p.need(!c.learner.empty(), "training.learner must name an architecture");
   p.need(bin_layout_named(c.bins).has_value(),
-         "training.bins '" + c.bins + "': expected default or junction");
+         "training.bins '" + c.bins + "': expected default, junction or turns");
   p.need(c.recovery.shift_m.size() == c.recovery.yaw_deg.size(),
          "recovery.shift_m and recovery.yaw_deg must have the same length (one view each)");
   p.need(!c.baseline_bc_recovery || !c.recovery.shift_m.empty(),

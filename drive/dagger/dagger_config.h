@@ -91,7 +91,8 @@ struct DaggerConfig {
   // int/km on validation against cnn:B=6's 2.46 in the full experiment; README).
   std::string learner = "cnn:K=6";
   // Steering bins of the labels and of every fresh model: a name of bin_layout_named
-  // (common/steering_bins.h): "default" (30 uniform bins to ±0.03 1/m) or "junction".
+  // (common/steering_bins.h): "default" (30 uniform bins to ±0.03 1/m), "junction" (40 warped
+  // bins to ±0.125 1/m) or "turns" (46 warped bins to ±0.2 1/m, the car's turning limit).
   std::string bins = "junction";
   // ALVINN's MLP (5 hidden units) with the route command (the lane changes' included), trained
   // on the final aggregate ("" = none). mlp:K=6 was measured against mlp:K=4: README.

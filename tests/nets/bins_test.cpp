@@ -183,6 +183,44 @@ TEST(Bins, JunctionLayoutCoversTurnsAndKeepsTheStraightResolution) {
   EXPECT_LT(rt.max_bins, 0.01);
 }
 
+// The turns layout reaches the car's turning limit (the planned path turns down to 7 m,
+// 0.143 1/m, beyond the junction layout's 0.125) and keeps the junction layout's resolution
+// inside ±0.125; decoding stays as exact over the whole ±0.2.
+TEST(Bins, TurnsLayoutReachesTheCarsLimitAndKeepsTheJunctionResolution) {
+  const BinLayout turns = turns_bin_layout(), junction = junction_bin_layout(), old_layout;
+  ASSERT_TRUE(turns.valid());
+  EXPECT_STREQ(bin_layout_name(turns), "turns");
+  EXPECT_EQ(bin_layout_named("turns"), turns);
+  EXPECT_NE(turns, junction);
+  EXPECT_GE(turns.kappa_max_per_m, 0.2f);  // VehicleParams::max_curvature_per_m
+  EXPECT_LE(turns.spacing_per_m(), old_layout.spacing_per_m());
+  for (float k : {0.0f, 0.01f, 0.017f, 0.03f, 0.05f, 0.1f, 0.125f}) {
+    EXPECT_NEAR(turns.width_at_per_m(k), junction.width_at_per_m(k),
+                0.003 * junction.width_at_per_m(k))
+        << k;
+  }
+  // A 7 m turn's label is inside the range (not clamped), and the decoded curvature is the
+  // label, where the junction layout decodes it at its edge.
+  std::vector<float> hump(turns.count), hump_j(junction.count);
+  for (float k : {0.143f, 0.15f, 0.18f, -0.15f}) {
+    encode_bins(turns, k, hump);
+    EXPECT_NEAR(decode_bins(turns, hump, BinDecode::kGaussianFit), k, 1e-4) << k;
+    encode_bins(junction, k, hump_j);
+    EXPECT_GT(std::abs(decode_bins(junction, hump_j, BinDecode::kGaussianFit) - k), 0.015) << k;
+  }
+  double worst = 0;
+  for (int i = 0; i <= 4000; ++i) {
+    const float k = -0.2f + 0.4f * i / 4000;
+    encode_bins(turns, k, hump);
+    worst = std::max(worst, double(std::abs(decode_bins(turns, hump, BinDecode::kGaussianFit) - k)));
+  }
+  std::printf("turns layout: width at 0 %.5f, at 0.125 %.5f, at 0.2 %.5f [1/m per bin]; "
+              "round trip max %.2e 1/m over +-0.2\n",
+              turns.width_at_per_m(0), turns.width_at_per_m(0.125f), turns.width_at_per_m(0.2f),
+              worst);
+  EXPECT_LT(worst, 1e-4);
+}
+
 TEST(Bins, GaussianFitFallsBackOnAFlatOutput) {
   BinLayout l;
   std::vector<float> flat(l.count, 1.0f / l.count);

@@ -98,6 +98,17 @@ TEST(DaggerConfig, BadConfigListsEveryProblemAtOnce) {
   }
 }
 
+TEST(DaggerConfig, EveryNamedBinLayoutIsAcceptedAndNamedInTheError) {
+  for (const char* name : {"default", "junction", "turns"}) {
+    const DaggerConfig c =
+        parse_dagger_config(std::string("[training]\nbins = '") + name + "'\n", "bins.toml");
+    EXPECT_EQ(c.bins, name);
+    EXPECT_TRUE(dagger_config_problems(c).empty()) << name;
+  }
+  const std::string msg = error_of("[training]\nbins = 'tight'\n");
+  EXPECT_NE(msg.find("expected default, junction or turns"), std::string::npos) << msg;
+}
+
 TEST(DaggerConfig, ScenarioBothTrainedAndHeldOutIsRejected) {
   const std::string msg = error_of("[scenarios]\ntrain = ['oval']\nheldout = ['oval']\n");
   EXPECT_NE(msg.find("both trained on and held out"), std::string::npos) << msg;
