@@ -89,6 +89,24 @@ void balance(SampleSet& s, int bins_n, double max_weight) {
   for (float& w : s.weight) w = float(w * scale);
 }
 
+// Multiplies every weight by the inverse frequency of its sample's command (clipped), so that
+// each command present carries the same total weight before the clip; mean 1 afterwards.
+void balance_commands(SampleSet& s, double max_weight) {
+  if (s.size() == 0) return;
+  std::vector<double> count(256, 0.0);
+  for (uint8_t c : s.command) count[c] += 1;
+  const double present =
+      double(std::count_if(count.begin(), count.end(), [](double c) { return c > 0; }));
+  double sum = 0;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const double w = double(s.size()) / (present * count[s.command[i]]);
+    s.weight[i] = float(double(s.weight[i]) * std::min(w, max_weight));
+    sum += s.weight[i];
+  }
+  const double scale = double(s.size()) / sum;
+  for (float& w : s.weight) w = float(w * scale);
+}
+
 // Last component of a folder path ("runs/a/iter_0/" -> "iter_0").
 std::string folder_name(const fs::path& dir) {
   fs::path p = dir.lexically_normal();
@@ -186,6 +204,10 @@ TrainingData load_training_data(const std::vector<fs::path>& dirs, const Trainin
   if (o.balance == Balance::kInverseBinFrequency) {
     balance(data.train, data.bins.count, o.max_weight);
     balance(data.validation, data.bins.count, o.max_weight);
+  }
+  if (o.balance_commands) {
+    balance_commands(data.train, o.max_weight);
+    balance_commands(data.validation, o.max_weight);
   }
   return data;
 }

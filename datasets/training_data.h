@@ -28,6 +28,10 @@ struct TrainingOptions {
   bool include_recovery = false;     // add the recovery views as samples
   bool mirror = false;               // add left-right mirrored copies (negated label)
   Balance balance = Balance::kNone;
+  // Also weight by route command (Codevilla et al. 2018): each command present gets the same
+  // total weight (its samples ∝ 1 / its frequency, clipped at max_weight), multiplied into the
+  // bin weights; mean 1 over the set. Lane changes are ~7 % of a DAgger aggregate's frames.
+  bool balance_commands = false;
   double max_weight = 10.0;  // clip of the inverse-frequency weights
 };
 

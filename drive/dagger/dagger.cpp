@@ -279,6 +279,7 @@ class Experiment {
     s.seed = c_.seed;
     s.validation_fraction = c_.validation_fraction;
     s.balance = c_.balance;
+    s.balance_commands = c_.balance_commands;
     s.mirror = c_.mirror;
     s.bins = *bin_layout_named(c_.bins);
     return s;

@@ -92,6 +92,8 @@ const Key kKeys[] = {
      Range::half_open(0, 1), "share of episodes held out of training (by episode)"},
     {"training", "balance", ALVINN_MEMBER(bool, c.balance), Range::any(),
      "inverse bin-frequency sample weights"},
+    {"training", "balance_commands", ALVINN_MEMBER(bool, c.balance_commands), Range::any(),
+     "route-command sample weights (every command the same total weight)"},
     {"training", "mirror", ALVINN_MEMBER(bool, c.mirror), Range::any(),
      "add left-right mirrored copies"},
     {"training", "pixel_normalisation", ALVINN_MEMBER(bool, c.pixel_normalisation), Range::any(),

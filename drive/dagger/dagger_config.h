@@ -108,6 +108,9 @@ struct DaggerConfig {
   double mlp_learning_rate = 3e-3;
   double validation_fraction = 0.2;  // share of episodes held out of training (by episode)
   bool balance = false;              // inverse bin-frequency sample weights
+  // Route-command sample weights: every command the same total weight (Codevilla et al.;
+  // datasets::TrainingOptions::balance_commands).
+  bool balance_commands = false;
   // Add left-right mirrored copies (a left curve seen as a right one; the dashed line on the
   // other side).
   bool mirror = true;

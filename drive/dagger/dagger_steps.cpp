@@ -60,6 +60,7 @@ TrainSummary train_on_datasets(const std::vector<fs::path>& data, const TrainSpe
   to.include_recovery = spec.include_recovery;
   to.mirror = spec.mirror;
   to.balance = spec.balance ? datasets::Balance::kInverseBinFrequency : datasets::Balance::kNone;
+  to.balance_commands = spec.balance_commands;
   DatasetTrainingInput in = load_dataset_training_input(data, to);
   nets::Model model = initial_model(spec, in.train->frame_shape());
   if (spec.warm_start.empty() && spec.pixel_normalisation) {

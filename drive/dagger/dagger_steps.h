@@ -27,6 +27,7 @@ struct TrainSpec {
   double validation_fraction = 0.2;
   bool include_recovery = false;
   bool balance = false;
+  bool balance_commands = false;  // route-command sample weights (datasets::TrainingOptions)
   bool mirror = false;
   // Fit a per-pixel input standardisation on the training frames (fresh models only; a warm
   // start keeps the model's own).

@@ -133,6 +133,40 @@ TEST(TrainingSet, InverseFrequencyBalancingEqualisesBins) {
   EXPECT_LT(curves, 70);
 }
 
+TEST(TrainingSet, CommandBalancingGivesEveryCommandTheSameWeight) {
+  TempDir dir;
+  DatasetWriter w(dir.path() / "d");
+  Episode e = make_episode(0, 1, false);
+  std::vector<uint8_t> frame(e.frame_bytes(), 1);
+  for (int i = 0; i < 100; ++i) {
+    Step s;
+    // 80 % follow-lane, 15 % turn left, 5 % change lane right; the bins repeat across them.
+    s.command = i < 80 ? kCommandFollowLane : i < 95 ? kCommandLeft : kCommandChangeRight;
+    s.expert_bin = i % 2 ? 15 : 14;
+    e.append(s, frame);
+  }
+  w.add(e);
+  TrainingOptions o;
+  o.validation_fraction = 0;
+  o.mirror = true;  // a mirrored left turn is a right turn: five commands present
+  const TrainingData plain = load_training_data({dir.path() / "d"}, o);
+  o.balance_commands = true;
+  const TrainingData d = load_training_data({dir.path() / "d"}, o);
+  ASSERT_EQ(d.train.size(), 200u);
+  double by[kCommandCount] = {}, total = 0;
+  for (size_t i = 0; i < d.train.size(); ++i) {
+    by[d.train.command[i]] += d.train.weight[i];
+    total += d.train.weight[i];
+    EXPECT_EQ(plain.train.weight[i], 1.0f);
+  }
+  EXPECT_NEAR(total / double(d.train.size()), 1.0, 1e-5);
+  for (uint8_t c : {kCommandFollowLane, kCommandLeft, kCommandRight, kCommandChangeLeft,
+                    kCommandChangeRight}) {
+    EXPECT_NEAR(by[c], total / 5, 1e-3 * total) << int(c);
+  }
+  EXPECT_EQ(by[kCommandStraight], 0.0);
+}
+
 TEST(TrainingSet, MismatchedGeometryOrCorruptEpisodeNamesTheFile) {
   TempDir dir;
   DatasetWriter w(dir.path() / "d");
