@@ -50,11 +50,15 @@ void append_mirrored(SampleSet& s, const uint8_t* frame, double curvature, int32
   s.episode.push_back(episode);
 }
 
+bool mirror_this(const TrainingOptions& o, uint8_t command) {
+  return o.mirror && (o.mirror_turns || (command != kCommandLeft && command != kCommandRight));
+}
+
 void add_episode(SampleSet& s, const Episode& e, int32_t index, const TrainingOptions& o) {
   for (size_t i = 0; i < e.steps(); ++i) {
     const uint8_t c = e.command(i);
     append_sample(s, e.frame(i), e.expert_curvature_per_m[i], e.expert_bin[i], index, c);
-    if (o.mirror)
+    if (mirror_this(o, c))
       append_mirrored(s, e.frame(i), e.expert_curvature_per_m[i], e.expert_bin[i], index,
                       e.bins.count, c);
   }
@@ -66,7 +70,7 @@ void add_episode(SampleSet& s, const Episode& e, int32_t index, const TrainingOp
     const size_t at = static_cast<size_t>(rv.source_step[i]);
     const uint8_t c = at < e.steps() ? e.command(at) : kCommandFollowLane;
     append_sample(s, f, rv.expert_curvature_per_m[i], rv.expert_bin[i], index, c);
-    if (o.mirror)
+    if (mirror_this(o, c))
       append_mirrored(s, f, rv.expert_curvature_per_m[i], rv.expert_bin[i], index, e.bins.count,
                       c);
   }

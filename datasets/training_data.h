@@ -27,6 +27,11 @@ struct TrainingOptions {
   uint64_t split_seed = 1;           // seed of the episode split
   bool include_recovery = false;     // add the recovery views as samples
   bool mirror = false;               // add left-right mirrored copies (negated label)
+  // With mirror: mirror the frames of junction turns too (commands left and right). In
+  // right-hand traffic the two turns differ (a right turn is tight, ~7 m, a left one wide,
+  // ~11 m), so a mirrored right turn teaches the left-turn command a tighter arc than the
+  // left turns' own and the other way round; false keeps them out of the mirrored copies.
+  bool mirror_turns = true;
   Balance balance = Balance::kNone;
   // Also weight by route command (Codevilla et al. 2018): each command present gets the same
   // total weight (its samples ∝ 1 / its frequency, clipped at max_weight), multiplied into the

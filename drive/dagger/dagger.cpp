@@ -281,6 +281,7 @@ class Experiment {
     s.balance = c_.balance;
     s.balance_commands = c_.balance_commands;
     s.mirror = c_.mirror;
+    s.mirror_turns = c_.mirror_turns;
     s.bins = *bin_layout_named(c_.bins);
     return s;
   }

@@ -96,6 +96,8 @@ const Key kKeys[] = {
      "route-command sample weights (every command the same total weight)"},
     {"training", "mirror", ALVINN_MEMBER(bool, c.mirror), Range::any(),
      "add left-right mirrored copies"},
+    {"training", "mirror_turns", ALVINN_MEMBER(bool, c.mirror_turns), Range::any(),
+     "with mirror: mirror the junction turns' frames too (left and right commands)"},
     {"training", "pixel_normalisation", ALVINN_MEMBER(bool, c.pixel_normalisation), Range::any(),
      "per-pixel input standardisation of the learner and the baselines"},
     {"training", "mlp_pixel_normalisation", ALVINN_MEMBER(bool, c.mlp_pixel_normalisation),

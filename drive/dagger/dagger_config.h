@@ -114,6 +114,9 @@ struct DaggerConfig {
   // Add left-right mirrored copies (a left curve seen as a right one; the dashed line on the
   // other side).
   bool mirror = true;
+  // With mirror: mirror the junction turns' frames too (datasets::TrainingOptions::mirror_turns:
+  // a mirrored tight right turn teaches the left-turn command a too tight arc).
+  bool mirror_turns = true;
   // Per-pixel input standardisation (nets/input_normalisation.h) of freshly trained models:
   // for the learner and the baselines, and for ALVINN's MLP.
   bool pixel_normalisation = false;

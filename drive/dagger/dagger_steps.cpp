@@ -59,6 +59,7 @@ TrainSummary train_on_datasets(const std::vector<fs::path>& data, const TrainSpe
   to.split_seed = spec.seed;
   to.include_recovery = spec.include_recovery;
   to.mirror = spec.mirror;
+  to.mirror_turns = spec.mirror_turns;
   to.balance = spec.balance ? datasets::Balance::kInverseBinFrequency : datasets::Balance::kNone;
   to.balance_commands = spec.balance_commands;
   DatasetTrainingInput in = load_dataset_training_input(data, to);

@@ -29,6 +29,7 @@ struct TrainSpec {
   bool balance = false;
   bool balance_commands = false;  // route-command sample weights (datasets::TrainingOptions)
   bool mirror = false;
+  bool mirror_turns = true;  // datasets::TrainingOptions::mirror_turns
   // Fit a per-pixel input standardisation on the training frames (fresh models only; a warm
   // start keeps the model's own).
   bool pixel_normalisation = false;

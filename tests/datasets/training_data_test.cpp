@@ -167,6 +167,42 @@ TEST(TrainingSet, CommandBalancingGivesEveryCommandTheSameWeight) {
   EXPECT_EQ(by[kCommandStraight], 0.0);
 }
 
+TEST(TrainingSet, TurnFramesCanBeLeftOutOfTheMirroredCopies) {
+  TempDir dir;
+  DatasetWriter w(dir.path() / "d");
+  Episode e = make_episode(0, 1, false);
+  std::vector<uint8_t> frame(e.frame_bytes(), 1);
+  for (int i = 0; i < 40; ++i) {
+    Step s;
+    // 20 follow-lane, 10 turn right (a tight turn: bin 3), 5 straight, 5 change lane left.
+    s.command = i < 20   ? kCommandFollowLane
+                : i < 30 ? kCommandRight
+                : i < 35 ? kCommandStraight
+                         : kCommandChangeLeft;
+    s.expert_bin = s.command == kCommandRight ? 3 : 15;
+    s.expert_curvature_per_m = s.command == kCommandRight ? -0.15 : 0.0;
+    e.append(s, frame);
+  }
+  w.add(e);
+  TrainingOptions o;
+  o.validation_fraction = 0;
+  o.mirror = true;
+  const TrainingData all = load_training_data({dir.path() / "d"}, o);
+  EXPECT_EQ(all.train.size(), 80u);
+  EXPECT_EQ(std::count(all.train.command.begin(), all.train.command.end(), kCommandLeft), 10);
+  o.mirror_turns = false;
+  const TrainingData d = load_training_data({dir.path() / "d"}, o);
+  EXPECT_EQ(d.train.size(), 70u);  // every frame, and the mirror of each but the turns
+  EXPECT_EQ(std::count(d.train.command.begin(), d.train.command.end(), kCommandLeft), 0);
+  EXPECT_EQ(std::count(d.train.command.begin(), d.train.command.end(), kCommandRight), 10);
+  EXPECT_EQ(std::count(d.train.command.begin(), d.train.command.end(), kCommandChangeRight), 5);
+  for (size_t i = 0; i < d.train.size(); ++i) {
+    if (d.train.command[i] == kCommandRight) {
+      EXPECT_DOUBLE_EQ(d.train.curvature_per_m[i], -0.15);
+    }
+  }
+}
+
 TEST(TrainingSet, MismatchedGeometryOrCorruptEpisodeNamesTheFile) {
   TempDir dir;
   DatasetWriter w(dir.path() / "d");
