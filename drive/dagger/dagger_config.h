@@ -93,7 +93,9 @@ struct DaggerConfig {
   // Steering bins of the labels and of every fresh model: a name of bin_layout_named
   // (common/steering_bins.h): "default" (30 uniform bins to ±0.03 1/m), "junction" (40 warped
   // bins to ±0.125 1/m) or "turns" (46 warped bins to ±0.2 1/m, the car's turning limit).
-  std::string bins = "junction";
+  // "turns" with mirror_turns off since the turn diagnosis (README "Why junction turns are
+  // missed": on validation 0.99 against 1.61 int/km with "junction" and mirrored turns).
+  std::string bins = "turns";
   // ALVINN's MLP (5 hidden units) with the route command (the lane changes' included), trained
   // on the final aggregate ("" = none). mlp:K=6 was measured against mlp:K=4: README.
   std::string mlp = "mlp:K=6";
@@ -115,8 +117,9 @@ struct DaggerConfig {
   // other side).
   bool mirror = true;
   // With mirror: mirror the junction turns' frames too (datasets::TrainingOptions::mirror_turns:
-  // a mirrored tight right turn teaches the left-turn command a too tight arc).
-  bool mirror_turns = true;
+  // a mirrored tight right turn teaches the left-turn command a too tight arc). Off by
+  // default, with the turns bins (see bins).
+  bool mirror_turns = false;
   // Per-pixel input standardisation (nets/input_normalisation.h) of freshly trained models:
   // for the learner and the baselines, and for ALVINN's MLP.
   bool pixel_normalisation = false;

@@ -27,6 +27,9 @@ TEST(DaggerConfig, EmptyTextGivesTheValidDefaults) {
   EXPECT_EQ(c.learner, "cnn:K=6");
   EXPECT_EQ(c.episodes_per_iteration, 2);
   EXPECT_EQ(c.mlp, "mlp:K=6");
+  EXPECT_EQ(c.bins, "turns");
+  EXPECT_TRUE(c.mirror);
+  EXPECT_FALSE(c.mirror_turns);
   EXPECT_EQ(c.beta.kind, BetaKind::kIndicator);
   EXPECT_FALSE(c.train_scenarios.empty());
 }
