@@ -50,11 +50,15 @@ void append_mirrored(SampleSet& s, const uint8_t* frame, double curvature, int32
   s.episode.push_back(episode);
 }
 
+bool mirror_this(const TrainingOptions& o, uint8_t command) {
+  return o.mirror && (o.mirror_turns || (command != kCommandLeft && command != kCommandRight));
+}
+
 void add_episode(SampleSet& s, const Episode& e, int32_t index, const TrainingOptions& o) {
   for (size_t i = 0; i < e.steps(); ++i) {
     const uint8_t c = e.command(i);
     append_sample(s, e.frame(i), e.expert_curvature_per_m[i], e.expert_bin[i], index, c);
-    if (o.mirror)
+    if (mirror_this(o, c))
       append_mirrored(s, e.frame(i), e.expert_curvature_per_m[i], e.expert_bin[i], index,
                       e.bins.count, c);
   }
@@ -66,7 +70,7 @@ void add_episode(SampleSet& s, const Episode& e, int32_t index, const TrainingOp
     const size_t at = static_cast<size_t>(rv.source_step[i]);
     const uint8_t c = at < e.steps() ? e.command(at) : kCommandFollowLane;
     append_sample(s, f, rv.expert_curvature_per_m[i], rv.expert_bin[i], index, c);
-    if (o.mirror)
+    if (mirror_this(o, c))
       append_mirrored(s, f, rv.expert_curvature_per_m[i], rv.expert_bin[i], index, e.bins.count,
                       c);
   }
@@ -83,6 +87,24 @@ void balance(SampleSet& s, int bins_n, double max_weight) {
     // Each occupied bin gets the same total weight, clipped for very rare bins.
     const double w = double(s.size()) / (occupied * count[size_t(s.bin[i])]);
     s.weight[i] = float(std::min(w, max_weight));
+    sum += s.weight[i];
+  }
+  const double scale = double(s.size()) / sum;
+  for (float& w : s.weight) w = float(w * scale);
+}
+
+// Multiplies every weight by the inverse frequency of its sample's command (clipped), so that
+// each command present carries the same total weight before the clip; mean 1 afterwards.
+void balance_commands(SampleSet& s, double max_weight) {
+  if (s.size() == 0) return;
+  std::vector<double> count(256, 0.0);
+  for (uint8_t c : s.command) count[c] += 1;
+  const double present =
+      double(std::count_if(count.begin(), count.end(), [](double c) { return c > 0; }));
+  double sum = 0;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const double w = double(s.size()) / (present * count[s.command[i]]);
+    s.weight[i] = float(double(s.weight[i]) * std::min(w, max_weight));
     sum += s.weight[i];
   }
   const double scale = double(s.size()) / sum;
@@ -186,6 +208,10 @@ TrainingData load_training_data(const std::vector<fs::path>& dirs, const Trainin
   if (o.balance == Balance::kInverseBinFrequency) {
     balance(data.train, data.bins.count, o.max_weight);
     balance(data.validation, data.bins.count, o.max_weight);
+  }
+  if (o.balance_commands) {
+    balance_commands(data.train, o.max_weight);
+    balance_commands(data.validation, o.max_weight);
   }
   return data;
 }

@@ -299,7 +299,9 @@ class Experiment {
     s.seed = c_.seed;
     s.validation_fraction = c_.validation_fraction;
     s.balance = c_.balance;
+    s.balance_commands = c_.balance_commands;
     s.mirror = c_.mirror;
+    s.mirror_turns = c_.mirror_turns;
     s.bins = *bin_layout_named(c_.bins);
     return s;
   }

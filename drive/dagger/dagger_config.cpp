@@ -73,7 +73,7 @@ const Key kKeys[] = {
     {"training", "learner", ALVINN_MEMBER(std::string, c.learner), Range::any(),
      "architecture of the DAgger learner (nets/arch.h)"},
     {"training", "bins", ALVINN_MEMBER(std::string, c.bins), Range::any(),
-     "steering bins of labels and fresh models: default or junction"},
+     "steering bins of labels and fresh models: default, junction or turns"},
     {"training", "mlp", ALVINN_MEMBER(std::string, c.mlp), Range::any(),
      "ALVINN's MLP, trained on the final aggregate (\"\" = none)"},
     {"training", "epochs", ALVINN_MEMBER(int, c.epochs), Range::integers(1, 1000),
@@ -92,8 +92,12 @@ const Key kKeys[] = {
      Range::half_open(0, 1), "share of episodes held out of training (by episode)"},
     {"training", "balance", ALVINN_MEMBER(bool, c.balance), Range::any(),
      "inverse bin-frequency sample weights"},
+    {"training", "balance_commands", ALVINN_MEMBER(bool, c.balance_commands), Range::any(),
+     "route-command sample weights (every command the same total weight)"},
     {"training", "mirror", ALVINN_MEMBER(bool, c.mirror), Range::any(),
      "add left-right mirrored copies"},
+    {"training", "mirror_turns", ALVINN_MEMBER(bool, c.mirror_turns), Range::any(),
+     "with mirror: mirror the junction turns' frames too (left and right commands)"},
     {"training", "pixel_normalisation", ALVINN_MEMBER(bool, c.pixel_normalisation), Range::any(),
      "per-pixel input standardisation of the learner and the baselines"},
     {"training", "mlp_pixel_normalisation", ALVINN_MEMBER(bool, c.mlp_pixel_normalisation),
@@ -254,7 +258,7 @@ std::vector<std::string> dagger_config_problems(const DaggerConfig& c) {
   }
   p.need(!c.learner.empty(), "training.learner must name an architecture");
   p.need(bin_layout_named(c.bins).has_value(),
-         "training.bins '" + c.bins + "': expected default or junction");
+         "training.bins '" + c.bins + "': expected default, junction or turns");
   p.need(c.recovery.shift_m.size() == c.recovery.yaw_deg.size(),
          "recovery.shift_m and recovery.yaw_deg must have the same length (one view each)");
   p.need(!c.baseline_bc_recovery || !c.recovery.shift_m.empty(),

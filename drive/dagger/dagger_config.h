@@ -91,8 +91,11 @@ struct DaggerConfig {
   // int/km on validation against cnn:B=6's 2.46 in the full experiment; README).
   std::string learner = "cnn:K=6";
   // Steering bins of the labels and of every fresh model: a name of bin_layout_named
-  // (common/steering_bins.h): "default" (30 uniform bins to ±0.03 1/m) or "junction".
-  std::string bins = "junction";
+  // (common/steering_bins.h): "default" (30 uniform bins to ±0.03 1/m), "junction" (40 warped
+  // bins to ±0.125 1/m) or "turns" (46 warped bins to ±0.2 1/m, the car's turning limit).
+  // "turns" with mirror_turns off since the turn diagnosis (README "Why junction turns are
+  // missed": on validation 0.99 against 1.61 int/km with "junction" and mirrored turns).
+  std::string bins = "turns";
   // ALVINN's MLP (5 hidden units) with the route command (the lane changes' included), trained
   // on the final aggregate ("" = none): mlp:K=6,B=6, the command both into the 5 hidden units
   // and choosing one output layer per command (the hidden layer stays 5 units); measured
@@ -109,9 +112,16 @@ struct DaggerConfig {
   double mlp_learning_rate = 3e-3;
   double validation_fraction = 0.2;  // share of episodes held out of training (by episode)
   bool balance = false;              // inverse bin-frequency sample weights
+  // Route-command sample weights: every command the same total weight (Codevilla et al.;
+  // datasets::TrainingOptions::balance_commands).
+  bool balance_commands = false;
   // Add left-right mirrored copies (a left curve seen as a right one; the dashed line on the
   // other side).
   bool mirror = true;
+  // With mirror: mirror the junction turns' frames too (datasets::TrainingOptions::mirror_turns:
+  // a mirrored tight right turn teaches the left-turn command a too tight arc). Off by
+  // default, with the turns bins (see bins).
+  bool mirror_turns = false;
   // Per-pixel input standardisation (nets/input_normalisation.h) of freshly trained models:
   // for the learner and the baselines, and for ALVINN's MLP.
   bool pixel_normalisation = false;

@@ -27,6 +27,9 @@ TEST(DaggerConfig, EmptyTextGivesTheValidDefaults) {
   EXPECT_EQ(c.learner, "cnn:K=6");
   EXPECT_EQ(c.episodes_per_iteration, 2);
   EXPECT_EQ(c.mlp, "mlp:K=6,B=6");
+  EXPECT_EQ(c.bins, "turns");
+  EXPECT_TRUE(c.mirror);
+  EXPECT_FALSE(c.mirror_turns);
   EXPECT_EQ(c.beta.kind, BetaKind::kIndicator);
   EXPECT_FALSE(c.train_scenarios.empty());
 }
@@ -96,6 +99,17 @@ TEST(DaggerConfig, BadConfigListsEveryProblemAtOnce) {
         "training.epochs", "training.bins 'wiggly'", "same length", "unknown section 'extras'"}) {
     EXPECT_NE(msg.find(p), std::string::npos) << "missing '" << p << "' in: " << msg;
   }
+}
+
+TEST(DaggerConfig, EveryNamedBinLayoutIsAcceptedAndNamedInTheError) {
+  for (const char* name : {"default", "junction", "turns"}) {
+    const DaggerConfig c =
+        parse_dagger_config(std::string("[training]\nbins = '") + name + "'\n", "bins.toml");
+    EXPECT_EQ(c.bins, name);
+    EXPECT_TRUE(dagger_config_problems(c).empty()) << name;
+  }
+  const std::string msg = error_of("[training]\nbins = 'tight'\n");
+  EXPECT_NE(msg.find("expected default, junction or turns"), std::string::npos) << msg;
 }
 
 TEST(DaggerConfig, ScenarioBothTrainedAndHeldOutIsRejected) {
