@@ -52,21 +52,20 @@ bool BinLayout::valid() const {
          warp_knee_per_m >= 0;
 }
 
-BinLayout junction_bin_layout() {
+namespace {
+// A layout warped with the knee both named layouts share (0.0125 1/m).
+BinLayout warped_layout(int count, float kappa_max_per_m) {
   BinLayout l;
-  l.count = 40;
-  l.kappa_max_per_m = 0.125f;
+  l.count = count;
+  l.kappa_max_per_m = kappa_max_per_m;
   l.warp_knee_per_m = 0.0125f;
   return l;
 }
+}  // namespace
 
-BinLayout turns_bin_layout() {
-  BinLayout l;
-  l.count = 46;
-  l.kappa_max_per_m = 0.2f;
-  l.warp_knee_per_m = 0.0125f;
-  return l;
-}
+BinLayout junction_bin_layout() { return warped_layout(40, 0.125f); }
+
+BinLayout turns_bin_layout() { return warped_layout(46, 0.2f); }
 
 std::optional<BinLayout> bin_layout_named(std::string_view name) {
   if (name == "default") return BinLayout{};

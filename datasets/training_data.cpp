@@ -76,39 +76,35 @@ void add_episode(SampleSet& s, const Episode& e, int32_t index, const TrainingOp
   }
 }
 
-void balance(SampleSet& s, int bins_n, double max_weight) {
+// Multiplies every weight by the inverse frequency of its sample's key (clipped at
+// max_weight), so that each key present carries the same total weight before the clip; mean 1
+// afterwards. Keys are in [0, key_count).
+template <class Key>
+void equalise_weight_by(SampleSet& s, const std::vector<Key>& key, size_t key_count,
+                        double max_weight) {
   if (s.size() == 0) return;
-  std::vector<double> count(size_t(bins_n), 0.0);
-  for (int32_t b : s.bin) count[size_t(b)] += 1;
-  const double occupied =
+  std::vector<double> count(key_count, 0.0);
+  for (Key k : key) count[size_t(k)] += 1;
+  const double present =
       double(std::count_if(count.begin(), count.end(), [](double c) { return c > 0; }));
   double sum = 0;
   for (size_t i = 0; i < s.size(); ++i) {
-    // Each occupied bin gets the same total weight, clipped for very rare bins.
-    const double w = double(s.size()) / (occupied * count[size_t(s.bin[i])]);
-    s.weight[i] = float(std::min(w, max_weight));
+    const double w = double(s.size()) / (present * count[size_t(key[i])]);
+    s.weight[i] = float(double(s.weight[i]) * std::min(w, max_weight));
     sum += s.weight[i];
   }
   const double scale = double(s.size()) / sum;
   for (float& w : s.weight) w = float(w * scale);
 }
 
-// Multiplies every weight by the inverse frequency of its sample's command (clipped), so that
-// each command present carries the same total weight before the clip; mean 1 afterwards.
+// Each occupied steering bin gets the same total weight, clipped for very rare bins.
+void balance(SampleSet& s, int bins_n, double max_weight) {
+  equalise_weight_by(s, s.bin, size_t(bins_n), max_weight);
+}
+
+// Each route command present gets the same total weight (Codevilla et al.).
 void balance_commands(SampleSet& s, double max_weight) {
-  if (s.size() == 0) return;
-  std::vector<double> count(256, 0.0);
-  for (uint8_t c : s.command) count[c] += 1;
-  const double present =
-      double(std::count_if(count.begin(), count.end(), [](double c) { return c > 0; }));
-  double sum = 0;
-  for (size_t i = 0; i < s.size(); ++i) {
-    const double w = double(s.size()) / (present * count[s.command[i]]);
-    s.weight[i] = float(double(s.weight[i]) * std::min(w, max_weight));
-    sum += s.weight[i];
-  }
-  const double scale = double(s.size()) / sum;
-  for (float& w : s.weight) w = float(w * scale);
+  equalise_weight_by(s, s.command, 256, max_weight);
 }
 
 // Last component of a folder path ("runs/a/iter_0/" -> "iter_0").
